@@ -1,0 +1,47 @@
+# FlowImaging: computational flow imaging (shadowgraph, schlieren, interferogram)
+# as a ParaView plugin. See README.md for the two commands that set up, build and test.
+cmake_minimum_required(VERSION 3.16)
+project(FlowImaging VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if (NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif ()
+
+find_package(ParaView 5.11 REQUIRED)
+
+include(GNUInstallDirs)
+# Plugins and libraries land in <build>/lib so that the plugin is found at
+# <build>/lib/paraview-plugins/FlowImaging/FlowImaging.so (interface.md).
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
+set(BUILD_SHARED_LIBS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(FLOWIMAGING_BUILD_TESTING "Build the FlowImaging tests" ON)
+
+# The VTK-free numerical core, also built on its own for its unit tests.
+add_subdirectory(Filters/Core)
+
+paraview_plugin_scan(
+  PLUGIN_FILES      "${CMAKE_CURRENT_SOURCE_DIR}/Plugin/paraview.plugin"
+  PROVIDES_PLUGINS  flowimaging_plugins
+  ENABLE_BY_DEFAULT ON
+  HIDE_PLUGINS_FROM_CACHE ON)
+
+paraview_plugin_build(
+  PLUGINS               ${flowimaging_plugins}
+  RUNTIME_DESTINATION   "${CMAKE_INSTALL_BINDIR}"
+  LIBRARY_DESTINATION   "lib"
+  LIBRARY_SUBDIRECTORY  "paraview-plugins"
+  PLUGINS_FILE_NAME     "flowimaging.plugins.xml"
+  AUTOLOAD              FlowImaging)
+
+if (FLOWIMAGING_BUILD_TESTING)
+  include(CTest)
+  if (BUILD_TESTING)
+    add_subdirectory(Testing)
+  endif ()
+endif ()

@@ -1,0 +1,27 @@
+# VTK module FlowImaging::Filters: the public filters over the VTK-free core.
+set(classes
+  vtkFlowImagingFilter
+  vtkFlowImagingPhantom)
+
+# The core sources are compiled into the module as well as into the stand-alone
+# FlowImagingCore library (Filters/Core/CMakeLists.txt) that the unit tests use,
+# so that the exported module does not depend on a non-exported target.
+include("${CMAKE_CURRENT_SOURCE_DIR}/Core/CoreSources.cmake")
+set(core_sources)
+foreach (source IN LISTS flowimaging_core_sources)
+  list(APPEND core_sources "Core/${source}")
+endforeach ()
+
+set(private_sources
+  Private/vtkFlowImagingExtract.cxx)
+set(private_headers
+  Private/vtkFlowImagingExtract.h)
+
+vtk_module_add_module(FlowImaging::Filters
+  EXPORT_MACRO_PREFIX FLOWIMAGINGFILTERS
+  CLASSES         ${classes}
+  SOURCES         ${core_sources} ${private_sources}
+  PRIVATE_HEADERS ${private_headers})
+vtk_module_include(FlowImaging::Filters PRIVATE
+  "${CMAKE_CURRENT_SOURCE_DIR}/Core"
+  "${CMAKE_CURRENT_SOURCE_DIR}/Private")

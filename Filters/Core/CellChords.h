@@ -1,0 +1,113 @@
+// CellChords: the chord of a straight ray through a cell and the exact integral of the
+// cell's interpolant along it (physics.md section 5). VTK-free.
+//
+// Every cell is integrated as a set of tetrahedra on which the interpolant is linear, so
+// along a chord it is linear and  int f dz = chord * (f_in + f_out) / 2  exactly.
+// Decompositions (vertex numbering as VTK's cell types, which the core adopts):
+//   tetra       1 tet;
+//   pyramid     2 tets, the base quad split along its diagonal from the canonical
+//               smallest vertex;
+//   wedge, hex  every quad face split along its diagonal from its canonical smallest
+//               vertex, every boundary triangle coned to the cell centroid (value = mean of
+//               the vertex values): 8 and 12 tets.
+// "Canonical smallest" compares view coordinates lexicographically, so two cells sharing a
+// face (in one block or in two) split it the same way: the decomposition is conforming.
+//
+// Watertightness. A ray (s, t) meets a tet where (s, t) lies inside the projections of
+// two of its faces, one where it enters and one where it leaves. Point-in-triangle tests
+// are built from edge functions evaluated for each edge in one canonical direction, with
+// exact ties (ray through an edge or vertex) broken as if the ray were moved by an
+// infinitesimal (delta, delta^2) in (s, t). Every face is therefore claimed by the same
+// rays from both of its cells, and a ray through a shared face, edge or vertex is counted
+// once: never zero times, never twice.
+//
+// Orientation. Tets of one cell carry the sign of their volume relative to the cell's total
+// volume, so cells that are not star-shaped from their centroid still integrate to the
+// integral over the region their faces enclose.
+#ifndef flowimaging_CellChords_h
+#define flowimaging_CellChords_h
+
+#include <cstdint>
+
+namespace flowimaging
+{
+
+/// Cell kinds, numbered as VTK's cell type ids.
+enum class CellKind : std::uint8_t
+{
+  Tetra = 10,
+  Voxel = 11,
+  Hexahedron = 12,
+  Wedge = 13,
+  Pyramid = 14
+};
+
+/// The most quantities one traversal integrates (OPD, 2 deflections, Laplacian, ...).
+constexpr int kMaxQuantities = 8;
+/// The most tetrahedra one cell decomposes into (hexahedron: 12).
+constexpr int kMaxTetsPerCell = 12;
+/// The most vertices of a cell kind above, plus its centroid.
+constexpr int kMaxCellVertices = 9;
+
+/// Number of vertices of a cell kind (0 for an unknown kind).
+int NumberOfVertices(CellKind kind);
+
+/// A cell ready to integrate: vertices in view coordinates, their values, and its tets.
+struct CellTets
+{
+  double Points[kMaxCellVertices][3];
+  const double* Values[kMaxCellVertices]; // NumberOfQuantities values per vertex
+  double CentroidValues[kMaxQuantities];
+  int Tets[kMaxTetsPerCell][4];
+  double Weights[kMaxTetsPerCell]; // +1 or -1 (orientation relative to the cell)
+  int NumberOfTets = 0;
+};
+
+/// Decompose a cell. `points[k]` are the view coordinates of its vertices in VTK order,
+/// `values[k]` their quantity vectors (for cell data pass the cell's vector for every k).
+/// Returns false for an unknown kind or a cell whose total volume is exactly zero (a fully
+/// collapsed cell, which holds no chord).
+bool DecomposeCell(CellKind kind, const double* const points[], const double* const values[],
+  int numberOfQuantities, CellTets& out);
+
+/// Ray-tetrahedron chord with the tie rules above.
+class TetChord
+{
+public:
+  /// Prepare tet (p[0..3], view coordinates) with vertex values f[k][0..nq).
+  void Setup(const double* const p[4], const double* const f[4], int numberOfQuantities);
+
+  /// Integrate along the ray (s, t). Returns the chord length (0 when the ray misses)
+  /// and adds chord * (f_in + f_out)/2 * weight to integral[q] for every quantity.
+  double Sample(double s, double t, double weight, double* integral) const;
+
+  /// Projected bounding box (smin, smax, tmin, tmax).
+  const double* Bounds() const { return this->Box; }
+
+private:
+  double P[4][3];
+  const double* F[4];
+  int Nq = 0;
+  double Box[4];
+  // Edges (a < b local); canonical direction from From to To.
+  struct Edge
+  {
+    int From, To;
+    double Ds, Dt;
+    int Tie;  // effective sign when the edge function is exactly zero
+    int Flip; // +1 when a -> b is the canonical direction, -1 otherwise
+  };
+  Edge Edges[6];
+  struct Face
+  {
+    int A, B, C;          // vertices in canonical order
+    int EdgeAB, EdgeBC, EdgeCA; // indices into Edges
+    int SignAB, SignBC, SignCA; // +1 if the face traverses the edge in its a<b direction
+    double Area2;         // twice the signed projected area (canonical order)
+    int Orientation;      // sign of Area2; 0 = edge-on face, skipped
+  };
+  Face Faces[4];
+};
+
+} // namespace flowimaging
+#endif

@@ -1,0 +1,8 @@
+# The one list of core sources, shared by the module and the stand-alone core library.
+set(flowimaging_core_sources
+  ImagePlane.cxx
+  CellChords.cxx
+  RegionPartition.cxx
+  RayIntegration.cxx
+  Derivatives.cxx
+  Optics.cxx)

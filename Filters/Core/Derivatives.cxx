@@ -1,0 +1,209 @@
+#include "Derivatives.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace flowimaging
+{
+namespace
+{
+// d/d(index) of samples f(k) = at(k), k in [0, n), at index k: second-order central,
+// second-order one-sided at the ends, first-order for n == 2.
+template <typename F>
+double IndexDerivative(F at, int k, int n)
+{
+  if (n < 2)
+    return 0.0;
+  if (n == 2)
+    return at(1) - at(0);
+  if (k == 0)
+    return 0.5 * (-3.0 * at(0) + 4.0 * at(1) - at(2));
+  if (k == n - 1)
+    return 0.5 * (3.0 * at(n - 1) - 4.0 * at(n - 2) + at(n - 3));
+  return 0.5 * (at(k + 1) - at(k - 1));
+}
+
+// Solve the symmetric or general 3x3 system A x = b by Cramer's rule; false if singular
+// relative to the scale of A.
+bool Solve3(const double a[3][3], const double b[3], double x[3])
+{
+  const double c00 = a[1][1] * a[2][2] - a[1][2] * a[2][1];
+  const double c01 = a[1][2] * a[2][0] - a[1][0] * a[2][2];
+  const double c02 = a[1][0] * a[2][1] - a[1][1] * a[2][0];
+  const double det = a[0][0] * c00 + a[0][1] * c01 + a[0][2] * c02;
+  double scale = 0.0;
+  for (int i = 0; i < 3; ++i)
+  {
+    double row = 0.0;
+    for (int j = 0; j < 3; ++j)
+      row += a[i][j] * a[i][j];
+    scale = std::max(scale, row);
+  }
+  // Relative determinant below ~1e-13 of |A|^3: the system is singular to working accuracy.
+  constexpr double relativeSingular = 1e-13;
+  if (!(std::fabs(det) > relativeSingular * std::pow(scale, 1.5)))
+    return false;
+  const double inv = 1.0 / det;
+  const double c10 = a[0][2] * a[2][1] - a[0][1] * a[2][2];
+  const double c11 = a[0][0] * a[2][2] - a[0][2] * a[2][0];
+  const double c12 = a[0][1] * a[2][0] - a[0][0] * a[2][1];
+  const double c20 = a[0][1] * a[1][2] - a[0][2] * a[1][1];
+  const double c21 = a[0][2] * a[1][0] - a[0][0] * a[1][2];
+  const double c22 = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+  // x = adj(A) b / det, adj(A)[i][j] = cofactor[j][i]
+  x[0] = (c00 * b[0] + c10 * b[1] + c20 * b[2]) * inv;
+  x[1] = (c01 * b[0] + c11 * b[1] + c21 * b[2]) * inv;
+  x[2] = (c02 * b[0] + c12 * b[1] + c22 * b[2]) * inv;
+  return true;
+}
+} // namespace
+
+std::int64_t StructuredGradient(const int dims[3], const double* points, const double* values,
+  int stride, int offset, double* grad, int gradStride, int gradOffset)
+{
+  const std::int64_t nx = dims[0], ny = dims[1], nz = dims[2];
+  const std::int64_t step[3] = { 1, nx, nx * ny };
+  std::int64_t singular = 0;
+  for (std::int64_t k = 0; k < nz; ++k)
+    for (std::int64_t j = 0; j < ny; ++j)
+      for (std::int64_t i = 0; i < nx; ++i)
+      {
+        const std::int64_t p = i + nx * (j + ny * k);
+        const std::int64_t idx[3] = { i, j, k };
+        // Rows of J^T: (x_xi), (x_eta), (x_zeta); right-hand side (f_xi, f_eta, f_zeta).
+        double jt[3][3], rhs[3];
+        for (int d = 0; d < 3; ++d)
+        {
+          const std::int64_t base = p - idx[d] * step[d];
+          const int n = dims[d];
+          for (int c = 0; c < 3; ++c)
+            jt[d][c] = IndexDerivative(
+              [&](int m) { return points[3 * (base + m * step[d]) + c]; }, int(idx[d]), n);
+          rhs[d] = IndexDerivative(
+            [&](int m) { return values[(base + m * step[d]) * stride + offset]; }, int(idx[d]), n);
+        }
+        double g[3];
+        if (!Solve3(jt, rhs, g))
+        {
+          g[0] = g[1] = g[2] = 0.0;
+          ++singular;
+        }
+        double* out = grad + p * gradStride + gradOffset;
+        out[0] = g[0];
+        out[1] = g[1];
+        out[2] = g[2];
+      }
+  return singular;
+}
+
+void BuildPointNeighbors(std::int64_t numberOfPoints, std::int64_t numberOfCells,
+  const std::int64_t* offsets, const std::int64_t* connectivity,
+  std::vector<std::int64_t>& neighborOffsets, std::vector<std::int64_t>& neighbors)
+{
+  // Point -> cells, then the union of those cells' points.
+  std::vector<std::int64_t> cellOffsets(std::size_t(numberOfPoints) + 1, 0);
+  for (std::int64_t c = 0; c < numberOfCells; ++c)
+    for (std::int64_t k = offsets[c]; k < offsets[c + 1]; ++k)
+      ++cellOffsets[connectivity[k] + 1];
+  for (std::int64_t p = 0; p < numberOfPoints; ++p)
+    cellOffsets[p + 1] += cellOffsets[p];
+  std::vector<std::int64_t> cells(std::size_t(cellOffsets[numberOfPoints]));
+  std::vector<std::int64_t> fill(cellOffsets.begin(), cellOffsets.end() - 1);
+  for (std::int64_t c = 0; c < numberOfCells; ++c)
+    for (std::int64_t k = offsets[c]; k < offsets[c + 1]; ++k)
+      cells[fill[connectivity[k]]++] = c;
+
+  neighborOffsets.assign(std::size_t(numberOfPoints) + 1, 0);
+  neighbors.clear();
+  std::vector<std::int64_t> local;
+  for (std::int64_t p = 0; p < numberOfPoints; ++p)
+  {
+    local.clear();
+    for (std::int64_t m = cellOffsets[p]; m < cellOffsets[p + 1]; ++m)
+    {
+      const std::int64_t c = cells[m];
+      for (std::int64_t k = offsets[c]; k < offsets[c + 1]; ++k)
+        if (connectivity[k] != p)
+          local.push_back(connectivity[k]);
+    }
+    std::sort(local.begin(), local.end());
+    local.erase(std::unique(local.begin(), local.end()), local.end());
+    neighbors.insert(neighbors.end(), local.begin(), local.end());
+    neighborOffsets[p + 1] = std::int64_t(neighbors.size());
+  }
+}
+
+std::int64_t UnstructuredGradient(std::int64_t numberOfPoints, const double* points,
+  const double* values, int stride, int offset, const std::int64_t* neighborOffsets,
+  const std::int64_t* neighbors, double* grad, int gradStride, int gradOffset)
+{
+  std::int64_t singular = 0;
+  for (std::int64_t p = 0; p < numberOfPoints; ++p)
+  {
+    // Normal equations of min sum w |f_k - f_p - g.(x_k - x_p)|^2, w = 1/|x_k - x_p|^2.
+    double a[3][3] = { { 0, 0, 0 }, { 0, 0, 0 }, { 0, 0, 0 } }, b[3] = { 0, 0, 0 };
+    const double* xp = points + 3 * p;
+    const double fp = values[p * stride + offset];
+    for (std::int64_t m = neighborOffsets[p]; m < neighborOffsets[p + 1]; ++m)
+    {
+      const std::int64_t q = neighbors[m];
+      const double dx[3] = { points[3 * q] - xp[0], points[3 * q + 1] - xp[1],
+        points[3 * q + 2] - xp[2] };
+      const double r2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
+      if (!(r2 > 0.0))
+        continue;
+      const double w = 1.0 / r2;
+      const double df = values[q * stride + offset] - fp;
+      for (int i = 0; i < 3; ++i)
+      {
+        for (int j = 0; j < 3; ++j)
+          a[i][j] += w * dx[i] * dx[j];
+        b[i] += w * dx[i] * df;
+      }
+    }
+    double g[3];
+    if (!Solve3(a, b, g))
+    {
+      g[0] = g[1] = g[2] = 0.0;
+      ++singular;
+    }
+    double* out = grad + p * gradStride + gradOffset;
+    out[0] = g[0];
+    out[1] = g[1];
+    out[2] = g[2];
+  }
+  return singular;
+}
+
+void ImageDerivatives(int nx, int ny, double ds, double dt, const double* image,
+  double* dImageDs, double* dImageDt, double* laplacian)
+{
+  // Second derivative of samples at(k), k in [0, n), spacing 1: central in the interior,
+  // second-order one-sided (2, -5, 4, -1) at the ends, zero when n < 3.
+  auto second = [](auto at, int k, int n) {
+    if (n < 3)
+      return 0.0;
+    if (n == 3)
+      return at(0) - 2.0 * at(1) + at(2);
+    if (k == 0)
+      return 2.0 * at(0) - 5.0 * at(1) + 4.0 * at(2) - at(3);
+    if (k == n - 1)
+      return 2.0 * at(n - 1) - 5.0 * at(n - 2) + 4.0 * at(n - 3) - at(n - 4);
+    return at(k - 1) - 2.0 * at(k) + at(k + 1);
+  };
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i)
+    {
+      const std::size_t p = std::size_t(j) * nx + i;
+      auto row = [&](int m) { return image[std::size_t(j) * nx + m]; };
+      auto col = [&](int m) { return image[std::size_t(m) * nx + i]; };
+      if (dImageDs)
+        dImageDs[p] = IndexDerivative(row, i, nx) / ds;
+      if (dImageDt)
+        dImageDt[p] = IndexDerivative(col, j, ny) / dt;
+      if (laplacian)
+        laplacian[p] = second(row, i, nx) / (ds * ds) + second(col, j, ny) / (dt * dt);
+    }
+}
+
+} // namespace flowimaging

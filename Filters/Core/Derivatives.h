@@ -1,0 +1,53 @@
+// Derivatives: point-gradient reconstruction in the field, and derivative stencils on the
+// image (physics.md sections 3 and 5). VTK-free.
+//
+// Two routes give the deflection and the Laplacian of the OPD:
+//  * image space: differentiate the projected OPD image (cheap; its second differences see
+//    the kinks of the piecewise-linear field when pixels are finer than projected cells);
+//  * field space (the paper's route): reconstruct smooth point gradients of n in the
+//    field, and integrate them along the rays exactly like n itself.
+#ifndef flowimaging_Derivatives_h
+#define flowimaging_Derivatives_h
+
+#include <cstdint>
+#include <vector>
+
+namespace flowimaging
+{
+
+/// Gradient of a point field on a structured block of dims[0] x dims[1] x dims[2] points
+/// (point index i + nx (j + ny k)), in the coordinates of `points` (3 per point).
+/// f = values[p * stride + offset]; grad receives 3 values per point, written at
+/// grad[p * gradStride + gradOffset + 0..2].
+/// Method: second-order central differences in index space (second-order one-sided at the
+/// block faces, first-order where a direction has only two points) and the chain rule,
+/// grad f = J^-T (f_xi, f_eta, f_zeta) with J the columns (x_xi, x_eta, x_zeta).
+/// Points whose Jacobian is singular (collapsed cells) get a zero gradient.
+/// Returns the number of such points. Requires every dims[k] >= 2.
+std::int64_t StructuredGradient(const int dims[3], const double* points, const double* values,
+  int stride, int offset, double* grad, int gradStride, int gradOffset);
+
+/// Point neighbours (points sharing a cell), as CSR lists, for UnstructuredGradient.
+/// Cells are given by offsets (numberOfCells + 1) into connectivity.
+void BuildPointNeighbors(std::int64_t numberOfPoints, std::int64_t numberOfCells,
+  const std::int64_t* offsets, const std::int64_t* connectivity,
+  std::vector<std::int64_t>& neighborOffsets, std::vector<std::int64_t>& neighbors);
+
+/// Gradient by weighted linear least squares over the point's neighbours (weights
+/// 1/|dx|^2): exact for linear fields, second order on symmetric stencils. Points with a
+/// rank-deficient neighbourhood get a zero gradient; returns their number. Same value and
+/// output layout as StructuredGradient.
+std::int64_t UnstructuredGradient(std::int64_t numberOfPoints, const double* points,
+  const double* values, int stride, int offset, const std::int64_t* neighborOffsets,
+  const std::int64_t* neighbors, double* grad, int gradStride, int gradOffset);
+
+/// Image-space derivatives of an nx x ny image (pixel (i, j) at j nx + i, pixel spacing
+/// ds, dt): first derivatives by central differences (second-order one-sided at the
+/// edges), Laplacian by the 5-point stencil (second-order one-sided at the edges).
+/// Any output pointer may be null. Images of one pixel along an axis have zero
+/// derivatives along it.
+void ImageDerivatives(int nx, int ny, double ds, double dt, const double* image,
+  double* dImageDs, double* dImageDt, double* laplacian);
+
+} // namespace flowimaging
+#endif

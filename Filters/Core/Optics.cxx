@@ -1,0 +1,92 @@
+#include "Optics.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace flowimaging
+{
+namespace
+{
+constexpr double kPi = 3.14159265358979323846;
+bool PositiveFinite(double x)
+{
+  return x > 0.0 && std::isfinite(x);
+}
+}
+
+bool OpticsSettings::Validate(std::string* error) const
+{
+  auto fail = [error](const char* message) {
+    if (error)
+      *error = message;
+    return false;
+  };
+  if (this->Mode == OpticalMode::Interferogram)
+  {
+    if (!PositiveFinite(this->Wavelength))
+      return fail("wavelength must be positive and finite (m)");
+    if (!std::isfinite(this->FringeTilt))
+      return fail("fringe tilt must be finite (rad)");
+  }
+  if (this->Mode == OpticalMode::Schlieren)
+  {
+    if (!std::isfinite(this->KnifeEdgeAngle))
+      return fail("knife-edge angle must be finite (degrees)");
+    if (this->Scale == IntensityScale::Physical)
+    {
+      if (!PositiveFinite(this->FocalLength))
+        return fail("focal length must be positive and finite (m)");
+      if (!PositiveFinite(this->SourceImageHeight))
+        return fail("source image height must be positive and finite (m)");
+      if (!PositiveFinite(this->CutoffHeight) || this->CutoffHeight > this->SourceImageHeight)
+        return fail("cutoff height (uncut source image height) must be in (0, source image height]");
+    }
+  }
+  if (this->Mode == OpticalMode::Shadowgraph && this->Scale == IntensityScale::Physical &&
+    !PositiveFinite(this->ScreenDistance))
+    return fail("screen distance must be positive and finite (m)");
+  return true;
+}
+
+double FringeNumber(const OpticsSettings& o, double s, double t, double opd)
+{
+  const double x = o.HorizontalFringes ? t : s;
+  return (2.0 * o.FringeTilt * x + opd) / o.Wavelength;
+}
+
+double KnifeEdgeDeflection(const OpticsSettings& o, double epsS, double epsT)
+{
+  const double theta = o.KnifeEdgeAngle * kPi / 180.0;
+  return std::cos(theta) * epsS + std::sin(theta) * epsT;
+}
+
+double Intensity(const OpticsSettings& o, double s, double t, double opd, double epsS,
+  double epsT, double laplacian)
+{
+  switch (o.Mode)
+  {
+    case OpticalMode::Interferogram:
+    {
+      // eq. (2.4): I ~ cos^2(pi F)
+      const double c = std::cos(kPi * FringeNumber(o, s, t, opd));
+      return c * c;
+    }
+    case OpticalMode::Schlieren:
+    {
+      const double e = KnifeEdgeDeflection(o, epsS, epsT);
+      if (o.Scale == IntensityScale::Relative)
+        return e; // eqs. (2.2)-(2.3)
+      // The deflection moves the source image by f e across the knife edge.
+      return std::clamp(
+        1.0 + o.FocalLength * e / o.CutoffHeight, 0.0, o.SourceImageHeight / o.CutoffHeight);
+    }
+    case OpticalMode::Shadowgraph:
+      // eq. (2.1); physical: linear shadowgraph, valid while |L lap OPD| << 1
+      return o.Scale == IntensityScale::Relative ? laplacian : 1.0 - o.ScreenDistance * laplacian;
+    case OpticalMode::OpticalPathDifference:
+      return opd;
+  }
+  return opd;
+}
+
+} // namespace flowimaging

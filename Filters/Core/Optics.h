@@ -1,0 +1,59 @@
+// Optics: from the line integrals of a ray to what the chosen instrument shows
+// (physics.md section 4; the paper's eqs. 2.1-2.9). VTK-free.
+#ifndef flowimaging_Optics_h
+#define flowimaging_Optics_h
+
+#include <string>
+
+namespace flowimaging
+{
+
+enum class OpticalMode : int
+{
+  Shadowgraph = 0,
+  Schlieren = 1,
+  Interferogram = 2,
+  OpticalPathDifference = 3
+};
+
+enum class IntensityScale : int
+{
+  Relative = 0, // the paper's proportional integrals
+  Physical = 1  // the optical-system models
+};
+
+struct OpticsSettings
+{
+  OpticalMode Mode = OpticalMode::Schlieren;
+  IntensityScale Scale = IntensityScale::Relative;
+  double Wavelength = 632.8e-9;   // lambda, m
+  double FringeTilt = 0.0;        // epsilon, rad (0 = infinite fringe)
+  bool HorizontalFringes = false; // 2 epsilon t instead of 2 epsilon s
+  double KnifeEdgeAngle = 0.0;    // theta, degrees (0 = vertical edge, d/ds)
+  double ScreenDistance = 1.0;    // L, m (shadowgraph, physical)
+  double FocalLength = 1.0;       // f, m (schlieren, physical)
+  double SourceImageHeight = 2e-3; // h, m (schlieren, physical)
+  double CutoffHeight = 1e-3;     // a, m: source-image height left uncut (schlieren, physical)
+
+  /// False (with a message) for settings the chosen mode cannot use: non-positive or
+  /// non-finite wavelength, screen distance, focal length, heights, or a ≥ h.
+  bool Validate(std::string* error) const;
+};
+
+/// Interferometry, eq. (2.6): F = 2 eps s / lambda + OPD / lambda (2 eps t for horizontal
+/// reference fringes); (s, t) is the ray's position on the image plane, m.
+double FringeNumber(const OpticsSettings& o, double s, double t, double opd);
+
+/// Knife-edge component of the deflection: eps_theta = cos(theta) eps_s + sin(theta) eps_t.
+double KnifeEdgeDeflection(const OpticsSettings& o, double epsS, double epsT);
+
+/// The pixel value of the chosen mode and scale:
+///  interferogram  cos^2(pi F) (both scales);
+///  schlieren      relative eps_theta (rad); physical clamp(1 + f eps_theta / a, 0, h / a);
+///  shadowgraph    relative lap OPD (1/m); physical 1 - L lap OPD;
+///  OPD            OPD (m, both scales).
+double Intensity(const OpticsSettings& o, double s, double t, double opd, double epsS,
+  double epsT, double laplacian);
+
+} // namespace flowimaging
+#endif

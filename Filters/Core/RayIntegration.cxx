@@ -1,0 +1,233 @@
+#include "RayIntegration.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace flowimaging
+{
+namespace
+{
+enum Status : std::uint8_t
+{
+  Used = 0,
+  Skipped = 1,
+  Empty = 2,
+  Collapsed = 3
+};
+
+// Pixel centres that may lie in the view-plane box [smin, smax] x [tmin, tmax]: one pixel
+// of slack on each side (the exact inside tests decide), clamped to the image before any
+// conversion to int so that huge or far-away coordinates cannot overflow.
+PixelRect PixelRange(const ImagePlane& plane, double smin, double smax, double tmin, double tmax)
+{
+  PixelRect f;
+  if (!std::isfinite(smin + smax + tmin + tmax))
+    return f;
+  const int nx = plane.GetNx(), ny = plane.GetNy();
+  auto clampIndex = [](double x, int limit) {
+    if (!(x > -1.0))
+      return -1;
+    if (x > double(limit))
+      return limit;
+    return int(x);
+  };
+  f.I0 = std::max(0, clampIndex(std::floor(plane.ColumnOf(smin)), nx));
+  f.I1 = std::min(nx, clampIndex(std::ceil(plane.ColumnOf(smax)), nx) + 1);
+  f.J0 = std::max(0, clampIndex(std::floor(plane.RowOf(tmin)), ny));
+  f.J1 = std::min(ny, clampIndex(std::ceil(plane.RowOf(tmax)), ny) + 1);
+  return f;
+}
+}
+
+RayIntegrator::RayIntegrator(
+  const ImagePlane& plane, const std::vector<Mesh>& meshes, int numberOfQuantities)
+  : Plane(plane)
+  , Meshes(meshes)
+  , Nq(numberOfQuantities)
+{
+  this->MeshOffsets.reserve(meshes.size() + 1);
+  this->MeshOffsets.push_back(0);
+  for (const Mesh& m : meshes)
+  {
+    const std::int64_t n = m.Dims[0] > 0
+      ? std::int64_t(std::max(m.Dims[0] - 1, 0)) * std::max(m.Dims[1] - 1, 0) *
+        std::max(m.Dims[2] - 1, 0)
+      : m.NumberOfCells;
+    this->MeshOffsets.push_back(this->MeshOffsets.back() + n);
+  }
+  this->TotalCells = this->MeshOffsets.back();
+  this->Footprints.assign(std::size_t(this->TotalCells), PixelRect());
+  this->Status.assign(std::size_t(this->TotalCells), Collapsed);
+}
+
+void RayIntegrator::Locate(std::int64_t g, int& mesh, std::int64_t& cell) const
+{
+  const auto it = std::upper_bound(this->MeshOffsets.begin(), this->MeshOffsets.end(), g);
+  mesh = int(it - this->MeshOffsets.begin()) - 1;
+  cell = g - this->MeshOffsets[mesh];
+}
+
+int RayIntegrator::GetCell(
+  std::int64_t g, CellKind& kind, const double* points[8], const double* values[8]) const
+{
+  int mi;
+  std::int64_t c;
+  this->Locate(g, mi, c);
+  const Mesh& m = this->Meshes[mi];
+  std::int64_t ids[8];
+  int n = 0;
+  if (m.Dims[0] > 0)
+  {
+    const std::int64_t nx = m.Dims[0], ny = m.Dims[1];
+    const std::int64_t cx = nx - 1, cy = ny - 1;
+    const std::int64_t i = c % cx, j = (c / cx) % cy, k = c / (cx * cy);
+    const std::int64_t p = i + nx * (j + ny * k);
+    const std::int64_t sj = nx, sk = nx * ny;
+    const std::int64_t hex[8] = { p, p + 1, p + 1 + sj, p + sj, p + sk, p + 1 + sk,
+      p + 1 + sj + sk, p + sj + sk };
+    std::copy(hex, hex + 8, ids);
+    kind = CellKind::Hexahedron;
+    n = 8;
+  }
+  else
+  {
+    kind = static_cast<CellKind>(m.Kinds[c]);
+    n = NumberOfVertices(kind);
+    if (n == 0 || m.Offsets[c + 1] - m.Offsets[c] != n)
+      return 0;
+    std::copy(m.Connectivity + m.Offsets[c], m.Connectivity + m.Offsets[c] + n, ids);
+  }
+  for (int k = 0; k < n; ++k)
+  {
+    if (ids[k] < 0 || ids[k] >= m.NumberOfPoints)
+      return 0;
+    points[k] = m.Points + 3 * ids[k];
+    values[k] = m.PointValues ? m.PointValues + std::size_t(this->Nq) * ids[k]
+                              : m.CellValues + std::size_t(this->Nq) * c;
+  }
+  return n;
+}
+
+void RayIntegrator::ComputeFootprints(std::int64_t begin, std::int64_t end)
+{
+  for (std::int64_t g = begin; g < end; ++g)
+  {
+    int mi;
+    std::int64_t c;
+    this->Locate(g, mi, c);
+    const Mesh& m = this->Meshes[mi];
+    if (m.CellSkip && m.CellSkip[c])
+    {
+      this->Status[g] = Skipped;
+      continue;
+    }
+    CellKind kind;
+    const double* pts[8];
+    const double* vals[8];
+    const int n = this->GetCell(g, kind, pts, vals);
+    if (n == 0)
+    {
+      this->Status[g] = Collapsed;
+      continue;
+    }
+    // Empty-space skipping: where n = n0 at every vertex the cell adds nothing.
+    bool allZero = true;
+    for (int k = 0; k < n && allZero; ++k)
+      for (int q = 0; q < this->Nq; ++q)
+        if (vals[k][q] != 0.0)
+        {
+          allZero = false;
+          break;
+        }
+    if (allZero)
+    {
+      this->Status[g] = Empty;
+      continue;
+    }
+    double smin = pts[0][0], smax = smin, tmin = pts[0][1], tmax = tmin;
+    for (int k = 1; k < n; ++k)
+    {
+      smin = std::fmin(smin, pts[k][0]);
+      smax = std::fmax(smax, pts[k][0]);
+      tmin = std::fmin(tmin, pts[k][1]);
+      tmax = std::fmax(tmax, pts[k][1]);
+    }
+    const PixelRect f = PixelRange(this->Plane, smin, smax, tmin, tmax);
+    this->Footprints[g] = f;
+    this->Status[g] = Used;
+  }
+}
+
+IntegrationCounts RayIntegrator::GetCounts() const
+{
+  IntegrationCounts counts;
+  for (const std::uint8_t s : this->Status)
+  {
+    switch (s)
+    {
+      case Used:
+        ++counts.CellsUsed;
+        break;
+      case Skipped:
+        ++counts.CellsSkipped;
+        break;
+      case Empty:
+        ++counts.CellsEmpty;
+        break;
+      default:
+        ++counts.CellsCollapsed;
+        break;
+    }
+  }
+  return counts;
+}
+
+void RayIntegrator::Partition(int count)
+{
+  this->Regions.Balance(this->Plane.GetNx(), this->Plane.GetNy(), this->Footprints, count);
+  this->Regions.Bin(this->Footprints);
+}
+
+void RayIntegrator::IntegrateRegion(int r, double* image) const
+{
+  const PixelRect& region = this->Regions.GetRegion(r);
+  const int nx = this->Plane.GetNx();
+  CellTets cell;
+  TetChord tet;
+  for (const std::int64_t* it = this->Regions.CellsBegin(r); it != this->Regions.CellsEnd(r); ++it)
+  {
+    CellKind kind;
+    const double* pts[8];
+    const double* vals[8];
+    if (this->GetCell(*it, kind, pts, vals) == 0)
+      continue;
+    if (!DecomposeCell(kind, pts, vals, this->Nq, cell))
+      continue;
+    const PixelRect& f = this->Footprints[*it];
+    const int i0 = std::max(f.I0, region.I0), i1 = std::min(f.I1, region.I1);
+    const int j0 = std::max(f.J0, region.J0), j1 = std::min(f.J1, region.J1);
+    for (int t = 0; t < cell.NumberOfTets; ++t)
+    {
+      const int* v = cell.Tets[t];
+      const double* p[4] = { cell.Points[v[0]], cell.Points[v[1]], cell.Points[v[2]],
+        cell.Points[v[3]] };
+      const double* fv[4] = { cell.Values[v[0]], cell.Values[v[1]], cell.Values[v[2]],
+        cell.Values[v[3]] };
+      tet.Setup(p, fv, this->Nq);
+      const double* box = tet.Bounds();
+      // Pixel range of this tet inside the cell's footprint and the region.
+      const PixelRect tr = PixelRange(this->Plane, box[0], box[1], box[2], box[3]);
+      const int ti0 = std::max(i0, tr.I0), ti1 = std::min(i1, tr.I1);
+      const int tj0 = std::max(j0, tr.J0), tj1 = std::min(j1, tr.J1);
+      for (int j = tj0; j < tj1; ++j)
+      {
+        const double tt = this->Plane.PixelT(j);
+        double* row = image + (std::size_t(j) * nx) * this->Nq;
+        for (int i = ti0; i < ti1; ++i)
+          tet.Sample(this->Plane.PixelS(i), tt, cell.Weights[t], row + std::size_t(i) * this->Nq);
+      }
+    }
+  }
+}
+
+} // namespace flowimaging

@@ -1,0 +1,94 @@
+// RayIntegration: exact line integrals of cell interpolants along the rays of an image,
+// region by region (physics.md sections 3 and 5). VTK-free.
+//
+// Phases, each callable on disjoint ranges from several threads:
+//   1. Footprints: every cell's pixel rectangle on the image plane; cells to skip
+//      (blanked or duplicate, or with all quantities zero: they add nothing) get none.
+//   2. Regions: RegionPartition cuts the image into regions of equal work and bins cells.
+//   3. Integration: each region integrates the chords of its cells for the rays inside it.
+//      Regions do not overlap, so threads write disjoint pixels; within a pixel the cells
+//      are summed in increasing global cell order, so the image does not depend on the
+//      number of regions or threads.
+#ifndef flowimaging_RayIntegration_h
+#define flowimaging_RayIntegration_h
+
+#include "CellChords.h"
+#include "ImagePlane.h"
+#include "RegionPartition.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace flowimaging
+{
+
+/// One block of cells, with its points already in view coordinates (ImagePlane::ToView).
+/// Either structured (Dims > 0: implicit hexahedra, point index i + nx (j + ny k), cell
+/// index i + (nx-1) (j + (ny-1) k)) or explicit (Offsets/Connectivity/Kinds).
+/// Exactly one of PointValues and CellValues is set; each holds NumberOfQuantities values
+/// per point or cell (point data: linear on each tet; cell data: constant per cell).
+struct Mesh
+{
+  const double* Points = nullptr;
+  std::int64_t NumberOfPoints = 0;
+  int Dims[3] = { 0, 0, 0 };
+  const std::int64_t* Offsets = nullptr;      // NumberOfCells + 1
+  const std::int64_t* Connectivity = nullptr; // point ids
+  const std::uint8_t* Kinds = nullptr;        // CellKind per cell
+  std::int64_t NumberOfCells = 0;
+  int NumberOfQuantities = 0;
+  const double* PointValues = nullptr;
+  const double* CellValues = nullptr;
+  const std::uint8_t* CellSkip = nullptr; // non-zero: never integrated (blanked, duplicate)
+};
+
+/// Counts of one integration.
+struct IntegrationCounts
+{
+  std::int64_t CellsUsed = 0;    // cells with a footprint (integrated)
+  std::int64_t CellsSkipped = 0; // cells marked by CellSkip
+  std::int64_t CellsEmpty = 0;   // cells whose quantities are all zero (nothing to add)
+  std::int64_t CellsCollapsed = 0; // zero-volume or unknown cells
+};
+
+class RayIntegrator
+{
+public:
+  /// `plane` and `meshes` must outlive the integrator.
+  RayIntegrator(const ImagePlane& plane, const std::vector<Mesh>& meshes, int numberOfQuantities);
+
+  std::int64_t GetNumberOfCells() const { return this->TotalCells; }
+
+  /// Phase 1 over global cells [begin, end). Thread-safe for disjoint ranges.
+  void ComputeFootprints(std::int64_t begin, std::int64_t end);
+  /// Counts gathered by ComputeFootprints (call after all ranges are done).
+  IntegrationCounts GetCounts() const;
+
+  /// Phase 2: `count` regions of equal work.
+  void Partition(int count);
+  const RegionPartition& GetPartition() const { return this->Regions; }
+
+  /// Phase 3: add the integrals of region r to `image` (Nx * Ny * NumberOfQuantities,
+  /// pixel (i, j) at (j Nx + i) NumberOfQuantities). Thread-safe for distinct regions.
+  void IntegrateRegion(int r, double* image) const;
+
+  /// Gather vertex coordinates and values of global cell g. Returns its kind and vertex
+  /// count (0 when the cell cannot be integrated).
+  int GetCell(std::int64_t g, CellKind& kind, const double* points[8],
+    const double* values[8]) const;
+
+private:
+  void Locate(std::int64_t g, int& mesh, std::int64_t& cell) const;
+
+  const ImagePlane& Plane;
+  const std::vector<Mesh>& Meshes;
+  int Nq;
+  std::vector<std::int64_t> MeshOffsets; // first global cell of each mesh
+  std::int64_t TotalCells = 0;
+  std::vector<PixelRect> Footprints;
+  std::vector<std::uint8_t> Status; // 0 used, 1 skipped, 2 empty, 3 collapsed
+  RegionPartition Regions;
+};
+
+} // namespace flowimaging
+#endif

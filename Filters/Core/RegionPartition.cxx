@@ -1,0 +1,136 @@
+#include "RegionPartition.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace flowimaging
+{
+namespace
+{
+// Summed-area table of work splatted at footprint centres: region sums in O(1).
+struct WorkTable
+{
+  int Nx, Ny;
+  std::vector<double> Sum; // (Nx + 1) x (Ny + 1)
+
+  WorkTable(int nx, int ny, const std::vector<PixelRect>& footprints)
+    : Nx(nx)
+    , Ny(ny)
+    , Sum(std::size_t(nx + 1) * (ny + 1), 0.0)
+  {
+    for (const PixelRect& f : footprints)
+    {
+      if (f.Empty())
+        continue;
+      const int ci = (f.I0 + f.I1 - 1) / 2, cj = (f.J0 + f.J1 - 1) / 2;
+      this->At(ci + 1, cj + 1) += double(f.Area()) + RegionPartition::kCellSetupCost;
+    }
+    for (int j = 1; j <= ny; ++j)
+      for (int i = 1; i <= nx; ++i)
+        this->At(i, j) += this->At(i - 1, j) + this->At(i, j - 1) - this->At(i - 1, j - 1);
+  }
+  double& At(int i, int j) { return this->Sum[std::size_t(j) * (this->Nx + 1) + i]; }
+  double Get(int i, int j) const { return this->Sum[std::size_t(j) * (this->Nx + 1) + i]; }
+  double Of(const PixelRect& r) const
+  {
+    return this->Get(r.I1, r.J1) - this->Get(r.I0, r.J1) - this->Get(r.I1, r.J0) +
+      this->Get(r.I0, r.J0);
+  }
+};
+
+void Split(const WorkTable& table, const PixelRect& rect, int count, std::vector<PixelRect>& out)
+{
+  const bool alongI = (rect.I1 - rect.I0) >= (rect.J1 - rect.J0);
+  const int lo = alongI ? rect.I0 : rect.J0, hi = alongI ? rect.I1 : rect.J1;
+  if (count <= 1 || hi - lo < 2)
+  {
+    out.push_back(rect);
+    return;
+  }
+  const int left = count / 2;
+  const double total = table.Of(rect);
+  const double target = total * left / count;
+  auto leftPart = [&](int cut) {
+    PixelRect r = rect;
+    (alongI ? r.I1 : r.J1) = cut;
+    return r;
+  };
+  // Smallest cut whose left part holds at least the target work (work is monotone in cut).
+  int a = lo + 1, b = hi - 1;
+  while (a < b)
+  {
+    const int mid = (a + b) / 2;
+    if (table.Of(leftPart(mid)) >= target)
+      b = mid;
+    else
+      a = mid + 1;
+  }
+  int cut = a;
+  // The cut before may be closer to the target.
+  if (cut > lo + 1 &&
+    std::fabs(table.Of(leftPart(cut - 1)) - target) < std::fabs(table.Of(leftPart(cut)) - target))
+    --cut;
+  PixelRect first = leftPart(cut), second = rect;
+  (alongI ? second.I0 : second.J0) = cut;
+  Split(table, first, left, out);
+  Split(table, second, count - left, out);
+}
+} // namespace
+
+void RegionPartition::Balance(int nx, int ny, const std::vector<PixelRect>& footprints, int count)
+{
+  this->Regions.clear();
+  const WorkTable table(nx, ny, footprints);
+  PixelRect whole;
+  whole.I1 = nx;
+  whole.J1 = ny;
+  Split(table, whole, std::max(1, count), this->Regions);
+}
+
+void RegionPartition::Bin(const std::vector<PixelRect>& footprints)
+{
+  const int nr = this->GetNumberOfRegions();
+  this->Offsets.assign(std::size_t(nr) + 1, 0);
+  this->Work.assign(std::size_t(nr), 0.0);
+  // Two passes: count, then fill, region by region in increasing cell order.
+  auto overlap = [](const PixelRect& a, const PixelRect& b) {
+    PixelRect r;
+    r.I0 = std::max(a.I0, b.I0);
+    r.I1 = std::min(a.I1, b.I1);
+    r.J0 = std::max(a.J0, b.J0);
+    r.J1 = std::min(a.J1, b.J1);
+    return r;
+  };
+  for (int pass = 0; pass < 2; ++pass)
+  {
+    std::vector<std::int64_t> fill;
+    if (pass == 1)
+    {
+      for (int r = 0; r < nr; ++r)
+        this->Offsets[r + 1] += this->Offsets[r];
+      this->Items.assign(std::size_t(this->Offsets[nr]), 0);
+      fill.assign(this->Offsets.begin(), this->Offsets.end() - 1);
+    }
+    for (std::size_t c = 0; c < footprints.size(); ++c)
+    {
+      const PixelRect& f = footprints[c];
+      if (f.Empty())
+        continue;
+      for (int r = 0; r < nr; ++r)
+      {
+        const PixelRect o = overlap(f, this->Regions[r]);
+        if (o.Empty())
+          continue;
+        if (pass == 0)
+        {
+          ++this->Offsets[r + 1];
+          this->Work[r] += double(o.Area()) + kCellSetupCost;
+        }
+        else
+          this->Items[fill[r]++] = std::int64_t(c);
+      }
+    }
+  }
+}
+
+} // namespace flowimaging

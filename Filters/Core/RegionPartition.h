@@ -1,0 +1,60 @@
+// RegionPartition: the paper's voxel regions. Cells are binned by their footprint on the
+// image plane into regular (rectangular) regions of the image that hold about equal work;
+// a region is the unit of work for a thread (and, later, for an MPI rank). VTK-free.
+#ifndef flowimaging_RegionPartition_h
+#define flowimaging_RegionPartition_h
+
+#include <cstdint>
+#include <vector>
+
+namespace flowimaging
+{
+
+/// Half-open rectangle of pixel indices [I0, I1) x [J0, J1).
+struct PixelRect
+{
+  int I0 = 0, I1 = 0, J0 = 0, J1 = 0;
+  bool Empty() const { return this->I1 <= this->I0 || this->J1 <= this->J0; }
+  std::int64_t Area() const
+  {
+    return this->Empty() ? 0 : std::int64_t(this->I1 - this->I0) * (this->J1 - this->J0);
+  }
+};
+
+/// Balanced regions and the cells binned into them.
+class RegionPartition
+{
+public:
+  /// Work of a cell: its footprint's pixel count plus a fixed set-up cost, in units of one
+  /// pixel sample (decomposing a hexahedron costs about as much as a dozen samples).
+  static constexpr double kCellSetupCost = 12.0;
+
+  /// Cut the nx x ny image into `count` rectangles of about equal work by recursive
+  /// bisection: each rectangle is split across its longer side where the work of the
+  /// cells whose footprint centres lie on either side is in proportion to the number of
+  /// regions each side receives. `footprints[c]` is cell c's pixel rectangle (empty for
+  /// cells not integrated).
+  void Balance(int nx, int ny, const std::vector<PixelRect>& footprints, int count);
+
+  /// Bin every cell into each region its footprint overlaps (CSR lists, cell indices in
+  /// increasing order within each region, so per-pixel sums run in the same order
+  /// whatever the number of regions).
+  void Bin(const std::vector<PixelRect>& footprints);
+
+  int GetNumberOfRegions() const { return static_cast<int>(this->Regions.size()); }
+  const PixelRect& GetRegion(int r) const { return this->Regions[r]; }
+  /// Cells of region r: [CellsBegin(r), CellsEnd(r)).
+  const std::int64_t* CellsBegin(int r) const { return this->Items.data() + this->Offsets[r]; }
+  const std::int64_t* CellsEnd(int r) const { return this->Items.data() + this->Offsets[r + 1]; }
+  /// Estimated work of region r (same units as kCellSetupCost).
+  double GetWork(int r) const { return this->Work[r]; }
+
+private:
+  std::vector<PixelRect> Regions;
+  std::vector<double> Work;
+  std::vector<std::int64_t> Offsets;
+  std::vector<std::int64_t> Items;
+};
+
+} // namespace flowimaging
+#endif

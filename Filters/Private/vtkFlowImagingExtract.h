@@ -1,0 +1,84 @@
+// vtkFlowImagingExtract: turning VTK data sets into the core's records (flowimaging::Mesh).
+// VTK-side helper of vtkFlowImagingFilter; not wrapped, not part of the public API.
+//
+// For every leaf data set: points to view coordinates, the refractive-index excess
+//   dn = K rho - K0 rho0,   K = sum_i K_i a_i (species) or K0      (physics.md section 2)
+// at points or cells, optional field-space derivatives of dn (point data only), cell
+// connectivity in core kinds (other 3-D cells through their VTK triangulation into tets),
+// and the cells to skip (vtkGhostType DUPLICATECELL or HIDDENCELL).
+#ifndef vtkFlowImagingExtract_h
+#define vtkFlowImagingExtract_h
+
+#include "ImagePlane.h"
+#include "RayIntegration.h"
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+class vtkDataSet;
+
+namespace flowimaging_vtk
+{
+
+/// Which derivatives of dn to integrate in the field, after dn itself (quantity 0).
+enum class FieldDerivatives
+{
+  None,        // quantities: dn
+  Deflection,  // quantities: dn, d(dn)/ds, d(dn)/dt
+  Laplacian    // quantities: dn, d2(dn)/ds2 + d2(dn)/dt2
+};
+
+struct ExtractSettings
+{
+  const flowimaging::ImagePlane* Plane = nullptr;
+  std::string DensityName;
+  bool DensityOnPoints = true;
+  double GladstoneDale = 2.26e-4; // K0, m^3/kg (and K when no species)
+  double ReferenceDensity = 0.0;  // rho0
+  std::vector<std::pair<std::string, double>> Species; // (mass-fraction array, K_i)
+  FieldDerivatives Derivatives = FieldDerivatives::None;
+
+  int NumberOfQuantities() const
+  {
+    return this->Derivatives == FieldDerivatives::Deflection
+      ? 3
+      : (this->Derivatives == FieldDerivatives::Laplacian ? 2 : 1);
+  }
+};
+
+/// Counts over the extracted blocks.
+struct ExtractCounts
+{
+  std::int64_t Cells3D = 0;          // 3-D cells found
+  std::int64_t CellsLowerDimension = 0; // 0-, 1-, 2-D cells (no volume, ignored)
+  std::int64_t CellsGhost = 0;       // DUPLICATECELL or HIDDENCELL (skipped)
+  std::int64_t GenericCells = 0;     // 3-D cells integrated through their triangulation
+  std::int64_t SingularGradients = 0; // points whose gradient could not be reconstructed
+};
+
+/// The core records of one block (owning storage; AsMesh() points into it).
+struct BlockRecords
+{
+  std::vector<double> Points; // view coordinates
+  std::vector<double> Values; // NumberOfQuantities per point or cell
+  std::vector<std::int64_t> Offsets;
+  std::vector<std::int64_t> Connectivity;
+  std::vector<std::uint8_t> Kinds;
+  std::vector<std::uint8_t> Skip;
+  int Dims[3] = { 0, 0, 0 };
+  bool OnPoints = true;
+  int NumberOfQuantities = 1;
+
+  flowimaging::Mesh AsMesh() const;
+};
+
+/// Extract one leaf. Returns false with `error` set for a block the filter must refuse
+/// (density missing, not numeric or not one component; non-finite density or species
+/// values; species array missing). A block without 3-D cells returns true with no cells.
+bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const ExtractSettings& settings,
+  BlockRecords& out, ExtractCounts& counts, std::string& error);
+
+} // namespace flowimaging_vtk
+#endif

@@ -1,0 +1,659 @@
+// vtkFlowImagingFilter: validate -> extract -> core -> assemble.
+//
+// Phases of RequestData:
+//   1. Validate the settings and the input (density array, 3-D cells, finite values).
+//   2. Build the image plane (view basis, centre, size) from the properties and bounds.
+//   3. Field-space derivatives on a multiblock input need neighbours across block
+//      interfaces: two layers of ghost cells are generated first (physics.md section 5),
+//      and skipped when integrating since they are marked DUPLICATECELL.
+//   4. Extract every leaf into core records (view coordinates, n - n0 and its derivatives).
+//   5. Core: footprints -> balanced regions -> exact chord integration per region, on
+//      threads (vtkSMPTools), one traversal for every quantity the mode needs.
+//   6. Optics on the (super-sampled) ray grid, average to pixels, assemble the output.
+#include "vtkFlowImagingFilter.h"
+
+#include "Derivatives.h"
+#include "ImagePlane.h"
+#include "Optics.h"
+#include "RayIntegration.h"
+#include "vtkFlowImagingExtract.h"
+
+#include <vtkCellData.h>
+#include <vtkCompositeDataIterator.h>
+#include <vtkCompositeDataSet.h>
+#include <vtkDataArray.h>
+#include <vtkDataObject.h>
+#include <vtkDataSet.h>
+#include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
+#include <vtkGhostCellsGenerator.h>
+#include <vtkImageData.h>
+#include <vtkInformation.h>
+#include <vtkInformationVector.h>
+#include <vtkIntArray.h>
+#include <vtkMath.h>
+#include <vtkNew.h>
+#include <vtkObjectFactory.h>
+#include <vtkPointData.h>
+#include <vtkSMPTools.h>
+#include <vtkSmartPointer.h>
+#include <vtkStreamingDemandDrivenPipeline.h>
+#include <vtkStringArray.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+vtkStandardNewMacro(vtkFlowImagingFilter);
+
+namespace
+{
+// Largest accepted pixel count per axis, and rays per image (after supersampling): an
+// image of 2^26 rays with 3 quantities needs about 1.6 GB of accumulators.
+constexpr int kMaxResolution = 16384;
+constexpr double kMaxRays = double(1 << 26);
+// Regions per thread when NumberOfRegions is automatic: enough for load balance.
+constexpr int kRegionsPerThread = 8;
+// Ghost layers for field-space derivatives: the Laplacian applies the gradient twice.
+constexpr int kDerivativeGhostLayers = 2;
+
+const char* ModeName(int mode)
+{
+  switch (mode)
+  {
+    case vtkFlowImagingFilter::SHADOWGRAPH:
+      return "Shadowgraph";
+    case vtkFlowImagingFilter::SCHLIEREN:
+      return "Schlieren";
+    case vtkFlowImagingFilter::INTERFEROGRAM:
+      return "Interferogram";
+    default:
+      return "Optical Path Difference";
+  }
+}
+
+struct Leaf
+{
+  vtkDataSet* Data;
+  std::string Name;
+};
+
+std::vector<Leaf> CollectLeaves(vtkDataObject* input)
+{
+  std::vector<Leaf> leaves;
+  if (auto* ds = vtkDataSet::SafeDownCast(input))
+  {
+    leaves.push_back({ ds, "input" });
+    return leaves;
+  }
+  auto* cd = vtkCompositeDataSet::SafeDownCast(input);
+  if (!cd)
+    return leaves;
+  vtkSmartPointer<vtkCompositeDataIterator> it;
+  it.TakeReference(cd->NewIterator());
+  it->SkipEmptyNodesOn();
+  for (it->InitTraversal(); !it->IsDoneWithTraversal(); it->GoToNextItem())
+  {
+    auto* ds = vtkDataSet::SafeDownCast(it->GetCurrentDataObject());
+    if (!ds)
+      continue;
+    std::string name;
+    if (it->HasCurrentMetaData() && it->GetCurrentMetaData()->Has(vtkCompositeDataSet::NAME()))
+      name = it->GetCurrentMetaData()->Get(vtkCompositeDataSet::NAME());
+    if (name.empty())
+      name = "block " + std::to_string(it->GetCurrentFlatIndex());
+    leaves.push_back({ ds, name });
+  }
+  return leaves;
+}
+
+// The default density array: a density-like name, else the active scalars, else the first
+// one-component numeric array (point data before cell data, first leaf that has one).
+bool DefaultDensity(const std::vector<Leaf>& leaves, std::string& name, bool& onPoints)
+{
+  static const char* const names[] = { "Density", "density", "rho", "RHO" };
+  for (int rule = 0; rule < 3; ++rule)
+    for (const Leaf& leaf : leaves)
+      for (int association = 0; association < 2; ++association)
+      {
+        vtkDataSetAttributes* attributes = association == 0
+          ? static_cast<vtkDataSetAttributes*>(leaf.Data->GetPointData())
+          : static_cast<vtkDataSetAttributes*>(leaf.Data->GetCellData());
+        vtkDataArray* found = nullptr;
+        if (rule == 0)
+        {
+          for (const char* candidate : names)
+            if ((found = attributes->GetArray(candidate)))
+              break;
+        }
+        else if (rule == 1)
+          found = attributes->GetScalars();
+        else
+          for (int a = 0; a < attributes->GetNumberOfArrays() && !found; ++a)
+          {
+            vtkDataArray* array = attributes->GetArray(a);
+            if (array && array->GetNumberOfComponents() == 1 &&
+              std::string(array->GetName() ? array->GetName() : "") !=
+                vtkDataSetAttributes::GhostArrayName())
+              found = array;
+          }
+        if (found && found->GetName() && found->GetNumberOfComponents() == 1)
+        {
+          name = found->GetName();
+          onPoints = association == 0;
+          return true;
+        }
+      }
+  return false;
+}
+
+void AddString(vtkFieldData* fd, const char* name, const std::string& value)
+{
+  vtkNew<vtkStringArray> a;
+  a->SetName(name);
+  a->InsertNextValue(value);
+  fd->AddArray(a);
+}
+
+void AddDoubles(vtkFieldData* fd, const char* name, const double* values, int n)
+{
+  vtkNew<vtkDoubleArray> a;
+  a->SetName(name);
+  a->SetNumberOfComponents(n);
+  a->InsertNextTuple(values);
+  fd->AddArray(a);
+}
+
+void AddDouble(vtkFieldData* fd, const char* name, double value)
+{
+  AddDoubles(fd, name, &value, 1);
+}
+
+void AddCount(vtkFieldData* fd, const char* name, double value)
+{
+  // Counts may exceed 2^31: stored as doubles (exact up to 2^53).
+  AddDouble(fd, name, value);
+}
+
+vtkSmartPointer<vtkDoubleArray> NewPointArray(const char* name, int components, vtkIdType n)
+{
+  auto a = vtkSmartPointer<vtkDoubleArray>::New();
+  a->SetName(name);
+  a->SetNumberOfComponents(components);
+  a->SetNumberOfTuples(n);
+  return a;
+}
+} // namespace
+
+struct vtkFlowImagingFilter::Internals
+{
+  std::vector<std::pair<std::string, double>> Species;
+};
+
+vtkFlowImagingFilter::vtkFlowImagingFilter()
+  : Internal(new Internals)
+{
+  this->SetNumberOfInputPorts(1);
+  this->SetNumberOfOutputPorts(1);
+}
+
+vtkFlowImagingFilter::~vtkFlowImagingFilter() = default;
+
+void vtkFlowImagingFilter::SetImageCenter(double x, double y, double z)
+{
+  if (this->ImageCenter[0] != x || this->ImageCenter[1] != y || this->ImageCenter[2] != z ||
+    this->UseInputCenter)
+  {
+    this->ImageCenter[0] = x;
+    this->ImageCenter[1] = y;
+    this->ImageCenter[2] = z;
+    this->UseInputCenter = false;
+    this->Modified();
+  }
+}
+
+void vtkFlowImagingFilter::AddSpecies(const char* array, double constant)
+{
+  this->Internal->Species.emplace_back(array ? array : "", constant);
+  this->Modified();
+}
+
+void vtkFlowImagingFilter::RemoveAllSpecies()
+{
+  if (!this->Internal->Species.empty())
+  {
+    this->Internal->Species.clear();
+    this->Modified();
+  }
+}
+
+int vtkFlowImagingFilter::GetNumberOfSpecies() const
+{
+  return static_cast<int>(this->Internal->Species.size());
+}
+
+int vtkFlowImagingFilter::FillInputPortInformation(int, vtkInformation* info)
+{
+  info->Remove(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE());
+  info->Append(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkDataSet");
+  info->Append(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkCompositeDataSet");
+  return 1;
+}
+
+int vtkFlowImagingFilter::RequestInformation(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  const int nx = std::max(1, std::min(this->Resolution[0], kMaxResolution));
+  const int ny = std::max(1, std::min(this->Resolution[1], kMaxResolution));
+  const int extent[6] = { 0, nx - 1, 0, ny - 1, 0, 0 };
+  outInfo->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), extent, 6);
+  // Spacing and origin are final here when the image size is given; a fitted size is
+  // known only from the data and is set on the output in RequestData.
+  const double w = this->ImageSize[0] > 0 ? this->ImageSize[0] : double(nx);
+  const double h = this->ImageSize[1] > 0 ? this->ImageSize[1] : double(ny);
+  const double spacing[3] = { w / nx, h / ny, 1.0 };
+  const double origin[3] = { -0.5 * w + 0.5 * spacing[0], -0.5 * h + 0.5 * spacing[1], 0.0 };
+  outInfo->Set(vtkDataObject::SPACING(), spacing, 3);
+  outInfo->Set(vtkDataObject::ORIGIN(), origin, 3);
+  vtkDataObject::SetPointDataActiveScalarInfo(outInfo, VTK_DOUBLE, 1);
+
+  // Pipeline time passes through.
+  vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
+  if (inInfo && inInfo->Has(vtkStreamingDemandDrivenPipeline::TIME_STEPS()))
+    outInfo->CopyEntry(inInfo, vtkStreamingDemandDrivenPipeline::TIME_STEPS());
+  else
+    outInfo->Remove(vtkStreamingDemandDrivenPipeline::TIME_STEPS());
+  if (inInfo && inInfo->Has(vtkStreamingDemandDrivenPipeline::TIME_RANGE()))
+    outInfo->CopyEntry(inInfo, vtkStreamingDemandDrivenPipeline::TIME_RANGE());
+  else
+    outInfo->Remove(vtkStreamingDemandDrivenPipeline::TIME_RANGE());
+  return 1;
+}
+
+int vtkFlowImagingFilter::RequestUpdateExtent(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  // Every ray may cross any cell: ask for the whole input, never the output's extent
+  // (vtkImageAlgorithm's default, which fails for non-image inputs).
+  vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
+  if (!inInfo)
+    return 1;
+  if (inInfo->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
+    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(),
+      inInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()), 6);
+  else
+    inInfo->Remove(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT());
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
+    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP(),
+      outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()));
+  return 1;
+}
+
+int vtkFlowImagingFilter::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  vtkDataObject* input = vtkDataObject::GetData(inInfo);
+  vtkImageData* output = vtkImageData::GetData(outInfo);
+  if (!output)
+  {
+    vtkErrorMacro("output is not a vtkImageData");
+    return 0;
+  }
+  output->Initialize();
+  auto fail = [&](const std::string& message) {
+    vtkErrorMacro(<< message);
+    output->Initialize();
+    return 0;
+  };
+
+  // ---- 1. Validate settings --------------------------------------------------------
+  const int nx = this->Resolution[0], ny = this->Resolution[1], k = this->Supersampling;
+  if (nx < 1 || ny < 1 || nx > kMaxResolution || ny > kMaxResolution ||
+    double(nx) * ny * k * k > kMaxRays)
+  {
+    std::ostringstream msg;
+    msg << "resolution " << nx << " x " << ny << " with supersampling " << k
+        << " is out of range: each axis must be in [1, " << kMaxResolution
+        << "] and the rays (nx ny k^2) at most " << kMaxRays;
+    return fail(msg.str());
+  }
+  if (this->ImageSize[0] < 0 || this->ImageSize[1] < 0 || !std::isfinite(this->ImageSize[0]) ||
+    !std::isfinite(this->ImageSize[1]))
+    return fail("image size must be non-negative and finite (0 = fit the input)");
+  if (!std::isfinite(this->GladstoneDaleConstant) || !std::isfinite(this->ReferenceDensity))
+    return fail("Gladstone-Dale constant and reference density must be finite");
+  flowimaging::OpticsSettings optics;
+  optics.Mode = static_cast<flowimaging::OpticalMode>(this->OpticalMode);
+  optics.Scale = static_cast<flowimaging::IntensityScale>(this->IntensityScale);
+  optics.Wavelength = this->Wavelength;
+  optics.FringeTilt = this->FringeTilt;
+  optics.HorizontalFringes = this->FringeOrientation == HORIZONTAL;
+  optics.KnifeEdgeAngle = this->KnifeEdgeAngle;
+  optics.ScreenDistance = this->ScreenDistance;
+  optics.FocalLength = this->FocalLength;
+  optics.SourceImageHeight = this->SourceImageHeight;
+  optics.CutoffHeight = this->CutoffHeight;
+  std::string error;
+  if (!optics.Validate(&error))
+    return fail(error);
+  for (const auto& species : this->Internal->Species)
+    if (species.first.empty() || !std::isfinite(species.second))
+      return fail("every species needs a mass-fraction array name and a finite K_i");
+
+  // ---- Input ------------------------------------------------------------------------
+  std::vector<Leaf> leaves = CollectLeaves(input);
+  vtkIdType totalCells = 0;
+  double bounds[6] = { VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX, VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX,
+    VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX };
+  for (const Leaf& leaf : leaves)
+  {
+    if (leaf.Data->GetNumberOfCells() == 0)
+      continue;
+    totalCells += leaf.Data->GetNumberOfCells();
+    double b[6];
+    leaf.Data->GetBounds(b);
+    for (int i = 0; i < 3; ++i)
+    {
+      bounds[2 * i] = std::min(bounds[2 * i], b[2 * i]);
+      bounds[2 * i + 1] = std::max(bounds[2 * i + 1], b[2 * i + 1]);
+    }
+  }
+  if (totalCells == 0)
+    return fail("the input is empty: it has no cells to image");
+  for (double b : bounds)
+    if (!std::isfinite(b))
+      return fail("the input has non-finite point coordinates");
+
+  std::string densityName;
+  bool onPoints = true;
+  vtkInformation* arrayInfo = this->GetInputArrayInformation(0);
+  if (arrayInfo && arrayInfo->Has(vtkDataObject::FIELD_NAME()) &&
+    arrayInfo->Get(vtkDataObject::FIELD_NAME()) &&
+    *arrayInfo->Get(vtkDataObject::FIELD_NAME()) != '\0')
+  {
+    densityName = arrayInfo->Get(vtkDataObject::FIELD_NAME());
+    const int association = arrayInfo->Has(vtkDataObject::FIELD_ASSOCIATION())
+      ? arrayInfo->Get(vtkDataObject::FIELD_ASSOCIATION())
+      : vtkDataObject::FIELD_ASSOCIATION_POINTS;
+    if (association != vtkDataObject::FIELD_ASSOCIATION_POINTS &&
+      association != vtkDataObject::FIELD_ASSOCIATION_CELLS)
+      return fail("the density array must be point data or cell data");
+    onPoints = association == vtkDataObject::FIELD_ASSOCIATION_POINTS;
+  }
+  else if (!DefaultDensity(leaves, densityName, onPoints))
+    return fail("no density array: the input has no one-component numeric point or cell array");
+
+  // ---- 2. Image plane --------------------------------------------------------------
+  double center[3] = { this->ImageCenter[0], this->ImageCenter[1], this->ImageCenter[2] };
+  if (this->UseInputCenter)
+    for (int i = 0; i < 3; ++i)
+      center[i] = 0.5 * (bounds[2 * i] + bounds[2 * i + 1]);
+  flowimaging::ImagePlane plane;
+  if (!plane.SetView(this->ViewDirection, this->ViewUp, center, &error))
+    return fail(error);
+  double width = this->ImageSize[0], height = this->ImageSize[1];
+  if (width == 0 || height == 0)
+  {
+    double fitW, fitH;
+    plane.FitBounds(bounds, &fitW, &fitH);
+    // A flat input seen edge-on has no extent across the view: give it one pixel's worth
+    // of the other axis so that the image stays well defined.
+    if (width == 0)
+      width = fitW > 0 ? fitW : (fitH > 0 ? fitH : 1.0);
+    if (height == 0)
+      height = fitH > 0 ? fitH : width;
+  }
+  if (!plane.SetImage(width, height, nx * k, ny * k, &error))
+    return fail(error);
+
+  // ---- 3. Quantities and ghosts ------------------------------------------------------
+  const bool needsDerivatives =
+    this->OpticalMode == SHADOWGRAPH || this->OpticalMode == SCHLIEREN;
+  int derivativeMethod = this->DerivativeMethod;
+  if (needsDerivatives && derivativeMethod == FIELD_SPACE && !onPoints)
+  {
+    vtkWarningMacro("density '" << densityName
+                                << "' is cell data, which has no point gradients: using "
+                                   "image-space derivatives");
+    derivativeMethod = IMAGE_SPACE;
+  }
+  const bool fieldSpace = needsDerivatives && derivativeMethod == FIELD_SPACE;
+  flowimaging_vtk::ExtractSettings settings;
+  settings.Plane = &plane;
+  settings.DensityName = densityName;
+  settings.DensityOnPoints = onPoints;
+  settings.GladstoneDale = this->GladstoneDaleConstant;
+  settings.ReferenceDensity = this->ReferenceDensity;
+  settings.Species = this->Internal->Species;
+  settings.Derivatives = !fieldSpace ? flowimaging_vtk::FieldDerivatives::None
+    : this->OpticalMode == SCHLIEREN ? flowimaging_vtk::FieldDerivatives::Deflection
+                                     : flowimaging_vtk::FieldDerivatives::Laplacian;
+
+  vtkSmartPointer<vtkDataObject> ghosted;
+  if (fieldSpace && vtkCompositeDataSet::SafeDownCast(input) && leaves.size() > 1)
+  {
+    // Gradients must see across block interfaces (physics.md section 5).
+    vtkSmartPointer<vtkDataObject> copy;
+    copy.TakeReference(input->NewInstance());
+    copy->ShallowCopy(input);
+    vtkNew<vtkGhostCellsGenerator> generator;
+    generator->SetInputData(copy);
+    generator->BuildIfRequiredOff();
+    generator->SetNumberOfGhostLayers(kDerivativeGhostLayers);
+    generator->Update();
+    ghosted = generator->GetOutputDataObject(0);
+    leaves = CollectLeaves(ghosted);
+  }
+  this->UpdateProgress(0.1);
+
+  // ---- 4. Extract --------------------------------------------------------------------
+  std::vector<flowimaging_vtk::BlockRecords> records(leaves.size());
+  std::vector<flowimaging::Mesh> meshes;
+  flowimaging_vtk::ExtractCounts counts;
+  for (std::size_t b = 0; b < leaves.size(); ++b)
+  {
+    if (!flowimaging_vtk::ExtractBlock(
+          leaves[b].Data, leaves[b].Name, settings, records[b], counts, error))
+      return fail(error);
+    meshes.push_back(records[b].AsMesh());
+  }
+  if (counts.Cells3D == 0)
+    return fail("the input has no 3-D cells (only points, lines or surfaces): a flow image "
+                "needs a volume");
+  if (counts.SingularGradients > 0)
+    vtkWarningMacro(<< counts.SingularGradients
+                    << " points have degenerate neighbourhoods; their gradient is set to zero");
+  this->UpdateProgress(0.3);
+
+  // ---- 5. Core: footprints, regions, integration -------------------------------------
+  const int nq = settings.NumberOfQuantities();
+  flowimaging::RayIntegrator integrator(plane, meshes, nq);
+  vtkSMPTools::For(0, integrator.GetNumberOfCells(),
+    [&](vtkIdType begin, vtkIdType end) { integrator.ComputeFootprints(begin, end); });
+  const flowimaging::IntegrationCounts used = integrator.GetCounts();
+  const int regions = this->NumberOfRegions > 0
+    ? this->NumberOfRegions
+    : kRegionsPerThread * std::max(1, vtkSMPTools::GetEstimatedNumberOfThreads());
+  integrator.Partition(regions);
+  const int nxs = plane.GetNx(), nys = plane.GetNy();
+  const std::size_t fineRays = std::size_t(nxs) * nys;
+  std::vector<double> sums(fineRays * nq, 0.0);
+  vtkSMPTools::For(0, integrator.GetPartition().GetNumberOfRegions(), 1,
+    [&](vtkIdType begin, vtkIdType end) {
+      for (vtkIdType r = begin; r < end; ++r)
+        integrator.IntegrateRegion(int(r), sums.data());
+    });
+  this->UpdateProgress(0.9);
+
+  // ---- 6. Optics on the ray grid, then average k x k rays per pixel ----------------
+  std::vector<double> opd(fineRays), epsS, epsT, lap, fringe, intensity(fineRays);
+  for (std::size_t p = 0; p < fineRays; ++p)
+    opd[p] = sums[p * nq];
+  if (this->OpticalMode == SCHLIEREN)
+  {
+    epsS.resize(fineRays);
+    epsT.resize(fineRays);
+    if (fieldSpace)
+      for (std::size_t p = 0; p < fineRays; ++p)
+      {
+        epsS[p] = sums[p * nq + 1];
+        epsT[p] = sums[p * nq + 2];
+      }
+    else
+      flowimaging::ImageDerivatives(nxs, nys, plane.PixelWidth(), plane.PixelHeight(),
+        opd.data(), epsS.data(), epsT.data(), nullptr);
+  }
+  if (this->OpticalMode == SHADOWGRAPH)
+  {
+    lap.resize(fineRays);
+    if (fieldSpace)
+      for (std::size_t p = 0; p < fineRays; ++p)
+        lap[p] = sums[p * nq + 1];
+    else
+      flowimaging::ImageDerivatives(nxs, nys, plane.PixelWidth(), plane.PixelHeight(),
+        opd.data(), nullptr, nullptr, lap.data());
+  }
+  if (this->OpticalMode == INTERFEROGRAM)
+    fringe.resize(fineRays);
+  sums.clear();
+  sums.shrink_to_fit();
+  for (int j = 0; j < nys; ++j)
+    for (int i = 0; i < nxs; ++i)
+    {
+      const std::size_t p = std::size_t(j) * nxs + i;
+      const double s = plane.PixelS(i), t = plane.PixelT(j);
+      if (!fringe.empty())
+        fringe[p] = flowimaging::FringeNumber(optics, s, t, opd[p]);
+      intensity[p] = flowimaging::Intensity(optics, s, t, opd[p], epsS.empty() ? 0.0 : epsS[p],
+        epsT.empty() ? 0.0 : epsT[p], lap.empty() ? 0.0 : lap[p]);
+    }
+
+  const vtkIdType numPixels = vtkIdType(nx) * ny;
+  auto average = [&](const std::vector<double>& fine, vtkDoubleArray* out, int component) {
+    const double norm = 1.0 / (double(k) * k);
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i)
+      {
+        double sum = 0.0;
+        for (int b = 0; b < k; ++b)
+          for (int a = 0; a < k; ++a)
+            sum += fine[std::size_t(j * k + b) * nxs + std::size_t(i * k + a)];
+        out->SetComponent(vtkIdType(j) * nx + i, component, sum * norm);
+      }
+  };
+
+  // ---- Assemble ----------------------------------------------------------------------
+  output->SetExtent(0, nx - 1, 0, ny - 1, 0, 0);
+  output->SetSpacing(width / nx, height / ny, 1.0);
+  output->SetOrigin(-0.5 * width + 0.5 * width / nx, -0.5 * height + 0.5 * height / ny, 0.0);
+  auto intensityArray = NewPointArray("Intensity", 1, numPixels);
+  average(intensity, intensityArray, 0);
+  auto opdArray = NewPointArray("OpticalPathDifference", 1, numPixels);
+  average(opd, opdArray, 0);
+  output->GetPointData()->SetScalars(intensityArray);
+  output->GetPointData()->AddArray(opdArray);
+  if (this->OpticalMode == SCHLIEREN)
+  {
+    auto deflection = NewPointArray("Deflection", 2, numPixels);
+    average(epsS, deflection, 0);
+    average(epsT, deflection, 1);
+    output->GetPointData()->AddArray(deflection);
+  }
+  if (this->OpticalMode == INTERFEROGRAM)
+  {
+    auto fringeArray = NewPointArray("FringeNumber", 1, numPixels);
+    average(fringe, fringeArray, 0);
+    output->GetPointData()->AddArray(fringeArray);
+  }
+  if (this->OpticalMode == SHADOWGRAPH)
+  {
+    auto lapArray = NewPointArray("LaplacianOPD", 1, numPixels);
+    average(lap, lapArray, 0);
+    output->GetPointData()->AddArray(lapArray);
+  }
+
+  // Field data: what made the image.
+  vtkFieldData* fd = output->GetFieldData();
+  AddString(fd, "OpticalMode", ModeName(this->OpticalMode));
+  AddString(fd, "IntensityScale", this->IntensityScale == PHYSICAL ? "Physical" : "Relative");
+  AddString(fd, "DensityArray", densityName + (onPoints ? " (points)" : " (cells)"));
+  AddDoubles(fd, "ViewDirection", plane.Direction(), 3);
+  AddDoubles(fd, "ViewUp", plane.Up(), 3);
+  AddDoubles(fd, "ViewRight", plane.Right(), 3);
+  AddDoubles(fd, "ImageCenter", plane.Center(), 3);
+  const double size[2] = { width, height };
+  AddDoubles(fd, "ImageSize", size, 2);
+  AddDouble(fd, "Wavelength", this->Wavelength);
+  AddDouble(fd, "GladstoneDaleConstant", this->GladstoneDaleConstant);
+  AddDouble(fd, "ReferenceDensity", this->ReferenceDensity);
+  AddDouble(fd, "NumberOfSpecies", double(this->Internal->Species.size()));
+  AddDouble(fd, "FringeTilt", this->FringeTilt);
+  AddString(fd, "FringeOrientation", this->FringeOrientation == HORIZONTAL ? "Horizontal" : "Vertical");
+  AddDouble(fd, "KnifeEdgeAngle", this->KnifeEdgeAngle);
+  if (this->IntensityScale == PHYSICAL)
+  {
+    AddDouble(fd, "ScreenDistance", this->ScreenDistance);
+    AddDouble(fd, "FocalLength", this->FocalLength);
+    AddDouble(fd, "SourceImageHeight", this->SourceImageHeight);
+    AddDouble(fd, "CutoffHeight", this->CutoffHeight);
+  }
+  AddString(fd, "IntegrationMethod", "Exact");
+  AddString(fd, "DerivativeMethod",
+    !needsDerivatives ? "None" : (fieldSpace ? "Field Space" : "Image Space"));
+  AddDouble(fd, "Supersampling", k);
+  AddCount(fd, "NumberOfRays", double(fineRays));
+  AddCount(fd, "NumberOfRegions", integrator.GetPartition().GetNumberOfRegions());
+  AddCount(fd, "NumberOfCellsUsed", double(used.CellsUsed));
+  AddCount(fd, "NumberOfCellsSkipped", double(counts.CellsGhost));
+  AddCount(fd, "NumberOfCellsEmpty", double(used.CellsEmpty));
+  AddCount(fd, "NumberOfCellsCollapsed", double(used.CellsCollapsed));
+  AddCount(fd, "NumberOfCellsLowerDimension", double(counts.CellsLowerDimension));
+  AddCount(fd, "NumberOfCellsGeneric", double(counts.GenericCells));
+
+  // Pipeline time passes through.
+  if (input->GetInformation()->Has(vtkDataObject::DATA_TIME_STEP()))
+    output->GetInformation()->Set(
+      vtkDataObject::DATA_TIME_STEP(), input->GetInformation()->Get(vtkDataObject::DATA_TIME_STEP()));
+  this->UpdateProgress(1.0);
+  return 1;
+}
+
+void vtkFlowImagingFilter::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "OpticalMode: " << ModeName(this->OpticalMode) << "\n";
+  os << indent << "ViewDirection: " << this->ViewDirection[0] << " " << this->ViewDirection[1]
+     << " " << this->ViewDirection[2] << "\n";
+  os << indent << "ViewUp: " << this->ViewUp[0] << " " << this->ViewUp[1] << " "
+     << this->ViewUp[2] << "\n";
+  os << indent << "ImageCenter: "
+     << (this->UseInputCenter ? std::string("(input bounds centre)")
+                              : std::to_string(this->ImageCenter[0]) + " " +
+           std::to_string(this->ImageCenter[1]) + " " + std::to_string(this->ImageCenter[2]))
+     << "\n";
+  os << indent << "ImageSize: " << this->ImageSize[0] << " " << this->ImageSize[1] << "\n";
+  os << indent << "Resolution: " << this->Resolution[0] << " " << this->Resolution[1] << "\n";
+  os << indent << "GladstoneDaleConstant: " << this->GladstoneDaleConstant << "\n";
+  os << indent << "ReferenceDensity: " << this->ReferenceDensity << "\n";
+  os << indent << "Species: " << this->Internal->Species.size() << "\n";
+  os << indent << "Wavelength: " << this->Wavelength << "\n";
+  os << indent << "FringeTilt: " << this->FringeTilt << "\n";
+  os << indent << "FringeOrientation: " << this->FringeOrientation << "\n";
+  os << indent << "KnifeEdgeAngle: " << this->KnifeEdgeAngle << "\n";
+  os << indent << "IntensityScale: " << this->IntensityScale << "\n";
+  os << indent << "ScreenDistance: " << this->ScreenDistance << "\n";
+  os << indent << "FocalLength: " << this->FocalLength << "\n";
+  os << indent << "SourceImageHeight: " << this->SourceImageHeight << "\n";
+  os << indent << "CutoffHeight: " << this->CutoffHeight << "\n";
+  os << indent << "IntegrationMethod: " << this->IntegrationMethod << "\n";
+  os << indent << "DerivativeMethod: " << this->DerivativeMethod << "\n";
+  os << indent << "Supersampling: " << this->Supersampling << "\n";
+  os << indent << "NumberOfRegions: " << this->NumberOfRegions << "\n";
+}

@@ -1,0 +1,303 @@
+/**
+ * @class   vtkFlowImagingFilter
+ * @brief   Computational flow imaging: synthetic shadowgraph, schlieren, interferogram
+ *          and optical-path-difference images of a 3-D density field.
+ *
+ * The filter casts one straight ray per pixel (or k x k with Supersampling) through the
+ * input along the view direction d and integrates the refractive-index excess
+ * n - n0 = K rho - K0 rho0 (Gladstone-Dale, optionally K = sum_i K_i a_i over species)
+ * exactly, cell by cell: every cell is split into tetrahedra on which the interpolant of
+ * point data is linear (cell data: constant), and the chord integral is evaluated in
+ * closed form. Shared faces, edges and vertices are counted once (see CellChords.h).
+ * Following Wu, Le & He (2002), cells are binned by their footprint on the image plane
+ * into regular regions of about equal work; the regions are integrated in parallel threads
+ * (vtkSMPTools).
+ *
+ * Input: any vtkDataSet or vtkCompositeDataSet (multiblock, partitioned, AMR) with 3-D
+ * cells: image data, rectilinear and curvilinear (structured) grids, unstructured grids of
+ * tetrahedra, hexahedra, voxels, wedges and pyramids; other 3-D cells (polyhedra,
+ * higher-order cells, ...) through their VTK triangulation. Density as point or cell data
+ * (input array 0, see SetInputArrayToProcess; when none is set, the first array named
+ * Density, density, rho or RHO, else the active scalars, else the first one-component
+ * numeric array). Cells marked DUPLICATECELL or HIDDENCELL in vtkGhostType are skipped.
+ *
+ * Output: vtkImageData of Resolution[0] x Resolution[1] x 1 points in image-plane
+ * coordinates: origin (-W/2 + W/(2 nx), -H/2 + H/(2 ny), 0), spacing (W/nx, H/ny, 1);
+ * point (i, j) is the ray of pixel (i, j). Point arrays: "Intensity" (the chosen mode),
+ * "OpticalPathDifference" (m); "Deflection" (eps_s, eps_t in rad) for schlieren,
+ * "FringeNumber" for interferograms, "LaplacianOPD" (1/m) for shadowgraphs. Field data
+ * records the mode, view, optical constants, method settings and counts.
+ *
+ * Units: lengths in the data's unit, taken as metres; K in m^3/kg with density in kg/m^3
+ * (any consistent pair works: only K rho matters).
+ *
+ * Parallel: this is the serial (one-process) filter; it uses threads through vtkSMPTools.
+ *
+ * @sa vtkFlowImagingPhantom
+ */
+#ifndef vtkFlowImagingFilter_h
+#define vtkFlowImagingFilter_h
+
+#include "vtkFlowImagingFiltersModule.h" // for export macro
+#include "vtkImageAlgorithm.h"
+
+#include <memory> // for std::unique_ptr
+
+class FLOWIMAGINGFILTERS_EXPORT vtkFlowImagingFilter : public vtkImageAlgorithm
+{
+public:
+  static vtkFlowImagingFilter* New();
+  vtkTypeMacro(vtkFlowImagingFilter, vtkImageAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  enum OpticalModes
+  {
+    SHADOWGRAPH = 0,
+    SCHLIEREN = 1,
+    INTERFEROGRAM = 2,
+    OPTICAL_PATH_DIFFERENCE = 3
+  };
+  enum IntensityScales
+  {
+    RELATIVE = 0,
+    PHYSICAL = 1
+  };
+  enum FringeOrientations
+  {
+    VERTICAL = 0,
+    HORIZONTAL = 1
+  };
+  enum IntegrationMethods
+  {
+    EXACT = 0
+  };
+  enum DerivativeMethods
+  {
+    IMAGE_SPACE = 0,
+    FIELD_SPACE = 1
+  };
+
+  ///@{
+  /**
+   * Which image to make. Default SCHLIEREN.
+   * SHADOWGRAPH: Laplacian of the OPD (eq. 2.1); SCHLIEREN: knife-edge deflection
+   * (eqs. 2.2-2.3); INTERFEROGRAM: cos^2(pi F) (eqs. 2.4-2.9); OPTICAL_PATH_DIFFERENCE:
+   * the OPD itself, m.
+   */
+  vtkSetClampMacro(OpticalMode, int, SHADOWGRAPH, OPTICAL_PATH_DIFFERENCE);
+  vtkGetMacro(OpticalMode, int);
+  ///@}
+
+  ///@{
+  /**
+   * View direction d (the camera's direction of projection; need not be normalised).
+   * Default (0, 0, -1). Must be non-zero and finite.
+   */
+  vtkSetVector3Macro(ViewDirection, double);
+  vtkGetVector3Macro(ViewDirection, double);
+  ///@}
+
+  ///@{
+  /**
+   * View up, made orthogonal to d (screen t axis). Default (0, 1, 0). Must not be
+   * parallel to the view direction.
+   */
+  vtkSetVector3Macro(ViewUp, double);
+  vtkGetVector3Macro(ViewUp, double);
+  ///@}
+
+  ///@{
+  /**
+   * Image centre c (world coordinates). Default: the centre of the input's bounds, used
+   * until SetImageCenter is called; UseInputCenterOn() returns to that default.
+   */
+  virtual void SetImageCenter(double x, double y, double z);
+  virtual void SetImageCenter(const double c[3]) { this->SetImageCenter(c[0], c[1], c[2]); }
+  vtkGetVector3Macro(ImageCenter, double);
+  vtkSetMacro(UseInputCenter, bool);
+  vtkGetMacro(UseInputCenter, bool);
+  vtkBooleanMacro(UseInputCenter, bool);
+  ///@}
+
+  ///@{
+  /**
+   * Physical image size (W, H), same length unit as the data. Default (0, 0): fit the
+   * projection of the input's bounding box (centred on the image centre). A zero
+   * component alone is fitted; negative values are an error.
+   */
+  vtkSetVector2Macro(ImageSize, double);
+  vtkGetVector2Macro(ImageSize, double);
+  ///@}
+
+  ///@{
+  /**
+   * Number of pixels (rays) nx, ny. Default (512, 512). Each in [1, 16384], and
+   * nx ny Supersampling^2 <= 2^26 rays; other values are refused before any allocation.
+   */
+  vtkSetVector2Macro(Resolution, int);
+  vtkGetVector2Macro(Resolution, int);
+  ///@}
+
+  ///@{
+  /**
+   * Gladstone-Dale constant K0 of the gas, m^3/kg (n - 1 = K rho). Default 2.26e-4 (air
+   * near 633 nm). It is K wherever no species are given, and always defines the ambient
+   * index n0 = 1 + K0 rho0.
+   */
+  vtkSetMacro(GladstoneDaleConstant, double);
+  vtkGetMacro(GladstoneDaleConstant, double);
+  ///@}
+
+  ///@{
+  /** Reference (ambient) density rho0, same unit as the density array. Default 0. */
+  vtkSetMacro(ReferenceDensity, double);
+  vtkGetMacro(ReferenceDensity, double);
+  ///@}
+
+  ///@{
+  /**
+   * Species mixture (eq. 2.8): K = sum_i K_i a_i, with a_i the mass-fraction array named
+   * `array` (same association as the density) and K_i in m^3/kg. Default: no species.
+   */
+  void AddSpecies(const char* massFractionArray, double gladstoneDaleConstant);
+  void RemoveAllSpecies();
+  int GetNumberOfSpecies() const;
+  ///@}
+
+  ///@{
+  /** Wavelength lambda, m. Default 632.8e-9 (HeNe). Must be positive (interferogram). */
+  vtkSetMacro(Wavelength, double);
+  vtkGetMacro(Wavelength, double);
+  ///@}
+
+  ///@{
+  /**
+   * Interferometer plate angle epsilon, rad. Default 0 (infinite-fringe); non-zero adds
+   * reference fringes 2 epsilon s / lambda (vertical) or 2 epsilon t / lambda (horizontal).
+   */
+  vtkSetMacro(FringeTilt, double);
+  vtkGetMacro(FringeTilt, double);
+  vtkSetClampMacro(FringeOrientation, int, VERTICAL, HORIZONTAL);
+  vtkGetMacro(FringeOrientation, int);
+  ///@}
+
+  ///@{
+  /**
+   * Knife-edge angle theta, degrees. Default 0: vertical edge, sensitive to d/ds (eq. 2.2);
+   * 90: horizontal edge, d/dt (eq. 2.3). The schlieren image is
+   * eps_theta = cos(theta) eps_s + sin(theta) eps_t.
+   */
+  vtkSetMacro(KnifeEdgeAngle, double);
+  vtkGetMacro(KnifeEdgeAngle, double);
+  ///@}
+
+  ///@{
+  /**
+   * RELATIVE (default): the paper's proportional integrals (schlieren eps_theta in rad,
+   * shadowgraph lap OPD in 1/m). PHYSICAL: the optical-system models of physics.md
+   * section 4 (I/I0). Interferograms and OPD images are the same in both.
+   */
+  vtkSetClampMacro(IntensityScale, int, RELATIVE, PHYSICAL);
+  vtkGetMacro(IntensityScale, int);
+  ///@}
+
+  ///@{
+  /** Screen distance L behind the object, m (shadowgraph, physical). Default 1. > 0. */
+  vtkSetMacro(ScreenDistance, double);
+  vtkGetMacro(ScreenDistance, double);
+  ///@}
+
+  ///@{
+  /**
+   * Schlieren optics (physical scale), m: focal length f of the schlieren head (default 1),
+   * source image height h at the knife edge (default 2e-3) and the height a of it left
+   * uncut (default 1e-3, half cut-off). I/I0 = clamp(1 + f eps_theta / a, 0, h / a).
+   * All > 0 and a <= h.
+   */
+  vtkSetMacro(FocalLength, double);
+  vtkGetMacro(FocalLength, double);
+  vtkSetMacro(SourceImageHeight, double);
+  vtkGetMacro(SourceImageHeight, double);
+  vtkSetMacro(CutoffHeight, double);
+  vtkGetMacro(CutoffHeight, double);
+  ///@}
+
+  ///@{
+  /** EXACT (default, and the only method so far): exact chord integration per cell. */
+  vtkSetClampMacro(IntegrationMethod, int, EXACT, EXACT);
+  vtkGetMacro(IntegrationMethod, int);
+  ///@}
+
+  ///@{
+  /**
+   * How deflections and the Laplacian are obtained. FIELD_SPACE (default; measured most
+   * accurate, see Testing/Benchmarks): point gradients of n reconstructed in the field
+   * (structured differences with the chain rule, least squares on unstructured grids,
+   * across block interfaces through two layers of ghost cells) and integrated exactly
+   * along the rays. IMAGE_SPACE: differences of the OPD image. Cell data has no point
+   * gradients: FIELD_SPACE then falls back to IMAGE_SPACE with a warning, and the field
+   * data records the method used.
+   */
+  vtkSetClampMacro(DerivativeMethod, int, IMAGE_SPACE, FIELD_SPACE);
+  vtkGetMacro(DerivativeMethod, int);
+  ///@}
+
+  ///@{
+  /**
+   * k: k x k rays per pixel, spread over its area; every output array is their average
+   * (the detector averages intensity). Default 1, range [1, 16].
+   */
+  vtkSetClampMacro(Supersampling, int, 1, 16);
+  vtkGetMacro(Supersampling, int);
+  ///@}
+
+  ///@{
+  /**
+   * Number of image regions (the paper's voxel regions), the unit of work for threads.
+   * Default 0: automatic (8 per thread). The image does not depend on it.
+   */
+  vtkSetClampMacro(NumberOfRegions, int, 0, 65536);
+  vtkGetMacro(NumberOfRegions, int);
+  ///@}
+
+protected:
+  vtkFlowImagingFilter();
+  ~vtkFlowImagingFilter() override;
+
+  int FillInputPortInformation(int port, vtkInformation* info) override;
+  int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+  int RequestUpdateExtent(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
+  int OpticalMode = SCHLIEREN;
+  double ViewDirection[3] = { 0.0, 0.0, -1.0 };
+  double ViewUp[3] = { 0.0, 1.0, 0.0 };
+  double ImageCenter[3] = { 0.0, 0.0, 0.0 };
+  bool UseInputCenter = true;
+  double ImageSize[2] = { 0.0, 0.0 };
+  int Resolution[2] = { 512, 512 };
+  double GladstoneDaleConstant = 2.26e-4;
+  double ReferenceDensity = 0.0;
+  double Wavelength = 632.8e-9;
+  double FringeTilt = 0.0;
+  int FringeOrientation = VERTICAL;
+  double KnifeEdgeAngle = 0.0;
+  int IntensityScale = RELATIVE;
+  double ScreenDistance = 1.0;
+  double FocalLength = 1.0;
+  double SourceImageHeight = 2e-3;
+  double CutoffHeight = 1e-3;
+  int IntegrationMethod = EXACT;
+  int DerivativeMethod = FIELD_SPACE;
+  int Supersampling = 1;
+  int NumberOfRegions = 0;
+
+private:
+  vtkFlowImagingFilter(const vtkFlowImagingFilter&) = delete;
+  void operator=(const vtkFlowImagingFilter&) = delete;
+
+  struct Internals;
+  std::unique_ptr<Internals> Internal;
+};
+
+#endif

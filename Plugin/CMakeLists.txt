@@ -1,0 +1,7 @@
+paraview_add_plugin(FlowImaging
+  VERSION           "${PROJECT_VERSION}"
+  MODULES           FlowImaging::Filters
+  MODULE_FILES      "${CMAKE_CURRENT_SOURCE_DIR}/../Filters/vtk.module"
+  SERVER_MANAGER_XML
+    "${CMAKE_CURRENT_SOURCE_DIR}/../ServerManager/FlowImagingFilter.xml"
+    "${CMAKE_CURRENT_SOURCE_DIR}/../ServerManager/FlowImagingPhantom.xml")

@@ -1,0 +1,379 @@
+<ServerManagerConfiguration>
+  <ProxyGroup name="filters">
+    <SourceProxy name="ComputationalFlowImaging" class="vtkFlowImagingFilter"
+                 label="Computational Flow Imaging">
+      <Documentation
+        short_help="Synthetic shadowgraph, schlieren and interferogram of a 3-D density field."
+        long_help="Casts parallel straight rays through the data along the view direction and integrates the refractive-index excess n - n0 = K rho - K0 rho0 exactly, cell by cell, to make the image a shadowgraph, schlieren system or interferometer would record (Wu, Le and He 2002).">
+        Computational Flow Imaging renders the optical path difference (OPD) of every ray of a
+        parallel beam through a 3-D CFD solution, and from it a shadowgraph (Laplacian of the
+        OPD), a schlieren image (knife-edge component of the ray deflection) or an
+        interferogram (cos^2 of the fringe number). Input: any 3-D data set or multiblock
+        (structured, rectilinear, image, unstructured) with density as point or cell data.
+        Output: a 2-D image in image-plane coordinates (origin at the image centre), with
+        the arrays Intensity and OpticalPathDifference (m), plus Deflection (rad) for
+        schlieren, FringeNumber for interferograms and LaplacianOPD (1/m) for shadowgraphs.
+        Lengths are taken in metres, K in m^3/kg.
+      </Documentation>
+
+      <InputProperty name="Input" command="SetInputConnection">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources" />
+          <Group name="filters" />
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type" composite_data_supported="1">
+          <DataType value="vtkDataSet" />
+          <DataType value="vtkCompositeDataSet" />
+        </DataTypeDomain>
+        <InputArrayDomain name="input_array" attribute_type="any" number_of_components="1" />
+        <Documentation>A 3-D data set or composite data set carrying density.</Documentation>
+      </InputProperty>
+
+      <StringVectorProperty name="DensityArray" label="Density"
+                            command="SetInputArrayToProcess"
+                            number_of_elements="5" element_types="0 0 0 0 2"
+                            default_values="Density">
+        <ArrayListDomain name="array_list" attribute_type="Scalars" input_domain_name="input_array">
+          <RequiredProperties>
+            <Property name="Input" function="Input" />
+          </RequiredProperties>
+        </ArrayListDomain>
+        <Documentation>
+          Density rho (point or cell data, one component; same unit as Reference Density).
+          Defaults to the array named Density when there is one, else the active scalars.
+        </Documentation>
+      </StringVectorProperty>
+
+      <IntVectorProperty name="OpticalMode" label="Optical Mode" command="SetOpticalMode"
+                         number_of_elements="1" default_values="1">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Shadowgraph" />
+          <Entry value="1" text="Schlieren" />
+          <Entry value="2" text="Interferogram" />
+          <Entry value="3" text="Optical Path Difference" />
+        </EnumerationDomain>
+        <Documentation>
+          Shadowgraph: Laplacian of the OPD (eq. 2.1). Schlieren: deflection across the knife
+          edge (eqs. 2.2-2.3). Interferogram: cos^2(pi F), F the fringe number (eqs. 2.4-2.9).
+          Optical Path Difference: the OPD itself, in metres.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="IntensityScale" label="Intensity Scale" command="SetIntensityScale"
+                         number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Relative" />
+          <Entry value="1" text="Physical" />
+        </EnumerationDomain>
+        <Documentation>
+          Relative: the paper's proportional integrals (schlieren: deflection in rad;
+          shadowgraph: Laplacian of the OPD in 1/m). Physical: I/I0 of the optical system
+          (schlieren: clamp(1 + f eps / a, 0, h / a); shadowgraph: 1 - L lap OPD).
+          Interferograms and OPD images are the same in both.
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="ViewDirection" label="View Direction" command="SetViewDirection"
+                            number_of_elements="3" default_values="0 0 -1">
+        <DoubleRangeDomain name="range" />
+        <Documentation>
+          Direction d the camera looks along (ParaView's camera direction of projection);
+          rays are parallel to it. Need not be normalised; must be non-zero.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="ViewUp" label="View Up" command="SetViewUp"
+                            number_of_elements="3" default_values="0 1 0">
+        <DoubleRangeDomain name="range" />
+        <Documentation>
+          Up direction of the image (its t axis), made orthogonal to the view direction.
+          Must not be parallel to it.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="ImageCenter" label="Image Center" command="SetImageCenter"
+                            number_of_elements="3" default_values="0 0 0">
+        <BoundsDomain name="range" mode="normal" default_mode="mid">
+          <RequiredProperties>
+            <Property name="Input" function="Input" />
+          </RequiredProperties>
+        </BoundsDomain>
+        <Documentation>
+          Centre c of the image (world coordinates). Defaults to the centre of the input's
+          bounds. Image coordinates are s = (x - c).u, t = (x - c).v.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="ImageSize" label="Image Size" command="SetImageSize"
+                            number_of_elements="2" default_values="0 0">
+        <DoubleRangeDomain name="range" min="0 0" />
+        <Documentation>
+          Physical width and height (W, H) of the image, in the data's length unit.
+          0 fits the projection of the input's bounding box.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <IntVectorProperty name="Resolution" label="Resolution" command="SetResolution"
+                         number_of_elements="2" default_values="512 512">
+        <IntRangeDomain name="range" min="1 1" max="16384 16384" />
+        <Documentation>
+          Pixels (rays) across and up the image, each 1 to 16384; at most 2^26 rays in all
+          (with supersampling).
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="GladstoneDaleConstant" label="Gladstone-Dale Constant (m^3/kg)"
+                            command="SetGladstoneDaleConstant"
+                            number_of_elements="1" default_values="2.26e-4">
+        <DoubleRangeDomain name="range" />
+        <Documentation>
+          K of the gas in n - 1 = K rho, m^3/kg (air near 633 nm: 2.26e-4). It is K where no
+          species are given, and defines the ambient index n0 = 1 + K rho0.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="ReferenceDensity" label="Reference Density"
+                            command="SetReferenceDensity"
+                            number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" />
+        <Documentation>
+          Ambient density rho0 of the undisturbed gas (same unit as the density array);
+          the images show n - n0 with n0 = 1 + K rho0.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <StringVectorProperty name="Species" label="Species (mass fraction, K_i m^3/kg)"
+                            command="AddSpecies" clean_command="RemoveAllSpecies"
+                            repeat_command="1" number_of_elements_per_command="2"
+                            element_types="2 1" number_of_elements="0"
+                            panel_visibility="advanced">
+        <Documentation>
+          Gas mixture (eq. 2.8): pairs of a mass-fraction array a_i (same association as
+          the density) and its Gladstone-Dale constant K_i in m^3/kg; then K = sum K_i a_i.
+          Empty: a single gas of constant K.
+        </Documentation>
+      </StringVectorProperty>
+
+      <DoubleVectorProperty name="Wavelength" label="Wavelength (m)" command="SetWavelength"
+                            number_of_elements="1" default_values="632.8e-9">
+        <DoubleRangeDomain name="range" min="1e-12" />
+        <Documentation>Wavelength lambda of the light, m (HeNe laser: 632.8e-9).</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="OpticalMode" value="2" />
+        </Hints>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="FringeTilt" label="Fringe Tilt (rad)" command="SetFringeTilt"
+                            number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" />
+        <Documentation>
+          Angle epsilon between the interferometer plates, rad. 0: infinite-fringe
+          interferogram; otherwise reference fringes 2 epsilon s / lambda are added.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="OpticalMode" value="2" />
+        </Hints>
+      </DoubleVectorProperty>
+
+      <IntVectorProperty name="FringeOrientation" label="Fringe Orientation"
+                         command="SetFringeOrientation"
+                         number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Vertical" />
+          <Entry value="1" text="Horizontal" />
+        </EnumerationDomain>
+        <Documentation>
+          Vertical reference fringes (2 epsilon s) or horizontal ones (2 epsilon t).
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="OpticalMode" value="2" />
+        </Hints>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="KnifeEdgeAngle" label="Knife-Edge Angle (deg)"
+                            command="SetKnifeEdgeAngle"
+                            number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="-360" max="360" />
+        <Documentation>
+          Angle theta of the knife edge, degrees: 0 is a vertical edge (sensitive to d/ds),
+          90 a horizontal one (d/dt); the image shows cos(theta) eps_s + sin(theta) eps_t.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="OpticalMode" value="1" />
+        </Hints>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="ScreenDistance" label="Screen Distance (m)"
+                            command="SetScreenDistance"
+                            number_of_elements="1" default_values="1.0">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>
+          Distance L of the shadowgraph screen behind the object, m (physical scale:
+          I/I0 = 1 - L lap OPD, valid while |L lap OPD| is small).
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="CompositeDecorator">
+            <Expression type="and">
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="OpticalMode" value="0" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="IntensityScale" value="1" />
+            </Expression>
+          </PropertyWidgetDecorator>
+        </Hints>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="FocalLength" label="Focal Length (m)" command="SetFocalLength"
+                            number_of_elements="1" default_values="1.0">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>Focal length f of the schlieren head, m (physical scale).</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="CompositeDecorator">
+            <Expression type="and">
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="OpticalMode" value="1" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="IntensityScale" value="1" />
+            </Expression>
+          </PropertyWidgetDecorator>
+        </Hints>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="SourceImageHeight" label="Source Image Height (m)"
+                            command="SetSourceImageHeight"
+                            number_of_elements="1" default_values="2e-3">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>Height h of the light-source image at the knife edge, m (physical scale).</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="CompositeDecorator">
+            <Expression type="and">
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="OpticalMode" value="1" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="IntensityScale" value="1" />
+            </Expression>
+          </PropertyWidgetDecorator>
+        </Hints>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="CutoffHeight" label="Uncut Height (m)" command="SetCutoffHeight"
+                            number_of_elements="1" default_values="1e-3">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>
+          Height a of the source image left uncut by the knife edge, m (physical scale;
+          0 &lt; a &lt;= h). I/I0 = clamp(1 + f eps / a, 0, h / a).
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="CompositeDecorator">
+            <Expression type="and">
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="OpticalMode" value="1" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="IntensityScale" value="1" />
+            </Expression>
+          </PropertyWidgetDecorator>
+        </Hints>
+      </DoubleVectorProperty>
+
+      <IntVectorProperty name="IntegrationMethod" label="Integration Method"
+                         command="SetIntegrationMethod"
+                         number_of_elements="1" default_values="0"
+                         panel_visibility="advanced">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Exact" />
+        </EnumerationDomain>
+        <Documentation>
+          Exact: the chord of every ray through every cell and the exact integral of the
+          cell's interpolant over it (linear on tetrahedra for point data, constant for
+          cell data).
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="DerivativeMethod" label="Derivative Method"
+                         command="SetDerivativeMethod"
+                         number_of_elements="1" default_values="1"
+                         panel_visibility="advanced">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Image Space" />
+          <Entry value="1" text="Field Space" />
+        </EnumerationDomain>
+        <Documentation>
+          How deflection and Laplacian are obtained. Field Space (default, measured the more
+          accurate): 3-D point gradients of n integrated along the rays, with ghost cells
+          across block interfaces. Image Space: differences of the OPD image (cheaper; its
+          second differences amplify the kinks of a piecewise-linear field when pixels are
+          finer than the cells). Cell data always uses Image Space.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="CompositeDecorator">
+            <Expression type="or">
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="OpticalMode" value="0" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="OpticalMode" value="1" />
+            </Expression>
+          </PropertyWidgetDecorator>
+        </Hints>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="Supersampling" label="Supersampling" command="SetSupersampling"
+                         number_of_elements="1" default_values="1"
+                         panel_visibility="advanced">
+        <IntRangeDomain name="range" min="1" max="16" />
+        <Documentation>
+          k: k x k rays per pixel, spread over its area and averaged (anti-aliasing, e.g.
+          of fine fringes).
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="NumberOfRegions" label="Number Of Regions"
+                         command="SetNumberOfRegions"
+                         number_of_elements="1" default_values="0"
+                         panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" max="65536" />
+        <Documentation>
+          Image regions of equal work (the paper's voxel regions) that threads integrate;
+          0 = automatic (8 per thread). The image does not depend on it.
+        </Documentation>
+      </IntVectorProperty>
+
+      <PropertyGroup label="Optics">
+        <Property name="DensityArray" />
+        <Property name="OpticalMode" />
+        <Property name="IntensityScale" />
+        <Property name="GladstoneDaleConstant" />
+        <Property name="ReferenceDensity" />
+        <Property name="Species" />
+        <Property name="Wavelength" />
+        <Property name="FringeTilt" />
+        <Property name="FringeOrientation" />
+        <Property name="KnifeEdgeAngle" />
+        <Property name="ScreenDistance" />
+        <Property name="FocalLength" />
+        <Property name="SourceImageHeight" />
+        <Property name="CutoffHeight" />
+      </PropertyGroup>
+      <PropertyGroup label="View">
+        <Property name="ViewDirection" />
+        <Property name="ViewUp" />
+        <Property name="ImageCenter" />
+        <Property name="ImageSize" />
+        <Property name="Resolution" />
+      </PropertyGroup>
+      <PropertyGroup label="Accuracy">
+        <Property name="IntegrationMethod" />
+        <Property name="DerivativeMethod" />
+        <Property name="Supersampling" />
+        <Property name="NumberOfRegions" />
+      </PropertyGroup>
+
+      <Hints>
+        <ShowInMenu category="Flow Imaging" />
+      </Hints>
+    </SourceProxy>
+  </ProxyGroup>
+</ServerManagerConfiguration>
