@@ -36,8 +36,7 @@ paraview_plugin_build(
   RUNTIME_DESTINATION   "${CMAKE_INSTALL_BINDIR}"
   LIBRARY_DESTINATION   "lib"
   LIBRARY_SUBDIRECTORY  "paraview-plugins"
-  PLUGINS_FILE_NAME     "flowimaging.plugins.xml"
-  AUTOLOAD              FlowImaging)
+  PLUGINS_FILE_NAME     "flowimaging.plugins.xml")
 
 if (FLOWIMAGING_BUILD_TESTING)
   include(CTest)

@@ -204,8 +204,9 @@ vtkFlowImagingFilter::~vtkFlowImagingFilter() = default;
 
 void vtkFlowImagingFilter::SetImageCenter(double x, double y, double z)
 {
-  if (this->ImageCenter[0] != x || this->ImageCenter[1] != y || this->ImageCenter[2] != z ||
-    this->UseInputCenter)
+  // Only a new value turns UseInputCenter off: ParaView pushes the (unchanged) initial
+  // value when a proxy is first updated, which must keep the input-centred default.
+  if (this->ImageCenter[0] != x || this->ImageCenter[1] != y || this->ImageCenter[2] != z)
   {
     this->ImageCenter[0] = x;
     this->ImageCenter[1] = y;
@@ -386,6 +387,21 @@ int vtkFlowImagingFilter::RequestData(
       association != vtkDataObject::FIELD_ASSOCIATION_CELLS)
       return fail("the density array must be point data or cell data");
     onPoints = association == vtkDataObject::FIELD_ASSOCIATION_POINTS;
+    // A selection made before the input's arrays were known may carry the wrong
+    // association: when the name exists only with the other one, use that.
+    auto hasArray = [&](bool points) {
+      for (const Leaf& leaf : leaves)
+      {
+        vtkDataSetAttributes* a = points
+          ? static_cast<vtkDataSetAttributes*>(leaf.Data->GetPointData())
+          : static_cast<vtkDataSetAttributes*>(leaf.Data->GetCellData());
+        if (a->GetAbstractArray(densityName.c_str()))
+          return true;
+      }
+      return false;
+    };
+    if (!hasArray(onPoints) && hasArray(!onPoints))
+      onPoints = !onPoints;
   }
   else if (!DefaultDensity(leaves, densityName, onPoints))
     return fail("no density array: the input has no one-component numeric point or cell array");

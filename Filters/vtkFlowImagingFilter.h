@@ -108,8 +108,10 @@ public:
 
   ///@{
   /**
-   * Image centre c (world coordinates). Default: the centre of the input's bounds, used
-   * until SetImageCenter is called; UseInputCenterOn() returns to that default.
+   * Image centre c (world coordinates). By default (UseInputCenter on) the centre of the
+   * input's bounds is used instead. SetImageCenter with a value different from the
+   * current one (initially 0, 0, 0) turns UseInputCenter off; to centre on the origin
+   * explicitly, turn UseInputCenter off.
    */
   virtual void SetImageCenter(double x, double y, double z);
   virtual void SetImageCenter(const double c[3]) { this->SetImageCenter(c[0], c[1], c[2]); }

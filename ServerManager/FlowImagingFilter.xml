@@ -29,7 +29,7 @@
         <Documentation>A 3-D data set or composite data set carrying density.</Documentation>
       </InputProperty>
 
-      <StringVectorProperty name="DensityArray" label="Density"
+      <StringVectorProperty name="DensityArray" label="Density Array"
                             command="SetInputArrayToProcess"
                             number_of_elements="5" element_types="0 0 0 0 2"
                             default_values="Density">
@@ -91,17 +91,27 @@
         </Documentation>
       </DoubleVectorProperty>
 
+      <IntVectorProperty name="UseInputCenter" label="Use Input Center"
+                         command="SetUseInputCenter"
+                         number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Centre the image on the centre of the input's bounds (default). Setting Image
+          Center turns this off.
+        </Documentation>
+      </IntVectorProperty>
+
       <DoubleVectorProperty name="ImageCenter" label="Image Center" command="SetImageCenter"
                             number_of_elements="3" default_values="0 0 0">
-        <BoundsDomain name="range" mode="normal" default_mode="mid">
-          <RequiredProperties>
-            <Property name="Input" function="Input" />
-          </RequiredProperties>
-        </BoundsDomain>
+        <DoubleRangeDomain name="range" />
         <Documentation>
-          Centre c of the image (world coordinates). Defaults to the centre of the input's
-          bounds. Image coordinates are s = (x - c).u, t = (x - c).v.
+          Centre c of the image (world coordinates); image coordinates are s = (x - c).u,
+          t = (x - c).v. Used when Use Input Center is off; setting a new value turns it off.
         </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="UseInputCenter" value="0" />
+        </Hints>
       </DoubleVectorProperty>
 
       <DoubleVectorProperty name="ImageSize" label="Image Size" command="SetImageSize"
@@ -122,7 +132,7 @@
         </Documentation>
       </IntVectorProperty>
 
-      <DoubleVectorProperty name="GladstoneDaleConstant" label="Gladstone-Dale Constant (m^3/kg)"
+      <DoubleVectorProperty name="GladstoneDaleConstant" label="Gladstone-Dale Constant"
                             command="SetGladstoneDaleConstant"
                             number_of_elements="1" default_values="2.26e-4">
         <DoubleRangeDomain name="range" />
@@ -142,7 +152,7 @@
         </Documentation>
       </DoubleVectorProperty>
 
-      <StringVectorProperty name="Species" label="Species (mass fraction, K_i m^3/kg)"
+      <StringVectorProperty name="Species" label="Species"
                             command="AddSpecies" clean_command="RemoveAllSpecies"
                             repeat_command="1" number_of_elements_per_command="2"
                             element_types="2 1" number_of_elements="0"
@@ -154,7 +164,7 @@
         </Documentation>
       </StringVectorProperty>
 
-      <DoubleVectorProperty name="Wavelength" label="Wavelength (m)" command="SetWavelength"
+      <DoubleVectorProperty name="Wavelength" label="Wavelength" command="SetWavelength"
                             number_of_elements="1" default_values="632.8e-9">
         <DoubleRangeDomain name="range" min="1e-12" />
         <Documentation>Wavelength lambda of the light, m (HeNe laser: 632.8e-9).</Documentation>
@@ -164,7 +174,7 @@
         </Hints>
       </DoubleVectorProperty>
 
-      <DoubleVectorProperty name="FringeTilt" label="Fringe Tilt (rad)" command="SetFringeTilt"
+      <DoubleVectorProperty name="FringeTilt" label="Fringe Tilt" command="SetFringeTilt"
                             number_of_elements="1" default_values="0">
         <DoubleRangeDomain name="range" />
         <Documentation>
@@ -193,7 +203,7 @@
         </Hints>
       </IntVectorProperty>
 
-      <DoubleVectorProperty name="KnifeEdgeAngle" label="Knife-Edge Angle (deg)"
+      <DoubleVectorProperty name="KnifeEdgeAngle" label="Knife-Edge Angle"
                             command="SetKnifeEdgeAngle"
                             number_of_elements="1" default_values="0">
         <DoubleRangeDomain name="range" min="-360" max="360" />
@@ -207,7 +217,7 @@
         </Hints>
       </DoubleVectorProperty>
 
-      <DoubleVectorProperty name="ScreenDistance" label="Screen Distance (m)"
+      <DoubleVectorProperty name="ScreenDistance" label="Screen Distance"
                             command="SetScreenDistance"
                             number_of_elements="1" default_values="1.0">
         <DoubleRangeDomain name="range" min="0" />
@@ -227,7 +237,7 @@
         </Hints>
       </DoubleVectorProperty>
 
-      <DoubleVectorProperty name="FocalLength" label="Focal Length (m)" command="SetFocalLength"
+      <DoubleVectorProperty name="FocalLength" label="Focal Length" command="SetFocalLength"
                             number_of_elements="1" default_values="1.0">
         <DoubleRangeDomain name="range" min="0" />
         <Documentation>Focal length f of the schlieren head, m (physical scale).</Documentation>
@@ -243,7 +253,7 @@
         </Hints>
       </DoubleVectorProperty>
 
-      <DoubleVectorProperty name="SourceImageHeight" label="Source Image Height (m)"
+      <DoubleVectorProperty name="SourceImageHeight" label="Source Image Height"
                             command="SetSourceImageHeight"
                             number_of_elements="1" default_values="2e-3">
         <DoubleRangeDomain name="range" min="0" />
@@ -260,7 +270,7 @@
         </Hints>
       </DoubleVectorProperty>
 
-      <DoubleVectorProperty name="CutoffHeight" label="Uncut Height (m)" command="SetCutoffHeight"
+      <DoubleVectorProperty name="CutoffHeight" label="Cutoff Height" command="SetCutoffHeight"
                             number_of_elements="1" default_values="1e-3">
         <DoubleRangeDomain name="range" min="0" />
         <Documentation>
@@ -360,6 +370,7 @@
       <PropertyGroup label="View">
         <Property name="ViewDirection" />
         <Property name="ViewUp" />
+        <Property name="UseInputCenter" />
         <Property name="ImageCenter" />
         <Property name="ImageSize" />
         <Property name="Resolution" />

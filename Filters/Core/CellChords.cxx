@@ -1,6 +1,7 @@
 #include "CellChords.h"
 
 #include <cmath>
+#include <initializer_list>
 
 namespace flowimaging
 {
@@ -22,6 +23,101 @@ int EdgeIndex(int a, int b)
   static const int table[4][4] = { { -1, 0, 1, 2 }, { 0, -1, 3, 4 }, { 1, 3, -1, 5 },
     { 2, 4, 5, -1 } };
   return table[a][b];
+}
+
+// ---- Exact orientation predicate ---------------------------------------------------
+// sign of orient(p, q, x) = (q.s - p.s)(x.t - p.t) - (q.t - p.t)(x.s - p.s), exact for the
+// double inputs. A floating-point filter decides almost every case; near zero the value
+// is recomputed exactly from error-free transformations (Knuth's TwoSum/TwoDiff, TwoProduct
+// by fused multiply-add) summed into a non-overlapping expansion (Shewchuk 1997), whose
+// most significant component carries the sign. Exact signs make the tie rules consistent:
+// the symbolic perturbation then holds, and every ray meets a shared face from both sides.
+
+// Shewchuk's error bound of the filtered 2-D orientation: (3 + 16 eps) eps, eps = 2^-53.
+constexpr double kEps = 1.1102230246251565e-16;
+constexpr double kOrientErrorBound = (3.0 + 16.0 * kEps) * kEps;
+
+inline void TwoSum(double a, double b, double& x, double& y)
+{
+  x = a + b;
+  const double bv = x - a;
+  const double av = x - bv;
+  y = (a - av) + (b - bv);
+}
+
+inline void TwoDiff(double a, double b, double& x, double& y)
+{
+  x = a - b;
+  const double bv = a - x;
+  const double av = x + bv;
+  y = (a - av) + (bv - b);
+}
+
+inline void TwoProduct(double a, double b, double& x, double& y)
+{
+  x = a * b;
+  y = std::fma(a, b, -x);
+}
+
+// Exact sign of (a_hi + a_lo)(b_hi + b_lo) - (c_hi + c_lo)(d_hi + d_lo).
+int ExactSign(const double a[2], const double b[2], const double c[2], const double d[2])
+{
+  double terms[16];
+  int n = 0;
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j)
+    {
+      TwoProduct(a[i], b[j], terms[n], terms[n + 1]);
+      n += 2;
+      TwoProduct(c[i], d[j], terms[n], terms[n + 1]);
+      terms[n] = -terms[n];
+      terms[n + 1] = -terms[n + 1];
+      n += 2;
+    }
+  // Grow a non-overlapping expansion term by term (zero components dropped).
+  double expansion[17];
+  int length = 0;
+  for (int k = 0; k < n; ++k)
+  {
+    double q = terms[k];
+    int out = 0;
+    for (int i = 0; i < length; ++i)
+    {
+      double sum, err;
+      TwoSum(q, expansion[i], sum, err);
+      q = sum;
+      if (err != 0.0)
+        expansion[out++] = err;
+    }
+    if (q != 0.0)
+      expansion[out++] = q;
+    length = out;
+  }
+  for (int i = length - 1; i >= 0; --i)
+    if (expansion[i] != 0.0)
+      return expansion[i] > 0.0 ? 1 : -1;
+  return 0;
+}
+
+// Sign of orient(p, q, x), with the floating value `value` computed from the rounded
+// differences ds = q.s - p.s, dt = q.t - p.t.
+int OrientSign(const double* p, const double* q, double xs, double xt, double ds, double dt,
+  double& value)
+{
+  const double left = ds * (xt - p[1]);
+  const double right = dt * (xs - p[0]);
+  value = left - right;
+  const double bound = kOrientErrorBound * (std::fabs(left) + std::fabs(right));
+  if (value > bound)
+    return 1;
+  if (value < -bound)
+    return -1;
+  double a[2], b[2], c[2], d[2];
+  TwoDiff(q[0], p[0], a[0], a[1]);
+  TwoDiff(xt, p[1], b[0], b[1]);
+  TwoDiff(q[1], p[1], c[0], c[1]);
+  TwoDiff(xs, p[0], d[0], d[1]);
+  return ExactSign(a, b, c, d);
 }
 
 // Six times the signed volume of tet (a, b, c, d).
@@ -264,8 +360,20 @@ void TetChord::Setup(const double* const p[4], const double* const f[4], int nq)
     const double* a = this->P[face.A];
     const double* b = this->P[face.B];
     const double* c = this->P[face.C];
-    face.Area2 = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
-    face.Orientation = face.Area2 > 0.0 ? 1 : (face.Area2 < 0.0 ? -1 : 0);
+    face.Orientation = OrientSign(a, b, c[0], c[1], b[0] - a[0], b[1] - a[1], face.Area2);
+    // Entry or exit: the tet lies on the +z side of an entry face, i.e. the inward normal
+    // has a positive z component: sign(Area2) * sign(det(B - A, C - A, P_k - A)) > 0.
+    // Undecided when the determinant is within its rounding error (a sliver tet).
+    const double* opposite = this->P[k];
+    const double det = Det(a, b, c, opposite);
+    double scale = 0.0;
+    for (const double* q : { b, c, opposite })
+      scale = std::fmax(scale, std::fabs(q[0] - a[0]) + std::fabs(q[1] - a[1]) + std::fabs(q[2] - a[2]));
+    // 3x3 determinant of differences: relative rounding error below ~ 16 eps (|row|^3).
+    const double detBound = 16.0 * kEps * scale * scale * scale;
+    face.Entry = (face.Orientation == 0 || std::fabs(det) <= detBound)
+      ? 0
+      : ((det > 0.0) == (face.Orientation > 0) ? 1 : -1);
   }
 }
 
@@ -277,16 +385,18 @@ double TetChord::Sample(double s, double t, double weight, double* integral) con
   for (int e = 0; e < 6; ++e)
   {
     const Edge& edge = this->Edges[e];
-    const double* p = this->P[edge.From];
-    value[e] = edge.Ds * (t - p[1]) - edge.Dt * (s - p[0]);
-    sign[e] = value[e] > 0.0 ? 1 : (value[e] < 0.0 ? -1 : edge.Tie);
+    const int exact =
+      OrientSign(this->P[edge.From], this->P[edge.To], s, t, edge.Ds, edge.Dt, value[e]);
+    sign[e] = exact != 0 ? exact : edge.Tie;
   }
 
   // Faces whose projection holds the ray: depth and barycentric weights of the crossing.
-  int hits = 0;
-  double zNear = 0.0, zFar = 0.0;
-  double lamNear[3] = { 0, 0, 0 }, lamFar[3] = { 0, 0, 0 };
-  int faceNear = -1, faceFar = -1;
+  // The chord runs from the entry face to the exit face (signed, so that chords telescope
+  // exactly along a ray even through slivers); when a face's role is undecided, from the
+  // nearer to the farther crossing.
+  int hits = 0, entries = 0, exits = 0;
+  double zHit[4], lamHit[4][3];
+  int faceHit[4];
   for (int k = 0; k < 4; ++k)
   {
     const Face& face = this->Faces[k];
@@ -296,31 +406,54 @@ double TetChord::Sample(double s, double t, double weight, double* integral) con
     if (face.SignAB * sign[face.EdgeAB] != o || face.SignBC * sign[face.EdgeBC] != o ||
       face.SignCA * sign[face.EdgeCA] != o)
       continue;
-    // lambda_C = orient(A, B, x) / orient(A, B, C), and cyclically.
-    const double lam[3] = { face.SignBC * value[face.EdgeBC] / face.Area2,
-      face.SignCA * value[face.EdgeCA] / face.Area2, face.SignAB * value[face.EdgeAB] / face.Area2 };
-    const double z =
+    // Barycentric weights: lambda_C = orient(A, B, x) / orient(A, B, C), and cyclically.
+    // The exact signs put x inside; rounding may still leave tiny values of the wrong
+    // sign (slivers seen edge-on), so they are clamped to the face and normalised by their
+    // sum (equal to orient(A, B, C) in exact arithmetic). The result depends only on the
+    // face and the ray, so both cells of a shared face compute the same depth.
+    double* lam = lamHit[hits];
+    lam[0] = std::fmax(0.0, o * face.SignBC * value[face.EdgeBC]);
+    lam[1] = std::fmax(0.0, o * face.SignCA * value[face.EdgeCA]);
+    lam[2] = std::fmax(0.0, o * face.SignAB * value[face.EdgeAB]);
+    const double sum = lam[0] + lam[1] + lam[2];
+    if (sum > 0.0)
+    {
+      lam[0] /= sum;
+      lam[1] /= sum;
+      lam[2] /= sum;
+    }
+    else
+      lam[0] = lam[1] = lam[2] = 1.0 / 3.0;
+    zHit[hits] =
       lam[0] * this->P[face.A][2] + lam[1] * this->P[face.B][2] + lam[2] * this->P[face.C][2];
-    if (hits == 0 || z < zNear)
-    {
-      zNear = z;
-      faceNear = k;
-      lamNear[0] = lam[0];
-      lamNear[1] = lam[1];
-      lamNear[2] = lam[2];
-    }
-    if (hits == 0 || z > zFar)
-    {
-      zFar = z;
-      faceFar = k;
-      lamFar[0] = lam[0];
-      lamFar[1] = lam[1];
-      lamFar[2] = lam[2];
-    }
+    faceHit[hits] = k;
+    entries += face.Entry > 0;
+    exits += face.Entry < 0;
     ++hits;
   }
   if (hits < 2)
     return 0.0;
+  int near = -1, far = -1;
+  if (hits == 2 && entries == 1 && exits == 1)
+  {
+    near = this->Faces[faceHit[0]].Entry > 0 ? 0 : 1;
+    far = 1 - near;
+  }
+  else
+  {
+    near = far = 0;
+    for (int h = 1; h < hits; ++h)
+    {
+      if (zHit[h] < zHit[near])
+        near = h;
+      if (zHit[h] > zHit[far])
+        far = h;
+    }
+  }
+  const double zNear = zHit[near], zFar = zHit[far];
+  const double* lamNear = lamHit[near];
+  const double* lamFar = lamHit[far];
+  const int faceNear = faceHit[near], faceFar = faceHit[far];
 
   // Linear interpolant along the chord: int f dz = chord * (f_near + f_far) / 2.
   const double chord = zFar - zNear;

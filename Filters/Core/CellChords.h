@@ -104,7 +104,8 @@ private:
     int EdgeAB, EdgeBC, EdgeCA; // indices into Edges
     int SignAB, SignBC, SignCA; // +1 if the face traverses the edge in its a<b direction
     double Area2;         // twice the signed projected area (canonical order)
-    int Orientation;      // sign of Area2; 0 = edge-on face, skipped
+    int Orientation;      // exact sign of Area2; 0 = edge-on face, skipped
+    int Entry;            // +1 the ray enters the tet here, -1 leaves, 0 undecided
   };
   Face Faces[4];
 };

@@ -1,0 +1,540 @@
+#include "vtkFlowImagingPhantom.h"
+
+#include "vtkCellArray.h"
+#include "vtkCompositeDataSet.h"
+#include "vtkDoubleArray.h"
+#include "vtkIdTypeArray.h"
+#include "vtkImageData.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkMultiBlockDataSet.h"
+#include "vtkNew.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkSMPTools.h"
+#include "vtkSmartPointer.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+#include "vtkStructuredGrid.h"
+#include "vtkUnstructuredGrid.h"
+
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <utility>
+
+vtkStandardNewMacro(vtkFlowImagingPhantom);
+
+namespace
+{
+constexpr double kPi = 3.14159265358979323846;
+
+// The closed-form objects of physics.md section 8 (the settings they need).
+struct DensityModel
+{
+  int Type;
+  double Amplitude;
+  double Background;
+  double Center[3];
+  double Width;
+  double Widths[3];
+
+  double operator()(const double x[3]) const
+  {
+    const double dx = x[0] - this->Center[0];
+    const double dy = x[1] - this->Center[1];
+    const double dz = x[2] - this->Center[2];
+    double excess = 0.0;
+    switch (this->Type)
+    {
+      case vtkFlowImagingPhantom::ANISOTROPIC_GAUSSIAN:
+        // A exp(-((x-cx)^2/sx^2 + (y-cy)^2/sy^2 + (z-cz)^2/sz^2))
+        excess = this->Amplitude *
+          std::exp(-(dx * dx / (this->Widths[0] * this->Widths[0]) +
+            dy * dy / (this->Widths[1] * this->Widths[1]) +
+            dz * dz / (this->Widths[2] * this->Widths[2])));
+        break;
+      case vtkFlowImagingPhantom::UNIFORM_SPHERE:
+        // A where |x - c| < R, else 0
+        excess =
+          std::sqrt(dx * dx + dy * dy + dz * dz) < this->Width ? this->Amplitude : 0.0;
+        break;
+      case vtkFlowImagingPhantom::GAUSSIAN:
+      default:
+        // A exp(-|x - c|^2 / sigma^2)
+        excess =
+          this->Amplitude * std::exp(-(dx * dx + dy * dy + dz * dz) / (this->Width * this->Width));
+        break;
+    }
+    return this->Background + excess;
+  }
+};
+
+// The warped lattice. All point positions of the curvilinear and tetrahedral
+// grids go through Point(), so a lattice point shared by two blocks gets
+// bitwise identical coordinates in both.
+struct LatticeMap
+{
+  double Lo[3];
+  double Hi[3];
+  double Len[3];
+  int Dims[3];
+  double Amplitude; // WarpAmplitude; 0 for no warp
+
+  void Point(int i, int j, int k, double x[3]) const
+  {
+    const int idx[3] = { i, j, k };
+    double xi[3];
+    bool boundary = false;
+    for (int a = 0; a < 3; ++a)
+    {
+      xi[a] = static_cast<double>(idx[a]) / static_cast<double>(this->Dims[a] - 1);
+      // The last point is exactly Hi so that the union bounds are exactly Bounds.
+      x[a] = idx[a] >= this->Dims[a] - 1 ? this->Hi[a] : this->Lo[a] + xi[a] * this->Len[a];
+      boundary = boundary || idx[a] <= 0 || idx[a] >= this->Dims[a] - 1;
+    }
+    if (boundary || this->Amplitude == 0.0)
+    {
+      // The displacement vanishes on the boundary: exactly, not sin(pi) ~ 1e-16.
+      return;
+    }
+    double s1[3], s2[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      s1[a] = std::sin(kPi * xi[a]);
+      s2[a] = std::sin(2.0 * kPi * xi[a]);
+    }
+    // dx = a Lx/2 sin(pi xi) sin(2 pi eta) sin(pi zeta), and cyclic variants.
+    x[0] += this->Amplitude * 0.5 * this->Len[0] * (s1[0] * s2[1] * s1[2]);
+    x[1] += this->Amplitude * 0.5 * this->Len[1] * (s2[0] * s1[1] * s1[2]);
+    x[2] += this->Amplitude * 0.5 * this->Len[2] * (s1[0] * s1[1] * s2[2]);
+  }
+};
+
+// Point ranges [lo[a], hi[a]] (inclusive) of a sub-lattice.
+struct PointRange
+{
+  int Lo[3];
+  int Hi[3];
+  int Size(int a) const { return this->Hi[a] - this->Lo[a] + 1; }
+  vtkIdType NumberOfPoints() const
+  {
+    return static_cast<vtkIdType>(this->Size(0)) * this->Size(1) * this->Size(2);
+  }
+};
+
+// Fills xyz (3 * NumberOfPoints doubles, i fastest) with the warped lattice
+// points of range r.
+void FillLatticePoints(const LatticeMap& map, const PointRange& r, double* xyz)
+{
+  const vtkIdType ni = r.Size(0);
+  const vtkIdType nij = ni * r.Size(1);
+  vtkSMPTools::For(0, r.NumberOfPoints(), [&](vtkIdType begin, vtkIdType end) {
+    for (vtkIdType id = begin; id < end; ++id)
+    {
+      const int k = r.Lo[2] + static_cast<int>(id / nij);
+      const vtkIdType rem = id % nij;
+      const int j = r.Lo[1] + static_cast<int>(rem / ni);
+      const int i = r.Lo[0] + static_cast<int>(rem % ni);
+      map.Point(i, j, k, xyz + 3 * id);
+    }
+  });
+}
+
+// A "Density" array evaluated at the given points.
+vtkSmartPointer<vtkDoubleArray> MakeDensity(
+  const DensityModel& model, vtkIdType n, const double* xyz)
+{
+  auto density = vtkSmartPointer<vtkDoubleArray>::New();
+  density->SetName("Density");
+  density->SetNumberOfComponents(1);
+  density->SetNumberOfTuples(n);
+  double* rho = density->GetPointer(0);
+  vtkSMPTools::For(0, n, [&](vtkIdType begin, vtkIdType end) {
+    for (vtkIdType id = begin; id < end; ++id)
+    {
+      rho[id] = model(xyz + 3 * id);
+    }
+  });
+  return density;
+}
+
+vtkSmartPointer<vtkPoints> MakeLatticePoints(const LatticeMap& map, const PointRange& r)
+{
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  points->SetDataTypeToDouble();
+  points->SetNumberOfPoints(r.NumberOfPoints());
+  auto* coords = vtkDoubleArray::SafeDownCast(points->GetData());
+  FillLatticePoints(map, r, coords->GetPointer(0));
+  return points;
+}
+
+// Share of piece p of P in [0, n): [p*n/P, (p+1)*n/P).
+void PieceShare(vtkIdType n, int piece, int numPieces, vtkIdType& begin, vtkIdType& end)
+{
+  begin = n * piece / numPieces;
+  end = n * (piece + 1) / numPieces;
+}
+
+// The axis with the most cells (ties: the later axis); the slab axis for
+// splitting a single block between pieces.
+int SlabAxis(const int dims[3])
+{
+  int axis = 2;
+  for (int a = 1; a >= 0; --a)
+  {
+    if (dims[a] > dims[axis])
+    {
+      axis = a;
+    }
+  }
+  return axis;
+}
+
+// Signed volume (p1-p0) . ((p2-p0) x (p3-p0)) (6 times the tet volume).
+double TetVolume6(const double* p0, const double* p1, const double* p2, const double* p3)
+{
+  const double a[3] = { p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2] };
+  const double b[3] = { p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2] };
+  const double c[3] = { p3[0] - p0[0], p3[1] - p0[1], p3[2] - p0[2] };
+  return a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
+    a[2] * (b[0] * c[1] - b[1] * c[0]);
+}
+} // namespace
+
+//------------------------------------------------------------------------------
+vtkFlowImagingPhantom::vtkFlowImagingPhantom()
+{
+  this->SetNumberOfInputPorts(0);
+}
+
+//------------------------------------------------------------------------------
+vtkFlowImagingPhantom::~vtkFlowImagingPhantom() = default;
+
+//------------------------------------------------------------------------------
+double vtkFlowImagingPhantom::EvaluateDensity(const double x[3]) const
+{
+  const DensityModel model = { this->ObjectType, this->Amplitude, this->BackgroundDensity,
+    { this->Center[0], this->Center[1], this->Center[2] }, this->Width,
+    { this->Widths[0], this->Widths[1], this->Widths[2] } };
+  return model(x);
+}
+
+//------------------------------------------------------------------------------
+void vtkFlowImagingPhantom::EvaluateLatticePoint(int i, int j, int k, double x[3]) const
+{
+  LatticeMap map;
+  for (int a = 0; a < 3; ++a)
+  {
+    map.Lo[a] = this->Bounds[2 * a];
+    map.Hi[a] = this->Bounds[2 * a + 1];
+    map.Len[a] = map.Hi[a] - map.Lo[a];
+    map.Dims[a] = this->Dimensions[a];
+  }
+  map.Amplitude = this->WarpAmplitude;
+  map.Point(i, j, k, x);
+}
+
+//------------------------------------------------------------------------------
+bool vtkFlowImagingPhantom::CheckParameters()
+{
+  const char* axes = "xyz";
+  double numPoints = 1.0;
+  for (int a = 0; a < 3; ++a)
+  {
+    if (this->Dimensions[a] < 2)
+    {
+      vtkErrorMacro("Dimensions[" << a << "] (points along " << axes[a] << ") is "
+                                  << this->Dimensions[a] << "; it must be at least 2.");
+      return false;
+    }
+    numPoints *= this->Dimensions[a];
+    if (!(this->Bounds[2 * a + 1] > this->Bounds[2 * a]) ||
+      !std::isfinite(this->Bounds[2 * a + 1] - this->Bounds[2 * a]))
+    {
+      vtkErrorMacro("Bounds along " << axes[a] << " are [" << this->Bounds[2 * a] << ", "
+                                    << this->Bounds[2 * a + 1]
+                                    << "]; the maximum must be greater than the minimum.");
+      return false;
+    }
+  }
+  if (numPoints > 2147483648.0)
+  {
+    vtkErrorMacro("Dimensions " << this->Dimensions[0] << " x " << this->Dimensions[1] << " x "
+                                << this->Dimensions[2] << " give " << numPoints
+                                << " points; at most 2^31 = 2147483648 are allowed.");
+    return false;
+  }
+  if (this->ObjectType == ANISOTROPIC_GAUSSIAN)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      if (!(this->Widths[a] > 0.0))
+      {
+        vtkErrorMacro("Widths[" << a << "] is " << this->Widths[a]
+                                << "; the anisotropic Gaussian widths must be > 0.");
+        return false;
+      }
+    }
+  }
+  else if (!(this->Width > 0.0))
+  {
+    vtkErrorMacro("Width is " << this->Width << "; it must be > 0 (Gaussian sigma or sphere "
+                                                "radius).");
+    return false;
+  }
+  return true;
+}
+
+//------------------------------------------------------------------------------
+int vtkFlowImagingPhantom::RequestInformation(
+  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+{
+  // Each piece produces its own share of the cells (see the class description).
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  outInfo->Set(vtkAlgorithm::CAN_HANDLE_PIECE_REQUEST(), 1);
+  return 1;
+}
+
+//------------------------------------------------------------------------------
+int vtkFlowImagingPhantom::RequestData(
+  vtkInformation*, vtkInformationVector**, vtkInformationVector* outputVector)
+{
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  vtkMultiBlockDataSet* output = vtkMultiBlockDataSet::GetData(outInfo);
+  if (!output)
+  {
+    vtkErrorMacro("No vtkMultiBlockDataSet output.");
+    return 0;
+  }
+  output->Initialize();
+  if (!this->CheckParameters())
+  {
+    return 0;
+  }
+
+  int piece = 0;
+  int numPieces = 1;
+  if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER()))
+  {
+    piece = outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER());
+  }
+  if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES()))
+  {
+    numPieces = outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES());
+  }
+  if (numPieces < 1 || piece < 0 || piece >= numPieces)
+  {
+    piece = 0;
+    numPieces = 1;
+  }
+
+  if (this->GridType != IMAGE_DATA && this->WarpAmplitude > 0.3)
+  {
+    vtkWarningMacro("WarpAmplitude " << this->WarpAmplitude
+                                     << " > 0.3: the warp folds at about 0.318, "
+                                        "some cells may be inverted.");
+  }
+
+  const DensityModel model = { this->ObjectType, this->Amplitude, this->BackgroundDensity,
+    { this->Center[0], this->Center[1], this->Center[2] }, this->Width,
+    { this->Widths[0], this->Widths[1], this->Widths[2] } };
+
+  LatticeMap map;
+  for (int a = 0; a < 3; ++a)
+  {
+    map.Lo[a] = this->Bounds[2 * a];
+    map.Hi[a] = this->Bounds[2 * a + 1];
+    map.Len[a] = map.Hi[a] - map.Lo[a];
+    map.Dims[a] = this->Dimensions[a];
+  }
+  map.Amplitude = this->WarpAmplitude;
+
+  const int cells[3] = { this->Dimensions[0] - 1, this->Dimensions[1] - 1,
+    this->Dimensions[2] - 1 };
+
+  if (this->GridType == CURVILINEAR_MULTIBLOCK)
+  {
+    int divs[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      divs[a] = this->BlockDivisions[a] < 1 ? 1
+        : this->BlockDivisions[a] > cells[a] ? cells[a]
+                                             : this->BlockDivisions[a];
+    }
+    const int numBlocks = divs[0] * divs[1] * divs[2];
+    output->SetNumberOfBlocks(static_cast<unsigned int>(numBlocks));
+    vtkIdType firstBlock, endBlock;
+    PieceShare(numBlocks, piece, numPieces, firstBlock, endBlock);
+    for (int b = 0; b < numBlocks; ++b)
+    {
+      output->GetMetaData(static_cast<unsigned int>(b))
+        ->Set(vtkCompositeDataSet::NAME(), ("Block " + std::to_string(b)).c_str());
+      if (b < firstBlock || b >= endBlock)
+      {
+        continue; // another piece's block
+      }
+      const int bidx[3] = { b % divs[0], (b / divs[0]) % divs[1], b / (divs[0] * divs[1]) };
+      PointRange r;
+      for (int a = 0; a < 3; ++a)
+      {
+        // Block bidx covers cells [bidx*n/D, (bidx+1)*n/D): points one more.
+        r.Lo[a] = static_cast<int>(static_cast<std::int64_t>(cells[a]) * bidx[a] / divs[a]);
+        r.Hi[a] = static_cast<int>(static_cast<std::int64_t>(cells[a]) * (bidx[a] + 1) / divs[a]);
+      }
+      vtkNew<vtkStructuredGrid> grid;
+      grid->SetDimensions(r.Size(0), r.Size(1), r.Size(2));
+      vtkSmartPointer<vtkPoints> points = MakeLatticePoints(map, r);
+      grid->SetPoints(points);
+      const double* xyz = vtkDoubleArray::SafeDownCast(points->GetData())->GetPointer(0);
+      grid->GetPointData()->SetScalars(MakeDensity(model, r.NumberOfPoints(), xyz));
+      output->SetBlock(static_cast<unsigned int>(b), grid);
+      this->UpdateProgress(static_cast<double>(b + 1 - firstBlock) / (endBlock - firstBlock));
+    }
+    return 1;
+  }
+
+  // Image Data and Unstructured Tetrahedra: one block, cut into slabs of cells
+  // along the axis with the most cells when there are several pieces.
+  output->SetNumberOfBlocks(1);
+  output->GetMetaData(0u)->Set(vtkCompositeDataSet::NAME(), "Block 0");
+  const int slab = SlabAxis(this->Dimensions);
+  vtkIdType cellBegin, cellEnd;
+  PieceShare(cells[slab], piece, numPieces, cellBegin, cellEnd);
+  const bool empty = cellEnd <= cellBegin;
+  PointRange r;
+  for (int a = 0; a < 3; ++a)
+  {
+    r.Lo[a] = 0;
+    r.Hi[a] = this->Dimensions[a] - 1;
+  }
+  r.Lo[slab] = static_cast<int>(cellBegin);
+  r.Hi[slab] = static_cast<int>(cellEnd);
+
+  if (this->GridType == IMAGE_DATA)
+  {
+    vtkNew<vtkImageData> image;
+    if (!empty)
+    {
+      double spacing[3];
+      for (int a = 0; a < 3; ++a)
+      {
+        spacing[a] = map.Len[a] / cells[a];
+      }
+      image->SetOrigin(map.Lo[0], map.Lo[1], map.Lo[2]);
+      image->SetSpacing(spacing);
+      image->SetExtent(r.Lo[0], r.Hi[0], r.Lo[1], r.Hi[1], r.Lo[2], r.Hi[2]);
+      // Density at the positions vtkImageData reports: origin + index * spacing.
+      const vtkIdType n = r.NumberOfPoints();
+      const vtkIdType ni = r.Size(0);
+      const vtkIdType nij = ni * r.Size(1);
+      auto density = vtkSmartPointer<vtkDoubleArray>::New();
+      density->SetName("Density");
+      density->SetNumberOfTuples(n);
+      double* rho = density->GetPointer(0);
+      vtkSMPTools::For(0, n, [&](vtkIdType begin, vtkIdType end) {
+        for (vtkIdType id = begin; id < end; ++id)
+        {
+          const vtkIdType idx[3] = { r.Lo[0] + id % ni, r.Lo[1] + (id % nij) / ni,
+            r.Lo[2] + id / nij };
+          const double x[3] = { map.Lo[0] + idx[0] * spacing[0], map.Lo[1] + idx[1] * spacing[1],
+            map.Lo[2] + idx[2] * spacing[2] };
+          rho[id] = model(x);
+        }
+      });
+      image->GetPointData()->SetScalars(density);
+    }
+    output->SetBlock(0, image);
+    return 1;
+  }
+
+  // Unstructured Tetrahedra.
+  vtkNew<vtkUnstructuredGrid> ugrid;
+  if (empty)
+  {
+    vtkNew<vtkPoints> points;
+    points->SetDataTypeToDouble();
+    ugrid->SetPoints(points);
+    output->SetBlock(0, ugrid);
+    return 1;
+  }
+  vtkSmartPointer<vtkPoints> points = MakeLatticePoints(map, r);
+  const double* xyz = vtkDoubleArray::SafeDownCast(points->GetData())->GetPointer(0);
+  ugrid->SetPoints(points);
+  ugrid->GetPointData()->SetScalars(MakeDensity(model, r.NumberOfPoints(), xyz));
+
+  const vtkIdType ni = r.Size(0);
+  const vtkIdType nj = r.Size(1);
+  const vtkIdType hi = ni - 1;
+  const vtkIdType hj = nj - 1;
+  const vtkIdType hk = r.Size(2) - 1;
+  const vtkIdType numHex = hi * hj * hk;
+  // Kuhn subdivision: one tetrahedron per ordering (a, b, c) of the axes,
+  // vertices v, v+e_a, v+e_a+e_b, v+(1,1,1). Corner bit 1 = +x, 2 = +y, 4 = +z.
+  static const int kPerm[6][3] = { { 0, 1, 2 }, { 0, 2, 1 }, { 1, 0, 2 }, { 1, 2, 0 },
+    { 2, 0, 1 }, { 2, 1, 0 } };
+  vtkNew<vtkIdTypeArray> connectivity;
+  connectivity->SetNumberOfTuples(numHex * 24);
+  vtkIdType* conn = connectivity->GetPointer(0);
+  vtkSMPTools::For(0, numHex, [&](vtkIdType begin, vtkIdType end) {
+    for (vtkIdType h = begin; h < end; ++h)
+    {
+      const vtkIdType i = h % hi;
+      const vtkIdType j = (h / hi) % hj;
+      const vtkIdType k = h / (hi * hj);
+      vtkIdType corner[8];
+      for (int c = 0; c < 8; ++c)
+      {
+        corner[c] = (i + (c & 1)) + ni * ((j + ((c >> 1) & 1)) + nj * (k + ((c >> 2) & 1)));
+      }
+      vtkIdType* t = conn + 24 * h;
+      for (int p = 0; p < 6; ++p, t += 4)
+      {
+        const int b0 = 1 << kPerm[p][0];
+        const int b1 = b0 | (1 << kPerm[p][1]);
+        t[0] = corner[0];
+        t[1] = corner[b0];
+        t[2] = corner[b1];
+        t[3] = corner[7];
+        if (TetVolume6(xyz + 3 * t[0], xyz + 3 * t[1], xyz + 3 * t[2], xyz + 3 * t[3]) < 0.0)
+        {
+          std::swap(t[1], t[2]);
+        }
+      }
+    }
+  });
+  vtkNew<vtkCellArray> tets;
+  tets->SetData(4, connectivity);
+  ugrid->SetCells(VTK_TETRA, tets);
+  output->SetBlock(0, ugrid);
+  return 1;
+}
+
+//------------------------------------------------------------------------------
+void vtkFlowImagingPhantom::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  static const char* objectNames[] = { "Gaussian", "Anisotropic Gaussian", "Uniform Sphere" };
+  static const char* gridNames[] = { "Image Data", "Curvilinear Multiblock",
+    "Unstructured Tetrahedra" };
+  os << indent << "ObjectType: " << this->ObjectType << " ("
+     << objectNames[this->ObjectType < 0 || this->ObjectType > 2 ? 0 : this->ObjectType]
+     << ")\n";
+  os << indent << "GridType: " << this->GridType << " ("
+     << gridNames[this->GridType < 0 || this->GridType > 2 ? 0 : this->GridType] << ")\n";
+  os << indent << "Bounds: (" << this->Bounds[0] << ", " << this->Bounds[1] << ", "
+     << this->Bounds[2] << ", " << this->Bounds[3] << ", " << this->Bounds[4] << ", "
+     << this->Bounds[5] << ")\n";
+  os << indent << "Dimensions: (" << this->Dimensions[0] << ", " << this->Dimensions[1] << ", "
+     << this->Dimensions[2] << ")\n";
+  os << indent << "BlockDivisions: (" << this->BlockDivisions[0] << ", "
+     << this->BlockDivisions[1] << ", " << this->BlockDivisions[2] << ")\n";
+  os << indent << "WarpAmplitude: " << this->WarpAmplitude << "\n";
+  os << indent << "Amplitude: " << this->Amplitude << "\n";
+  os << indent << "BackgroundDensity: " << this->BackgroundDensity << "\n";
+  os << indent << "Center: (" << this->Center[0] << ", " << this->Center[1] << ", "
+     << this->Center[2] << ")\n";
+  os << indent << "Width: " << this->Width << "\n";
+  os << indent << "Widths: (" << this->Widths[0] << ", " << this->Widths[1] << ", "
+     << this->Widths[2] << ")\n";
+}

@@ -1,0 +1,130 @@
+"""Shared helpers of the pvbatch tests: loading the plugin by name, fetching images as
+numpy arrays, and the closed-form answers of physics.md section 8 (computed here,
+independently of the plugin)."""
+import math
+import os
+import sys
+
+import numpy as np
+import paraview.simple as ps
+from paraview import servermanager
+from vtkmodules.util.numpy_support import vtk_to_numpy
+
+DATA = os.environ.get("FLOWIMAGING_DATA",
+                      os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "Data"))
+K_AIR = 2.26e-4
+
+_failures = []
+
+
+def load_plugin():
+    """Load FlowImaging by its name (PV_PLUGIN_CONFIG_FILE lists it, not auto-loaded)."""
+    if not hasattr(ps, "ComputationalFlowImaging"):
+        ps.LoadDistributedPlugin("FlowImaging", remote=False, ns=vars(ps))
+    assert hasattr(ps, "ComputationalFlowImaging"), "plugin FlowImaging did not load"
+
+
+def check(condition, message):
+    """Record a failed expectation (all are reported; finish() exits non-zero)."""
+    status = "ok  " if condition else "FAIL"
+    print("%s %s" % (status, message), flush=True)
+    if not condition:
+        _failures.append(message)
+
+
+def finish():
+    if _failures:
+        print("%d expectation(s) failed:" % len(_failures))
+        for f in _failures:
+            print("  - " + f)
+        sys.exit(1)
+    print("all expectations met")
+
+
+class Image:
+    """A fetched output image: arrays as (ny, nx[, c]) numpy arrays, ray coordinates S, T
+    from the image geometry, and the field data as a dict."""
+
+    def __init__(self, proxy):
+        data = servermanager.Fetch(proxy)
+        self.data = data
+        nx, ny, _ = data.GetDimensions()
+        self.nx, self.ny = nx, ny
+        ox, oy, _ = data.GetOrigin()
+        dx, dy, _ = data.GetSpacing()
+        self.pixel_area = dx * dy
+        s = ox + dx * np.arange(nx)
+        t = oy + dy * np.arange(ny)
+        self.T, self.S = np.meshgrid(t, s, indexing="ij")
+        self.arrays = {}
+        pd = data.GetPointData()
+        for i in range(pd.GetNumberOfArrays()):
+            a = pd.GetArray(i)
+            v = vtk_to_numpy(a)
+            shape = (ny, nx) if a.GetNumberOfComponents() == 1 else (ny, nx, a.GetNumberOfComponents())
+            self.arrays[a.GetName()] = v.reshape(shape)
+        self.field = {}
+        fd = data.GetFieldData()
+        for i in range(fd.GetNumberOfArrays()):
+            a = fd.GetAbstractArray(i)
+            values = [a.GetVariantValue(j) for j in range(a.GetNumberOfValues())]
+            if a.IsA("vtkStringArray"):
+                values = [v.ToString() for v in values]
+            else:
+                values = [v.ToDouble() for v in values]
+            self.field[a.GetName()] = values[0] if len(values) == 1 else values
+
+    def __getitem__(self, name):
+        return self.arrays[name]
+
+
+def view_basis(direction, up):
+    """(d, u, v) of physics.md section 1, computed independently of the plugin."""
+    d = np.asarray(direction, float)
+    d = d / np.linalg.norm(d)
+    w = np.asarray(up, float)
+    w = w / np.linalg.norm(w)
+    v = w - np.dot(w, d) * d
+    v = v / np.linalg.norm(v)
+    u = np.cross(d, v)
+    return d, u, v
+
+
+def rel_l2(got, expected):
+    return float(np.linalg.norm(got - expected) / np.linalg.norm(expected))
+
+
+def gaussian_fields(image, K, amplitude, widths, center, image_center, direction, up):
+    """Closed-form OPD, deflection (eps_s, eps_t) and Laplacian of a Gaussian blob
+    dn = K A exp(-(x - c)^T M (x - c)), M = diag(1/sigma_i^2), for parallel rays along d.
+
+    Along x = x0 + z d, with P = M - (M d)(M d)^T / (d^T M d):
+      OPD = K A sqrt(pi / d^T M d) exp(-x0^T P x0),
+      dOPD/ds = -2 (u^T P x0) OPD,
+      lap OPD = [4 ((u^T P x0)^2 + (v^T P x0)^2) - 2 (u^T P u + v^T P v)] OPD.
+    For sigma_x = sigma_y = sigma_z this is physics.md section 8's isotropic formula."""
+    d, u, v = view_basis(direction, up)
+    M = np.diag(1.0 / np.asarray(widths, float) ** 2)
+    Md = M @ d
+    dMd = float(d @ Md)
+    P = M - np.outer(Md, Md) / dMd
+    base = np.asarray(image_center, float) - np.asarray(center, float)
+    x0 = base[None, None, :] + image.S[..., None] * u + image.T[..., None] * v
+    Px0 = x0 @ P
+    q = np.einsum("...i,...i", x0, Px0)
+    opd = K * amplitude * math.sqrt(math.pi / dMd) * np.exp(-q)
+    us = Px0 @ u
+    vt = Px0 @ v
+    eps_s = -2.0 * us * opd
+    eps_t = -2.0 * vt * opd
+    lap = (4.0 * (us ** 2 + vt ** 2) - 2.0 * (u @ P @ u + v @ P @ v)) * opd
+    return opd, eps_s, eps_t, lap
+
+
+def sphere_opd(image, K, excess, radius, center, image_center, direction, up):
+    """Uniform sphere: OPD = 2 K drho sqrt(R^2 - r^2) inside the rim, 0 outside."""
+    d, u, v = view_basis(direction, up)
+    rel = np.asarray(center, float) - np.asarray(image_center, float)
+    sc, tc = rel @ u, rel @ v
+    r2 = (image.S - sc) ** 2 + (image.T - tc) ** 2
+    return 2.0 * K * excess * np.sqrt(np.clip(radius ** 2 - r2, 0.0, None))
