@@ -236,6 +236,20 @@ int vtkFlowImagingFilter::GetNumberOfSpecies() const
   return static_cast<int>(this->Internal->Species.size());
 }
 
+bool vtkFlowImagingFilter::ValidResolution(std::string* error) const
+{
+  const int nx = this->Resolution[0], ny = this->Resolution[1], k = this->Supersampling;
+  if (nx >= 1 && ny >= 1 && nx <= kMaxResolution && ny <= kMaxResolution &&
+    double(nx) * ny * k * k <= kMaxRays)
+    return true;
+  std::ostringstream msg;
+  msg << "resolution " << nx << " x " << ny << " with supersampling " << k
+      << " is out of range: each axis must be in [1, " << kMaxResolution
+      << "] and the rays (nx ny k^2) at most " << kMaxRays;
+  *error = msg.str();
+  return false;
+}
+
 int vtkFlowImagingFilter::FillInputPortInformation(int, vtkInformation* info)
 {
   info->Remove(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE());
@@ -248,8 +262,12 @@ int vtkFlowImagingFilter::RequestInformation(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
-  const int nx = std::max(1, std::min(this->Resolution[0], kMaxResolution));
-  const int ny = std::max(1, std::min(this->Resolution[1], kMaxResolution));
+  // A resolution out of range announces a one-pixel extent (RequestData then refuses it
+  // with a message, before any allocation): requests made downstream meanwhile stay
+  // inside every later extent, so fixing the value restores the pipeline.
+  std::string error;
+  const bool valid = this->ValidResolution(&error);
+  const int nx = valid ? this->Resolution[0] : 1, ny = valid ? this->Resolution[1] : 1;
   const int extent[6] = { 0, nx - 1, 0, ny - 1, 0, 0 };
   outInfo->Set(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), extent, 6);
   // Spacing and origin are final here when the image size is given; a fitted size is
@@ -316,15 +334,9 @@ int vtkFlowImagingFilter::RequestData(
 
   // ---- 1. Validate settings --------------------------------------------------------
   const int nx = this->Resolution[0], ny = this->Resolution[1], k = this->Supersampling;
-  if (nx < 1 || ny < 1 || nx > kMaxResolution || ny > kMaxResolution ||
-    double(nx) * ny * k * k > kMaxRays)
-  {
-    std::ostringstream msg;
-    msg << "resolution " << nx << " x " << ny << " with supersampling " << k
-        << " is out of range: each axis must be in [1, " << kMaxResolution
-        << "] and the rays (nx ny k^2) at most " << kMaxRays;
-    return fail(msg.str());
-  }
+  std::string error;
+  if (!this->ValidResolution(&error))
+    return fail(error);
   if (this->ImageSize[0] < 0 || this->ImageSize[1] < 0 || !std::isfinite(this->ImageSize[0]) ||
     !std::isfinite(this->ImageSize[1]))
     return fail("image size must be non-negative and finite (0 = fit the input)");
@@ -341,7 +353,6 @@ int vtkFlowImagingFilter::RequestData(
   optics.FocalLength = this->FocalLength;
   optics.SourceImageHeight = this->SourceImageHeight;
   optics.CutoffHeight = this->CutoffHeight;
-  std::string error;
   if (!optics.Validate(&error))
     return fail(error);
   for (const auto& species : this->Internal->Species)

@@ -42,6 +42,7 @@
 #include "vtkImageAlgorithm.h"
 
 #include <memory> // for std::unique_ptr
+#include <string> // for std::string
 
 class FLOWIMAGINGFILTERS_EXPORT vtkFlowImagingFilter : public vtkImageAlgorithm
 {
@@ -297,6 +298,8 @@ protected:
 private:
   vtkFlowImagingFilter(const vtkFlowImagingFilter&) = delete;
   void operator=(const vtkFlowImagingFilter&) = delete;
+
+  bool ValidResolution(std::string* error) const;
 
   struct Internals;
   std::unique_ptr<Internals> Internal;

@@ -24,21 +24,29 @@ def load_plugin():
     assert hasattr(ps, "ComputationalFlowImaging"), "plugin FlowImaging did not load"
 
 
+def say(text):
+    """Print to the process's real stdout (pvbatch routes sys.stdout through VTK's output
+    window, which a test may replace to capture error messages)."""
+    out = sys.__stdout__ or sys.stdout
+    out.write(text + "\n")
+    out.flush()
+
+
 def check(condition, message):
     """Record a failed expectation (all are reported; finish() exits non-zero)."""
     status = "ok  " if condition else "FAIL"
-    print("%s %s" % (status, message), flush=True)
+    say("%s %s" % (status, message))
     if not condition:
         _failures.append(message)
 
 
 def finish():
     if _failures:
-        print("%d expectation(s) failed:" % len(_failures))
+        say("%d expectation(s) failed:" % len(_failures))
         for f in _failures:
-            print("  - " + f)
+            say("  - " + f)
         sys.exit(1)
-    print("all expectations met")
+    say("all expectations met")
 
 
 class Image:
