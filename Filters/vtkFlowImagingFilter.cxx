@@ -39,6 +39,7 @@
 #include <vtkSmartPointer.h>
 #include <vtkStreamingDemandDrivenPipeline.h>
 #include <vtkStringArray.h>
+#include <vtkUniformGridAMR.h>
 
 #include <algorithm>
 #include <cmath>
@@ -464,7 +465,9 @@ int vtkFlowImagingFilter::RequestData(
                                      : flowimaging_vtk::FieldDerivatives::Laplacian;
 
   vtkSmartPointer<vtkDataObject> ghosted;
-  if (fieldSpace && vtkCompositeDataSet::SafeDownCast(input) && leaves.size() > 1)
+  // AMR levels overlap instead of meeting at faces: no interface ghosts for them.
+  if (fieldSpace && vtkCompositeDataSet::SafeDownCast(input) &&
+    !vtkUniformGridAMR::SafeDownCast(input) && leaves.size() > 1)
   {
     // Gradients must see across block interfaces (physics.md section 5).
     vtkSmartPointer<vtkDataObject> copy;

@@ -36,7 +36,7 @@ struct OpticsSettings
   double CutoffHeight = 1e-3;     // a, m: source-image height left uncut (schlieren, physical)
 
   /// False (with a message) for settings the chosen mode cannot use: non-positive or
-  /// non-finite wavelength, screen distance, focal length, heights, or a ≥ h.
+  /// non-finite wavelength, screen distance, focal length, heights, or a > h.
   bool Validate(std::string* error) const;
 };
 

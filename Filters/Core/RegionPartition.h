@@ -29,11 +29,12 @@ public:
   /// pixel sample (decomposing a hexahedron costs about as much as a dozen samples).
   static constexpr double kCellSetupCost = 12.0;
 
-  /// Cut the nx x ny image into `count` rectangles of about equal work by recursive
+  /// Cut the nx x ny image into up to `count` rectangles of about equal work by recursive
   /// bisection: each rectangle is split across its longer side where the work of the
   /// cells whose footprint centres lie on either side is in proportion to the number of
-  /// regions each side receives. `footprints[c]` is cell c's pixel rectangle (empty for
-  /// cells not integrated).
+  /// regions each side receives. A rectangle one pixel thick is not split further, so
+  /// fewer regions result when the image has fewer pixels than regions asked for.
+  /// `footprints[c]` is cell c's pixel rectangle (empty for cells not integrated).
   void Balance(int nx, int ny, const std::vector<PixelRect>& footprints, int count);
 
   /// Bin every cell into each region its footprint overlaps (CSR lists, cell indices in

@@ -370,11 +370,12 @@ for warp in (0.08, 0.0):
                 check_same(a["OpticalPathDifference"][1:-1, 1:-1], trap.T[1:-1, 1:-1],
                            "OPD on lattice-line rays == trapezoid rule of the samples, warp 0",
                            1e-10)
-                edge = a["OpticalPathDifference"]
-                rim = np.concatenate([edge[0], edge[-1], edge[:, 0], edge[:, -1]])
-                want = np.concatenate([trap.T[0], trap.T[-1], trap.T[:, 0], trap.T[:, -1]])
-                print("     (boundary rays: OPD / trapezoid on the domain faces, min %.3f max %.3f)"
-                      % ((rim / want).min(), (rim / want).max()))
+                o, w = a["OpticalPathDifference"], trap.T
+                low = np.concatenate([o[0, :-1] / w[0, :-1], o[:-1, 0] / w[:-1, 0]])
+                high = np.concatenate([o[-1] / w[-1], o[:, -1] / w[:, -1]])
+                print("     (rays in the domain's boundary faces, OPD / trapezoid: s or t = -1:"
+                      " %.3f .. %.3f; s or t = +1: %.3f .. %.3f -- a half-open convention)"
+                      % (low.min(), low.max(), high.min(), high.max()))
     ps.Delete(four)
     ps.Delete(one)
 

@@ -1,0 +1,708 @@
+// CellChords: single-cell chords and exact line integrals against closed forms and an
+// independent convex-polyhedron clipper (physics.md section 5).
+#include "CellChords.h"
+#include "ImagePlane.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+using flowimaging::CellKind;
+using flowimaging::CellTets;
+using flowimaging::DecomposeCell;
+using flowimaging::TetChord;
+
+namespace
+{
+struct Vec
+{
+  double x[3];
+};
+
+// Chord and integrals of one cell along the ray (s, t) of view coordinates, through the
+// public API: DecomposeCell then TetChord for every tet, with the tets' weights.
+double CellChord(CellKind kind, const std::vector<Vec>& pts, const std::vector<const double*>& vals,
+  int nq, double s, double t, double* integral, bool* decomposed = nullptr)
+{
+  std::vector<const double*> p(pts.size());
+  for (std::size_t k = 0; k < pts.size(); ++k)
+    p[k] = pts[k].x;
+  CellTets cell;
+  const bool ok = DecomposeCell(kind, p.data(), vals.data(), nq, cell);
+  if (decomposed)
+    *decomposed = ok;
+  for (int q = 0; q < nq; ++q)
+    integral[q] = 0.0;
+  if (!ok)
+    return 0.0;
+  double chord = 0.0;
+  TetChord tet;
+  for (int k = 0; k < cell.NumberOfTets; ++k)
+  {
+    const int* v = cell.Tets[k];
+    const double* tp[4] = { cell.Points[v[0]], cell.Points[v[1]], cell.Points[v[2]],
+      cell.Points[v[3]] };
+    const double* tf[4] = { cell.Values[v[0]], cell.Values[v[1]], cell.Values[v[2]],
+      cell.Values[v[3]] };
+    tet.Setup(tp, tf, nq);
+    chord += cell.Weights[k] * tet.Sample(s, t, cell.Weights[k], integral);
+  }
+  return chord;
+}
+
+// Half-space n.x <= c.
+struct Plane
+{
+  double N[3];
+  double C;
+};
+
+// Independent reference: planes of a convex polyhedron from its faces (any orientation)
+// and an interior point.
+std::vector<Plane> ConvexPlanes(
+  const std::vector<Vec>& pts, const std::vector<std::vector<int>>& faces)
+{
+  double centre[3] = { 0, 0, 0 };
+  for (const Vec& p : pts)
+    for (int i = 0; i < 3; ++i)
+      centre[i] += p.x[i] / pts.size();
+  std::vector<Plane> planes;
+  for (const auto& f : faces)
+  {
+    const double* a = pts[f[0]].x;
+    const double* b = pts[f[1]].x;
+    const double* c = pts[f[2]].x;
+    const double u[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] };
+    const double v[3] = { c[0] - a[0], c[1] - a[1], c[2] - a[2] };
+    Plane pl;
+    pl.N[0] = u[1] * v[2] - u[2] * v[1];
+    pl.N[1] = u[2] * v[0] - u[0] * v[2];
+    pl.N[2] = u[0] * v[1] - u[1] * v[0];
+    pl.C = pl.N[0] * a[0] + pl.N[1] * a[1] + pl.N[2] * a[2];
+    if (pl.N[0] * centre[0] + pl.N[1] * centre[1] + pl.N[2] * centre[2] > pl.C)
+    {
+      for (double& n : pl.N)
+        n = -n;
+      pl.C = -pl.C;
+    }
+    planes.push_back(pl);
+  }
+  return planes;
+}
+
+// Parameter interval [z0, z1] of the line o + z d inside the planes; false if empty.
+bool ClipLine(const std::vector<Plane>& planes, const double o[3], const double d[3], double& z0,
+  double& z1)
+{
+  z0 = -1e300;
+  z1 = 1e300;
+  for (const Plane& pl : planes)
+  {
+    const double no = pl.N[0] * o[0] + pl.N[1] * o[1] + pl.N[2] * o[2];
+    const double nd = pl.N[0] * d[0] + pl.N[1] * d[1] + pl.N[2] * d[2];
+    if (nd > 0)
+      z1 = std::min(z1, (pl.C - no) / nd);
+    else if (nd < 0)
+      z0 = std::max(z0, (pl.C - no) / nd);
+    else if (no > pl.C)
+      return false;
+  }
+  return z1 > z0;
+}
+
+const std::vector<std::vector<int>> kTetFaces = { { 1, 2, 3 }, { 0, 2, 3 }, { 0, 1, 3 },
+  { 0, 1, 2 } };
+const std::vector<std::vector<int>> kHexFaces = { { 0, 4, 7, 3 }, { 1, 2, 6, 5 }, { 0, 1, 5, 4 },
+  { 3, 7, 6, 2 }, { 0, 3, 2, 1 }, { 4, 5, 6, 7 } };
+
+std::vector<Vec> UnitCubeHex()
+{
+  return { { { 0, 0, 0 } }, { { 1, 0, 0 } }, { { 1, 1, 0 } }, { { 0, 1, 0 } }, { { 0, 0, 1 } },
+    { { 1, 0, 1 } }, { { 1, 1, 1 } }, { { 0, 1, 1 } } };
+}
+
+// Linear field a + g.x at every vertex: values stored in `store`, pointers returned.
+std::vector<const double*> LinearValues(const std::vector<Vec>& pts, const double a,
+  const double g[3], std::vector<double>& store, int nq = 1)
+{
+  store.assign(pts.size() * nq, 0.0);
+  std::vector<const double*> vals(pts.size());
+  for (std::size_t k = 0; k < pts.size(); ++k)
+  {
+    const double f = a + g[0] * pts[k].x[0] + g[1] * pts[k].x[1] + g[2] * pts[k].x[2];
+    for (int q = 0; q < nq; ++q)
+      store[k * nq + q] = (q + 1) * f;
+    vals[k] = &store[k * nq];
+  }
+  return vals;
+}
+
+double SixVolume(const double* a, const double* b, const double* c, const double* d)
+{
+  const double u[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] };
+  const double v[3] = { c[0] - a[0], c[1] - a[1], c[2] - a[2] };
+  const double w[3] = { d[0] - a[0], d[1] - a[1], d[2] - a[2] };
+  return u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
+    u[2] * (v[0] * w[1] - v[1] * w[0]);
+}
+} // namespace
+
+TEST(CellChords, NumberOfVertices)
+{
+  EXPECT_EQ(flowimaging::NumberOfVertices(CellKind::Tetra), 4);
+  EXPECT_EQ(flowimaging::NumberOfVertices(CellKind::Pyramid), 5);
+  EXPECT_EQ(flowimaging::NumberOfVertices(CellKind::Wedge), 6);
+  EXPECT_EQ(flowimaging::NumberOfVertices(CellKind::Hexahedron), 8);
+  EXPECT_EQ(flowimaging::NumberOfVertices(CellKind::Voxel), 8);
+  EXPECT_EQ(flowimaging::NumberOfVertices(static_cast<CellKind>(5)), 0); // VTK triangle
+}
+
+TEST(CellChords, UnitRightTetChordAndLinearIntegral)
+{
+  const double p[4][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 0, 1, 0 }, { 0, 0, 1 } };
+  const double a = 0.7, b = -1.3, c = 2.1, d = 0.4;
+  double f[4][2];
+  for (int k = 0; k < 4; ++k)
+  {
+    f[k][0] = a + b * p[k][0] + c * p[k][1] + d * p[k][2];
+    f[k][1] = 1.0;
+  }
+  const double* pp[4] = { p[0], p[1], p[2], p[3] };
+  const double* ff[4] = { f[0], f[1], f[2], f[3] };
+  TetChord tet;
+  tet.Setup(pp, ff, 2);
+  EXPECT_EQ(tet.Bounds()[0], 0.0);
+  EXPECT_EQ(tet.Bounds()[1], 1.0);
+  EXPECT_EQ(tet.Bounds()[2], 0.0);
+  EXPECT_EQ(tet.Bounds()[3], 1.0);
+
+  double integral[2] = { 0, 0 };
+  const double chord = tet.Sample(0.2, 0.3, 1.0, integral);
+  EXPECT_NEAR(chord, 0.5, 1e-15);
+  // int_0^{0.5} (a + b s + c t + d z) dz
+  EXPECT_NEAR(integral[0], 0.5 * (a + b * 0.2 + c * 0.3) + d * 0.125, 1e-14);
+  EXPECT_NEAR(integral[1], 0.5, 1e-15);
+
+  // Weight scales the integral (not the returned chord) and integrals accumulate.
+  const double chord2 = tet.Sample(0.2, 0.3, -2.0, integral);
+  EXPECT_NEAR(chord2, 0.5, 1e-15);
+  EXPECT_NEAR(integral[1], 0.5 - 1.0, 1e-15);
+
+  // Random interior rays: chord 1 - s - t; misses give 0 and add nothing.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  for (int n = 0; n < 500; ++n)
+  {
+    const double s = 1.4 * uni(rng) - 0.2, t = 1.4 * uni(rng) - 0.2;
+    double in[2] = { 0, 0 };
+    const double ch = tet.Sample(s, t, 1.0, in);
+    const double L = 1.0 - s - t;
+    if (s > 1e-12 && t > 1e-12 && L > 1e-12)
+    {
+      EXPECT_NEAR(ch, L, 1e-14);
+      EXPECT_NEAR(in[0], L * (a + b * s + c * t) + d * 0.5 * L * L, 1e-13);
+      EXPECT_NEAR(in[1], L, 1e-14);
+    }
+    else if (s < -1e-12 || t < -1e-12 || L < -1e-12)
+    {
+      EXPECT_EQ(ch, 0.0);
+      EXPECT_EQ(in[0], 0.0);
+      EXPECT_EQ(in[1], 0.0);
+    }
+  }
+}
+
+TEST(CellChords, TetTieRulesOnTheBoundary)
+{
+  // The ray is treated as moved by (delta, delta^2), delta -> 0+ (CellChords.h).
+  const double p[4][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 0, 1, 0 }, { 0, 0, 1 } };
+  const double one[1] = { 1.0 };
+  const double* pp[4] = { p[0], p[1], p[2], p[3] };
+  const double* ff[4] = { one, one, one, one };
+  TetChord tet;
+  tet.Setup(pp, ff, 1);
+  double in[1] = { 0 };
+  EXPECT_NEAR(tet.Sample(0.0, 0.25, 1.0, in), 0.75, 1e-15); // face s = 0: moved inside
+  EXPECT_NEAR(tet.Sample(0.25, 0.0, 1.0, in), 0.75, 1e-15); // edge t = 0: moved inside
+  EXPECT_NEAR(tet.Sample(0.0, 0.0, 1.0, in), 1.0, 1e-15);   // vertex: moved inside
+  EXPECT_EQ(tet.Sample(0.5, 0.5, 1.0, in), 0.0);            // s + t = 1: moved outside
+  EXPECT_EQ(tet.Sample(0.0, 1.0, 1.0, in), 0.0);            // vertex (0, 1): outside
+  EXPECT_EQ(tet.Sample(1.0, 0.0, 1.0, in), 0.0);            // vertex (1, 0): outside
+}
+
+TEST(CellChords, TetChordIndependentOfVertexOrder)
+{
+  const double base[4][3] = { { 0.1, 0.2, -0.3 }, { 1.2, 0.1, 0.4 }, { 0.3, 1.1, 0.2 },
+    { 0.5, 0.4, 1.3 } };
+  const double one[1] = { 1.0 };
+  int perm[4] = { 0, 1, 2, 3 };
+  double reference = -1.0;
+  do
+  {
+    const double* pp[4] = { base[perm[0]], base[perm[1]], base[perm[2]], base[perm[3]] };
+    const double* ff[4] = { one, one, one, one };
+    TetChord tet;
+    tet.Setup(pp, ff, 1);
+    double in[1] = { 0 };
+    const double ch = tet.Sample(0.45, 0.5, 1.0, in);
+    EXPECT_GT(ch, 0.0);
+    if (reference < 0)
+      reference = ch;
+    EXPECT_NEAR(ch, reference, 1e-14);
+    EXPECT_NEAR(in[0], ch, 1e-15);
+  } while (std::next_permutation(perm, perm + 4));
+}
+
+TEST(CellChords, ObliqueViewTetAgainstWorldClipping)
+{
+  // A world-space tet seen along random directions: TetChord on the view coordinates
+  // against clipping the world ray c + s u + t v + z d by the tet's four half-spaces.
+  std::mt19937 rng(2024);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  const std::vector<Vec> world = { { { 0.1, -0.2, 0.0 } }, { { 1.1, 0.3, -0.2 } },
+    { { -0.3, 0.9, 0.4 } }, { { 0.2, 0.1, 1.2 } } };
+  const double a = 0.3, g[3] = { 1.5, -0.7, 2.2 };
+  const auto planes = ConvexPlanes(world, kTetFaces);
+  int hitsSeen = 0;
+  for (int view = 0; view < 20; ++view)
+  {
+    flowimaging::ImagePlane plane;
+    const double d[3] = { uni(rng), uni(rng), uni(rng) }, up[3] = { uni(rng), uni(rng), uni(rng) };
+    const double c[3] = { 0.3 * uni(rng), 0.3 * uni(rng), 0.3 * uni(rng) };
+    ASSERT_TRUE(plane.SetView(d, up, c, nullptr));
+    double stz[4][3], f[4];
+    for (int k = 0; k < 4; ++k)
+    {
+      plane.ToView(world[k].x, stz[k]);
+      f[k] = a + g[0] * world[k].x[0] + g[1] * world[k].x[1] + g[2] * world[k].x[2];
+    }
+    const double* pp[4] = { stz[0], stz[1], stz[2], stz[3] };
+    const double* ff[4] = { &f[0], &f[1], &f[2], &f[3] };
+    TetChord tet;
+    tet.Setup(pp, ff, 1);
+    for (int n = 0; n < 100; ++n)
+    {
+      const double s = 1.2 * uni(rng), t = 1.2 * uni(rng);
+      double in[1] = { 0 };
+      const double ch = tet.Sample(s, t, 1.0, in);
+      double o[3], z0, z1;
+      for (int i = 0; i < 3; ++i)
+        o[i] = c[i] + s * plane.Right()[i] + t * plane.Up()[i];
+      if (ClipLine(planes, o, plane.Direction(), z0, z1))
+      {
+        ++hitsSeen;
+        EXPECT_NEAR(ch, z1 - z0, 1e-12);
+        const double zm = 0.5 * (z0 + z1);
+        double fm = a;
+        for (int i = 0; i < 3; ++i)
+          fm += g[i] * (o[i] + zm * plane.Direction()[i]);
+        EXPECT_NEAR(in[0], (z1 - z0) * fm, 1e-11);
+      }
+      else
+        EXPECT_NEAR(ch, 0.0, 1e-12);
+    }
+  }
+  EXPECT_GT(hitsSeen, 200);
+}
+
+TEST(CellChords, KuhnCubeTetsCoverEveryRayOnce)
+{
+  // The six Kuhn tets of the unit cube, rays on a 1/8 lattice (through vertices, edges,
+  // face diagonals and the body diagonal): summed chords are exactly 1 inside
+  // [0,1) x [0,1) (tie rule) and 0 elsewhere, never 0 or 2 inside.
+  const double corner[8][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 0, 1, 0 }, { 1, 1, 0 }, { 0, 0, 1 },
+    { 1, 0, 1 }, { 0, 1, 1 }, { 1, 1, 1 } };
+  const int axes[6][3] = { { 0, 1, 2 }, { 0, 2, 1 }, { 1, 0, 2 }, { 1, 2, 0 }, { 2, 0, 1 },
+    { 2, 1, 0 } };
+  const double one[1] = { 1.0 };
+  std::vector<TetChord> tets(6);
+  for (int k = 0; k < 6; ++k)
+  {
+    const int b0 = 1 << axes[k][0], b1 = b0 | (1 << axes[k][1]);
+    const double* pp[4] = { corner[0], corner[b0], corner[b1], corner[7] };
+    const double* ff[4] = { one, one, one, one };
+    tets[k].Setup(pp, ff, 1);
+  }
+  for (int i = -2; i <= 10; ++i)
+    for (int j = -2; j <= 10; ++j)
+    {
+      const double s = i / 8.0, t = j / 8.0;
+      double sum = 0.0, in[1] = { 0 };
+      for (const TetChord& tet : tets)
+        sum += tet.Sample(s, t, 1.0, in);
+      const bool inside = s >= 0 && s < 1 && t >= 0 && t < 1;
+      EXPECT_NEAR(sum, inside ? 1.0 : 0.0, 1e-15) << "s=" << s << " t=" << t;
+      EXPECT_NEAR(in[0], sum, 1e-15);
+    }
+}
+
+TEST(CellChords, DecompositionsHaveTheCellsVolume)
+{
+  // Sum over the tets of weight * |volume| is the cell volume (independent closed forms);
+  // convex cells have all weights +1.
+  struct Case
+  {
+    CellKind Kind;
+    std::vector<Vec> Points;
+    int Tets;
+    double Volume;
+  };
+  const std::vector<Case> cases = {
+    { CellKind::Tetra, { { { 0, 0, 0 } }, { { 1, 0, 0 } }, { { 0, 1, 0 } }, { { 0, 0, 1 } } }, 1,
+      1.0 / 6 },
+    { CellKind::Pyramid,
+      { { { 0, 0, 0 } }, { { 1, 0, 0 } }, { { 1, 1, 0 } }, { { 0, 1, 0 } }, { { 0.5, 0.5, 1 } } },
+      2, 1.0 / 3 },
+    { CellKind::Wedge,
+      { { { 0, 0, 0 } }, { { 0, 1, 0 } }, { { 1, 0, 0 } }, { { 0, 0, 2 } }, { { 0, 1, 2 } },
+        { { 1, 0, 2 } } },
+      8, 1.0 },
+    { CellKind::Hexahedron, UnitCubeHex(), 12, 1.0 },
+    { CellKind::Voxel,
+      { { { 0, 0, 0 } }, { { 2, 0, 0 } }, { { 0, 1, 0 } }, { { 2, 1, 0 } }, { { 0, 0, 1 } },
+        { { 2, 0, 1 } }, { { 0, 1, 1 } }, { { 2, 1, 1 } } },
+      12, 2.0 },
+  };
+  for (const Case& cs : cases)
+  {
+    std::vector<double> store(cs.Points.size());
+    std::vector<const double*> vals(cs.Points.size());
+    for (std::size_t k = 0; k < cs.Points.size(); ++k)
+    {
+      store[k] = double(k);
+      vals[k] = &store[k];
+    }
+    std::vector<const double*> p(cs.Points.size());
+    for (std::size_t k = 0; k < p.size(); ++k)
+      p[k] = cs.Points[k].x;
+    CellTets cell;
+    ASSERT_TRUE(DecomposeCell(cs.Kind, p.data(), vals.data(), 1, cell)) << int(cs.Kind);
+    EXPECT_EQ(cell.NumberOfTets, cs.Tets) << int(cs.Kind);
+    double volume = 0.0;
+    for (int t = 0; t < cell.NumberOfTets; ++t)
+    {
+      const int* v = cell.Tets[t];
+      EXPECT_EQ(cell.Weights[t], 1.0);
+      volume += cell.Weights[t] *
+        std::fabs(SixVolume(cell.Points[v[0]], cell.Points[v[1]], cell.Points[v[2]],
+          cell.Points[v[3]])) /
+        6.0;
+    }
+    EXPECT_NEAR(volume, cs.Volume, 1e-14) << int(cs.Kind);
+    if (cs.Tets > 2)
+    {
+      // Centroid value is the mean of the vertex values.
+      const double mean = (cs.Points.size() - 1) / 2.0;
+      EXPECT_NEAR(cell.CentroidValues[0], mean, 1e-14);
+    }
+  }
+}
+
+TEST(CellChords, UnitCubeHexAndVoxel)
+{
+  const std::vector<Vec> hex = UnitCubeHex();
+  // Voxel order: x fastest, then y, then z.
+  const std::vector<Vec> voxel = { { { 0, 0, 0 } }, { { 1, 0, 0 } }, { { 0, 1, 0 } },
+    { { 1, 1, 0 } }, { { 0, 0, 1 } }, { { 1, 0, 1 } }, { { 0, 1, 1 } }, { { 1, 1, 1 } } };
+  const double a = -0.4, g[3] = { 0.9, 1.7, -2.3 };
+  std::vector<double> hs, vs;
+  const auto hv = LinearValues(hex, a, g, hs, 2);
+  const auto vv = LinearValues(voxel, a, g, vs, 2);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  for (int n = 0; n < 300; ++n)
+  {
+    // Include the exact centre ray (through the centroid vertex of all 12 tets).
+    const double s = n == 0 ? 0.5 : uni(rng), t = n == 0 ? 0.5 : uni(rng);
+    const double exact = a + g[0] * s + g[1] * t + g[2] * 0.5; // f at the chord midpoint
+    double in[2];
+    EXPECT_NEAR(CellChord(CellKind::Hexahedron, hex, hv, 2, s, t, in), 1.0, 1e-14);
+    EXPECT_NEAR(in[0], exact, 1e-13);
+    EXPECT_NEAR(in[1], 2 * exact, 1e-13);
+    EXPECT_NEAR(CellChord(CellKind::Voxel, voxel, vv, 2, s, t, in), 1.0, 1e-14);
+    EXPECT_NEAR(in[0], exact, 1e-13);
+  }
+  double in[2];
+  EXPECT_EQ(CellChord(CellKind::Hexahedron, hex, hv, 2, 1.5, 0.5, in), 0.0);
+  EXPECT_EQ(in[0], 0.0);
+  EXPECT_EQ(CellChord(CellKind::Voxel, voxel, vv, 2, 0.5, -0.01, in), 0.0);
+}
+
+TEST(CellChords, ParallelepipedHexAgainstClipping)
+{
+  // An affine image of the unit cube (planar faces, convex) in view coordinates, with a
+  // linear field: exact chords and integrals everywhere, including boundary-grazing rays.
+  const double A[3][3] = { { 1.2, 0.3, -0.4 }, { -0.2, 0.9, 0.5 }, { 0.35, -0.6, 1.1 } };
+  const double shift[3] = { 0.1, -0.2, 0.3 };
+  std::vector<Vec> pts = UnitCubeHex();
+  for (Vec& p : pts)
+  {
+    const Vec q = p;
+    for (int i = 0; i < 3; ++i)
+      p.x[i] = shift[i] + A[i][0] * q.x[0] + A[i][1] * q.x[1] + A[i][2] * q.x[2];
+  }
+  const double a = 1.0, g[3] = { -0.3, 0.8, 1.9 };
+  std::vector<double> store;
+  const auto vals = LinearValues(pts, a, g, store);
+  const auto planes = ConvexPlanes(pts, kHexFaces);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> uni(-1.0, 2.0);
+  int hits = 0;
+  for (int n = 0; n < 1000; ++n)
+  {
+    const double s = uni(rng), t = uni(rng);
+    double in[1];
+    const double ch = CellChord(CellKind::Hexahedron, pts, vals, 1, s, t, in);
+    const double o[3] = { s, t, 0 }, d[3] = { 0, 0, 1 };
+    double z0, z1;
+    if (ClipLine(planes, o, d, z0, z1))
+    {
+      ++hits;
+      EXPECT_NEAR(ch, z1 - z0, 1e-13);
+      EXPECT_NEAR(in[0], (z1 - z0) * (a + g[0] * s + g[1] * t + g[2] * 0.5 * (z0 + z1)), 1e-12);
+    }
+    else
+      EXPECT_NEAR(ch, 0.0, 1e-13);
+  }
+  EXPECT_GT(hits, 200);
+}
+
+TEST(CellChords, WedgeChords)
+{
+  const double one = 1.0;
+  // Upright: triangle (0,0), (1,0), (0,1) in (s, t), z in [0, 2]: chord 2 inside.
+  {
+    const std::vector<Vec> w = { { { 0, 0, 0 } }, { { 1, 0, 0 } }, { { 0, 1, 0 } },
+      { { 0, 0, 2 } }, { { 1, 0, 2 } }, { { 0, 1, 2 } } };
+    const std::vector<const double*> v(6, &one);
+    double in[1];
+    EXPECT_NEAR(CellChord(CellKind::Wedge, w, v, 1, 0.2, 0.3, in), 2.0, 1e-14);
+    EXPECT_NEAR(in[0], 2.0, 1e-14);
+    EXPECT_NEAR(CellChord(CellKind::Wedge, w, v, 1, 0.6, 0.39, in), 2.0, 1e-14);
+    EXPECT_NEAR(CellChord(CellKind::Wedge, w, v, 1, 0.6, 0.41, in), 0.0, 1e-14);
+  }
+  // Lying on its side: triangle (0,0), (1,0), (0,1) in (s, z), extruded along t in
+  // [0, 1]: chord 1 - s.
+  {
+    const std::vector<Vec> w = { { { 0, 0, 0 } }, { { 1, 0, 0 } }, { { 0, 0, 1 } },
+      { { 0, 1, 0 } }, { { 1, 1, 0 } }, { { 0, 1, 1 } } };
+    const double a = 0.5, g[3] = { 1.0, -2.0, 3.0 };
+    std::vector<double> store;
+    const auto vals = LinearValues(w, a, g, store);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    for (int n = 0; n < 200; ++n)
+    {
+      const double s = uni(rng), t = uni(rng);
+      double in[1];
+      const double L = 1.0 - s;
+      EXPECT_NEAR(CellChord(CellKind::Wedge, w, vals, 1, s, t, in), L, 1e-14);
+      EXPECT_NEAR(in[0], L * (a + g[0] * s + g[1] * t + g[2] * 0.5 * L), 1e-13);
+    }
+  }
+}
+
+TEST(CellChords, PyramidChords)
+{
+  // Square base [0,1]^2 at z = 0, apex (0.5, 0.5, 1): chord 1 - 2 max(|s-.5|, |t-.5|).
+  const std::vector<Vec> p = { { { 0, 0, 0 } }, { { 1, 0, 0 } }, { { 1, 1, 0 } }, { { 0, 1, 0 } },
+    { { 0.5, 0.5, 1 } } };
+  const double a = 0.25, g[3] = { 2.0, 1.0, -1.5 };
+  std::vector<double> store;
+  const auto vals = LinearValues(p, a, g, store);
+  std::mt19937 rng(6);
+  std::uniform_real_distribution<double> uni(-0.1, 1.1);
+  for (int n = 0; n < 300; ++n)
+  {
+    const double s = n == 0 ? 0.5 : uni(rng), t = n == 0 ? 0.5 : uni(rng);
+    const double L = std::max(0.0, 1.0 - 2.0 * std::max(std::fabs(s - 0.5), std::fabs(t - 0.5)));
+    double in[1];
+    EXPECT_NEAR(CellChord(CellKind::Pyramid, p, vals, 1, s, t, in), L, 1e-14) << s << " " << t;
+    EXPECT_NEAR(in[0], L * (a + g[0] * s + g[1] * t + g[2] * 0.5 * L), 1e-13);
+  }
+  // Pyramid on its side: base in the plane s = 0, apex at s = 1: chord along z of the
+  // cross-section at s is a square of half-width (1 - s)/2 around (t, z) = (.5, .5).
+  const std::vector<Vec> side = { { { 0, 0, 0 } }, { { 0, 1, 0 } }, { { 0, 1, 1 } },
+    { { 0, 0, 1 } }, { { 1, 0.5, 0.5 } } };
+  const double one = 1.0;
+  const std::vector<const double*> ones(5, &one);
+  for (int n = 0; n < 200; ++n)
+  {
+    const double s = uni(rng), t = uni(rng);
+    const double h = 0.5 * (1.0 - s);
+    const double L = (s > 0 && s < 1 && std::fabs(t - 0.5) < h) ? 2.0 * h : 0.0;
+    double in[1];
+    EXPECT_NEAR(CellChord(CellKind::Pyramid, side, ones, 1, s, t, in), L, 1e-14);
+  }
+}
+
+TEST(CellChords, CellDataGivesValueTimesChord)
+{
+  const std::vector<Vec> hex = UnitCubeHex();
+  const double cellValue[3] = { 2.5, -1.0, 0.0 };
+  const std::vector<const double*> vals(8, cellValue);
+  std::vector<Vec> tilted = hex;
+  for (Vec& p : tilted)
+    p.x[2] += 0.3 * p.x[0] - 0.2 * p.x[1]; // shear: chord still 1 along z
+  double in[3];
+  EXPECT_NEAR(CellChord(CellKind::Hexahedron, tilted, vals, 3, 0.37, 0.81, in), 1.0, 1e-14);
+  EXPECT_NEAR(in[0], 2.5, 1e-14);
+  EXPECT_NEAR(in[1], -1.0, 1e-14);
+  EXPECT_EQ(in[2], 0.0);
+  const std::vector<Vec> tet = { { { 0, 0, 0 } }, { { 2, 0, 0 } }, { { 0, 2, 0 } },
+    { { 0, 0, 2 } } };
+  const std::vector<const double*> tv(4, cellValue);
+  const double ch = CellChord(CellKind::Tetra, tet, tv, 3, 0.5, 0.25, in);
+  EXPECT_NEAR(ch, 1.25, 1e-14);
+  EXPECT_NEAR(in[0], 2.5 * 1.25, 1e-14);
+  EXPECT_NEAR(in[1], -1.25, 1e-14);
+}
+
+TEST(CellChords, NonStarShapedHexUsesSignedTets)
+{
+  // Unit cube whose bottom quad is folded up along the diagonal 0-2 to z = 0.9: the cell
+  // is the region between the folded bottom z = 0.9 (1 - |s - t|) and the top z = 1, so
+  // its chord is 0.1 + 0.9 |s - t|. The centroid (z = 0.725) lies below the fold, outside
+  // the cell: some tets of the centroid cone are inverted and must be subtracted.
+  std::vector<Vec> pts = UnitCubeHex();
+  pts[0].x[2] = 0.9;
+  pts[2].x[2] = 0.9;
+  const double one = 1.0;
+  const std::vector<const double*> vals(8, &one);
+  std::vector<const double*> p(8);
+  for (int k = 0; k < 8; ++k)
+    p[k] = pts[k].x;
+  CellTets cell;
+  ASSERT_TRUE(DecomposeCell(CellKind::Hexahedron, p.data(), vals.data(), 1, cell));
+  double volume = 0.0;
+  int negative = 0;
+  for (int t = 0; t < cell.NumberOfTets; ++t)
+  {
+    const int* v = cell.Tets[t];
+    const double six =
+      SixVolume(cell.Points[v[0]], cell.Points[v[1]], cell.Points[v[2]], cell.Points[v[3]]);
+    volume += cell.Weights[t] * std::fabs(six) / 6.0;
+    negative += cell.Weights[t] < 0;
+  }
+  EXPECT_GT(negative, 0);
+  EXPECT_NEAR(volume, 0.1 + 0.9 / 3.0, 1e-14);
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  for (int n = 0; n < 300; ++n)
+  {
+    const double s = uni(rng), t = uni(rng);
+    double in[1];
+    const double ch = CellChord(CellKind::Hexahedron, pts, vals, 1, s, t, in);
+    EXPECT_NEAR(ch, 0.1 + 0.9 * std::fabs(s - t), 1e-13) << s << " " << t;
+    EXPECT_NEAR(in[0], ch, 1e-13);
+  }
+}
+
+TEST(CellChords, DegenerateCells)
+{
+  const double one = 1.0;
+  const std::vector<const double*> vals(8, &one);
+  double in[1];
+  bool ok = true;
+  // Flat sheet: top face on the bottom face.
+  {
+    std::vector<Vec> pts = UnitCubeHex();
+    for (int k = 4; k < 8; ++k)
+      pts[k] = pts[k - 4];
+    EXPECT_EQ(CellChord(CellKind::Hexahedron, pts, vals, 1, 0.5, 0.5, in, &ok), 0.0);
+    EXPECT_FALSE(ok);
+    // A tilted flat sheet (rounding-level volume): finite, ~zero chords.
+    for (Vec& p : pts)
+      p.x[2] = 0.3 * p.x[0] + 0.7 * p.x[1] + 0.1;
+    for (int n = 0; n < 50; ++n)
+    {
+      const double ch = CellChord(CellKind::Hexahedron, pts, vals, 1, 0.02 * n, 0.5, in);
+      EXPECT_TRUE(std::isfinite(ch));
+      EXPECT_TRUE(std::isfinite(in[0]));
+      EXPECT_NEAR(ch, 0.0, 1e-12);
+    }
+  }
+  // Everything on one point.
+  {
+    const std::vector<Vec> pts(8, Vec{ { 0.5, 0.5, 0.5 } });
+    EXPECT_EQ(CellChord(CellKind::Hexahedron, pts, vals, 1, 0.5, 0.5, in, &ok), 0.0);
+    EXPECT_FALSE(ok);
+  }
+  // Hex with 3 == 0 and 7 == 4: the face x = 0 collapses to an edge and the cell is the
+  // wedge over the triangle (0,0), (1,0), (1,1): chord 1 where t < s.
+  {
+    std::vector<Vec> pts = UnitCubeHex();
+    pts[3] = pts[0];
+    pts[7] = pts[4];
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    for (int n = 0; n < 300; ++n)
+    {
+      const double s = uni(rng), t = uni(rng);
+      const double ch = CellChord(CellKind::Hexahedron, pts, vals, 1, s, t, in, &ok);
+      EXPECT_TRUE(ok);
+      EXPECT_NEAR(ch, t < s ? 1.0 : 0.0, 1e-13) << s << " " << t;
+      EXPECT_NEAR(in[0], ch, 1e-13);
+    }
+  }
+  // Hex collapsed to a pyramid (top face to one point over the base centre).
+  {
+    std::vector<Vec> pts = UnitCubeHex();
+    for (int k = 4; k < 8; ++k)
+      pts[k] = Vec{ { 0.5, 0.5, 1.0 } };
+    std::mt19937 rng(10);
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    for (int n = 0; n < 300; ++n)
+    {
+      const double s = uni(rng), t = uni(rng);
+      const double L = 1.0 - 2.0 * std::max(std::fabs(s - 0.5), std::fabs(t - 0.5));
+      EXPECT_NEAR(CellChord(CellKind::Hexahedron, pts, vals, 1, s, t, in), L, 1e-13);
+    }
+  }
+  // Zero-volume tets: coplanar (horizontal and tilted) and with repeated points.
+  {
+    const std::vector<std::vector<Vec>> flats = {
+      { { { 0, 0, 0 } }, { { 1, 0, 0 } }, { { 0, 1, 0 } }, { { 0.3, 0.3, 0 } } },
+      { { { 0, 0, 0 } }, { { 1, 0, 0.5 } }, { { 0, 1, 0.25 } }, { { 1, 1, 0.75 } } },
+      { { { 0, 0, 0 } }, { { 1, 0, 0 } }, { { 0, 1, 0 } }, { { 0, 1, 0 } } },
+      { { { 0, 0, 0 } }, { { 0, 0, 1 } }, { { 1, 1, 0 } }, { { 1, 1, 1 } } }, // vertical
+      { { { 0.2, 0.2, 0 } }, { { 0.2, 0.2, 0 } }, { { 0.2, 0.2, 0 } }, { { 0.2, 0.2, 1 } } },
+    };
+    for (const auto& pts : flats)
+    {
+      EXPECT_EQ(CellChord(CellKind::Tetra, pts, vals, 1, 0.2, 0.2, in, &ok), 0.0);
+      EXPECT_FALSE(ok);
+      const double* pp[4] = { pts[0].x, pts[1].x, pts[2].x, pts[3].x };
+      const double* ff[4] = { &one, &one, &one, &one };
+      TetChord tet;
+      tet.Setup(pp, ff, 1);
+      for (int i = 0; i <= 20; ++i)
+        for (int j = 0; j <= 20; ++j)
+        {
+          double acc[1] = { 0 };
+          const double ch = tet.Sample(0.05 * i, 0.05 * j, 1.0, acc);
+          EXPECT_TRUE(std::isfinite(ch) && std::isfinite(acc[0]));
+          EXPECT_NEAR(ch, 0.0, 1e-14);
+        }
+    }
+  }
+}
+
+TEST(CellChords, RejectsUnknownKindAndTooManyQuantities)
+{
+  const std::vector<Vec> hex = UnitCubeHex();
+  std::vector<const double*> p(8);
+  for (int k = 0; k < 8; ++k)
+    p[k] = hex[k].x;
+  double v[flowimaging::kMaxQuantities + 1] = {};
+  const std::vector<const double*> vals(8, v);
+  CellTets cell;
+  EXPECT_FALSE(DecomposeCell(static_cast<CellKind>(42), p.data(), vals.data(), 1, cell));
+  EXPECT_FALSE(DecomposeCell(
+    CellKind::Hexahedron, p.data(), vals.data(), flowimaging::kMaxQuantities + 1, cell));
+  EXPECT_TRUE(DecomposeCell(
+    CellKind::Hexahedron, p.data(), vals.data(), flowimaging::kMaxQuantities, cell));
+}
