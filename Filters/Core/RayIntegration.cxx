@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace flowimaging
 {
@@ -15,9 +16,12 @@ enum Status : std::uint8_t
   Collapsed = 3
 };
 
-// Pixel centres that may lie in the view-plane box [smin, smax] x [tmin, tmax]: one pixel
-// of slack on each side (the exact inside tests decide), clamped to the image before any
-// conversion to int so that huge or far-away coordinates cannot overflow.
+// Pixel centres that may lie in the view-plane box [smin, smax] x [tmin, tmax], widened
+// by kPixelSlack pixels on each side so that rounding in the box (a few ulps of the
+// coordinates) can never drop a centre that the exact inside tests would claim; clamped to
+// the image before any conversion to int so that huge coordinates cannot overflow.
+constexpr double kPixelSlack = 1.0 / 64.0;
+
 PixelRect PixelRange(const ImagePlane& plane, double smin, double smax, double tmin, double tmax)
 {
   PixelRect f;
@@ -31,10 +35,10 @@ PixelRect PixelRange(const ImagePlane& plane, double smin, double smax, double t
       return limit;
     return int(x);
   };
-  f.I0 = std::max(0, clampIndex(std::floor(plane.ColumnOf(smin)), nx));
-  f.I1 = std::min(nx, clampIndex(std::ceil(plane.ColumnOf(smax)), nx) + 1);
-  f.J0 = std::max(0, clampIndex(std::floor(plane.RowOf(tmin)), ny));
-  f.J1 = std::min(ny, clampIndex(std::ceil(plane.RowOf(tmax)), ny) + 1);
+  f.I0 = std::max(0, clampIndex(std::ceil(plane.ColumnOf(smin) - kPixelSlack), nx));
+  f.I1 = std::min(nx, clampIndex(std::floor(plane.ColumnOf(smax) + kPixelSlack), nx) + 1);
+  f.J0 = std::max(0, clampIndex(std::ceil(plane.RowOf(tmin) - kPixelSlack), ny));
+  f.J1 = std::min(ny, clampIndex(std::floor(plane.RowOf(tmax) + kPixelSlack), ny) + 1);
   return f;
 }
 }
@@ -222,8 +226,33 @@ void RayIntegrator::IntegrateRegion(int r, double* image) const
       for (int j = tj0; j < tj1; ++j)
       {
         const double tt = this->Plane.PixelT(j);
+        // Span of the projected tet on this row: the projection is the convex hull of the
+        // four vertices, whose edges are among the six vertex pairs, so the row meets it
+        // between the smallest and largest crossing of those segments (widened by the
+        // slack of PixelRange); the exact inside tests decide.
+        double sLo = std::numeric_limits<double>::infinity(), sHi = -sLo;
+        for (int a = 0; a < 4; ++a)
+          for (int b = a + 1; b < 4; ++b)
+          {
+            const double ta = p[a][1] - tt, tb = p[b][1] - tt;
+            if (ta * tb > 0.0)
+              continue;
+            if (ta == tb)
+            {
+              sLo = std::fmin(sLo, std::fmin(p[a][0], p[b][0]));
+              sHi = std::fmax(sHi, std::fmax(p[a][0], p[b][0]));
+              continue;
+            }
+            const double sx = p[a][0] + ta / (ta - tb) * (p[b][0] - p[a][0]);
+            sLo = std::fmin(sLo, sx);
+            sHi = std::fmax(sHi, sx);
+          }
+        if (!(sLo <= sHi))
+          continue;
+        const PixelRect span = PixelRange(this->Plane, sLo, sHi, tt, tt);
+        const int ri0 = std::max(ti0, span.I0), ri1 = std::min(ti1, span.I1);
         double* row = image + (std::size_t(j) * nx) * this->Nq;
-        for (int i = ti0; i < ti1; ++i)
+        for (int i = ri0; i < ri1; ++i)
           tet.Sample(this->Plane.PixelS(i), tt, cell.Weights[t], row + std::size_t(i) * this->Nq);
       }
     }

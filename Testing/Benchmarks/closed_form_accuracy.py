@@ -46,7 +46,10 @@ def main():
         seconds = 0.0
         for mode, array in [("Optical Path Difference", "OpticalPathDifference"),
                             ("Schlieren", "Deflection"), ("Shadowgraph", "LaplacianOPD")]:
-            f = ps.ComputationalFlowImaging(Input=phantom, OpticalMode=mode,
+            # DensityArray explicit: paraview.simple takes array defaults from the active
+            # source, which after the first image is the previous image.
+            f = ps.ComputationalFlowImaging(Input=phantom, DensityArray=["POINTS", "Density"],
+                                            OpticalMode=mode,
                                             DerivativeMethod=method, ReferenceDensity=1.0,
                                             GladstoneDaleConstant=K, ImageSize=[1.6, 1.6],
                                             UseInputCenter=0, ImageCenter=[0, 0, 0],
