@@ -7,7 +7,7 @@ For parallel rays the image-plane integral of the OPD is a volume integral:
 exactly for the filter's own piecewise-linear interpolant (up to the midpoint rule over the
 pixels, which converges with pixel size). The reference is ParaView's IntegrateVariables
 (point-data integral of Density and the cell-data Volume). Views along +x, -y, -z and one
-oblique view, fitted image (ImageSize 0), 600 pixels along the longer side.
+oblique view, fitted image (ImageSize 0), 600 x 600 pixels.
 
 Two interpolants are involved. IntegrateVariables integrates VTK's own representation of a
 hexahedron; the filter splits every hexahedron into 12 tetrahedra coned to the centroid,
@@ -19,8 +19,15 @@ times smaller than that of rho (a cancellation), which amplifies the same differ
 (a) by its volume term (sum of the rho0 = 0 and rho0 = 1 images' difference = K rho0 V)
 and (b) on the tetrahedralised reader output (ParaView's Tetrahedralize), where the filter
 and IntegrateVariables integrate the same linear interpolant.
+
+Pixel size. The fin (y < 0.501, x > 0, the full height) is a hole in the grid whose flat
+side is parallel to the image axes in the +x and -z views, where the chord length jumps by
+5.7 (-z) or 13.8 (+x) across it. There the pixel sum is a midpoint rule of a step and its
+error is first order: jump x 13.8 (or 5.7) x (distance of the fin side from the nearest
+pixel boundary), up to ~1.6e-3 of the volume at 0.037 pixels. At 600 pixels across y
+(0.0139) the side lies 0.07 (-z) and 0.1 (+x) pixels from a pixel boundary and the volume
+error is 3e-5; an image of 226 rows across y (-z) gave -1.4e-3 (x 28 with rho0 = 1).
 """
-import math
 import time
 
 import numpy as np
@@ -34,7 +41,7 @@ ft.load_plugin()
 
 K = ft.K_AIR
 TOL = 2e-3        # 0.2 % relative
-PIXELS = 600      # along the longer side of the image; pixels are square
+PIXELS = 600      # 600 x 600 rays (pixels are not square unless the image is)
 
 reader = ps.PLOT3DReader(FileName=ft.DATA + "/bluntfinxyz.bin",
                          QFileName=[ft.DATA + "/bluntfinq.bin"])
@@ -85,8 +92,7 @@ for vname, direction, up in VIEWS:
     # The fitted image: the projection of the bounding box about its centre.
     W = float(np.abs(u) @ lengths)
     H = float(np.abs(v) @ lengths)
-    p = max(W, H) / PIXELS
-    resolution = [int(math.ceil(W / p)), int(math.ceil(H / p))]
+    resolution = [PIXELS, PIXELS]
     totals = {}
     for src in ("reader", "tetrahedralised"):
         irho, vol = INT[src]

@@ -67,7 +67,9 @@ def phantom(grid="Image Data", n=N, **kw):
 def image(source, **kw):
     """Run the filter with the test defaults (rho0 = 1 cancels the background, image
     1.6 x 1.6 about the origin, 128^2) overridden by kw; return the fetched Image."""
-    props = dict(ReferenceDensity=1.0, GladstoneDaleConstant=K, ImageSize=[1.6, 1.6],
+    # DensityArray explicit: paraview.simple takes array defaults from the active source.
+    props = dict(DensityArray=["POINTS", "Density"],
+                 ReferenceDensity=1.0, GladstoneDaleConstant=K, ImageSize=[1.6, 1.6],
                  UseInputCenter=0, ImageCenter=[0, 0, 0], Resolution=[128, 128],
                  DerivativeMethod="Field Space")
     props.update(kw)
@@ -75,6 +77,9 @@ def image(source, **kw):
     f.UpdatePipeline()
     result = ft.Image(f)
     ps.Delete(f)
+    want = "%s (%s)" % (props["DensityArray"][1], props["DensityArray"][0].lower())
+    if result.field.get("DensityArray") != want:
+        ft.check(False, "density array used %r, asked %r" % (result.field.get("DensityArray"), want))
     return result
 
 
@@ -318,7 +323,7 @@ pinfo = y2.PointData
 ft.check("Y1" in pinfo.keys() and "Y2" in pinfo.keys() and "Density" in pinfo.keys(),
          "mixture input point arrays %s" % sorted(pinfo.keys()))
 KMIX = 0.25 * 1e-4 + 0.75 * 3e-4
-img = image(y2, OpticalMode="Optical Path Difference", DensityArray=["POINTS", "Density"],
+img = image(y2, OpticalMode="Optical Path Difference",
             Species=["Y1", "1e-4", "Y2", "3e-4"], GladstoneDaleConstant=K)
 ft.check(img.field.get("NumberOfSpecies") == 2.0,
          "mixture: field data NumberOfSpecies %r" % img.field.get("NumberOfSpecies"))
