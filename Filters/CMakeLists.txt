@@ -13,9 +13,11 @@ foreach (source IN LISTS flowimaging_core_sources)
 endforeach ()
 
 set(private_sources
-  Private/vtkFlowImagingExtract.cxx)
+  Private/vtkFlowImagingExtract.cxx
+  Private/vtkFlowImagingParallel.cxx)
 set(private_headers
-  Private/vtkFlowImagingExtract.h)
+  Private/vtkFlowImagingExtract.h
+  Private/vtkFlowImagingParallel.h)
 
 vtk_module_add_module(FlowImaging::Filters
   EXPORT_MACRO_PREFIX FLOWIMAGINGFILTERS

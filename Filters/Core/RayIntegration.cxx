@@ -192,6 +192,12 @@ void RayIntegrator::Partition(int count)
   this->Regions.Bin(this->Footprints);
 }
 
+void RayIntegrator::Partition(const std::vector<PixelRect>& regions)
+{
+  this->Regions.SetRegions(regions);
+  this->Regions.Bin(this->Footprints);
+}
+
 void RayIntegrator::IntegrateRegion(int r, double* image) const
 {
   const PixelRect& region = this->Regions.GetRegion(r);

@@ -66,6 +66,13 @@ public:
 
   /// Phase 2: `count` regions of equal work.
   void Partition(int count);
+  /// Phase 2, with given regions (e.g. a rank's share of a global partition): cells are
+  /// binned into them; pixels outside every region are not integrated.
+  void Partition(const std::vector<PixelRect>& regions);
+  /// Footprints from phase 1 (empty rectangles for cells not integrated).
+  const std::vector<PixelRect>& GetFootprints() const { return this->Footprints; }
+  /// Whether global cell g is integrated (has a footprint).
+  bool IsUsed(std::int64_t g) const { return this->Status[std::size_t(g)] == 0; }
   const RegionPartition& GetPartition() const { return this->Regions; }
 
   /// Phase 3: add the integrals of region r to `image` (Nx * Ny * NumberOfQuantities,

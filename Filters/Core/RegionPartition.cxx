@@ -7,27 +7,21 @@ namespace flowimaging
 {
 namespace
 {
-// Summed-area table of work splatted at footprint centres: region sums in O(1).
+// Summed-area table of a work map: region sums in O(1).
 struct WorkTable
 {
   int Nx, Ny;
   std::vector<double> Sum; // (Nx + 1) x (Ny + 1)
 
-  WorkTable(int nx, int ny, const std::vector<PixelRect>& footprints)
+  WorkTable(int nx, int ny, const std::vector<double>& work)
     : Nx(nx)
     , Ny(ny)
     , Sum(std::size_t(nx + 1) * (ny + 1), 0.0)
   {
-    for (const PixelRect& f : footprints)
-    {
-      if (f.Empty())
-        continue;
-      const int ci = (f.I0 + f.I1 - 1) / 2, cj = (f.J0 + f.J1 - 1) / 2;
-      this->At(ci + 1, cj + 1) += double(f.Area()) + RegionPartition::kCellSetupCost;
-    }
     for (int j = 1; j <= ny; ++j)
       for (int i = 1; i <= nx; ++i)
-        this->At(i, j) += this->At(i - 1, j) + this->At(i, j - 1) - this->At(i - 1, j - 1);
+        this->At(i, j) = work[std::size_t(j - 1) * nx + (i - 1)] + this->At(i - 1, j) +
+          this->At(i, j - 1) - this->At(i - 1, j - 1);
   }
   double& At(int i, int j) { return this->Sum[std::size_t(j) * (this->Nx + 1) + i]; }
   double Get(int i, int j) const { return this->Sum[std::size_t(j) * (this->Nx + 1) + i]; }
@@ -77,14 +71,45 @@ void Split(const WorkTable& table, const PixelRect& rect, int count, std::vector
 }
 } // namespace
 
-void RegionPartition::Balance(int nx, int ny, const std::vector<PixelRect>& footprints, int count)
+std::vector<double> RegionPartition::SplatWork(
+  int nx, int ny, const std::vector<PixelRect>& footprints)
+{
+  std::vector<double> work(std::size_t(nx) * ny, 0.0);
+  for (const PixelRect& f : footprints)
+  {
+    if (f.Empty())
+      continue;
+    const int ci = (f.I0 + f.I1 - 1) / 2, cj = (f.J0 + f.J1 - 1) / 2;
+    work[std::size_t(cj) * nx + ci] += double(f.Area()) + kCellSetupCost;
+  }
+  return work;
+}
+
+double RegionPartition::WorkOf(int nx, const std::vector<double>& work, const PixelRect& rect)
+{
+  double sum = 0.0;
+  for (int j = rect.J0; j < rect.J1; ++j)
+    for (int i = rect.I0; i < rect.I1; ++i)
+      sum += work[std::size_t(j) * nx + i];
+  return sum;
+}
+
+void RegionPartition::BalanceWork(
+  int nx, int ny, const std::vector<double>& work, const PixelRect& within, int count)
 {
   this->Regions.clear();
-  const WorkTable table(nx, ny, footprints);
+  if (within.Empty())
+    return;
+  const WorkTable table(nx, ny, work);
+  Split(table, within, std::max(1, count), this->Regions);
+}
+
+void RegionPartition::Balance(int nx, int ny, const std::vector<PixelRect>& footprints, int count)
+{
   PixelRect whole;
   whole.I1 = nx;
   whole.J1 = ny;
-  Split(table, whole, std::max(1, count), this->Regions);
+  this->BalanceWork(nx, ny, SplatWork(nx, ny, footprints), whole, count);
 }
 
 void RegionPartition::Bin(const std::vector<PixelRect>& footprints)

@@ -1,0 +1,112 @@
+#include "vtkFlowImagingParallel.h"
+
+#include <vtkCommunicator.h>
+#include <vtkMultiProcessController.h>
+#include <vtkMultiProcessStream.h>
+
+#include <algorithm>
+
+namespace flowimaging_vtk
+{
+
+Parallel::Parallel(vtkMultiProcessController* controller)
+  : Controller(controller)
+{
+  if (controller && controller->GetNumberOfProcesses() > 1)
+  {
+    this->MyRank = controller->GetLocalProcessId();
+    this->NumberOfRanks = controller->GetNumberOfProcesses();
+  }
+  else
+    this->Controller = nullptr;
+}
+
+bool Parallel::AllOk(bool ok) const
+{
+  if (!this->Controller)
+    return ok;
+  int local = ok ? 1 : 0, global = 0;
+  this->Controller->AllReduce(&local, &global, 1, vtkCommunicator::MIN_OP);
+  return global == 1;
+}
+
+void Parallel::AllMin(double* values, int n) const
+{
+  if (!this->Controller)
+    return;
+  std::vector<double> in(values, values + n);
+  this->Controller->AllReduce(in.data(), values, n, vtkCommunicator::MIN_OP);
+}
+
+void Parallel::AllMax(double* values, int n) const
+{
+  if (!this->Controller)
+    return;
+  std::vector<double> in(values, values + n);
+  this->Controller->AllReduce(in.data(), values, n, vtkCommunicator::MAX_OP);
+}
+
+void Parallel::AllSum(double* values, std::size_t n) const
+{
+  if (!this->Controller || n == 0)
+    return;
+  std::vector<double> in(values, values + n);
+  this->Controller->AllReduce(in.data(), values, vtkIdType(n), vtkCommunicator::SUM_OP);
+}
+
+void Parallel::SumToRoot(std::vector<double>& values) const
+{
+  if (!this->Controller || values.empty())
+    return;
+  std::vector<double> in(values);
+  this->Controller->Reduce(
+    in.data(), values.data(), vtkIdType(values.size()), vtkCommunicator::SUM_OP, 0);
+}
+
+void Parallel::Broadcast(std::string& text, int& number, int source) const
+{
+  if (!this->Controller)
+    return;
+  vtkMultiProcessStream stream;
+  if (this->MyRank == source)
+    stream << text << number;
+  this->Controller->Broadcast(stream, source);
+  if (this->MyRank != source)
+    stream >> text >> number;
+}
+
+std::vector<double> Parallel::Exchange(
+  const std::vector<std::vector<double>>& outgoing, double* bytesSent) const
+{
+  if (!this->Controller)
+    return outgoing.empty() ? std::vector<double>() : outgoing[0];
+  // One gather per destination: symmetric, deadlock-free, and only the controller's
+  // collectives (no point-to-point ordering to get wrong).
+  const int p = this->NumberOfRanks;
+  std::vector<double> received;
+  for (int dest = 0; dest < p; ++dest)
+  {
+    const std::vector<double>& mine = outgoing[std::size_t(dest)];
+    vtkIdType length = dest == this->MyRank ? 0 : vtkIdType(mine.size());
+    std::vector<vtkIdType> lengths(std::size_t(p), 0);
+    this->Controller->Gather(&length, lengths.data(), 1, dest);
+    std::vector<vtkIdType> offsets(std::size_t(p), 0);
+    vtkIdType total = 0;
+    if (this->MyRank == dest)
+      for (int r = 0; r < p; ++r)
+      {
+        offsets[std::size_t(r)] = total;
+        total += lengths[std::size_t(r)];
+      }
+    std::vector<double> buffer(std::size_t(std::max<vtkIdType>(total, 1)));
+    this->Controller->GatherV(
+      mine.data(), buffer.data(), length, lengths.data(), offsets.data(), dest);
+    if (this->MyRank == dest)
+      received.assign(buffer.begin(), buffer.begin() + total);
+    if (bytesSent)
+      *bytesSent += double(length) * sizeof(double);
+  }
+  return received;
+}
+
+} // namespace flowimaging_vtk
