@@ -17,6 +17,7 @@
 #include "Optics.h"
 #include "RayIntegration.h"
 #include "vtkFlowImagingExtract.h"
+#include "vtkFlowImagingParallel.h"
 
 #include <vtkCellData.h>
 #include <vtkCompositeDataIterator.h>
@@ -32,6 +33,7 @@
 #include <vtkInformationVector.h>
 #include <vtkIntArray.h>
 #include <vtkMath.h>
+#include <vtkMultiProcessController.h>
 #include <vtkNew.h>
 #include <vtkObjectFactory.h>
 #include <vtkPointData.h>
@@ -73,6 +75,19 @@ const char* ModeName(int mode)
       return "Interferogram";
     default:
       return "Optical Path Difference";
+  }
+}
+
+const char* StrategyName(int strategy)
+{
+  switch (strategy)
+  {
+    case vtkFlowImagingFilter::REGION_PARTITION:
+      return "Region Partition";
+    case vtkFlowImagingFilter::SUM_COMPOSITE:
+      return "Sum Composite";
+    default:
+      return "Auto";
   }
 }
 
@@ -194,14 +209,20 @@ struct vtkFlowImagingFilter::Internals
   std::vector<std::pair<std::string, double>> Species;
 };
 
+vtkCxxSetObjectMacro(vtkFlowImagingFilter, Controller, vtkMultiProcessController);
+
 vtkFlowImagingFilter::vtkFlowImagingFilter()
   : Internal(new Internals)
 {
   this->SetNumberOfInputPorts(1);
   this->SetNumberOfOutputPorts(1);
+  this->SetController(vtkMultiProcessController::GetGlobalController());
 }
 
-vtkFlowImagingFilter::~vtkFlowImagingFilter() = default;
+vtkFlowImagingFilter::~vtkFlowImagingFilter()
+{
+  this->SetController(nullptr);
+}
 
 void vtkFlowImagingFilter::SetImageCenter(double x, double y, double z)
 {
@@ -327,8 +348,13 @@ int vtkFlowImagingFilter::RequestData(
     return 0;
   }
   output->Initialize();
-  auto fail = [&](const std::string& message) {
-    vtkErrorMacro(<< message);
+  // Collectives: every rank takes every step below, with or without data; failures are
+  // agreed on (failAll: a rule every rank evaluates alike; failLocal: this rank's data,
+  // agreed with an all-reduce) so that no rank returns early between two collectives.
+  flowimaging_vtk::Parallel par(this->Controller);
+  auto failAll = [&](const std::string& message) {
+    if (par.Rank() == 0)
+      vtkErrorMacro(<< message);
     output->Initialize();
     return 0;
   };
@@ -337,12 +363,12 @@ int vtkFlowImagingFilter::RequestData(
   const int nx = this->Resolution[0], ny = this->Resolution[1], k = this->Supersampling;
   std::string error;
   if (!this->ValidResolution(&error))
-    return fail(error);
+    return failAll(error);
   if (this->ImageSize[0] < 0 || this->ImageSize[1] < 0 || !std::isfinite(this->ImageSize[0]) ||
     !std::isfinite(this->ImageSize[1]))
-    return fail("image size must be non-negative and finite (0 = fit the input)");
+    return failAll("image size must be non-negative and finite (0 = fit the input)");
   if (!std::isfinite(this->GladstoneDaleConstant) || !std::isfinite(this->ReferenceDensity))
-    return fail("Gladstone-Dale constant and reference density must be finite");
+    return failAll("Gladstone-Dale constant and reference density must be finite");
   flowimaging::OpticsSettings optics;
   optics.Mode = static_cast<flowimaging::OpticalMode>(this->OpticalMode);
   optics.Scale = static_cast<flowimaging::IntensityScale>(this->IntensityScale);
@@ -355,10 +381,10 @@ int vtkFlowImagingFilter::RequestData(
   optics.SourceImageHeight = this->SourceImageHeight;
   optics.CutoffHeight = this->CutoffHeight;
   if (!optics.Validate(&error))
-    return fail(error);
+    return failAll(error);
   for (const auto& species : this->Internal->Species)
     if (species.first.empty() || !std::isfinite(species.second))
-      return fail("every species needs a mass-fraction array name and a finite K_i");
+      return failAll("every species needs a mass-fraction array name and a finite K_i");
 
   // ---- Input ------------------------------------------------------------------------
   std::vector<Leaf> leaves = CollectLeaves(input);
@@ -378,14 +404,40 @@ int vtkFlowImagingFilter::RequestData(
       bounds[2 * i + 1] = std::max(bounds[2 * i + 1], b[2 * i + 1]);
     }
   }
-  if (totalCells == 0)
-    return fail("the input is empty: it has no cells to image");
+  // Ranks agree on the global bounds and cell count (ranks without data take part too).
+  double cellCount = double(totalCells);
+  par.AllSum(&cellCount, 1);
+  {
+    double mins[3] = { bounds[0], bounds[2], bounds[4] };
+    double maxs[3] = { bounds[1], bounds[3], bounds[5] };
+    par.AllMin(mins, 3);
+    par.AllMax(maxs, 3);
+    for (int i = 0; i < 3; ++i)
+    {
+      bounds[2 * i] = mins[i];
+      bounds[2 * i + 1] = maxs[i];
+    }
+  }
+  if (cellCount == 0)
+    return failAll("the input is empty: it has no cells to image");
   for (double b : bounds)
     if (!std::isfinite(b))
-      return fail("the input has non-finite point coordinates");
+      return failAll("the input has non-finite point coordinates");
 
+  // The density array: the selection, or the default rule on the lowest rank with data.
   std::string densityName;
   bool onPoints = true;
+  auto hasArray = [&](const std::string& name, bool points) {
+    for (const Leaf& leaf : leaves)
+    {
+      vtkDataSetAttributes* a = points
+        ? static_cast<vtkDataSetAttributes*>(leaf.Data->GetPointData())
+        : static_cast<vtkDataSetAttributes*>(leaf.Data->GetCellData());
+      if (a->GetAbstractArray(name.c_str()))
+        return true;
+    }
+    return false;
+  };
   vtkInformation* arrayInfo = this->GetInputArrayInformation(0);
   if (arrayInfo && arrayInfo->Has(vtkDataObject::FIELD_NAME()) &&
     arrayInfo->Get(vtkDataObject::FIELD_NAME()) &&
@@ -397,26 +449,28 @@ int vtkFlowImagingFilter::RequestData(
       : vtkDataObject::FIELD_ASSOCIATION_POINTS;
     if (association != vtkDataObject::FIELD_ASSOCIATION_POINTS &&
       association != vtkDataObject::FIELD_ASSOCIATION_CELLS)
-      return fail("the density array must be point data or cell data");
+      return failAll("the density array must be point data or cell data");
     onPoints = association == vtkDataObject::FIELD_ASSOCIATION_POINTS;
     // A selection made before the input's arrays were known may carry the wrong
-    // association: when the name exists only with the other one, use that.
-    auto hasArray = [&](bool points) {
-      for (const Leaf& leaf : leaves)
-      {
-        vtkDataSetAttributes* a = points
-          ? static_cast<vtkDataSetAttributes*>(leaf.Data->GetPointData())
-          : static_cast<vtkDataSetAttributes*>(leaf.Data->GetCellData());
-        if (a->GetAbstractArray(densityName.c_str()))
-          return true;
-      }
-      return false;
-    };
-    if (!hasArray(onPoints) && hasArray(!onPoints))
+    // association: when the name exists (on any rank) only with the other one, use that.
+    double found[2] = { hasArray(densityName, onPoints) ? 1.0 : 0.0,
+      hasArray(densityName, !onPoints) ? 1.0 : 0.0 };
+    par.AllMax(found, 2);
+    if (found[0] == 0.0 && found[1] != 0.0)
       onPoints = !onPoints;
   }
-  else if (!DefaultDensity(leaves, densityName, onPoints))
-    return fail("no density array: the input has no one-component numeric point or cell array");
+  else
+  {
+    const bool mine = DefaultDensity(leaves, densityName, onPoints);
+    double source = mine ? par.Rank() : par.Size();
+    par.AllMin(&source, 1);
+    if (source >= par.Size())
+      return failAll("no density array: the input has no one-component numeric point or cell "
+                     "array");
+    int points = onPoints ? 1 : 0;
+    par.Broadcast(densityName, points, int(source));
+    onPoints = points != 0;
+  }
 
   // ---- 2. Image plane --------------------------------------------------------------
   double center[3] = { this->ImageCenter[0], this->ImageCenter[1], this->ImageCenter[2] };
@@ -425,7 +479,7 @@ int vtkFlowImagingFilter::RequestData(
       center[i] = 0.5 * (bounds[2 * i] + bounds[2 * i + 1]);
   flowimaging::ImagePlane plane;
   if (!plane.SetView(this->ViewDirection, this->ViewUp, center, &error))
-    return fail(error);
+    return failAll(error);
   double width = this->ImageSize[0], height = this->ImageSize[1];
   if (width == 0 || height == 0)
   {
@@ -439,7 +493,7 @@ int vtkFlowImagingFilter::RequestData(
       height = fitH > 0 ? fitH : width;
   }
   if (!plane.SetImage(width, height, nx * k, ny * k, &error))
-    return fail(error);
+    return failAll(error);
 
   // ---- 3. Quantities and ghosts ------------------------------------------------------
   const bool needsDerivatives =
@@ -447,7 +501,8 @@ int vtkFlowImagingFilter::RequestData(
   int derivativeMethod = this->DerivativeMethod;
   if (needsDerivatives && derivativeMethod == FIELD_SPACE && !onPoints)
   {
-    vtkWarningMacro("density '" << densityName
+    if (par.Rank() == 0)
+      vtkWarningMacro("density '" << densityName
                                 << "' is cell data, which has no point gradients: using "
                                    "image-space derivatives");
     derivativeMethod = IMAGE_SPACE;
@@ -466,14 +521,18 @@ int vtkFlowImagingFilter::RequestData(
 
   vtkSmartPointer<vtkDataObject> ghosted;
   // AMR levels overlap instead of meeting at faces: no interface ghosts for them.
+  // The ghost generator is a collective: the decision uses the global number of leaves.
+  double leafCount = double(leaves.size());
+  par.AllSum(&leafCount, 1);
   if (fieldSpace && vtkCompositeDataSet::SafeDownCast(input) &&
-    !vtkUniformGridAMR::SafeDownCast(input) && leaves.size() > 1)
+    !vtkUniformGridAMR::SafeDownCast(input) && leafCount > 1)
   {
     // Gradients must see across block interfaces (physics.md section 5).
     vtkSmartPointer<vtkDataObject> copy;
     copy.TakeReference(input->NewInstance());
     copy->ShallowCopy(input);
     vtkNew<vtkGhostCellsGenerator> generator;
+    generator->SetController(this->Controller);
     generator->SetInputData(copy);
     generator->BuildIfRequiredOff();
     generator->SetNumberOfGhostLayers(kDerivativeGhostLayers);
@@ -487,74 +546,176 @@ int vtkFlowImagingFilter::RequestData(
   std::vector<flowimaging_vtk::BlockRecords> records(leaves.size());
   std::vector<flowimaging::Mesh> meshes;
   flowimaging_vtk::ExtractCounts counts;
-  for (std::size_t b = 0; b < leaves.size(); ++b)
+  bool extracted = true;
+  for (std::size_t b = 0; b < leaves.size() && extracted; ++b)
   {
-    if (!flowimaging_vtk::ExtractBlock(
-          leaves[b].Data, leaves[b].Name, settings, records[b], counts, error))
-      return fail(error);
+    extracted = flowimaging_vtk::ExtractBlock(
+      leaves[b].Data, leaves[b].Name, settings, records[b], counts, error);
     meshes.push_back(records[b].AsMesh());
   }
-  if (counts.Cells3D == 0)
-    return fail("the input has no 3-D cells (only points, lines or surfaces): a flow image "
-                "needs a volume");
-  if (counts.SingularGradients > 0)
-    vtkWarningMacro(<< counts.SingularGradients
+  // This rank's data may be bad while others' are fine: report here, agree, stop together.
+  if (!extracted)
+    vtkErrorMacro(<< error);
+  if (!par.AllOk(extracted))
+  {
+    if (extracted && par.Rank() == 0)
+      vtkErrorMacro("another rank refused its data (see its message); no image");
+    output->Initialize();
+    return 0;
+  }
+  double globalCounts[6] = { double(counts.Cells3D), double(counts.CellsLowerDimension),
+    double(counts.CellsGhost), double(counts.GenericCells), double(counts.SingularGradients),
+    0.0 };
+  par.AllSum(globalCounts, 6);
+  if (globalCounts[0] == 0)
+    return failAll("the input has no 3-D cells (only points, lines or surfaces): a flow image "
+                   "needs a volume");
+  if (globalCounts[4] > 0 && par.Rank() == 0)
+    vtkWarningMacro(<< globalCounts[4]
                     << " points have degenerate neighbourhoods; their gradient is set to zero");
   this->UpdateProgress(0.3);
 
   // ---- 5. Core: footprints, regions, integration -------------------------------------
   const int nq = settings.NumberOfQuantities();
+  const int nxs = plane.GetNx(), nys = plane.GetNy();
+  const std::size_t fineRays = std::size_t(nxs) * nys;
   flowimaging::RayIntegrator integrator(plane, meshes, nq);
   vtkSMPTools::For(0, integrator.GetNumberOfCells(),
     [&](vtkIdType begin, vtkIdType end) { integrator.ComputeFootprints(begin, end); });
   const flowimaging::IntegrationCounts used = integrator.GetCounts();
-  const int regions = this->NumberOfRegions > 0
+  const int threadRegions = this->NumberOfRegions > 0
     ? this->NumberOfRegions
     : kRegionsPerThread * std::max(1, vtkSMPTools::GetEstimatedNumberOfThreads());
-  integrator.Partition(regions);
-  const int nxs = plane.GetNx(), nys = plane.GetNy();
-  const std::size_t fineRays = std::size_t(nxs) * nys;
+  // Sum compositing is exact while every cell adds to its rays independently (no
+  // per-ray decision needs cells of several ranks), as now: Auto picks it.
+  const int strategy =
+    this->ParallelStrategy == AUTO_STRATEGY ? SUM_COMPOSITE : this->ParallelStrategy;
   std::vector<double> sums(fineRays * nq, 0.0);
-  vtkSMPTools::For(0, integrator.GetPartition().GetNumberOfRegions(), 1,
-    [&](vtkIdType begin, vtkIdType end) {
-      for (vtkIdType r = begin; r < end; ++r)
-        integrator.IntegrateRegion(int(r), sums.data());
-    });
+  auto integrate = [&sums](const flowimaging::RayIntegrator& with) {
+    vtkSMPTools::For(0, with.GetPartition().GetNumberOfRegions(), 1,
+      [&](vtkIdType begin, vtkIdType end) {
+        for (vtkIdType r = begin; r < end; ++r)
+          with.IntegrateRegion(int(r), sums.data());
+      });
+  };
+  // Work of this rank (footprint pixels + set-up per cell), for the load balance.
+  std::vector<double> rankWork(std::size_t(par.Size()), 0.0);
+  double bytesSent = 0.0;
+  flowimaging_vtk::BlockRecords receivedBlock;
+  if (strategy == SUM_COMPOSITE || !par.IsParallel())
+  {
+    // Each rank integrates its own cells over the whole image; partial images add up.
+    integrator.Partition(threadRegions);
+    integrate(integrator);
+    for (int r = 0; r < integrator.GetPartition().GetNumberOfRegions(); ++r)
+      rankWork[std::size_t(par.Rank())] += integrator.GetPartition().GetWork(r);
+  }
+  else
+  {
+    // Region partitioning (the paper's method): the image is cut into one region of equal
+    // global work per rank; each cell travels, as a compact record in view coordinates,
+    // to the owners of the regions its footprint overlaps; each rank integrates its
+    // region with every contribution at hand, its threads on sub-regions.
+    std::vector<double> work =
+      flowimaging::RegionPartition::SplatWork(nxs, nys, integrator.GetFootprints());
+    par.AllSum(work);
+    flowimaging::PixelRect whole;
+    whole.I1 = nxs;
+    whole.J1 = nys;
+    flowimaging::RegionPartition ranks;
+    ranks.BalanceWork(nxs, nys, work, whole, par.Size());
+    const int owners = ranks.GetNumberOfRegions();
+    std::vector<std::vector<double>> outgoing(std::size_t(par.Size()));
+    const std::vector<flowimaging::PixelRect>& footprints = integrator.GetFootprints();
+    for (std::int64_t g = 0; g < integrator.GetNumberOfCells(); ++g)
+    {
+      const flowimaging::PixelRect& f = footprints[std::size_t(g)];
+      if (f.Empty())
+        continue;
+      for (int r = 0; r < owners; ++r)
+      {
+        const flowimaging::PixelRect& region = ranks.GetRegion(r);
+        if (r == par.Rank() || f.I1 <= region.I0 || region.I1 <= f.I0 || f.J1 <= region.J0 ||
+          region.J1 <= f.J0)
+          continue;
+        flowimaging_vtk::AppendCellRecord(
+          integrator, g, onPoints, nq, outgoing[std::size_t(r)]);
+      }
+    }
+    flowimaging_vtk::RecordsToBlock(par.Exchange(outgoing, &bytesSent), onPoints, nq,
+      receivedBlock);
+    outgoing.clear();
+    std::vector<flowimaging::Mesh> mine = meshes;
+    mine.push_back(receivedBlock.AsMesh());
+    flowimaging::RayIntegrator local(plane, mine, nq);
+    vtkSMPTools::For(0, local.GetNumberOfCells(),
+      [&](vtkIdType begin, vtkIdType end) { local.ComputeFootprints(begin, end); });
+    flowimaging::RegionPartition sub;
+    if (par.Rank() < owners)
+    {
+      const flowimaging::PixelRect& region = ranks.GetRegion(par.Rank());
+      sub.BalanceWork(nxs, nys, work, region, threadRegions);
+      rankWork[std::size_t(par.Rank())] =
+        flowimaging::RegionPartition::WorkOf(nxs, work, region);
+    }
+    local.Partition(sub.GetRegions());
+    integrate(local);
+  }
+  // Rank 0 gathers the image: partial images (sum compositing) or disjoint tiles with
+  // zeros elsewhere (region partitioning) add up alike.
+  if (par.IsParallel() && par.Rank() != 0)
+    bytesSent += double(sums.size()) * sizeof(double);
+  par.SumToRoot(sums);
+  par.AllSum(rankWork);
+  double usedCounts[4] = { double(used.CellsUsed), double(used.CellsSkipped),
+    double(used.CellsEmpty), double(used.CellsCollapsed) };
+  par.AllSum(usedCounts, 4);
+  par.AllSum(&bytesSent, 1);
+  double maxWork = 0.0, meanWork = 0.0;
+  for (double w : rankWork)
+  {
+    maxWork = std::max(maxWork, w);
+    meanWork += w / par.Size();
+  }
   this->UpdateProgress(0.9);
 
+  // Other ranks: an empty image with the same arrays and field data.
+  const bool holdsImage = par.Rank() == 0;
+
   // ---- 6. Optics on the ray grid, then average k x k rays per pixel ----------------
-  std::vector<double> opd(fineRays), epsS, epsT, lap, fringe, intensity(fineRays);
-  for (std::size_t p = 0; p < fineRays; ++p)
+  const std::size_t raysHere = holdsImage ? fineRays : 0;
+  std::vector<double> opd(raysHere), epsS, epsT, lap, fringe, intensity(raysHere);
+  for (std::size_t p = 0; p < raysHere; ++p)
     opd[p] = sums[p * nq];
   if (this->OpticalMode == SCHLIEREN)
   {
-    epsS.resize(fineRays);
-    epsT.resize(fineRays);
+    epsS.resize(raysHere);
+    epsT.resize(raysHere);
     if (fieldSpace)
-      for (std::size_t p = 0; p < fineRays; ++p)
+      for (std::size_t p = 0; p < raysHere; ++p)
       {
         epsS[p] = sums[p * nq + 1];
         epsT[p] = sums[p * nq + 2];
       }
-    else
+    else if (holdsImage)
       flowimaging::ImageDerivatives(nxs, nys, plane.PixelWidth(), plane.PixelHeight(),
         opd.data(), epsS.data(), epsT.data(), nullptr);
   }
   if (this->OpticalMode == SHADOWGRAPH)
   {
-    lap.resize(fineRays);
+    lap.resize(raysHere);
     if (fieldSpace)
-      for (std::size_t p = 0; p < fineRays; ++p)
+      for (std::size_t p = 0; p < raysHere; ++p)
         lap[p] = sums[p * nq + 1];
-    else
+    else if (holdsImage)
       flowimaging::ImageDerivatives(nxs, nys, plane.PixelWidth(), plane.PixelHeight(),
         opd.data(), nullptr, nullptr, lap.data());
   }
   if (this->OpticalMode == INTERFEROGRAM)
-    fringe.resize(fineRays);
+    fringe.resize(raysHere);
   sums.clear();
   sums.shrink_to_fit();
-  for (int j = 0; j < nys; ++j)
+  for (int j = 0; j < (holdsImage ? nys : 0); ++j)
     for (int i = 0; i < nxs; ++i)
     {
       const std::size_t p = std::size_t(j) * nxs + i;
@@ -565,10 +726,10 @@ int vtkFlowImagingFilter::RequestData(
         epsT.empty() ? 0.0 : epsT[p], lap.empty() ? 0.0 : lap[p]);
     }
 
-  const vtkIdType numPixels = vtkIdType(nx) * ny;
+  const vtkIdType numPixels = holdsImage ? vtkIdType(nx) * ny : 0;
   auto average = [&](const std::vector<double>& fine, vtkDoubleArray* out, int component) {
     const double norm = 1.0 / (double(k) * k);
-    for (int j = 0; j < ny; ++j)
+    for (int j = 0; j < (holdsImage ? ny : 0); ++j)
       for (int i = 0; i < nx; ++i)
       {
         double sum = 0.0;
@@ -580,7 +741,10 @@ int vtkFlowImagingFilter::RequestData(
   };
 
   // ---- Assemble ----------------------------------------------------------------------
-  output->SetExtent(0, nx - 1, 0, ny - 1, 0, 0);
+  if (holdsImage)
+    output->SetExtent(0, nx - 1, 0, ny - 1, 0, 0);
+  else
+    output->SetExtent(0, -1, 0, -1, 0, -1);
   output->SetSpacing(width / nx, height / ny, 1.0);
   output->SetOrigin(-0.5 * width + 0.5 * width / nx, -0.5 * height + 0.5 * height / ny, 0.0);
   auto intensityArray = NewPointArray("Intensity", 1, numPixels);
@@ -639,13 +803,20 @@ int vtkFlowImagingFilter::RequestData(
     !needsDerivatives ? "None" : (fieldSpace ? "Field Space" : "Image Space"));
   AddDouble(fd, "Supersampling", k);
   AddCount(fd, "NumberOfRays", double(fineRays));
-  AddCount(fd, "NumberOfRegions", integrator.GetPartition().GetNumberOfRegions());
-  AddCount(fd, "NumberOfCellsUsed", double(used.CellsUsed));
-  AddCount(fd, "NumberOfCellsSkipped", double(counts.CellsGhost));
-  AddCount(fd, "NumberOfCellsEmpty", double(used.CellsEmpty));
-  AddCount(fd, "NumberOfCellsCollapsed", double(used.CellsCollapsed));
-  AddCount(fd, "NumberOfCellsLowerDimension", double(counts.CellsLowerDimension));
-  AddCount(fd, "NumberOfCellsGeneric", double(counts.GenericCells));
+  AddCount(fd, "NumberOfThreadRegions", threadRegions);
+  AddCount(fd, "NumberOfCellsUsed", usedCounts[0]);
+  AddCount(fd, "NumberOfCellsSkipped", globalCounts[2]);
+  AddCount(fd, "NumberOfCellsEmpty", usedCounts[2]);
+  AddCount(fd, "NumberOfCellsCollapsed", usedCounts[3]);
+  AddCount(fd, "NumberOfCellsLowerDimension", globalCounts[1]);
+  AddCount(fd, "NumberOfCellsGeneric", globalCounts[3]);
+  AddString(fd, "ParallelStrategy", StrategyName(strategy));
+  AddString(fd, "ParallelStrategyRequested", StrategyName(this->ParallelStrategy));
+  AddCount(fd, "NumberOfRanks", par.Size());
+  AddCount(fd, "BytesCommunicated", bytesSent);
+  AddDoubles(fd, "WorkPerRank", rankWork.data(), int(rankWork.size()));
+  // Load balance: max / mean of the work per rank (1 = perfect).
+  AddDouble(fd, "LoadBalance", meanWork > 0 ? maxWork / meanWork : 1.0);
 
   // Pipeline time passes through.
   if (input->GetInformation()->Has(vtkDataObject::DATA_TIME_STEP()))
@@ -686,4 +857,6 @@ void vtkFlowImagingFilter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "DerivativeMethod: " << this->DerivativeMethod << "\n";
   os << indent << "Supersampling: " << this->Supersampling << "\n";
   os << indent << "NumberOfRegions: " << this->NumberOfRegions << "\n";
+  os << indent << "ParallelStrategy: " << StrategyName(this->ParallelStrategy) << "\n";
+  os << indent << "Controller: " << this->Controller << "\n";
 }

@@ -31,7 +31,18 @@
  * Units: lengths in the data's unit, taken as metres; K in m^3/kg with density in kg/m^3
  * (any consistent pair works: only K rho matters).
  *
- * Parallel: this is the serial (one-process) filter; it uses threads through vtkSMPTools.
+ * Parallel: under MPI (pvbatch or pvserver with several ranks) the data arrive spread over
+ * the ranks; the image does not depend on their number. Rank 0 holds the whole image, the
+ * other ranks an empty image with the same arrays and field data. Two strategies
+ * (ParallelStrategy): REGION_PARTITION, the paper's method (the image plane is cut into
+ * one region of equal global work per rank, cells travel as compact view-frame records to
+ * the owners of the regions their footprint overlaps, each rank integrates its region,
+ * rank 0 gathers the tiles), and SUM_COMPOSITE (each rank integrates its own cells into a
+ * partial image; the partial images are summed on rank 0). Within a rank, threads
+ * (vtkSMPTools) integrate sub-regions. Ranks agree on every failure before going on, so
+ * bad data on one rank stops all of them with a message, never a hang. Cells marked
+ * DUPLICATECELL (ghost layers of parallel readers, D3, RedistributeDataSet) are skipped,
+ * so ghost layers never change the image.
  *
  * @sa vtkFlowImagingPhantom
  */
@@ -42,6 +53,8 @@
 #include "vtkImageAlgorithm.h"
 
 #include <memory> // for std::unique_ptr
+
+class vtkMultiProcessController;
 #include <string> // for std::string
 
 class FLOWIMAGINGFILTERS_EXPORT vtkFlowImagingFilter : public vtkImageAlgorithm
@@ -76,6 +89,12 @@ public:
   {
     IMAGE_SPACE = 0,
     FIELD_SPACE = 1
+  };
+  enum ParallelStrategies
+  {
+    AUTO_STRATEGY = 0,
+    REGION_PARTITION = 1,
+    SUM_COMPOSITE = 2
   };
 
   ///@{
@@ -263,6 +282,28 @@ public:
   vtkGetMacro(NumberOfRegions, int);
   ///@}
 
+  ///@{
+  /**
+   * How ranks share the work under MPI (no effect on one process). AUTO_STRATEGY
+   * (default) picks the cheaper strategy that is exact for the scene: sum compositing,
+   * since every cell adds to its rays independently; the field data records the choice
+   * ("ParallelStrategy"), the bytes communicated and the load balance (max/mean work per
+   * rank).
+   */
+  vtkSetClampMacro(ParallelStrategy, int, AUTO_STRATEGY, SUM_COMPOSITE);
+  vtkGetMacro(ParallelStrategy, int);
+  ///@}
+
+  ///@{
+  /**
+   * The controller of the ranks. Default: the global controller
+   * (vtkMultiProcessController::GetGlobalController()); null or one process is the serial
+   * case.
+   */
+  virtual void SetController(vtkMultiProcessController*);
+  vtkGetObjectMacro(Controller, vtkMultiProcessController);
+  ///@}
+
 protected:
   vtkFlowImagingFilter();
   ~vtkFlowImagingFilter() override;
@@ -294,6 +335,8 @@ protected:
   int DerivativeMethod = FIELD_SPACE;
   int Supersampling = 1;
   int NumberOfRegions = 0;
+  int ParallelStrategy = AUTO_STRATEGY;
+  vtkMultiProcessController* Controller = nullptr;
 
 private:
   vtkFlowImagingFilter(const vtkFlowImagingFilter&) = delete;

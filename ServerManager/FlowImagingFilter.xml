@@ -351,6 +351,25 @@
         </Documentation>
       </IntVectorProperty>
 
+      <IntVectorProperty name="ParallelStrategy" label="Parallel Strategy"
+                         command="SetParallelStrategy"
+                         number_of_elements="1" default_values="0"
+                         panel_visibility="advanced">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Auto" />
+          <Entry value="1" text="Region Partition" />
+          <Entry value="2" text="Sum Composite" />
+        </EnumerationDomain>
+        <Documentation>
+          How MPI ranks (pvbatch or pvserver under mpirun) share the work; no effect on one
+          process. Region Partition: the paper's method, the image cut into regions of
+          equal work, one per rank, each cell sent to the owners of the regions it covers.
+          Sum Composite: every rank images its own cells, the partial images are summed.
+          Auto picks the cheaper one that is exact for the scene and records it in the
+          field data, with the bytes communicated and the load balance.
+        </Documentation>
+      </IntVectorProperty>
+
       <PropertyGroup label="Optics">
         <Property name="DensityArray" />
         <Property name="OpticalMode" />
@@ -380,6 +399,10 @@
         <Property name="DerivativeMethod" />
         <Property name="Supersampling" />
         <Property name="NumberOfRegions" />
+      </PropertyGroup>
+
+      <PropertyGroup label="Parallel">
+        <Property name="ParallelStrategy" />
       </PropertyGroup>
 
       <Hints>

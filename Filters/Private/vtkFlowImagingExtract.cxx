@@ -153,6 +153,50 @@ bool RefractiveExcess(vtkDataSetAttributes* attributes, vtkIdType n, const std::
 }
 } // namespace
 
+void AppendCellRecord(const flowimaging::RayIntegrator& integrator, std::int64_t g,
+  bool onPoints, int nq, std::vector<double>& out)
+{
+  CellKind kind;
+  const double* points[8];
+  const double* values[8];
+  const int n = integrator.GetCell(g, kind, points, values);
+  if (n == 0)
+    return;
+  out.push_back(double(static_cast<int>(kind)));
+  out.push_back(double(n));
+  for (int k = 0; k < n; ++k)
+    out.insert(out.end(), points[k], points[k] + 3);
+  for (int k = 0; k < (onPoints ? n : 1); ++k)
+    out.insert(out.end(), values[k], values[k] + nq);
+}
+
+void RecordsToBlock(const std::vector<double>& records, bool onPoints, int nq, BlockRecords& out)
+{
+  out = BlockRecords();
+  out.OnPoints = onPoints;
+  out.NumberOfQuantities = nq;
+  out.Offsets.push_back(0);
+  std::size_t at = 0;
+  while (at + 2 <= records.size())
+  {
+    const int kind = int(records[at]);
+    const int n = int(records[at + 1]);
+    const std::size_t size = 2 + std::size_t(3 * n) + std::size_t(nq) * (onPoints ? n : 1);
+    if (n <= 0 || n > 8 || at + size > records.size())
+      break; // malformed tail: cannot happen with AppendCellRecord's records
+    const std::int64_t first = std::int64_t(out.Points.size() / 3);
+    out.Points.insert(out.Points.end(), records.begin() + std::ptrdiff_t(at + 2),
+      records.begin() + std::ptrdiff_t(at + 2 + 3 * n));
+    out.Values.insert(out.Values.end(), records.begin() + std::ptrdiff_t(at + 2 + 3 * n),
+      records.begin() + std::ptrdiff_t(at + size));
+    for (int k = 0; k < n; ++k)
+      out.Connectivity.push_back(first + k);
+    out.Offsets.push_back(std::int64_t(out.Connectivity.size()));
+    out.Kinds.push_back(std::uint8_t(kind));
+    at += size;
+  }
+}
+
 bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const ExtractSettings& settings,
   BlockRecords& out, ExtractCounts& counts, std::string& error)
 {

@@ -74,6 +74,15 @@ struct BlockRecords
   flowimaging::Mesh AsMesh() const;
 };
 
+/// Compact record of global cell g of `integrator` in view coordinates, appended to `out`:
+/// kind, vertex count n, n x 3 coordinates, then n x nq point values (point data) or nq
+/// cell values. This is what region partitioning sends between ranks (not data sets).
+void AppendCellRecord(const flowimaging::RayIntegrator& integrator, std::int64_t g,
+  bool onPoints, int nq, std::vector<double>& out);
+
+/// The block of cells held by a sequence of records (every cell with its own points).
+void RecordsToBlock(const std::vector<double>& records, bool onPoints, int nq, BlockRecords& out);
+
 /// Extract one leaf. Returns false with `error` set for a block the filter must refuse
 /// (density missing, not numeric or not one component; non-finite density or species
 /// values; species array missing). A block without 3-D cells returns true with no cells.

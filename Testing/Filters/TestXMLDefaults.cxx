@@ -141,6 +141,7 @@ int main(int argc, char* argv[])
     { "DerivativeMethod", [F] { return std::vector<double>{ double(F->GetDerivativeMethod()) }; } },
     { "Supersampling", [F] { return std::vector<double>{ double(F->GetSupersampling()) }; } },
     { "NumberOfRegions", [F] { return std::vector<double>{ double(F->GetNumberOfRegions()) }; } },
+    { "ParallelStrategy", [F] { return std::vector<double>{ double(F->GetParallelStrategy()) }; } },
   };
   const std::map<std::string, std::string> filterSkipped = {
     { "DensityArray",
