@@ -33,7 +33,10 @@
 #include <vtkInformationVector.h>
 #include <vtkIntArray.h>
 #include <vtkMath.h>
+#include <vtkMultiBlockDataSet.h>
 #include <vtkMultiProcessController.h>
+#include <vtkRectilinearGrid.h>
+#include <vtkStructuredGrid.h>
 #include <vtkNew.h>
 #include <vtkObjectFactory.h>
 #include <vtkPointData.h>
@@ -519,26 +522,50 @@ int vtkFlowImagingFilter::RequestData(
     : this->OpticalMode == SCHLIEREN ? flowimaging_vtk::FieldDerivatives::Deflection
                                      : flowimaging_vtk::FieldDerivatives::Laplacian;
 
+  // Gradients must see across block interfaces and across the partition boundaries of
+  // ranks (physics.md section 5) whenever the data come in more than one piece over all
+  // ranks. Structured blocks get two ghost layers from vtkGhostCellsGenerator (a
+  // collective; the decisions below use global counts so that every rank takes part);
+  // unstructured blocks exchange the cells around their boundaries after extraction.
+  auto isStructured = [](vtkDataSet* ds) {
+    return vtkImageData::SafeDownCast(ds) || vtkRectilinearGrid::SafeDownCast(ds) ||
+      vtkStructuredGrid::SafeDownCast(ds);
+  };
+  double pieces[2] = { 0.0, 0.0 }; // non-empty leaves, of which structured
+  for (const Leaf& leaf : leaves)
+    if (leaf.Data->GetNumberOfCells() > 0)
+    {
+      pieces[0] += 1.0;
+      pieces[1] += isStructured(leaf.Data) ? 1.0 : 0.0;
+    }
+  par.AllSum(pieces, 2);
+  const bool severalPieces = pieces[0] > 1;
   vtkSmartPointer<vtkDataObject> ghosted;
   // AMR levels overlap instead of meeting at faces: no interface ghosts for them.
-  // The ghost generator is a collective: the decision uses the global number of leaves.
-  double leafCount = double(leaves.size());
-  par.AllSum(&leafCount, 1);
-  if (fieldSpace && vtkCompositeDataSet::SafeDownCast(input) &&
-    !vtkUniformGridAMR::SafeDownCast(input) && leafCount > 1)
+  if (fieldSpace && severalPieces && pieces[1] > 0 && !vtkUniformGridAMR::SafeDownCast(input))
   {
-    // Gradients must see across block interfaces (physics.md section 5).
-    vtkSmartPointer<vtkDataObject> copy;
-    copy.TakeReference(input->NewInstance());
-    copy->ShallowCopy(input);
+    vtkNew<vtkMultiBlockDataSet> structuredLeaves;
+    std::vector<Leaf> others;
+    for (const Leaf& leaf : leaves)
+    {
+      if (!isStructured(leaf.Data) || leaf.Data->GetNumberOfCells() == 0)
+      {
+        others.push_back(leaf);
+        continue;
+      }
+      const unsigned int b = structuredLeaves->GetNumberOfBlocks();
+      structuredLeaves->SetBlock(b, leaf.Data);
+      structuredLeaves->GetMetaData(b)->Set(vtkCompositeDataSet::NAME(), leaf.Name.c_str());
+    }
     vtkNew<vtkGhostCellsGenerator> generator;
     generator->SetController(this->Controller);
-    generator->SetInputData(copy);
+    generator->SetInputData(structuredLeaves);
     generator->BuildIfRequiredOff();
     generator->SetNumberOfGhostLayers(kDerivativeGhostLayers);
     generator->Update();
     ghosted = generator->GetOutputDataObject(0);
     leaves = CollectLeaves(ghosted);
+    leaves.insert(leaves.end(), others.begin(), others.end());
   }
   this->UpdateProgress(0.1);
 
@@ -562,6 +589,26 @@ int vtkFlowImagingFilter::RequestData(
       vtkErrorMacro("another rank refused its data (see its message); no image");
     output->Initialize();
     return 0;
+  }
+  // Unstructured blocks: least squares over their cells plus the two layers of cells
+  // around every other block's and rank's boundary that share points with them.
+  double pending = 0.0;
+  for (const auto& block : records)
+    pending += block.DerivativesPending ? 1.0 : 0.0;
+  par.AllSum(&pending, 1);
+  if (pending > 0)
+  {
+    std::vector<double> halo;
+    if (severalPieces)
+    {
+      for (const auto& block : records)
+        flowimaging_vtk::AppendBoundaryLayers(block, halo);
+      std::vector<std::vector<double>> outgoing(std::size_t(par.Size()), halo);
+      const std::vector<double> received = par.Exchange(outgoing, nullptr);
+      halo.insert(halo.end(), received.begin(), received.end());
+    }
+    for (auto& block : records)
+      flowimaging_vtk::AddFieldDerivatives(block, settings, &halo, counts);
   }
   double globalCounts[6] = { double(counts.Cells3D), double(counts.CellsLowerDimension),
     double(counts.CellsGhost), double(counts.GenericCells), double(counts.SingularGradients),

@@ -1,6 +1,7 @@
 #include "Derivatives.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace flowimaging
@@ -131,6 +132,98 @@ void BuildPointNeighbors(std::int64_t numberOfPoints, std::int64_t numberOfCells
     neighbors.insert(neighbors.end(), local.begin(), local.end());
     neighborOffsets[p + 1] = std::int64_t(neighbors.size());
   }
+}
+
+std::vector<std::int64_t> BoundaryLayerCells(std::int64_t numberOfPoints,
+  std::int64_t numberOfCells, const std::int64_t* offsets, const std::int64_t* connectivity,
+  const std::uint8_t* kinds, int layers)
+{
+  // Faces of each kind (local vertex numbers, VTK order), for counting their uses.
+  static const std::vector<std::vector<int>> tetra = { { 0, 1, 2 }, { 0, 1, 3 }, { 1, 2, 3 },
+    { 0, 2, 3 } };
+  static const std::vector<std::vector<int>> voxel = { { 0, 2, 6, 4 }, { 1, 3, 7, 5 },
+    { 0, 1, 5, 4 }, { 2, 3, 7, 6 }, { 0, 1, 3, 2 }, { 4, 5, 7, 6 } };
+  static const std::vector<std::vector<int>> hexahedron = { { 0, 4, 7, 3 }, { 1, 2, 6, 5 },
+    { 0, 1, 5, 4 }, { 3, 7, 6, 2 }, { 0, 3, 2, 1 }, { 4, 5, 6, 7 } };
+  static const std::vector<std::vector<int>> wedge = { { 0, 1, 2 }, { 3, 5, 4 }, { 0, 3, 4, 1 },
+    { 1, 4, 5, 2 }, { 2, 5, 3, 0 } };
+  static const std::vector<std::vector<int>> pyramid = { { 0, 3, 2, 1 }, { 0, 1, 4 },
+    { 1, 2, 4 }, { 2, 3, 4 }, { 3, 0, 4 } };
+  auto facesOf = [&](std::uint8_t kind) -> const std::vector<std::vector<int>>* {
+    switch (kind)
+    {
+      case 10:
+        return &tetra;
+      case 11:
+        return &voxel;
+      case 12:
+        return &hexahedron;
+      case 13:
+        return &wedge;
+      case 14:
+        return &pyramid;
+      default:
+        return nullptr;
+    }
+  };
+  // Face key: its sorted point ids (a fourth id of -1 for triangles).
+  std::vector<std::array<std::int64_t, 4>> faces;
+  for (std::int64_t c = 0; c < numberOfCells; ++c)
+  {
+    const auto* list = facesOf(kinds[c]);
+    if (!list)
+      continue;
+    const std::int64_t* ids = connectivity + offsets[c];
+    for (const auto& face : *list)
+    {
+      std::array<std::int64_t, 4> key = { -1, -1, -1, -1 };
+      for (std::size_t k = 0; k < face.size(); ++k)
+        key[k] = ids[face[k]];
+      std::sort(key.begin(), key.begin() + face.size());
+      faces.push_back(key);
+    }
+  }
+  std::sort(faces.begin(), faces.end());
+  std::vector<char> marked(std::size_t(numberOfPoints), 0);
+  for (std::size_t f = 0; f < faces.size();)
+  {
+    std::size_t g = f + 1;
+    while (g < faces.size() && faces[g] == faces[f])
+      ++g;
+    if (g - f == 1)
+      for (std::int64_t id : faces[f])
+        if (id >= 0)
+          marked[std::size_t(id)] = 1;
+    f = g;
+  }
+  // Grow layer by layer: cells with a marked point join, and mark all their points.
+  std::vector<char> inLayer(std::size_t(numberOfCells), 0);
+  for (int layer = 0; layer < layers; ++layer)
+  {
+    std::vector<std::int64_t> joined;
+    for (std::int64_t c = 0; c < numberOfCells; ++c)
+    {
+      if (inLayer[std::size_t(c)])
+        continue;
+      for (std::int64_t k = offsets[c]; k < offsets[c + 1]; ++k)
+        if (marked[std::size_t(connectivity[k])])
+        {
+          joined.push_back(c);
+          break;
+        }
+    }
+    for (std::int64_t c : joined)
+    {
+      inLayer[std::size_t(c)] = 1;
+      for (std::int64_t k = offsets[c]; k < offsets[c + 1]; ++k)
+        marked[std::size_t(connectivity[k])] = 1;
+    }
+  }
+  std::vector<std::int64_t> cells;
+  for (std::int64_t c = 0; c < numberOfCells; ++c)
+    if (inLayer[std::size_t(c)])
+      cells.push_back(c);
+  return cells;
 }
 
 std::int64_t UnstructuredGradient(std::int64_t numberOfPoints, const double* points,

@@ -33,6 +33,15 @@ void BuildPointNeighbors(std::int64_t numberOfPoints, std::int64_t numberOfCells
   const std::int64_t* offsets, const std::int64_t* connectivity,
   std::vector<std::int64_t>& neighborOffsets, std::vector<std::int64_t>& neighbors);
 
+/// Cells within `layers` layers of the boundary of an explicit mesh (kinds as CellKind,
+/// i.e. VTK's linear 3-D cell types): layer 1 are the cells with a point on a boundary face
+/// (a face used by one cell only), layer k + 1 the cells with a point of layer k. These are
+/// the cells a neighbouring block or rank needs so that least-squares gradients applied
+/// `layers` times see across the boundary. Returns cell ids in increasing order.
+std::vector<std::int64_t> BoundaryLayerCells(std::int64_t numberOfPoints,
+  std::int64_t numberOfCells, const std::int64_t* offsets, const std::int64_t* connectivity,
+  const std::uint8_t* kinds, int layers);
+
 /// Gradient by weighted linear least squares over the point's neighbours (weights
 /// 1/|dx|^2): exact for linear fields, second order on symmetric stencils. Points with a
 /// rank-deficient neighbourhood get a zero gradient; returns their number. Same value and

@@ -20,7 +20,9 @@
 #include <vtkUnstructuredGrid.h>
 
 #include <cmath>
+#include <cstring>
 #include <sstream>
+#include <unordered_map>
 
 namespace flowimaging_vtk
 {
@@ -332,40 +334,175 @@ bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const Extract
     out.Values[std::size_t(p) * nq] = dn[std::size_t(p)];
   if (settings.Derivatives == FieldDerivatives::None)
     return true;
+  // Structured blocks differentiate now (their ghost layers, if any, are in the block);
+  // unstructured ones once the cells around their boundary are known (AddFieldDerivatives).
+  out.DerivativesPending = true;
+  if (structured)
+    AddFieldDerivatives(out, settings, nullptr, counts);
+  return true;
+}
 
-  // Gradient operator on this block: structured differences or least squares.
+void AppendBoundaryLayers(const BlockRecords& block, std::vector<double>& out)
+{
+  if (block.Dims[0] > 0 || !block.OnPoints || block.Kinds.empty())
+    return;
+  const std::int64_t numPoints = std::int64_t(block.Points.size() / 3);
+  const int nq = block.NumberOfQuantities;
+  for (std::int64_t c : flowimaging::BoundaryLayerCells(numPoints, std::int64_t(block.Kinds.size()),
+         block.Offsets.data(), block.Connectivity.data(), block.Kinds.data(),
+         kDerivativeLayers))
+  {
+    const std::int64_t first = block.Offsets[std::size_t(c)];
+    const std::int64_t n = block.Offsets[std::size_t(c) + 1] - first;
+    out.push_back(double(block.Kinds[std::size_t(c)]));
+    out.push_back(double(n));
+    for (std::int64_t k = 0; k < n; ++k)
+    {
+      const double* x = &block.Points[std::size_t(3 * block.Connectivity[std::size_t(first + k)])];
+      out.insert(out.end(), x, x + 3);
+    }
+    for (std::int64_t k = 0; k < n; ++k)
+      out.push_back(block.Values[std::size_t(block.Connectivity[std::size_t(first + k)]) * nq]);
+  }
+}
+
+namespace
+{
+// Exact coordinates as a hashable key: points shared by two blocks or ranks have bitwise
+// identical view coordinates (the same arithmetic on the same world coordinates).
+struct PointKey
+{
+  std::uint64_t Bits[3];
+  bool operator==(const PointKey& o) const
+  {
+    return this->Bits[0] == o.Bits[0] && this->Bits[1] == o.Bits[1] && this->Bits[2] == o.Bits[2];
+  }
+};
+struct PointKeyHash
+{
+  std::size_t operator()(const PointKey& k) const
+  {
+    return std::size_t(k.Bits[0] * 0x9E3779B97F4A7C15ull ^ (k.Bits[1] + 0x632BE59BD9B4E019ull) *
+        0xC2B2AE3D27D4EB4Full ^ k.Bits[2]);
+  }
+};
+PointKey KeyOf(const double* x)
+{
+  PointKey key;
+  for (int i = 0; i < 3; ++i)
+  {
+    const double v = x[i] == 0.0 ? 0.0 : x[i]; // -0 and +0 are one point
+    std::memcpy(&key.Bits[i], &v, sizeof(double));
+  }
+  return key;
+}
+} // namespace
+
+void AddFieldDerivatives(BlockRecords& out, const ExtractSettings& settings,
+  const std::vector<double>* halo, ExtractCounts& counts)
+{
+  if (!out.DerivativesPending)
+    return;
+  out.DerivativesPending = false;
+  const int nq = out.NumberOfQuantities;
+  const bool structured = out.Dims[0] > 0;
+  const std::int64_t numPoints = std::int64_t(out.Points.size() / 3);
+
+  // The point set the gradient operator works on: the block's points, and for an
+  // unstructured block the halo cells of other blocks and ranks (two layers around their
+  // boundaries) that share points with it, merged by exact coordinates. Least squares
+  // then sees the same neighbours as if all the data were one block on one process.
+  std::vector<double> points(out.Points);
+  std::vector<double> dn(static_cast<std::size_t>(numPoints));
+  for (std::int64_t p = 0; p < numPoints; ++p)
+    dn[std::size_t(p)] = out.Values[std::size_t(p) * nq];
+  std::vector<std::int64_t> offsets(out.Offsets), connectivity(out.Connectivity);
+  if (!structured && halo && !halo->empty())
+  {
+    std::unordered_map<PointKey, std::int64_t, PointKeyHash> ids;
+    ids.reserve(std::size_t(numPoints) * 2);
+    for (std::int64_t p = 0; p < numPoints; ++p)
+      ids.emplace(KeyOf(&out.Points[std::size_t(3 * p)]), p);
+    // Records: kind, n, n x 3 coordinates, n values of dn.
+    std::vector<std::size_t> starts;
+    for (std::size_t at = 0; at + 2 <= halo->size();)
+    {
+      const std::size_t n = std::size_t((*halo)[at + 1]);
+      starts.push_back(at);
+      at += 2 + 4 * n;
+    }
+    std::vector<char> taken(starts.size(), 0);
+    // Two passes: cells touching the block, then cells touching those.
+    for (int pass = 0; pass < kDerivativeLayers; ++pass)
+    {
+      std::vector<std::size_t> joined;
+      for (std::size_t r = 0; r < starts.size(); ++r)
+      {
+        if (taken[r])
+          continue;
+        const std::size_t n = std::size_t((*halo)[starts[r] + 1]);
+        const double* x = halo->data() + starts[r] + 2;
+        for (std::size_t k = 0; k < n; ++k)
+          if (ids.count(KeyOf(x + 3 * k)))
+          {
+            joined.push_back(r);
+            break;
+          }
+      }
+      for (std::size_t r : joined)
+      {
+        taken[r] = 1;
+        const std::size_t n = std::size_t((*halo)[starts[r] + 1]);
+        const double* x = halo->data() + starts[r] + 2;
+        const double* v = x + 3 * n;
+        for (std::size_t k = 0; k < n; ++k)
+        {
+          auto inserted = ids.emplace(KeyOf(x + 3 * k), std::int64_t(points.size() / 3));
+          if (inserted.second)
+          {
+            points.insert(points.end(), x + 3 * k, x + 3 * k + 3);
+            dn.push_back(v[k]);
+          }
+          connectivity.push_back(inserted.first->second);
+        }
+        offsets.push_back(std::int64_t(connectivity.size()));
+      }
+    }
+  }
+  const std::int64_t extended = std::int64_t(points.size() / 3);
+
+  // Gradient operator: structured differences or least squares.
   std::vector<std::int64_t> nbrOffsets, nbrs;
   if (!structured)
-    flowimaging::BuildPointNeighbors(numPoints, std::int64_t(out.Kinds.size()),
-      out.Offsets.data(), out.Connectivity.data(), nbrOffsets, nbrs);
+    flowimaging::BuildPointNeighbors(extended, std::int64_t(offsets.size()) - 1,
+      offsets.data(), connectivity.data(), nbrOffsets, nbrs);
   auto gradient = [&](const double* values, int stride, int offset, double* grad) {
     counts.SingularGradients += structured
-      ? flowimaging::StructuredGradient(out.Dims, out.Points.data(), values, stride, offset,
+      ? flowimaging::StructuredGradient(out.Dims, points.data(), values, stride, offset,
           grad, 3, 0)
-      : flowimaging::UnstructuredGradient(numPoints, out.Points.data(), values, stride, offset,
+      : flowimaging::UnstructuredGradient(extended, points.data(), values, stride, offset,
           nbrOffsets.data(), nbrs.data(), grad, 3, 0);
   };
 
   // grad(dn) in view coordinates (s, t, z).
-  std::vector<double> g(std::size_t(3 * numPoints));
+  std::vector<double> g(std::size_t(3 * extended));
   gradient(dn.data(), 1, 0, g.data());
   if (settings.Derivatives == FieldDerivatives::Deflection)
   {
     // eqs. (2.2)-(2.3): integrands d(dn)/ds and d(dn)/dt.
-    for (vtkIdType p = 0; p < numPoints; ++p)
+    for (std::int64_t p = 0; p < numPoints; ++p)
     {
       out.Values[std::size_t(p) * nq + 1] = g[std::size_t(3 * p)];
       out.Values[std::size_t(p) * nq + 2] = g[std::size_t(3 * p + 1)];
     }
-    return true;
+    return;
   }
   // eq. (2.1): integrand d2(dn)/ds2 + d2(dn)/dt2, the gradient applied twice.
-  std::vector<double> hs(std::size_t(3 * numPoints)), ht(std::size_t(3 * numPoints));
+  std::vector<double> hs(std::size_t(3 * extended)), ht(std::size_t(3 * extended));
   gradient(g.data(), 3, 0, hs.data());
   gradient(g.data(), 3, 1, ht.data());
-  for (vtkIdType p = 0; p < numPoints; ++p)
+  for (std::int64_t p = 0; p < numPoints; ++p)
     out.Values[std::size_t(p) * nq + 1] = hs[std::size_t(3 * p)] + ht[std::size_t(3 * p + 1)];
-  return true;
 }
 
 } // namespace flowimaging_vtk

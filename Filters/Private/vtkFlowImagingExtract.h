@@ -70,9 +70,26 @@ struct BlockRecords
   int Dims[3] = { 0, 0, 0 };
   bool OnPoints = true;
   int NumberOfQuantities = 1;
+  bool DerivativesPending = false; // field-space derivatives still to compute
 
   flowimaging::Mesh AsMesh() const;
 };
+
+/// Layers of cells around a block's boundary that least-squares gradients applied twice
+/// need from the other side (the Laplacian).
+constexpr int kDerivativeLayers = 2;
+
+/// The cells within kDerivativeLayers of an unstructured block's boundary, as records
+/// (kind, n, n x 3 coordinates, n values of dn) appended to `out`: what other blocks and
+/// ranks need to differentiate across the boundary. Structured blocks add nothing (their
+/// ghost layers come from vtkGhostCellsGenerator).
+void AppendBoundaryLayers(const BlockRecords& block, std::vector<double>& out);
+
+/// Field-space derivatives of dn for a block that ExtractBlock left pending: structured
+/// differences, or least squares over the block's cells plus the `halo` records
+/// (AppendBoundaryLayers of every block and rank) that share points with it.
+void AddFieldDerivatives(BlockRecords& block, const ExtractSettings& settings,
+  const std::vector<double>* halo, ExtractCounts& counts);
 
 /// Compact record of global cell g of `integrator` in view coordinates, appended to `out`:
 /// kind, vertex count n, n x 3 coordinates, then n x nq point values (point data) or nq
@@ -83,7 +100,9 @@ void AppendCellRecord(const flowimaging::RayIntegrator& integrator, std::int64_t
 /// The block of cells held by a sequence of records (every cell with its own points).
 void RecordsToBlock(const std::vector<double>& records, bool onPoints, int nq, BlockRecords& out);
 
-/// Extract one leaf. Returns false with `error` set for a block the filter must refuse
+/// Extract one leaf: view coordinates, dn, and its field-space derivatives for a
+/// structured block (unstructured blocks are left DerivativesPending for
+/// AddFieldDerivatives, which needs the cells around their boundary). Returns false with `error` set for a block the filter must refuse
 /// (density missing, not numeric or not one component; non-finite density or species
 /// values; species array missing). A block without 3-D cells returns true with no cells.
 bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const ExtractSettings& settings,

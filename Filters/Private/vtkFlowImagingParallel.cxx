@@ -79,7 +79,7 @@ std::vector<double> Parallel::Exchange(
   const std::vector<std::vector<double>>& outgoing, double* bytesSent) const
 {
   if (!this->Controller)
-    return outgoing.empty() ? std::vector<double>() : outgoing[0];
+    return std::vector<double>(); // one process: nothing comes from other ranks
   // One gather per destination: symmetric, deadlock-free, and only the controller's
   // collectives (no point-to-point ordering to get wrong).
   const int p = this->NumberOfRanks;

@@ -35,12 +35,12 @@ public:
   /// Sum of `values` over ranks, onto rank 0 (other ranks' vectors are left unspecified).
   void SumToRoot(std::vector<double>& values) const;
 
-  /// Rank 0's string on every rank... from `source` (a rank id agreed by all).
+  /// The string and number of rank `source` (a rank id agreed by all), on every rank.
   void Broadcast(std::string& text, int& number, int source) const;
 
-  /// All-to-all exchange of double records: outgoing[r] goes to rank r; returns what every
-  /// rank sent to this one, concatenated in rank order. Adds the bytes this rank sent to
-  /// *bytesSent.
+  /// All-to-all exchange of double records: outgoing[r] goes to rank r (outgoing[Rank()],
+  /// to itself, is not sent); returns what the other ranks sent to this one, concatenated
+  /// in rank order (empty on one process). Adds the bytes this rank sent to *bytesSent.
   std::vector<double> Exchange(const std::vector<std::vector<double>>& outgoing,
     double* bytesSent) const;
 

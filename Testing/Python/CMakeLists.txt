@@ -19,7 +19,7 @@ function (flowimaging_add_pvbatch_test name script)
   set_tests_properties("python.${name}" PROPERTIES
     TIMEOUT "${arg_TIMEOUT}"
     ENVIRONMENT "PV_PLUGIN_CONFIG_FILE=${flowimaging_plugins_file};PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR};FLOWIMAGING_DATA=${PROJECT_SOURCE_DIR}/Testing/Data;FLOWIMAGING_TEST_OUTPUT=${CMAKE_CURRENT_BINARY_DIR}"
-    # A failing VTK error message must fail the test even when the script goes on.
+    # A Python exception or a crash fails the test whatever the exit code.
     FAIL_REGULAR_EXPRESSION "Traceback|Segmentation fault")
 endfunction ()
 
@@ -27,3 +27,52 @@ flowimaging_add_pvbatch_test(PluginAndProperties test_plugin_and_properties.py)
 flowimaging_add_pvbatch_test(ClosedForm test_closed_form.py TIMEOUT 600)
 flowimaging_add_pvbatch_test(BluntFinConservation test_blunt_fin_conservation.py)
 flowimaging_add_pvbatch_test(BadInput test_bad_input.py)
+
+# MPI: the same images on 1, 2, 3 and 4 ranks (issue 3). The one-process run writes the
+# reference images that the MPI runs compare against (a ctest fixture).
+find_program(flowimaging_mpiexec NAMES mpiexec mpirun REQUIRED)
+set(flowimaging_parallel_reference "${CMAKE_CURRENT_BINARY_DIR}/parallel-reference")
+flowimaging_add_pvbatch_test(Parallel.Ranks1 test_parallel.py
+  ARGS --write "${flowimaging_parallel_reference}")
+set_tests_properties(python.Parallel.Ranks1 PROPERTIES FIXTURES_SETUP parallel_reference)
+foreach (ranks 2 3 4)
+  add_test(NAME "python.Parallel.Ranks${ranks}"
+    COMMAND "${flowimaging_mpiexec}" --allow-run-as-root --oversubscribe -np ${ranks}
+      "${flowimaging_pvbatch}" --sym "${CMAKE_CURRENT_SOURCE_DIR}/test_parallel.py"
+      --compare "${flowimaging_parallel_reference}"
+    WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+  set_tests_properties("python.Parallel.Ranks${ranks}" PROPERTIES
+    TIMEOUT 300
+    FIXTURES_REQUIRED parallel_reference
+    ENVIRONMENT "PV_PLUGIN_CONFIG_FILE=${flowimaging_plugins_file};PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR};FLOWIMAGING_DATA=${PROJECT_SOURCE_DIR}/Testing/Data"
+    FAIL_REGULAR_EXPRESSION "Traceback|Segmentation fault")
+endforeach ()
+
+# A real client-server session: the script starts pvserver under mpiexec -np 2 on localhost
+# (its own process group, killed at the end), connects as a pvpython client, loads the plugin
+# on both sides and compares the fetched images with a builtin session's.
+if (TARGET ParaView::pvpython AND TARGET ParaView::pvserver)
+  set(flowimaging_pvpython "$<TARGET_FILE:ParaView::pvpython>")
+  set(flowimaging_pvserver "$<TARGET_FILE:ParaView::pvserver>")
+else ()
+  find_program(flowimaging_pvpython pvpython)
+  find_program(flowimaging_pvserver pvserver)
+endif ()
+if (MPIEXEC_EXECUTABLE)
+  set(flowimaging_mpiexec "${MPIEXEC_EXECUTABLE}")
+else ()
+  find_program(flowimaging_mpiexec NAMES mpiexec mpirun)
+endif ()
+if (flowimaging_pvpython AND flowimaging_pvserver AND flowimaging_mpiexec)
+  add_test(NAME "python.ClientServer"
+    COMMAND "${flowimaging_pvpython}" "${CMAKE_CURRENT_SOURCE_DIR}/test_client_server.py"
+    WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+  set_tests_properties("python.ClientServer" PROPERTIES
+    TIMEOUT 240
+    ENVIRONMENT "PV_PLUGIN_CONFIG_FILE=${flowimaging_plugins_file};PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR};FLOWIMAGING_DATA=${PROJECT_SOURCE_DIR}/Testing/Data;FLOWIMAGING_TEST_OUTPUT=${CMAKE_CURRENT_BINARY_DIR};PVSERVER=${flowimaging_pvserver};MPIEXEC=${flowimaging_mpiexec};FLOWIMAGING_PLUGIN=$<TARGET_FILE:FlowImaging>"
+    FAIL_REGULAR_EXPRESSION "Traceback|Segmentation fault"
+    # Ports and MPI ranks: not beside other MPI tests.
+    RUN_SERIAL TRUE)
+else ()
+  message(STATUS "python.ClientServer not added: pvpython, pvserver or mpiexec not found")
+endif ()
