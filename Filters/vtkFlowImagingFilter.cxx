@@ -45,6 +45,7 @@
 #include <vtkStreamingDemandDrivenPipeline.h>
 #include <vtkStringArray.h>
 #include <vtkUniformGridAMR.h>
+#include <vtkUnsignedCharArray.h>
 
 #include <algorithm>
 #include <cmath>
@@ -332,6 +333,18 @@ int vtkFlowImagingFilter::RequestUpdateExtent(
   else
     inInfo->Remove(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT());
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  // Field-space derivatives across the pieces of a parallel reader: ask for two ghost
+  // levels (the Laplacian applies the gradient twice); readers that can, provide them.
+  const bool fieldDerivatives = this->DerivativeMethod == FIELD_SPACE &&
+    (this->OpticalMode == SHADOWGRAPH || this->OpticalMode == SCHLIEREN);
+  if (fieldDerivatives && this->Controller && this->Controller->GetNumberOfProcesses() > 1)
+  {
+    const int asked = inInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS())
+      ? inInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS())
+      : 0;
+    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS(),
+      std::max(asked, kDerivativeGhostLayers));
+  }
   if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
     inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP(),
       outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()));
@@ -531,18 +544,29 @@ int vtkFlowImagingFilter::RequestData(
     return vtkImageData::SafeDownCast(ds) || vtkRectilinearGrid::SafeDownCast(ds) ||
       vtkStructuredGrid::SafeDownCast(ds);
   };
-  double pieces[2] = { 0.0, 0.0 }; // non-empty leaves, of which structured
+  // Structured pieces that already carry ghost cells (a parallel reader asked for ghost
+  // levels, see RequestUpdateExtent, or an upstream ghost filter) keep them:
+  // vtkGhostCellsGenerator, which would strip and rebuild them, loses cells on such input.
+  double pieces[3] = { 0.0, 0.0, 0.0 }; // non-empty leaves, structured ones, with ghosts
   for (const Leaf& leaf : leaves)
     if (leaf.Data->GetNumberOfCells() > 0)
     {
       pieces[0] += 1.0;
       pieces[1] += isStructured(leaf.Data) ? 1.0 : 0.0;
+      vtkUnsignedCharArray* ghostArray = leaf.Data->GetCellGhostArray();
+      if (ghostArray && isStructured(leaf.Data))
+      {
+        double range[2];
+        ghostArray->GetRange(range);
+        pieces[2] += range[1] > 0 ? 1.0 : 0.0;
+      }
     }
-  par.AllSum(pieces, 2);
+  par.AllSum(pieces, 3);
   const bool severalPieces = pieces[0] > 1;
   vtkSmartPointer<vtkDataObject> ghosted;
   // AMR levels overlap instead of meeting at faces: no interface ghosts for them.
-  if (fieldSpace && severalPieces && pieces[1] > 0 && !vtkUniformGridAMR::SafeDownCast(input))
+  if (fieldSpace && severalPieces && pieces[1] > 0 && pieces[2] == 0 &&
+    !vtkUniformGridAMR::SafeDownCast(input))
   {
     vtkNew<vtkMultiBlockDataSet> structuredLeaves;
     std::vector<Leaf> others;

@@ -152,4 +152,28 @@ for name, source in sources.items():
             ft.say("%s: load balance %.3f, bytes %.0f" % (
                 label, lb, out.GetFieldData().GetArray("BytesCommunicated").GetValue(0)))
             ps.Delete(f)
+# Bad data on one rank only (NaN density on the last rank): every rank stops, without a
+# hang, with no image; once fixed, every rank goes on.
+bad_grid = share(grid, 0.5)
+if rank == size - 1:
+    # A copy of the array: the extracted cells may share the full grid's arrays.
+    rho = numpy_to_vtk(vtk_to_numpy(bad_grid.GetPointData().GetArray("Density")).copy(), deep=1)
+    rho.SetName("Density")
+    rho.SetValue(0, float("nan"))
+    bad_grid.GetPointData().AddArray(rho)
+bad = producer(bad_grid)
+f = ps.ComputationalFlowImaging(Input=bad, DensityArray=["POINTS", "Density"],
+                                OpticalMode="Shadowgraph", Resolution=[16, 16])
+f.UpdatePipeline()
+out = f.GetClientSideObject().GetOutputDataObject(0)
+ft.check(out.GetNumberOfPoints() == 0 and out.GetPointData().GetNumberOfArrays() == 0,
+         "%sNaN on rank %d: no image on any rank (%d points)" % (tag, size - 1,
+                                                                 out.GetNumberOfPoints()))
+good_grid = share(grid, 0.5)
+bad.GetClientSideObject().SetOutput(good_grid)
+bad.MarkModified(bad)
+f.UpdatePipeline()
+out = f.GetClientSideObject().GetOutputDataObject(0)
+ft.check(out.GetNumberOfPoints() == (16 * 16 if rank == 0 else 0),
+         "%sonce fixed, the image is back (%d points)" % (tag, out.GetNumberOfPoints()))
 ft.finish()
