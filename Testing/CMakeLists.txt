@@ -1,5 +1,11 @@
 # Every test of the project, registered with ctest.
 find_package(GTest REQUIRED)
+if (TARGET ParaView::pvbatch)
+  set(flowimaging_pvbatch "$<TARGET_FILE:ParaView::pvbatch>")
+else ()
+  find_program(flowimaging_pvbatch pvbatch REQUIRED)
+endif ()
 add_subdirectory(Core)
 add_subdirectory(Filters)
 add_subdirectory(Python)
+add_subdirectory(Install)

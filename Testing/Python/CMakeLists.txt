@@ -1,9 +1,5 @@
-# pvbatch tests: the plugin driven through paraview.simple, as users do.
-if (TARGET ParaView::pvbatch)
-  set(flowimaging_pvbatch "$<TARGET_FILE:ParaView::pvbatch>")
-else ()
-  find_program(flowimaging_pvbatch pvbatch REQUIRED)
-endif ()
+# pvbatch tests: the plugin driven through paraview.simple, as users do
+# (flowimaging_pvbatch comes from Testing/CMakeLists.txt).
 
 # The plugin is found by name through the plugin list the build writes (not auto-loaded).
 set(flowimaging_plugins_file "${CMAKE_BINARY_DIR}/lib/paraview-plugins/flowimaging.plugins.xml")
