@@ -66,6 +66,8 @@ constexpr double kMaxRays = double(1 << 26);
 constexpr int kRegionsPerThread = 8;
 // Ghost layers for field-space derivatives: the Laplacian applies the gradient twice.
 constexpr int kDerivativeGhostLayers = 2;
+// Progress reports (and abort checks) while integrating.
+constexpr int kProgressSteps = 10;
 
 const char* ModeName(int mode)
 {
@@ -662,12 +664,24 @@ int vtkFlowImagingFilter::RequestData(
   const int strategy =
     this->ParallelStrategy == AUTO_STRATEGY ? SUM_COMPOSITE : this->ParallelStrategy;
   std::vector<double> sums(fineRays * nq, 0.0);
-  auto integrate = [&sums](const flowimaging::RayIntegrator& with) {
-    vtkSMPTools::For(0, with.GetPartition().GetNumberOfRegions(), 1,
-      [&](vtkIdType begin, vtkIdType end) {
-        for (vtkIdType r = begin; r < end; ++r)
-          with.IntegrateRegion(int(r), sums.data());
-      });
+  // Regions are integrated in a few batches: between batches (on the main thread) the
+  // filter reports progress and honours an abort request. A batch keeps at least two
+  // regions per thread busy.
+  bool aborted = false;
+  auto integrate = [&](const flowimaging::RayIntegrator& with) {
+    const int nr = with.GetPartition().GetNumberOfRegions();
+    const int threads = std::max(1, vtkSMPTools::GetEstimatedNumberOfThreads());
+    const int batches = std::max(1, std::min(kProgressSteps, nr / (2 * threads)));
+    for (int b = 0; b < batches && !aborted; ++b)
+    {
+      vtkSMPTools::For(vtkIdType(nr) * b / batches, vtkIdType(nr) * (b + 1) / batches, 1,
+        [&](vtkIdType begin, vtkIdType end) {
+          for (vtkIdType r = begin; r < end; ++r)
+            with.IntegrateRegion(int(r), sums.data());
+        });
+      this->UpdateProgress(0.3 + 0.6 * (b + 1) / batches);
+      aborted = this->GetAbortExecute() != 0;
+    }
   };
   // Work of this rank (footprint pixels + set-up per cell), for the load balance.
   std::vector<double> rankWork(std::size_t(par.Size()), 0.0);
@@ -731,6 +745,14 @@ int vtkFlowImagingFilter::RequestData(
     }
     local.Partition(sub.GetRegions());
     integrate(local);
+  }
+  // An abort on any rank stops all of them (agreed before the next collective).
+  if (!par.AllOk(!aborted))
+  {
+    if (par.Rank() == 0)
+      vtkWarningMacro("aborted: no image");
+    output->Initialize();
+    return 0;
   }
   // Rank 0 gathers the image: partial images (sum compositing) or disjoint tiles with
   // zeros elsewhere (region partitioning) add up alike.
