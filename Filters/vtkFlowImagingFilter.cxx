@@ -66,6 +66,8 @@ constexpr double kMaxRays = double(1 << 26);
 constexpr int kRegionsPerThread = 8;
 // Ghost layers for field-space derivatives: the Laplacian applies the gradient twice.
 constexpr int kDerivativeGhostLayers = 2;
+// |L lap OPD| above which the linear shadowgraph is reported invalid (it needs << 1).
+constexpr double kLinearShadowgraphLimit = 0.1;
 // Progress reports (and abort checks) while integrating.
 constexpr int kProgressSteps = 10;
 
@@ -819,6 +821,57 @@ int vtkFlowImagingFilter::RequestData(
         epsT.empty() ? 0.0 : epsT[p], lap.empty() ? 0.0 : lap[p]);
     }
 
+  // Is the picture to be trusted? Interferogram fringes finer than two rays alias; the
+  // straight-ray model needs each ray's drift inside the object (deflection x depth) below
+  // a pixel; the linear shadowgraph needs |L lap OPD| << 1. Measured on rank 0, shared.
+  double validity[4] = { 0.0, 0.0, 0.0, 0.0 }; // aliased, max eps, drift, |L lap|
+  if (holdsImage)
+  {
+    if (!fringe.empty())
+      validity[0] = flowimaging::AliasedPixelFraction(nxs, nys, k, fringe.data());
+    std::vector<double> es(epsS), et(epsT);
+    if (es.empty())
+    {
+      es.resize(raysHere);
+      et.resize(raysHere);
+      flowimaging::ImageDerivatives(
+        nxs, nys, plane.PixelWidth(), plane.PixelHeight(), opd.data(), es.data(), et.data(), nullptr);
+    }
+    // Depth of the data along the view: the extent of the bounds' corners along d.
+    double zmin = VTK_DOUBLE_MAX, zmax = -VTK_DOUBLE_MAX;
+    for (int corner = 0; corner < 8; ++corner)
+    {
+      const double x[3] = { bounds[corner & 1], bounds[2 + ((corner >> 1) & 1)],
+        bounds[4 + ((corner >> 2) & 1)] };
+      double stz[3];
+      plane.ToView(x, stz);
+      zmin = std::min(zmin, stz[2]);
+      zmax = std::max(zmax, stz[2]);
+    }
+    const flowimaging::ModelValidity v = flowimaging::MeasureValidity(raysHere, es.data(),
+      et.data(), lap.empty() ? nullptr : lap.data(), zmax - zmin, this->ScreenDistance);
+    validity[1] = v.MaxDeflection;
+    validity[2] = v.MaxDisplacement;
+    validity[3] = v.MaxShadowgraphContrast;
+  }
+  par.AllMax(validity, 4);
+  const double pixelSize = std::min(width / nx, height / ny);
+  if (par.Rank() == 0)
+  {
+    if (validity[0] > 0)
+      vtkWarningMacro(<< 100.0 * validity[0] << "% of the interferogram's pixels alias: "
+                      << "fringes finer than two rays; raise Resolution or Supersampling");
+    if (validity[2] > pixelSize)
+      vtkWarningMacro("straight rays are not valid for this scene: rays drift up to "
+        << validity[2] << " inside the object (max deflection " << validity[1]
+        << " rad), more than a pixel (" << pixelSize << ")");
+    if (this->OpticalMode == SHADOWGRAPH && this->IntensityScale == PHYSICAL &&
+      validity[3] > kLinearShadowgraphLimit)
+      vtkWarningMacro("the linear shadowgraph is not valid for this scene: |L lap OPD| reaches "
+        << validity[3] << " (it needs << 1; rays cross and caustics form): reduce the "
+                          "screen distance");
+  }
+
   const vtkIdType numPixels = holdsImage ? vtkIdType(nx) * ny : 0;
   auto average = [&](const std::vector<double>& fine, vtkDoubleArray* out, int component) {
     const double norm = 1.0 / (double(k) * k);
@@ -891,6 +944,13 @@ int vtkFlowImagingFilter::RequestData(
     AddDouble(fd, "SourceImageHeight", this->SourceImageHeight);
     AddDouble(fd, "CutoffHeight", this->CutoffHeight);
   }
+  if (this->OpticalMode == INTERFEROGRAM)
+    AddDouble(fd, "AliasedPixelFraction", validity[0]);
+  AddDouble(fd, "MaxDeflection", validity[1]);
+  AddDouble(fd, "MaxRayDisplacement", validity[2]);
+  AddDouble(fd, "RayDisplacementOverPixel", validity[2] / pixelSize);
+  if (this->OpticalMode == SHADOWGRAPH)
+    AddDouble(fd, "MaxShadowgraphContrast", validity[3]);
   AddString(fd, "IntegrationMethod", "Exact");
   AddString(fd, "DerivativeMethod",
     !needsDerivatives ? "None" : (fieldSpace ? "Field Space" : "Image Space"));

@@ -89,4 +89,46 @@ double Intensity(const OpticsSettings& o, double s, double t, double opd, double
   return opd;
 }
 
+double AliasedPixelFraction(int nxs, int nys, int k, const double* fringe)
+{
+  const int nx = nxs / k, ny = nys / k;
+  if (nx <= 0 || ny <= 0)
+    return 0.0;
+  std::size_t aliased = 0;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i)
+    {
+      // Neighbouring rays of this pixel's sub-rays (and the next pixel's first one).
+      bool bad = false;
+      for (int b = 0; b < k && !bad; ++b)
+        for (int a = 0; a < k && !bad; ++a)
+        {
+          const int si = i * k + a, sj = j * k + b;
+          const double f = fringe[std::size_t(sj) * nxs + si];
+          if (si + 1 < nxs && std::fabs(fringe[std::size_t(sj) * nxs + si + 1] - f) > 0.5)
+            bad = true;
+          if (sj + 1 < nys && std::fabs(fringe[std::size_t(sj + 1) * nxs + si] - f) > 0.5)
+            bad = true;
+        }
+      aliased += bad ? 1 : 0;
+    }
+  return double(aliased) / (double(nx) * ny);
+}
+
+ModelValidity MeasureValidity(std::size_t rays, const double* epsS, const double* epsT,
+  const double* laplacian, double depth, double screenDistance)
+{
+  ModelValidity v;
+  for (std::size_t p = 0; p < rays; ++p)
+  {
+    if (epsS && epsT)
+      v.MaxDeflection = std::fmax(v.MaxDeflection, std::hypot(epsS[p], epsT[p]));
+    if (laplacian)
+      v.MaxShadowgraphContrast =
+        std::fmax(v.MaxShadowgraphContrast, std::fabs(screenDistance * laplacian[p]));
+  }
+  v.MaxDisplacement = v.MaxDeflection * depth;
+  return v;
+}
+
 } // namespace flowimaging

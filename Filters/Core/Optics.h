@@ -3,6 +3,7 @@
 #ifndef flowimaging_Optics_h
 #define flowimaging_Optics_h
 
+#include <cstddef>
 #include <string>
 
 namespace flowimaging
@@ -54,6 +55,25 @@ double KnifeEdgeDeflection(const OpticsSettings& o, double epsS, double epsT);
 ///  OPD            OPD (m, both scales).
 double Intensity(const OpticsSettings& o, double s, double t, double opd, double epsS,
   double epsT, double laplacian);
+
+/// Interferogram aliasing: the fraction of pixels of an (nxs/k) x (nys/k) image, sampled by
+/// k x k sub-rays each (fringe numbers F on the nxs x nys ray grid, row-major), where the
+/// fringes are finer than two samples: |F| changes by more than 1/2 between neighbouring
+/// rays along s or t (Nyquist). Supersampling (larger k) lowers it.
+double AliasedPixelFraction(int nxs, int nys, int k, const double* fringe);
+
+/// What the straight-ray and linear-shadowgraph models assume, measured on an image:
+/// MaxDeflection = max |eps| (rad); MaxDisplacement = MaxDeflection x depth, the lateral
+/// drift of a ray inside the object (same length unit as depth); MaxShadowgraphContrast =
+/// max |L lap OPD| (physical shadowgraph valid while << 1).
+struct ModelValidity
+{
+  double MaxDeflection = 0.0;
+  double MaxDisplacement = 0.0;
+  double MaxShadowgraphContrast = 0.0;
+};
+ModelValidity MeasureValidity(std::size_t rays, const double* epsS, const double* epsT,
+  const double* laplacian, double depth, double screenDistance);
 
 } // namespace flowimaging
 #endif

@@ -25,6 +25,7 @@ flowimaging_add_pvbatch_test(BluntFinConservation test_blunt_fin_conservation.py
 flowimaging_add_pvbatch_test(BadInput test_bad_input.py)
 flowimaging_add_pvbatch_test(CGNSCellData test_cgns_cell_data.py)
 flowimaging_add_pvbatch_test(GenericCells test_generic_cells.py)
+flowimaging_add_pvbatch_test(ModelValidity test_model_validity.py)
 
 # MPI: the same images on 1, 2, 3 and 4 ranks (issue 3). The one-process run writes the
 # reference images that the MPI runs compare against (a ctest fixture).
