@@ -88,13 +88,15 @@ src = producer(nan_data)
 f = ps.ComputationalFlowImaging(Input=src, Resolution=[8, 8], OpticalMode="Optical Path Difference")
 
 
-def fix_nan():
-    clean = grid()
-    src.GetClientSideObject().SetOutput(clean)
-    src.MarkModified(src)
+def replace_data(producer_proxy, data):
+    """A fix for the producer's data: hand it new data and mark it modified."""
+    def fix():
+        producer_proxy.GetClientSideObject().SetOutput(data)
+        producer_proxy.MarkModified(producer_proxy)
+    return fix
 
 
-expect_error("NaN/Inf density", f, ["2", "NaN"], fix_nan)
+expect_error("NaN/Inf density", f, ["2", "NaN"], replace_data(src, grid()))
 ps.Delete(f)
 
 # Empty input.
@@ -102,12 +104,7 @@ src = producer(vtkUnstructuredGrid())
 f = ps.ComputationalFlowImaging(Input=src, Resolution=[8, 8])
 
 
-def fix_empty():
-    src.GetClientSideObject().SetOutput(grid())
-    src.MarkModified(src)
-
-
-expect_error("empty input", f, ["empty"], fix_empty)
+expect_error("empty input", f, ["empty"], replace_data(src, grid()))
 ps.Delete(f)
 
 # 2-D input (a single plane of cells).
@@ -115,12 +112,7 @@ src = producer(grid(nz=1, values=np.full(64, 1.2)))
 f = ps.ComputationalFlowImaging(Input=src, Resolution=[8, 8])
 
 
-def fix_flat():
-    src.GetClientSideObject().SetOutput(grid())
-    src.MarkModified(src)
-
-
-expect_error("2-D input", f, ["no 3-D cells"], fix_flat)
+expect_error("2-D input", f, ["no 3-D cells"], replace_data(src, grid()))
 ps.Delete(f)
 
 # View up parallel to the view direction.
