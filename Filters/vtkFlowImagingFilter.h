@@ -19,7 +19,10 @@
  * higher-order cells, ...) through their VTK triangulation. Density as point or cell data
  * (input array 0, see SetInputArrayToProcess; when none is set, the first array named
  * Density, density, rho or RHO, else the active scalars, else the first one-component
- * numeric array). Cells marked DUPLICATECELL or HIDDENCELL in vtkGhostType are skipped.
+ * numeric array). Cells marked in vtkGhostType as DUPLICATECELL (copies of other pieces),
+ * HIDDENCELL (blanked, e.g. PLOT3D IBLANK holes) or REFINEDCELL (AMR cells covered by finer
+ * levels) are skipped; field-space gradients use no data of blanked cells (one-sided stencils
+ * next to a hole).
  *
  * Output: vtkImageData of Resolution[0] x Resolution[1] x 1 points in image-plane
  * coordinates: origin (-W/2 + W/(2 nx), -H/2 + H/(2 ny), 0), spacing (W/nx, H/ny, 1);

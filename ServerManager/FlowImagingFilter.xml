@@ -407,8 +407,6 @@
 
       <Hints>
         <ShowInMenu category="Flow Imaging" />
-        <!-- The image is a flat picture: show it as a slice in render views. -->
-        <Representation view="RenderView" type="Slice" />
       </Hints>
     </SourceProxy>
   </ProxyGroup>

@@ -8,20 +8,31 @@ namespace flowimaging
 {
 namespace
 {
-// d/d(index) of samples f(k) = at(k), k in [0, n), at index k: second-order central,
-// second-order one-sided at the ends, first-order for n == 2.
+// d/d(index) of samples f(k) = at(k), k in [0, n), at index k, using only samples for
+// which ok(m) holds: second-order central, else second-order one-sided, else first-order
+// one-sided, else zero. With every sample usable: central inside, second-order one-sided
+// at the ends, first-order for n == 2.
+template <typename F, typename V>
+double IndexDerivative(F at, V ok, int k, int n)
+{
+  const bool left1 = k >= 1 && ok(k - 1), right1 = k + 1 < n && ok(k + 1);
+  if (left1 && right1)
+    return 0.5 * (at(k + 1) - at(k - 1));
+  if (right1 && k + 2 < n && ok(k + 2))
+    return 0.5 * (-3.0 * at(k) + 4.0 * at(k + 1) - at(k + 2));
+  if (left1 && k >= 2 && ok(k - 2))
+    return 0.5 * (3.0 * at(k) - 4.0 * at(k - 1) + at(k - 2));
+  if (right1)
+    return at(k + 1) - at(k);
+  if (left1)
+    return at(k) - at(k - 1);
+  return 0.0;
+}
+
 template <typename F>
 double IndexDerivative(F at, int k, int n)
 {
-  if (n < 2)
-    return 0.0;
-  if (n == 2)
-    return at(1) - at(0);
-  if (k == 0)
-    return 0.5 * (-3.0 * at(0) + 4.0 * at(1) - at(2));
-  if (k == n - 1)
-    return 0.5 * (3.0 * at(n - 1) - 4.0 * at(n - 2) + at(n - 3));
-  return 0.5 * (at(k + 1) - at(k - 1));
+  return IndexDerivative(at, [](int) { return true; }, k, n);
 }
 
 // Solve the symmetric or general 3x3 system A x = b by Cramer's rule; false if singular
@@ -60,7 +71,8 @@ bool Solve3(const double a[3][3], const double b[3], double x[3])
 } // namespace
 
 std::int64_t StructuredGradient(const int dims[3], const double* points, const double* values,
-  int stride, int offset, double* grad, int gradStride, int gradOffset)
+  int stride, int offset, double* grad, int gradStride, int gradOffset,
+  const std::uint8_t* pointUsable)
 {
   const std::int64_t nx = dims[0], ny = dims[1], nz = dims[2];
   const std::int64_t step[3] = { 1, nx, nx * ny };
@@ -77,11 +89,16 @@ std::int64_t StructuredGradient(const int dims[3], const double* points, const d
         {
           const std::int64_t base = p - idx[d] * step[d];
           const int n = dims[d];
+          // Coordinates and values take the same stencil (the chain rule needs it).
+          auto usable = [&](int m) {
+            return !pointUsable || pointUsable[base + m * step[d]] != 0;
+          };
           for (int c = 0; c < 3; ++c)
             jt[d][c] = IndexDerivative(
-              [&](int m) { return points[3 * (base + m * step[d]) + c]; }, int(idx[d]), n);
+              [&](int m) { return points[3 * (base + m * step[d]) + c]; }, usable, int(idx[d]), n);
           rhs[d] = IndexDerivative(
-            [&](int m) { return values[(base + m * step[d]) * stride + offset]; }, int(idx[d]), n);
+            [&](int m) { return values[(base + m * step[d]) * stride + offset]; }, usable,
+            int(idx[d]), n);
         }
         double g[3];
         if (!Solve3(jt, rhs, g))

@@ -23,9 +23,12 @@ namespace flowimaging
 /// block faces, first-order where a direction has only two points) and the chain rule,
 /// grad f = J^-T (f_xi, f_eta, f_zeta) with J the columns (x_xi, x_eta, x_zeta).
 /// Points whose Jacobian is singular (collapsed cells) get a zero gradient.
-/// Returns the number of such points. Requires every dims[k] >= 2.
+/// `pointUsable` (optional, one flag per point): stencils use only points flagged non-zero
+/// (points of blanked cells only hold no data), going one-sided next to a hole.
+/// Returns the number of points with a singular Jacobian. Requires every dims[k] >= 2.
 std::int64_t StructuredGradient(const int dims[3], const double* points, const double* values,
-  int stride, int offset, double* grad, int gradStride, int gradOffset);
+  int stride, int offset, double* grad, int gradStride, int gradOffset,
+  const std::uint8_t* pointUsable = nullptr);
 
 /// Point neighbours (points sharing a cell), as CSR lists, for UnstructuredGradient.
 /// Cells are given by offsets (numberOfCells + 1) into connectivity.

@@ -292,20 +292,33 @@ bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const Extract
   }
 
   // Cells to skip: ghosts from parallel readers and filters, blanked cells.
+  // Copies of other pieces' cells (DUPLICATECELL), cells blanked by the reader
+  // (HIDDENCELL: PLOT3D IBLANK holes) and AMR cells covered by finer levels (REFINEDCELL)
+  // are never integrated. Blanked cells also hold no data for gradients: BlankedCells
+  // marks them, so that stencils stay on the cells that do.
   if (vtkUnsignedCharArray* ghosts = block->GetCellGhostArray())
   {
-    const unsigned char mask =
-      vtkDataSetAttributes::DUPLICATECELL | vtkDataSetAttributes::HIDDENCELL;
+    const unsigned char skip = vtkDataSetAttributes::DUPLICATECELL |
+      vtkDataSetAttributes::HIDDENCELL | vtkDataSetAttributes::REFINEDCELL;
+    const unsigned char blank = vtkDataSetAttributes::HIDDENCELL;
     const std::size_t n = structured ? std::size_t(numCells) : sourceCell.size();
     out.Skip.assign(n, 0);
+    bool anyBlank = false;
     for (std::size_t c = 0; c < n; ++c)
     {
-      const vtkIdType src = structured ? vtkIdType(c) : sourceCell[c];
-      if (ghosts->GetValue(src) & mask)
-        out.Skip[c] = 1;
+      const unsigned char g = ghosts->GetValue(structured ? vtkIdType(c) : sourceCell[c]);
+      out.Skip[c] = (g & skip) ? 1 : 0;
+      anyBlank = anyBlank || (g & blank);
+    }
+    if (anyBlank)
+    {
+      out.Blanked.assign(n, 0);
+      for (std::size_t c = 0; c < n; ++c)
+        out.Blanked[c] =
+          (ghosts->GetValue(structured ? vtkIdType(c) : sourceCell[c]) & blank) ? 1 : 0;
     }
     for (std::size_t c = 0; c < std::size_t(numCells); ++c)
-      if (ghosts->GetValue(vtkIdType(c)) & mask)
+      if (ghosts->GetValue(vtkIdType(c)) & skip)
         ++counts.CellsGhost;
   }
 
@@ -352,6 +365,8 @@ void AppendBoundaryLayers(const BlockRecords& block, std::vector<double>& out)
          block.Offsets.data(), block.Connectivity.data(), block.Kinds.data(),
          kDerivativeLayers))
   {
+    if (!block.Blanked.empty() && block.Blanked[std::size_t(c)])
+      continue; // no data for gradients
     const std::int64_t first = block.Offsets[std::size_t(c)];
     const std::int64_t n = block.Offsets[std::size_t(c) + 1] - first;
     out.push_back(double(block.Kinds[std::size_t(c)]));
@@ -416,7 +431,33 @@ void AddFieldDerivatives(BlockRecords& out, const ExtractSettings& settings,
   std::vector<double> dn(static_cast<std::size_t>(numPoints));
   for (std::int64_t p = 0; p < numPoints; ++p)
     dn[std::size_t(p)] = out.Values[std::size_t(p) * nq];
-  std::vector<std::int64_t> offsets(out.Offsets), connectivity(out.Connectivity);
+  // Cells that hold data for the gradients: all but the blanked ones.
+  std::vector<std::int64_t> offsets(1, 0), connectivity;
+  for (std::size_t c = 0; !structured && c + 1 < out.Offsets.size(); ++c)
+  {
+    if (!out.Blanked.empty() && out.Blanked[c])
+      continue;
+    connectivity.insert(connectivity.end(), out.Connectivity.begin() + out.Offsets[c],
+      out.Connectivity.begin() + out.Offsets[c + 1]);
+    offsets.push_back(std::int64_t(connectivity.size()));
+  }
+  // Structured stencils use only points of cells that are not blanked.
+  std::vector<std::uint8_t> usable;
+  if (structured && !out.Blanked.empty())
+  {
+    usable.assign(std::size_t(numPoints), 0);
+    const std::int64_t nx = out.Dims[0], ny = out.Dims[1], nz = out.Dims[2];
+    for (std::int64_t k = 0; k + 1 < nz; ++k)
+      for (std::int64_t j = 0; j + 1 < ny; ++j)
+        for (std::int64_t i = 0; i + 1 < nx; ++i)
+        {
+          if (out.Blanked[std::size_t(i + (nx - 1) * (j + (ny - 1) * k))])
+            continue;
+          for (int corner = 0; corner < 8; ++corner)
+            usable[std::size_t((i + (corner & 1)) +
+              nx * ((j + ((corner >> 1) & 1)) + ny * (k + ((corner >> 2) & 1))))] = 1;
+        }
+  }
   if (!structured && halo && !halo->empty())
   {
     std::unordered_map<PointKey, std::int64_t, PointKeyHash> ids;
@@ -479,7 +520,7 @@ void AddFieldDerivatives(BlockRecords& out, const ExtractSettings& settings,
   auto gradient = [&](const double* values, int stride, int offset, double* grad) {
     counts.SingularGradients += structured
       ? flowimaging::StructuredGradient(out.Dims, points.data(), values, stride, offset,
-          grad, 3, 0)
+          grad, 3, 0, usable.empty() ? nullptr : usable.data())
       : flowimaging::UnstructuredGradient(extended, points.data(), values, stride, offset,
           nbrOffsets.data(), nbrs.data(), grad, 3, 0);
   };

@@ -5,7 +5,7 @@
 //   dn = K rho - K0 rho0,   K = sum_i K_i a_i (species) or K0      (physics.md section 2)
 // at points or cells, optional field-space derivatives of dn (point data only), cell
 // connectivity in core kinds (other 3-D cells through their VTK triangulation into tets),
-// and the cells to skip (vtkGhostType DUPLICATECELL or HIDDENCELL).
+// and the cells to skip (vtkGhostType DUPLICATECELL, HIDDENCELL or REFINEDCELL).
 #ifndef vtkFlowImagingExtract_h
 #define vtkFlowImagingExtract_h
 
@@ -53,7 +53,7 @@ struct ExtractCounts
 {
   std::int64_t Cells3D = 0;          // 3-D cells found
   std::int64_t CellsLowerDimension = 0; // 0-, 1-, 2-D cells (no volume, ignored)
-  std::int64_t CellsGhost = 0;       // DUPLICATECELL or HIDDENCELL (skipped)
+  std::int64_t CellsGhost = 0;       // DUPLICATECELL, HIDDENCELL or REFINEDCELL (skipped)
   std::int64_t GenericCells = 0;     // 3-D cells integrated through their triangulation
   std::int64_t SingularGradients = 0; // points whose gradient could not be reconstructed
 };
@@ -66,7 +66,8 @@ struct BlockRecords
   std::vector<std::int64_t> Offsets;
   std::vector<std::int64_t> Connectivity;
   std::vector<std::uint8_t> Kinds;
-  std::vector<std::uint8_t> Skip;
+  std::vector<std::uint8_t> Skip;    // per cell: never integrated
+  std::vector<std::uint8_t> Blanked; // per cell: blanked (no data for gradients); may be empty
   int Dims[3] = { 0, 0, 0 };
   bool OnPoints = true;
   int NumberOfQuantities = 1;

@@ -55,18 +55,19 @@ def main(out_dir):
         LoadDistributedPlugin("FlowImaging", remote=False, ns=globals())
     reader = PLOT3DReader(FileName=os.path.join(DATA, "bluntfinxyz.bin"),
                           QFileName=[os.path.join(DATA, "bluntfinq.bin")])
-    # Free-stream density of the blunt fin's non-dimensional solution is 1.
+    # The solution is non-dimensional (free-stream density 1): read it as a 1 cm fin
+    # (lengths in cm) in a stream of 0.1 kg/m^3, so that K * rho_inf * (m per unit) =
+    # 2.26e-4 * 0.1 * 0.01 = 2.26e-7 per unit; then rays drift far less than a pixel.
     common = dict(Input=reader, DensityArray=["POINTS", "Density"], ReferenceDensity=1.0,
+                  GladstoneDaleConstant=2.26e-7,
                   ViewDirection=[0.0, 0.0, -1.0], ViewUp=[0.0, 1.0, 0.0],
                   Resolution=[880, 340])
     shots = [
         ("shadowgraph", dict(OpticalMode="Shadowgraph"), "Intensity", True),
         ("schlieren", dict(OpticalMode="Schlieren", KnifeEdgeAngle=0.0), "Intensity", True),
-        # The solution is non-dimensional: read it as a 1 cm fin (lengths in cm) in a stream
-        # of 0.1 kg/m^3, so K * rho_inf * (m per unit) = 2.26e-4 * 0.1 * 0.01 = 2.26e-7 per
-        # unit, and a plate angle of 4.3e-7 rad per unit gives about 30 reference fringes.
-        ("interferogram", dict(OpticalMode="Interferogram", FringeTilt=4.3e-7,
-                               GladstoneDaleConstant=2.26e-7), "Intensity", False),
+        # A plate angle of 4.3e-7 rad per unit gives about 30 reference fringes.
+        ("interferogram", dict(OpticalMode="Interferogram", FringeTilt=4.3e-7),
+         "Intensity", False),
     ]
     for name, settings, array, symmetric in shots:
         args = dict(common)
