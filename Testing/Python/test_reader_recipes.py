@@ -54,8 +54,9 @@ DUPLICATE = vtkDataSetAttributes.DUPLICATECELL    # 1
 
 def opd_image(source, association, array, **properties):
     ps.SetActiveSource(source)
-    f = ps.ComputationalFlowImaging(Input=source, DensityArray=[association, array],
-                                    OpticalMode="Optical Path Difference", **properties)
+    settings = dict(OpticalMode="Optical Path Difference")
+    settings.update(properties)
+    f = ps.ComputationalFlowImaging(Input=source, DensityArray=[association, array], **settings)
     image = ft.Image(f)
     ps.Delete(f)
     return image
@@ -202,6 +203,23 @@ inside = ((r > radius[24] * 1.01) & (r < radius[34] * 0.99) &
 ft.check(inside.sum() > 100 and np.abs(img["OpticalPathDifference"][inside]).max() == 0.0,
          "post with a hole: OPD = 0 on the %d pixels whose rays cross the hole only"
          % inside.sum())
+# Whatever a solver leaves at hole points must not reach the image: density 1000 at the
+# IBLANK-0 points and 1 elsewhere, rho0 = 1: OPD, schlieren and shadowgraph all exactly 0
+# (field-space gradients use no data of blanked cells; one-sided stencils at the rim).
+qraw = bytearray(open(os.path.join(ft.DATA, "postq.bin"), "rb").read())
+qrho = np.frombuffer(bytes(qraw[28:28 + 4 * NPTS]), ">f4").reshape(ib.shape).copy()
+qrho[ib == 0] = 1000.0
+qraw[28:28 + 4 * NPTS] = qrho.astype(">f4").tobytes()
+junk_q = os.path.join(work, "post_hole_junk_q.bin")
+with open(junk_q, "wb") as out:
+    out.write(qraw)
+junk = ps.PLOT3DReader(FileName=holed, QFileName=[junk_q], IBlanking=1)
+for mode in ("Optical Path Difference", "Schlieren", "Shadowgraph"):
+    img = opd_image(junk, "POINTS", "Density", OpticalMode=mode, ReferenceDensity=1.0,
+                    Resolution=[200, 200])
+    ft.check(np.abs(img["Intensity"]).max() == 0.0,
+             "post with a hole holding junk density 1000: %s image is exactly 0 (max %.2e)"
+             % (mode, np.abs(img["Intensity"]).max()))
 shutil.rmtree(work, ignore_errors=True)
 print("     recipe 1 (PLOT3D) %.1f s" % elapsed(t0))
 
