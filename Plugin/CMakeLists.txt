@@ -4,4 +4,6 @@ paraview_add_plugin(FlowImaging
   MODULE_FILES      "${CMAKE_CURRENT_SOURCE_DIR}/../Filters/vtk.module"
   SERVER_MANAGER_XML
     "${CMAKE_CURRENT_SOURCE_DIR}/../ServerManager/FlowImagingFilter.xml"
-    "${CMAKE_CURRENT_SOURCE_DIR}/../ServerManager/FlowImagingPhantom.xml")
+    "${CMAKE_CURRENT_SOURCE_DIR}/../ServerManager/FlowImagingPhantom.xml"
+  # `import flowimaging` once the plugin is loaded: camera and display helpers.
+  PYTHON_MODULES    flowimaging.py)

@@ -26,6 +26,7 @@ flowimaging_add_pvbatch_test(BadInput test_bad_input.py)
 flowimaging_add_pvbatch_test(CGNSCellData test_cgns_cell_data.py)
 flowimaging_add_pvbatch_test(GenericCells test_generic_cells.py)
 flowimaging_add_pvbatch_test(ModelValidity test_model_validity.py)
+flowimaging_add_pvbatch_test(PythonHelpers test_python_helpers.py)
 
 # MPI: the same images on 1, 2, 3 and 4 ranks (issue 3). The one-process run writes the
 # reference images that the MPI runs compare against (a ctest fixture).
@@ -76,3 +77,4 @@ else ()
   message(STATUS "python.ClientServer not added: pvpython, pvserver or mpiexec not found")
 endif ()
 flowimaging_add_pvbatch_test(ReaderRecipes test_reader_recipes.py)
+flowimaging_add_pvbatch_test(HypersonicPhantom test_hypersonic_phantom.py)
