@@ -18,8 +18,10 @@
 #include "vtkStructuredGrid.h"
 #include "vtkUnstructuredGrid.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <utility>
 
@@ -28,6 +30,73 @@ vtkStandardNewMacro(vtkFlowImagingPhantom);
 namespace
 {
 constexpr double kPi = 3.14159265358979323846;
+
+// Billig's bow shock of the Hypersonic Sphere and its Rankine-Hugoniot jump
+// (see the class description), with the constants computed once.
+struct BowShock
+{
+  bool Valid;      // false: parameters RequestData rejects (density NaN)
+  double Flow[3];  // unit free-stream direction f
+  double Radius;   // R
+  double Standoff; // Delta = 0.143 R exp(3.24 / M^2)
+  double Rc;       // Rc = 1.143 R exp(0.54 / (M - 1)^1.2)
+  double B;        // Rc^2 (M^2 - 1) = Rc^2 cot^2(beta)
+  double Mach2;    // M^2
+  double Gamma;
+
+  void Init(double radius, double mach, double gamma, const double flow[3])
+  {
+    const double norm =
+      std::sqrt(flow[0] * flow[0] + flow[1] * flow[1] + flow[2] * flow[2]);
+    this->Radius = radius;
+    this->Gamma = gamma;
+    this->Mach2 = mach * mach;
+    this->Standoff = 0.143 * radius * std::exp(3.24 / this->Mach2);
+    this->Rc = 1.143 * radius * std::exp(0.54 / std::pow(mach - 1.0, 1.2));
+    this->B = this->Rc * this->Rc * (this->Mach2 - 1.0);
+    for (int a = 0; a < 3; ++a)
+    {
+      this->Flow[a] = norm > 0.0 ? flow[a] / norm : 0.0;
+    }
+    this->Valid = radius > 0.0 && mach > 1.0 && std::isfinite(mach) && gamma > 1.0 &&
+      gamma <= 5.0 / 3.0 + 1e-6 && norm > 0.0 && std::isfinite(norm) &&
+      std::isfinite(this->Standoff) && std::isfinite(this->Rc) && std::isfinite(this->B) &&
+      this->B > 0.0;
+  }
+
+  // Shock position x_s(y) upstream of the centre at distance y from the axis:
+  // R + Delta - Rc cot^2(beta) [sqrt(1 + u) - 1], u = y^2 tan^2(beta) / Rc^2,
+  // written as R + Delta - y^2 / (Rc (1 + sqrt(1 + u))) (no cancellation).
+  double ShockX(double y2) const
+  {
+    const double u = y2 / this->B;
+    return this->Radius + this->Standoff - y2 / (this->Rc * (1.0 + std::sqrt(1.0 + u)));
+  }
+
+  // rho / rho_inf at offset d = p - c from the sphere centre.
+  double Ratio(const double d[3]) const
+  {
+    if (!this->Valid)
+    {
+      return std::numeric_limits<double>::quiet_NaN();
+    }
+    const double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    if (r2 < this->Radius * this->Radius)
+    {
+      return 1.0; // the body: rho_inf, not imaged as opaque
+    }
+    const double x = -(d[0] * this->Flow[0] + d[1] * this->Flow[1] + d[2] * this->Flow[2]);
+    const double y2 = std::max(r2 - x * x, 0.0);
+    if (x > this->ShockX(y2))
+    {
+      return 1.0; // free stream, upstream of the shock
+    }
+    // Normal Mach number of the shock point with the same y:
+    // Mn^2 = M^2 sin^2(theta) = M^2 (B + y^2) / (B + M^2 y^2).
+    const double mn2 = this->Mach2 * (this->B + y2) / (this->B + this->Mach2 * y2);
+    return (this->Gamma + 1.0) * mn2 / ((this->Gamma - 1.0) * mn2 + 2.0);
+  }
+};
 
 // The closed-form objects of physics.md section 8 (the settings they need).
 struct DensityModel
@@ -38,6 +107,7 @@ struct DensityModel
   double Center[3];
   double Width;
   double Widths[3];
+  BowShock Shock; // HYPERSONIC_SPHERE only
 
   double operator()(const double x[3]) const
   {
@@ -59,6 +129,13 @@ struct DensityModel
         excess =
           std::sqrt(dx * dx + dy * dy + dz * dz) < this->Width ? this->Amplitude : 0.0;
         break;
+      case vtkFlowImagingPhantom::HYPERSONIC_SPHERE:
+      {
+        // rho_inf * r: r = 1 upstream of the shock and in the body, the
+        // oblique-shock ratio of the shock point with the same y elsewhere.
+        const double d[3] = { dx, dy, dz };
+        return this->Background * this->Shock.Ratio(d);
+      }
       case vtkFlowImagingPhantom::GAUSSIAN:
       default:
         // A exp(-|x - c|^2 / sigma^2)
@@ -69,6 +146,28 @@ struct DensityModel
     return this->Background + excess;
   }
 };
+
+DensityModel MakeDensityModel(int type, double amplitude, double background,
+  const double center[3], double width, const double widths[3], double mach, double gamma,
+  const double flow[3])
+{
+  DensityModel model;
+  model.Type = type;
+  model.Amplitude = amplitude;
+  model.Background = background;
+  model.Width = width;
+  for (int a = 0; a < 3; ++a)
+  {
+    model.Center[a] = center[a];
+    model.Widths[a] = widths[a];
+  }
+  model.Shock.Valid = false;
+  if (type == vtkFlowImagingPhantom::HYPERSONIC_SPHERE)
+  {
+    model.Shock.Init(width, mach, gamma, flow);
+  }
+  return model;
+}
 
 // The warped lattice. All point positions of the curvilinear and tetrahedral
 // grids go through Point(), so a lattice point shared by two blocks gets
@@ -110,6 +209,21 @@ struct LatticeMap
     x[2] += this->Amplitude * 0.5 * this->Len[2] * (s1[0] * s1[1] * s2[2]);
   }
 };
+
+// The lattice of Bounds and Dimensions warped by WarpAmplitude.
+LatticeMap MakeLatticeMap(const double bounds[6], const int dims[3], double warpAmplitude)
+{
+  LatticeMap map;
+  for (int a = 0; a < 3; ++a)
+  {
+    map.Lo[a] = bounds[2 * a];
+    map.Hi[a] = bounds[2 * a + 1];
+    map.Len[a] = map.Hi[a] - map.Lo[a];
+    map.Dims[a] = dims[a];
+  }
+  map.Amplitude = warpAmplitude;
+  return map;
+}
 
 // Point ranges [lo[a], hi[a]] (inclusive) of a sub-lattice.
 struct PointRange
@@ -214,25 +328,15 @@ vtkFlowImagingPhantom::~vtkFlowImagingPhantom() = default;
 //------------------------------------------------------------------------------
 double vtkFlowImagingPhantom::EvaluateDensity(const double x[3]) const
 {
-  const DensityModel model = { this->ObjectType, this->Amplitude, this->BackgroundDensity,
-    { this->Center[0], this->Center[1], this->Center[2] }, this->Width,
-    { this->Widths[0], this->Widths[1], this->Widths[2] } };
-  return model(x);
+  return MakeDensityModel(this->ObjectType, this->Amplitude, this->BackgroundDensity,
+    this->Center, this->Width, this->Widths, this->MachNumber, this->SpecificHeatRatio,
+    this->FlowDirection)(x);
 }
 
 //------------------------------------------------------------------------------
 void vtkFlowImagingPhantom::EvaluateLatticePoint(int i, int j, int k, double x[3]) const
 {
-  LatticeMap map;
-  for (int a = 0; a < 3; ++a)
-  {
-    map.Lo[a] = this->Bounds[2 * a];
-    map.Hi[a] = this->Bounds[2 * a + 1];
-    map.Len[a] = map.Hi[a] - map.Lo[a];
-    map.Dims[a] = this->Dimensions[a];
-  }
-  map.Amplitude = this->WarpAmplitude;
-  map.Point(i, j, k, x);
+  MakeLatticeMap(this->Bounds, this->Dimensions, this->WarpAmplitude).Point(i, j, k, x);
 }
 
 //------------------------------------------------------------------------------
@@ -282,6 +386,44 @@ bool vtkFlowImagingPhantom::CheckParameters()
     vtkErrorMacro("Width is " << this->Width << "; it must be > 0 (Gaussian sigma or sphere "
                                                 "radius).");
     return false;
+  }
+  if (this->ObjectType == HYPERSONIC_SPHERE)
+  {
+    if (!(this->MachNumber > 1.0) || !std::isfinite(this->MachNumber))
+    {
+      vtkErrorMacro("MachNumber is " << this->MachNumber
+                                     << "; the Hypersonic Sphere needs a finite M > 1.");
+      return false;
+    }
+    if (!(this->SpecificHeatRatio > 1.0 && this->SpecificHeatRatio <= 5.0 / 3.0 + 1e-6))
+    {
+      vtkErrorMacro("SpecificHeatRatio is " << this->SpecificHeatRatio
+                                            << "; it must be in (1, 5/3].");
+      return false;
+    }
+    const double* f = this->FlowDirection;
+    const double norm = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+    if (!(norm > 0.0) || !std::isfinite(norm))
+    {
+      vtkErrorMacro("FlowDirection is (" << f[0] << ", " << f[1] << ", " << f[2]
+                                         << "); it must be a non-zero, finite vector.");
+      return false;
+    }
+    if (!(this->BackgroundDensity > 0.0))
+    {
+      vtkErrorMacro("BackgroundDensity (the free-stream density of the Hypersonic Sphere) is "
+        << this->BackgroundDensity << "; it must be > 0.");
+      return false;
+    }
+    BowShock shock;
+    shock.Init(this->Width, this->MachNumber, this->SpecificHeatRatio, f);
+    if (!shock.Valid)
+    {
+      vtkErrorMacro("MachNumber " << this->MachNumber
+                                  << " is too close to 1: Billig's shock radius of curvature "
+                                     "1.143 R exp(0.54 / (M - 1)^1.2) overflows.");
+      return false;
+    }
   }
   return true;
 }
@@ -336,19 +478,10 @@ int vtkFlowImagingPhantom::RequestData(
                                         "some cells may be inverted.");
   }
 
-  const DensityModel model = { this->ObjectType, this->Amplitude, this->BackgroundDensity,
-    { this->Center[0], this->Center[1], this->Center[2] }, this->Width,
-    { this->Widths[0], this->Widths[1], this->Widths[2] } };
-
-  LatticeMap map;
-  for (int a = 0; a < 3; ++a)
-  {
-    map.Lo[a] = this->Bounds[2 * a];
-    map.Hi[a] = this->Bounds[2 * a + 1];
-    map.Len[a] = map.Hi[a] - map.Lo[a];
-    map.Dims[a] = this->Dimensions[a];
-  }
-  map.Amplitude = this->WarpAmplitude;
+  const DensityModel model = MakeDensityModel(this->ObjectType, this->Amplitude,
+    this->BackgroundDensity, this->Center, this->Width, this->Widths, this->MachNumber,
+    this->SpecificHeatRatio, this->FlowDirection);
+  const LatticeMap map = MakeLatticeMap(this->Bounds, this->Dimensions, this->WarpAmplitude);
 
   const int cells[3] = { this->Dimensions[0] - 1, this->Dimensions[1] - 1,
     this->Dimensions[2] - 1 };
@@ -514,11 +647,12 @@ int vtkFlowImagingPhantom::RequestData(
 void vtkFlowImagingPhantom::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
-  static const char* objectNames[] = { "Gaussian", "Anisotropic Gaussian", "Uniform Sphere" };
+  static const char* objectNames[] = { "Gaussian", "Anisotropic Gaussian", "Uniform Sphere",
+    "Hypersonic Sphere" };
   static const char* gridNames[] = { "Image Data", "Curvilinear Multiblock",
     "Unstructured Tetrahedra" };
   os << indent << "ObjectType: " << this->ObjectType << " ("
-     << objectNames[this->ObjectType < 0 || this->ObjectType > 2 ? 0 : this->ObjectType]
+     << objectNames[this->ObjectType < 0 || this->ObjectType > 3 ? 0 : this->ObjectType]
      << ")\n";
   os << indent << "GridType: " << this->GridType << " ("
      << gridNames[this->GridType < 0 || this->GridType > 2 ? 0 : this->GridType] << ")\n";
@@ -537,4 +671,8 @@ void vtkFlowImagingPhantom::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Width: " << this->Width << "\n";
   os << indent << "Widths: (" << this->Widths[0] << ", " << this->Widths[1] << ", "
      << this->Widths[2] << ")\n";
+  os << indent << "MachNumber: " << this->MachNumber << "\n";
+  os << indent << "SpecificHeatRatio: " << this->SpecificHeatRatio << "\n";
+  os << indent << "FlowDirection: (" << this->FlowDirection[0] << ", " << this->FlowDirection[1]
+     << ", " << this->FlowDirection[2] << ")\n";
 }

@@ -24,6 +24,52 @@
  *   excess = Amplitude where |x - Center| < Width (the radius), 0 elsewhere,
  *   sampled at the points (so the discrete field is the linear interpolant
  *   of the point samples, with a rim one cell wide).
+ * - Hypersonic Sphere (ObjectType 3): a sphere of radius R = Width about
+ *   Center in a uniform supersonic stream of Mach number M = MachNumber and
+ *   density rho_inf = BackgroundDensity, flowing along FlowDirection (the
+ *   free-stream velocity direction, normalised at use). Its bow shock is
+ *   placed by Billig's (1967) correlations for a sphere, fitted to data in
+ *   air (gamma = 1.4):
+ *
+ *       stand-off            Delta = 0.143 R exp(3.24 / M^2)
+ *       vertex curvature     Rc    = 1.143 R exp(0.54 / (M - 1)^1.2)
+ *       shock shape          x_s(y) = R + Delta
+ *                              - Rc cot^2(beta) [(1 + y^2 tan^2(beta) / Rc^2)^(1/2) - 1]
+ *
+ *   with beta = asin(1/M) the free-stream Mach angle (cot^2 beta = M^2 - 1).
+ *   Coordinates of a point p, with f the unit FlowDirection and c = Center:
+ *   x = -(p - c) . f, the distance UPSTREAM of the sphere centre along the
+ *   axis, and y = |(p - c) - ((p - c) . f) f|, the distance from the axis
+ *   (the axis is the line through c along f). The shock vertex is thus at
+ *   c - (R + Delta) f, and far from the axis the shock tends to the cone of
+ *   half-angle beta (x_s ~ const - y cot beta). The density is
+ *
+ *       rho_inf                       if |p - c| < R (the body, see below), or
+ *                                     upstream of the shock, x > x_s(y);
+ *       rho_inf * r(y)                otherwise (x <= x_s(y): the shock layer
+ *                                     and everything downstream of the shock),
+ *
+ *       r(y)  = (gamma + 1) Mn^2 / ((gamma - 1) Mn^2 + 2)   (Rankine-Hugoniot),
+ *       Mn^2  = M^2 sin^2(theta) = M^2 (B + y^2) / (B + M^2 y^2),  B = Rc^2 (M^2 - 1),
+ *
+ *   gamma = SpecificHeatRatio, theta the local angle between the shock
+ *   surface and the free stream at the shock point of the same y (in the
+ *   meridional plane: tan theta = 1 / |dx_s/dy|). So every point behind the
+ *   shock carries the oblique-shock density of the shock point at its own
+ *   distance y from the axis: the density is constant along lines parallel
+ *   to the axis (free-stream streamlines kept straight). On the axis
+ *   (theta = 90 deg) r is the normal-shock ratio, (gamma+1) M^2 /
+ *   ((gamma-1) M^2 + 2) = 5.8696 at M = 15, gamma = 1.4; far from the axis
+ *   Mn -> 1 and r -> 1 (the Mach-wave limit), slowly: Mn^2 - 1 ~ B/y^2.
+ *   This is a model for imaging tests, not a flow solution: the density
+ *   inside the shock layer does not vary along x (no stagnation-region or
+ *   expansion physics), the wake behind the sphere carries r(y) like the
+ *   rest, and the body itself is not imaged as opaque: points inside the
+ *   sphere carry rho_inf (no gas, no excess), so with ReferenceDensity =
+ *   rho_inf the body adds nothing to the OPD. Amplitude and Widths are
+ *   not used. Sampled at the points, the shock (and the body surface) is a
+ *   jump smeared over one cell by the linear interpolant, as for the
+ *   uniform sphere.
  *
  * The grid kinds (GridType):
  *
@@ -81,8 +127,11 @@
  * the image slabs keep global extents. No ghost cells are produced.
  *
  * Invalid parameters (any Dimensions < 2, more than 2^31 points, empty or
- * inverted Bounds, Width or a Widths component <= 0) are reported with
- * vtkErrorMacro and RequestData returns 0 with an empty output.
+ * inverted Bounds, Width or a Widths component <= 0; for the Hypersonic
+ * Sphere also MachNumber <= 1, SpecificHeatRatio outside (1, 5/3],
+ * FlowDirection zero, BackgroundDensity <= 0, or a Mach number so close to
+ * 1 that Billig's Rc overflows) are reported with vtkErrorMacro and
+ * RequestData returns 0 with an empty output.
  */
 
 #ifndef vtkFlowImagingPhantom_h
@@ -103,7 +152,8 @@ public:
   {
     GAUSSIAN = 0,
     ANISOTROPIC_GAUSSIAN = 1,
-    UNIFORM_SPHERE = 2
+    UNIFORM_SPHERE = 2,
+    HYPERSONIC_SPHERE = 3
   };
 
   /// Values of GridType.
@@ -116,15 +166,16 @@ public:
 
   ///@{
   /**
-   * The test object: GAUSSIAN (0), ANISOTROPIC_GAUSSIAN (1) or
-   * UNIFORM_SPHERE (2); see the class description for the formulas.
-   * Default GAUSSIAN. Values outside [0, 2] are clamped.
+   * The test object: GAUSSIAN (0), ANISOTROPIC_GAUSSIAN (1), UNIFORM_SPHERE
+   * (2) or HYPERSONIC_SPHERE (3); see the class description for the
+   * formulas. Default GAUSSIAN. Values outside [0, 3] are clamped.
    */
-  vtkSetClampMacro(ObjectType, int, GAUSSIAN, UNIFORM_SPHERE);
+  vtkSetClampMacro(ObjectType, int, GAUSSIAN, HYPERSONIC_SPHERE);
   vtkGetMacro(ObjectType, int);
   void SetObjectTypeToGaussian() { this->SetObjectType(GAUSSIAN); }
   void SetObjectTypeToAnisotropicGaussian() { this->SetObjectType(ANISOTROPIC_GAUSSIAN); }
   void SetObjectTypeToUniformSphere() { this->SetObjectType(UNIFORM_SPHERE); }
+  void SetObjectTypeToHypersonicSphere() { this->SetObjectType(HYPERSONIC_SPHERE); }
   ///@}
 
   ///@{
@@ -186,7 +237,7 @@ public:
   /**
    * Peak density excess A of the object (density unit), added to
    * BackgroundDensity. Default 0.5. Any real value (negative gives a
-   * density deficit).
+   * density deficit). Unused for the Hypersonic Sphere.
    */
   vtkSetMacro(Amplitude, double);
   vtkGetMacro(Amplitude, double);
@@ -194,7 +245,9 @@ public:
 
   ///@{
   /**
-   * Density away from the object (density unit). Default 1.0. Any real value.
+   * Density away from the object (density unit). Default 1.0. Any real value,
+   * except for the Hypersonic Sphere, where it is the free-stream density
+   * rho_inf (upstream of the shock and inside the body) and must be > 0.
    */
   vtkSetMacro(BackgroundDensity, double);
   vtkGetMacro(BackgroundDensity, double);
@@ -202,8 +255,9 @@ public:
 
   ///@{
   /**
-   * Centre c of the object (length unit). Default (0, 0, 0). Any point; it
-   * need not lie inside Bounds.
+   * Centre c of the object (length unit), the sphere centre for the
+   * Hypersonic Sphere. Default (0, 0, 0). Any point; it need not lie inside
+   * Bounds.
    */
   vtkSetVector3Macro(Center, double);
   vtkGetVector3Macro(Center, double);
@@ -212,9 +266,9 @@ public:
   ///@{
   /**
    * Gaussian width sigma (ObjectType Gaussian) or sphere radius R
-   * (ObjectType Uniform Sphere), in the length unit. Default 0.3.
-   * Must be > 0 (else RequestData fails). Unused for the anisotropic
-   * Gaussian.
+   * (ObjectTypes Uniform Sphere and Hypersonic Sphere), in the length unit.
+   * Default 0.3. Must be > 0 (else RequestData fails). Unused for the
+   * anisotropic Gaussian.
    */
   vtkSetMacro(Width, double);
   vtkGetMacro(Width, double);
@@ -230,9 +284,46 @@ public:
   vtkGetVector3Macro(Widths, double);
   ///@}
 
+  ///@{
+  /**
+   * Free-stream Mach number M of the Hypersonic Sphere (dimensionless).
+   * Default 15. Must be > 1 (else RequestData fails); Billig's correlations
+   * were fitted to supersonic and hypersonic data and grow without bound as
+   * M -> 1 (Rc/R = 1.143 exp(0.54 / (M - 1)^1.2)). Used only for the
+   * Hypersonic Sphere.
+   */
+  vtkSetMacro(MachNumber, double);
+  vtkGetMacro(MachNumber, double);
+  ///@}
+
+  ///@{
+  /**
+   * Ratio of specific heats gamma of the gas, for the Rankine-Hugoniot
+   * density jumps of the Hypersonic Sphere (dimensionless). Default 1.4.
+   * Must be in (1, 5/3] (else RequestData fails; up to 5/3 + 1e-6 is
+   * accepted, for rounded input such as 1.666667). Billig's shock shape does
+   * not depend on it (it was fitted to gamma = 1.4 data). Used only for the
+   * Hypersonic Sphere.
+   */
+  vtkSetMacro(SpecificHeatRatio, double);
+  vtkGetMacro(SpecificHeatRatio, double);
+  ///@}
+
+  ///@{
+  /**
+   * Direction of the free-stream velocity of the Hypersonic Sphere (any
+   * length, normalised at use; the bow shock stands upstream, on the side of
+   * -FlowDirection). Default (1, 0, 0). Must be non-zero and finite (else
+   * RequestData fails). Used only for the Hypersonic Sphere.
+   */
+  vtkSetVector3Macro(FlowDirection, double);
+  vtkGetVector3Macro(FlowDirection, double);
+  ///@}
+
   /**
    * The density the source writes at position x with the current settings:
    * BackgroundDensity + excess(x). Useful to build reference values.
+   * For the Hypersonic Sphere with parameters RequestData would reject, NaN.
    */
   double EvaluateDensity(const double x[3]) const;
 
@@ -262,6 +353,9 @@ protected:
   double Center[3] = { 0.0, 0.0, 0.0 };
   double Width = 0.3;
   double Widths[3] = { 0.3, 0.2, 0.15 };
+  double MachNumber = 15.0;
+  double SpecificHeatRatio = 1.4;
+  double FlowDirection[3] = { 1.0, 0.0, 0.0 };
 
 private:
   vtkFlowImagingPhantom(const vtkFlowImagingPhantom&) = delete;

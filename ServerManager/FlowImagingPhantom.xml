@@ -4,12 +4,15 @@
                  class="vtkFlowImagingPhantom"
                  label="Flow Imaging Phantom">
       <Documentation
-        short_help="Closed-form density test objects (Gaussian, anisotropic Gaussian, uniform sphere) on image, curvilinear multiblock or tetrahedral grids."
+        short_help="Closed-form density test objects (Gaussian, anisotropic Gaussian, uniform sphere, sphere in a hypersonic stream with its bow shock) on image, curvilinear multiblock or tetrahedral grids."
         long_help="Produces a multiblock data set whose blocks carry the point array Density = BackgroundDensity + excess, for validating computational flow imaging against closed-form answers.">
         The excess is one of: Gaussian, Amplitude * exp(-|x - Center|^2 / Width^2);
         Anisotropic Gaussian, Amplitude * exp(-((x-cx)^2/Widths[0]^2 + (y-cy)^2/Widths[1]^2
         + (z-cz)^2/Widths[2]^2)); Uniform Sphere, Amplitude inside the sphere of radius Width
-        about Center and 0 outside, sampled at the points.
+        about Center and 0 outside, sampled at the points; Hypersonic Sphere, a sphere of
+        radius Width about Center in a stream of Mach Number along Flow Direction, with its
+        bow shock placed by Billig's correlations and Rankine-Hugoniot jump densities
+        (Background Density is the free-stream density).
         Grid kinds: Image Data, one uniform image over Bounds; Curvilinear Multiblock, the
         lattice of Dimensions points over Bounds, warped smoothly in its interior (the boundary
         stays the box) and split into Block Divisions structured-grid blocks whose interface
@@ -28,11 +31,23 @@
           <Entry value="0" text="Gaussian" />
           <Entry value="1" text="Anisotropic Gaussian" />
           <Entry value="2" text="Uniform Sphere" />
+          <Entry value="3" text="Hypersonic Sphere" />
         </EnumerationDomain>
         <Documentation>
           The test object. Gaussian: Amplitude * exp(-|x - Center|^2 / Width^2).
           Anisotropic Gaussian: the same with one width per axis (Widths).
           Uniform Sphere: Amplitude inside radius Width, 0 outside.
+          Hypersonic Sphere: a sphere of radius R = Width about Center in a uniform stream of
+          Mach number M along Flow Direction, density rho_inf = Background Density. Billig's
+          bow shock: stand-off Delta = 0.143 R exp(3.24/M^2), vertex radius of curvature
+          Rc = 1.143 R exp(0.54/(M-1)^1.2), shape x = R + Delta - Rc cot^2(beta)
+          [sqrt(1 + y^2 tan^2(beta)/Rc^2) - 1], beta = asin(1/M), with x the distance upstream
+          of the centre along -Flow Direction and y the distance from the axis. Upstream of the
+          shock and inside the body (not imaged as opaque) the density is rho_inf; behind the
+          shock it is rho_inf times the oblique-shock Rankine-Hugoniot ratio
+          (gamma+1) Mn^2 / ((gamma-1) Mn^2 + 2) of the shock point at the same distance y from
+          the axis (Mn = M sin of the local shock angle): the normal-shock value on the axis,
+          tending to 1 far from it.
         </Documentation>
       </IntVectorProperty>
 
@@ -125,7 +140,15 @@
         <DoubleRangeDomain name="range" />
         <Documentation>
           Peak density excess of the object, in the density unit (negative for a deficit).
+          Not used for the Hypersonic Sphere.
         </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator"
+                                   mode="visibility"
+                                   property="ObjectType"
+                                   value="3"
+                                   inverse="1" />
+        </Hints>
       </DoubleVectorProperty>
 
       <DoubleVectorProperty name="BackgroundDensity"
@@ -135,7 +158,9 @@
                             default_values="1.0">
         <DoubleRangeDomain name="range" />
         <Documentation>
-          Density away from the object, in the density unit.
+          Density away from the object, in the density unit. For the Hypersonic Sphere, the
+          free-stream density rho_inf (upstream of the shock and inside the body), which must
+          be greater than 0.
         </Documentation>
       </DoubleVectorProperty>
 
@@ -146,7 +171,8 @@
                             default_values="0 0 0">
         <DoubleRangeDomain name="range" />
         <Documentation>
-          Centre of the object, in the length unit of Bounds.
+          Centre of the object (the sphere centre for the Hypersonic Sphere), in the length
+          unit of Bounds.
         </Documentation>
       </DoubleVectorProperty>
 
@@ -157,8 +183,8 @@
                             default_values="0.3">
         <DoubleRangeDomain name="range" min="0" />
         <Documentation>
-          Gaussian width sigma (Gaussian) or sphere radius (Uniform Sphere), in the length unit
-          of Bounds. Must be greater than 0.
+          Gaussian width sigma (Gaussian) or sphere radius (Uniform Sphere, Hypersonic Sphere),
+          in the length unit of Bounds. Must be greater than 0.
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator"
@@ -184,6 +210,62 @@
                                    mode="visibility"
                                    property="ObjectType"
                                    value="1" />
+        </Hints>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="MachNumber"
+                            label="Mach Number"
+                            command="SetMachNumber"
+                            number_of_elements="1"
+                            default_values="15">
+        <DoubleRangeDomain name="range" min="1" />
+        <Documentation>
+          Free-stream Mach number M of the Hypersonic Sphere. Must be greater than 1. It sets
+          Billig's shock stand-off and shape and the Rankine-Hugoniot density jumps.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator"
+                                   mode="visibility"
+                                   property="ObjectType"
+                                   value="3" />
+        </Hints>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="SpecificHeatRatio"
+                            label="Specific Heat Ratio"
+                            command="SetSpecificHeatRatio"
+                            number_of_elements="1"
+                            default_values="1.4">
+        <DoubleRangeDomain name="range" min="1" max="1.6666666666666667" />
+        <Documentation>
+          Ratio of specific heats gamma of the gas, in (1, 5/3], for the Rankine-Hugoniot
+          density jumps of the Hypersonic Sphere (Billig's shock shape, fitted to air, does not
+          depend on it).
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator"
+                                   mode="visibility"
+                                   property="ObjectType"
+                                   value="3" />
+        </Hints>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="FlowDirection"
+                            label="Flow Direction"
+                            command="SetFlowDirection"
+                            number_of_elements="3"
+                            default_values="1 0 0">
+        <DoubleRangeDomain name="range" />
+        <Documentation>
+          Direction of the free-stream velocity of the Hypersonic Sphere (normalised; must be
+          non-zero). The bow shock stands upstream of the sphere, its vertex at
+          Center - (Width + Delta) * Flow Direction.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator"
+                                   mode="visibility"
+                                   property="ObjectType"
+                                   value="3" />
         </Hints>
       </DoubleVectorProperty>
 

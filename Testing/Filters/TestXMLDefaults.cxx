@@ -169,6 +169,9 @@ int main(int argc, char* argv[])
     { "Center", [P] { return V(P->GetCenter(), 3); } },
     { "Width", [P] { return std::vector<double>{ P->GetWidth() }; } },
     { "Widths", [P] { return V(P->GetWidths(), 3); } },
+    { "MachNumber", [P] { return std::vector<double>{ P->GetMachNumber() }; } },
+    { "SpecificHeatRatio", [P] { return std::vector<double>{ P->GetSpecificHeatRatio() }; } },
+    { "FlowDirection", [P] { return V(P->GetFlowDirection(), 3); } },
   };
   failures += Compare(argv[2], "FlowImagingPhantom", phantom, {});
   std::printf("%d failure(s)\n", failures);
