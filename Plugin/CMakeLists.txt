@@ -7,3 +7,6 @@ paraview_add_plugin(FlowImaging
     "${CMAKE_CURRENT_SOURCE_DIR}/../ServerManager/FlowImagingPhantom.xml"
   # `import flowimaging` once the plugin is loaded: camera and display helpers.
   PYTHON_MODULES    flowimaging.py)
+
+# The command-line batch tool (pvbatch flowimaging_render.py --help).
+install(PROGRAMS flowimaging_render.py DESTINATION ${CMAKE_INSTALL_DATADIR}/flowimaging)

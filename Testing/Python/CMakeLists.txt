@@ -78,3 +78,12 @@ else ()
 endif ()
 flowimaging_add_pvbatch_test(ReaderRecipes test_reader_recipes.py)
 flowimaging_add_pvbatch_test(HypersonicPhantom test_hypersonic_phantom.py)
+
+# The command-line batch tool Plugin/flowimaging_render.py, run as users run it: pvbatch
+# subprocesses, one of them under mpiexec -np 2 --sym (hence 2 processors).
+flowimaging_add_pvbatch_test(BatchTool test_batch_tool.py
+  ARGS --tool "${PROJECT_SOURCE_DIR}/Plugin/flowimaging_render.py"
+       --plugin "$<TARGET_FILE:FlowImaging>"
+       --mpiexec "${flowimaging_mpiexec}"
+  TIMEOUT 240)
+set_tests_properties(python.BatchTool PROPERTIES PROCESSORS 2)
