@@ -374,6 +374,32 @@ void TetChord::Setup(const double* const p[4], const double* const f[4], int nq)
     face.Entry = (face.Orientation == 0 || std::fabs(det) <= detBound)
       ? 0
       : ((det > 0.0) == (face.Orientation > 0) ? 1 : -1);
+    // Thin in projection (a sliver, or a face seen nearly edge-on): barycentric weights
+    // from edge functions lose their digits there (their error is about eps / relative
+    // area, and moves the crossing anywhere in the face). Such faces are crossed on their
+    // longest projected edge instead (1-D weights along it): a point of the face on the
+    // ray to within the face's projected width, well conditioned, and the same for both
+    // tets of the face, so chords still telescope; along a ray, the integral is
+    // insensitive to first order to where on the ray a crossing lies. Threshold: the
+    // relative area at which the two errors balance, about sqrt(eps).
+    const int verts[3] = { face.A, face.B, face.C };
+    double longest = -1.0;
+    for (int e = 0; e < 3; ++e)
+    {
+      const double* p0 = this->P[verts[e]];
+      const double* p1 = this->P[verts[(e + 1) % 3]];
+      const double len2 = (p1[0] - p0[0]) * (p1[0] - p0[0]) + (p1[1] - p0[1]) * (p1[1] - p0[1]);
+      if (len2 > longest)
+      {
+        longest = len2;
+        face.LongFrom = verts[e];
+        face.LongTo = verts[(e + 1) % 3];
+        face.LongWeight = e;
+        face.LongWeightTo = (e + 1) % 3;
+      }
+    }
+    constexpr double kThinRelativeArea = 1e-8;
+    face.Thin = std::fabs(face.Area2) <= kThinRelativeArea * longest;
   }
 }
 
@@ -412,18 +438,34 @@ double TetChord::Sample(double s, double t, double weight, double* integral) con
     // sum (equal to orient(A, B, C) in exact arithmetic). The result depends only on the
     // face and the ray, so both cells of a shared face compute the same depth.
     double* lam = lamHit[hits];
-    lam[0] = std::fmax(0.0, o * face.SignBC * value[face.EdgeBC]);
-    lam[1] = std::fmax(0.0, o * face.SignCA * value[face.EdgeCA]);
-    lam[2] = std::fmax(0.0, o * face.SignAB * value[face.EdgeAB]);
-    const double sum = lam[0] + lam[1] + lam[2];
-    if (sum > 0.0)
+    if (face.Thin)
     {
-      lam[0] /= sum;
-      lam[1] /= sum;
-      lam[2] /= sum;
+      // Along the longest projected edge: mu = (x - P).(Q - P) / |Q - P|^2, clamped.
+      const double* p0 = this->P[face.LongFrom];
+      const double* p1 = this->P[face.LongTo];
+      const double es = p1[0] - p0[0], et = p1[1] - p0[1];
+      const double len2 = es * es + et * et;
+      double mu = len2 > 0.0 ? ((s - p0[0]) * es + (t - p0[1]) * et) / len2 : 0.5;
+      mu = std::fmin(1.0, std::fmax(0.0, mu));
+      lam[0] = lam[1] = lam[2] = 0.0;
+      lam[face.LongWeight] = 1.0 - mu;
+      lam[face.LongWeightTo] = mu;
     }
     else
-      lam[0] = lam[1] = lam[2] = 1.0 / 3.0;
+    {
+      lam[0] = std::fmax(0.0, o * face.SignBC * value[face.EdgeBC]);
+      lam[1] = std::fmax(0.0, o * face.SignCA * value[face.EdgeCA]);
+      lam[2] = std::fmax(0.0, o * face.SignAB * value[face.EdgeAB]);
+      const double sum = lam[0] + lam[1] + lam[2];
+      if (sum > 0.0)
+      {
+        lam[0] /= sum;
+        lam[1] /= sum;
+        lam[2] /= sum;
+      }
+      else
+        lam[0] = lam[1] = lam[2] = 1.0 / 3.0;
+    }
     zHit[hits] =
       lam[0] * this->P[face.A][2] + lam[1] * this->P[face.B][2] + lam[2] * this->P[face.C][2];
     faceHit[hits] = k;

@@ -5,7 +5,8 @@ set(flowimaging_core_tests
   TestRayIntegration.cxx
   TestRegionPartition.cxx
   TestDerivatives.cxx
-  TestOptics.cxx)
+  TestOptics.cxx
+  TestExtremes.cxx)
 add_executable(FlowImagingCoreTests ${flowimaging_core_tests})
 target_link_libraries(FlowImagingCoreTests PRIVATE FlowImagingCore GTest::gtest_main)
 

@@ -87,3 +87,4 @@ flowimaging_add_pvbatch_test(BatchTool test_batch_tool.py
        --mpiexec "${flowimaging_mpiexec}"
   TIMEOUT 240)
 set_tests_properties(python.BatchTool PROPERTIES PROCESSORS 2)
+flowimaging_add_pvbatch_test(Extremes test_extremes.py)
