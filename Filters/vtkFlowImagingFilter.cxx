@@ -49,6 +49,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -97,6 +98,42 @@ const char* StrategyName(int strategy)
     default:
       return "Auto";
   }
+}
+
+// Threads. Debian's ParaView 5.11 builds vtkSMPTools with its Sequential backend as the
+// default: unless the user chose a backend (VTK_SMP_BACKEND_IN_USE), the filter's own loops
+// run on STDThread threads (VTK_SMP_MAX_THREADS still caps them).
+bool UseOwnThreads()
+{
+  const char* backend = vtkSMPTools::GetBackend();
+  return backend && std::string(backend) == "Sequential" && !std::getenv("VTK_SMP_BACKEND_IN_USE");
+}
+
+vtkSMPTools::Config ThreadConfig()
+{
+  const char* cap = std::getenv("VTK_SMP_MAX_THREADS");
+  return vtkSMPTools::Config{ cap ? std::max(0, std::atoi(cap)) : 0, "STDThread", false };
+}
+
+template <typename Functor>
+void ThreadedFor(vtkIdType begin, vtkIdType end, vtkIdType grain, Functor&& functor)
+{
+  if (UseOwnThreads())
+    vtkSMPTools::LocalScope(
+      ThreadConfig(), [&]() { vtkSMPTools::For(begin, end, grain, functor); });
+  else
+    vtkSMPTools::For(begin, end, grain, functor);
+}
+
+int NumberOfThreads()
+{
+  int threads = 1;
+  if (UseOwnThreads())
+    vtkSMPTools::LocalScope(
+      ThreadConfig(), [&]() { threads = vtkSMPTools::GetEstimatedNumberOfThreads(); });
+  else
+    threads = vtkSMPTools::GetEstimatedNumberOfThreads();
+  return std::max(1, threads);
 }
 
 struct Leaf
@@ -655,12 +692,14 @@ int vtkFlowImagingFilter::RequestData(
   const int nxs = plane.GetNx(), nys = plane.GetNy();
   const std::size_t fineRays = std::size_t(nxs) * nys;
   flowimaging::RayIntegrator integrator(plane, meshes, nq);
-  vtkSMPTools::For(0, integrator.GetNumberOfCells(),
+  // Grain: footprints of a few thousand cells per task.
+  constexpr vtkIdType kCellGrain = 4096;
+  ThreadedFor(0, integrator.GetNumberOfCells(), kCellGrain,
     [&](vtkIdType begin, vtkIdType end) { integrator.ComputeFootprints(begin, end); });
   const flowimaging::IntegrationCounts used = integrator.GetCounts();
   const int threadRegions = this->NumberOfRegions > 0
     ? this->NumberOfRegions
-    : kRegionsPerThread * std::max(1, vtkSMPTools::GetEstimatedNumberOfThreads());
+    : kRegionsPerThread * NumberOfThreads();
   // Sum compositing is exact while every cell adds to its rays independently (no
   // per-ray decision needs cells of several ranks), as now: Auto picks it.
   const int strategy =
@@ -672,11 +711,11 @@ int vtkFlowImagingFilter::RequestData(
   bool aborted = false;
   auto integrate = [&](const flowimaging::RayIntegrator& with) {
     const int nr = with.GetPartition().GetNumberOfRegions();
-    const int threads = std::max(1, vtkSMPTools::GetEstimatedNumberOfThreads());
+    const int threads = NumberOfThreads();
     const int batches = std::max(1, std::min(kProgressSteps, nr / (2 * threads)));
     for (int b = 0; b < batches && !aborted; ++b)
     {
-      vtkSMPTools::For(vtkIdType(nr) * b / batches, vtkIdType(nr) * (b + 1) / batches, 1,
+      ThreadedFor(vtkIdType(nr) * b / batches, vtkIdType(nr) * (b + 1) / batches, 1,
         [&](vtkIdType begin, vtkIdType end) {
           for (vtkIdType r = begin; r < end; ++r)
             with.IntegrateRegion(int(r), sums.data());
@@ -735,7 +774,7 @@ int vtkFlowImagingFilter::RequestData(
     std::vector<flowimaging::Mesh> mine = meshes;
     mine.push_back(receivedBlock.AsMesh());
     flowimaging::RayIntegrator local(plane, mine, nq);
-    vtkSMPTools::For(0, local.GetNumberOfCells(),
+    ThreadedFor(0, local.GetNumberOfCells(), kCellGrain,
       [&](vtkIdType begin, vtkIdType end) { local.ComputeFootprints(begin, end); });
     flowimaging::RegionPartition sub;
     if (par.Rank() < owners)
