@@ -6,6 +6,7 @@
 #include "Derivatives.h"
 #include "ImagePlane.h"
 #include "RayIntegration.h"
+#include "CoreTestSupport.h"
 
 #include <gtest/gtest.h>
 
@@ -32,13 +33,13 @@ using flowimaging::TetChord;
 
 namespace
 {
-constexpr double kPi = 3.14159265358979323846;
+using flowimaging_test::Box;
+using flowimaging_test::Integrate;
+using flowimaging_test::kPi;
+using flowimaging_test::Slab;
+using flowimaging_test::ToView;
 constexpr double kEps = std::numeric_limits<double>::epsilon(); // 2^-52
 
-struct Box
-{
-  double Lo[3], Hi[3];
-};
 
 std::size_t Index(const int n[3], int i, int j, int k)
 {
@@ -72,13 +73,6 @@ std::vector<double> WarpedLattice(const int n[3], const Box& box, double warp)
   return x;
 }
 
-std::vector<double> ToView(const ImagePlane& plane, const std::vector<double>& world)
-{
-  std::vector<double> view(world.size());
-  for (std::size_t p = 0; p < world.size() / 3; ++p)
-    plane.ToView(&world[3 * p], &view[3 * p]);
-  return view;
-}
 
 Mesh Structured(const int n[3], const std::vector<double>& view, const std::vector<double>& values,
   int nq)
@@ -157,42 +151,6 @@ Explicit KuhnTets(const int n[3])
   return u;
 }
 
-std::vector<double> Integrate(const ImagePlane& plane, const std::vector<Mesh>& meshes, int nq,
-  int regions = 1, IntegrationCounts* counts = nullptr)
-{
-  RayIntegrator integrator(plane, meshes, nq);
-  integrator.ComputeFootprints(0, integrator.GetNumberOfCells());
-  if (counts)
-    *counts = integrator.GetCounts();
-  integrator.Partition(regions);
-  std::vector<double> image(std::size_t(plane.GetNx()) * plane.GetNy() * nq, 0.0);
-  for (int r = 0; r < integrator.GetPartition().GetNumberOfRegions(); ++r)
-    integrator.IntegrateRegion(r, image.data());
-  return image;
-}
-
-// Slab method: parameter interval of the line o + z d inside the box (an independent
-// reference for the path length through a mesh whose union is the box).
-bool Slab(const Box& box, const double o[3], const double d[3], double& z0, double& z1)
-{
-  z0 = -std::numeric_limits<double>::infinity();
-  z1 = std::numeric_limits<double>::infinity();
-  for (int c = 0; c < 3; ++c)
-  {
-    if (d[c] == 0.0)
-    {
-      if (o[c] < box.Lo[c] || o[c] > box.Hi[c])
-        return false;
-      continue;
-    }
-    double a = (box.Lo[c] - o[c]) / d[c], b = (box.Hi[c] - o[c]) / d[c];
-    if (a > b)
-      std::swap(a, b);
-    z0 = std::max(z0, a);
-    z1 = std::min(z1, b);
-  }
-  return z1 > z0;
-}
 
 // Quantities per point: 1 and a linear field in coordinates relative to `origin` (so that
 // a translated copy of the object carries the same values).

@@ -1,6 +1,7 @@
 // RayIntegrator: watertightness and exactness of whole-mesh line integrals, against an
 // independent slab-method ray/box intersection (physics.md sections 1 and 5).
 #include "RayIntegration.h"
+#include "CoreTestSupport.h"
 
 #include <gtest/gtest.h>
 
@@ -21,12 +22,12 @@ using flowimaging::RayIntegrator;
 
 namespace
 {
-constexpr double kPi = 3.14159265358979323846;
+using flowimaging_test::Box;
+using flowimaging_test::Integrate;
+using flowimaging_test::kPi;
+using flowimaging_test::Slab;
+using flowimaging_test::ToView;
 
-struct Box
-{
-  double Lo[3], Hi[3];
-};
 
 // Structured lattice of n[0] x n[1] x n[2] points over `box`, point i + nx (j + ny k),
 // displaced in the interior by a smooth warp that vanishes on the box boundary (so the
@@ -54,13 +55,6 @@ std::vector<double> Lattice(const int n[3], const Box& box, double warp)
   return x;
 }
 
-std::vector<double> ToView(const ImagePlane& plane, const std::vector<double>& world)
-{
-  std::vector<double> view(world.size());
-  for (std::size_t p = 0; p < world.size() / 3; ++p)
-    plane.ToView(&world[3 * p], &view[3 * p]);
-  return view;
-}
 
 // Quantities per point: 1 and the linear field f(x) = kA + kG.x.
 constexpr double kA = 0.75;
@@ -187,41 +181,6 @@ Unstructured Explicit(const int n[3], const std::vector<double>& lattice, Split 
   return u;
 }
 
-std::vector<double> Integrate(const ImagePlane& plane, const std::vector<Mesh>& meshes, int nq,
-  int regions = 1, IntegrationCounts* counts = nullptr)
-{
-  RayIntegrator integrator(plane, meshes, nq);
-  integrator.ComputeFootprints(0, integrator.GetNumberOfCells());
-  if (counts)
-    *counts = integrator.GetCounts();
-  integrator.Partition(regions);
-  std::vector<double> image(std::size_t(plane.GetNx()) * plane.GetNy() * nq, 0.0);
-  for (int r = 0; r < integrator.GetPartition().GetNumberOfRegions(); ++r)
-    integrator.IntegrateRegion(r, image.data());
-  return image;
-}
-
-// Slab method: parameter interval of the line o + z d inside the box.
-bool Slab(const Box& box, const double o[3], const double d[3], double& z0, double& z1)
-{
-  z0 = -std::numeric_limits<double>::infinity();
-  z1 = std::numeric_limits<double>::infinity();
-  for (int c = 0; c < 3; ++c)
-  {
-    if (d[c] == 0.0)
-    {
-      if (o[c] < box.Lo[c] || o[c] > box.Hi[c])
-        return false;
-      continue;
-    }
-    double a = (box.Lo[c] - o[c]) / d[c], b = (box.Hi[c] - o[c]) / d[c];
-    if (a > b)
-      std::swap(a, b);
-    z0 = std::max(z0, a);
-    z1 = std::min(z1, b);
-  }
-  return z1 > z0;
-}
 
 // Check every pixel: quantity 0 against the path length through the box and quantity 1
 // against the exact integral of the linear field (length x value at the midpoint).

@@ -1,0 +1,72 @@
+// Helpers shared by the core unit tests: an axis-aligned box, view coordinates of a point
+// list, a whole-image integration with the core, and the slab method as an independent
+// reference for path lengths through a box.
+#ifndef flowimaging_CoreTestSupport_h
+#define flowimaging_CoreTestSupport_h
+
+#include "ImagePlane.h"
+#include "RayIntegration.h"
+
+#include <algorithm>
+#include <cstddef>
+#include <limits>
+#include <utility>
+#include <vector>
+
+namespace flowimaging_test
+{
+constexpr double kPi = 3.14159265358979323846;
+
+struct Box
+{
+  double Lo[3], Hi[3];
+};
+
+/// View coordinates (s, t, z) of world points (3 per point).
+inline std::vector<double> ToView(const flowimaging::ImagePlane& plane, const std::vector<double>& world)
+{
+  std::vector<double> view(world.size());
+  for (std::size_t p = 0; p < world.size() / 3; ++p)
+    plane.ToView(&world[3 * p], &view[3 * p]);
+  return view;
+}
+
+/// The whole image of `meshes` (Nx * Ny * nq sums), with `regions` regions.
+inline std::vector<double> Integrate(const flowimaging::ImagePlane& plane,
+  const std::vector<flowimaging::Mesh>& meshes, int nq, int regions = 1,
+  flowimaging::IntegrationCounts* counts = nullptr)
+{
+  flowimaging::RayIntegrator integrator(plane, meshes, nq);
+  integrator.ComputeFootprints(0, integrator.GetNumberOfCells());
+  if (counts)
+    *counts = integrator.GetCounts();
+  integrator.Partition(regions);
+  std::vector<double> image(std::size_t(plane.GetNx()) * plane.GetNy() * nq, 0.0);
+  for (int r = 0; r < integrator.GetPartition().GetNumberOfRegions(); ++r)
+    integrator.IntegrateRegion(r, image.data());
+  return image;
+}
+
+/// Slab method: parameter interval [z0, z1] of the line o + z d inside the box.
+inline bool Slab(const Box& box, const double o[3], const double d[3], double& z0, double& z1)
+{
+  z0 = -std::numeric_limits<double>::infinity();
+  z1 = std::numeric_limits<double>::infinity();
+  for (int c = 0; c < 3; ++c)
+  {
+    if (d[c] == 0.0)
+    {
+      if (o[c] < box.Lo[c] || o[c] > box.Hi[c])
+        return false;
+      continue;
+    }
+    double a = (box.Lo[c] - o[c]) / d[c], b = (box.Hi[c] - o[c]) / d[c];
+    if (a > b)
+      std::swap(a, b);
+    z0 = std::max(z0, a);
+    z1 = std::min(z1, b);
+  }
+  return z1 > z0;
+}
+} // namespace flowimaging_test
+#endif
