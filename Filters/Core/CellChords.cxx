@@ -17,6 +17,25 @@ bool Less(const double* p, const double* q)
   return p[2] < q[2];
 }
 
+// The order that picks quad diagonals: lexicographic on coordinates quantised to
+// `quantum` (0: exact), then on the exact coordinates (a strict total order, so the two
+// cells of a face always agree). Quantising makes the choice stable when tied vertices
+// (symmetric grids) round differently, e.g. far from the origin, at other scales or under
+// a tiny rotation of the view; otherwise the interpolant would change on such faces.
+bool DiagonalLess(const double* p, const double* q, double quantum)
+{
+  if (quantum > 0.0)
+    for (int i = 0; i < 3; ++i)
+    {
+      // Bins centred on multiples of the quantum: "round" coordinates (multiples of
+      // powers of two, common in generated grids) sit mid-bin, not on a bin boundary.
+      const double a = std::floor(p[i] / quantum + 0.5), b = std::floor(q[i] / quantum + 0.5);
+      if (a != b)
+        return a < b;
+    }
+  return Less(p, q);
+}
+
 // Local edge index of the tet edge (a, b), a < b.
 int EdgeIndex(int a, int b)
 {
@@ -140,6 +159,7 @@ struct Builder
 {
   CellTets& Out;
   int Centroid;
+  double Quantum;
 
   void Triangle(int a, int b, int c)
   {
@@ -157,7 +177,7 @@ struct Builder
     const int q[4] = { a, b, c, d };
     int m = 0;
     for (int k = 1; k < 4; ++k)
-      if (Less(this->Out.Points[q[k]], this->Out.Points[q[m]]))
+      if (DiagonalLess(this->Out.Points[q[k]], this->Out.Points[q[m]], this->Quantum))
         m = k;
     if (m == 0 || m == 2)
     {
@@ -191,7 +211,7 @@ int NumberOfVertices(CellKind kind)
 }
 
 bool DecomposeCell(CellKind kind, const double* const points[], const double* const values[],
-  int nq, CellTets& out)
+  int nq, CellTets& out, double quantum)
 {
   const int nv = NumberOfVertices(kind);
   if (nv == 0 || nq < 0 || nq > kMaxQuantities)
@@ -221,7 +241,7 @@ bool DecomposeCell(CellKind kind, const double* const points[], const double* co
     // Base quad 0-1-2-3, apex 4: two tets sharing the base diagonal.
     int m = 0;
     for (int k = 1; k < 4; ++k)
-      if (Less(out.Points[k], out.Points[m]))
+      if (DiagonalLess(out.Points[k], out.Points[m], quantum))
         m = k;
     const int a = (m == 0 || m == 2) ? 0 : 1;
     const int tets[2][4] = { { a, a + 1, a + 2, 4 }, { a, a + 2, (a + 3) % 4, 4 } };
@@ -250,7 +270,7 @@ bool DecomposeCell(CellKind kind, const double* const points[], const double* co
       out.CentroidValues[q] /= nv;
     out.Values[nv] = out.CentroidValues;
 
-    Builder builder{ out, nv };
+    Builder builder{ out, nv, quantum };
     if (kind == CellKind::Wedge)
     {
       for (const auto& tri : kWedgeTriangles)

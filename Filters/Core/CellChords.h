@@ -10,8 +10,9 @@
 //   wedge, hex  every quad face split along its diagonal from its canonical smallest
 //               vertex, every boundary triangle coned to the cell centroid (value = mean of
 //               the vertex values): 8 and 12 tets.
-// "Canonical smallest" compares view coordinates lexicographically, so two cells sharing a
-// face (in one block or in two) split it the same way: the decomposition is conforming.
+// "Canonical smallest" compares view coordinates (quantised, then exact) lexicographically,
+// so two cells sharing a face (in one block or in two) split it the same way: the
+// decomposition is conforming.
 //
 // Watertightness. A ray (s, t) meets a tet where (s, t) lies inside the projections of
 // two of its faces, one where it enters and one where it leaves. Point-in-triangle tests
@@ -66,9 +67,11 @@ struct CellTets
 /// Decompose a cell. `points[k]` are the view coordinates of its vertices in VTK order,
 /// `values[k]` their quantity vectors (for cell data pass the cell's vector for every k).
 /// Returns false for an unknown kind or a cell whose total volume is exactly zero (a fully
-/// collapsed cell, which holds no chord).
+/// collapsed cell, which holds no chord). `quantum` (length, 0 = exact): quad diagonals are
+/// chosen from coordinates quantised to it, so that vertices tied in a symmetric grid keep
+/// their choice when their coordinates round differently (see RayIntegrator).
 bool DecomposeCell(CellKind kind, const double* const points[], const double* const values[],
-  int numberOfQuantities, CellTets& out);
+  int numberOfQuantities, CellTets& out, double quantum = 0.0);
 
 /// Ray-tetrahedron chord with the tie rules above.
 class TetChord

@@ -60,6 +60,12 @@ RayIntegrator::RayIntegrator(
     this->MeshOffsets.push_back(this->MeshOffsets.back() + n);
   }
   this->TotalCells = this->MeshOffsets.back();
+  // Quad diagonals from coordinates quantised to 2^-24 of the image size (a power of two,
+  // so that scaling the scene by powers of two keeps it exact): far coarser than the
+  // rounding of coordinates (translations, scales, 1e-9 rad view rotations), far finer
+  // than any cell that matters.
+  const double size = std::max(plane.GetWidth(), plane.GetHeight());
+  this->DiagonalQuantum = size > 0 && std::isfinite(size) ? std::ldexp(1.0, std::ilogb(size) - 24) : 0.0;
   this->Footprints.assign(std::size_t(this->TotalCells), PixelRect());
   this->Status.assign(std::size_t(this->TotalCells), Collapsed);
 }
@@ -211,7 +217,7 @@ void RayIntegrator::IntegrateRegion(int r, double* image) const
     const double* vals[8];
     if (this->GetCell(*it, kind, pts, vals) == 0)
       continue;
-    if (!DecomposeCell(kind, pts, vals, this->Nq, cell))
+    if (!DecomposeCell(kind, pts, vals, this->Nq, cell, this->DiagonalQuantum))
       continue;
     const PixelRect& f = this->Footprints[*it];
     const int i0 = std::max(f.I0, region.I0), i1 = std::min(f.I1, region.I1);

@@ -92,6 +92,7 @@ private:
   int Nq;
   std::vector<std::int64_t> MeshOffsets; // first global cell of each mesh
   std::int64_t TotalCells = 0;
+  double DiagonalQuantum = 0.0; // see DecomposeCell
   std::vector<PixelRect> Footprints;
   std::vector<std::uint8_t> Status; // 0 used, 1 skipped, 2 empty, 3 collapsed
   RegionPartition Regions;

@@ -144,17 +144,7 @@ for grid in ["Image Data", "Curvilinear Multiblock", "Unstructured Tetrahedra"]:
                            " worst at pixel (%d, %d), s - t = %.4f)"
                            % (grid, name, mode, array, e, tol, bad, i, j,
                               base[mode].S[j, i] - base[mode].T[j, i]))
-                if grid == "Curvilinear Multiblock":
-                    # KNOWN DEFECT (open, issue 6): the warped grid's coordinates round
-                    # differently far from the origin or at other scales, and the quad
-                    # diagonals, chosen by lexicographic order in view coordinates, flip on
-                    # faces whose vertices tie: the interpolant (not the cell count)
-                    # changes on a few pixels of cell-diagonal planes. Reported with its
-                    # figure, not asserted, until the decomposition is made invariant.
-                    ft.check(ok, "finite: " + message)
-                    ft.say("KNOWN DEFECT " + message)
-                else:
-                    ft.check(ok and e <= tol, message)
+                ft.check(ok and e <= tol, message)
 ft.say("     (measured: translation %.2e, scaling %.2e)" % (worst_shift, worst_scale))
 
 # ---------------------------------------------------------------------------------------
