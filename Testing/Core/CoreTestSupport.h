@@ -9,6 +9,8 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
+#include <initializer_list>
 #include <limits>
 #include <utility>
 #include <vector>
@@ -20,6 +22,34 @@ constexpr double kPi = 3.14159265358979323846;
 struct Box
 {
   double Lo[3], Hi[3];
+};
+
+/// Explicit cells (offsets, connectivity, kinds) for a core Mesh.
+struct ExplicitCells
+{
+  std::vector<std::int64_t> Offsets{ 0 };
+  std::vector<std::int64_t> Connectivity;
+  std::vector<std::uint8_t> Kinds;
+  void Add(flowimaging::CellKind kind, std::initializer_list<std::int64_t> ids)
+  {
+    this->Connectivity.insert(this->Connectivity.end(), ids.begin(), ids.end());
+    this->Offsets.push_back(std::int64_t(this->Connectivity.size()));
+    this->Kinds.push_back(static_cast<std::uint8_t>(kind));
+  }
+  /// A mesh of these cells over points `view` (view coordinates) with nq values each.
+  flowimaging::Mesh Make(const std::vector<double>& view, const std::vector<double>& values, int nq) const
+  {
+    flowimaging::Mesh m;
+    m.Points = view.data();
+    m.NumberOfPoints = std::int64_t(view.size() / 3);
+    m.Offsets = this->Offsets.data();
+    m.Connectivity = this->Connectivity.data();
+    m.Kinds = this->Kinds.data();
+    m.NumberOfCells = std::int64_t(this->Kinds.size());
+    m.NumberOfQuantities = nq;
+    m.PointValues = values.data();
+    return m;
+  }
 };
 
 /// View coordinates (s, t, z) of world points (3 per point).

@@ -87,31 +87,7 @@ Mesh Structured(const int n[3], const std::vector<double>& view, const std::vect
   return m;
 }
 
-struct Explicit
-{
-  std::vector<std::int64_t> Offsets{ 0 };
-  std::vector<std::int64_t> Connectivity;
-  std::vector<std::uint8_t> Kinds;
-  void Add(CellKind kind, std::initializer_list<std::int64_t> ids)
-  {
-    this->Connectivity.insert(this->Connectivity.end(), ids.begin(), ids.end());
-    this->Offsets.push_back(std::int64_t(this->Connectivity.size()));
-    this->Kinds.push_back(static_cast<std::uint8_t>(kind));
-  }
-  Mesh Make(const std::vector<double>& view, const std::vector<double>& values, int nq) const
-  {
-    Mesh m;
-    m.Points = view.data();
-    m.NumberOfPoints = std::int64_t(view.size() / 3);
-    m.Offsets = this->Offsets.data();
-    m.Connectivity = this->Connectivity.data();
-    m.Kinds = this->Kinds.data();
-    m.NumberOfCells = std::int64_t(this->Kinds.size());
-    m.NumberOfQuantities = nq;
-    m.PointValues = values.data();
-    return m;
-  }
-};
+using Explicit = flowimaging_test::ExplicitCells;
 
 double SixVolume(const double* a, const double* b, const double* c, const double* d)
 {
