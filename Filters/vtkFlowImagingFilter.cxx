@@ -739,11 +739,13 @@ int vtkFlowImagingFilter::RequestData(
   else
   {
     // Region partitioning (the paper's method): the image is cut into one region of equal
-    // global work per rank; each cell travels, as a compact record in view coordinates,
-    // to the owners of the regions its footprint overlaps; each rank integrates its
-    // region with every contribution at hand, its threads on sub-regions.
-    std::vector<double> work =
+    // global work per rank, each owned by the rank holding most of its cells; each cell
+    // travels, as a compact record in view coordinates, to the owners of the regions its
+    // footprint overlaps; each rank integrates its region with every contribution at
+    // hand, its threads on sub-regions.
+    const std::vector<double> localWork =
       flowimaging::RegionPartition::SplatWork(nxs, nys, integrator.GetFootprints());
+    std::vector<double> work = localWork;
     par.AllSum(work);
     flowimaging::PixelRect whole;
     whole.I1 = nxs;
@@ -751,6 +753,35 @@ int vtkFlowImagingFilter::RequestData(
     flowimaging::RegionPartition ranks;
     ranks.BalanceWork(nxs, nys, work, whole, par.Size());
     const int owners = ranks.GetNumberOfRegions();
+    // Who owns which region: the rank that already holds most of its work, greedily
+    // (largest held work first), so that as few cells as possible travel.
+    const std::size_t p = std::size_t(par.Size());
+    std::vector<double> held(p * std::size_t(owners), 0.0); // [rank][region]
+    for (int r = 0; r < owners; ++r)
+      held[std::size_t(par.Rank()) * owners + r] =
+        flowimaging::RegionPartition::WorkOf(nxs, localWork, ranks.GetRegion(r));
+    par.AllSum(held);
+    std::vector<int> owner(std::size_t(owners), -1);
+    std::vector<char> taken(p, 0);
+    for (int assigned = 0; assigned < owners; ++assigned)
+    {
+      double best = -1.0;
+      int bestRank = -1, bestRegion = -1;
+      for (std::size_t q = 0; q < p; ++q)
+        for (int r = 0; r < owners; ++r)
+          if (!taken[q] && owner[std::size_t(r)] < 0 && held[q * owners + r] > best)
+          {
+            best = held[q * owners + r];
+            bestRank = int(q);
+            bestRegion = r;
+          }
+      owner[std::size_t(bestRegion)] = bestRank;
+      taken[std::size_t(bestRank)] = 1;
+    }
+    int myRegion = -1;
+    for (int r = 0; r < owners; ++r)
+      if (owner[std::size_t(r)] == par.Rank())
+        myRegion = r;
     std::vector<std::vector<double>> outgoing(std::size_t(par.Size()));
     const std::vector<flowimaging::PixelRect>& footprints = integrator.GetFootprints();
     for (std::int64_t g = 0; g < integrator.GetNumberOfCells(); ++g)
@@ -761,11 +792,11 @@ int vtkFlowImagingFilter::RequestData(
       for (int r = 0; r < owners; ++r)
       {
         const flowimaging::PixelRect& region = ranks.GetRegion(r);
-        if (r == par.Rank() || f.I1 <= region.I0 || region.I1 <= f.I0 || f.J1 <= region.J0 ||
+        if (r == myRegion || f.I1 <= region.I0 || region.I1 <= f.I0 || f.J1 <= region.J0 ||
           region.J1 <= f.J0)
           continue;
         flowimaging_vtk::AppendCellRecord(
-          integrator, g, onPoints, nq, outgoing[std::size_t(r)]);
+          integrator, g, onPoints, nq, outgoing[std::size_t(owner[std::size_t(r)])]);
       }
     }
     flowimaging_vtk::RecordsToBlock(par.Exchange(outgoing, &bytesSent), onPoints, nq,
@@ -777,9 +808,9 @@ int vtkFlowImagingFilter::RequestData(
     ThreadedFor(0, local.GetNumberOfCells(), kCellGrain,
       [&](vtkIdType begin, vtkIdType end) { local.ComputeFootprints(begin, end); });
     flowimaging::RegionPartition sub;
-    if (par.Rank() < owners)
+    if (myRegion >= 0)
     {
-      const flowimaging::PixelRect& region = ranks.GetRegion(par.Rank());
+      const flowimaging::PixelRect& region = ranks.GetRegion(myRegion);
       sub.BalanceWork(nxs, nys, work, region, threadRegions);
       rankWork[std::size_t(par.Rank())] =
         flowimaging::RegionPartition::WorkOf(nxs, work, region);
