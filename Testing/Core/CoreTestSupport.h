@@ -52,6 +52,20 @@ struct ExplicitCells
   }
 };
 
+/// A structured mesh of n[0] x n[1] x n[2] points (view coordinates) with nq values each.
+inline flowimaging::Mesh Structured(const int n[3], const std::vector<double>& view,
+  const std::vector<double>& values, int nq)
+{
+  flowimaging::Mesh m;
+  m.Points = view.data();
+  m.NumberOfPoints = std::int64_t(view.size() / 3);
+  for (int k = 0; k < 3; ++k)
+    m.Dims[k] = n[k];
+  m.NumberOfQuantities = nq;
+  m.PointValues = values.data();
+  return m;
+}
+
 /// View coordinates (s, t, z) of world points (3 per point).
 inline std::vector<double> ToView(const flowimaging::ImagePlane& plane, const std::vector<double>& world)
 {

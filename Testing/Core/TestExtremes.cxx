@@ -37,6 +37,7 @@ using flowimaging_test::Box;
 using flowimaging_test::Integrate;
 using flowimaging_test::kPi;
 using flowimaging_test::Slab;
+using flowimaging_test::Structured;
 using flowimaging_test::ToView;
 constexpr double kEps = std::numeric_limits<double>::epsilon(); // 2^-52
 
@@ -74,18 +75,6 @@ std::vector<double> WarpedLattice(const int n[3], const Box& box, double warp)
 }
 
 
-Mesh Structured(const int n[3], const std::vector<double>& view, const std::vector<double>& values,
-  int nq)
-{
-  Mesh m;
-  m.Points = view.data();
-  m.NumberOfPoints = std::int64_t(view.size() / 3);
-  for (int k = 0; k < 3; ++k)
-    m.Dims[k] = n[k];
-  m.NumberOfQuantities = nq;
-  m.PointValues = values.data();
-  return m;
-}
 
 using Explicit = flowimaging_test::ExplicitCells;
 
