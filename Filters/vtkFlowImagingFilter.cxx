@@ -140,6 +140,7 @@ struct Leaf
 {
   vtkDataSet* Data;
   std::string Name;
+  std::int64_t Order; // flat index in the composite input: the block's identity and priority
 };
 
 std::vector<Leaf> CollectLeaves(vtkDataObject* input)
@@ -147,7 +148,7 @@ std::vector<Leaf> CollectLeaves(vtkDataObject* input)
   std::vector<Leaf> leaves;
   if (auto* ds = vtkDataSet::SafeDownCast(input))
   {
-    leaves.push_back({ ds, "input" });
+    leaves.push_back({ ds, "input", 0 });
     return leaves;
   }
   auto* cd = vtkCompositeDataSet::SafeDownCast(input);
@@ -166,10 +167,69 @@ std::vector<Leaf> CollectLeaves(vtkDataObject* input)
       name = it->GetCurrentMetaData()->Get(vtkCompositeDataSet::NAME());
     if (name.empty())
       name = "block " + std::to_string(it->GetCurrentFlatIndex());
-    leaves.push_back({ ds, name });
+    leaves.push_back({ ds, name, std::int64_t(it->GetCurrentFlatIndex()) });
   }
   return leaves;
 }
+
+// Whether a block held by one rank may overlap, in volume, a block of another key held by
+// another rank: world bounding boxes of every non-empty leaf, shared with all ranks
+// (a collective; every rank gets the same answer). Boxes that only touch (shared faces of
+// axis-aligned blocks) do not count; the tolerance is 1e-12 of the scene's size.
+bool CrossRankOverlaps(const flowimaging_vtk::Parallel& par, const std::vector<Leaf>& leaves)
+{
+  if (!par.IsParallel())
+    return false;
+  std::vector<double> mine; // (order, xmin, xmax, ymin, ymax, zmin, zmax) per leaf
+  for (const Leaf& leaf : leaves)
+  {
+    if (!leaf.Data || leaf.Data->GetNumberOfCells() == 0)
+      continue;
+    double b[6];
+    leaf.Data->GetBounds(b);
+    mine.push_back(double(leaf.Order));
+    mine.insert(mine.end(), b, b + 6);
+  }
+  const std::vector<std::vector<double>> outgoing(std::size_t(par.Size()), mine);
+  const std::vector<double> others = par.Exchange(outgoing, nullptr);
+  double extent[2] = { VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX };
+  for (const std::vector<double>* list : { static_cast<const std::vector<double>*>(&mine), &others })
+    for (std::size_t a = 0; a + 7 <= list->size(); a += 7)
+      for (int c = 1; c < 7; ++c)
+      {
+        extent[0] = std::min(extent[0], (*list)[a + c]);
+        extent[1] = std::max(extent[1], (*list)[a + c]);
+      }
+  const double tolerance = 1e-12 * std::max(extent[1] - extent[0], 0.0);
+  double found = 0.0;
+  for (std::size_t a = 0; a + 7 <= mine.size() && found == 0.0; a += 7)
+    for (std::size_t b = 0; b + 7 <= others.size(); b += 7)
+    {
+      double common[6];
+      if (mine[a] != others[b] &&
+        flowimaging::BoxesOverlap(&mine[a + 1], &others[b + 1], tolerance, common))
+      {
+        found = 1.0;
+        break;
+      }
+    }
+  par.AllMax(&found, 1);
+  return found > 0.0;
+}
+
+const char* OverlapRuleName(int rule)
+{
+  switch (rule)
+  {
+    case vtkFlowImagingFilter::BLOCK_ORDER:
+      return "Block Order";
+    case vtkFlowImagingFilter::COUNT_ALL:
+      return "Count All";
+    default:
+      return "Finest Cell";
+  }
+}
+
 
 // The default density array: a density-like name, else the active scalars, else the first
 // one-component numeric array (point data before cell data, first leaf that has one).
@@ -610,7 +670,7 @@ int vtkFlowImagingFilter::RequestData(
     !vtkUniformGridAMR::SafeDownCast(input))
   {
     vtkNew<vtkMultiBlockDataSet> structuredLeaves;
-    std::vector<Leaf> others;
+    std::vector<Leaf> others, structured;
     for (const Leaf& leaf : leaves)
     {
       if (!isStructured(leaf.Data) || leaf.Data->GetNumberOfCells() == 0)
@@ -619,6 +679,7 @@ int vtkFlowImagingFilter::RequestData(
         continue;
       }
       const unsigned int b = structuredLeaves->GetNumberOfBlocks();
+      structured.push_back(leaf);
       structuredLeaves->SetBlock(b, leaf.Data);
       structuredLeaves->GetMetaData(b)->Set(vtkCompositeDataSet::NAME(), leaf.Name.c_str());
     }
@@ -629,7 +690,17 @@ int vtkFlowImagingFilter::RequestData(
     generator->SetNumberOfGhostLayers(kDerivativeGhostLayers);
     generator->Update();
     ghosted = generator->GetOutputDataObject(0);
-    leaves = CollectLeaves(ghosted);
+    // Block b of the output is block b of the input, with ghost layers: it keeps the
+    // input block's name and order.
+    leaves.clear();
+    auto* ghostedBlocks = vtkMultiBlockDataSet::SafeDownCast(ghosted);
+    for (unsigned int b = 0; b < structuredLeaves->GetNumberOfBlocks(); ++b)
+    {
+      auto* ds = ghostedBlocks && b < ghostedBlocks->GetNumberOfBlocks()
+        ? vtkDataSet::SafeDownCast(ghostedBlocks->GetBlock(b))
+        : nullptr;
+      leaves.push_back({ ds ? ds : structured[b].Data, structured[b].Name, structured[b].Order });
+    }
     leaves.insert(leaves.end(), others.begin(), others.end());
   }
   this->UpdateProgress(0.1);
@@ -644,6 +715,7 @@ int vtkFlowImagingFilter::RequestData(
     extracted = flowimaging_vtk::ExtractBlock(
       leaves[b].Data, leaves[b].Name, settings, records[b], counts, error);
     meshes.push_back(records[b].AsMesh());
+    meshes.back().Block = leaves[b].Order;
   }
   // This rank's data may be bad while others' are fine: report here, agree, stop together.
   if (!extracted)
@@ -691,20 +763,35 @@ int vtkFlowImagingFilter::RequestData(
   const int nq = settings.NumberOfQuantities();
   const int nxs = plane.GetNx(), nys = plane.GetNy();
   const std::size_t fineRays = std::size_t(nxs) * nys;
+  const auto overlapRule = static_cast<flowimaging::OverlapRule>(this->OverlapRule);
+  const bool measureOverlaps = this->ComputeOverlapLength;
   flowimaging::RayIntegrator integrator(plane, meshes, nq);
+  integrator.SetOverlapRule(overlapRule);
   // Grain: footprints of a few thousand cells per task.
   constexpr vtkIdType kCellGrain = 4096;
   ThreadedFor(0, integrator.GetNumberOfCells(), kCellGrain,
     [&](vtkIdType begin, vtkIdType end) { integrator.ComputeFootprints(begin, end); });
+  integrator.FindOverlapCandidates(measureOverlaps);
   const flowimaging::IntegrationCounts used = integrator.GetCounts();
   const int threadRegions = this->NumberOfRegions > 0
     ? this->NumberOfRegions
     : kRegionsPerThread * NumberOfThreads();
-  // Sum compositing is exact while every cell adds to its rays independently (no
-  // per-ray decision needs cells of several ranks), as now: Auto picks it.
-  const int strategy =
-    this->ParallelStrategy == AUTO_STRATEGY ? SUM_COMPOSITE : this->ParallelStrategy;
+  // Sum compositing is exact while every cell adds to its rays independently, that is
+  // unless overlaps must be resolved (or measured) between blocks on different ranks:
+  // then a ray's cells must meet on one rank, and Auto picks region partitioning.
+  const bool crossRankOverlaps = (overlapRule != flowimaging::OverlapRule::CountAll ||
+                                   measureOverlaps) &&
+    CrossRankOverlaps(par, leaves);
+  const int strategy = this->ParallelStrategy != AUTO_STRATEGY ? this->ParallelStrategy
+    : crossRankOverlaps                                         ? REGION_PARTITION
+                                                                : SUM_COMPOSITE;
+  if (strategy == SUM_COMPOSITE && crossRankOverlaps && par.Rank() == 0)
+    vtkWarningMacro("ParallelStrategy 'Sum Composite' cannot compare cells on different "
+                    "ranks: overlaps between blocks held by different ranks are counted "
+                    "twice. Use 'Auto' or 'Region Partition' to resolve them");
   std::vector<double> sums(fineRays * nq, 0.0);
+  std::vector<double> overlapLength(measureOverlaps ? fineRays : 0, 0.0);
+  double overlapStretches = 0.0;
   // Regions are integrated in a few batches: between batches (on the main thread) the
   // filter reports progress and honours an abort request. A batch keeps at least two
   // regions per thread busy.
@@ -713,21 +800,26 @@ int vtkFlowImagingFilter::RequestData(
     const int nr = with.GetPartition().GetNumberOfRegions();
     const int threads = NumberOfThreads();
     const int batches = std::max(1, std::min(kProgressSteps, nr / (2 * threads)));
+    std::vector<flowimaging::OverlapSummary> found(std::size_t(std::max(nr, 0)));
     for (int b = 0; b < batches && !aborted; ++b)
     {
       ThreadedFor(vtkIdType(nr) * b / batches, vtkIdType(nr) * (b + 1) / batches, 1,
         [&](vtkIdType begin, vtkIdType end) {
           for (vtkIdType r = begin; r < end; ++r)
-            with.IntegrateRegion(int(r), sums.data());
+            found[std::size_t(r)] = with.IntegrateRegion(
+              int(r), sums.data(), overlapLength.empty() ? nullptr : overlapLength.data());
         });
       this->UpdateProgress(0.3 + 0.6 * (b + 1) / batches);
       aborted = this->GetAbortExecute() != 0;
     }
+    for (const flowimaging::OverlapSummary& f : found)
+      overlapStretches += double(f.Stretches);
   };
   // Work of this rank (footprint pixels + set-up per cell), for the load balance.
   std::vector<double> rankWork(std::size_t(par.Size()), 0.0);
   double bytesSent = 0.0;
   flowimaging_vtk::BlockRecords receivedBlock;
+  double localCandidates = double(used.OverlapCandidates);
   if (strategy == SUM_COMPOSITE || !par.IsParallel())
   {
     // Each rank integrates its own cells over the whole image; partial images add up.
@@ -805,8 +897,11 @@ int vtkFlowImagingFilter::RequestData(
     std::vector<flowimaging::Mesh> mine = meshes;
     mine.push_back(receivedBlock.AsMesh());
     flowimaging::RayIntegrator local(plane, mine, nq);
+    local.SetOverlapRule(overlapRule);
     ThreadedFor(0, local.GetNumberOfCells(), kCellGrain,
       [&](vtkIdType begin, vtkIdType end) { local.ComputeFootprints(begin, end); });
+    local.FindOverlapCandidates(measureOverlaps);
+    localCandidates = double(local.GetCounts().OverlapCandidates);
     flowimaging::RegionPartition sub;
     if (myRegion >= 0)
     {
@@ -831,6 +926,10 @@ int vtkFlowImagingFilter::RequestData(
   if (par.IsParallel() && par.Rank() != 0)
     bytesSent += double(sums.size()) * sizeof(double);
   par.SumToRoot(sums);
+  if (measureOverlaps)
+    par.SumToRoot(overlapLength);
+  double overlapCounts[2] = { overlapStretches, localCandidates };
+  par.AllSum(overlapCounts, 2);
   par.AllSum(rankWork);
   double usedCounts[4] = { double(used.CellsUsed), double(used.CellsSkipped),
     double(used.CellsEmpty), double(used.CellsCollapsed) };
@@ -988,6 +1087,12 @@ int vtkFlowImagingFilter::RequestData(
     average(lap, lapArray, 0);
     output->GetPointData()->AddArray(lapArray);
   }
+  if (measureOverlaps)
+  {
+    auto overlapArray = NewPointArray("OverlapLength", 1, numPixels);
+    average(overlapLength, overlapArray, 0);
+    output->GetPointData()->AddArray(overlapArray);
+  }
 
   // Field data: what made the image.
   vtkFieldData* fd = output->GetFieldData();
@@ -1033,6 +1138,9 @@ int vtkFlowImagingFilter::RequestData(
   AddCount(fd, "NumberOfCellsCollapsed", usedCounts[3]);
   AddCount(fd, "NumberOfCellsLowerDimension", globalCounts[1]);
   AddCount(fd, "NumberOfCellsGeneric", globalCounts[3]);
+  AddString(fd, "OverlapRule", OverlapRuleName(this->OverlapRule));
+  AddCount(fd, "NumberOfOverlapStretches", overlapCounts[0]);
+  AddCount(fd, "NumberOfOverlapCandidateCells", overlapCounts[1]);
   AddString(fd, "ParallelStrategy", StrategyName(strategy));
   AddString(fd, "ParallelStrategyRequested", StrategyName(this->ParallelStrategy));
   AddCount(fd, "NumberOfRanks", par.Size());
@@ -1080,6 +1188,8 @@ void vtkFlowImagingFilter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "DerivativeMethod: " << this->DerivativeMethod << "\n";
   os << indent << "Supersampling: " << this->Supersampling << "\n";
   os << indent << "NumberOfRegions: " << this->NumberOfRegions << "\n";
+  os << indent << "OverlapRule: " << OverlapRuleName(this->OverlapRule) << "\n";
+  os << indent << "ComputeOverlapLength: " << this->ComputeOverlapLength << "\n";
   os << indent << "ParallelStrategy: " << StrategyName(this->ParallelStrategy) << "\n";
   os << indent << "Controller: " << this->Controller << "\n";
 }

@@ -47,6 +47,23 @@
  * DUPLICATECELL (ghost layers of parallel readers, D3, RedistributeDataSet) are skipped,
  * so ghost layers never change the image.
  *
+ * Overlaps (physics.md section 6). Cells marked HIDDENCELL (PLOT3D IBLANK = 0 holes, which
+ * VTK's PLOT3D reader hides together with every cell touching them) or REFINEDCELL (AMR
+ * cells covered by a finer level) are never integrated, like DUPLICATECELL; negative
+ * IBLANK (fringe and orphan points of overset grids) and IBLANK > 1 mark valid data, which
+ * the reader does not hide. Where valid cells of different blocks (leaves of the
+ * composite input, identified and ordered by their flat index) still cover the same
+ * stretch of a ray, OverlapRule decides which one contributes, per stretch, with partly
+ * covered chords clipped exactly: FINEST_CELL (the smaller cell, the overset convention),
+ * BLOCK_ORDER (the earlier block) or COUNT_ALL (no resolution). Cells are compared only
+ * where blocks' bounding boxes overlap in volume, so blocks that merely share faces cost
+ * little and separate blocks nothing. Field data: "OverlapRule",
+ * "NumberOfOverlapStretches" (stretches of rays covered by more than one block),
+ * "NumberOfOverlapCandidateCells"; with ComputeOverlapLength an "OverlapLength" point
+ * array (the length of each pixel's ray covered by more than one block, averaged over
+ * the pixel's rays). Under MPI, resolution needs all cells of a ray on one rank: AUTO
+ * picks REGION_PARTITION when blocks on different ranks may overlap.
+ *
  * @sa vtkFlowImagingPhantom
  */
 #ifndef vtkFlowImagingFilter_h
@@ -285,13 +302,46 @@ public:
   vtkGetMacro(NumberOfRegions, int);
   ///@}
 
+  /// Values of OverlapRule.
+  enum OverlapRules
+  {
+    FINEST_CELL = 0,
+    BLOCK_ORDER = 1,
+    COUNT_ALL = 2
+  };
+
+  ///@{
+  /**
+   * Who contributes where valid cells of different blocks overlap along a ray (see the
+   * class description): FINEST_CELL (default; the cell of smaller volume, ties to the
+   * earlier block), BLOCK_ORDER (the block of smaller flat index) or COUNT_ALL (every
+   * cell counts: overlaps are counted twice, for comparison). Blanked and duplicate cells
+   * are skipped whatever the rule. In parallel, see ParallelStrategy.
+   */
+  vtkSetClampMacro(OverlapRule, int, FINEST_CELL, COUNT_ALL);
+  vtkGetMacro(OverlapRule, int);
+  ///@}
+
+  ///@{
+  /**
+   * Also output the point array "OverlapLength": the length (data unit) of each ray
+   * covered by more than one block, averaged over the pixel's rays, so users can see
+   * where their grids overlap (measured under every OverlapRule). Default off.
+   */
+  vtkSetMacro(ComputeOverlapLength, bool);
+  vtkGetMacro(ComputeOverlapLength, bool);
+  vtkBooleanMacro(ComputeOverlapLength, bool);
+  ///@}
+
   ///@{
   /**
    * How ranks share the work under MPI (no effect on one process). AUTO_STRATEGY
-   * (default) picks the cheaper strategy that is exact for the scene: sum compositing,
-   * since every cell adds to its rays independently; the field data records the choice
-   * ("ParallelStrategy"), the bytes communicated and the load balance (max/mean work per
-   * rank).
+   * (default) picks the cheaper strategy that is exact for the scene: sum compositing
+   * while every cell adds to its rays independently, region partitioning when the
+   * OverlapRule must compare cells of blocks held by different ranks (their bounding
+   * boxes overlap in volume); the field data records the choice ("ParallelStrategy"),
+   * the bytes communicated and the load balance (max/mean work per rank). SUM_COMPOSITE
+   * chosen explicitly for such a scene resolves overlaps within each rank only and warns.
    */
   vtkSetClampMacro(ParallelStrategy, int, AUTO_STRATEGY, SUM_COMPOSITE);
   vtkGetMacro(ParallelStrategy, int);
@@ -339,6 +389,8 @@ protected:
   int Supersampling = 1;
   int NumberOfRegions = 0;
   int ParallelStrategy = AUTO_STRATEGY;
+  int OverlapRule = FINEST_CELL;
+  bool ComputeOverlapLength = false;
   vtkMultiProcessController* Controller = nullptr;
 
 private:

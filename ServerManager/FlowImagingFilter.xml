@@ -370,6 +370,38 @@
         </Documentation>
       </IntVectorProperty>
 
+      <IntVectorProperty name="OverlapRule" label="Overlap Rule"
+                         command="SetOverlapRule"
+                         number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Finest Cell" />
+          <Entry value="1" text="Block Order" />
+          <Entry value="2" text="Count All" />
+        </EnumerationDomain>
+        <Documentation>
+          Who contributes where valid cells of different blocks (overset grids, fringe
+          regions) cover the same stretch of a ray. Finest Cell (default): the cell of
+          smaller volume, the overset convention. Block Order: the block that comes first
+          in the input. Count All: every cell counts, so overlaps are counted twice (for
+          comparison). Partly covered cells are clipped exactly. Blanked cells (PLOT3D
+          IBLANK 0 holes, AMR cells covered by finer levels) and duplicate ghost cells are
+          never counted, whatever the rule; negative IBLANK (fringe points) is valid data.
+          The field data counts the overlap stretches (NumberOfOverlapStretches).
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="ComputeOverlapLength" label="Compute Overlap Length"
+                         command="SetComputeOverlapLength"
+                         number_of_elements="1" default_values="0"
+                         panel_visibility="advanced">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Also output the array OverlapLength: the length of each pixel's ray (data length
+          unit) that lies in more than one block, to see where grids overlap. Measured
+          under every Overlap Rule.
+        </Documentation>
+      </IntVectorProperty>
+
       <PropertyGroup label="Optics">
         <Property name="DensityArray" />
         <Property name="OpticalMode" />
@@ -399,6 +431,11 @@
         <Property name="DerivativeMethod" />
         <Property name="Supersampling" />
         <Property name="NumberOfRegions" />
+      </PropertyGroup>
+
+      <PropertyGroup label="Overlaps">
+        <Property name="OverlapRule" />
+        <Property name="ComputeOverlapLength" />
       </PropertyGroup>
 
       <PropertyGroup label="Parallel">

@@ -423,7 +423,8 @@ void TetChord::Setup(const double* const p[4], const double* const f[4], int nq)
   }
 }
 
-double TetChord::Sample(double s, double t, double weight, double* integral) const
+bool TetChord::Cross(
+  double s, double t, double& zNear, double& zFar, double* fNearOut, double* fFarOut) const
 {
   // Canonical edge functions and their effective signs at (s, t).
   double value[6];
@@ -494,7 +495,7 @@ double TetChord::Sample(double s, double t, double weight, double* integral) con
     ++hits;
   }
   if (hits < 2)
-    return 0.0;
+    return false;
   int near = -1, far = -1;
   if (hits == 2 && entries == 1 && exits == 1)
   {
@@ -512,24 +513,32 @@ double TetChord::Sample(double s, double t, double weight, double* integral) con
         far = h;
     }
   }
-  const double zNear = zHit[near], zFar = zHit[far];
+  zNear = zHit[near];
+  zFar = zHit[far];
   const double* lamNear = lamHit[near];
   const double* lamFar = lamHit[far];
-  const int faceNear = faceHit[near], faceFar = faceHit[far];
+  const Face& fn = this->Faces[faceHit[near]];
+  const Face& ff = this->Faces[faceHit[far]];
+  for (int q = 0; q < this->Nq; ++q)
+  {
+    fNearOut[q] = lamNear[0] * this->F[fn.A][q] + lamNear[1] * this->F[fn.B][q] +
+      lamNear[2] * this->F[fn.C][q];
+    fFarOut[q] = lamFar[0] * this->F[ff.A][q] + lamFar[1] * this->F[ff.B][q] +
+      lamFar[2] * this->F[ff.C][q];
+  }
+  return true;
+}
 
+double TetChord::Sample(double s, double t, double weight, double* integral) const
+{
+  double zNear, zFar, fNear[kMaxQuantities], fFar[kMaxQuantities];
+  if (!this->Cross(s, t, zNear, zFar, fNear, fFar))
+    return 0.0;
   // Linear interpolant along the chord: int f dz = chord * (f_near + f_far) / 2.
   const double chord = zFar - zNear;
   const double scale = 0.5 * chord * weight;
-  const Face& fn = this->Faces[faceNear];
-  const Face& ff = this->Faces[faceFar];
   for (int q = 0; q < this->Nq; ++q)
-  {
-    const double fNear = lamNear[0] * this->F[fn.A][q] + lamNear[1] * this->F[fn.B][q] +
-      lamNear[2] * this->F[fn.C][q];
-    const double fFar = lamFar[0] * this->F[ff.A][q] + lamFar[1] * this->F[ff.B][q] +
-      lamFar[2] * this->F[ff.C][q];
-    integral[q] += scale * (fNear + fFar);
-  }
+    integral[q] += scale * (fNear[q] + fFar[q]);
   return chord;
 }
 

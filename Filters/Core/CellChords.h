@@ -84,6 +84,11 @@ public:
   /// and adds chord * (f_in + f_out)/2 * weight to integral[q] for every quantity.
   double Sample(double s, double t, double weight, double* integral) const;
 
+  /// The crossing of ray (s, t), with the same rules: depths where the chord starts and
+  /// ends (zFar < zNear through slivers, so that chords telescope) and the interpolant's
+  /// values there (NumberOfQuantities each). Returns false when the ray misses.
+  bool Cross(double s, double t, double& zNear, double& zFar, double* fNear, double* fFar) const;
+
   /// Projected bounding box (smin, smax, tmin, tmax).
   const double* Bounds() const { return this->Box; }
 

@@ -4,5 +4,6 @@ set(flowimaging_core_sources
   CellChords.cxx
   RegionPartition.cxx
   RayIntegration.cxx
+  OverlapResolution.cxx
   Derivatives.cxx
   Optics.cxx)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 
 namespace flowimaging
 {
@@ -21,6 +22,46 @@ enum Status : std::uint8_t
 // coordinates) can never drop a centre that the exact inside tests would claim; clamped to
 // the image before any conversion to int so that huge coordinates cannot overflow.
 constexpr double kPixelSlack = 1.0 / 64.0;
+
+// (Cell, pixel) pairs of candidate cells that one pass of a region collects at most
+// (each gives a segment per tetrahedron crossed, about 100 bytes each): taller regions are
+// resolved in bands of rows, so memory stays near 100 MB per thread whatever the scene.
+constexpr double kCandidatePairsPerBand = double(1 << 19);
+
+// Axis-aligned bounding box (xmin, xmax, ymin, ymax, zmin, zmax) of n points.
+void CellBox(const double* const pts[], int n, double box[6])
+{
+  for (int a = 0; a < 3; ++a)
+  {
+    box[2 * a] = box[2 * a + 1] = pts[0][a];
+    for (int k = 1; k < n; ++k)
+    {
+      box[2 * a] = std::fmin(box[2 * a], pts[k][a]);
+      box[2 * a + 1] = std::fmax(box[2 * a + 1], pts[k][a]);
+    }
+  }
+}
+
+// |volume| of a decomposed cell: sum of its tets' signed volumes
+// (p1 - p0) . ((p2 - p0) x (p3 - p0)) / 6 with their orientation weights.
+double CellVolume(const CellTets& cell)
+{
+  double v6 = 0.0;
+  for (int t = 0; t < cell.NumberOfTets; ++t)
+  {
+    const double* p0 = cell.Points[cell.Tets[t][0]];
+    const double* p1 = cell.Points[cell.Tets[t][1]];
+    const double* p2 = cell.Points[cell.Tets[t][2]];
+    const double* p3 = cell.Points[cell.Tets[t][3]];
+    const double a[3] = { p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2] };
+    const double b[3] = { p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2] };
+    const double c[3] = { p3[0] - p0[0], p3[1] - p0[1], p3[2] - p0[2] };
+    const double det = a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
+      a[2] * (b[0] * c[1] - b[1] * c[0]);
+    v6 += cell.Weights[t] * std::fabs(det);
+  }
+  return std::fabs(v6) / 6.0;
+}
 
 PixelRect PixelRange(const ImagePlane& plane, double smin, double smax, double tmin, double tmax)
 {
@@ -66,6 +107,9 @@ RayIntegrator::RayIntegrator(
   // than any cell that matters.
   const double size = std::max(plane.GetWidth(), plane.GetHeight());
   this->DiagonalQuantum = size > 0 && std::isfinite(size) ? std::ldexp(1.0, std::ilogb(size) - 24) : 0.0;
+  // Overlaps shorter than 1e-9 of the image size are rounding where non-matching faces of
+  // two blocks touch (depths of a few ulps apart), not overset regions worth reporting.
+  this->OverlapTolerance = size > 0 && std::isfinite(size) ? 1e-9 * size : 0.0;
   this->Footprints.assign(std::size_t(this->TotalCells), PixelRect());
   this->Status.assign(std::size_t(this->TotalCells), Collapsed);
 }
@@ -189,6 +233,7 @@ IntegrationCounts RayIntegrator::GetCounts() const
         break;
     }
   }
+  counts.OverlapCandidates = this->Candidates;
   return counts;
 }
 
@@ -204,24 +249,156 @@ void RayIntegrator::Partition(const std::vector<PixelRect>& regions)
   this->Regions.Bin(this->Footprints);
 }
 
-void RayIntegrator::IntegrateRegion(int r, double* image) const
+std::int64_t RayIntegrator::GetBlock(std::int64_t g) const
+{
+  int mi;
+  std::int64_t c;
+  this->Locate(g, mi, c);
+  const Mesh& m = this->Meshes[std::size_t(mi)];
+  return m.CellBlocks ? m.CellBlocks[c] : m.Block;
+}
+
+void RayIntegrator::FindOverlapCandidates(bool summarise)
+{
+  this->Candidate.clear();
+  this->Candidates = 0;
+  if (this->Rule == OverlapRule::CountAll && !summarise)
+    return;
+  // The blocks present (dense indices of their keys), from the meshes.
+  std::vector<std::int64_t> keys;
+  for (std::size_t mi = 0; mi < this->Meshes.size(); ++mi)
+  {
+    const Mesh& m = this->Meshes[mi];
+    if (this->MeshOffsets[mi + 1] == this->MeshOffsets[mi])
+      continue;
+    if (m.CellBlocks)
+      keys.insert(keys.end(), m.CellBlocks, m.CellBlocks + m.NumberOfCells);
+    else
+      keys.push_back(m.Block);
+    std::sort(keys.begin(), keys.end());
+    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  }
+  if (keys.size() < 2)
+    return;
+  auto indexOf = [&](std::int64_t key) {
+    return int(std::lower_bound(keys.begin(), keys.end(), key) - keys.begin());
+  };
+
+  // Bounding box of each block's used cells.
+  const std::size_t nb = keys.size();
+  std::vector<double> boxes(6 * nb);
+  for (std::size_t b = 0; b < nb; ++b)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      boxes[6 * b + 2 * a] = std::numeric_limits<double>::infinity();
+      boxes[6 * b + 2 * a + 1] = -std::numeric_limits<double>::infinity();
+    }
+  }
+  CellKind kind;
+  const double* pts[8];
+  const double* vals[8];
+  double box[6];
+  double scene[6] = { 0, 0, 0, 0, 0, 0 };
+  bool any = false;
+  for (std::int64_t g = 0; g < this->TotalCells; ++g)
+  {
+    if (this->Status[std::size_t(g)] != Used)
+      continue;
+    const int n = this->GetCell(g, kind, pts, vals);
+    CellBox(pts, n, box);
+    double* bb = boxes.data() + 6 * std::size_t(indexOf(this->GetBlock(g)));
+    for (int a = 0; a < 3; ++a)
+    {
+      bb[2 * a] = std::fmin(bb[2 * a], box[2 * a]);
+      bb[2 * a + 1] = std::fmax(bb[2 * a + 1], box[2 * a + 1]);
+      scene[2 * a] = any ? std::fmin(scene[2 * a], box[2 * a]) : box[2 * a];
+      scene[2 * a + 1] = any ? std::fmax(scene[2 * a + 1], box[2 * a + 1]) : box[2 * a + 1];
+    }
+    any = true;
+  }
+  // Pairs of blocks whose boxes overlap in volume (beyond rounding of the scene's size):
+  // the union of their common boxes is where cells may overlap.
+  const double size = std::fmax(scene[1] - scene[0], std::fmax(scene[3] - scene[2], scene[5] - scene[4]));
+  const double tolerance = 1e-12 * size;
+  double region[6];
+  bool overlapping = false;
+  std::vector<char> involved(nb, 0);
+  for (std::size_t a = 0; a < nb; ++a)
+    for (std::size_t b = a + 1; b < nb; ++b)
+    {
+      double common[6];
+      if (!BoxesOverlap(&boxes[6 * a], &boxes[6 * b], tolerance, common))
+        continue;
+      involved[a] = involved[b] = 1;
+      for (int i = 0; i < 3; ++i)
+      {
+        region[2 * i] = overlapping ? std::fmin(region[2 * i], common[2 * i]) : common[2 * i];
+        region[2 * i + 1] =
+          overlapping ? std::fmax(region[2 * i + 1], common[2 * i + 1]) : common[2 * i + 1];
+      }
+      overlapping = true;
+    }
+  if (!overlapping)
+    return;
+
+  // The cells of involved blocks that reach into that region, with their boxes.
+  std::vector<std::int64_t> cells;
+  std::vector<double> cellBoxes;
+  std::vector<int> cellBlock;
+  for (std::int64_t g = 0; g < this->TotalCells; ++g)
+  {
+    if (this->Status[std::size_t(g)] != Used)
+      continue;
+    const int b = indexOf(this->GetBlock(g));
+    if (!involved[std::size_t(b)])
+      continue;
+    const int n = this->GetCell(g, kind, pts, vals);
+    CellBox(pts, n, box);
+    if (box[1] < region[0] || box[0] > region[1] || box[3] < region[2] || box[2] > region[3] ||
+      box[5] < region[4] || box[4] > region[5])
+      continue;
+    cells.push_back(g);
+    cellBoxes.insert(cellBoxes.end(), box, box + 6);
+    cellBlock.push_back(b);
+  }
+  // About one bin per such cell: bins then resolve cells of the finer grids.
+  OverlapBins bins;
+  bins.Setup(region, std::int64_t(cells.size()));
+  for (std::size_t c = 0; c < cells.size(); ++c)
+    bins.Mark(&cellBoxes[6 * c], cellBlock[c]);
+  this->Candidate.assign(std::size_t(this->TotalCells), 0);
+  for (std::size_t c = 0; c < cells.size(); ++c)
+    if (bins.Shared(&cellBoxes[6 * c], cellBlock[c]))
+    {
+      this->Candidate[std::size_t(cells[c])] = 1;
+      ++this->Candidates;
+    }
+  if (this->Candidates == 0)
+    this->Candidate.clear();
+}
+
+OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* overlapLength) const
 {
   const PixelRect& region = this->Regions.GetRegion(r);
   const int nx = this->Plane.GetNx();
   CellTets cell;
   TetChord tet;
-  for (const std::int64_t* it = this->Regions.CellsBegin(r); it != this->Regions.CellsEnd(r); ++it)
-  {
+  OverlapSummary summary;
+
+  // Visits every (tet, pixel) of cell g inside rows [rowBegin, rowEnd) of the region whose
+  // ray crosses the tet's projection (candidates for the exact inside tests).
+  auto forEachTetPixel = [&](std::int64_t g, int rowBegin, int rowEnd, auto&& visit) {
     CellKind kind;
     const double* pts[8];
     const double* vals[8];
-    if (this->GetCell(*it, kind, pts, vals) == 0)
-      continue;
+    if (this->GetCell(g, kind, pts, vals) == 0)
+      return;
     if (!DecomposeCell(kind, pts, vals, this->Nq, cell, this->DiagonalQuantum))
-      continue;
-    const PixelRect& f = this->Footprints[*it];
+      return;
+    const PixelRect& f = this->Footprints[std::size_t(g)];
     const int i0 = std::max(f.I0, region.I0), i1 = std::min(f.I1, region.I1);
-    const int j0 = std::max(f.J0, region.J0), j1 = std::min(f.J1, region.J1);
+    const int j0 = std::max({ f.J0, region.J0, rowBegin }), j1 = std::min({ f.J1, region.J1, rowEnd });
     for (int t = 0; t < cell.NumberOfTets; ++t)
     {
       const int* v = cell.Tets[t];
@@ -230,9 +407,9 @@ void RayIntegrator::IntegrateRegion(int r, double* image) const
       const double* fv[4] = { cell.Values[v[0]], cell.Values[v[1]], cell.Values[v[2]],
         cell.Values[v[3]] };
       tet.Setup(p, fv, this->Nq);
-      const double* box = tet.Bounds();
+      const double* tb = tet.Bounds();
       // Pixel range of this tet inside the cell's footprint and the region.
-      const PixelRect tr = PixelRange(this->Plane, box[0], box[1], box[2], box[3]);
+      const PixelRect tr = PixelRange(this->Plane, tb[0], tb[1], tb[2], tb[3]);
       const int ti0 = std::max(i0, tr.I0), ti1 = std::min(i1, tr.I1);
       const int tj0 = std::max(j0, tr.J0), tj1 = std::min(j1, tr.J1);
       for (int j = tj0; j < tj1; ++j)
@@ -246,16 +423,16 @@ void RayIntegrator::IntegrateRegion(int r, double* image) const
         for (int a = 0; a < 4; ++a)
           for (int b = a + 1; b < 4; ++b)
           {
-            const double ta = p[a][1] - tt, tb = p[b][1] - tt;
-            if (ta * tb > 0.0)
+            const double ta = p[a][1] - tt, tb2 = p[b][1] - tt;
+            if (ta * tb2 > 0.0)
               continue;
-            if (ta == tb)
+            if (ta == tb2)
             {
               sLo = std::fmin(sLo, std::fmin(p[a][0], p[b][0]));
               sHi = std::fmax(sHi, std::fmax(p[a][0], p[b][0]));
               continue;
             }
-            const double sx = p[a][0] + ta / (ta - tb) * (p[b][0] - p[a][0]);
+            const double sx = p[a][0] + ta / (ta - tb2) * (p[b][0] - p[a][0]);
             sLo = std::fmin(sLo, sx);
             sHi = std::fmax(sHi, sx);
           }
@@ -263,12 +440,105 @@ void RayIntegrator::IntegrateRegion(int r, double* image) const
           continue;
         const PixelRect span = PixelRange(this->Plane, sLo, sHi, tt, tt);
         const int ri0 = std::max(ti0, span.I0), ri1 = std::min(ti1, span.I1);
-        double* row = image + (std::size_t(j) * nx) * this->Nq;
         for (int i = ri0; i < ri1; ++i)
-          tet.Sample(this->Plane.PixelS(i), tt, cell.Weights[t], row + std::size_t(i) * this->Nq);
+          visit(t, i, j, tt);
       }
     }
+  };
+
+  // Cells of one block where no other block can be: straight into the image.
+  double candidatePairs = 0.0;
+  for (const std::int64_t* it = this->Regions.CellsBegin(r); it != this->Regions.CellsEnd(r); ++it)
+  {
+    if (this->IsCandidate(*it))
+    {
+      const PixelRect& f = this->Footprints[std::size_t(*it)];
+      candidatePairs += double(std::max(0, std::min(f.I1, region.I1) - std::max(f.I0, region.I0))) *
+        double(std::max(0, std::min(f.J1, region.J1) - std::max(f.J0, region.J0)));
+      continue;
+    }
+    forEachTetPixel(*it, region.J0, region.J1, [&](int t, int i, int j, double tt) {
+      tet.Sample(this->Plane.PixelS(i), tt, cell.Weights[t],
+        image + (std::size_t(j) * nx + i) * this->Nq);
+    });
   }
+  if (candidatePairs == 0.0)
+    return summary;
+
+  // Candidate cells: their segments, collected for a band of rows at a time, resolved ray
+  // by ray. Within a ray the segments keep the order of the cells (increasing global index)
+  // and tets, so the sums do not depend on regions, bands or threads.
+  const int rows = region.J1 - region.J0, width = region.I1 - region.I0;
+  const int bands = int(std::min<double>(rows, std::ceil(candidatePairs / kCandidatePairsPerBand)));
+  std::vector<RaySegment> segments;
+  std::vector<double> values;
+  std::vector<std::int64_t> start;
+  std::vector<const RaySegment*> order;
+  ResolveScratch scratch;
+  std::vector<double> fNear(std::size_t(this->Nq)), fFar(std::size_t(this->Nq));
+  for (int band = 0; band < bands; ++band)
+  {
+    const int rowBegin = region.J0 + int(std::int64_t(rows) * band / bands);
+    const int rowEnd = region.J0 + int(std::int64_t(rows) * (band + 1) / bands);
+    segments.clear();
+    values.clear();
+    for (const std::int64_t* it = this->Regions.CellsBegin(r); it != this->Regions.CellsEnd(r);
+         ++it)
+    {
+      if (!this->IsCandidate(*it))
+        continue;
+      const std::int64_t block = this->GetBlock(*it);
+      bool first = true;
+      double volume = 0.0;
+      forEachTetPixel(*it, rowBegin, rowEnd, [&](int t, int i, int j, double tt) {
+        RaySegment seg;
+        if (!tet.Cross(this->Plane.PixelS(i), tt, seg.Z0, seg.Z1, fNear.data(), fFar.data()))
+          return;
+        if (first)
+        {
+          volume = CellVolume(cell);
+          first = false;
+        }
+        seg.Weight = cell.Weights[t];
+        seg.CellVolume = volume;
+        seg.Block = block;
+        seg.Pixel = std::int32_t((j - rowBegin) * width + (i - region.I0));
+        seg.Value = std::int32_t(segments.size());
+        segments.push_back(seg);
+        values.insert(values.end(), fNear.begin(), fNear.end());
+        values.insert(values.end(), fFar.begin(), fFar.end());
+      });
+    }
+    // Counting sort by ray, stable.
+    const std::size_t pixels = std::size_t(rowEnd - rowBegin) * std::size_t(width);
+    start.assign(pixels + 1, 0);
+    for (const RaySegment& seg : segments)
+      ++start[std::size_t(seg.Pixel) + 1];
+    std::partial_sum(start.begin(), start.end(), start.begin());
+    order.resize(segments.size());
+    {
+      std::vector<std::int64_t> next(start.begin(), start.end() - 1);
+      for (const RaySegment& seg : segments)
+        order[std::size_t(next[std::size_t(seg.Pixel)]++)] = &seg;
+    }
+    for (std::size_t p = 0; p < pixels; ++p)
+    {
+      const int count = int(start[p + 1] - start[p]);
+      if (count == 0)
+        continue;
+      const int i = region.I0 + int(p % std::size_t(width));
+      const int j = rowBegin + int(p / std::size_t(width));
+      const std::size_t pixel = std::size_t(j) * nx + i;
+      OverlapSummary ray;
+      ResolveRay(this->Rule, order.data() + start[p], count, values.data(), this->Nq,
+        this->OverlapTolerance, image + pixel * this->Nq, ray, scratch);
+      summary.Length += ray.Length;
+      summary.Stretches += ray.Stretches;
+      if (overlapLength)
+        overlapLength[pixel] += ray.Length;
+    }
+  }
+  return summary;
 }
 
 } // namespace flowimaging

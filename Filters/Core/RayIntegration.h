@@ -9,11 +9,16 @@
 //      Regions do not overlap, so threads write disjoint pixels; within a pixel the cells
 //      are summed in increasing global cell order, so the image does not depend on the
 //      number of regions or threads.
+//   Overlaps (OverlapResolution): between phases 1 and 2, FindOverlapCandidates marks the
+//      cells that may overlap a cell of another block; in phase 3 those cells hand their
+//      per-tetrahedron segments to ResolveRay, one ray at a time, instead of adding them
+//      directly. Without candidates (one block, blocks apart, 'Count All') nothing changes.
 #ifndef flowimaging_RayIntegration_h
 #define flowimaging_RayIntegration_h
 
 #include "CellChords.h"
 #include "ImagePlane.h"
+#include "OverlapResolution.h"
 #include "RegionPartition.h"
 
 #include <cstdint>
@@ -40,6 +45,11 @@ struct Mesh
   const double* PointValues = nullptr;
   const double* CellValues = nullptr;
   const std::uint8_t* CellSkip = nullptr; // non-zero: never integrated (blanked, duplicate)
+  /// The block's order key: which block a cell belongs to for overlap resolution, and
+  /// its priority under 'Block Order' (smaller first). Cells of one key never compete.
+  std::int64_t Block = 0;
+  /// Per-cell keys instead of Block (cells gathered from several blocks), or null.
+  const std::int64_t* CellBlocks = nullptr;
 };
 
 /// Counts of one integration.
@@ -49,6 +59,7 @@ struct IntegrationCounts
   std::int64_t CellsSkipped = 0; // cells marked by CellSkip
   std::int64_t CellsEmpty = 0;   // cells whose quantities are all zero (nothing to add)
   std::int64_t CellsCollapsed = 0; // zero-volume or unknown cells
+  std::int64_t OverlapCandidates = 0; // used cells that may overlap another block's cells
 };
 
 class RayIntegrator
@@ -64,6 +75,23 @@ public:
   /// Counts gathered by ComputeFootprints (call after all ranges are done).
   IntegrationCounts GetCounts() const;
 
+  /// Who wins where cells of different blocks overlap (default 'Finest Cell'). Set it
+  /// before FindOverlapCandidates.
+  void SetOverlapRule(OverlapRule rule) { this->Rule = rule; }
+  OverlapRule GetOverlapRule() const { return this->Rule; }
+  /// Between phases 1 and 2: mark the used cells that may overlap a used cell of another
+  /// block (see OverlapBins). Nothing is marked for one block, for blocks whose bounding
+  /// boxes do not overlap in volume, or (when `summarise` is false) under 'Count All'.
+  /// With `summarise`, 'Count All' also marks them, so that the overlaps are measured.
+  void FindOverlapCandidates(bool summarise = false);
+  /// Whether global cell g goes through overlap resolution.
+  bool IsCandidate(std::int64_t g) const
+  {
+    return !this->Candidate.empty() && this->Candidate[std::size_t(g)] != 0;
+  }
+  /// The block key of global cell g.
+  std::int64_t GetBlock(std::int64_t g) const;
+
   /// Phase 2: `count` regions of equal work.
   void Partition(int count);
   /// Phase 2, with given regions (e.g. a rank's share of a global partition): cells are
@@ -76,8 +104,10 @@ public:
   const RegionPartition& GetPartition() const { return this->Regions; }
 
   /// Phase 3: add the integrals of region r to `image` (Nx * Ny * NumberOfQuantities,
-  /// pixel (i, j) at (j Nx + i) NumberOfQuantities). Thread-safe for distinct regions.
-  void IntegrateRegion(int r, double* image) const;
+  /// pixel (i, j) at (j Nx + i) NumberOfQuantities), and, when `overlapLength` is given
+  /// (Nx * Ny), the length of each ray covered by more than one block. Returns what
+  /// overlap resolution found in the region. Thread-safe for distinct regions.
+  OverlapSummary IntegrateRegion(int r, double* image, double* overlapLength = nullptr) const;
 
   /// Gather vertex coordinates and values of global cell g. Returns its kind and vertex
   /// count (0 when the cell cannot be integrated).
@@ -96,6 +126,10 @@ private:
   std::vector<PixelRect> Footprints;
   std::vector<std::uint8_t> Status; // 0 used, 1 skipped, 2 empty, 3 collapsed
   RegionPartition Regions;
+  OverlapRule Rule = OverlapRule::FinestCell;
+  std::vector<std::uint8_t> Candidate; // empty: no candidates
+  std::int64_t Candidates = 0;
+  double OverlapTolerance = 0.0; // shorter overlaps are rounding (see ResolveRay)
 };
 
 } // namespace flowimaging

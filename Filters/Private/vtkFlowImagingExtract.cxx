@@ -48,6 +48,7 @@ flowimaging::Mesh BlockRecords::AsMesh() const
   }
   (this->OnPoints ? m.PointValues : m.CellValues) = this->Values.data();
   m.CellSkip = this->Skip.empty() ? nullptr : this->Skip.data();
+  m.CellBlocks = this->CellBlocks.empty() ? nullptr : this->CellBlocks.data();
   return m;
 }
 
@@ -166,6 +167,7 @@ void AppendCellRecord(const flowimaging::RayIntegrator& integrator, std::int64_t
     return;
   out.push_back(double(static_cast<int>(kind)));
   out.push_back(double(n));
+  out.push_back(double(integrator.GetBlock(g))); // flat index: exact in a double
   for (int k = 0; k < n; ++k)
     out.insert(out.end(), points[k], points[k] + 3);
   for (int k = 0; k < (onPoints ? n : 1); ++k)
@@ -179,17 +181,19 @@ void RecordsToBlock(const std::vector<double>& records, bool onPoints, int nq, B
   out.NumberOfQuantities = nq;
   out.Offsets.push_back(0);
   std::size_t at = 0;
-  while (at + 2 <= records.size())
+  constexpr std::size_t header = 3; // kind, n, block
+  while (at + header <= records.size())
   {
     const int kind = int(records[at]);
     const int n = int(records[at + 1]);
-    const std::size_t size = 2 + std::size_t(3 * n) + std::size_t(nq) * (onPoints ? n : 1);
+    const std::size_t size = header + std::size_t(3 * n) + std::size_t(nq) * (onPoints ? n : 1);
     if (n <= 0 || n > 8 || at + size > records.size())
       break; // malformed tail: cannot happen with AppendCellRecord's records
     const std::int64_t first = std::int64_t(out.Points.size() / 3);
-    out.Points.insert(out.Points.end(), records.begin() + std::ptrdiff_t(at + 2),
-      records.begin() + std::ptrdiff_t(at + 2 + 3 * n));
-    out.Values.insert(out.Values.end(), records.begin() + std::ptrdiff_t(at + 2 + 3 * n),
+    out.CellBlocks.push_back(std::int64_t(records[at + 2]));
+    out.Points.insert(out.Points.end(), records.begin() + std::ptrdiff_t(at + header),
+      records.begin() + std::ptrdiff_t(at + header + 3 * n));
+    out.Values.insert(out.Values.end(), records.begin() + std::ptrdiff_t(at + header + 3 * n),
       records.begin() + std::ptrdiff_t(at + size));
     for (int k = 0; k < n; ++k)
       out.Connectivity.push_back(first + k);

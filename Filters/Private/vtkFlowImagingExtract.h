@@ -68,6 +68,7 @@ struct BlockRecords
   std::vector<std::uint8_t> Kinds;
   std::vector<std::uint8_t> Skip;    // per cell: never integrated
   std::vector<std::uint8_t> Blanked; // per cell: blanked (no data for gradients); may be empty
+  std::vector<std::int64_t> CellBlocks; // per cell: block key (cells from records); may be empty
   int Dims[3] = { 0, 0, 0 };
   bool OnPoints = true;
   int NumberOfQuantities = 1;
@@ -93,12 +94,13 @@ void AddFieldDerivatives(BlockRecords& block, const ExtractSettings& settings,
   const std::vector<double>* halo, ExtractCounts& counts);
 
 /// Compact record of global cell g of `integrator` in view coordinates, appended to `out`:
-/// kind, vertex count n, n x 3 coordinates, then n x nq point values (point data) or nq
-/// cell values. This is what region partitioning sends between ranks (not data sets).
+/// kind, vertex count n, its block key (GetBlock), n x 3 coordinates, then n x nq point
+/// values (point data) or nq cell values. This is what region partitioning sends between ranks (not data sets).
 void AppendCellRecord(const flowimaging::RayIntegrator& integrator, std::int64_t g,
   bool onPoints, int nq, std::vector<double>& out);
 
-/// The block of cells held by a sequence of records (every cell with its own points).
+/// The block of cells held by a sequence of records (every cell with its own points and
+/// its block key in CellBlocks).
 void RecordsToBlock(const std::vector<double>& records, bool onPoints, int nq, BlockRecords& out);
 
 /// Extract one leaf: view coordinates, dn, and its field-space derivatives for a

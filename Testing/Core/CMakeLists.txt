@@ -4,6 +4,7 @@ set(flowimaging_core_tests
   TestCellChords.cxx
   TestRayIntegration.cxx
   TestRegionPartition.cxx
+  TestOverlapResolution.cxx
   TestDerivatives.cxx
   TestOptics.cxx
   TestExtremes.cxx)

@@ -142,6 +142,8 @@ int main(int argc, char* argv[])
     { "Supersampling", [F] { return std::vector<double>{ double(F->GetSupersampling()) }; } },
     { "NumberOfRegions", [F] { return std::vector<double>{ double(F->GetNumberOfRegions()) }; } },
     { "ParallelStrategy", [F] { return std::vector<double>{ double(F->GetParallelStrategy()) }; } },
+    { "OverlapRule", [F] { return std::vector<double>{ double(F->GetOverlapRule()) }; } },
+    { "ComputeOverlapLength", [F] { return std::vector<double>{ double(F->GetComputeOverlapLength()) }; } },
   };
   const std::map<std::string, std::string> filterSkipped = {
     { "DensityArray",

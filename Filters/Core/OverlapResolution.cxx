@@ -1,0 +1,289 @@
+#include "OverlapResolution.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace flowimaging
+{
+namespace
+{
+// At most this many bins (4 bytes each): 64 MiB whatever the scene.
+constexpr std::int64_t kMaxBins = std::int64_t(1) << 24;
+// Bins per axis: an index must fit an int with room for the product above.
+constexpr double kMaxBinsPerAxis = double(1 << 20);
+}
+
+bool BoxesOverlap(const double a[6], const double b[6], double tolerance, double intersection[6])
+{
+  for (int i = 0; i < 3; ++i)
+  {
+    intersection[2 * i] = std::fmax(a[2 * i], b[2 * i]);
+    intersection[2 * i + 1] = std::fmin(a[2 * i + 1], b[2 * i + 1]);
+    if (!(intersection[2 * i + 1] - intersection[2 * i] > tolerance))
+      return false;
+  }
+  return true;
+}
+
+void OverlapBins::Setup(const double box[6], std::int64_t bins)
+{
+  bins = std::max<std::int64_t>(1, std::min(bins, kMaxBins));
+  // Cubic bins of edge h with about `bins` of them over the box's positive extents.
+  double volume = 1.0;
+  int axes = 0;
+  for (int i = 0; i < 3; ++i)
+  {
+    const double e = box[2 * i + 1] - box[2 * i];
+    if (e > 0.0)
+    {
+      volume *= e;
+      ++axes;
+    }
+  }
+  double h = axes > 0 ? std::pow(volume / double(bins), 1.0 / axes) : 1.0;
+  for (;;)
+  {
+    double product = 1.0;
+    for (int i = 0; i < 3; ++i)
+    {
+      const double e = box[2 * i + 1] - box[2 * i];
+      const double n = e > 0.0 ? std::fmin(kMaxBinsPerAxis, std::fmax(1.0, std::ceil(e / h))) : 1.0;
+      this->Dims[i] = int(n);
+      this->InverseStep[i] = e > 0.0 ? n / e : 0.0;
+      this->Origin[i] = box[2 * i];
+      product *= n;
+    }
+    if (product <= double(kMaxBins))
+      break;
+    h *= 1.25; // rounding up per axis overshot the cap: coarser bins
+  }
+  this->Owner.assign(std::size_t(this->Dims[0]) * this->Dims[1] * this->Dims[2], -1);
+}
+
+bool OverlapBins::Range(const double cell[6], int lo[3], int hi[3]) const
+{
+  for (int i = 0; i < 3; ++i)
+  {
+    const double a = (cell[2 * i] - this->Origin[i]) * this->InverseStep[i];
+    const double b = (cell[2 * i + 1] - this->Origin[i]) * this->InverseStep[i];
+    // Outside the grid (or not a number): no bin.
+    if (!(b >= 0.0 && a <= double(this->Dims[i])))
+      return false;
+    lo[i] = int(std::fmin(std::fmax(std::floor(a), 0.0), double(this->Dims[i] - 1)));
+    hi[i] = int(std::fmin(std::fmax(std::floor(b), 0.0), double(this->Dims[i] - 1)));
+  }
+  return true;
+}
+
+void OverlapBins::Mark(const double cell[6], int block)
+{
+  int lo[3], hi[3];
+  if (!this->Range(cell, lo, hi))
+    return;
+  for (int k = lo[2]; k <= hi[2]; ++k)
+    for (int j = lo[1]; j <= hi[1]; ++j)
+    {
+      std::int32_t* row =
+        this->Owner.data() + (std::size_t(k) * this->Dims[1] + j) * this->Dims[0];
+      for (int i = lo[0]; i <= hi[0]; ++i)
+      {
+        std::int32_t& o = row[i];
+        o = o == -1 ? block : (o == block ? o : -2);
+      }
+    }
+}
+
+bool OverlapBins::Shared(const double cell[6], int block) const
+{
+  int lo[3], hi[3];
+  if (!this->Range(cell, lo, hi))
+    return false;
+  for (int k = lo[2]; k <= hi[2]; ++k)
+    for (int j = lo[1]; j <= hi[1]; ++j)
+    {
+      const std::int32_t* row =
+        this->Owner.data() + (std::size_t(k) * this->Dims[1] + j) * this->Dims[0];
+      for (int i = lo[0]; i <= hi[0]; ++i)
+        if (row[i] != -1 && row[i] != block)
+          return true;
+    }
+  return false;
+}
+
+void ResolveRay(OverlapRule rule, const RaySegment* const* segments, int count,
+  const double* values, int nq, double tolerance, double* integral, OverlapSummary& summary,
+  ResolveScratch& scratch)
+{
+  // The whole segment, as the direct path adds it: chord (f0 + f1) / 2 (signed chord).
+  auto addWhole = [&](const RaySegment& s) {
+    const double* f = values + std::size_t(s.Value) * 2 * nq;
+    const double scale = 0.5 * (s.Z1 - s.Z0) * s.Weight;
+    for (int q = 0; q < nq; ++q)
+      integral[q] += scale * (f[q] + f[nq + q]);
+  };
+  bool oneBlock = true;
+  for (int k = 1; k < count && oneBlock; ++k)
+    oneBlock = segments[k]->Block == segments[0]->Block;
+  if (oneBlock)
+  {
+    for (int k = 0; k < count; ++k)
+      addWhole(*segments[k]);
+    return;
+  }
+
+  // Elementary intervals: between consecutive distinct end points of all segments.
+  std::vector<double>& breaks = scratch.Breaks;
+  breaks.clear();
+  for (int k = 0; k < count; ++k)
+  {
+    breaks.push_back(segments[k]->Z0);
+    breaks.push_back(segments[k]->Z1);
+  }
+  std::sort(breaks.begin(), breaks.end());
+  breaks.erase(std::unique(breaks.begin(), breaks.end()), breaks.end());
+  const int intervals = int(breaks.size()) - 1;
+  scratch.First.resize(std::size_t(count));
+  scratch.Last.resize(std::size_t(count));
+  for (int k = 0; k < count; ++k)
+  {
+    const double lo = std::fmin(segments[k]->Z0, segments[k]->Z1);
+    const double hi = std::fmax(segments[k]->Z0, segments[k]->Z1);
+    scratch.First[std::size_t(k)] =
+      int(std::lower_bound(breaks.begin(), breaks.end(), lo) - breaks.begin());
+    scratch.Last[std::size_t(k)] =
+      int(std::lower_bound(breaks.begin(), breaks.end(), hi) - breaks.begin());
+  }
+
+  // Per interval: how many times the blocks cover it, and the winner (smallest (volume,
+  // block) for 'Finest Cell', smallest block for 'Block Order'). Coverage counts oriented
+  // weights: block b covers an interval net_b times, the sum of its segments' oriented
+  // weights there. A ray exactly along an edge or through a vertex shared by several
+  // blocks meets chords of +1 and -1 in different blocks (the tie rules count such a ray
+  // once in total, not once per block), so only a total of two or more is an overlap;
+  // there the winner is chosen among the blocks of positive net, and only it adds.
+  constexpr std::int64_t none = std::numeric_limits<std::int64_t>::max();
+  const std::size_t ni = std::size_t(std::max(intervals, 0));
+  scratch.Winner.assign(ni, none);
+  scratch.WinnerVolume.assign(ni, std::numeric_limits<double>::infinity());
+  scratch.Total.assign(ni, 0.0);
+  scratch.Net.resize(ni);
+  scratch.BlockVolume.resize(ni);
+  const bool byVolume = rule == OverlapRule::FinestCell;
+  scratch.Blocks.clear();
+  for (int k = 0; k < count; ++k)
+    scratch.Blocks.push_back(segments[k]->Block);
+  std::sort(scratch.Blocks.begin(), scratch.Blocks.end());
+  scratch.Blocks.erase(
+    std::unique(scratch.Blocks.begin(), scratch.Blocks.end()), scratch.Blocks.end());
+  for (const std::int64_t block : scratch.Blocks)
+  {
+    std::fill(scratch.Net.begin(), scratch.Net.end(), 0.0);
+    std::fill(scratch.BlockVolume.begin(), scratch.BlockVolume.end(),
+      std::numeric_limits<double>::infinity());
+    for (int k = 0; k < count; ++k)
+    {
+      const RaySegment& s = *segments[k];
+      if (s.Block != block)
+        continue;
+      const double oriented = s.Z0 <= s.Z1 ? s.Weight : -s.Weight;
+      for (int i = scratch.First[std::size_t(k)]; i < scratch.Last[std::size_t(k)]; ++i)
+      {
+        scratch.Net[std::size_t(i)] += oriented;
+        scratch.BlockVolume[std::size_t(i)] =
+          std::fmin(scratch.BlockVolume[std::size_t(i)], byVolume ? s.CellVolume : 0.0);
+      }
+    }
+    for (std::size_t i = 0; i < ni; ++i)
+    {
+      const double net = std::round(scratch.Net[i]); // weights are +-1
+      scratch.Total[i] += net;
+      if (net < 1.0)
+        continue;
+      const double volume = scratch.BlockVolume[i];
+      if (volume < scratch.WinnerVolume[i] ||
+        (volume == scratch.WinnerVolume[i] && block < scratch.Winner[i]))
+      {
+        scratch.WinnerVolume[i] = volume;
+        scratch.Winner[i] = block;
+      }
+    }
+  }
+  // Covered once (or not at all): no resolution, every segment there adds.
+  for (std::size_t i = 0; i < ni; ++i)
+    if (scratch.Total[i] < 2.0)
+      scratch.Winner[i] = none;
+
+  // Report the stretches covered by several blocks (longer than the tolerance).
+  bool inStretch = false;
+  for (int i = 0; i < intervals; ++i)
+  {
+    const double length = breaks[std::size_t(i) + 1] - breaks[std::size_t(i)];
+    if (scratch.Total[std::size_t(i)] >= 2.0 && length > tolerance)
+    {
+      summary.Length += length;
+      if (!inStretch)
+        ++summary.Stretches;
+      inStretch = true;
+    }
+    else if (length > tolerance)
+      inStretch = false;
+  }
+
+  // Add what each segment wins: whole, or clipped to its runs of won intervals.
+  for (int k = 0; k < count; ++k)
+  {
+    const RaySegment& s = *segments[k];
+    const int first = scratch.First[std::size_t(k)], last = scratch.Last[std::size_t(k)];
+    if (rule == OverlapRule::CountAll)
+    {
+      addWhole(s);
+      continue;
+    }
+    // Intervals covered once keep all their segments.
+    auto wins = [&](int i) {
+      const std::int64_t w = scratch.Winner[std::size_t(i)];
+      return w == s.Block || w == none;
+    };
+    bool all = true;
+    for (int i = first; i < last && all; ++i)
+      all = wins(i);
+    if (all)
+    {
+      addWhole(s);
+      continue;
+    }
+    // Oriented from the nearer end (lo, f_lo) to the farther (hi, f_hi); a reversed chord
+    // carries the opposite sign.
+    const double* f = values + std::size_t(s.Value) * 2 * nq;
+    const bool forward = s.Z0 <= s.Z1;
+    const double lo = forward ? s.Z0 : s.Z1, hi = forward ? s.Z1 : s.Z0;
+    const double* fLo = forward ? f : f + nq;
+    const double* fHi = forward ? f + nq : f;
+    const double weight = forward ? s.Weight : -s.Weight;
+    const double inverse = 1.0 / (hi - lo); // hi > lo: the segment spans >= 2 intervals
+    for (int i = first; i < last;)
+    {
+      if (!wins(i))
+      {
+        ++i;
+        continue;
+      }
+      int end = i;
+      while (end < last && wins(end))
+        ++end;
+      const double a = breaks[std::size_t(i)], b = breaks[std::size_t(end)];
+      const double ua = (a - lo) * inverse, ub = (b - lo) * inverse;
+      const double scale = 0.5 * (b - a) * weight;
+      for (int q = 0; q < nq; ++q)
+      {
+        const double fa = fLo[q] + (fHi[q] - fLo[q]) * ua;
+        const double fb = fLo[q] + (fHi[q] - fLo[q]) * ub;
+        integral[q] += scale * (fa + fb);
+      }
+      i = end;
+    }
+  }
+}
+
+} // namespace flowimaging

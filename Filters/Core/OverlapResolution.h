@@ -1,0 +1,107 @@
+// OverlapResolution: where cells of different blocks cover the same stretch of a ray
+// (overset grids, fringe regions), exactly one of them contributes (physics.md section 6).
+// VTK-free.
+//
+// Two parts:
+//   OverlapBins  finds the cells that may overlap a cell of another block: a uniform grid
+//                of bins over the boxes where blocks' bounding boxes intersect, each bin
+//                remembering which block's cell boxes touched it. A cell whose box touches
+//                a bin touched by another block is a candidate; any two cells of different
+//                blocks that share a point are both candidates (the bin holding that point
+//                is touched by both). Every other cell can be added to its rays directly.
+//   ResolveRay   takes the segments that candidate cells contribute to one ray (one per
+//                tetrahedron crossed: depths of entry and exit and the interpolant's values
+//                there) and integrates, over every elementary interval between consecutive
+//                segment end points, only the segments of the block that wins it:
+//                  'Finest Cell'  the block whose covering cell has the smallest volume
+//                                 (the overset convention; ties: the earlier block);
+//                  'Block Order'  the earliest block;
+//                  'Count All'    no resolution (every segment counts).
+//                Coverage counts oriented weights (a block covers an interval as often
+//                as its segments' weights add up to there), so that rays exactly along
+//                edges shared by several blocks, where chords of +1 and -1 of different
+//                blocks meet, are resolved only where the total coverage reaches two.
+//                A partly won segment is clipped: the interpolant is linear along it, so
+//                  int_a^b f dz = (b - a) (f(a) + f(b)) / 2,
+//                  f(z) = f0 + (f1 - f0) (z - z0) / (z1 - z0),
+//                is exact; a wholly won segment adds (z1 - z0)(f0 + f1)/2 as the direct
+//                path does. All segments of the winning block that cover an interval add
+//                (within one block the decomposition already counts every point once).
+#ifndef flowimaging_OverlapResolution_h
+#define flowimaging_OverlapResolution_h
+
+#include <cstdint>
+#include <vector>
+
+namespace flowimaging
+{
+
+/// Who contributes where valid cells of different blocks overlap (values as the filter's
+/// OverlapRule property).
+enum class OverlapRule : int
+{
+  FinestCell = 0,
+  BlockOrder = 1,
+  CountAll = 2
+};
+
+/// Candidate detection over axis-aligned boxes (xmin, xmax, ymin, ymax, zmin, zmax).
+class OverlapBins
+{
+public:
+  /// A grid of about `bins` (>= 1) bins over `box`, all untouched.
+  void Setup(const double box[6], std::int64_t bins);
+  /// Record that a cell of block `block` (>= 0) has bounding box `cell`.
+  void Mark(const double cell[6], int block);
+  /// Whether a bin touched by `cell` was also touched by a block other than `block`.
+  bool Shared(const double cell[6], int block) const;
+
+private:
+  bool Range(const double cell[6], int lo[3], int hi[3]) const;
+  double Origin[3] = { 0, 0, 0 };
+  double InverseStep[3] = { 0, 0, 0 };
+  int Dims[3] = { 0, 0, 0 };
+  std::vector<std::int32_t> Owner; // -1 untouched, b one block, -2 several blocks
+};
+
+/// Whether two boxes intersect with positive volume beyond `tolerance` in each axis;
+/// `intersection` receives the common box.
+bool BoxesOverlap(const double a[6], const double b[6], double tolerance, double intersection[6]);
+
+/// One stretch of one ray inside one tetrahedron of a candidate cell.
+struct RaySegment
+{
+  double Z0, Z1;      // depths of entry and exit (any order: ResolveRay orients them)
+  double Weight;      // orientation of the tetrahedron in its cell (+1, -1)
+  double CellVolume;  // volume of the cell ('Finest Cell' priority)
+  std::int64_t Block; // the block's order key ('Block Order' priority; identity)
+  std::int32_t Pixel; // the ray (a pixel index of the caller's)
+  std::int32_t Value; // index of its values: 2 nq doubles, f at Z0 then f at Z1
+};
+
+/// What resolution found on one ray.
+struct OverlapSummary
+{
+  double Length = 0.0;         // length of the ray covered by more than one block
+  std::int64_t Stretches = 0;  // maximal stretches covered by more than one block
+};
+
+/// Scratch space of ResolveRay, reused between rays (one per thread).
+struct ResolveScratch
+{
+  std::vector<double> Breaks;
+  std::vector<int> First, Last;
+  std::vector<std::int64_t> Winner, Blocks;
+  std::vector<double> WinnerVolume, Total, Net, BlockVolume;
+};
+
+/// Integrate the `count` segments of one ray (`segments` in any order; their values in
+/// `values` at segment.Value * 2 * nq) under `rule`, adding to integral[0..nq).
+/// Stretches covered by several blocks that are shorter than `tolerance` (rounding where
+/// non-matching faces of two blocks touch) are resolved but not reported in `summary`.
+void ResolveRay(OverlapRule rule, const RaySegment* const* segments, int count,
+  const double* values, int nq, double tolerance, double* integral, OverlapSummary& summary,
+  ResolveScratch& scratch);
+
+} // namespace flowimaging
+#endif

@@ -1,0 +1,385 @@
+// OverlapResolution and the overlap path of RayIntegrator: per-ray priority of blocks with
+// exact clipping, against hand-computed integrals and closed forms (physics.md section 6).
+#include "OverlapResolution.h"
+#include "RayIntegration.h"
+#include "CoreTestSupport.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+using flowimaging::ImagePlane;
+using flowimaging::Mesh;
+using flowimaging::OverlapBins;
+using flowimaging::OverlapRule;
+using flowimaging::OverlapSummary;
+using flowimaging::RayIntegrator;
+using flowimaging::RaySegment;
+using flowimaging::ResolveScratch;
+
+namespace
+{
+using flowimaging_test::kPi;
+using flowimaging_test::Structured;
+using flowimaging_test::ToView;
+
+RaySegment Segment(double z0, double z1, double volume, std::int64_t block, int value,
+  double weight = 1.0)
+{
+  RaySegment s;
+  s.Z0 = z0;
+  s.Z1 = z1;
+  s.Weight = weight;
+  s.CellVolume = volume;
+  s.Block = block;
+  s.Pixel = 0;
+  s.Value = value;
+  return s;
+}
+
+double Resolve(OverlapRule rule, const std::vector<RaySegment>& segments,
+  const std::vector<double>& values, OverlapSummary* summary = nullptr, double tolerance = 1e-12)
+{
+  std::vector<const RaySegment*> order;
+  for (const RaySegment& s : segments)
+    order.push_back(&s);
+  ResolveScratch scratch;
+  OverlapSummary local;
+  double integral = 0.0;
+  flowimaging::ResolveRay(rule, order.data(), int(order.size()), values.data(), 1, tolerance,
+    &integral, summary ? *summary : local, scratch);
+  return integral;
+}
+}
+
+// Block 0: [0, 2] with f = 1 -> 3 (linear, f(z) = 1 + z); block 1: [1, 4] with f = 10
+// constant, finer cells. Integrals by hand:
+//   block 0 on [0, 2]: 2 (1 + 3)/2 = 4;  on [0, 1]: 1 (1 + 2)/2 = 1.5;
+//   block 1 on [1, 4]: 30;  on [2, 4]: 20.
+TEST(OverlapResolution, PriorityRulesAndExactClipping)
+{
+  const std::vector<RaySegment> segments = { Segment(0, 2, 8.0, 0, 0), Segment(1, 4, 1.0, 1, 1) };
+  const std::vector<double> values = { 1, 3, 10, 10 };
+  OverlapSummary summary;
+  // Finest cell: block 1 (volume 1) wins [1, 2]: block 0 keeps [0, 1].
+  EXPECT_DOUBLE_EQ(Resolve(OverlapRule::FinestCell, segments, values, &summary), 1.5 + 30.0);
+  EXPECT_DOUBLE_EQ(summary.Length, 1.0);
+  EXPECT_EQ(summary.Stretches, 1);
+  // Block order: block 0 wins [1, 2]: block 1 keeps [2, 4].
+  EXPECT_DOUBLE_EQ(Resolve(OverlapRule::BlockOrder, segments, values), 4.0 + 20.0);
+  // Count all: both whole, and the overlap still measured.
+  OverlapSummary all;
+  EXPECT_DOUBLE_EQ(Resolve(OverlapRule::CountAll, segments, values, &all), 34.0);
+  EXPECT_DOUBLE_EQ(all.Length, 1.0);
+  // Equal volumes: the earlier block wins (as under block order).
+  const std::vector<RaySegment> tie = { Segment(0, 2, 1.0, 3, 0), Segment(1, 4, 1.0, 5, 1) };
+  EXPECT_DOUBLE_EQ(Resolve(OverlapRule::FinestCell, tie, values), 24.0);
+}
+
+// A reversed chord (a sliver's exit before its entry) carries its sign through clipping:
+// the same segment given end to end integrates identically.
+TEST(OverlapResolution, ReversedChordsKeepTheirSign)
+{
+  const std::vector<double> values = { 1, 3, 10, 10 };
+  const std::vector<double> swapped = { 3, 1, 10, 10 };
+  const std::vector<RaySegment> forward = { Segment(0, 2, 8.0, 0, 0), Segment(1, 4, 1.0, 1, 1) };
+  const std::vector<RaySegment> backward = { Segment(2, 0, 8.0, 0, 0, -1.0),
+    Segment(1, 4, 1.0, 1, 1) };
+  for (OverlapRule rule : { OverlapRule::FinestCell, OverlapRule::BlockOrder, OverlapRule::CountAll })
+    EXPECT_DOUBLE_EQ(Resolve(rule, forward, values), Resolve(rule, backward, swapped));
+}
+
+// Segments that only touch (a shared face) are not an overlap; a block's own consecutive
+// segments all count; a stretch shorter than the tolerance is not reported.
+TEST(OverlapResolution, TouchingBlocksAndOwnSegments)
+{
+  const std::vector<double> values = { 1, 2, 2, 3, 3, 4 };
+  const std::vector<RaySegment> touching = { Segment(0, 1, 1.0, 0, 0), Segment(1, 2, 1.0, 0, 1),
+    Segment(2, 3, 1.0, 1, 2) };
+  OverlapSummary summary;
+  EXPECT_DOUBLE_EQ(Resolve(OverlapRule::FinestCell, touching, values, &summary), 1.5 + 2.5 + 3.5);
+  EXPECT_EQ(summary.Stretches, 0);
+  EXPECT_EQ(summary.Length, 0.0);
+  // Rounding-sized overlap of 1e-15 at the interface: resolved, not reported.
+  const std::vector<RaySegment> rounding = { Segment(0, 1, 1.0, 0, 0), Segment(1, 2 + 1e-15, 1.0, 0, 1),
+    Segment(2, 3, 1.0, 1, 2) };
+  OverlapSummary tiny;
+  EXPECT_NEAR(Resolve(OverlapRule::FinestCell, rounding, values, &tiny, 1e-9), 7.5, 1e-13);
+  EXPECT_EQ(tiny.Stretches, 0);
+}
+
+// Three blocks nested along the ray: finest wins in the middle, and two separate
+// overlap stretches are counted.
+TEST(OverlapResolution, NestedBlocksGiveTwoStretches)
+{
+  // Coarse block 0 on [0, 10] (f = 1), fine block 1 on [2, 4] (f = 5), fine block 2 on
+  // [6, 7] (f = 7).
+  const std::vector<double> values = { 1, 1, 5, 5, 7, 7 };
+  const std::vector<RaySegment> segments = { Segment(0, 10, 100.0, 0, 0), Segment(2, 4, 1.0, 1, 1),
+    Segment(6, 7, 0.5, 2, 2) };
+  OverlapSummary summary;
+  EXPECT_DOUBLE_EQ(Resolve(OverlapRule::FinestCell, segments, values, &summary),
+    (10.0 - 3.0) * 1.0 + 2.0 * 5.0 + 1.0 * 7.0);
+  EXPECT_EQ(summary.Stretches, 2);
+  EXPECT_DOUBLE_EQ(summary.Length, 3.0);
+  EXPECT_DOUBLE_EQ(Resolve(OverlapRule::BlockOrder, segments, values), 10.0);
+}
+
+TEST(OverlapResolution, BinsFindCellsSharingSpaceWithAnotherBlock)
+{
+  const double region[6] = { 0, 1, 0, 1, 0, 1 };
+  OverlapBins bins;
+  bins.Setup(region, 1000);
+  const double a[6] = { 0.0, 0.3, 0.0, 0.3, 0.0, 0.3 };   // block 0
+  const double b[6] = { 0.25, 0.5, 0.25, 0.5, 0.25, 0.5 }; // block 1, overlaps a
+  const double c[6] = { 0.8, 0.9, 0.8, 0.9, 0.8, 0.9 };   // block 0, alone
+  const double outside[6] = { 2, 3, 2, 3, 2, 3 };
+  bins.Mark(a, 0);
+  bins.Mark(b, 1);
+  bins.Mark(c, 0);
+  bins.Mark(outside, 1);
+  EXPECT_TRUE(bins.Shared(a, 0));
+  EXPECT_TRUE(bins.Shared(b, 1));
+  EXPECT_FALSE(bins.Shared(c, 0));
+  EXPECT_FALSE(bins.Shared(outside, 1));
+  double common[6];
+  EXPECT_TRUE(flowimaging::BoxesOverlap(a, b, 1e-12, common));
+  EXPECT_DOUBLE_EQ(common[0], 0.25);
+  EXPECT_DOUBLE_EQ(common[1], 0.3);
+  const double touching[6] = { 0.3, 0.6, 0.0, 0.3, 0.0, 0.3 };
+  EXPECT_FALSE(flowimaging::BoxesOverlap(a, touching, 1e-12, common));
+}
+
+namespace
+{
+// A lattice of n^3 points over the cube of half-size h about `centre`, rotated by `angle`
+// about the axis (1, 1, 0)/sqrt(2) (world coordinates).
+std::vector<double> RotatedCube(int n, const double centre[3], double h, double angle)
+{
+  const double a[3] = { 1 / std::sqrt(2.0), 1 / std::sqrt(2.0), 0 };
+  const double c = std::cos(angle), s = std::sin(angle);
+  std::vector<double> x;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+      {
+        const double p[3] = { h * (2.0 * i / (n - 1) - 1), h * (2.0 * j / (n - 1) - 1),
+          h * (2.0 * k / (n - 1) - 1) };
+        // Rodrigues: p c + (a x p) s + a (a.p)(1 - c)
+        const double ap = a[0] * p[0] + a[1] * p[1] + a[2] * p[2];
+        const double cr[3] = { a[1] * p[2] - a[2] * p[1], a[2] * p[0] - a[0] * p[2],
+          a[0] * p[1] - a[1] * p[0] };
+        for (int d = 0; d < 3; ++d)
+          x.push_back(centre[d] + p[d] * c + cr[d] * s + a[d] * ap * (1 - c));
+      }
+  return x;
+}
+
+// Values per point (view coordinates v): quantity 0 the linear field
+// f = 1 + 0.3 s - 0.2 t + 0.5 z, quantity 1 the constant 1 (path length).
+std::vector<double> LinearField(const std::vector<double>& view)
+{
+  std::vector<double> f;
+  for (std::size_t p = 0; p < view.size() / 3; ++p)
+  {
+    f.push_back(1 + 0.3 * view[3 * p] - 0.2 * view[3 * p + 1] + 0.5 * view[3 * p + 2]);
+    f.push_back(1.0);
+  }
+  return f;
+}
+
+struct OversetScene
+{
+  ImagePlane Plane;
+  std::vector<double> CoarseView, FineView, CoarseValues, FineValues;
+  int CoarseDims[3] = { 9, 9, 9 };
+  int FineDims[3] = { 13, 13, 13 };
+  double CentreZ = 0.0; // view depth of the coarse cube's centre
+
+  OversetScene()
+  {
+    // Default view along -z: the axis-aligned coarse cube [-1, 1]^3 spans 2 along every ray.
+    const double d[3] = { 0, 0, -1 }, up[3] = { 0, 1, 0 }, c[3] = { 0.05, -0.02, 0.3 };
+    this->Plane.SetView(d, up, c, nullptr);
+    this->Plane.SetImage(2.5, 2.5, 40, 40, nullptr);
+    const double zero[3] = { 0, 0, 0 };
+    const std::vector<double> coarse = RotatedCube(9, zero, 1.0, 0.0);
+    // The fine cube: rotated by 0.5 rad, so that none of its faces matches a coarse face.
+    const double centre[3] = { 0.1, -0.15, 0.05 };
+    const std::vector<double> fine = RotatedCube(13, centre, 0.45, 0.5);
+    this->CoarseView = ToView(this->Plane, coarse);
+    this->FineView = ToView(this->Plane, fine);
+    this->CoarseValues = LinearField(this->CoarseView);
+    this->FineValues = LinearField(this->FineView);
+    double cz[3];
+    this->Plane.ToView(zero, cz);
+    this->CentreZ = cz[2];
+  }
+
+  std::vector<Mesh> Meshes(std::int64_t fineBlock, std::int64_t coarseBlock) const
+  {
+    Mesh fine = Structured(this->FineDims, this->FineView, this->FineValues, 2);
+    Mesh coarse = Structured(this->CoarseDims, this->CoarseView, this->CoarseValues, 2);
+    fine.Block = fineBlock;
+    coarse.Block = coarseBlock;
+    return { fine, coarse };
+  }
+};
+
+struct Result
+{
+  std::vector<double> Image, Overlap;
+  OverlapSummary Summary;
+  std::int64_t Candidates = 0;
+};
+
+Result IntegrateScene(const ImagePlane& plane, const std::vector<Mesh>& meshes, OverlapRule rule,
+  int regions = 1, bool summarise = true)
+{
+  RayIntegrator integrator(plane, meshes, 2);
+  integrator.SetOverlapRule(rule);
+  integrator.ComputeFootprints(0, integrator.GetNumberOfCells());
+  integrator.FindOverlapCandidates(summarise);
+  Result out;
+  out.Candidates = integrator.GetCounts().OverlapCandidates;
+  integrator.Partition(regions);
+  const std::size_t pixels = std::size_t(plane.GetNx()) * plane.GetNy();
+  out.Image.assign(2 * pixels, 0.0);
+  out.Overlap.assign(pixels, 0.0);
+  for (int r = 0; r < integrator.GetPartition().GetNumberOfRegions(); ++r)
+  {
+    const OverlapSummary s = integrator.IntegrateRegion(r, out.Image.data(), out.Overlap.data());
+    out.Summary.Length += s.Length;
+    out.Summary.Stretches += s.Stretches;
+  }
+  return out;
+}
+}
+
+// A fine rotated cube inside a coarse cube, a linear field (represented exactly by both
+// grids): 'Finest Cell' and 'Block Order' give the closed form 2 (1 + 0.3 s - 0.2 t +
+// 0.5 zc) to rounding, so every partly covered chord was clipped exactly; 'Count All'
+// adds the fine cube's own integral; the overlap length of a ray is the path length
+// through the fine cube.
+TEST(OverlapResolution, FineCubeInCoarseCubeLinearFieldIsExact)
+{
+  const OversetScene scene;
+  const ImagePlane& plane = scene.Plane;
+  const Result finest = IntegrateScene(plane, scene.Meshes(0, 1), OverlapRule::FinestCell);
+  const Result order = IntegrateScene(plane, scene.Meshes(0, 1), OverlapRule::BlockOrder);
+  const Result coarseFirst = IntegrateScene(plane, scene.Meshes(1, 0), OverlapRule::BlockOrder);
+  const Result all = IntegrateScene(plane, scene.Meshes(0, 1), OverlapRule::CountAll);
+  const std::vector<Mesh> fineMesh = { scene.Meshes(0, 1)[0] };
+  const std::vector<double> fineOnly = flowimaging_test::Integrate(plane, fineMesh, 2);
+  EXPECT_GT(finest.Candidates, 12 * 12 * 12); // every fine cell and coarse ones around
+  EXPECT_GT(finest.Summary.Stretches, 100);
+  double worst = 0.0, worstAll = 0.0, worstLength = 0.0, maxExtra = 0.0;
+  int inside = 0;
+  for (int j = 0; j < plane.GetNy(); ++j)
+    for (int i = 0; i < plane.GetNx(); ++i)
+    {
+      const double s = plane.PixelS(i), t = plane.PixelT(j);
+      const std::size_t p = std::size_t(j) * plane.GetNx() + i;
+      const bool hit = std::fabs(s + plane.Center()[0]) < 1 && std::fabs(t + plane.Center()[1]) < 1;
+      const double exact = hit ? 2.0 * (1 + 0.3 * s - 0.2 * t + 0.5 * scene.CentreZ) : 0.0;
+      worst = std::fmax(worst, std::fabs(finest.Image[2 * p] - exact));
+      worst = std::fmax(worst, std::fabs(order.Image[2 * p] - exact));
+      worst = std::fmax(worst, std::fabs(coarseFirst.Image[2 * p] - exact));
+      worstAll = std::fmax(worstAll, std::fabs(all.Image[2 * p] - exact - fineOnly[2 * p]));
+      worstLength = std::fmax(worstLength, std::fabs(finest.Overlap[p] - fineOnly[2 * p + 1]));
+      maxExtra = std::fmax(maxExtra, fineOnly[2 * p]);
+      inside += fineOnly[2 * p + 1] > 0;
+    }
+  EXPECT_GT(inside, 100);
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_LT(worstAll, 1e-12);
+  EXPECT_LT(worstLength, 1e-12);
+  EXPECT_GT(maxExtra, 0.5); // so 'Count All' is visibly wrong
+}
+
+// With a curved field each grid's interpolant differs: 'Finest Cell' takes the fine one
+// inside the fine cube, 'Block Order' with the coarse cube first takes the coarse one:
+// so the two images differ where rays cross the fine cube, and only there.
+TEST(OverlapResolution, RulesDifferOnlyWhereGridsOverlap)
+{
+  OversetScene scene;
+  auto curved = [](std::vector<double>& values, const std::vector<double>& view) {
+    for (std::size_t p = 0; p < view.size() / 3; ++p)
+    {
+      const double r2 = view[3 * p] * view[3 * p] + view[3 * p + 1] * view[3 * p + 1] +
+        (view[3 * p + 2] - 0.0) * (view[3 * p + 2] - 0.0);
+      values[2 * p] = std::exp(-r2);
+    }
+  };
+  curved(scene.CoarseValues, scene.CoarseView);
+  curved(scene.FineValues, scene.FineView);
+  const Result finest = IntegrateScene(scene.Plane, scene.Meshes(0, 1), OverlapRule::FinestCell);
+  const Result coarse = IntegrateScene(scene.Plane, scene.Meshes(1, 0), OverlapRule::BlockOrder);
+  double differsOutside = 0.0, differsInside = 0.0;
+  for (std::size_t p = 0; p < finest.Overlap.size(); ++p)
+  {
+    const double d = std::fabs(finest.Image[2 * p] - coarse.Image[2 * p]);
+    (finest.Overlap[p] > 0 ? differsInside : differsOutside) =
+      std::fmax(finest.Overlap[p] > 0 ? differsInside : differsOutside, d);
+  }
+  EXPECT_LT(differsOutside, 1e-13);
+  EXPECT_GT(differsInside, 1e-4);
+}
+
+// The image does not depend on the number of regions (bitwise), with candidates in play.
+TEST(OverlapResolution, ImageIndependentOfRegions)
+{
+  const OversetScene scene;
+  const Result one = IntegrateScene(scene.Plane, scene.Meshes(0, 1), OverlapRule::FinestCell, 1);
+  for (int regions : { 3, 7, 16 })
+  {
+    const Result many = IntegrateScene(scene.Plane, scene.Meshes(0, 1), OverlapRule::FinestCell, regions);
+    EXPECT_EQ(one.Image, many.Image) << regions << " regions";
+    EXPECT_EQ(one.Overlap, many.Overlap) << regions << " regions";
+    EXPECT_EQ(one.Summary.Stretches, many.Summary.Stretches);
+  }
+}
+
+// Blocks that only share a face (or lie apart) pay nothing: no candidates when their
+// boxes touch without overlapping in volume.
+TEST(OverlapResolution, AxisAlignedBlocksSharingAFaceHaveNoCandidates)
+{
+  ImagePlane plane;
+  const double d[3] = { 0.2, -0.3, -1 }, up[3] = { 0, 1, 0 }, c[3] = { 0, 0, 0 };
+  plane.SetView(d, up, c, nullptr);
+  plane.SetImage(4, 4, 16, 16, nullptr);
+  const double left[3] = { -0.5, 0, 0 }, right[3] = { 0.5, 0, 0 };
+  const std::vector<double> a = ToView(plane, RotatedCube(5, left, 0.5, 0.0));
+  const std::vector<double> b = ToView(plane, RotatedCube(5, right, 0.5, 0.0));
+  const std::vector<double> fa = LinearField(a), fb = LinearField(b);
+  const int n[3] = { 5, 5, 5 };
+  Mesh ma = Structured(n, a, fa, 2), mb = Structured(n, b, fb, 2);
+  ma.Block = 0;
+  mb.Block = 1;
+  // View coordinates are rotated: the boxes of the two cubes overlap in view space, so
+  // the cells near the shared face are candidates; resolution must find only touching
+  // segments there and count nothing.
+  const Result r = IntegrateScene(plane, { ma, mb }, OverlapRule::FinestCell);
+  EXPECT_EQ(r.Summary.Stretches, 0);
+  EXPECT_EQ(r.Summary.Length, 0.0);
+  const Result plain = IntegrateScene(plane, { ma, mb }, OverlapRule::CountAll, 1, false);
+  EXPECT_EQ(plain.Candidates, 0);
+  double diff = 0.0;
+  for (std::size_t p = 0; p < r.Image.size(); ++p)
+    diff = std::fmax(diff, std::fabs(r.Image[p] - plain.Image[p]));
+  EXPECT_LT(diff, 1e-13);
+  // In a view aligned with the cubes, their boxes only touch: no candidates at all.
+  ImagePlane aligned;
+  const double dz[3] = { 0, 0, -1 };
+  aligned.SetView(dz, up, c, nullptr);
+  aligned.SetImage(4, 4, 16, 16, nullptr);
+  const std::vector<double> a2 = ToView(aligned, RotatedCube(5, left, 0.5, 0.0));
+  const std::vector<double> b2 = ToView(aligned, RotatedCube(5, right, 0.5, 0.0));
+  const std::vector<double> fa2 = LinearField(a2), fb2 = LinearField(b2);
+  Mesh ma2 = Structured(n, a2, fa2, 2), mb2 = Structured(n, b2, fb2, 2);
+  ma2.Block = 0;
+  mb2.Block = 1;
+  EXPECT_EQ(IntegrateScene(aligned, { ma2, mb2 }, OverlapRule::FinestCell).Candidates, 0);
+}
