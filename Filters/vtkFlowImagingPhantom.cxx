@@ -1,12 +1,15 @@
 #include "vtkFlowImagingPhantom.h"
 
 #include "vtkCellArray.h"
+#include "vtkCellData.h"
 #include "vtkCompositeDataSet.h"
+#include "vtkDataSetAttributes.h"
 #include "vtkDoubleArray.h"
 #include "vtkIdTypeArray.h"
 #include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
+#include "vtkIntArray.h"
 #include "vtkMultiBlockDataSet.h"
 #include "vtkNew.h"
 #include "vtkObjectFactory.h"
@@ -16,20 +19,37 @@
 #include "vtkSmartPointer.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkStructuredGrid.h"
+#include "vtkUnsignedCharArray.h"
 #include "vtkUnstructuredGrid.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <string>
 #include <utility>
+#include <vector>
 
 vtkStandardNewMacro(vtkFlowImagingPhantom);
 
 namespace
 {
 constexpr double kPi = 3.14159265358979323846;
+
+// Yin-Yang Shell: the margin delta (rad) added to the nominal Yin patch
+// |phi| <= 3 pi/4, |theta| <= pi/4 on every side. The nominal patches only
+// touch along their edges; with the margin every direction lies at least
+// delta inside one patch, so the two overlap everywhere, corners included.
+constexpr double kYinYangMargin = 0.1;
+constexpr double kYinPhiMax = 0.75 * kPi + kYinYangMargin;   // longitude half-range (rad)
+constexpr double kYinThetaMax = 0.25 * kPi + kYinYangMargin; // latitude half-range (rad)
+
+// Blanked overset boxes: the hole is FineBoxBounds shrunk by this many coarse
+// lattice spacings on each side. The coarse points between the hole and the
+// fine box faces stay valid, so the valid coarse cells reach into the fine
+// box by a fringe 0.5 to 1.5 spacings wide, and the blocks overlap there.
+constexpr double kHoleInsetSpacings = 1.5;
 
 // Billig's bow shock of the Hypersonic Sphere and its Rankine-Hugoniot jump
 // (see the class description), with the constants computed once.
@@ -107,7 +127,9 @@ struct DensityModel
   double Center[3];
   double Width;
   double Widths[3];
-  BowShock Shock; // HYPERSONIC_SPHERE only
+  double ShellInner2; // SPHERICAL_SHELL only: r_i^2
+  double ShellOuter2; // r_o^2
+  BowShock Shock;     // HYPERSONIC_SPHERE only
 
   double operator()(const double x[3]) const
   {
@@ -129,6 +151,20 @@ struct DensityModel
         excess =
           std::sqrt(dx * dx + dy * dy + dz * dz) < this->Width ? this->Amplitude : 0.0;
         break;
+      case vtkFlowImagingPhantom::SPHERICAL_SHELL:
+      {
+        // A w^2, w = 4 (r_o^2 - r^2)(r^2 - r_i^2) / (r_o^2 - r_i^2)^2 for
+        // r_i <= r <= r_o, else 0 (compared as squares: no sqrt).
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        if (r2 >= this->ShellInner2 && r2 <= this->ShellOuter2)
+        {
+          const double span = this->ShellOuter2 - this->ShellInner2;
+          const double w =
+            4.0 * (this->ShellOuter2 - r2) * (r2 - this->ShellInner2) / (span * span);
+          excess = this->Amplitude * w * w;
+        }
+        break;
+      }
       case vtkFlowImagingPhantom::HYPERSONIC_SPHERE:
       {
         // rho_inf * r: r = 1 upstream of the shock and in the body, the
@@ -148,14 +184,16 @@ struct DensityModel
 };
 
 DensityModel MakeDensityModel(int type, double amplitude, double background,
-  const double center[3], double width, const double widths[3], double mach, double gamma,
-  const double flow[3])
+  const double center[3], double width, const double widths[3], const double shellRadii[2],
+  double mach, double gamma, const double flow[3])
 {
   DensityModel model;
   model.Type = type;
   model.Amplitude = amplitude;
   model.Background = background;
   model.Width = width;
+  model.ShellInner2 = shellRadii[0] * shellRadii[0];
+  model.ShellOuter2 = shellRadii[1] * shellRadii[1];
   for (int a = 0; a < 3; ++a)
   {
     model.Center[a] = center[a];
@@ -225,6 +263,49 @@ LatticeMap MakeLatticeMap(const double bounds[6], const int dims[3], double warp
   return map;
 }
 
+// A patch of the Yin-Yang Shell grid (see the class description): lattice
+// point (i, j, k) at longitude phi_i, latitude theta_j and radius r_k, each
+// uniform with exact end points; Yang is Yin mapped by (x, y, z) -> (-x, z, y)
+// relative to the centre.
+struct ShellPatchMap
+{
+  double Center[3];
+  double Radii[2]; // r_i, r_o
+  int Dims[3];
+  bool Yang;
+
+  // Index n of `dims` uniform points over [lo, hi]; the last one exactly hi.
+  static double Uniform(double lo, double hi, int n, int dims)
+  {
+    const double t = static_cast<double>(n) / static_cast<double>(dims - 1);
+    return n >= dims - 1 ? hi : lo + t * (hi - lo);
+  }
+
+  void Point(int i, int j, int k, double x[3]) const
+  {
+    const double phi = Uniform(-kYinPhiMax, kYinPhiMax, i, this->Dims[0]);
+    const double theta = Uniform(-kYinThetaMax, kYinThetaMax, j, this->Dims[1]);
+    const double r = Uniform(this->Radii[0], this->Radii[1], k, this->Dims[2]);
+    // x - c = (r cos(theta) cos(phi), r cos(theta) sin(phi), r sin(theta)):
+    // (phi, theta, r) along (i, j, k) is right-handed, so cells are positive.
+    const double rc = r * std::cos(theta);
+    const double d[3] = { rc * std::cos(phi), rc * std::sin(phi), r * std::sin(theta) };
+    if (this->Yang)
+    {
+      // (x, y, z) -> (-x, z, y): a rotation (determinant +1), its own inverse.
+      x[0] = this->Center[0] - d[0];
+      x[1] = this->Center[1] + d[2];
+      x[2] = this->Center[2] + d[1];
+    }
+    else
+    {
+      x[0] = this->Center[0] + d[0];
+      x[1] = this->Center[1] + d[1];
+      x[2] = this->Center[2] + d[2];
+    }
+  }
+};
+
 // Point ranges [lo[a], hi[a]] (inclusive) of a sub-lattice.
 struct PointRange
 {
@@ -237,9 +318,22 @@ struct PointRange
   }
 };
 
-// Fills xyz (3 * NumberOfPoints doubles, i fastest) with the warped lattice
-// points of range r.
-void FillLatticePoints(const LatticeMap& map, const PointRange& r, double* xyz)
+// The whole lattice of dims points.
+PointRange FullRange(const int dims[3])
+{
+  PointRange r;
+  for (int a = 0; a < 3; ++a)
+  {
+    r.Lo[a] = 0;
+    r.Hi[a] = dims[a] - 1;
+  }
+  return r;
+}
+
+// Fills xyz (3 * NumberOfPoints doubles, i fastest) with the points of range
+// r of a map (LatticeMap or ShellPatchMap: anything with Point(i, j, k, x)).
+template <typename Map>
+void FillLatticePoints(const Map& map, const PointRange& r, double* xyz)
 {
   const vtkIdType ni = r.Size(0);
   const vtkIdType nij = ni * r.Size(1);
@@ -273,7 +367,8 @@ vtkSmartPointer<vtkDoubleArray> MakeDensity(
   return density;
 }
 
-vtkSmartPointer<vtkPoints> MakeLatticePoints(const LatticeMap& map, const PointRange& r)
+template <typename Map>
+vtkSmartPointer<vtkPoints> MakeLatticePoints(const Map& map, const PointRange& r)
 {
   auto points = vtkSmartPointer<vtkPoints>::New();
   points->SetDataTypeToDouble();
@@ -281,6 +376,78 @@ vtkSmartPointer<vtkPoints> MakeLatticePoints(const LatticeMap& map, const PointR
   auto* coords = vtkDoubleArray::SafeDownCast(points->GetData());
   FillLatticePoints(map, r, coords->GetPointer(0));
   return points;
+}
+
+// A vtkStructuredGrid over the points of range r of a map, with "Density".
+template <typename Map>
+vtkSmartPointer<vtkStructuredGrid> MakeStructuredBlock(
+  const Map& map, const PointRange& r, const DensityModel& model)
+{
+  auto grid = vtkSmartPointer<vtkStructuredGrid>::New();
+  grid->SetDimensions(r.Size(0), r.Size(1), r.Size(2));
+  vtkSmartPointer<vtkPoints> points = MakeLatticePoints(map, r);
+  grid->SetPoints(points);
+  const double* xyz = vtkDoubleArray::SafeDownCast(points->GetData())->GetPointer(0);
+  grid->GetPointData()->SetScalars(MakeDensity(model, r.NumberOfPoints(), xyz));
+  return grid;
+}
+
+// PLOT3D-style blanking of the blanked overset kind (see the class
+// description): point array "IBlank", 0 at the points strictly inside the
+// open box hole = (lo, hi) per axis and 1 elsewhere, and the cell ghost array
+// with HIDDENCELL for every cell that has a hole vertex (VTK's PLOT3D reader
+// rule). hole == nullptr: nothing blanked (IBlank 1, ghosts 0), as on the
+// fine box.
+void AddBlanking(vtkStructuredGrid* grid, const double* hole)
+{
+  int dims[3];
+  grid->GetDimensions(dims);
+  const vtkIdType n = grid->GetNumberOfPoints();
+  const double* xyz =
+    vtkDoubleArray::SafeDownCast(grid->GetPoints()->GetData())->GetPointer(0);
+  vtkNew<vtkIntArray> iblank;
+  iblank->SetName("IBlank");
+  iblank->SetNumberOfComponents(1);
+  iblank->SetNumberOfTuples(n);
+  int* ib = iblank->GetPointer(0);
+  vtkSMPTools::For(0, n, [&](vtkIdType begin, vtkIdType end) {
+    for (vtkIdType id = begin; id < end; ++id)
+    {
+      const double* x = xyz + 3 * id;
+      const bool inHole = hole && hole[0] < x[0] && x[0] < hole[1] && hole[2] < x[1] &&
+        x[1] < hole[3] && hole[4] < x[2] && x[2] < hole[5];
+      ib[id] = inHole ? 0 : 1;
+    }
+  });
+
+  const vtkIdType ni = dims[0];
+  const vtkIdType nj = dims[1];
+  const vtkIdType ci = ni - 1;
+  const vtkIdType cj = nj - 1;
+  const vtkIdType numCells = ci * cj * (dims[2] - 1);
+  vtkNew<vtkUnsignedCharArray> ghosts;
+  ghosts->SetName(vtkDataSetAttributes::GhostArrayName());
+  ghosts->SetNumberOfComponents(1);
+  ghosts->SetNumberOfTuples(numCells);
+  unsigned char* ghost = ghosts->GetPointer(0);
+  vtkSMPTools::For(0, numCells, [&](vtkIdType begin, vtkIdType end) {
+    for (vtkIdType c = begin; c < end; ++c)
+    {
+      const vtkIdType i = c % ci;
+      const vtkIdType j = (c / ci) % cj;
+      const vtkIdType k = c / (ci * cj);
+      bool hidden = false;
+      for (int corner = 0; corner < 8 && !hidden; ++corner)
+      {
+        const vtkIdType p = (i + (corner & 1)) +
+          ni * ((j + ((corner >> 1) & 1)) + nj * (k + ((corner >> 2) & 1)));
+        hidden = ib[p] == 0;
+      }
+      ghost[c] = hidden ? static_cast<unsigned char>(vtkDataSetAttributes::HIDDENCELL) : 0;
+    }
+  });
+  grid->GetPointData()->AddArray(iblank);
+  grid->GetCellData()->AddArray(ghosts);
 }
 
 // Share of piece p of P in [0, n): [p*n/P, (p+1)*n/P).
@@ -329,8 +496,8 @@ vtkFlowImagingPhantom::~vtkFlowImagingPhantom() = default;
 double vtkFlowImagingPhantom::EvaluateDensity(const double x[3]) const
 {
   return MakeDensityModel(this->ObjectType, this->Amplitude, this->BackgroundDensity,
-    this->Center, this->Width, this->Widths, this->MachNumber, this->SpecificHeatRatio,
-    this->FlowDirection)(x);
+    this->Center, this->Width, this->Widths, this->ShellRadii, this->MachNumber,
+    this->SpecificHeatRatio, this->FlowDirection)(x);
 }
 
 //------------------------------------------------------------------------------
@@ -353,6 +520,10 @@ bool vtkFlowImagingPhantom::CheckParameters()
       return false;
     }
     numPoints *= this->Dimensions[a];
+    if (this->GridType == YIN_YANG_SHELL)
+    {
+      continue; // Bounds are not used
+    }
     if (!(this->Bounds[2 * a + 1] > this->Bounds[2 * a]) ||
       !std::isfinite(this->Bounds[2 * a + 1] - this->Bounds[2 * a]))
     {
@@ -369,6 +540,47 @@ bool vtkFlowImagingPhantom::CheckParameters()
                                 << " points; at most 2^31 = 2147483648 are allowed.");
     return false;
   }
+  if (this->GridType == OVERSET_BOXES || this->GridType == OVERSET_BOXES_BLANKED)
+  {
+    const double* f = this->FineBoxBounds;
+    const double* b = this->Bounds;
+    for (int a = 0; a < 3; ++a)
+    {
+      if (!(f[2 * a + 1] > f[2 * a]) || !std::isfinite(f[2 * a + 1] - f[2 * a]))
+      {
+        vtkErrorMacro("FineBoxBounds along " << axes[a] << " are [" << f[2 * a] << ", "
+                                             << f[2 * a + 1]
+                                             << "]; the maximum must be greater than the "
+                                                "minimum.");
+        return false;
+      }
+      if (!(b[2 * a] < f[2 * a] && f[2 * a + 1] < b[2 * a + 1]))
+      {
+        vtkErrorMacro("FineBoxBounds along " << axes[a] << " are [" << f[2 * a] << ", "
+                                             << f[2 * a + 1]
+                                             << "]; the fine box must lie strictly inside "
+                                                "Bounds ["
+                                             << b[2 * a] << ", " << b[2 * a + 1] << "].");
+        return false;
+      }
+    }
+  }
+  if (this->ObjectType == SPHERICAL_SHELL || this->GridType == YIN_YANG_SHELL)
+  {
+    const double ri = this->ShellRadii[0];
+    const double ro = this->ShellRadii[1];
+    // The shell formula divides by (r_o^2 - r_i^2)^2: it must be finite and non-zero too.
+    const double span = ro * ro - ri * ri;
+    if (!(ri >= 0.0) || !(ro > ri) || !std::isfinite(ro) || !(span > 0.0) ||
+      !std::isfinite(span * span) || !(span * span > 0.0))
+    {
+      vtkErrorMacro("ShellRadii are (" << ri << ", " << ro
+                                       << "); they must be finite with 0 <= inner radius < "
+                                          "outer radius (and r_o^2 - r_i^2 a finite, non-zero "
+                                          "double).");
+      return false;
+    }
+  }
   if (this->ObjectType == ANISOTROPIC_GAUSSIAN)
   {
     for (int a = 0; a < 3; ++a)
@@ -381,7 +593,7 @@ bool vtkFlowImagingPhantom::CheckParameters()
       }
     }
   }
-  else if (!(this->Width > 0.0))
+  else if (this->ObjectType != SPHERICAL_SHELL && !(this->Width > 0.0))
   {
     vtkErrorMacro("Width is " << this->Width << "; it must be > 0 (Gaussian sigma or sphere "
                                                 "radius).");
@@ -471,7 +683,8 @@ int vtkFlowImagingPhantom::RequestData(
     numPieces = 1;
   }
 
-  if (this->GridType != IMAGE_DATA && this->WarpAmplitude > 0.3)
+  if (this->GridType != IMAGE_DATA && this->GridType != YIN_YANG_SHELL &&
+    this->WarpAmplitude > 0.3)
   {
     vtkWarningMacro("WarpAmplitude " << this->WarpAmplitude
                                      << " > 0.3: the warp folds at about 0.318, "
@@ -479,49 +692,106 @@ int vtkFlowImagingPhantom::RequestData(
   }
 
   const DensityModel model = MakeDensityModel(this->ObjectType, this->Amplitude,
-    this->BackgroundDensity, this->Center, this->Width, this->Widths, this->MachNumber,
-    this->SpecificHeatRatio, this->FlowDirection);
+    this->BackgroundDensity, this->Center, this->Width, this->Widths, this->ShellRadii,
+    this->MachNumber, this->SpecificHeatRatio, this->FlowDirection);
   const LatticeMap map = MakeLatticeMap(this->Bounds, this->Dimensions, this->WarpAmplitude);
 
   const int cells[3] = { this->Dimensions[0] - 1, this->Dimensions[1] - 1,
     this->Dimensions[2] - 1 };
 
-  if (this->GridType == CURVILINEAR_MULTIBLOCK)
+  // The kinds made of whole vtkStructuredGrid blocks: each piece makes its
+  // share of the blocks, the others are null (same structure and names on
+  // every piece).
+  if (this->GridType == CURVILINEAR_MULTIBLOCK || this->GridType == OVERSET_BOXES ||
+    this->GridType == OVERSET_BOXES_BLANKED || this->GridType == YIN_YANG_SHELL)
   {
+    std::vector<std::string> names;
+    std::function<vtkSmartPointer<vtkStructuredGrid>(int)> makeBlock;
+    const PointRange full = FullRange(this->Dimensions);
     int divs[3];
-    for (int a = 0; a < 3; ++a)
+    LatticeMap fineMap;
+    double hole[6];
+    ShellPatchMap shellMap;
+    if (this->GridType == CURVILINEAR_MULTIBLOCK)
     {
-      divs[a] = this->BlockDivisions[a] < 1 ? 1
-        : this->BlockDivisions[a] > cells[a] ? cells[a]
-                                             : this->BlockDivisions[a];
+      for (int a = 0; a < 3; ++a)
+      {
+        divs[a] = this->BlockDivisions[a] < 1 ? 1
+          : this->BlockDivisions[a] > cells[a] ? cells[a]
+                                               : this->BlockDivisions[a];
+      }
+      const int numBlocks = divs[0] * divs[1] * divs[2];
+      for (int b = 0; b < numBlocks; ++b)
+      {
+        names.push_back("Block " + std::to_string(b));
+      }
+      makeBlock = [&](int b) {
+        const int bidx[3] = { b % divs[0], (b / divs[0]) % divs[1], b / (divs[0] * divs[1]) };
+        PointRange r;
+        for (int a = 0; a < 3; ++a)
+        {
+          // Block bidx covers cells [bidx*n/D, (bidx+1)*n/D): points one more.
+          r.Lo[a] = static_cast<int>(static_cast<std::int64_t>(cells[a]) * bidx[a] / divs[a]);
+          r.Hi[a] =
+            static_cast<int>(static_cast<std::int64_t>(cells[a]) * (bidx[a] + 1) / divs[a]);
+        }
+        return MakeStructuredBlock(map, r, model);
+      };
     }
-    const int numBlocks = divs[0] * divs[1] * divs[2];
+    else if (this->GridType == YIN_YANG_SHELL)
+    {
+      names = { "Yin", "Yang" };
+      for (int a = 0; a < 3; ++a)
+      {
+        shellMap.Center[a] = this->Center[a];
+        shellMap.Dims[a] = this->Dimensions[a];
+      }
+      shellMap.Radii[0] = this->ShellRadii[0];
+      shellMap.Radii[1] = this->ShellRadii[1];
+      makeBlock = [&](int b) {
+        ShellPatchMap patch = shellMap;
+        patch.Yang = b == 1;
+        return MakeStructuredBlock(patch, full, model);
+      };
+    }
+    else
+    {
+      // Overset boxes: block 0 the fine box (its own warped lattice), block 1
+      // the coarse box (the lattice over Bounds).
+      names = { "Fine Box", "Coarse Box" };
+      fineMap = MakeLatticeMap(this->FineBoxBounds, this->Dimensions, this->WarpAmplitude);
+      for (int a = 0; a < 3; ++a)
+      {
+        // FineBoxBounds shrunk by 1.5 coarse spacings h = (max - min) / (n - 1).
+        const double h = map.Len[a] / cells[a];
+        hole[2 * a] = this->FineBoxBounds[2 * a] + kHoleInsetSpacings * h;
+        hole[2 * a + 1] = this->FineBoxBounds[2 * a + 1] - kHoleInsetSpacings * h;
+      }
+      const bool blanked = this->GridType == OVERSET_BOXES_BLANKED;
+      makeBlock = [&, blanked](int b) {
+        vtkSmartPointer<vtkStructuredGrid> grid =
+          MakeStructuredBlock(b == 0 ? fineMap : map, full, model);
+        if (blanked)
+        {
+          AddBlanking(grid, b == 0 ? nullptr : hole);
+        }
+        return grid;
+      };
+    }
+
+    const int numBlocks = static_cast<int>(names.size());
     output->SetNumberOfBlocks(static_cast<unsigned int>(numBlocks));
     vtkIdType firstBlock, endBlock;
     PieceShare(numBlocks, piece, numPieces, firstBlock, endBlock);
     for (int b = 0; b < numBlocks; ++b)
     {
       output->GetMetaData(static_cast<unsigned int>(b))
-        ->Set(vtkCompositeDataSet::NAME(), ("Block " + std::to_string(b)).c_str());
+        ->Set(vtkCompositeDataSet::NAME(), names[b].c_str());
       if (b < firstBlock || b >= endBlock)
       {
         continue; // another piece's block
       }
-      const int bidx[3] = { b % divs[0], (b / divs[0]) % divs[1], b / (divs[0] * divs[1]) };
-      PointRange r;
-      for (int a = 0; a < 3; ++a)
-      {
-        // Block bidx covers cells [bidx*n/D, (bidx+1)*n/D): points one more.
-        r.Lo[a] = static_cast<int>(static_cast<std::int64_t>(cells[a]) * bidx[a] / divs[a]);
-        r.Hi[a] = static_cast<int>(static_cast<std::int64_t>(cells[a]) * (bidx[a] + 1) / divs[a]);
-      }
-      vtkNew<vtkStructuredGrid> grid;
-      grid->SetDimensions(r.Size(0), r.Size(1), r.Size(2));
-      vtkSmartPointer<vtkPoints> points = MakeLatticePoints(map, r);
-      grid->SetPoints(points);
-      const double* xyz = vtkDoubleArray::SafeDownCast(points->GetData())->GetPointer(0);
-      grid->GetPointData()->SetScalars(MakeDensity(model, r.NumberOfPoints(), xyz));
-      output->SetBlock(static_cast<unsigned int>(b), grid);
+      output->SetBlock(static_cast<unsigned int>(b), makeBlock(b));
       this->UpdateProgress(static_cast<double>(b + 1 - firstBlock) / (endBlock - firstBlock));
     }
     return 1;
@@ -648,17 +918,24 @@ void vtkFlowImagingPhantom::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
   static const char* objectNames[] = { "Gaussian", "Anisotropic Gaussian", "Uniform Sphere",
-    "Hypersonic Sphere" };
+    "Hypersonic Sphere", "Spherical Shell" };
   static const char* gridNames[] = { "Image Data", "Curvilinear Multiblock",
-    "Unstructured Tetrahedra" };
+    "Unstructured Tetrahedra", "Overset Boxes", "Overset Boxes (Blanked)", "Yin-Yang Shell" };
   os << indent << "ObjectType: " << this->ObjectType << " ("
-     << objectNames[this->ObjectType < 0 || this->ObjectType > 3 ? 0 : this->ObjectType]
+     << objectNames[this->ObjectType < GAUSSIAN || this->ObjectType > SPHERICAL_SHELL
+           ? 0
+           : this->ObjectType]
      << ")\n";
   os << indent << "GridType: " << this->GridType << " ("
-     << gridNames[this->GridType < 0 || this->GridType > 2 ? 0 : this->GridType] << ")\n";
+     << gridNames[this->GridType < IMAGE_DATA || this->GridType > YIN_YANG_SHELL ? 0
+                                                                                   : this->GridType]
+     << ")\n";
   os << indent << "Bounds: (" << this->Bounds[0] << ", " << this->Bounds[1] << ", "
      << this->Bounds[2] << ", " << this->Bounds[3] << ", " << this->Bounds[4] << ", "
      << this->Bounds[5] << ")\n";
+  os << indent << "FineBoxBounds: (" << this->FineBoxBounds[0] << ", " << this->FineBoxBounds[1]
+     << ", " << this->FineBoxBounds[2] << ", " << this->FineBoxBounds[3] << ", "
+     << this->FineBoxBounds[4] << ", " << this->FineBoxBounds[5] << ")\n";
   os << indent << "Dimensions: (" << this->Dimensions[0] << ", " << this->Dimensions[1] << ", "
      << this->Dimensions[2] << ")\n";
   os << indent << "BlockDivisions: (" << this->BlockDivisions[0] << ", "
@@ -671,6 +948,8 @@ void vtkFlowImagingPhantom::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "Width: " << this->Width << "\n";
   os << indent << "Widths: (" << this->Widths[0] << ", " << this->Widths[1] << ", "
      << this->Widths[2] << ")\n";
+  os << indent << "ShellRadii: (" << this->ShellRadii[0] << ", " << this->ShellRadii[1]
+     << ")\n";
   os << indent << "MachNumber: " << this->MachNumber << "\n";
   os << indent << "SpecificHeatRatio: " << this->SpecificHeatRatio << "\n";
   os << indent << "FlowDirection: (" << this->FlowDirection[0] << ", " << this->FlowDirection[1]

@@ -70,6 +70,23 @@
  *   not used. Sampled at the points, the shock (and the body surface) is a
  *   jump smeared over one cell by the linear interpolant, as for the
  *   uniform sphere.
+ * - Spherical Shell (ObjectType 4): with r = |x - Center| and
+ *   (r_i, r_o) = ShellRadii,
+ *
+ *       excess = Amplitude * w^2,
+ *       w = 4 (r_o^2 - r^2) (r^2 - r_i^2) / (r_o^2 - r_i^2)^2   for r_i <= r <= r_o,
+ *       excess = 0                                            elsewhere.
+ *
+ *   w rises from 0 at r_i to 1 at r^2 = (r_i^2 + r_o^2)/2 (the peak excess is
+ *   Amplitude there) and falls to 0 at r_o; squared, the excess and its
+ *   gradient vanish at both radii (C1 in x, so the imaged gradients are
+ *   continuous). Along a line at distance b from Center, r^2 = b^2 + s^2
+ *   with s the distance along the line, so w^2 is a polynomial of degree 8
+ *   in s and the optical path difference, K A times its integral over the
+ *   one or two intervals of s where r_i <= r <= r_o, is in closed form.
+ *   r_i = 0 gives a ball whose excess vanishes at its centre. Width and
+ *   Widths are not used; it pairs naturally with the Yin-Yang Shell grid
+ *   (same Center and ShellRadii), whose cells end at the shell.
  *
  * The grid kinds (GridType):
  *
@@ -94,8 +111,76 @@
  *   tetrahedron is positively oriented (VTK convention:
  *   (p1-p0) . ((p2-p0) x (p3-p0)) > 0); two vertices are swapped where the
  *   index-space ordering would give a negative volume.
+ * - Overset Boxes (3): two overlapping vtkStructuredGrid blocks, as an
+ *   overset (Chimera) solver's grids: block 0, "Fine Box", the lattice of
+ *   Dimensions points over FineBoxBounds, warped by the warp below relative
+ *   to its own box (its boundary faces stay planar, its bounds are exactly
+ *   FineBoxBounds), and block 1, "Coarse Box", the lattice of Dimensions
+ *   points over Bounds, warped over Bounds (point for point the one-block
+ *   Curvilinear Multiblock grid, BlockDivisions (1, 1, 1)). FineBoxBounds
+ *   lie strictly inside Bounds, so the fine box has the smaller spacing, and
+ *   its faces do not in general coincide with coarse lattice faces: a ray
+ *   crosses them inside coarse cells. Both blocks carry the density of the
+ *   object at all their points, so either gives a valid field where they
+ *   overlap (the blocks are not blanked: an imaging filter that sums the
+ *   blocks counts the overlap twice). BlockDivisions is ignored.
+ * - Overset Boxes (Blanked) (4): the same two blocks, with the coarse box
+ *   blanked over the fine one as a PLOT3D file would be. Both blocks carry a
+ *   point array "IBlank" (vtkIntArray, named as VTK's PLOT3D reader names
+ *   it) and a cell array vtkDataSetAttributes::GhostArrayName()
+ *   ("vtkGhostType", vtkUnsignedCharArray). On the coarse box, IBlank is 0
+ *   at the hole points, the points (after the warp) strictly inside
+ *   FineBoxBounds shrunk by 1.5 coarse lattice spacings on each side,
  *
- * The warp. With normalised lattice coordinates xi, eta, zeta in [0, 1] and
+ *       hole:  f_min[a] + 1.5 h[a] < x[a] < f_max[a] - 1.5 h[a]  for a = x, y, z,
+ *       h[a] = (Bounds max - Bounds min)[a] / (Dimensions[a] - 1),
+ *
+ *   and 1 elsewhere; a coarse cell with at least one hole vertex is marked
+ *   vtkDataSetAttributes::HIDDENCELL (the PLOT3D reader's rule), the others
+ *   0. On the fine box IBlank is 1 and the ghost value 0 everywhere. The
+ *   valid coarse cells thus reach into the fine box by a fringe between
+ *   about 0.5 h and 1.5 h wide (the last non-hole lattice plane lies within
+ *   (0.5 h, 1.5 h] inside each fine face, without warp), so the two blocks
+ *   overlap there, as real overset grids do, and nowhere else. Where the
+ *   shrunk box is empty (a fine box narrower than 3 h) nothing is blanked.
+ *   The hidden cells lie inside the fine box, so that the valid cells of the
+ *   two blocks leave no gap, as long as the warp keeps a coarse cell's
+ *   vertices within 1.5 h of each other on each axis: true at the default
+ *   WarpAmplitude 0.08, and up to 0.2 with equal spacings on the three axes
+ *   (measured at 80^3 points over the default boxes), not at 0.25 and
+ *   beyond, nor with very unequal spacings (10 x 40 x 80 points at 0.2):
+ *   then some hidden cells stick out of the fine box, a gap that no real
+ *   overset assembler would leave.
+ * - Yin-Yang Shell (5): two vtkStructuredGrid blocks, "Yin" and "Yang",
+ *   covering the spherical shell r_i <= |x - Center| <= r_o (ShellRadii),
+ *   after Kageyama and Sato's (2004) Yin-Yang grid. Yin, with lattice point
+ *   (i, j, k) over Dimensions points, i along longitude phi, j along
+ *   latitude theta and k along the radius r (each uniform, end points
+ *   exact):
+ *
+ *       phi   in [-3 pi/4 - delta, 3 pi/4 + delta],
+ *       theta in [-pi/4 - delta,   pi/4 + delta],     delta = 0.1 rad,
+ *       r     in [r_i, r_o],
+ *       x - Center = (r cos(theta) cos(phi), r cos(theta) sin(phi), r sin(theta)).
+ *
+ *   Yang is Yin mapped by (x, y, z) -> (-x, z, y) relative to Center (a
+ *   rotation, determinant +1, and its own inverse). The nominal patches
+ *   (delta = 0) together cover every direction but only touch along their
+ *   edges; the fixed margin delta puts every direction at least delta (of
+ *   angle on the unit sphere) inside the edge of one of the two patches,
+ *   the least where the nominal edges of the two cross, e.g. at
+ *   (-1, 1, 0)/sqrt(2) (a bound from the distance to the edges' great
+ *   circles, sampled over the sphere), so that the flat-faced cells of the
+ *   two patches overlap everywhere, patch corners included (an overset
+ *   solver interpolates between them there). (phi, theta, r) along (i, j, k)
+ *   is right-handed, so every hexahedron has positive volume in VTK's
+ *   vertex order, in both patches. The cells are hexahedra with flat faces
+ *   between points on the spheres: their union reaches slightly inside r_i
+ *   and stops short of r_o by the sag r_o (1 - cos(dphi/2)) or so of a face
+ *   (dphi the angular step). Bounds, WarpAmplitude, BlockDivisions and
+ *   FineBoxBounds are ignored; Dimensions[0], [1], [2] are the points along
+ *   phi, theta and r of each patch.
+ * With normalised lattice coordinates xi, eta, zeta in [0, 1] and
  * edge lengths Lx, Ly, Lz of Bounds, a lattice point is displaced by
  *
  *     dx = a (Lx/2) sin(pi xi)   sin(2 pi eta) sin(pi zeta)
@@ -108,26 +193,38 @@
  * Jacobian determinant of the continuous map, relative to the unwarped
  * lattice, stays in [0.70, 1.25] at the default a = 0.08 and in [0.22, 1.63]
  * at a = 0.2; it first becomes negative at a ~ 0.318. For a > 0.3 the
- * source warns that cells may be inverted.
+ * source warns that cells may be inverted (for the kinds that warp: not Image
+ * Data, not Yin-Yang Shell).
  *
- * Points are stored as double. Blocks are named "Block 0", "Block 1", ... via
- * vtkCompositeDataSet::NAME(). All lengths (Bounds, Center, Width, Widths)
- * share one length unit, whatever unit Bounds is given in; densities share
- * one density unit (e.g. kg/m^3 for the imaging filter's physical scale).
+ * Points are stored as double. Blocks are named via vtkCompositeDataSet::NAME():
+ * "Block 0", "Block 1", ... for Image Data, Curvilinear Multiblock and
+ * Unstructured Tetrahedra; "Fine Box", "Coarse Box" for the overset boxes;
+ * "Yin", "Yang" for the Yin-Yang Shell. All lengths (Bounds, FineBoxBounds,
+ * Center, Width, Widths, ShellRadii) share one length unit, whatever unit
+ * Bounds is given in; densities share one density unit (e.g. kg/m^3 for the
+ * imaging filter's physical scale).
  *
  * Parallel. The source handles piece requests (each MPI rank of pvbatch or
  * pvserver asks for its own piece), so every cell is produced by exactly one
  * rank and the imaging result does not depend on the number of ranks. For
- * the Curvilinear Multiblock kind, rank p of P holds the blocks
- * [p*N/P, (p+1)*N/P) of the N blocks; the others are null on that rank (the
- * multiblock structure and block names are the same on all ranks). For Image
+ * the Curvilinear Multiblock, Overset Boxes, Overset Boxes (Blanked) and
+ * Yin-Yang Shell kinds, rank p of P holds the blocks [p*N/P, (p+1)*N/P) of
+ * the N blocks (N = 2 for the last three); the others are null on that rank
+ * (the multiblock structure and block names are the same on all ranks; with
+ * more ranks than blocks some ranks hold none). For Image
  * Data and Unstructured Tetrahedra, the single block is cut into P slabs of
  * cells along the axis with the most cells (ties: the later axis), rank p
  * holding slab p (an empty dataset where there are more ranks than cells);
- * the image slabs keep global extents. No ghost cells are produced.
+ * the image slabs keep global extents. No ghost cells (duplicate cells of a
+ * neighbouring piece) are produced; the ghost array of the blanked overset
+ * kind marks hidden cells only.
  *
- * Invalid parameters (any Dimensions < 2, more than 2^31 points, empty or
- * inverted Bounds, Width or a Widths component <= 0; for the Hypersonic
+ * Invalid parameters (any Dimensions < 2, more than 2^31 points (per block),
+ * empty or inverted Bounds (not checked for the Yin-Yang Shell, which
+ * ignores them), Width or a Widths component <= 0 where used; ShellRadii not
+ * finite with 0 <= r_i < r_o, for the Spherical Shell object or the Yin-Yang
+ * Shell grid; FineBoxBounds empty, inverted or not strictly inside Bounds,
+ * for the overset kinds; for the Hypersonic
  * Sphere also MachNumber <= 1, SpecificHeatRatio outside (1, 5/3],
  * FlowDirection zero, BackgroundDensity <= 0, or a Mach number so close to
  * 1 that Billig's Rc overflows) are reported with vtkErrorMacro and
@@ -153,7 +250,8 @@ public:
     GAUSSIAN = 0,
     ANISOTROPIC_GAUSSIAN = 1,
     UNIFORM_SPHERE = 2,
-    HYPERSONIC_SPHERE = 3
+    HYPERSONIC_SPHERE = 3,
+    SPHERICAL_SHELL = 4
   };
 
   /// Values of GridType.
@@ -161,41 +259,51 @@ public:
   {
     IMAGE_DATA = 0,
     CURVILINEAR_MULTIBLOCK = 1,
-    UNSTRUCTURED_TETRAHEDRA = 2
+    UNSTRUCTURED_TETRAHEDRA = 2,
+    OVERSET_BOXES = 3,
+    OVERSET_BOXES_BLANKED = 4,
+    YIN_YANG_SHELL = 5
   };
 
   ///@{
   /**
    * The test object: GAUSSIAN (0), ANISOTROPIC_GAUSSIAN (1), UNIFORM_SPHERE
-   * (2) or HYPERSONIC_SPHERE (3); see the class description for the
-   * formulas. Default GAUSSIAN. Values outside [0, 3] are clamped.
+   * (2), HYPERSONIC_SPHERE (3) or SPHERICAL_SHELL (4); see the class
+   * description for the formulas. Default GAUSSIAN. Values outside [0, 4]
+   * are clamped.
    */
-  vtkSetClampMacro(ObjectType, int, GAUSSIAN, HYPERSONIC_SPHERE);
+  vtkSetClampMacro(ObjectType, int, GAUSSIAN, SPHERICAL_SHELL);
   vtkGetMacro(ObjectType, int);
   void SetObjectTypeToGaussian() { this->SetObjectType(GAUSSIAN); }
   void SetObjectTypeToAnisotropicGaussian() { this->SetObjectType(ANISOTROPIC_GAUSSIAN); }
   void SetObjectTypeToUniformSphere() { this->SetObjectType(UNIFORM_SPHERE); }
   void SetObjectTypeToHypersonicSphere() { this->SetObjectType(HYPERSONIC_SPHERE); }
+  void SetObjectTypeToSphericalShell() { this->SetObjectType(SPHERICAL_SHELL); }
   ///@}
 
   ///@{
   /**
-   * The grid kind: IMAGE_DATA (0), CURVILINEAR_MULTIBLOCK (1) or
-   * UNSTRUCTURED_TETRAHEDRA (2); see the class description.
-   * Default CURVILINEAR_MULTIBLOCK. Values outside [0, 2] are clamped.
+   * The grid kind: IMAGE_DATA (0), CURVILINEAR_MULTIBLOCK (1),
+   * UNSTRUCTURED_TETRAHEDRA (2), OVERSET_BOXES (3), OVERSET_BOXES_BLANKED (4)
+   * or YIN_YANG_SHELL (5); see the class description.
+   * Default CURVILINEAR_MULTIBLOCK. Values outside [0, 5] are clamped.
    */
-  vtkSetClampMacro(GridType, int, IMAGE_DATA, UNSTRUCTURED_TETRAHEDRA);
+  vtkSetClampMacro(GridType, int, IMAGE_DATA, YIN_YANG_SHELL);
   vtkGetMacro(GridType, int);
   void SetGridTypeToImageData() { this->SetGridType(IMAGE_DATA); }
   void SetGridTypeToCurvilinearMultiblock() { this->SetGridType(CURVILINEAR_MULTIBLOCK); }
   void SetGridTypeToUnstructuredTetrahedra() { this->SetGridType(UNSTRUCTURED_TETRAHEDRA); }
+  void SetGridTypeToOversetBoxes() { this->SetGridType(OVERSET_BOXES); }
+  void SetGridTypeToOversetBoxesBlanked() { this->SetGridType(OVERSET_BOXES_BLANKED); }
+  void SetGridTypeToYinYangShell() { this->SetGridType(YIN_YANG_SHELL); }
   ///@}
 
   ///@{
   /**
    * The box covered by the grid, (xmin, xmax, ymin, ymax, zmin, zmax), in
    * the length unit of the data set. Default (-1, 1, -1, 1, -1, 1).
-   * Each max must be greater than its min (else RequestData fails).
+   * Each max must be greater than its min (else RequestData fails). For the
+   * overset kinds, the coarse box. Ignored for the Yin-Yang Shell.
    */
   vtkSetVector6Macro(Bounds, double);
   vtkGetVector6Macro(Bounds, double);
@@ -203,9 +311,25 @@ public:
 
   ///@{
   /**
+   * The fine box of the Overset Boxes and Overset Boxes (Blanked) grids,
+   * (xmin, xmax, ymin, ymax, zmin, zmax), in the length unit. Default
+   * (-0.45, 0.45, -0.45, 0.45, -0.45, 0.45). Each max must be greater than
+   * its min, and the box must lie strictly inside Bounds (Bounds min <
+   * FineBoxBounds min and FineBoxBounds max < Bounds max on every axis),
+   * else RequestData fails for those kinds. Ignored for the other kinds.
+   */
+  vtkSetVector6Macro(FineBoxBounds, double);
+  vtkGetVector6Macro(FineBoxBounds, double);
+  ///@}
+
+  ///@{
+  /**
    * Number of points along x, y and z over the whole domain (all blocks
    * together, interface points counted once). Default (80, 80, 80).
-   * Each must be >= 2 and the product at most 2^31, else RequestData fails.
+   * For the overset kinds, the points of each box (fine and coarse alike);
+   * for the Yin-Yang Shell, the points of each patch along longitude,
+   * latitude and radius. Each must be >= 2 and the product at most 2^31,
+   * else RequestData fails.
    */
   vtkSetVector3Macro(Dimensions, int);
   vtkGetVector3Macro(Dimensions, int);
@@ -227,7 +351,9 @@ public:
    * Amplitude a of the interior warp of the lattice, as a fraction of the
    * half edge length (dimensionless). Default 0.08, range [0, 0.5] (clamped).
    * All cells are positively oriented up to about 0.3 (the continuous map
-   * folds at a ~ 0.318). 0 gives the plain lattice. Ignored for Image Data.
+   * folds at a ~ 0.318). 0 gives the plain lattice. Applied to each box of
+   * the overset kinds relative to that box. Ignored for Image Data and the
+   * Yin-Yang Shell.
    */
   vtkSetClampMacro(WarpAmplitude, double, 0.0, 0.5);
   vtkGetMacro(WarpAmplitude, double);
@@ -256,8 +382,8 @@ public:
   ///@{
   /**
    * Centre c of the object (length unit), the sphere centre for the
-   * Hypersonic Sphere. Default (0, 0, 0). Any point; it need not lie inside
-   * Bounds.
+   * Hypersonic Sphere, and the centre of the Yin-Yang Shell grid. Default
+   * (0, 0, 0). Any point; it need not lie inside Bounds.
    */
   vtkSetVector3Macro(Center, double);
   vtkGetVector3Macro(Center, double);
@@ -267,8 +393,8 @@ public:
   /**
    * Gaussian width sigma (ObjectType Gaussian) or sphere radius R
    * (ObjectTypes Uniform Sphere and Hypersonic Sphere), in the length unit.
-   * Default 0.3. Must be > 0 (else RequestData fails). Unused for the
-   * anisotropic Gaussian.
+   * Default 0.3. Must be > 0 (else RequestData fails). Unused (and not
+   * checked) for the anisotropic Gaussian and the Spherical Shell.
    */
   vtkSetMacro(Width, double);
   vtkGetMacro(Width, double);
@@ -282,6 +408,18 @@ public:
    */
   vtkSetVector3Macro(Widths, double);
   vtkGetVector3Macro(Widths, double);
+  ///@}
+
+  ///@{
+  /**
+   * Inner and outer radius (r_i, r_o) of the Spherical Shell object and of
+   * the Yin-Yang Shell grid, about Center, in the length unit. Default
+   * (0.5, 1.0). Both must be finite with 0 <= r_i < r_o (and r_o^2 - r_i^2 a
+   * finite, non-zero double), else RequestData fails for that object or
+   * grid. Ignored otherwise.
+   */
+  vtkSetVector2Macro(ShellRadii, double);
+  vtkGetVector2Macro(ShellRadii, double);
   ///@}
 
   ///@{
@@ -329,8 +467,9 @@ public:
 
   /**
    * Position of lattice point (i, j, k), 0 <= i < Dimensions[0] etc., of the
-   * warped lattice used by the Curvilinear Multiblock and Unstructured
-   * Tetrahedra grids, with the current settings (bitwise the value the
+   * warped lattice over Bounds used by the Curvilinear Multiblock and
+   * Unstructured Tetrahedra grids and the coarse box of the overset kinds,
+   * with the current settings (bitwise the value the
    * source writes). Indices outside the lattice are not checked.
    */
   void EvaluateLatticePoint(int i, int j, int k, double x[3]) const;
@@ -353,6 +492,8 @@ protected:
   double Center[3] = { 0.0, 0.0, 0.0 };
   double Width = 0.3;
   double Widths[3] = { 0.3, 0.2, 0.15 };
+  double FineBoxBounds[6] = { -0.45, 0.45, -0.45, 0.45, -0.45, 0.45 };
+  double ShellRadii[2] = { 0.5, 1.0 };
   double MachNumber = 15.0;
   double SpecificHeatRatio = 1.4;
   double FlowDirection[3] = { 1.0, 0.0, 0.0 };
