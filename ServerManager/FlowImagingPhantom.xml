@@ -4,7 +4,7 @@
                  class="vtkFlowImagingPhantom"
                  label="Flow Imaging Phantom">
       <Documentation
-        short_help="Closed-form density test objects (Gaussian, anisotropic Gaussian, uniform sphere, sphere in a hypersonic stream with its bow shock) on image, curvilinear multiblock or tetrahedral grids."
+        short_help="Closed-form density test objects (Gaussian, anisotropic Gaussian, uniform sphere, sphere in a hypersonic stream with its bow shock, spherical shell) on image, curvilinear multiblock, tetrahedral, overset-box or Yin-Yang grids."
         long_help="Produces a multiblock data set whose blocks carry the point array Density = BackgroundDensity + excess, for validating computational flow imaging against closed-form answers.">
         The excess is one of: Gaussian, Amplitude * exp(-|x - Center|^2 / Width^2);
         Anisotropic Gaussian, Amplitude * exp(-((x-cx)^2/Widths[0]^2 + (y-cy)^2/Widths[1]^2
@@ -12,14 +12,21 @@
         about Center and 0 outside, sampled at the points; Hypersonic Sphere, a sphere of
         radius Width about Center in a stream of Mach Number along Flow Direction, with its
         bow shock placed by Billig's correlations and Rankine-Hugoniot jump densities
-        (Background Density is the free-stream density).
+        (Background Density is the free-stream density); Spherical Shell,
+        Amplitude * w^2 with w = 4 (r_o^2 - r^2)(r^2 - r_i^2) / (r_o^2 - r_i^2)^2 between the
+        Shell Radii r_i and r_o about Center, 0 elsewhere.
         Grid kinds: Image Data, one uniform image over Bounds; Curvilinear Multiblock, the
         lattice of Dimensions points over Bounds, warped smoothly in its interior (the boundary
         stays the box) and split into Block Divisions structured-grid blocks whose interface
         points coincide exactly; Unstructured Tetrahedra, the same warped lattice with every
-        hexahedron split into 6 positively oriented tetrahedra (Kuhn subdivision).
+        hexahedron split into 6 positively oriented tetrahedra (Kuhn subdivision); Overset
+        Boxes, a warped fine box over Fine Box Bounds overlapping a warped coarse box over
+        Bounds, two structured-grid blocks; Overset Boxes (Blanked), the same with the coarse
+        box blanked over the fine box as a PLOT3D file would be (IBlank point array, hidden
+        cells in vtkGhostType), leaving a fringe of overlapping cells; Yin-Yang Shell, the two
+        overlapping Yin and Yang patches of a spherical shell between the Shell Radii.
         In parallel each rank produces its own share of the cells: whole blocks for the
-        curvilinear grid, slabs of cells for the single-block kinds.
+        curvilinear, overset and Yin-Yang grids, slabs of cells for the single-block kinds.
       </Documentation>
 
       <IntVectorProperty name="ObjectType"
@@ -32,6 +39,7 @@
           <Entry value="1" text="Anisotropic Gaussian" />
           <Entry value="2" text="Uniform Sphere" />
           <Entry value="3" text="Hypersonic Sphere" />
+          <Entry value="4" text="Spherical Shell" />
         </EnumerationDomain>
         <Documentation>
           The test object. Gaussian: Amplitude * exp(-|x - Center|^2 / Width^2).
@@ -48,6 +56,11 @@
           (gamma+1) Mn^2 / ((gamma-1) Mn^2 + 2) of the shock point at the same distance y from
           the axis (Mn = M sin of the local shock angle): the normal-shock value on the axis,
           tending to 1 far from it.
+          Spherical Shell: Amplitude * w^2, w = 4 (r_o^2 - r^2)(r^2 - r_i^2) / (r_o^2 - r_i^2)^2
+          for r_i &lt;= r &lt;= r_o (r the distance from Center, r_i and r_o the Shell Radii),
+          0 elsewhere: the peak excess Amplitude at r^2 = (r_i^2 + r_o^2)/2, the excess and its
+          gradient 0 at both radii; its line integrals are polynomials in the distance along
+          the ray.
         </Documentation>
       </IntVectorProperty>
 
@@ -60,11 +73,27 @@
           <Entry value="0" text="Image Data" />
           <Entry value="1" text="Curvilinear Multiblock" />
           <Entry value="2" text="Unstructured Tetrahedra" />
+          <Entry value="3" text="Overset Boxes" />
+          <Entry value="4" text="Overset Boxes (Blanked)" />
+          <Entry value="5" text="Yin-Yang Shell" />
         </EnumerationDomain>
         <Documentation>
           The grid the density is sampled on. Image Data: one uniform image. Curvilinear
           Multiblock: warped structured-grid blocks sharing their interface faces.
           Unstructured Tetrahedra: one unstructured grid of tetrahedra over the warped lattice.
+          Overset Boxes: two overlapping structured-grid blocks, "Fine Box" (Dimensions points
+          over Fine Box Bounds, warped within that box, its faces planar) and "Coarse Box"
+          (Dimensions points over Bounds, warped); both carry the density everywhere, and the
+          fine box faces cut through coarse cells. Overset Boxes (Blanked): the same, plus the
+          point array IBlank (0 at the coarse points strictly inside Fine Box Bounds shrunk by
+          1.5 coarse spacings on each side, 1 elsewhere and on the fine box) and the cell array
+          vtkGhostType (coarse cells with a hole vertex hidden), leaving a fringe of valid coarse
+          cells over the fine box. Yin-Yang Shell: two structured-grid patches, "Yin"
+          (longitude within 3 pi/4 + 0.1 rad, latitude within pi/4 + 0.1 rad, radius between
+          the Shell Radii about Center; Dimensions points along longitude, latitude and radius)
+          and "Yang", Yin mapped by (x, y, z) to (-x, z, y); the 0.1 rad margin makes the
+          patches overlap everywhere. Bounds, Warp Amplitude and Block Divisions are not used for
+          the Yin-Yang Shell.
         </Documentation>
       </IntVectorProperty>
 
@@ -76,8 +105,36 @@
         <DoubleRangeDomain name="range" />
         <Documentation>
           The box covered by the grid: xmin, xmax, ymin, ymax, zmin, zmax, in the length unit of
-          the data (each max greater than its min). The output's bounds equal this box exactly.
+          the data (each max greater than its min). The output's bounds equal this box exactly
+          (the coarse box of the overset kinds). Not used for the Yin-Yang Shell.
         </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator"
+                                   mode="visibility"
+                                   property="GridType"
+                                   value="5"
+                                   inverse="1" />
+        </Hints>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="FineBoxBounds"
+                            label="Fine Box Bounds"
+                            command="SetFineBoxBounds"
+                            number_of_elements="6"
+                            default_values="-0.45 0.45 -0.45 0.45 -0.45 0.45">
+        <DoubleRangeDomain name="range" />
+        <Documentation>
+          The fine box of the overset grid kinds: xmin, xmax, ymin, ymax, zmin, zmax, in the
+          length unit of Bounds. Each max greater than its min, and the box strictly inside
+          Bounds on every axis. The fine box has Dimensions points like the coarse one, so the
+          smaller spacing.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator"
+                                   mode="visibility"
+                                   property="GridType"
+                                   values="3 4" />
+        </Hints>
       </DoubleVectorProperty>
 
       <IntVectorProperty name="Dimensions"
@@ -88,7 +145,9 @@
         <IntRangeDomain name="range" min="2 2 2" />
         <Documentation>
           Number of points along x, y and z over the whole domain (interface points of blocks
-          counted once). Each at least 2; at most 2^31 points in all.
+          counted once); for the overset kinds the points of each box, for the Yin-Yang Shell
+          the points of each patch along longitude, latitude and radius. Each at least 2; at
+          most 2^31 points in all (per block).
         </Documentation>
       </IntVectorProperty>
 
@@ -121,13 +180,14 @@
         <Documentation>
           Amplitude of the smooth interior warp of the lattice, as a fraction of the half edge
           length. 0 gives the plain lattice. All cells stay positively oriented up to about 0.3;
-          the warp folds at about 0.32. Not used for Image Data.
+          the warp folds at about 0.32. Each overset box is warped within itself. Not used for
+          Image Data and the Yin-Yang Shell.
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator"
                                    mode="visibility"
                                    property="GridType"
-                                   value="0"
+                                   values="0 5"
                                    inverse="1" />
         </Hints>
       </DoubleVectorProperty>
@@ -171,8 +231,8 @@
                             default_values="0 0 0">
         <DoubleRangeDomain name="range" />
         <Documentation>
-          Centre of the object (the sphere centre for the Hypersonic Sphere), in the length
-          unit of Bounds.
+          Centre of the object (the sphere centre for the Hypersonic Sphere) and of the Yin-Yang
+          Shell grid, in the length unit of Bounds.
         </Documentation>
       </DoubleVectorProperty>
 
@@ -184,13 +244,14 @@
         <DoubleRangeDomain name="range" min="0" />
         <Documentation>
           Gaussian width sigma (Gaussian) or sphere radius (Uniform Sphere, Hypersonic Sphere),
-          in the length unit of Bounds. Must be greater than 0.
+          in the length unit of Bounds. Must be greater than 0. Not used for the Anisotropic
+          Gaussian and the Spherical Shell.
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator"
                                    mode="visibility"
                                    property="ObjectType"
-                                   value="1"
+                                   values="1 4"
                                    inverse="1" />
         </Hints>
       </DoubleVectorProperty>
@@ -210,6 +271,33 @@
                                    mode="visibility"
                                    property="ObjectType"
                                    value="1" />
+        </Hints>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="ShellRadii"
+                            label="Shell Radii"
+                            command="SetShellRadii"
+                            number_of_elements="2"
+                            default_values="0.5 1.0">
+        <DoubleRangeDomain name="range" min="0 0" />
+        <Documentation>
+          Inner and outer radius r_i, r_o about Center of the Spherical Shell object and of the
+          Yin-Yang Shell grid, in the length unit of Bounds. Finite, with
+          0 &lt;= r_i &lt; r_o.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="CompositeDecorator">
+            <Expression type="or">
+              <PropertyWidgetDecorator type="GenericDecorator"
+                                       mode="visibility"
+                                       property="ObjectType"
+                                       value="4" />
+              <PropertyWidgetDecorator type="GenericDecorator"
+                                       mode="visibility"
+                                       property="GridType"
+                                       value="5" />
+            </Expression>
+          </PropertyWidgetDecorator>
         </Hints>
       </DoubleVectorProperty>
 
