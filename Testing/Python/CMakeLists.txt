@@ -88,3 +88,4 @@ flowimaging_add_pvbatch_test(BatchTool test_batch_tool.py
   TIMEOUT 240)
 set_tests_properties(python.BatchTool PROPERTIES PROCESSORS 2)
 flowimaging_add_pvbatch_test(Extremes test_extremes.py)
+flowimaging_add_pvbatch_test(OversetPhantoms test_overset_phantoms.py)
