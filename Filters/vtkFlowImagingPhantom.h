@@ -168,11 +168,11 @@
  *   (delta = 0) together cover every direction but only touch along their
  *   edges; the fixed margin delta puts every direction at least delta (of
  *   angle on the unit sphere) inside the edge of one of the two patches,
- *   the least where the nominal edges of the two cross, e.g. at
- *   (-1, 1, 0)/sqrt(2) (a bound from the distance to the edges' great
- *   circles, sampled over the sphere), so that the flat-faced cells of the
- *   two patches overlap everywhere, patch corners included (an overset
- *   solver interpolates between them there). (phi, theta, r) along (i, j, k)
+ *   the least being exactly delta where the nominal edges of the two cross,
+ *   e.g. at (-1, 1, 0)/sqrt(2) (found by sampling the sphere with the
+ *   distance to the edges' great circles, a lower bound), so that the
+ *   flat-faced cells of the two patches overlap everywhere, patch corners
+ *   included (an overset solver interpolates between them there). (phi, theta, r) along (i, j, k)
  *   is right-handed, so every hexahedron has positive volume in VTK's
  *   vertex order, in both patches. The cells are hexahedra with flat faces
  *   between points on the spheres: their union reaches slightly inside r_i
@@ -180,8 +180,10 @@
  *   (dphi the angular step). Bounds, WarpAmplitude, BlockDivisions and
  *   FineBoxBounds are ignored; Dimensions[0], [1], [2] are the points along
  *   phi, theta and r of each patch.
- * With normalised lattice coordinates xi, eta, zeta in [0, 1] and
- * edge lengths Lx, Ly, Lz of Bounds, a lattice point is displaced by
+ *
+ * The warp. With normalised lattice coordinates xi, eta, zeta in [0, 1] and
+ * edge lengths Lx, Ly, Lz of Bounds (of FineBoxBounds for the fine box of
+ * the overset kinds), a lattice point is displaced by
  *
  *     dx = a (Lx/2) sin(pi xi)   sin(2 pi eta) sin(pi zeta)
  *     dy = a (Ly/2) sin(2 pi xi) sin(pi eta)   sin(pi zeta)
