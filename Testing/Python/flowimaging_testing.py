@@ -136,3 +136,100 @@ def sphere_opd(image, K, excess, radius, center, image_center, direction, up):
     sc, tc = rel @ u, rel @ v
     r2 = (image.S - sc) ** 2 + (image.T - tc) ** 2
     return 2.0 * K * excess * np.sqrt(np.clip(radius ** 2 - r2, 0.0, None))
+
+
+# --------------------------------------------------------------------------------------
+# Helpers for tests that run under `mpiexec ... pvbatch --sym` as well as serially, and
+# for expected values computed from structured or AMR data in numpy.
+# --------------------------------------------------------------------------------------
+def rank_and_size():
+    """This process's rank and the number of ranks (0, 1 without MPI)."""
+    pm = servermanager.vtkProcessModule.GetProcessModule()
+    return pm.GetPartitionId(), pm.GetNumberOfLocalPartitions()
+
+
+def render(source, density, **properties):
+    """The image of `source` as an Image. `density` is [association, name], always given:
+    paraview.simple takes array defaults from the active source, which after a first image
+    is that image. Collective under MPI (every rank must call it); rank 0 gets the whole
+    image."""
+    ps.SetActiveSource(source)
+    f = ps.ComputationalFlowImaging(Input=source, DensityArray=list(density), **properties)
+    image = Image(f)
+    ps.Delete(f)
+    return image
+
+
+def pixel_sum(image, array="OpticalPathDifference"):
+    """sum over pixels of array x pixel area (for the OPD: K x integral of rho - rho0 over
+    the counted cells, up to the midpoint rule of the pixel sum)."""
+    return float(image[array].sum() * image.pixel_area)
+
+
+def structured_arrays(grid, names=()):
+    """Points of a vtkStructuredGrid as a (nk, nj, ni, 3) array and the named point arrays
+    as (nk, nj, ni[, c]) arrays (VTK order: i fastest)."""
+    dims = [0, 0, 0]
+    grid.GetDimensions(dims)
+    ni, nj, nk = dims
+    points = vtk_to_numpy(grid.GetPoints().GetData()).astype(float).reshape(nk, nj, ni, 3)
+    arrays = {}
+    for name in names:
+        a = vtk_to_numpy(grid.GetPointData().GetArray(name))
+        arrays[name] = a.reshape((nk, nj, ni) + a.shape[1:])
+    return points, arrays
+
+
+def structured_grid(points, arrays):
+    """A vtkStructuredGrid from (nk, nj, ni, 3) points and (nk, nj, ni) point arrays."""
+    from vtkmodules.vtkCommonCore import vtkPoints
+    from vtkmodules.vtkCommonDataModel import vtkStructuredGrid
+    from vtkmodules.util.numpy_support import numpy_to_vtk
+    nk, nj, ni, _ = points.shape
+    grid = vtkStructuredGrid()
+    grid.SetDimensions(ni, nj, nk)
+    vtk_points = vtkPoints()
+    vtk_points.SetData(numpy_to_vtk(np.ascontiguousarray(points.reshape(-1, 3)), deep=1))
+    grid.SetPoints(vtk_points)
+    for name, values in arrays.items():
+        a = numpy_to_vtk(np.ascontiguousarray(values.reshape(ni * nj * nk, -1)), deep=1)
+        a.SetName(name)
+        grid.GetPointData().AddArray(a)
+    return grid
+
+
+def cell_corners(values):
+    """The 8 corner values of every cell of a structured (nk, nj, ni[, c]) point array, in
+    VTK's hexahedron order, each (nk-1, nj-1, ni-1[, c])."""
+    v = values
+    return [v[:-1, :-1, :-1], v[:-1, :-1, 1:], v[:-1, 1:, 1:], v[:-1, 1:, :-1],
+            v[1:, :-1, :-1], v[1:, :-1, 1:], v[1:, 1:, 1:], v[1:, 1:, :-1]]
+
+
+def hexahedron_volumes(points):
+    """Volumes (nk-1, nj-1, ni-1) of the cells of a structured grid given as (nk, nj, ni, 3)
+    points, each hexahedron as six tetrahedra around its diagonal 0-6: exact for planar
+    faces."""
+    c = cell_corners(points)
+    vol = 0.0
+    for a, b, e in ((1, 2, 6), (2, 3, 6), (3, 7, 6), (7, 4, 6), (4, 5, 6), (5, 1, 6)):
+        vol = vol + np.einsum("...i,...i", np.cross(c[a] - c[0], c[b] - c[0]),
+                              c[e] - c[0]) / 6.0
+    return vol
+
+
+def amr_cells(amr, array):
+    """The cells of a vtkOverlappingAMR as flat numpy arrays over all its blocks: the
+    array's values, vtkGhostType and cell volume."""
+    values, ghosts, volumes = [], [], []
+    for level in range(amr.GetNumberOfLevels()):
+        for index in range(amr.GetNumberOfDataSets(level)):
+            grid = amr.GetDataSet(level, index)
+            if grid is None:
+                continue
+            v = vtk_to_numpy(grid.GetCellData().GetArray(array)).astype(float)
+            g = grid.GetCellData().GetArray("vtkGhostType")
+            values.append(v)
+            ghosts.append(vtk_to_numpy(g) if g is not None else np.zeros(len(v), np.uint8))
+            volumes.append(np.full(len(v), float(np.prod(grid.GetSpacing()))))
+    return np.concatenate(values), np.concatenate(ghosts), np.concatenate(volumes)
