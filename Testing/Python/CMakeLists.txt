@@ -88,3 +88,17 @@ flowimaging_add_pvbatch_test(BatchTool test_batch_tool.py
   TIMEOUT 240)
 set_tests_properties(python.BatchTool PROPERTIES PROCESSORS 2)
 flowimaging_add_pvbatch_test(Extremes test_extremes.py)
+
+# Overlapping grids counted once, on real data (issue 4): PLOT3D blocks sharing a face
+# against the same grid as one block, PLOT3D with IBLANK, Enzo AMR with covered cells;
+# serially and on 3 ranks, both held against expected values computed serially on rank 0.
+flowimaging_add_pvbatch_test(OverlapData.Ranks1 test_overlap_data.py TIMEOUT 180)
+add_test(NAME "python.OverlapData.Ranks3"
+  COMMAND "${flowimaging_mpiexec}" --allow-run-as-root --oversubscribe -np 3
+    "${flowimaging_pvbatch}" --sym "${CMAKE_CURRENT_SOURCE_DIR}/test_overlap_data.py"
+  WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+set_tests_properties("python.OverlapData.Ranks3" PROPERTIES
+  TIMEOUT 240
+  PROCESSORS 2
+  ENVIRONMENT "PV_PLUGIN_CONFIG_FILE=${flowimaging_plugins_file};PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR};FLOWIMAGING_DATA=${PROJECT_SOURCE_DIR}/Testing/Data;FLOWIMAGING_TEST_OUTPUT=${CMAKE_CURRENT_BINARY_DIR}"
+  FAIL_REGULAR_EXPRESSION "Traceback|Segmentation fault")
