@@ -103,3 +103,16 @@ set_tests_properties("python.OverlapData.Ranks3" PROPERTIES
   PROCESSORS 2
   ENVIRONMENT "PV_PLUGIN_CONFIG_FILE=${flowimaging_plugins_file};PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR};FLOWIMAGING_DATA=${PROJECT_SOURCE_DIR}/Testing/Data;FLOWIMAGING_TEST_OUTPUT=${CMAKE_CURRENT_BINARY_DIR}"
   FAIL_REGULAR_EXPRESSION "Traceback|Segmentation fault")
+
+# Overset phantoms under every OverlapRule against closed forms (issue 4), serially and on
+# 3 ranks (where Auto must pick Region Partition to resolve overlaps across ranks).
+flowimaging_add_pvbatch_test(OversetOverlaps.Ranks1 test_overset_overlaps.py TIMEOUT 240)
+add_test(NAME "python.OversetOverlaps.Ranks3"
+  COMMAND "${flowimaging_mpiexec}" --allow-run-as-root --oversubscribe -np 3
+    "${flowimaging_pvbatch}" --sym "${CMAKE_CURRENT_SOURCE_DIR}/test_overset_overlaps.py"
+  WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+set_tests_properties("python.OversetOverlaps.Ranks3" PROPERTIES
+  TIMEOUT 300
+  PROCESSORS 2
+  ENVIRONMENT "PV_PLUGIN_CONFIG_FILE=${flowimaging_plugins_file};PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR};FLOWIMAGING_DATA=${PROJECT_SOURCE_DIR}/Testing/Data"
+  FAIL_REGULAR_EXPRESSION "Traceback|Segmentation fault")
