@@ -612,6 +612,33 @@ int vtkFlowImagingFilter::RequestData(
   if (!plane.SetImage(width, height, nx * k, ny * k, &error))
     return failAll(error);
 
+  // The fixed step (FIXED_STEP only): given, or half the mean cell edge of the input's
+  // bounding box, 0.5 (V / N)^(1/3) (global V and N: every rank takes the same step).
+  double step = 0.0;
+  if (this->IntegrationMethod == FIXED_STEP)
+  {
+    const double ex = bounds[1] - bounds[0], ey = bounds[3] - bounds[2], ez = bounds[5] - bounds[4];
+    const double diagonal = std::sqrt(ex * ex + ey * ey + ez * ez);
+    const double volume = ex * ey * ez;
+    step = this->StepSize > 0 ? this->StepSize
+      : volume > 0             ? 0.5 * std::cbrt(volume / cellCount)
+                               : 0.5 * diagonal / std::cbrt(cellCount);
+    const double size = std::max(width, height);
+    // Refused before any work: steps below rounding of the image's size, or so many
+    // samples across the input that a ray would take seconds.
+    constexpr double kMinStepOverSize = 1e-7;
+    constexpr double kMaxSamplesAcross = 1e6;
+    if (!(step >= kMinStepOverSize * size) || diagonal / step > kMaxSamplesAcross)
+    {
+      std::ostringstream msg;
+      msg << "StepSize " << step << " is out of range for this input (depth " << diagonal
+          << ", image size " << size << "): it must be at least " << kMinStepOverSize
+          << " of the image size and give at most " << kMaxSamplesAcross
+          << " samples across the input; use 0 for the automatic step";
+      return failAll(msg.str());
+    }
+  }
+
   // ---- 3. Quantities and ghosts ------------------------------------------------------
   const bool needsDerivatives =
     this->OpticalMode == SHADOWGRAPH || this->OpticalMode == SCHLIEREN;
@@ -767,6 +794,7 @@ int vtkFlowImagingFilter::RequestData(
   const bool measureOverlaps = this->ComputeOverlapLength;
   flowimaging::RayIntegrator integrator(plane, meshes, nq);
   integrator.SetOverlapRule(overlapRule);
+  integrator.SetFixedStep(step);
   // Grain: footprints of a few thousand cells per task.
   constexpr vtkIdType kCellGrain = 4096;
   ThreadedFor(0, integrator.GetNumberOfCells(), kCellGrain,
@@ -898,6 +926,7 @@ int vtkFlowImagingFilter::RequestData(
     mine.push_back(receivedBlock.AsMesh());
     flowimaging::RayIntegrator local(plane, mine, nq);
     local.SetOverlapRule(overlapRule);
+    local.SetFixedStep(step);
     ThreadedFor(0, local.GetNumberOfCells(), kCellGrain,
       [&](vtkIdType begin, vtkIdType end) { local.ComputeFootprints(begin, end); });
     local.FindOverlapCandidates(measureOverlaps);
@@ -1126,7 +1155,9 @@ int vtkFlowImagingFilter::RequestData(
   AddDouble(fd, "RayDisplacementOverPixel", validity[2] / pixelSize);
   if (this->OpticalMode == SHADOWGRAPH)
     AddDouble(fd, "MaxShadowgraphContrast", validity[3]);
-  AddString(fd, "IntegrationMethod", "Exact");
+  AddString(fd, "IntegrationMethod", this->IntegrationMethod == FIXED_STEP ? "Fixed Step" : "Exact");
+  if (this->IntegrationMethod == FIXED_STEP)
+    AddDouble(fd, "StepSize", step);
   AddString(fd, "DerivativeMethod",
     !needsDerivatives ? "None" : (fieldSpace ? "Field Space" : "Image Space"));
   AddDouble(fd, "Supersampling", k);
@@ -1185,6 +1216,7 @@ void vtkFlowImagingFilter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "SourceImageHeight: " << this->SourceImageHeight << "\n";
   os << indent << "CutoffHeight: " << this->CutoffHeight << "\n";
   os << indent << "IntegrationMethod: " << this->IntegrationMethod << "\n";
+  os << indent << "StepSize: " << this->StepSize << "\n";
   os << indent << "DerivativeMethod: " << this->DerivativeMethod << "\n";
   os << indent << "Supersampling: " << this->Supersampling << "\n";
   os << indent << "NumberOfRegions: " << this->NumberOfRegions << "\n";

@@ -103,7 +103,8 @@ public:
   };
   enum IntegrationMethods
   {
-    EXACT = 0
+    EXACT = 0,
+    FIXED_STEP = 1
   };
   enum DerivativeMethods
   {
@@ -265,9 +266,30 @@ public:
   ///@}
 
   ///@{
-  /** EXACT (default, and the only method so far): exact chord integration per cell. */
-  vtkSetClampMacro(IntegrationMethod, int, EXACT, EXACT);
+  /**
+   * EXACT (default): the chord of every ray through every cell and the exact integral of
+   * the cell's interpolant over it. FIXED_STEP: Wu, Le & He's method, samples of the
+   * interpolant at depths z_k = k StepSize along each ray (a lattice fixed to the image
+   * plane through ImageCenter), each sample taken in the cell that holds it, summed by the
+   * trapezoid rule (of the integrand extended by zero outside the cells: StepSize times
+   * the sum of the samples). Both integrate every quantity of the mode (OPD and the
+   * field-space derivatives); overlaps are resolved the same way. The field data records
+   * the method and the step used.
+   */
+  vtkSetClampMacro(IntegrationMethod, int, EXACT, FIXED_STEP);
   vtkGetMacro(IntegrationMethod, int);
+  ///@}
+
+  ///@{
+  /**
+   * The fixed step (data length unit) of IntegrationMethod FIXED_STEP; ignored by EXACT.
+   * Default 0: automatic, half the mean cell edge, 0.5 (V / N)^(1/3) with V the volume of
+   * the input's bounding box and N its number of cells (over all ranks). Negative values
+   * are clamped to 0. Steps finer than 1e-7 of the image size, or giving more than 1e6
+   * samples across the input's depth, are refused with an error.
+   */
+  vtkSetClampMacro(StepSize, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(StepSize, double);
   ///@}
 
   ///@{
@@ -385,6 +407,7 @@ protected:
   double SourceImageHeight = 2e-3;
   double CutoffHeight = 1e-3;
   int IntegrationMethod = EXACT;
+  double StepSize = 0.0;
   int DerivativeMethod = FIELD_SPACE;
   int Supersampling = 1;
   int NumberOfRegions = 0;

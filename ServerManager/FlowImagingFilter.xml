@@ -295,13 +295,31 @@
                          panel_visibility="advanced">
         <EnumerationDomain name="enum">
           <Entry value="0" text="Exact" />
+          <Entry value="1" text="Fixed Step" />
         </EnumerationDomain>
         <Documentation>
-          Exact: the chord of every ray through every cell and the exact integral of the
-          cell's interpolant over it (linear on tetrahedra for point data, constant for
-          cell data).
+          Exact (default): the chord of every ray through every cell and the exact
+          integral of the cell's interpolant over it (linear on tetrahedra for point data,
+          constant for cell data). Fixed Step: the paper's method, samples of the
+          interpolant every Step Size along each ray, summed by the trapezoid rule; less
+          accurate for the same cost, kept for comparison with the paper.
         </Documentation>
       </IntVectorProperty>
+
+      <DoubleVectorProperty name="StepSize" label="Step Size" command="SetStepSize"
+                            number_of_elements="1" default_values="0"
+                            panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>
+          Distance between samples along a ray for Fixed Step (data length unit). 0 =
+          automatic: half the mean cell edge, 0.5 (V/N)^(1/3) for N cells in a bounding
+          box of volume V.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="IntegrationMethod" value="1" />
+        </Hints>
+      </DoubleVectorProperty>
 
       <IntVectorProperty name="DerivativeMethod" label="Derivative Method"
                          command="SetDerivativeMethod"
@@ -428,6 +446,7 @@
       </PropertyGroup>
       <PropertyGroup label="Accuracy">
         <Property name="IntegrationMethod" />
+        <Property name="StepSize" />
         <Property name="DerivativeMethod" />
         <Property name="Supersampling" />
         <Property name="NumberOfRegions" />

@@ -542,4 +542,41 @@ double TetChord::Sample(double s, double t, double weight, double* integral) con
   return chord;
 }
 
+double TetChord::SampleFixed(
+  double s, double t, double weight, double step, double* integral) const
+{
+  double zNear, zFar, fNear[kMaxQuantities], fFar[kMaxQuantities];
+  if (!this->Cross(s, t, zNear, zFar, fNear, fFar))
+    return 0.0;
+  // Oriented from the nearer depth: a reversed chord (a sliver) samples with the opposite
+  // sign, so that lattice points telescope like the exact chords do.
+  const bool forward = zNear <= zFar;
+  const double lo = forward ? zNear : zFar, hi = forward ? zFar : zNear;
+  const double* fLo = forward ? fNear : fFar;
+  const double* fHi = forward ? fFar : fNear;
+  double offset = 0.0;
+  const double m = LatticeSum(lo, hi, lo, hi, step, &offset);
+  if (m > 0.0)
+  {
+    const double scale = (forward ? weight : -weight) * step;
+    const double slope = offset / (hi - lo);
+    for (int q = 0; q < this->Nq; ++q)
+      integral[q] += scale * (m * fLo[q] + (fHi[q] - fLo[q]) * slope);
+  }
+  return zFar - zNear;
+}
+
+double LatticeSum(double lo, double hi, double a, double b, double step, double* sumOffset)
+{
+  *sumOffset = 0.0;
+  if (!(step > 0.0) || !(b > a) || !(hi > lo))
+    return 0.0;
+  const double k0 = std::ceil(a / step), k1 = std::ceil(b / step);
+  const double m = k1 - k0;
+  if (!(m > 0.0))
+    return 0.0;
+  *sumOffset = step * (k0 * m + 0.5 * m * (m - 1.0)) - m * lo;
+  return m;
+}
+
 } // namespace flowimaging

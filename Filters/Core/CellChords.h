@@ -73,6 +73,16 @@ struct CellTets
 bool DecomposeCell(CellKind kind, const double* const points[], const double* const values[],
   int numberOfQuantities, CellTets& out, double quantum = 0.0);
 
+/// Fixed-step sampling (Wu, Le & He's trapezoid rule on a lattice of depths z_k = k step,
+/// of the integrand extended by zero outside the cells, which is step * sum f(z_k)) of a
+/// linear f, f(lo) = fLo, f(hi) = fHi, over the half-open piece [a, b) of [lo, hi]: every
+/// lattice depth of a ray falls in exactly one piece of a partition of the ray into
+/// half-open pieces, so shared faces are sampled once. Closed form, O(1) per piece:
+///   m = ceil(b/step) - ceil(a/step),  sum z_k = step (k0 m + m (m - 1) / 2),
+///   sum f(z_k) = m fLo + (fHi - fLo) (sum z_k - m lo) / (hi - lo).
+/// Returns m; *sumZ receives sum (z_k - lo).
+double LatticeSum(double lo, double hi, double a, double b, double step, double* sumOffset);
+
 /// Ray-tetrahedron chord with the tie rules above.
 class TetChord
 {
@@ -88,6 +98,12 @@ public:
   /// ends (zFar < zNear through slivers, so that chords telescope) and the interpolant's
   /// values there (NumberOfQuantities each). Returns false when the ray misses.
   bool Cross(double s, double t, double& zNear, double& zFar, double* fNear, double* fFar) const;
+
+  /// The paper's fixed-step quadrature instead of the exact integral: adds
+  /// weight * step * sum of f(z_k) over the lattice depths z_k = k step (k integer) that
+  /// lie in the chord [z_near, z_far) (oriented; see LatticeSum), for every quantity.
+  /// Returns the chord length (0 when the ray misses).
+  double SampleFixed(double s, double t, double weight, double step, double* integral) const;
 
   /// Projected bounding box (smin, smax, tmin, tmax).
   const double* Bounds() const { return this->Box; }

@@ -1,5 +1,7 @@
 #include "OverlapResolution.h"
 
+#include "CellChords.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -113,10 +115,42 @@ bool OverlapBins::Shared(const double cell[6], int block) const
 
 void ResolveRay(OverlapRule rule, const RaySegment* const* segments, int count,
   const double* values, int nq, double tolerance, double* integral, OverlapSummary& summary,
-  ResolveScratch& scratch)
+  ResolveScratch& scratch, double step)
 {
+  // Piece [a, b) of segment s (oriented lo -> hi), exactly or by the fixed-step lattice.
+  auto addPiece = [&](const RaySegment& s, double a, double b) {
+    const double* f = values + std::size_t(s.Value) * 2 * nq;
+    const bool forward = s.Z0 <= s.Z1;
+    const double lo = forward ? s.Z0 : s.Z1, hi = forward ? s.Z1 : s.Z0;
+    const double* fLo = forward ? f : f + nq;
+    const double* fHi = forward ? f + nq : f;
+    const double weight = forward ? s.Weight : -s.Weight;
+    if (step > 0.0)
+    {
+      double offset = 0.0;
+      const double m = LatticeSum(lo, hi, a, b, step, &offset);
+      if (m > 0.0)
+        for (int q = 0; q < nq; ++q)
+          integral[q] += weight * step * (m * fLo[q] + (fHi[q] - fLo[q]) * offset / (hi - lo));
+      return;
+    }
+    const double inverse = 1.0 / (hi - lo);
+    const double ua = (a - lo) * inverse, ub = (b - lo) * inverse;
+    const double scale = 0.5 * (b - a) * weight;
+    for (int q = 0; q < nq; ++q)
+    {
+      const double fa = fLo[q] + (fHi[q] - fLo[q]) * ua;
+      const double fb = fLo[q] + (fHi[q] - fLo[q]) * ub;
+      integral[q] += scale * (fa + fb);
+    }
+  };
   // The whole segment, as the direct path adds it: chord (f0 + f1) / 2 (signed chord).
   auto addWhole = [&](const RaySegment& s) {
+    if (step > 0.0)
+    {
+      addPiece(s, std::fmin(s.Z0, s.Z1), std::fmax(s.Z0, s.Z1));
+      return;
+    }
     const double* f = values + std::size_t(s.Value) * 2 * nq;
     const double scale = 0.5 * (s.Z1 - s.Z0) * s.Weight;
     for (int q = 0; q < nq; ++q)
@@ -253,15 +287,6 @@ void ResolveRay(OverlapRule rule, const RaySegment* const* segments, int count,
       addWhole(s);
       continue;
     }
-    // Oriented from the nearer end (lo, f_lo) to the farther (hi, f_hi); a reversed chord
-    // carries the opposite sign.
-    const double* f = values + std::size_t(s.Value) * 2 * nq;
-    const bool forward = s.Z0 <= s.Z1;
-    const double lo = forward ? s.Z0 : s.Z1, hi = forward ? s.Z1 : s.Z0;
-    const double* fLo = forward ? f : f + nq;
-    const double* fHi = forward ? f + nq : f;
-    const double weight = forward ? s.Weight : -s.Weight;
-    const double inverse = 1.0 / (hi - lo); // hi > lo: the segment spans >= 2 intervals
     for (int i = first; i < last;)
     {
       if (!wins(i))
@@ -272,15 +297,7 @@ void ResolveRay(OverlapRule rule, const RaySegment* const* segments, int count,
       int end = i;
       while (end < last && wins(end))
         ++end;
-      const double a = breaks[std::size_t(i)], b = breaks[std::size_t(end)];
-      const double ua = (a - lo) * inverse, ub = (b - lo) * inverse;
-      const double scale = 0.5 * (b - a) * weight;
-      for (int q = 0; q < nq; ++q)
-      {
-        const double fa = fLo[q] + (fHi[q] - fLo[q]) * ua;
-        const double fb = fLo[q] + (fHi[q] - fLo[q]) * ub;
-        integral[q] += scale * (fa + fb);
-      }
+      addPiece(s, breaks[std::size_t(i)], breaks[std::size_t(end)]);
       i = end;
     }
   }

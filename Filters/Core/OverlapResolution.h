@@ -99,9 +99,11 @@ struct ResolveScratch
 /// `values` at segment.Value * 2 * nq) under `rule`, adding to integral[0..nq).
 /// Stretches covered by several blocks that are shorter than `tolerance` (rounding where
 /// non-matching faces of two blocks touch) are resolved but not reported in `summary`.
+/// `step` > 0: pieces are integrated by the fixed-step lattice sum (LatticeSum) instead of
+/// exactly.
 void ResolveRay(OverlapRule rule, const RaySegment* const* segments, int count,
   const double* values, int nq, double tolerance, double* integral, OverlapSummary& summary,
-  ResolveScratch& scratch);
+  ResolveScratch& scratch, double step = 0.0);
 
 } // namespace flowimaging
 #endif

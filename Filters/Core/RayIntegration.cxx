@@ -457,10 +457,16 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
         double(std::max(0, std::min(f.J1, region.J1) - std::max(f.J0, region.J0)));
       continue;
     }
-    forEachTetPixel(*it, region.J0, region.J1, [&](int t, int i, int j, double tt) {
-      tet.Sample(this->Plane.PixelS(i), tt, cell.Weights[t],
-        image + (std::size_t(j) * nx + i) * this->Nq);
-    });
+    if (this->FixedStep > 0.0)
+      forEachTetPixel(*it, region.J0, region.J1, [&](int t, int i, int j, double tt) {
+        tet.SampleFixed(this->Plane.PixelS(i), tt, cell.Weights[t], this->FixedStep,
+          image + (std::size_t(j) * nx + i) * this->Nq);
+      });
+    else
+      forEachTetPixel(*it, region.J0, region.J1, [&](int t, int i, int j, double tt) {
+        tet.Sample(this->Plane.PixelS(i), tt, cell.Weights[t],
+          image + (std::size_t(j) * nx + i) * this->Nq);
+      });
   }
   if (candidatePairs == 0.0)
     return summary;
@@ -531,7 +537,7 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
       const std::size_t pixel = std::size_t(j) * nx + i;
       OverlapSummary ray;
       ResolveRay(this->Rule, order.data() + start[p], count, values.data(), this->Nq,
-        this->OverlapTolerance, image + pixel * this->Nq, ray, scratch);
+        this->OverlapTolerance, image + pixel * this->Nq, ray, scratch, this->FixedStep);
       summary.Length += ray.Length;
       summary.Stretches += ray.Stretches;
       if (overlapLength)

@@ -79,6 +79,11 @@ public:
   /// before FindOverlapCandidates.
   void SetOverlapRule(OverlapRule rule) { this->Rule = rule; }
   OverlapRule GetOverlapRule() const { return this->Rule; }
+  /// Integration along each chord: exact (step 0, the default), or the paper's fixed-step
+  /// sampling with lattice depths z_k = k step in view coordinates (step > 0, length unit;
+  /// see LatticeSum). Set it before phase 3.
+  void SetFixedStep(double step) { this->FixedStep = step > 0.0 ? step : 0.0; }
+  double GetFixedStep() const { return this->FixedStep; }
   /// Between phases 1 and 2: mark the used cells that may overlap a used cell of another
   /// block (see OverlapBins). Nothing is marked for one block, for blocks whose bounding
   /// boxes do not overlap in volume, or (when `summarise` is false) under 'Count All'.
@@ -127,6 +132,7 @@ private:
   std::vector<std::uint8_t> Status; // 0 used, 1 skipped, 2 empty, 3 collapsed
   RegionPartition Regions;
   OverlapRule Rule = OverlapRule::FinestCell;
+  double FixedStep = 0.0;
   std::vector<std::uint8_t> Candidate; // empty: no candidates
   std::int64_t Candidates = 0;
   double OverlapTolerance = 0.0; // shorter overlaps are rounding (see ResolveRay)

@@ -706,3 +706,87 @@ TEST(CellChords, RejectsUnknownKindAndTooManyQuantities)
   EXPECT_TRUE(DecomposeCell(
     CellKind::Hexahedron, p.data(), vals.data(), flowimaging::kMaxQuantities, cell));
 }
+
+// Fixed step: the lattice sum's closed form against a brute-force loop over lattice depths,
+// with half-open pieces (a depth on a piece's end belongs to the next piece).
+TEST(CellChords, LatticeSumEqualsBruteForce)
+{
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> uni(-3.0, 3.0);
+  for (int n = 0; n < 2000; ++n)
+  {
+    const double step = n % 7 == 0 ? 0.25 : 0.01 + 0.3 * (uni(rng) + 3.0) / 6.0;
+    double lo = uni(rng), hi = uni(rng);
+    if (lo > hi)
+      std::swap(lo, hi);
+    // Pieces: the whole chord, and a sub-piece; every 7th case on lattice depths exactly.
+    double a = lo + 0.3 * (hi - lo), b = lo + 0.8 * (hi - lo);
+    if (n % 7 == 0)
+    {
+      lo = std::floor(lo / step) * step;
+      a = std::ceil(a / step) * step;
+    }
+    const double fLo = uni(rng), fHi = uni(rng);
+    for (const auto& piece : { std::make_pair(lo, hi), std::make_pair(a, b) })
+    {
+      double count = 0.0, sum = 0.0;
+      for (double k = std::ceil(piece.first / step); k * step < piece.second; ++k)
+      {
+        const double z = k * step;
+        if (z < piece.first)
+          continue;
+        count += 1.0;
+        sum += hi > lo ? fLo + (fHi - fLo) * (z - lo) / (hi - lo) : fLo;
+      }
+      double offset = 0.0;
+      const double m = flowimaging::LatticeSum(lo, hi, piece.first, piece.second, step, &offset);
+      ASSERT_EQ(m, count) << "piece [" << piece.first << ", " << piece.second << ") step " << step;
+      const double closed = m * fLo + (hi > lo ? (fHi - fLo) * offset / (hi - lo) : 0.0);
+      EXPECT_NEAR(closed, sum, 1e-11 * (1.0 + std::fabs(sum)));
+    }
+  }
+  double offset = 1.0;
+  EXPECT_EQ(flowimaging::LatticeSum(0.0, 1.0, 0.0, 1.0, 0.0, &offset), 0.0); // no step
+  EXPECT_EQ(offset, 0.0);
+  EXPECT_EQ(flowimaging::LatticeSum(0.0, 1.0, 0.5, 0.5, 0.1, &offset), 0.0); // empty piece
+}
+
+// Fixed step through a unit cube hex with a linear field: step * (sum of f at the lattice
+// depths in the chord); as the step shrinks the sum tends to the exact integral, and
+// lattice depths on internal faces of the hex's tetrahedra are sampled once.
+TEST(CellChords, FixedStepSamplesEveryLatticeDepthOnce)
+{
+  const std::vector<Vec> hex = UnitCubeHex();
+  const double a = 0.7, g[3] = { 0.9, 1.7, -2.3 };
+  std::vector<double> storage;
+  const auto vals = LinearValues(hex, a, g, storage, 1);
+  std::vector<const double*> p(hex.size());
+  for (std::size_t k = 0; k < hex.size(); ++k)
+    p[k] = hex[k].x;
+  CellTets cell;
+  ASSERT_TRUE(DecomposeCell(CellKind::Hexahedron, p.data(), vals.data(), 1, cell));
+  // Rays through the centre (where all 12 tets meet) and elsewhere.
+  for (const auto& ray : { std::make_pair(0.5, 0.5), std::make_pair(0.31, 0.77) })
+    for (const double step : { 0.125, 0.1, 1.0 / 64 })
+    {
+      double sampled = 0.0;
+      for (int t = 0; t < cell.NumberOfTets; ++t)
+      {
+        TetChord tet;
+        const double* tp[4];
+        const double* tf[4];
+        for (int v = 0; v < 4; ++v)
+        {
+          tp[v] = cell.Points[cell.Tets[t][v]];
+          tf[v] = cell.Values[cell.Tets[t][v]];
+        }
+        tet.Setup(tp, tf, 1);
+        tet.SampleFixed(ray.first, ray.second, cell.Weights[t], step, &sampled);
+      }
+      // The chord is z in [0, 1]: lattice depths k step in [0, 1).
+      double expected = 0.0;
+      for (int k = 0; k * step < 1.0 - 1e-12; ++k)
+        expected += step * (a + g[0] * ray.first + g[1] * ray.second + g[2] * k * step);
+      EXPECT_NEAR(sampled, expected, 1e-12) << "step " << step;
+    }
+}

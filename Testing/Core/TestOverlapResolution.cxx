@@ -236,10 +236,11 @@ struct Result
 };
 
 Result IntegrateScene(const ImagePlane& plane, const std::vector<Mesh>& meshes, OverlapRule rule,
-  int regions = 1, bool summarise = true)
+  int regions = 1, bool summarise = true, double step = 0.0)
 {
   RayIntegrator integrator(plane, meshes, 2);
   integrator.SetOverlapRule(rule);
+  integrator.SetFixedStep(step);
   integrator.ComputeFootprints(0, integrator.GetNumberOfCells());
   integrator.FindOverlapCandidates(summarise);
   Result out;
@@ -382,4 +383,35 @@ TEST(OverlapResolution, AxisAlignedBlocksSharingAFaceHaveNoCandidates)
   ma2.Block = 0;
   mb2.Block = 1;
   EXPECT_EQ(IntegrateScene(aligned, { ma2, mb2 }, OverlapRule::FinestCell).Candidates, 0);
+}
+
+// The fixed-step method through resolved overlaps: every lattice depth of a ray is sampled
+// once, from the winning block, so with a linear field (which both grids represent
+// exactly) the image is step * sum of f over the lattice depths inside the coarse cube.
+TEST(OverlapResolution, FixedStepSamplesResolvedOverlapsOnce)
+{
+  const OversetScene scene;
+  const ImagePlane& plane = scene.Plane;
+  // No lattice depth on a face of the cubes (0.3 +- 1 and 0.3 +- 0.25 k are far from
+  // multiples of 0.047), so the expected sum below has no rounding ambiguity.
+  const double step = 0.047;
+  const Result finest =
+    IntegrateScene(plane, scene.Meshes(0, 1), OverlapRule::FinestCell, 3, true, step);
+  const Result all = IntegrateScene(plane, scene.Meshes(0, 1), OverlapRule::CountAll, 3, true, step);
+  double worst = 0.0, extra = 0.0;
+  for (int j = 0; j < plane.GetNy(); ++j)
+    for (int i = 0; i < plane.GetNx(); ++i)
+    {
+      const double s = plane.PixelS(i), t = plane.PixelT(j);
+      const std::size_t p = std::size_t(j) * plane.GetNx() + i;
+      if (!(std::fabs(s + plane.Center()[0]) < 1 && std::fabs(t + plane.Center()[1]) < 1))
+        continue;
+      double expected = 0.0;
+      for (double k = std::ceil((scene.CentreZ - 1) / step); k * step < scene.CentreZ + 1; ++k)
+        expected += step * (1 + 0.3 * s - 0.2 * t + 0.5 * k * step);
+      worst = std::fmax(worst, std::fabs(finest.Image[2 * p] - expected));
+      extra = std::fmax(extra, all.Image[2 * p] - expected);
+    }
+  EXPECT_LT(worst, 1e-12);
+  EXPECT_GT(extra, 0.5); // counting all samples the fine cube twice
 }

@@ -88,6 +88,7 @@ flowimaging_add_pvbatch_test(BatchTool test_batch_tool.py
   TIMEOUT 240)
 set_tests_properties(python.BatchTool PROPERTIES PROCESSORS 2)
 flowimaging_add_pvbatch_test(Extremes test_extremes.py)
+flowimaging_add_pvbatch_test(FixedStep test_fixed_step.py)
 flowimaging_add_pvbatch_test(OversetPhantoms test_overset_phantoms.py)
 
 # Overlapping grids counted once, on real data (issue 4): PLOT3D blocks sharing a face

@@ -149,4 +149,11 @@ for name, settings, words, (prop, value) in cases:
     expect_error(name, f, words, lambda: setattr(f, prop, value))
     ps.Delete(f)
 
+# A fixed step far below the image size (1e-7 of it): refused before any sampling.
+f = ps.ComputationalFlowImaging(Input=good, Resolution=[8, 8], DensityArray=["POINTS", "Density"],
+                                IntegrationMethod="Fixed Step", StepSize=1e-12)
+expect_error("absurd StepSize", f, ["StepSize", "out of range"],
+             lambda: setattr(f, "StepSize", 0.0))
+ps.Delete(f)
+
 ft.finish()
