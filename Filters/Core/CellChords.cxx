@@ -474,9 +474,14 @@ bool TetChord::Cross(
     }
     else
     {
-      lam[0] = std::fmax(0.0, o * face.SignBC * value[face.EdgeBC]);
-      lam[1] = std::fmax(0.0, o * face.SignCA * value[face.EdgeCA]);
-      lam[2] = std::fmax(0.0, o * face.SignAB * value[face.EdgeAB]);
+      // (Comparisons rather than std::fmax, which is a library call without fast-math;
+      // the values are finite.)
+      const double l0 = o * face.SignBC * value[face.EdgeBC];
+      const double l1 = o * face.SignCA * value[face.EdgeCA];
+      const double l2 = o * face.SignAB * value[face.EdgeAB];
+      lam[0] = l0 > 0.0 ? l0 : 0.0;
+      lam[1] = l1 > 0.0 ? l1 : 0.0;
+      lam[2] = l2 > 0.0 ? l2 : 0.0;
       const double sum = lam[0] + lam[1] + lam[2];
       if (sum > 0.0)
       {

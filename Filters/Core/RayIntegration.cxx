@@ -426,15 +426,19 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
             const double ta = p[a][1] - tt, tb2 = p[b][1] - tt;
             if (ta * tb2 > 0.0)
               continue;
+            // (Plain comparisons, not std::fmin/fmax: coordinates are finite here, and
+            // this loop runs for every row of every tet.)
             if (ta == tb2)
             {
-              sLo = std::fmin(sLo, std::fmin(p[a][0], p[b][0]));
-              sHi = std::fmax(sHi, std::fmax(p[a][0], p[b][0]));
+              const double lo = p[a][0] < p[b][0] ? p[a][0] : p[b][0];
+              const double hi = p[a][0] < p[b][0] ? p[b][0] : p[a][0];
+              sLo = lo < sLo ? lo : sLo;
+              sHi = hi > sHi ? hi : sHi;
               continue;
             }
             const double sx = p[a][0] + ta / (ta - tb2) * (p[b][0] - p[a][0]);
-            sLo = std::fmin(sLo, sx);
-            sHi = std::fmax(sHi, sx);
+            sLo = sx < sLo ? sx : sLo;
+            sHi = sx > sHi ? sx : sHi;
           }
         if (!(sLo <= sHi))
           continue;
