@@ -612,17 +612,18 @@ int vtkFlowImagingFilter::RequestData(
   if (!plane.SetImage(width, height, nx * k, ny * k, &error))
     return failAll(error);
 
-  // The fixed step (FIXED_STEP only): given, or half the mean cell edge of the input's
-  // bounding box, 0.5 (V / N)^(1/3) (global V and N: every rank takes the same step).
+  // The mean cell edge of the input, (V / N)^(1/3) with V the volume of its bounding box
+  // and N its cells (global V and N: every rank takes the same value); for a flat box,
+  // the diagonal over N^(1/3).
+  const double ex = bounds[1] - bounds[0], ey = bounds[3] - bounds[2], ez = bounds[5] - bounds[4];
+  const double diagonal = std::sqrt(ex * ex + ey * ey + ez * ez);
+  const double meanCellEdge = ex * ey * ez > 0 ? std::cbrt(ex * ey * ez / cellCount)
+                                                : diagonal / std::cbrt(cellCount);
+  // The fixed step (FIXED_STEP only): given, or half the mean cell edge.
   double step = 0.0;
   if (this->IntegrationMethod == FIXED_STEP)
   {
-    const double ex = bounds[1] - bounds[0], ey = bounds[3] - bounds[2], ez = bounds[5] - bounds[4];
-    const double diagonal = std::sqrt(ex * ex + ey * ey + ez * ez);
-    const double volume = ex * ey * ez;
-    step = this->StepSize > 0 ? this->StepSize
-      : volume > 0             ? 0.5 * std::cbrt(volume / cellCount)
-                               : 0.5 * diagonal / std::cbrt(cellCount);
+    step = this->StepSize > 0 ? this->StepSize : 0.5 * meanCellEdge;
     const double size = std::max(width, height);
     // Refused before any work: steps below rounding of the image's size, or so many
     // samples across the input that a ray would take seconds.
@@ -977,6 +978,16 @@ int vtkFlowImagingFilter::RequestData(
 
   // ---- 6. Optics on the ray grid, then average k x k rays per pixel ----------------
   const std::size_t raysHere = holdsImage ? fineRays : 0;
+  // Image-space derivative scale: ImageDerivativeScale, or the mean cell edge, as a stencil
+  // stride in rays per axis (at least 1): differences over about one cell, not over the
+  // kinks of the piecewise-linear field between finer pixels.
+  const double derivativeScale =
+    this->ImageDerivativeScale > 0 ? this->ImageDerivativeScale : meanCellEdge;
+  auto strideOf = [&](double rayPitch) {
+    const double r = derivativeScale / rayPitch;
+    return r >= 1.5 && std::isfinite(r) ? int(std::min(std::round(r), 1024.0)) : 1;
+  };
+  const int strideS = strideOf(plane.PixelWidth()), strideT = strideOf(plane.PixelHeight());
   std::vector<double> opd(raysHere), epsS, epsT, lap, fringe, intensity(raysHere);
   for (std::size_t p = 0; p < raysHere; ++p)
     opd[p] = sums[p * nq];
@@ -992,7 +1003,7 @@ int vtkFlowImagingFilter::RequestData(
       }
     else if (holdsImage)
       flowimaging::ImageDerivatives(nxs, nys, plane.PixelWidth(), plane.PixelHeight(),
-        opd.data(), epsS.data(), epsT.data(), nullptr);
+        opd.data(), epsS.data(), epsT.data(), nullptr, strideS, strideT);
   }
   if (this->OpticalMode == SHADOWGRAPH)
   {
@@ -1002,7 +1013,7 @@ int vtkFlowImagingFilter::RequestData(
         lap[p] = sums[p * nq + 1];
     else if (holdsImage)
       flowimaging::ImageDerivatives(nxs, nys, plane.PixelWidth(), plane.PixelHeight(),
-        opd.data(), nullptr, nullptr, lap.data());
+        opd.data(), nullptr, nullptr, lap.data(), strideS, strideT);
   }
   if (this->OpticalMode == INTERFEROGRAM)
     fringe.resize(raysHere);
@@ -1160,6 +1171,11 @@ int vtkFlowImagingFilter::RequestData(
     AddDouble(fd, "StepSize", step);
   AddString(fd, "DerivativeMethod",
     !needsDerivatives ? "None" : (fieldSpace ? "Field Space" : "Image Space"));
+  if (needsDerivatives && !fieldSpace)
+  {
+    const double strides[2] = { double(strideS), double(strideT) };
+    AddDoubles(fd, "ImageDerivativeStride", strides, 2);
+  }
   AddDouble(fd, "Supersampling", k);
   AddCount(fd, "NumberOfRays", double(fineRays));
   AddCount(fd, "NumberOfThreadRegions", threadRegions);
@@ -1217,6 +1233,7 @@ void vtkFlowImagingFilter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "CutoffHeight: " << this->CutoffHeight << "\n";
   os << indent << "IntegrationMethod: " << this->IntegrationMethod << "\n";
   os << indent << "StepSize: " << this->StepSize << "\n";
+  os << indent << "ImageDerivativeScale: " << this->ImageDerivativeScale << "\n";
   os << indent << "DerivativeMethod: " << this->DerivativeMethod << "\n";
   os << indent << "Supersampling: " << this->Supersampling << "\n";
   os << indent << "NumberOfRegions: " << this->NumberOfRegions << "\n";

@@ -294,6 +294,20 @@ public:
 
   ///@{
   /**
+   * The derivative scale of DerivativeMethod IMAGE_SPACE (data length unit): the OPD image
+   * is differenced over stencils of this width (central differences over +-stride rays,
+   * stride = scale / ray spacing rounded, at least 1; the field data records it as
+   * "ImageDerivativeStride"). Default 0: the mean cell edge (V/N)^(1/3). With pixels finer
+   * than the projected cells the OPD is piecewise smooth with kinks at the cells' edges,
+   * and pixel-wide differences measure those kinks; differences over about a cell measure
+   * the field. Ignored by FIELD_SPACE.
+   */
+  vtkSetClampMacro(ImageDerivativeScale, double, 0.0, VTK_DOUBLE_MAX);
+  vtkGetMacro(ImageDerivativeScale, double);
+  ///@}
+
+  ///@{
+  /**
    * How deflections and the Laplacian are obtained. FIELD_SPACE (default; measured most
    * accurate, see Testing/Benchmarks): point gradients of n reconstructed in the field
    * (structured differences with the chain rule, least squares on unstructured grids,
@@ -408,6 +422,7 @@ protected:
   double CutoffHeight = 1e-3;
   int IntegrationMethod = EXACT;
   double StepSize = 0.0;
+  double ImageDerivativeScale = 0.0;
   int DerivativeMethod = FIELD_SPACE;
   int Supersampling = 1;
   int NumberOfRegions = 0;

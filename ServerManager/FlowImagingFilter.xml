@@ -306,6 +306,23 @@
         </Documentation>
       </IntVectorProperty>
 
+      <DoubleVectorProperty name="ImageDerivativeScale" label="Image Derivative Scale"
+                            command="SetImageDerivativeScale"
+                            number_of_elements="1" default_values="0"
+                            panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>
+          Width (data length unit) over which Image Space differentiates the OPD image:
+          central differences over +-(scale / pixel) pixels. 0 = automatic, the mean cell
+          edge: with pixels finer than the cells, pixel-wide differences see the kinks of
+          the piecewise-linear field instead of its derivative.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="DerivativeMethod" value="0" />
+        </Hints>
+      </DoubleVectorProperty>
+
       <DoubleVectorProperty name="StepSize" label="Step Size" command="SetStepSize"
                             number_of_elements="1" default_values="0"
                             panel_visibility="advanced">
@@ -447,6 +464,7 @@
       <PropertyGroup label="Accuracy">
         <Property name="IntegrationMethod" />
         <Property name="StepSize" />
+        <Property name="ImageDerivativeScale" />
         <Property name="DerivativeMethod" />
         <Property name="Supersampling" />
         <Property name="NumberOfRegions" />

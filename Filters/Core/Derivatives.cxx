@@ -286,8 +286,10 @@ std::int64_t UnstructuredGradient(std::int64_t numberOfPoints, const double* poi
 }
 
 void ImageDerivatives(int nx, int ny, double ds, double dt, const double* image,
-  double* dImageDs, double* dImageDt, double* laplacian)
+  double* dImageDs, double* dImageDt, double* laplacian, int strideS, int strideT)
 {
+  strideS = strideS < 1 ? 1 : strideS;
+  strideT = strideT < 1 ? 1 : strideT;
   // Second derivative of samples at(k), k in [0, n), spacing 1: central in the interior,
   // second-order one-sided (2, -5, 4, -1) at the ends, zero when n < 3.
   auto second = [](auto at, int k, int n) {
@@ -307,12 +309,27 @@ void ImageDerivatives(int nx, int ny, double ds, double dt, const double* image,
       const std::size_t p = std::size_t(j) * nx + i;
       auto row = [&](int m) { return image[std::size_t(j) * nx + m]; };
       auto col = [&](int m) { return image[std::size_t(m) * nx + i]; };
+      // Central differences over the stride where it fits:
+      //   f' ~ (f(+k) - f(-k)) / (2 k h),  f'' ~ (f(+k) - 2 f(0) + f(-k)) / (k h)^2.
+      const int ks = strideS, kt = strideT;
+      const bool wideS = ks > 1 && i - ks >= 0 && i + ks < nx;
+      const bool wideT = kt > 1 && j - kt >= 0 && j + kt < ny;
       if (dImageDs)
-        dImageDs[p] = IndexDerivative(row, i, nx) / ds;
+        dImageDs[p] = wideS ? (row(i + ks) - row(i - ks)) / (2.0 * ks * ds)
+                            : IndexDerivative(row, i, nx) / ds;
       if (dImageDt)
-        dImageDt[p] = IndexDerivative(col, j, ny) / dt;
+        dImageDt[p] = wideT ? (col(j + kt) - col(j - kt)) / (2.0 * kt * dt)
+                            : IndexDerivative(col, j, ny) / dt;
       if (laplacian)
-        laplacian[p] = second(row, i, nx) / (ds * ds) + second(col, j, ny) / (dt * dt);
+      {
+        const double d2s = wideS
+          ? (row(i + ks) - 2.0 * row(i) + row(i - ks)) / (double(ks) * ks * ds * ds)
+          : second(row, i, nx) / (ds * ds);
+        const double d2t = wideT
+          ? (col(j + kt) - 2.0 * col(j) + col(j - kt)) / (double(kt) * kt * dt * dt)
+          : second(col, j, ny) / (dt * dt);
+        laplacian[p] = d2s + d2t;
+      }
     }
 }
 

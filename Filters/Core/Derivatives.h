@@ -58,8 +58,13 @@ std::int64_t UnstructuredGradient(std::int64_t numberOfPoints, const double* poi
 /// edges), Laplacian by the 5-point stencil (second-order one-sided at the edges).
 /// Any output pointer may be null. Images of one pixel along an axis have zero
 /// derivatives along it.
+/// `strideS`, `strideT` (>= 1, pixels): the stencils' spacing, the derivative scale. With
+/// pixels finer than the projected cells, the OPD image is piecewise smooth with kinks
+/// at the cells' edges; differences over about one cell (stride = cell / pixel) measure
+/// the field's derivative instead of the kinks'. Where a stride does not fit inside the
+/// image (within stride of its edges), the pixel stencils above are used.
 void ImageDerivatives(int nx, int ny, double ds, double dt, const double* image,
-  double* dImageDs, double* dImageDt, double* laplacian);
+  double* dImageDs, double* dImageDt, double* laplacian, int strideS = 1, int strideT = 1);
 
 } // namespace flowimaging
 #endif

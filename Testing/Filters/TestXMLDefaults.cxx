@@ -142,6 +142,7 @@ int main(int argc, char* argv[])
     { "Supersampling", [F] { return std::vector<double>{ double(F->GetSupersampling()) }; } },
     { "NumberOfRegions", [F] { return std::vector<double>{ double(F->GetNumberOfRegions()) }; } },
     { "ParallelStrategy", [F] { return std::vector<double>{ double(F->GetParallelStrategy()) }; } },
+    { "ImageDerivativeScale", [F] { return std::vector<double>{ F->GetImageDerivativeScale() }; } },
     { "StepSize", [F] { return std::vector<double>{ F->GetStepSize() }; } },
     { "OverlapRule", [F] { return std::vector<double>{ double(F->GetOverlapRule()) }; } },
     { "ComputeOverlapLength", [F] { return std::vector<double>{ double(F->GetComputeOverlapLength()) }; } },

@@ -39,6 +39,7 @@ C_OPD = 0.55        # isotropic Gaussian, OPD: 0.21 (tets) .. 0.27 (curvilinear)
 C_DEFL = 2.3        # eps_s, eps_t, field space: 0.99 .. 1.15
 C_LAP = 5.0         # Laplacian, field space: 2.1 .. 2.5
 C_DEFL_IMG = 4.4    # eps_s, eps_t, image space (pixels 5x finer than cells): 1.4 .. 2.2
+C_LAP_IMG = 5.0     # Laplacian, image space over one cell (section 3): 2.55
 # Oblique view of the anisotropic Gaussian, with h / min(sigma_i):
 C_OPD_ANI = 0.25    # 0.082 .. 0.124
 C_DEFL_ANI = 0.8    # 0.31 .. 0.40 (worse component)
@@ -182,6 +183,23 @@ ft.check(img.field.get("DerivativeMethod") == "Image Space",
          "image-space schlieren: field data DerivativeMethod %r" % img.field.get("DerivativeMethod"))
 check_l2(img["Deflection"][..., 0], es, tol2(C_DEFL_IMG), "image-space eps_s [curvilinear]")
 check_l2(img["Deflection"][..., 1], et, tol2(C_DEFL_IMG), "image-space eps_t [curvilinear]")
+ft.check(img.field.get("ImageDerivativeStride") == [5.0, 5.0],
+         "image-space stride: the mean cell edge 2/32 over the pixel 1.6/128 = 5 rays: %r"
+         % img.field.get("ImageDerivativeStride"))
+# The derivative scale lever: the shadowgraph's Laplacian differenced over one cell
+# (automatic) against over one pixel (ImageDerivativeScale = the pixel): with pixels 5x
+# finer than the cells, pixel-wide differences see the kinks of the piecewise-linear field.
+lap_cell = image(src, OpticalMode="Shadowgraph", DerivativeMethod="Image Space")
+lap_pixel = image(src, OpticalMode="Shadowgraph", DerivativeMethod="Image Space",
+                  ImageDerivativeScale=1.6 / 128)
+e_cell = ft.rel_l2(lap_cell["LaplacianOPD"], closed(lap_cell)[3])
+e_pixel = ft.rel_l2(lap_pixel["LaplacianOPD"], closed(lap_pixel)[3])
+ft.say("image-space shadowgraph [curvilinear]: rel L2 %.3e over a cell, %.3e over a pixel"
+       % (e_cell, e_pixel))
+check_l2(lap_cell["LaplacianOPD"], closed(lap_cell)[3], tol2(C_LAP_IMG),
+         "image-space lap OPD over one cell [curvilinear]")
+ft.check(e_pixel > 3 * e_cell, "image-space lap OPD over one pixel is worse: %.3e > 3 x %.3e"
+         % (e_pixel, e_cell))
 
 # ---------------------------------------------------------------------------------------
 # 4. Physical intensity scales (curvilinear grid).
