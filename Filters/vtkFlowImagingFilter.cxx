@@ -612,6 +612,34 @@ int vtkFlowImagingFilter::RequestData(
   if (!plane.SetImage(width, height, nx * k, ny * k, &error))
     return failAll(error);
 
+  // The mean cell edge of the input, (V / N)^(1/3) with V the volume of its bounding box
+  // and N its cells (global V and N: every rank takes the same value); for a flat box,
+  // the diagonal over N^(1/3).
+  const double ex = bounds[1] - bounds[0], ey = bounds[3] - bounds[2], ez = bounds[5] - bounds[4];
+  const double diagonal = std::sqrt(ex * ex + ey * ey + ez * ez);
+  const double meanCellEdge = ex * ey * ez > 0 ? std::cbrt(ex * ey * ez / cellCount)
+                                                : diagonal / std::cbrt(cellCount);
+  // The fixed step (FIXED_STEP only): given, or half the mean cell edge.
+  double step = 0.0;
+  if (this->IntegrationMethod == FIXED_STEP)
+  {
+    step = this->StepSize > 0 ? this->StepSize : 0.5 * meanCellEdge;
+    const double size = std::max(width, height);
+    // Refused before any work: steps below rounding of the image's size, or so many
+    // samples across the input that a ray would take seconds.
+    constexpr double kMinStepOverSize = 1e-7;
+    constexpr double kMaxSamplesAcross = 1e6;
+    if (!(step >= kMinStepOverSize * size) || diagonal / step > kMaxSamplesAcross)
+    {
+      std::ostringstream msg;
+      msg << "StepSize " << step << " is out of range for this input (depth " << diagonal
+          << ", image size " << size << "): it must be at least " << kMinStepOverSize
+          << " of the image size and give at most " << kMaxSamplesAcross
+          << " samples across the input; use 0 for the automatic step";
+      return failAll(msg.str());
+    }
+  }
+
   // ---- 3. Quantities and ghosts ------------------------------------------------------
   const bool needsDerivatives =
     this->OpticalMode == SHADOWGRAPH || this->OpticalMode == SCHLIEREN;
@@ -767,6 +795,7 @@ int vtkFlowImagingFilter::RequestData(
   const bool measureOverlaps = this->ComputeOverlapLength;
   flowimaging::RayIntegrator integrator(plane, meshes, nq);
   integrator.SetOverlapRule(overlapRule);
+  integrator.SetFixedStep(step);
   // Grain: footprints of a few thousand cells per task.
   constexpr vtkIdType kCellGrain = 4096;
   ThreadedFor(0, integrator.GetNumberOfCells(), kCellGrain,
@@ -898,6 +927,7 @@ int vtkFlowImagingFilter::RequestData(
     mine.push_back(receivedBlock.AsMesh());
     flowimaging::RayIntegrator local(plane, mine, nq);
     local.SetOverlapRule(overlapRule);
+    local.SetFixedStep(step);
     ThreadedFor(0, local.GetNumberOfCells(), kCellGrain,
       [&](vtkIdType begin, vtkIdType end) { local.ComputeFootprints(begin, end); });
     local.FindOverlapCandidates(measureOverlaps);
@@ -948,6 +978,16 @@ int vtkFlowImagingFilter::RequestData(
 
   // ---- 6. Optics on the ray grid, then average k x k rays per pixel ----------------
   const std::size_t raysHere = holdsImage ? fineRays : 0;
+  // Image-space derivative scale: ImageDerivativeScale, or the mean cell edge, as a stencil
+  // stride in rays per axis (at least 1): differences over about one cell, not over the
+  // kinks of the piecewise-linear field between finer pixels.
+  const double derivativeScale =
+    this->ImageDerivativeScale > 0 ? this->ImageDerivativeScale : meanCellEdge;
+  auto strideOf = [&](double rayPitch) {
+    const double r = derivativeScale / rayPitch;
+    return r >= 1.5 && std::isfinite(r) ? int(std::min(std::round(r), 1024.0)) : 1;
+  };
+  const int strideS = strideOf(plane.PixelWidth()), strideT = strideOf(plane.PixelHeight());
   std::vector<double> opd(raysHere), epsS, epsT, lap, fringe, intensity(raysHere);
   for (std::size_t p = 0; p < raysHere; ++p)
     opd[p] = sums[p * nq];
@@ -963,7 +1003,7 @@ int vtkFlowImagingFilter::RequestData(
       }
     else if (holdsImage)
       flowimaging::ImageDerivatives(nxs, nys, plane.PixelWidth(), plane.PixelHeight(),
-        opd.data(), epsS.data(), epsT.data(), nullptr);
+        opd.data(), epsS.data(), epsT.data(), nullptr, strideS, strideT);
   }
   if (this->OpticalMode == SHADOWGRAPH)
   {
@@ -973,7 +1013,7 @@ int vtkFlowImagingFilter::RequestData(
         lap[p] = sums[p * nq + 1];
     else if (holdsImage)
       flowimaging::ImageDerivatives(nxs, nys, plane.PixelWidth(), plane.PixelHeight(),
-        opd.data(), nullptr, nullptr, lap.data());
+        opd.data(), nullptr, nullptr, lap.data(), strideS, strideT);
   }
   if (this->OpticalMode == INTERFEROGRAM)
     fringe.resize(raysHere);
@@ -1126,9 +1166,16 @@ int vtkFlowImagingFilter::RequestData(
   AddDouble(fd, "RayDisplacementOverPixel", validity[2] / pixelSize);
   if (this->OpticalMode == SHADOWGRAPH)
     AddDouble(fd, "MaxShadowgraphContrast", validity[3]);
-  AddString(fd, "IntegrationMethod", "Exact");
+  AddString(fd, "IntegrationMethod", this->IntegrationMethod == FIXED_STEP ? "Fixed Step" : "Exact");
+  if (this->IntegrationMethod == FIXED_STEP)
+    AddDouble(fd, "StepSize", step);
   AddString(fd, "DerivativeMethod",
     !needsDerivatives ? "None" : (fieldSpace ? "Field Space" : "Image Space"));
+  if (needsDerivatives && !fieldSpace)
+  {
+    const double strides[2] = { double(strideS), double(strideT) };
+    AddDoubles(fd, "ImageDerivativeStride", strides, 2);
+  }
   AddDouble(fd, "Supersampling", k);
   AddCount(fd, "NumberOfRays", double(fineRays));
   AddCount(fd, "NumberOfThreadRegions", threadRegions);
@@ -1185,6 +1232,8 @@ void vtkFlowImagingFilter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "SourceImageHeight: " << this->SourceImageHeight << "\n";
   os << indent << "CutoffHeight: " << this->CutoffHeight << "\n";
   os << indent << "IntegrationMethod: " << this->IntegrationMethod << "\n";
+  os << indent << "StepSize: " << this->StepSize << "\n";
+  os << indent << "ImageDerivativeScale: " << this->ImageDerivativeScale << "\n";
   os << indent << "DerivativeMethod: " << this->DerivativeMethod << "\n";
   os << indent << "Supersampling: " << this->Supersampling << "\n";
   os << indent << "NumberOfRegions: " << this->NumberOfRegions << "\n";

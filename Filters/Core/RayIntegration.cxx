@@ -426,15 +426,19 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
             const double ta = p[a][1] - tt, tb2 = p[b][1] - tt;
             if (ta * tb2 > 0.0)
               continue;
+            // (Plain comparisons, not std::fmin/fmax: coordinates are finite here, and
+            // this loop runs for every row of every tet.)
             if (ta == tb2)
             {
-              sLo = std::fmin(sLo, std::fmin(p[a][0], p[b][0]));
-              sHi = std::fmax(sHi, std::fmax(p[a][0], p[b][0]));
+              const double lo = p[a][0] < p[b][0] ? p[a][0] : p[b][0];
+              const double hi = p[a][0] < p[b][0] ? p[b][0] : p[a][0];
+              sLo = lo < sLo ? lo : sLo;
+              sHi = hi > sHi ? hi : sHi;
               continue;
             }
             const double sx = p[a][0] + ta / (ta - tb2) * (p[b][0] - p[a][0]);
-            sLo = std::fmin(sLo, sx);
-            sHi = std::fmax(sHi, sx);
+            sLo = sx < sLo ? sx : sLo;
+            sHi = sx > sHi ? sx : sHi;
           }
         if (!(sLo <= sHi))
           continue;
@@ -457,10 +461,16 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
         double(std::max(0, std::min(f.J1, region.J1) - std::max(f.J0, region.J0)));
       continue;
     }
-    forEachTetPixel(*it, region.J0, region.J1, [&](int t, int i, int j, double tt) {
-      tet.Sample(this->Plane.PixelS(i), tt, cell.Weights[t],
-        image + (std::size_t(j) * nx + i) * this->Nq);
-    });
+    if (this->FixedStep > 0.0)
+      forEachTetPixel(*it, region.J0, region.J1, [&](int t, int i, int j, double tt) {
+        tet.SampleFixed(this->Plane.PixelS(i), tt, cell.Weights[t], this->FixedStep,
+          image + (std::size_t(j) * nx + i) * this->Nq);
+      });
+    else
+      forEachTetPixel(*it, region.J0, region.J1, [&](int t, int i, int j, double tt) {
+        tet.Sample(this->Plane.PixelS(i), tt, cell.Weights[t],
+          image + (std::size_t(j) * nx + i) * this->Nq);
+      });
   }
   if (candidatePairs == 0.0)
     return summary;
@@ -531,7 +541,7 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
       const std::size_t pixel = std::size_t(j) * nx + i;
       OverlapSummary ray;
       ResolveRay(this->Rule, order.data() + start[p], count, values.data(), this->Nq,
-        this->OverlapTolerance, image + pixel * this->Nq, ray, scratch);
+        this->OverlapTolerance, image + pixel * this->Nq, ray, scratch, this->FixedStep);
       summary.Length += ray.Length;
       summary.Stretches += ray.Stretches;
       if (overlapLength)
