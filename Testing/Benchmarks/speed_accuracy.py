@@ -90,7 +90,8 @@ QUANTITY_LABEL = {"opd": "OPD", "eps_s": "deflection eps_s", "lap": "Laplacian"}
 MODE_LABEL = {OPD: "OPD", SCH: "schlieren", SHA: "shadowgraph"}
 GRID_LABEL = {CURV: "curvilinear", IMG: "image data"}
 OBJECT_LABEL = {"gauss": "Gaussian", "sphere": "sphere", "aniso": "anisotropic, oblique"}
-STEP_FACTORS = ["auto", 1.0, 0.5, 0.25]
+STEP_FACTORS = ["auto", 1.0, 0.25, 0.1]   # x the mean cell edge; auto = 0.5 (V/N)^(1/3)
+DSCALES = ["pixel", 2.0]                  # Image Space stencil width beside the default
 REFERENCE = dict(object="gauss", grid=CURV, points=80)
 
 
@@ -104,12 +105,14 @@ def say(text=""):
 # The design
 # ---------------------------------------------------------------------------------------
 def filter_case(groups, obj="gauss", grid=CURV, points=80, pixels=256, mode=SHA,
-                derivative=FS, ss=1, integration="Exact", step=None):
+                derivative=FS, ss=1, integration="Exact", step=None, dscale=None):
     if mode == OPD:
         derivative = FS  # the OPD does not depend on it
+    if derivative != IS:
+        dscale = None
     return dict(kind="filter", groups=groups, object=obj, grid=grid, points=points,
                 pixels=pixels, mode=mode, derivative=derivative, ss=ss,
-                integration=integration, step=step)
+                integration=integration, step=step, dscale=dscale)
 
 
 def peer_case(groups, lattice, backend="STDThread"):
@@ -122,12 +125,14 @@ def case_key(c):
         return "peer|%s|%s|%d|L%d|%s" % (c["object"], GRID_LABEL[c["grid"]], c["points"],
                                           c["lattice"], c["backend"])
     step = "" if c["integration"] == "Exact" else "|step=%s" % c["step"]
+    if c.get("dscale") is not None:
+        step += "|ds=%s" % c["dscale"]
     return "filter|%s|%s|%d|%d|%s|%s|ss%d|%s%s" % (
         c["object"], GRID_LABEL[c["grid"]], c["points"], c["pixels"], MODE_LABEL[c["mode"]],
         "FS" if c["derivative"] == FS else "IS", c["ss"], c["integration"], step)
 
 
-def design(quick, fixed_step):
+def design(quick, fixed_step, dscale=False):
     """The list of cases, without duplicates (a case may serve several tables)."""
     cases = []
 
@@ -166,9 +171,17 @@ def design(quick, fixed_step):
                 add(filter_case(["methods"], pixels=256, mode=m, derivative=der, ss=2))
     if not quick:
         add(filter_case(["methods"], pixels=1024, mode=SHA, ss=2))
+    if dscale:
+        for m in (SCH, SHA):
+            for ds in (DSCALES[:1] if quick else DSCALES):
+                add(filter_case(["methods", "dscale"], pixels=256, mode=m, derivative=IS,
+                                dscale=ds))
+        if not quick:
+            add(filter_case(["methods", "dscale"], pixels=1024, mode=SHA, derivative=IS,
+                            dscale="pixel"))
     if fixed_step:
         for m in ([OPD, SHA] if quick else modes):
-            for f in (["auto", 0.5] if quick else STEP_FACTORS):
+            for f in (["auto", 0.25] if quick else STEP_FACTORS):
                 add(filter_case(["methods", "fixed"], pixels=256, mode=m,
                                 integration="Fixed Step", step=f))
         if not quick:
@@ -358,6 +371,14 @@ def worker_filter(args, case, ps, ft):
         props.update(IntegrationMethod=case["integration"], StepSize=step_size)
     warm_up(ps, dict(props, Resolution=[8, 8]), lambda src, p:
             ps.ComputationalFlowImaging(Input=src, **p))
+    dscale = None
+    if case.get("dscale") is not None:
+        if case["dscale"] == "pixel":
+            dscale = size / case["pixels"]
+        else:
+            edge = edge or mean_cell_edge(data)
+            dscale = float(case["dscale"]) * edge
+        props.update(ImageDerivativeScale=dscale)
     f = ps.ComputationalFlowImaging(Input=phantom, **props)
     f.UpdateVTKObjects()
     alg = f.GetClientSideObject()
@@ -395,7 +416,9 @@ def worker_filter(args, case, ps, ft):
                 threads=int(fd.get("NumberOfThreadRegions", 0)) // 8,
                 derivative_used=fd.get("DerivativeMethod"),
                 integration_used=fd.get("IntegrationMethod"),
-                step_size=step_size, mean_edge=edge, errors=errs)
+                step_size=step_size, mean_edge=edge, derivative_scale=dscale,
+                step_size_used=fd.get("StepSize"),
+                derivative_stride=fd.get("ImageDerivativeStride"), errors=errs)
 
 
 def bilinear(img, x0, hx, y0, hy, S, T):
@@ -499,21 +522,23 @@ def worker(args):
     say("RESULT " + json.dumps(result))
 
 
-def filter_has_fixed_step():
-    """Whether the filter's proxy has StepSize and IntegrationMethod 'Fixed Step'."""
+def filter_features():
+    """(Fixed Step, ImageDerivativeScale): whether the filter's proxy has StepSize with
+    IntegrationMethod 'Fixed Step', and ImageDerivativeScale."""
     import paraview.simple as ps
     sys.path.insert(0, os.path.join(HERE, "..", "Python"))
     import flowimaging_testing as ft
     ft.load_plugin()
     src = ps.FlowImagingPhantom(Dimensions=[3, 3, 3])
     f = ps.ComputationalFlowImaging(Input=src, DensityArray=["POINTS", "Density"])
-    has = "StepSize" in f.ListProperties()
+    names = f.ListProperties()
+    has = "StepSize" in names
     available = getattr(f.GetProperty("IntegrationMethod"), "Available", None)
     if has and available is not None:
         has = "Fixed Step" in available
     ps.Delete(f)
     ps.Delete(src)
-    return has
+    return has, "ImageDerivativeScale" in names
 
 
 # ---------------------------------------------------------------------------------------
@@ -594,9 +619,10 @@ def driver(args):
             store = json.load(f)
         report(args, store, md_path)
         return
-    fixed = filter_has_fixed_step()
-    cases = design(args.quick, fixed)
-    store = dict(rows=[], failures=[], fixed_step=fixed, quick=args.quick,
+    fixed, dscale = filter_features()
+    cases = design(args.quick, fixed, dscale)
+    store = dict(rows=[], failures=[], fixed_step=fixed, image_derivative_scale=dscale,
+                 quick=args.quick,
                  machine=machine_description(), started=datetime.datetime.now().isoformat(
                      timespec="seconds"))
     old = {}
@@ -605,9 +631,11 @@ def driver(args):
             previous = json.load(f)
         old = {case_key(r): r for r in previous.get("rows", [])}
         store["started"] = previous.get("started", store["started"])
-    say("# %d cases; Fixed Step integration %s" % (
+    say("# %d cases; Fixed Step integration %s; ImageDerivativeScale %s" % (
         len(cases), "present: its rows are included" if fixed else
-        "absent (no StepSize property): its rows are skipped"))
+        "absent (no StepSize property): its rows are skipped",
+        "present: Image Space also at other stencil widths" if dscale else
+        "absent: Image Space at its one stencil"))
     t_start = time.perf_counter()
     for i, case in enumerate(cases):
         key = case_key(case)
@@ -662,6 +690,8 @@ def setting_label(r):
     parts = []
     if r["mode"] != OPD:
         parts.append("FS" if r["derivative"] == FS else "IS")
+        if r.get("dscale") is not None:
+            parts[-1] += " over %s" % ("1 px" if r["dscale"] == "pixel" else "%gh" % r["dscale"])
     parts.append("ss%d" % r["ss"])
     if r["integration"] == "Exact":
         parts.append("exact")
@@ -684,6 +714,18 @@ def flag(r):
     return " *" if r.get("other_load", 0) > 0.5 else ""
 
 
+def detail(r):
+    """What the filter recorded: the step it used, the stencil half-width in rays."""
+    out = []
+    if r.get("step_size_used"):
+        out.append("Δz %.3g" % r["step_size_used"])
+    stride = r.get("derivative_stride")
+    if stride:
+        stride = stride if isinstance(stride, list) else [stride]
+        out.append("±%d rays" % int(stride[0]))
+    return " (%s)" % ", ".join(out) if out else ""
+
+
 def filter_table(rows, title, lines, with_grid=True):
     lines.append("")
     lines.append(title)
@@ -700,8 +742,7 @@ def filter_table(rows, title, lines, with_grid=True):
         lines.append("| " + " | ".join([
             OBJECT_LABEL[r["object"]], GRID_LABEL[r["grid"]], "%d" % r["points"],
             "%.2e" % r["cells"], fmt_bytes(r["input_bytes"]), "%d²" % r["pixels"],
-            MODE_LABEL[r["mode"]], setting_label(r) +
-            (" (step %.4g)" % r["step_size"] if r.get("step_size") else ""),
+            MODE_LABEL[r["mode"]], setting_label(r) + detail(r),
             "%.3f%s" % (r["seconds"], flag(r)), "%.2f" % r["cpu_seconds"],
             "%.2f" % r["other_load"], fmt_bytes(peak),
             "%.2f" % (peak / r["input_bytes"]) if peak else "",
@@ -1068,18 +1109,23 @@ def pareto_plots(args, store, filt, peers):
     ref = [r for r in filt if r["object"] == "gauss" and r["grid"] == CURV and r["points"] == 80]
     out = []
     for q, name in (("opd", "opd"), ("eps_s", "deflection"), ("lap", "laplacian")):
-        fig, ax = plt.subplots(figsize=(7.5, 5.5))
+        fig, ax = plt.subplots(figsize=(10, 5.5))
         styles = [
             ("filter 256², exact, FS", lambda r: r["pixels"] == 256 and r["integration"] ==
              "Exact" and r["derivative"] == FS, "o", "C0"),
             ("filter 256², exact, IS", lambda r: r["pixels"] == 256 and r["integration"] ==
-             "Exact" and r["derivative"] == IS, "s", "C1"),
+             "Exact" and r["derivative"] == IS and r.get("dscale") is None, "s", "C1"),
+            ("filter 256², exact, IS, other stencil width", lambda r: r["pixels"] == 256 and
+             r["integration"] == "Exact" and r["derivative"] == IS and
+             r.get("dscale") is not None, "P", "C8"),
             ("filter 256², fixed step", lambda r: r["pixels"] == 256 and r["integration"] !=
              "Exact", "D", "C2"),
-            ("filter 512²–2048², FS", lambda r: r["pixels"] > 256 and r["derivative"] == FS,
-             "^", "C4"),
+            ("filter 512²–2048², FS", lambda r: r["pixels"] > 256 and r["derivative"] == FS
+             and r["integration"] == "Exact", "^", "C4"),
             ("filter 512²–2048², IS", lambda r: r["pixels"] > 256 and r["derivative"] == IS,
              "v", "C5"),
+            ("filter 512²–2048², fixed step", lambda r: r["pixels"] > 256 and
+             r["integration"] != "Exact", "d", "C6"),
         ]
         any_points = False
         for label, keep, marker, colour in styles:
@@ -1118,7 +1164,7 @@ def pareto_plots(args, store, filt, peers):
         ax.set_title("%s: 0.5M-cell curvilinear Gaussian (80³ points), view along −z"
                      % QUANTITY_LABEL[q])
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7, loc="best")
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
         fig.tight_layout()
         path = os.path.join(args.out, "pareto_%s%s.png" % (name, suffix))
         fig.savefig(path, dpi=110)
