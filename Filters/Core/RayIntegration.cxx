@@ -25,8 +25,8 @@ constexpr double kPixelSlack = 1.0 / 64.0;
 
 // (Cell, pixel) pairs of candidate cells that one pass of a region collects at most
 // (each gives a segment per tetrahedron crossed, about 100 bytes each): taller regions are
-// resolved in bands of rows, so memory stays near 100 MB per thread whatever the scene.
-constexpr double kCandidatePairsPerBand = double(1 << 19);
+// resolved in bands of rows, so memory stays near 50 MB per thread whatever the scene.
+constexpr double kCandidatePairsPerBand = double(1 << 18);
 
 // Axis-aligned bounding box (xmin, xmax, ymin, ymax, zmin, zmax) of n points.
 void CellBox(const double* const pts[], int n, double box[6])
