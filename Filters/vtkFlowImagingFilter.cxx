@@ -136,6 +136,95 @@ int NumberOfThreads()
   return std::max(1, threads);
 }
 
+// Structured leaves whose cells are 3-D: image data, rectilinear and curvilinear grids
+// with at least two points along every axis (the only structured leaves that give the
+// image anything, and the only ones vtkGhostCellsGenerator gets; see section 3).
+bool IsStructured3D(vtkDataSet* ds, int extent[6])
+{
+  if (auto* image = vtkImageData::SafeDownCast(ds))
+    image->GetExtent(extent);
+  else if (auto* rectilinear = vtkRectilinearGrid::SafeDownCast(ds))
+    rectilinear->GetExtent(extent);
+  else if (auto* curvilinear = vtkStructuredGrid::SafeDownCast(ds))
+    curvilinear->GetExtent(extent);
+  else
+    return false;
+  return extent[1] > extent[0] && extent[3] > extent[2] && extent[5] > extent[4];
+}
+
+// The cells of a structured piece that are its own, not copies of another piece's
+// (vtkGhostType without DUPLICATECELL). Readers and ghost filters wrap their ghost
+// layers around the piece, so these cells form a box: OwnedBox gives its point extent.
+enum class Owned
+{
+  All,      // no duplicate cells: the piece as it is
+  Box,      // the owned cells fill the sub-extent `box` exactly
+  None,     // duplicates only: nothing of the piece's own
+  Irregular // the owned cells are not a box: the piece cannot be stripped
+};
+
+Owned OwnedBox(vtkDataSet* ds, const int extent[6], int box[6])
+{
+  std::copy(extent, extent + 6, box);
+  vtkUnsignedCharArray* ghosts = ds->GetCellGhostArray();
+  const vtkIdType ci = extent[1] - extent[0], cj = extent[3] - extent[2],
+                  ck = extent[5] - extent[4];
+  if (!ghosts)
+    return Owned::All;
+  if (ghosts->GetNumberOfValues() != ci * cj * ck)
+    return Owned::Irregular;
+  vtkIdType lo[3] = { ci, cj, ck }, hi[3] = { -1, -1, -1 }, owned = 0;
+  const unsigned char* g = ghosts->GetPointer(0);
+  for (vtkIdType k = 0, c = 0; k < ck; ++k)
+    for (vtkIdType j = 0; j < cj; ++j)
+      for (vtkIdType i = 0; i < ci; ++i, ++c)
+        if (!(g[c] & vtkDataSetAttributes::DUPLICATECELL))
+        {
+          ++owned;
+          const vtkIdType ijk[3] = { i, j, k };
+          for (int a = 0; a < 3; ++a)
+          {
+            lo[a] = std::min(lo[a], ijk[a]);
+            hi[a] = std::max(hi[a], ijk[a]);
+          }
+        }
+  if (owned == ci * cj * ck)
+    return Owned::All;
+  if (owned == 0)
+    return Owned::None;
+  if (owned != (hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1))
+    return Owned::Irregular;
+  for (int a = 0; a < 3; ++a)
+  {
+    box[2 * a] = extent[2 * a] + int(lo[a]);
+    box[2 * a + 1] = extent[2 * a] + int(hi[a]) + 1; // cell index -> upper point index
+  }
+  return Owned::Box;
+}
+
+// Cells that are a piece's own (not DUPLICATECELL), and how many of them are blanked
+// (HIDDENCELL or REFINEDCELL), added to counts[0] and counts[1].
+void CountOwnedCells(vtkDataSet* ds, double counts[2])
+{
+  const vtkIdType n = ds ? ds->GetNumberOfCells() : 0;
+  vtkUnsignedCharArray* ghosts = ds ? ds->GetCellGhostArray() : nullptr;
+  if (!ghosts)
+  {
+    counts[0] += double(n);
+    return;
+  }
+  const unsigned char blanked = vtkDataSetAttributes::HIDDENCELL | vtkDataSetAttributes::REFINEDCELL;
+  for (vtkIdType c = 0; c < n; ++c)
+  {
+    const unsigned char g = ghosts->GetValue(c);
+    if (!(g & vtkDataSetAttributes::DUPLICATECELL))
+    {
+      counts[0] += 1.0;
+      counts[1] += (g & blanked) ? 1.0 : 0.0;
+    }
+  }
+}
+
 struct Leaf
 {
   vtkDataSet* Data;
@@ -641,46 +730,62 @@ int vtkFlowImagingFilter::RequestData(
   // ranks. Structured blocks get two ghost layers from vtkGhostCellsGenerator (a
   // collective; the decisions below use global counts so that every rank takes part);
   // unstructured blocks exchange the cells around their boundaries after extraction.
-  auto isStructured = [](vtkDataSet* ds) {
-    return vtkImageData::SafeDownCast(ds) || vtkRectilinearGrid::SafeDownCast(ds) ||
-      vtkStructuredGrid::SafeDownCast(ds);
-  };
-  // Structured pieces that already carry ghost cells (a parallel reader asked for ghost
-  // levels, see RequestUpdateExtent, or an upstream ghost filter) keep them:
-  // vtkGhostCellsGenerator, which would strip and rebuild them, loses cells on such input.
-  double pieces[3] = { 0.0, 0.0, 0.0 }; // non-empty leaves, structured ones, with ghosts
+  //
+  // Whatever ghost cells a structured piece comes with are stripped first, and the
+  // generator rebuilds two layers for all of them, so that every interface gets the same
+  // layers whoever made the pieces: a parallel reader's ghost cells (the PLOT3D reader
+  // cuts each block into slabs) lie only inside each block, never across the faces that
+  // blocks share; and vtkGhostCellsGenerator (VTK 9.2) builds wrong ghost layers on
+  // curvilinear pieces that already carry ghost cells (the owned cells stay, but the new
+  // ghost cells' points and values are not those of the cells they copy: measured on the
+  // PLOT3D reader's slabs and on the generator's own output). The cells not marked
+  // DUPLICATECELL form a box of the piece's extent (OwnedBox); the piece cropped to it
+  // keeps its point and cell arrays, blanking flags included.
+  double pieces[2] = { 0.0, 0.0 }; // non-empty leaves, 3-D structured ones
   for (const Leaf& leaf : leaves)
     if (leaf.Data->GetNumberOfCells() > 0)
     {
+      int extent[6];
       pieces[0] += 1.0;
-      pieces[1] += isStructured(leaf.Data) ? 1.0 : 0.0;
-      vtkUnsignedCharArray* ghostArray = leaf.Data->GetCellGhostArray();
-      if (ghostArray && isStructured(leaf.Data))
-      {
-        double range[2];
-        ghostArray->GetRange(range);
-        pieces[2] += range[1] > 0 ? 1.0 : 0.0;
-      }
+      pieces[1] += IsStructured3D(leaf.Data, extent) ? 1.0 : 0.0;
     }
-  par.AllSum(pieces, 3);
+  par.AllSum(pieces, 2);
   const bool severalPieces = pieces[0] > 1;
   vtkSmartPointer<vtkDataObject> ghosted;
   // AMR levels overlap instead of meeting at faces: no interface ghosts for them.
-  if (fieldSpace && severalPieces && pieces[1] > 0 && pieces[2] == 0 &&
-    !vtkUniformGridAMR::SafeDownCast(input))
+  if (fieldSpace && severalPieces && pieces[1] > 0 && !vtkUniformGridAMR::SafeDownCast(input))
   {
     vtkNew<vtkMultiBlockDataSet> structuredLeaves;
     std::vector<Leaf> others, structured;
+    // Before the generator: owned cells, blanked ones among them, pieces left out with
+    // their own ghost cells (owned cells not a box); after it: owned cells, blanked ones.
+    double tally[5] = { 0.0, 0.0, 0.0, 0.0, 0.0 };
     for (const Leaf& leaf : leaves)
     {
-      if (!isStructured(leaf.Data) || leaf.Data->GetNumberOfCells() == 0)
+      int extent[6], box[6];
+      const Owned owned = leaf.Data->GetNumberOfCells() > 0 && IsStructured3D(leaf.Data, extent)
+        ? OwnedBox(leaf.Data, extent, box)
+        : Owned::None;
+      // Lower-dimensional and empty leaves add nothing to the image; pieces of duplicates
+      // only neither. An irregular piece keeps its ghost cells (skipped when integrating):
+      // counted once still, with one-sided gradients where it has no ghosts.
+      if (owned == Owned::None || owned == Owned::Irregular)
       {
+        tally[2] += owned == Owned::Irregular ? 1.0 : 0.0;
         others.push_back(leaf);
         continue;
       }
+      vtkSmartPointer<vtkDataSet> piece = leaf.Data;
+      if (owned == Owned::Box)
+      {
+        piece.TakeReference(leaf.Data->NewInstance());
+        piece->ShallowCopy(leaf.Data); // Crop replaces the copy's arrays, not the input's
+        piece->Crop(box);
+      }
+      CountOwnedCells(piece, tally);
       const unsigned int b = structuredLeaves->GetNumberOfBlocks();
       structured.push_back(leaf);
-      structuredLeaves->SetBlock(b, leaf.Data);
+      structuredLeaves->SetBlock(b, piece);
       structuredLeaves->GetMetaData(b)->Set(vtkCompositeDataSet::NAME(), leaf.Name.c_str());
     }
     vtkNew<vtkGhostCellsGenerator> generator;
@@ -692,16 +797,42 @@ int vtkFlowImagingFilter::RequestData(
     ghosted = generator->GetOutputDataObject(0);
     // Block b of the output is block b of the input, with ghost layers: it keeps the
     // input block's name and order.
-    leaves.clear();
     auto* ghostedBlocks = vtkMultiBlockDataSet::SafeDownCast(ghosted);
+    std::vector<Leaf> withGhosts;
     for (unsigned int b = 0; b < structuredLeaves->GetNumberOfBlocks(); ++b)
     {
       auto* ds = ghostedBlocks && b < ghostedBlocks->GetNumberOfBlocks()
         ? vtkDataSet::SafeDownCast(ghostedBlocks->GetBlock(b))
         : nullptr;
-      leaves.push_back({ ds ? ds : structured[b].Data, structured[b].Name, structured[b].Order });
+      CountOwnedCells(ds, tally + 3);
+      // (A missing block counts no cells: the check below then keeps the input's pieces.)
+      withGhosts.push_back({ ds ? ds : structured[b].Data, structured[b].Name, structured[b].Order });
     }
-    leaves.insert(leaves.end(), others.begin(), others.end());
+    // Every cell of the input must come out exactly once as an owned cell, with its
+    // blanking: over all ranks, the owned and blanked counts are unchanged. Should the
+    // generator ever fail that, every rank keeps the input's pieces as they came (cells
+    // counted once, gradients one-sided at interfaces), and says so.
+    par.AllSum(tally, 5);
+    if (tally[0] == tally[3] && tally[1] == tally[4])
+    {
+      leaves = std::move(withGhosts);
+      leaves.insert(leaves.end(), others.begin(), others.end());
+    }
+    else
+    {
+      ghosted = nullptr;
+      if (par.Rank() == 0)
+        vtkWarningMacro("ghost layers for field-space derivatives: vtkGhostCellsGenerator "
+                        "returned "
+          << tally[3] << " own cells (" << tally[4] << " blanked) for " << tally[0] << " ("
+          << tally[1] << "); using the pieces as they came, with one-sided gradients at "
+                         "block interfaces");
+    }
+    if (tally[2] > 0 && par.Rank() == 0)
+      vtkWarningMacro(<< tally[2]
+                      << " structured pieces have ghost cells that do not wrap a box of "
+                         "their own cells: they keep them, and get no ghost layers from "
+                         "their neighbours (one-sided gradients there)");
   }
   this->UpdateProgress(0.1);
 
