@@ -523,18 +523,16 @@ int vtkFlowImagingFilter::RequestUpdateExtent(
   else
     inInfo->Remove(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT());
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
-  // Field-space derivatives across the pieces of a parallel reader: ask for two ghost
-  // levels (the Laplacian applies the gradient twice); readers that can, provide them.
-  const bool fieldDerivatives = this->DerivativeMethod == FIELD_SPACE &&
-    (this->OpticalMode == SHADOWGRAPH || this->OpticalMode == SCHLIEREN);
-  if (fieldDerivatives && this->Controller && this->Controller->GetNumberOfProcesses() > 1)
-  {
-    const int asked = inInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS())
-      ? inInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS())
-      : 0;
-    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS(),
-      std::max(asked, kDerivativeGhostLayers));
-  }
+  // Ghost levels: none. Field-space derivatives need neighbours across piece boundaries
+  // and block interfaces, and RequestData builds them itself whatever the input carries:
+  // structured pieces lose the ghost cells they come with and get two layers from
+  // vtkGhostCellsGenerator (a reader's lie only inside each block, never across block
+  // interfaces); unstructured pieces exchange two layers of boundary cells after
+  // extraction, the same neighbours that ghost cells from a reader would add, and least
+  // squares sees each neighbour once either way. Asked-for ghost cells would only be read,
+  // stored, copied when stripped and skipped. 0 also replaces what consumers of the image
+  // ask for: ghost levels of the image say nothing about the input.
+  inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS(), 0);
   if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
     inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP(),
       outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()));
