@@ -202,8 +202,13 @@ Owned OwnedBox(vtkDataSet* ds, const int extent[6], int box[6])
   return Owned::Box;
 }
 
-// Cells that are a piece's own (not DUPLICATECELL), and how many of them are blanked
-// (HIDDENCELL or REFINEDCELL), added to counts[0] and counts[1].
+// Blanked cells: HIDDENCELL (e.g. PLOT3D IBLANK holes) or REFINEDCELL (covered by finer
+// cells).
+constexpr unsigned char kBlankedCell =
+  vtkDataSetAttributes::HIDDENCELL | vtkDataSetAttributes::REFINEDCELL;
+
+// Cells that are a piece's own (not DUPLICATECELL), and how many of them are blanked,
+// added to counts[0] and counts[1].
 void CountOwnedCells(vtkDataSet* ds, double counts[2])
 {
   const vtkIdType n = ds ? ds->GetNumberOfCells() : 0;
@@ -213,16 +218,49 @@ void CountOwnedCells(vtkDataSet* ds, double counts[2])
     counts[0] += double(n);
     return;
   }
-  const unsigned char blanked = vtkDataSetAttributes::HIDDENCELL | vtkDataSetAttributes::REFINEDCELL;
   for (vtkIdType c = 0; c < n; ++c)
   {
     const unsigned char g = ghosts->GetValue(c);
     if (!(g & vtkDataSetAttributes::DUPLICATECELL))
     {
       counts[0] += 1.0;
-      counts[1] += (g & blanked) ? 1.0 : 0.0;
+      counts[1] += (g & kBlankedCell) ? 1.0 : 0.0;
     }
   }
+}
+
+// The blanking flags of a piece as a plain cell array, to carry them through
+// vtkGhostCellsGenerator (section 3); RestoreBlanking puts them back into a new ghost
+// array of the generator's output and removes the carrier.
+constexpr const char* kBlankingArray = "vtkFlowImagingBlanking";
+
+void AddBlankingArray(vtkDataSet* piece)
+{
+  const vtkIdType n = piece->GetNumberOfCells();
+  vtkUnsignedCharArray* ghosts = piece->GetCellGhostArray();
+  vtkNew<vtkUnsignedCharArray> blanking;
+  blanking->SetName(kBlankingArray);
+  blanking->SetNumberOfValues(n);
+  for (vtkIdType c = 0; c < n; ++c)
+    blanking->SetValue(c, ghosts ? static_cast<unsigned char>(ghosts->GetValue(c) & kBlankedCell) : 0);
+  piece->GetCellData()->AddArray(blanking);
+}
+
+void RestoreBlanking(vtkDataSet* ds)
+{
+  auto* blanking = vtkUnsignedCharArray::SafeDownCast(ds->GetCellData()->GetArray(kBlankingArray));
+  if (!blanking)
+    return;
+  const vtkIdType n = ds->GetNumberOfCells();
+  vtkUnsignedCharArray* old = ds->GetCellGhostArray();
+  // A new array: the output may share its ghost array with the generator's input.
+  vtkNew<vtkUnsignedCharArray> ghosts;
+  ghosts->SetName(vtkDataSetAttributes::GhostArrayName());
+  ghosts->SetNumberOfValues(n);
+  for (vtkIdType c = 0; c < n; ++c)
+    ghosts->SetValue(c, static_cast<unsigned char>((old ? old->GetValue(c) : 0) | blanking->GetValue(c)));
+  ds->GetCellData()->RemoveArray(kBlankingArray);
+  ds->GetCellData()->AddArray(ghosts); // replaces this data set's vtkGhostType
 }
 
 struct Leaf
@@ -753,11 +791,10 @@ int vtkFlowImagingFilter::RequestData(
   // AMR levels overlap instead of meeting at faces: no interface ghosts for them.
   if (fieldSpace && severalPieces && pieces[1] > 0 && !vtkUniformGridAMR::SafeDownCast(input))
   {
-    vtkNew<vtkMultiBlockDataSet> structuredLeaves;
     std::vector<Leaf> others, structured;
-    // Before the generator: owned cells, blanked ones among them, pieces left out with
-    // their own ghost cells (owned cells not a box); after it: owned cells, blanked ones.
-    double tally[5] = { 0.0, 0.0, 0.0, 0.0, 0.0 };
+    std::vector<vtkSmartPointer<vtkDataSet>> stripped;
+    // Owned cells, blanked ones among them, pieces left out with their own ghost cells.
+    double before[3] = { 0.0, 0.0, 0.0 };
     for (const Leaf& leaf : leaves)
     {
       int extent[6], box[6];
@@ -769,22 +806,40 @@ int vtkFlowImagingFilter::RequestData(
       // counted once still, with one-sided gradients where it has no ghosts.
       if (owned == Owned::None || owned == Owned::Irregular)
       {
-        tally[2] += owned == Owned::Irregular ? 1.0 : 0.0;
+        before[2] += owned == Owned::Irregular ? 1.0 : 0.0;
         others.push_back(leaf);
         continue;
       }
-      vtkSmartPointer<vtkDataSet> piece = leaf.Data;
+      // A copy: cropping and the array added below change it, never the input.
+      vtkSmartPointer<vtkDataSet> piece;
+      piece.TakeReference(leaf.Data->NewInstance());
+      piece->ShallowCopy(leaf.Data);
       if (owned == Owned::Box)
-      {
-        piece.TakeReference(leaf.Data->NewInstance());
-        piece->ShallowCopy(leaf.Data); // Crop replaces the copy's arrays, not the input's
         piece->Crop(box);
-      }
-      CountOwnedCells(piece, tally);
-      const unsigned int b = structuredLeaves->GetNumberOfBlocks();
+      CountOwnedCells(piece, before);
       structured.push_back(leaf);
-      structuredLeaves->SetBlock(b, piece);
-      structuredLeaves->GetMetaData(b)->Set(vtkCompositeDataSet::NAME(), leaf.Name.c_str());
+      stripped.push_back(piece);
+    }
+    par.AllSum(before, 3);
+    if (before[2] > 0 && par.Rank() == 0)
+      vtkWarningMacro(<< before[2]
+                      << " structured pieces have ghost cells that do not wrap a box of "
+                         "their own cells: they keep them, and get no ghost layers from "
+                         "their neighbours (one-sided gradients there)");
+    // vtkGhostCellsGenerator (VTK 9.2) does not always keep HIDDENCELL on the ghost cells
+    // it copies from other ranks (measured: 38 ghost copies of the 95 hidden cells of the
+    // blanked overset phantom cut into 3 slabs came as DUPLICATECELL only), and gradients
+    // would then use blanked values next to piece boundaries. The flags travel instead as
+    // a plain cell array, which it copies like any other, and are put back afterwards;
+    // every piece carries it when any has blanked cells, so that all have the same arrays.
+    vtkNew<vtkMultiBlockDataSet> structuredLeaves;
+    for (std::size_t b = 0; b < stripped.size(); ++b)
+    {
+      if (before[1] > 0)
+        AddBlankingArray(stripped[b]);
+      structuredLeaves->SetBlock(static_cast<unsigned int>(b), stripped[b]);
+      structuredLeaves->GetMetaData(static_cast<unsigned int>(b))
+        ->Set(vtkCompositeDataSet::NAME(), structured[b].Name.c_str());
     }
     vtkNew<vtkGhostCellsGenerator> generator;
     generator->SetController(this->Controller);
@@ -794,24 +849,27 @@ int vtkFlowImagingFilter::RequestData(
     generator->Update();
     ghosted = generator->GetOutputDataObject(0);
     // Block b of the output is block b of the input, with ghost layers: it keeps the
-    // input block's name and order.
+    // input block's name and order. (A missing block counts no cells: the check below
+    // then keeps the input's pieces.)
     auto* ghostedBlocks = vtkMultiBlockDataSet::SafeDownCast(ghosted);
     std::vector<Leaf> withGhosts;
+    double after[2] = { 0.0, 0.0 }; // owned cells, blanked ones among them
     for (unsigned int b = 0; b < structuredLeaves->GetNumberOfBlocks(); ++b)
     {
       auto* ds = ghostedBlocks && b < ghostedBlocks->GetNumberOfBlocks()
         ? vtkDataSet::SafeDownCast(ghostedBlocks->GetBlock(b))
         : nullptr;
-      CountOwnedCells(ds, tally + 3);
-      // (A missing block counts no cells: the check below then keeps the input's pieces.)
+      if (ds)
+        RestoreBlanking(ds);
+      CountOwnedCells(ds, after);
       withGhosts.push_back({ ds ? ds : structured[b].Data, structured[b].Name, structured[b].Order });
     }
     // Every cell of the input must come out exactly once as an owned cell, with its
     // blanking: over all ranks, the owned and blanked counts are unchanged. Should the
     // generator ever fail that, every rank keeps the input's pieces as they came (cells
     // counted once, gradients one-sided at interfaces), and says so.
-    par.AllSum(tally, 5);
-    if (tally[0] == tally[3] && tally[1] == tally[4])
+    par.AllSum(after, 2);
+    if (after[0] == before[0] && after[1] == before[1])
     {
       leaves = std::move(withGhosts);
       leaves.insert(leaves.end(), others.begin(), others.end());
@@ -822,15 +880,10 @@ int vtkFlowImagingFilter::RequestData(
       if (par.Rank() == 0)
         vtkWarningMacro("ghost layers for field-space derivatives: vtkGhostCellsGenerator "
                         "returned "
-          << tally[3] << " own cells (" << tally[4] << " blanked) for " << tally[0] << " ("
-          << tally[1] << "); using the pieces as they came, with one-sided gradients at "
-                         "block interfaces");
+          << after[0] << " own cells (" << after[1] << " blanked) for " << before[0] << " ("
+          << before[1] << "); using the pieces as they came, with one-sided gradients at "
+                          "block interfaces");
     }
-    if (tally[2] > 0 && par.Rank() == 0)
-      vtkWarningMacro(<< tally[2]
-                      << " structured pieces have ghost cells that do not wrap a box of "
-                         "their own cells: they keep them, and get no ghost layers from "
-                         "their neighbours (one-sided gradients there)");
   }
   this->UpdateProgress(0.1);
 
