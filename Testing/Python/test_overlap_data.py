@@ -25,8 +25,8 @@ up to the midpoint rule of the pixel sum: a cell counted twice or not at all sho
    views, one of them with a ray exactly along a grid line of the shared face, for the
    blocks as the reader distributes them and handed out one per rank (on 3 ranks one rank
    holds none); and sum OPD dA = K x integral of rho dV (IntegrateVariables on the reader
-   output). On 3 ranks the reader's pieces fail the derivative comparison today: see
-   KNOWN FAILURE below.
+   output). On 3 ranks the reader's pieces are slabs of each block (see below): the filter
+   builds the ghost layers across both the slabs' and the blocks' faces itself.
 2. post (PLOT3D with IBLANK, 1 O-grid block, density 1, IBLANK -1 on the periodic seam
    j = 0, 74, 75 with j = 75 on j = 0): with rho0 = 1 every mode's image is exactly 0;
    with rho0 = 0 sum OPD dA = K x volume (numpy, six tetrahedra per hexahedron).
@@ -160,7 +160,9 @@ one = producer(one_grid)
 
 # The two blocks as they reach the filter. (a) From the reader: under MPI ParaView's
 # PLOT3D reader cuts EACH block into slabs along k, one per rank, with ghost cells inside
-# the block (one level, two once the filter asks for them) but none across the shared face.
+# the block when asked for ghost levels but never across the shared face (the filter asks
+# for none: it strips any ghost cells of structured pieces and builds two layers across
+# slab and block faces alike; python.Parallel checks the reader's ghosted slabs too).
 # (b) The same blocks handed out whole, block b to rank b: on 3 ranks rank 2 holds none.
 # Serially both are the two whole blocks on rank 0.
 by_rank = vtkMultiBlockDataSet()
@@ -203,10 +205,9 @@ MODES = {"Optical Path Difference": ["OpticalPathDifference"],
 # interface through two ghost layers; the sum of the images of each block alone (no ghosts:
 # one-sided gradients at the interface) differs by 1.1e-1 (schlieren) and 7e-3
 # (shadowgraph) of max (checked below), so 1e-12 is tight and meaningful.
-# KNOWN FAILURE on 3 ranks, source "reader", schlieren and shadowgraph (measured 9e-4 to
-# 4.5e-1): the reader's pieces carry ghost cells, so the filter keeps them and does not
-# build ghost layers across the block interface (vtkFlowImagingFilter.cxx, "Structured
-# pieces that already carry ghost cells ... keep them"): one-sided gradients there.
+# On 3 ranks, source "reader", schlieren and shadowgraph differed by 9e-4 to 4.5e-1 while
+# the filter kept the reader's ghost cells (inside each block only) and so built no ghost
+# layers across the block interface; measured since it rebuilds them: <= 1.1e-15.
 IMAGE_TOL = 1e-12
 NRES = 256
 for view, props in VIEWS.items():
@@ -243,11 +244,18 @@ for view, props in VIEWS.items():
                       "of rho - 1 along it %.9e, rel %+.1e (<= 1e-12)"
                       % (label, mid, expected, rel))
             if label == "one block per rank" and view == "-z" and mode == "Optical Path Difference":
-                # On 3 ranks the case of a rank without data is really exercised.
+                # On 3 ranks the case of a rank without data is really exercised. The
+                # blocks' bounding boxes overlap in volume (the shared face is curved), so
+                # Auto picks region partitioning (blocks on different ranks may overlap):
+                # then rank 2, without cells of its own, integrates the cells sent to its
+                # region; with sum compositing it would have no work at all.
                 work = np.atleast_1d(a.field["WorkPerRank"])
-                check(len(work) == size and (size < 3 or (work[2] == 0 and work[:2].min() > 0)),
-                      "multi-bin, one block per rank: work per rank %s"
-                      % ["%.0f" % w for w in work])
+                strategy = a.field["ParallelStrategy"]
+                check(len(work) == size and work[:2].min() > 0 and
+                      (size < 3 or (work[2] > 0 if strategy == "Region Partition"
+                                    else work[2] == 0)),
+                      "multi-bin, one block per rank: work per rank %s (%s)"
+                      % (["%.0f" % w for w in work], strategy))
 
 # Sensitivity of the derivative comparison: each block imaged alone, the two images added.
 # Without ghost layers the gradients at the interface are one-sided: this sum must differ
