@@ -45,7 +45,11 @@
  * (vtkSMPTools) integrate sub-regions. Ranks agree on every failure before going on, so
  * bad data on one rank stops all of them with a message, never a hang. Cells marked
  * DUPLICATECELL (ghost layers of parallel readers, D3, RedistributeDataSet) are skipped,
- * so ghost layers never change the image.
+ * so ghost layers never change the image. Field-space derivatives see across rank
+ * boundaries and block interfaces through ghost layers the filter builds itself: structured
+ * pieces lose the ghost cells they came with (a reader's lie only inside each block) and
+ * get two layers from vtkGhostCellsGenerator, keeping their blanking; unstructured pieces
+ * exchange two layers of boundary cells. It asks the input for no ghost levels.
  *
  * Overlaps (physics.md section 6). Cells marked HIDDENCELL (PLOT3D IBLANK = 0 holes, which
  * VTK's PLOT3D reader hides together with every cell touching them) or REFINEDCELL (AMR
