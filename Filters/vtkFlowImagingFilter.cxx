@@ -242,13 +242,15 @@ void AddBlankingArray(vtkDataSet* piece)
   blanking->SetName(kBlankingArray);
   blanking->SetNumberOfValues(n);
   for (vtkIdType c = 0; c < n; ++c)
-    blanking->SetValue(c, ghosts ? static_cast<unsigned char>(ghosts->GetValue(c) & kBlankedCell) : 0);
+    blanking->SetValue(
+      c, ghosts ? static_cast<unsigned char>(ghosts->GetValue(c) & kBlankedCell) : 0);
   piece->GetCellData()->AddArray(blanking);
 }
 
 void RestoreBlanking(vtkDataSet* ds)
 {
-  auto* blanking = vtkUnsignedCharArray::SafeDownCast(ds->GetCellData()->GetArray(kBlankingArray));
+  auto* blanking =
+    vtkUnsignedCharArray::SafeDownCast(ds->GetCellData()->GetArray(kBlankingArray));
   if (!blanking)
     return;
   const vtkIdType n = ds->GetNumberOfCells();
@@ -258,7 +260,8 @@ void RestoreBlanking(vtkDataSet* ds)
   ghosts->SetName(vtkDataSetAttributes::GhostArrayName());
   ghosts->SetNumberOfValues(n);
   for (vtkIdType c = 0; c < n; ++c)
-    ghosts->SetValue(c, static_cast<unsigned char>((old ? old->GetValue(c) : 0) | blanking->GetValue(c)));
+    ghosts->SetValue(
+      c, static_cast<unsigned char>((old ? old->GetValue(c) : 0) | blanking->GetValue(c)));
   ds->GetCellData()->RemoveArray(kBlankingArray);
   ds->GetCellData()->AddArray(ghosts); // replaces this data set's vtkGhostType
 }
@@ -862,7 +865,8 @@ int vtkFlowImagingFilter::RequestData(
       if (ds)
         RestoreBlanking(ds);
       CountOwnedCells(ds, after);
-      withGhosts.push_back({ ds ? ds : structured[b].Data, structured[b].Name, structured[b].Order });
+      withGhosts.push_back(
+        { ds ? ds : structured[b].Data, structured[b].Name, structured[b].Order });
     }
     // Every cell of the input must come out exactly once as an owned cell, with its
     // blanking: over all ranks, the owned and blanked counts are unchanged. Should the
