@@ -25,9 +25,11 @@
 #include <vtkDataArray.h>
 #include <vtkDataObject.h>
 #include <vtkDataSet.h>
+#include <vtkDataSetAttributes.h>
 #include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
 #include <vtkGhostCellsGenerator.h>
+#include <vtkIdList.h>
 #include <vtkImageData.h>
 #include <vtkInformation.h>
 #include <vtkInformationVector.h>
@@ -306,6 +308,44 @@ std::vector<Leaf> CollectLeaves(vtkDataObject* input)
 // another rank: world bounding boxes of every non-empty leaf, shared with all ranks
 // (a collective; every rank gets the same answer). Boxes that only touch (shared faces of
 // axis-aligned blocks) do not count; the tolerance is 1e-12 of the scene's size.
+// Bounds of the cells a data set contributes: without ghost copies (DUPLICATECELL, e.g.
+// the layers vtkGhostCellsGenerator adds from a neighbouring block) and blanked cells,
+// which are never integrated. False when no cell counts.
+bool IntegratedBounds(vtkDataSet* ds, double b[6])
+{
+  vtkUnsignedCharArray* ghosts = ds->GetCellGhostArray();
+  double range[2] = { 0.0, 0.0 };
+  if (ghosts)
+    ghosts->GetRange(range);
+  if (!ghosts || range[1] == 0)
+  {
+    ds->GetBounds(b);
+    return true;
+  }
+  constexpr unsigned char skipped = vtkDataSetAttributes::DUPLICATECELL |
+    vtkDataSetAttributes::HIDDENCELL | vtkDataSetAttributes::REFINEDCELL;
+  bool any = false;
+  vtkNew<vtkIdList> ids;
+  for (vtkIdType c = 0; c < ds->GetNumberOfCells(); ++c)
+  {
+    if (ghosts->GetValue(c) & skipped)
+      continue;
+    ds->GetCellPoints(c, ids);
+    for (vtkIdType k = 0; k < ids->GetNumberOfIds(); ++k)
+    {
+      double x[3];
+      ds->GetPoint(ids->GetId(k), x);
+      for (int a = 0; a < 3; ++a)
+      {
+        b[2 * a] = any ? std::min(b[2 * a], x[a]) : x[a];
+        b[2 * a + 1] = any ? std::max(b[2 * a + 1], x[a]) : x[a];
+      }
+      any = true;
+    }
+  }
+  return any;
+}
+
 bool CrossRankOverlaps(const flowimaging_vtk::Parallel& par, const std::vector<Leaf>& leaves)
 {
   if (!par.IsParallel())
@@ -313,10 +353,9 @@ bool CrossRankOverlaps(const flowimaging_vtk::Parallel& par, const std::vector<L
   std::vector<double> mine; // (order, xmin, xmax, ymin, ymax, zmin, zmax) per leaf
   for (const Leaf& leaf : leaves)
   {
-    if (!leaf.Data || leaf.Data->GetNumberOfCells() == 0)
-      continue;
     double b[6];
-    leaf.Data->GetBounds(b);
+    if (!leaf.Data || leaf.Data->GetNumberOfCells() == 0 || !IntegratedBounds(leaf.Data, b))
+      continue;
     mine.push_back(double(leaf.Order));
     mine.insert(mine.end(), b, b + 6);
   }
@@ -633,7 +672,7 @@ int vtkFlowImagingFilter::RequestData(
 
   // ---- Input ------------------------------------------------------------------------
   std::vector<Leaf> leaves = CollectLeaves(input);
-  vtkIdType totalCells = 0;
+  vtkIdType totalCells = 0, duplicateCells = 0;
   double bounds[6] = { VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX, VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX,
     VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX };
   for (const Leaf& leaf : leaves)
@@ -641,6 +680,11 @@ int vtkFlowImagingFilter::RequestData(
     if (leaf.Data->GetNumberOfCells() == 0)
       continue;
     totalCells += leaf.Data->GetNumberOfCells();
+    // Ghost copies of other pieces' cells (DUPLICATECELL) do not count as the input's cells:
+    // the mean cell size must not depend on how many ranks share the data.
+    if (vtkUnsignedCharArray* ghosts = leaf.Data->GetCellGhostArray())
+      for (vtkIdType c = 0; c < ghosts->GetNumberOfTuples(); ++c)
+        duplicateCells += (ghosts->GetValue(c) & vtkDataSetAttributes::DUPLICATECELL) ? 1 : 0;
     double b[6];
     leaf.Data->GetBounds(b);
     for (int i = 0; i < 3; ++i)
@@ -650,8 +694,10 @@ int vtkFlowImagingFilter::RequestData(
     }
   }
   // Ranks agree on the global bounds and cell count (ranks without data take part too).
-  double cellCount = double(totalCells);
-  par.AllSum(&cellCount, 1);
+  double cellCounts[2] = { double(totalCells), double(duplicateCells) };
+  par.AllSum(cellCounts, 2);
+  const double cellCount = cellCounts[0];
+  const double ownedCellCount = std::max(1.0, cellCounts[0] - cellCounts[1]);
   {
     double mins[3] = { bounds[0], bounds[2], bounds[4] };
     double maxs[3] = { bounds[1], bounds[3], bounds[5] };
@@ -745,8 +791,8 @@ int vtkFlowImagingFilter::RequestData(
   // the diagonal over N^(1/3).
   const double ex = bounds[1] - bounds[0], ey = bounds[3] - bounds[2], ez = bounds[5] - bounds[4];
   const double diagonal = std::sqrt(ex * ex + ey * ey + ez * ez);
-  const double meanCellEdge = ex * ey * ez > 0 ? std::cbrt(ex * ey * ez / cellCount)
-                                                : diagonal / std::cbrt(cellCount);
+  const double meanCellEdge = ex * ey * ez > 0 ? std::cbrt(ex * ey * ez / ownedCellCount)
+                                                : diagonal / std::cbrt(ownedCellCount);
   // The fixed step (FIXED_STEP only): given, or half the mean cell edge.
   double step = 0.0;
   if (this->IntegrationMethod == FIXED_STEP)

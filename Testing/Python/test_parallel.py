@@ -109,20 +109,27 @@ sources = {
 sources["ghost-layers"] = ps.GhostCellsGenerator(Input=sources["phantom-curvilinear"],
                                                  BuildIfRequired=0, MinimumNumberOfGhosts=2)
 
-modes = {"Optical Path Difference": [], "Schlieren": ["Deflection"],
-         "Shadowgraph": ["LaplacianOPD"]}
+# (label: mode, extra arrays, further settings). The fixed step and the image-space
+# derivative scale derive from the global mean cell edge: ghost copies must not change it.
+modes = {"Optical Path Difference": ("Optical Path Difference", [], {}),
+         "Schlieren": ("Schlieren", ["Deflection"], {}),
+         "Shadowgraph": ("Shadowgraph", ["LaplacianOPD"], {}),
+         "Shadowgraph, Image Space": ("Shadowgraph", ["LaplacianOPD"],
+                                      dict(DerivativeMethod="Image Space")),
+         "Optical Path Difference, Fixed Step": ("Optical Path Difference", [],
+                                                 dict(IntegrationMethod="Fixed Step"))}
 strategies = ["Auto", "Region Partition", "Sum Composite"]
 for name, source in sources.items():
-    for mode, extra in modes.items():
+    for variant, (mode, extra, settings) in modes.items():
         for strategy in strategies:
             f = ps.ComputationalFlowImaging(Input=source, DensityArray=["POINTS", "Density"],
                                             OpticalMode=mode, ParallelStrategy=strategy,
                                             Resolution=[48, 40], ImageSize=[2.2, 2.0],
                                             UseInputCenter=0, ImageCenter=[0, 0, 0],
-                                            ReferenceDensity=1.0)
+                                            ReferenceDensity=1.0, **settings)
             f.UpdatePipeline()
             out = f.GetClientSideObject().GetOutputDataObject(0)
-            label = "%s%s / %s / %s" % (tag, name, mode, strategy)
+            label = "%s%s / %s / %s" % (tag, name, variant, strategy)
             names = sorted(out.GetPointData().GetArrayName(i)
                            for i in range(out.GetPointData().GetNumberOfArrays()))
             expected = sorted(["Intensity", "OpticalPathDifference"] + extra)
@@ -139,7 +146,7 @@ for name, source in sources.items():
                      "%s: whole image on rank 0 (%d points)" % (label, out.GetNumberOfPoints()))
             for array in expected:
                 values = vtk_to_numpy(out.GetPointData().GetArray(array)).copy()
-                key = "%s__%s__%s" % (name, mode, array)
+                key = "%s__%s__%s" % (name, variant.replace(",", ""), array)
                 key = key.replace(" ", "_")
                 if args.write:
                     # The reference: one process, the default strategy.
