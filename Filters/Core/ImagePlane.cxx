@@ -79,6 +79,8 @@ bool ImagePlane::SetImage(double width, double height, int nx, int ny, std::stri
   this->Height = height;
   this->Nx = nx;
   this->Ny = ny;
+  this->ColumnsPerLength = nx / width;
+  this->RowsPerLength = ny / height;
   return true;
 }
 

@@ -43,8 +43,10 @@ public:
   double PixelHeight() const { return this->Height / this->Ny; }
 
   /// Continuous pixel index of plane coordinate s (PixelS(i) maps back to i).
-  double ColumnOf(double s) const { return (s + 0.5 * this->Width) * this->Nx / this->Width - 0.5; }
-  double RowOf(double t) const { return (t + 0.5 * this->Height) * this->Ny / this->Height - 0.5; }
+  /// (Within a few ulps: multiplied by the pixels per unit length kept by SetImage, not
+  /// divided, since the integrator calls these for every row of every tetrahedron.)
+  double ColumnOf(double s) const { return (s + 0.5 * this->Width) * this->ColumnsPerLength - 0.5; }
+  double RowOf(double t) const { return (t + 0.5 * this->Height) * this->RowsPerLength - 0.5; }
 
   /// Smallest centred W x H (W = 2 max|s|, H = 2 max|t|) that holds the projection of
   /// the axis-aligned box bounds = (xmin, xmax, ymin, ymax, zmin, zmax).
@@ -68,6 +70,8 @@ private:
   double Height = 1.0;
   int Nx = 1;
   int Ny = 1;
+  double ColumnsPerLength = 1.0; // Nx / Width
+  double RowsPerLength = 1.0;    // Ny / Height
 };
 
 } // namespace flowimaging

@@ -386,6 +386,13 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
   TetChord tet;
   OverlapSummary summary;
 
+  // Pixel centres of the region's columns (the same values as ImagePlane::PixelS, looked
+  // up rather than recomputed, with a division, for every tet of every pixel).
+  std::vector<double> columnS(std::size_t(std::max(region.I1 - region.I0, 0)));
+  for (int i = region.I0; i < region.I1; ++i)
+    columnS[std::size_t(i - region.I0)] = this->Plane.PixelS(i);
+  auto pixelS = [&](int i) { return columnS[std::size_t(i - region.I0)]; };
+
   // Visits every (tet, pixel) of cell g inside rows [rowBegin, rowEnd) of the region whose
   // ray crosses the tet's projection (candidates for the exact inside tests).
   auto forEachTetPixel = [&](std::int64_t g, int rowBegin, int rowEnd, auto&& visit) {
@@ -404,14 +411,24 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
       const int* v = cell.Tets[t];
       const double* p[4] = { cell.Points[v[0]], cell.Points[v[1]], cell.Points[v[2]],
         cell.Points[v[3]] };
-      const double* fv[4] = { cell.Values[v[0]], cell.Values[v[1]], cell.Values[v[2]],
-        cell.Values[v[3]] };
-      tet.Setup(p, fv, this->Nq);
-      const double* tb = tet.Bounds();
-      // Pixel range of this tet inside the cell's footprint and the region.
+      // Pixel range of this tet inside the cell's footprint and the region, from its
+      // projected box, before the (costlier) set-up: small tets often hold no ray.
+      double tb[4] = { p[0][0], p[0][0], p[0][1], p[0][1] };
+      for (int k = 1; k < 4; ++k)
+      {
+        tb[0] = p[k][0] < tb[0] ? p[k][0] : tb[0];
+        tb[1] = p[k][0] > tb[1] ? p[k][0] : tb[1];
+        tb[2] = p[k][1] < tb[2] ? p[k][1] : tb[2];
+        tb[3] = p[k][1] > tb[3] ? p[k][1] : tb[3];
+      }
       const PixelRect tr = PixelRange(this->Plane, tb[0], tb[1], tb[2], tb[3]);
       const int ti0 = std::max(i0, tr.I0), ti1 = std::min(i1, tr.I1);
       const int tj0 = std::max(j0, tr.J0), tj1 = std::min(j1, tr.J1);
+      if (ti0 >= ti1 || tj0 >= tj1)
+        continue;
+      const double* fv[4] = { cell.Values[v[0]], cell.Values[v[1]], cell.Values[v[2]],
+        cell.Values[v[3]] };
+      tet.Setup(p, fv, this->Nq);
       for (int j = tj0; j < tj1; ++j)
       {
         const double tt = this->Plane.PixelT(j);
@@ -463,12 +480,12 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
     }
     if (this->FixedStep > 0.0)
       forEachTetPixel(*it, region.J0, region.J1, [&](int t, int i, int j, double tt) {
-        tet.SampleFixed(this->Plane.PixelS(i), tt, cell.Weights[t], this->FixedStep,
+        tet.SampleFixed(pixelS(i), tt, cell.Weights[t], this->FixedStep,
           image + (std::size_t(j) * nx + i) * this->Nq);
       });
     else
       forEachTetPixel(*it, region.J0, region.J1, [&](int t, int i, int j, double tt) {
-        tet.Sample(this->Plane.PixelS(i), tt, cell.Weights[t],
+        tet.Sample(pixelS(i), tt, cell.Weights[t],
           image + (std::size_t(j) * nx + i) * this->Nq);
       });
   }
@@ -502,7 +519,7 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
       double volume = 0.0;
       forEachTetPixel(*it, rowBegin, rowEnd, [&](int t, int i, int j, double tt) {
         RaySegment seg;
-        if (!tet.Cross(this->Plane.PixelS(i), tt, seg.Z0, seg.Z1, fNear.data(), fFar.data()))
+        if (!tet.Cross(pixelS(i), tt, seg.Z0, seg.Z1, fNear.data(), fFar.data()))
           return;
         if (first)
         {
