@@ -314,10 +314,12 @@ void TetChord::Setup(const double* const p[4], const double* const f[4], int nq)
   this->Box[2] = this->Box[3] = this->P[0][1];
   for (int k = 1; k < 4; ++k)
   {
-    this->Box[0] = std::fmin(this->Box[0], this->P[k][0]);
-    this->Box[1] = std::fmax(this->Box[1], this->P[k][0]);
-    this->Box[2] = std::fmin(this->Box[2], this->P[k][1]);
-    this->Box[3] = std::fmax(this->Box[3], this->P[k][1]);
+    // (Comparisons: std::fmin/fmax are library calls; the coordinates are finite.)
+    const double s = this->P[k][0], t = this->P[k][1];
+    this->Box[0] = s < this->Box[0] ? s : this->Box[0];
+    this->Box[1] = s > this->Box[1] ? s : this->Box[1];
+    this->Box[2] = t < this->Box[2] ? t : this->Box[2];
+    this->Box[3] = t > this->Box[3] ? t : this->Box[3];
   }
 
   // Canonical rank of each vertex (ties between coincident vertices by local index).
@@ -388,7 +390,10 @@ void TetChord::Setup(const double* const p[4], const double* const f[4], int nq)
     const double det = Det(a, b, c, opposite);
     double scale = 0.0;
     for (const double* q : { b, c, opposite })
-      scale = std::fmax(scale, std::fabs(q[0] - a[0]) + std::fabs(q[1] - a[1]) + std::fabs(q[2] - a[2]));
+    {
+      const double extent = std::fabs(q[0] - a[0]) + std::fabs(q[1] - a[1]) + std::fabs(q[2] - a[2]);
+      scale = extent > scale ? extent : scale;
+    }
     // 3x3 determinant of differences: relative rounding error below ~ 16 eps (|row|^3).
     const double detBound = 16.0 * kEps * scale * scale * scale;
     face.Entry = (face.Orientation == 0 || std::fabs(det) <= detBound)
