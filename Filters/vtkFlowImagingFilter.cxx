@@ -803,15 +803,23 @@ int vtkFlowImagingFilter::RequestData(
     // samples across the input that a ray would take seconds.
     constexpr double kMinStepOverSize = 1e-7;
     constexpr double kMaxSamplesAcross = 1e6;
-    if (!(step >= kMinStepOverSize * size) || diagonal / step > kMaxSamplesAcross)
+    // At least two samples across the input: a coarser lattice misses most of it.
+    constexpr double kMinSamplesAcross = 2.0;
+    if (!(step >= kMinStepOverSize * size) || diagonal / step > kMaxSamplesAcross ||
+      diagonal / step < kMinSamplesAcross)
     {
       std::ostringstream msg;
       msg << "StepSize " << step << " is out of range for this input (depth " << diagonal
           << ", image size " << size << "): it must be at least " << kMinStepOverSize
-          << " of the image size and give at most " << kMaxSamplesAcross
-          << " samples across the input; use 0 for the automatic step";
+          << " of the image size and give between " << kMinSamplesAcross << " and "
+          << kMaxSamplesAcross << " samples across the input; use 0 for the automatic step";
       return failAll(msg.str());
     }
+    if (step > meanCellEdge && par.Rank() == 0)
+      vtkWarningMacro("StepSize " << step << " is coarser than the mean cell edge "
+                                  << meanCellEdge
+                                  << ": the fixed-step samples skip cells and the image "
+                                     "undersamples the field (the Exact method does not)");
   }
 
   // ---- 3. Quantities and ghosts ------------------------------------------------------

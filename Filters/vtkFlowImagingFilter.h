@@ -290,7 +290,8 @@ public:
    * Default 0: automatic, half the mean cell edge, 0.5 (V / N)^(1/3) with V the volume of
    * the input's bounding box and N its number of cells (over all ranks). Negative values
    * are clamped to 0. Steps finer than 1e-7 of the image size, or giving more than 1e6
-   * samples across the input's depth, are refused with an error.
+   * or fewer than 2 samples across the input's bounding-box diagonal, are refused with an
+   * error; steps coarser than the mean cell edge give a warning (samples skip cells).
    */
   vtkSetClampMacro(StepSize, double, 0.0, VTK_DOUBLE_MAX);
   vtkGetMacro(StepSize, double);

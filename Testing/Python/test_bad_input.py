@@ -154,6 +154,16 @@ f = ps.ComputationalFlowImaging(Input=good, Resolution=[8, 8], DensityArray=["PO
                                 IntegrationMethod="Fixed Step", StepSize=1e-12)
 expect_error("absurd StepSize", f, ["StepSize", "out of range"],
              lambda: setattr(f, "StepSize", 0.0))
+# A step larger than the input (the unit cube, diagonal 1.73): fewer than 2 samples across.
+f.StepSize = 5.0
+expect_error("StepSize larger than the input", f, ["StepSize", "out of range"],
+             lambda: setattr(f, "StepSize", 0.0))
+# Coarser than the cells (1/7) but below the input: a warning, and an image.
+f.StepSize = 0.5
+points, text = run(f)
+ft.check(points > 0 and "coarser than the mean cell edge" in text,
+         "StepSize coarser than the cells: image with a warning (%d points) %s"
+         % (points, [l for l in text.splitlines() if "StepSize" in l][:1]))
 ps.Delete(f)
 
 ft.finish()
