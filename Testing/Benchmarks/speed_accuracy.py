@@ -105,14 +105,14 @@ def say(text=""):
 # The design
 # ---------------------------------------------------------------------------------------
 def filter_case(groups, obj="gauss", grid=CURV, points=80, pixels=256, mode=SHA,
-                derivative=FS, ss=1, integration="Exact", step=None, dscale=None):
+                derivative=FS, ss=1, integration="Exact", step=None, dscale=None, blocks=None):
     if mode == OPD:
         derivative = FS  # the OPD does not depend on it
     if derivative != IS:
         dscale = None
     return dict(kind="filter", groups=groups, object=obj, grid=grid, points=points,
                 pixels=pixels, mode=mode, derivative=derivative, ss=ss,
-                integration=integration, step=step, dscale=dscale)
+                integration=integration, step=step, dscale=dscale, blocks=blocks)
 
 
 def peer_case(groups, lattice, backend="STDThread"):
@@ -127,6 +127,8 @@ def case_key(c):
     step = "" if c["integration"] == "Exact" else "|step=%s" % c["step"]
     if c.get("dscale") is not None:
         step += "|ds=%s" % c["dscale"]
+    if c.get("blocks"):
+        step += "|blocks=%s" % "x".join(str(b) for b in c["blocks"])
     return "filter|%s|%s|%d|%d|%s|%s|ss%d|%s%s" % (
         c["object"], GRID_LABEL[c["grid"]], c["points"], c["pixels"], MODE_LABEL[c["mode"]],
         "FS" if c["derivative"] == FS else "IS", c["ss"], c["integration"], step)
@@ -187,6 +189,12 @@ def design(quick, fixed_step, dscale=False):
         if not quick:
             add(filter_case(["methods", "fixed"], pixels=1024, mode=SHA,
                             integration="Fixed Step", step="auto"))
+    # The cost of the blocks' shared faces (overlap resolution): the same grid as one block.
+    for n, px, m in ([(22, 256, OPD)] if quick else
+                     [(22, 256, OPD), (22, 1024, OPD), (80, 256, OPD), (80, 1024, OPD),
+                      (80, 1024, SHA)]):
+        add(filter_case(["blocks"], points=n, pixels=px, mode=m, blocks=[1, 1, 1]))
+        add(filter_case(["blocks"], points=n, pixels=px, mode=m))
     # Other objects.
     for px in ([256] if quick else [256, 1024]):
         for ss in (1, 2):
@@ -259,7 +267,7 @@ class Stopwatch:
 
 def make_phantom(ps, case):
     props = dict(GridType=case["grid"], Dimensions=[case["points"]] * 3,
-                 BlockDivisions=[2, 2, 1], WarpAmplitude=0.08, Amplitude=AMP,
+                 BlockDivisions=case.get("blocks") or [2, 2, 1], WarpAmplitude=0.08, Amplitude=AMP,
                  BackgroundDensity=1.0)
     if case["object"] == "gauss":
         props.update(ObjectType="Gaussian", Center=CENTER, Width=SIGMA)
@@ -640,14 +648,27 @@ def driver(args):
     for i, case in enumerate(cases):
         key = case_key(case)
         if args.only and not any(s in key for s in args.only.split(",")):
+            if key in old:  # not measured this time: keep what the JSON had
+                old[key]["groups"] = case["groups"]
+                store["rows"].append(old[key])
             continue
-        if key in old:
-            row = old[key]
-            row["groups"] = case["groups"]
-            store["rows"].append(row)
+        previous_row = old.get(key)
+        if previous_row is not None and (args.retry_loaded is None or
+                                         previous_row["other_load"] <= args.retry_loaded):
+            previous_row["groups"] = case["groups"]
+            store["rows"].append(previous_row)
             continue
         load = wait_quiet(args.quiet_wait) if args.quiet_wait > 0 else 0.0
         row, failure = run_case(args, case)
+        if previous_row is not None and (row is None or
+                                         row["other_load"] > previous_row["other_load"]):
+            # The new measurement was no quieter: keep the earlier one.
+            say("[%3d/%d] %s: measured again under %s other load; kept the earlier row "
+                "(%.2f)" % (i + 1, len(cases), key, "?" if row is None else
+                            "%.2f" % row["other_load"], previous_row["other_load"]))
+            previous_row["groups"] = case["groups"]
+            store["rows"].append(previous_row)
+            continue
         if row is None:
             say("# FAILED %s: %s" % (key, failure))
             store["failures"].append(dict(key=key, message=failure))
@@ -693,11 +714,29 @@ def setting_label(r):
         if r.get("dscale") is not None:
             parts[-1] += " over %s" % ("1 px" if r["dscale"] == "pixel" else "%gh" % r["dscale"])
     parts.append("ss%d" % r["ss"])
+    if r.get("blocks"):
+        parts.append("%s block%s" % ("x".join(str(b) for b in r["blocks"]),
+                                     "" if r["blocks"] == [1, 1, 1] else "s"))
     if r["integration"] == "Exact":
         parts.append("exact")
     else:
         parts.append("step %s" % ("auto" if r["step"] == "auto" else "%gh" % r["step"]))
     return " ".join(parts)
+
+
+def short_label(r):
+    """The settings that differ from the defaults (for the plots)."""
+    parts = []
+    if r["pixels"] != 256:
+        parts.append("%d²" % r["pixels"])
+    if r["derivative"] == IS and r["mode"] != OPD:
+        parts.append("IS" + ("" if r.get("dscale") is None else " %s" % (
+            "1 px" if r["dscale"] == "pixel" else "%gh" % r["dscale"])))
+    if r["ss"] > 1:
+        parts.append("ss%d" % r["ss"])
+    if r["integration"] != "Exact":
+        parts.append("step %s" % ("auto" if r["step"] == "auto" else "%gh" % r["step"]))
+    return " ".join(parts) or "default"
 
 
 def quantity_of(r):
@@ -805,7 +844,7 @@ def report(args, store, md_path):
 
     # Headline.
     head = select(filt, object="gauss", grid=CURV, points=80, pixels=1024, mode=SHA,
-                  derivative=FS, ss=1, integration="Exact")
+                  derivative=FS, ss=1, integration="Exact", blocks=None)
     if head:
         h = head[0]
         lines.append("")
@@ -836,6 +875,13 @@ def report(args, store, md_path):
                              str(r["step"])))
     if meth:
         filter_table(meth, "## 3. Method settings on the reference (80³ points)", lines)
+    # 3b. Blocks.
+    blk = [r for r in filt if "blocks" in r["groups"]]
+    blk.sort(key=lambda r: (r["points"], r["pixels"], [OPD, SCH, SHA].index(r["mode"]),
+                            bool(r.get("blocks"))))
+    if blk:
+        filter_table(blk, "## 3b. The cost of block interfaces: the same curvilinear grid as "
+                     "2 x 2 x 1 blocks (the default phantom) and as one block", lines)
     # 4. Objects.
     objs = [r for r in filt if "objects" in r["groups"]]
     objs.sort(key=lambda r: (r["object"], r["pixels"], [OPD, SCH, SHA].index(r["mode"]),
@@ -881,7 +927,7 @@ def report(args, store, md_path):
 def reference_settings(filt, pixels=256):
     """The filter's rows on the reference data at `pixels` (every method setting)."""
     return [r for r in filt if r["object"] == "gauss" and r["grid"] == CURV
-            and r["points"] == 80 and r["pixels"] == pixels]
+            and r["points"] == 80 and r["pixels"] == pixels and not r.get("blocks")]
 
 
 def peer_section(lines, peers, filt):
@@ -946,7 +992,7 @@ def fit_section(lines, filt):
         for px in (256, 1024):
             for m in (OPD, SCH, SHA):
                 rs = sorted(select(filt, object="gauss", grid=grid, pixels=px, mode=m,
-                                   derivative=FS, ss=1, integration="Exact"),
+                                   derivative=FS, ss=1, integration="Exact", dscale=None, blocks=None),
                             key=lambda r: r["cells"])
                 if len(rs) < 2:
                     continue
@@ -966,7 +1012,7 @@ def fit_section(lines, filt):
             if m == OPD and der == IS:
                 continue
             rs = sorted(select(filt, object="gauss", grid=CURV, points=80, mode=m,
-                               derivative=der, ss=1, integration="Exact"),
+                               derivative=der, ss=1, integration="Exact", dscale=None, blocks=None),
                         key=lambda r: r["pixels"])
             if len(rs) < 2:
                 continue
@@ -981,6 +1027,7 @@ def fit_section(lines, filt):
                              "(largest 2) | %.2f | |" % (MODE_LABEL[m], "FS" if der == FS
                                                          else "IS", top[0]["pixels"],
                                                          top[-1]["pixels"], b))
+    model_fit(lines, filt)
     lines.append("")
     lines.append("Error against the grid spacing h ∝ 1/(points − 1) (error ∝ h^p, 256², "
                  "default settings; the tests take p = 2 for the Gaussian, 1 for the sphere):")
@@ -990,14 +1037,51 @@ def fit_section(lines, filt):
     for obj in ("gauss", "sphere"):
         for m in (OPD, SCH, SHA):
             rs = sorted(select(filt, object=obj, grid=CURV, pixels=256, mode=m, derivative=FS,
-                               ss=1, integration="Exact"), key=lambda r: r["points"])
+                               ss=1, integration="Exact", blocks=None),
+                        key=lambda r: r["points"])
             rs = [r for r in rs if err_of(r) is not None]
             if len(rs) < 2:
                 continue
-            p = -fit([1.0 / (r["points"] - 1) for r in rs], [err_of(r) for r in rs])
+            p = fit([1.0 / (r["points"] - 1) for r in rs], [err_of(r) for r in rs])
             lines.append("| %s | curvilinear | %s | %s | %.2f |" % (
                 OBJECT_LABEL[obj], QUANTITY_LABEL[quantity_of(rs[0])],
                 ", ".join(str(r["points"]) for r in rs), p))
+
+
+def model_fit(lines, filt):
+    """Least squares of wall time = c0 + alpha N + beta C over every default-settings row of
+    the Gaussian viewed along -z (both sweeps), weighted by 1/time: N cells, C = rays x
+    cells crossed per ray = n^2 (points - 1), the chords integrated (the 1.6 x 1.6 image
+    lies inside the 2 x 2 section of the data, so every ray crosses points - 1 cells)."""
+    import numpy as np
+    rows_out = []
+    for grid in (CURV, IMG):
+        for m in (OPD, SCH, SHA):
+            rs = select(filt, object="gauss", grid=grid, mode=m, derivative=FS, ss=1,
+                        integration="Exact", dscale=None, blocks=None)
+            if len(rs) < 4:
+                continue
+            t = np.array([r["seconds"] for r in rs])
+            N = np.array([float(r["cells"]) for r in rs])
+            C = np.array([float(r["pixels"]) ** 2 * (r["points"] - 1) for r in rs])
+            A = np.stack([np.ones_like(t), N, C], axis=1) / t[:, None]
+            coef = np.linalg.lstsq(A, np.ones_like(t), rcond=None)[0]
+            pred = np.stack([np.ones_like(t), N, C], axis=1) @ coef
+            rows_out.append((grid, m, len(rs), coef, float(np.max(np.abs(pred / t - 1)))))
+    if not rows_out:
+        return
+    lines.append("")
+    lines.append("Two-term cost model, wall time ≈ c0 + α N + β C (N cells, C = n² × (points − 1) "
+                 "the ray–cell chords, every default-settings row of the Gaussian along −z, "
+                 "weighted least squares): α is the set-up per cell (extraction, gradients, "
+                 "footprint), β the work per chord (on all threads together).")
+    lines.append("")
+    lines.append("| grid | mode | rows | c0 (s) | α (µs per cell) | β (ns per chord) | worst row off "
+                 "by |")
+    lines.append("|---|---|---|---|---|---|---|")
+    for grid, m, n, (c0, a, b), worst in rows_out:
+        lines.append("| %s | %s | %d | %.2f | %.2f | %.1f | %.0f%% |" % (
+            GRID_LABEL[grid], MODE_LABEL[m], n, c0, a * 1e6, b * 1e9, 100 * worst))
 
 
 def memory_section(lines, filt, peers):
@@ -1009,23 +1093,24 @@ def memory_section(lines, filt, peers):
                  "(Gaussian, default settings), per grid, image size and mode:")
     lines.append("")
     lines.append("| grid | pixels | mode | b (bytes per input byte) | a | largest case: input → "
-                 "peak growth |")
-    lines.append("|---|---|---|---|---|---|")
+                 "peak growth | its peak per cell |")
+    lines.append("|---|---|---|---|---|---|---|")
     for grid in (CURV, IMG):
         for px in (256, 1024):
             for m in (OPD, SCH, SHA):
                 rs = sorted([r for r in select(filt, object="gauss", grid=grid, pixels=px,
                                                mode=m, derivative=FS, ss=1,
-                                               integration="Exact")
+                                               integration="Exact", blocks=None)
                              if r.get("peak_growth")], key=lambda r: r["input_bytes"])
                 if len(rs) < 2:
                     continue
                 x = np.array([r["input_bytes"] for r in rs], float)
                 y = np.array([r["peak_growth"] for r in rs], float)
                 b, a = np.polyfit(x, y, 1)
-                lines.append("| %s | %d² | %s | %.2f | %s | %s → %s |" % (
+                lines.append("| %s | %d² | %s | %.2f | %s | %s → %s | %.0f B |" % (
                     GRID_LABEL[grid], px, MODE_LABEL[m], b, fmt_bytes(a),
-                    fmt_bytes(rs[-1]["input_bytes"]), fmt_bytes(rs[-1]["peak_growth"])))
+                    fmt_bytes(rs[-1]["input_bytes"]), fmt_bytes(rs[-1]["peak_growth"]),
+                    rs[-1]["peak_growth"] / rs[-1]["cells"]))
     if peers:
         lines.append("")
         lines.append("The peer's peak growth is its lattice (8 bytes of density + 1 + 1 of masks "
@@ -1038,14 +1123,14 @@ def memory_section(lines, filt, peers):
 
 
 def recommend_section(lines, filt, peers):
-    """Recommended settings per use, with the numbers measured in this run."""
+    """Recommended settings per use, each with the numbers measured in this run."""
     lines.append("")
     lines.append("## 8. Recommended settings")
     lines.append("")
 
     def get(**kw):
         base = dict(object="gauss", grid=CURV, points=80, derivative=FS, ss=1,
-                    integration="Exact")
+                    integration="Exact", dscale=None, blocks=None)
         base.update(kw)
         rs = select(filt, **base)
         return rs[0] if rs else None
@@ -1055,46 +1140,116 @@ def recommend_section(lines, filt, peers):
 
     def e(r, q=None):
         v = err_of(r, q) if r else None
-        return "%.1e" % v if v is not None else "n/a"
+        return "%.2e" % v if v is not None else "n/a"
+
+    def ratio(a, b):
+        return "%.1f×" % (a["seconds"] / b["seconds"]) if a and b else "n/a"
+
+    def faster(a, b):
+        """'x% faster' / 'x% slower' of a against b."""
+        if not (a and b):
+            return "n/a"
+        d = a["seconds"] / b["seconds"] - 1.0
+        return "%.0f%% %s" % (abs(d) * 100, "slower" if d > 0 else "faster")
 
     s256, s512, s1024, s2048 = (get(pixels=p, mode=SHA) for p in (256, 512, 1024, 2048))
+    big256, big1024 = get(points=172, pixels=256, mode=SHA), get(points=172, pixels=1024,
+                                                                  mode=SHA)
     i256, i1024 = get(pixels=256, mode=SHA, derivative=IS), get(pixels=1024, mode=SHA,
                                                                  derivative=IS)
-    ss2_256, ss2_1024 = get(pixels=256, mode=SHA, ss=2), get(pixels=1024, mode=SHA, ss=2)
+    ipx1024 = get(pixels=1024, mode=SHA, derivative=IS, dscale="pixel")
+    ss2_1024 = get(pixels=1024, mode=SHA, ss=2)
     sph1, sph2 = (get(object="sphere", pixels=1024, mode=OPD, ss=k) for k in (1, 2))
     sph1q, sph2q = (get(object="sphere", pixels=256, mode=OPD, ss=k) for k in (1, 2))
+    ani_fs, ani_is = (get(object="aniso", pixels=256, mode=SHA, derivative=d)
+                      for d in (FS, IS))
+    one_block = select(filt, object="gauss", grid=CURV, points=80, pixels=1024, mode=SHA,
+                       derivative=FS, ss=1, integration="Exact", blocks=[1, 1, 1])
+    one_block = one_block[0] if one_block else None
     fixed = [r for r in filt if r["integration"] != "Exact" and r["object"] == "gauss"
              and r["points"] == 80 and r["pixels"] == 256 and r["mode"] == SHA]
-    lines.append("- **Quick look** (interactive, seeing where the structures are): "
-                 "`Resolution` 256² or 512², everything else default (Exact, Field Space, "
-                 "Supersampling 1). On the 0.5M-cell reference the shadowgraph takes %s at "
-                 "256² (Laplacian error %s) and %s at 512² (%s). Image Space is not worth it "
-                 "here: %s at 256² with error %s, i.e. no faster and far less accurate for "
-                 "the Laplacian." % (t(s256), e(s256), t(s512), e(s512), t(i256), e(i256)))
+    orders = {}
+    for m in (OPD, SCH, SHA):
+        rs = sorted([r for r in select(filt, object="gauss", grid=CURV, pixels=256, mode=m,
+                                       derivative=FS, ss=1, integration="Exact", dscale=None,
+                                       blocks=None)], key=lambda r: r["points"])
+        if len(rs) >= 2:
+            orders[m] = fit([1.0 / (r["points"] - 1) for r in rs], [err_of(r) for r in rs])
+
+    sweep = sorted(select(filt, object="gauss", grid=CURV, pixels=256, mode=SHA, derivative=FS,
+                          ss=1, integration="Exact", dscale=None, blocks=None),
+                   key=lambda r: r["cells"])[-3:]
+    top = fit([r["cells"] for r in sweep], [r["seconds"] for r in sweep]) \
+        if len(sweep) >= 2 else None
+    text = ("- **Quick look** (seeing where the structures are, interactively): `Resolution` "
+            "256², everything else default (Exact, Field Space, Supersampling 1). The "
+            "reference shadowgraph (0.5M cells) takes %s (Laplacian error %s), 512² takes %s; "
+            "the 5M-cell grid takes %s at 256². At 256² the time grows as cells^%s over the "
+            "largest grids (section 6): the per-cell set-up dominates, so images smaller than "
+            "256² save little. Image Space (its default stencil, one cell wide) is %s than "
+            "Field Space at 256² with error %s instead of %s." % (
+                t(s256), e(s256), t(s512), t(big256), "%.2f" % top if top else "?",
+                faster(i256, s256), e(i256), e(s256)))
     if fixed:
         best = min(fixed, key=lambda r: r["seconds"])
-        lines.append("  Fixed Step integration (%s) takes %s with Laplacian error %s at 256²; "
-                     "Exact takes %s with %s." % (setting_label(best), t(best), e(best),
-                                                  t(s256), e(s256)))
-    lines.append("- **Publication** (a picture to print): 1024² (or 2048² for a full page), "
-                 "Field Space, Supersampling 1 for smooth fields: %s / %s for the shadowgraph "
-                 "of the reference (error %s / %s, set by the data, not the pixels). "
-                 "Supersampling 2 costs %s instead of %s at 1024² for the same error (%s); it "
-                 "pays only at sharp features: on the sphere's rim the OPD error goes from %s "
-                 "to %s at 1024² (%s → %s) and from %s to %s at 256²." % (
-                     t(s1024), t(s2048), e(s1024), e(s2048), t(ss2_1024), t(s1024),
-                     e(ss2_1024), e(sph1), e(sph2), t(sph1), t(sph2), e(sph1q), e(sph2q)))
-    lines.append("- **Quantitative comparison** with an experiment or another code: Exact, "
-                 "Field Space (the defaults), with the pixel size of the experiment's image; "
-                 "the error then is that of the data's piecewise-linear field, second order in "
-                 "the grid spacing (section 6), and the image size costs little once the "
-                 "pixels are finer than the cells (section 2). Never Image Space for "
-                 "shadowgraphs at pixels finer than the projected cells: %s Laplacian error "
-                 "at 1024² against %s." % (e(i1024), e(s1024)))
-    if peers:
-        lines.append("- **Against the peer** (ResampleToImage + numpy, section 5): see the "
-                     "ratio table; the peer's Laplacian is smoothed by numpy.gradient's wide "
-                     "stencil and its OPD is limited by the lattice's trapezoid rule.")
+        worst = max(fixed, key=lambda r: err_of(r))
+        text += (" Fixed Step buys nothing: %s to %s for the same error (%s to %s) as "
+                 "Exact (%s, %s), whatever the step." % (
+                     t(best), t(max(fixed, key=lambda r: r["seconds"])), e(best), e(worst),
+                     t(s256), e(s256)))
+    lines.append(text)
+    text = ("- **Publication** (a picture to print): 1024² (2048² for a full page), the "
+            "defaults: %s for the reference shadowgraph at 1024² and %s at 2048² (error %s "
+            "and %s: the data's, not the pixels'). Supersampling 2 costs %s the time at "
+            "1024² (%s) for the same error (%s), and even on the sphere's sharp rim it "
+            "changes the OPD error only from %s to %s at 1024² (%s to %s at 256²): the rim "
+            "is smeared over a cell by the point-data interpolant, which no amount of rays "
+            "per pixel undoes. Keep Supersampling 1 unless fringes or edges finer than a "
+            "pixel alias (interferograms with a steep fringe tilt)." % (
+                t(s1024), t(s2048), e(s1024), e(s2048), ratio(ss2_1024, s1024), t(ss2_1024),
+                e(ss2_1024), e(sph1), e(sph2), e(sph1q), e(sph2q)))
+    lines.append(text)
+    text = ("- **Quantitative comparison** (with an experiment or another code): the "
+            "defaults, Exact and Field Space, with the experiment's pixel size; the errors "
+            "do not depend on the image size (section 2) but on the grid, to order %s "
+            "(OPD, deflection, Laplacian; section 6): refine the data, not the image. "
+            "172³ points give a Laplacian error of %s (%s at 256², %s at 1024²). Image "
+            "Space only with its default stencil: one-pixel stencils give %s at 1024² "
+            "(default stencil %s, Field Space %s)." % (
+                "/".join("%.1f" % orders[m] for m in (OPD, SCH, SHA) if m in orders) or "?",
+                e(big256), t(big256), t(big1024), e(ipx1024), e(i1024), e(s1024)))
+    if ani_fs and ani_is:
+        text += (" On the oblique view of the anisotropic Gaussian Image Space measured "
+                 "%s against Field Space's %s for the Laplacian: where it matters, image "
+                 "both ways and compare." % (e(ani_is), e(ani_fs)))
+    lines.append(text)
+    if one_block and s1024:
+        lines.append("- **Multiblock data**: the blocks' shared faces cost time and memory "
+                     "(section 3b): the reference as 2 × 2 × 1 blocks takes %s and %s of "
+                     "peak memory at 1024², as one block %s and %s." % (
+                         t(s1024), fmt_bytes(s1024["peak_growth"]), t(one_block),
+                         fmt_bytes(one_block["peak_growth"])))
+    stds = sorted([r for r in peers if r["backend"] == "STDThread"], key=lambda r: r["lattice"])
+    ref = reference_settings(filt)
+    if stds and ref:
+        fs = {q: get(pixels=256, mode=m) for q, m in (("opd", OPD), ("eps_s", SCH),
+                                                      ("lap", SHA))}
+        parts = []
+        for p in stds:
+            parts.append("L = %d: %s (OPD %.1e, eps_s %.1e, Laplacian %.1e)" % (
+                p["lattice"], "%.2f s" % p["seconds_per_quantity"]["opd"],
+                p["errors"]["opd"]["l2"], p["errors"]["eps_s"]["l2"], p["errors"]["lap"]["l2"]))
+        lines.append("- **Against ResampleToImage + numpy** (section 5): the filter's defaults "
+                     "at 256² take %s / %s / %s (OPD %s, eps_s %s, Laplacian %s); the peer: %s. "
+                     "A coarse lattice is faster and less accurate; finer lattices cost more "
+                     "than the filter and their derivatives get worse, not better (numpy "
+                     "differences of a finer lattice see the kinks of the interpolant). Use "
+                     "the filter for shadowgraphs; for an OPD or a deflection alone the "
+                     "lattice with about 1.6 points per cell edge (L = %d here) is a fair "
+                     "substitute (the table above)." % (
+                         t(fs["opd"]), t(fs["eps_s"]), t(fs["lap"]), e(fs["opd"]),
+                         e(fs["eps_s"]), e(fs["lap"]), "; ".join(parts),
+                         min(stds, key=lambda r: abs(r["lattice"] - 1.6 * 80))["lattice"]))
 
 
 def pareto_plots(args, store, filt, peers):
@@ -1106,7 +1261,8 @@ def pareto_plots(args, store, filt, peers):
         say("# matplotlib is missing: no plots (apt install python3-matplotlib)")
         return []
     suffix = "_quick" if store.get("quick") else ""
-    ref = [r for r in filt if r["object"] == "gauss" and r["grid"] == CURV and r["points"] == 80]
+    ref = [r for r in filt if r["object"] == "gauss" and r["grid"] == CURV and r["points"] == 80
+           and not r.get("blocks")]
     out = []
     for q, name in (("opd", "opd"), ("eps_s", "deflection"), ("lap", "laplacian")):
         fig, ax = plt.subplots(figsize=(10, 5.5))
@@ -1135,11 +1291,12 @@ def pareto_plots(args, store, filt, peers):
             any_points = True
             ax.scatter([r["seconds"] for r in rs], [err_of(r, q) for r in rs], marker=marker,
                        color=colour, label=label, zorder=3)
-            for r in rs:
-                text = setting_label(r) if r["pixels"] == 256 else "%d² %s" % (
-                    r["pixels"], setting_label(r))
-                ax.annotate(text, (r["seconds"], err_of(r, q)), fontsize=6,
-                            xytext=(3, 3), textcoords="offset points")
+            offsets = [(4, 3), (4, -9), (-4, 9), (-4, -15)]
+            for k, r in enumerate(sorted(rs, key=lambda r: r["seconds"])):
+                dx, dy = offsets[k % len(offsets)]
+                ax.annotate(short_label(r), (r["seconds"], err_of(r, q)), fontsize=6,
+                            xytext=(dx, dy), textcoords="offset points",
+                            ha="left" if dx > 0 else "right")
         for backend, marker, colour, label in (("STDThread", "*", "C3", "peer (2 threads)"),
                                                 ("default", "x", "C7", "peer (1 thread)")):
             ps_ = sorted([r for r in peers if r["backend"] == backend],
@@ -1193,6 +1350,9 @@ def main():
     parser.add_argument("--pvbatch", default="pvbatch", help="pvbatch (pvbatch)")
     parser.add_argument("--resume", action="store_true",
                         help="keep the rows of the JSON whose cases are still in the design")
+    parser.add_argument("--retry-loaded", type=float, default=None,
+                        help="with --resume: measure again the rows whose best run had more "
+                             "than this many cores of other load, keeping the quieter one")
     parser.add_argument("--only", default=None,
                         help="measure only the cases whose key contains one of these "
                              "comma-separated substrings")
