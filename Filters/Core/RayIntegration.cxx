@@ -24,9 +24,11 @@ enum Status : std::uint8_t
 constexpr double kPixelSlack = 1.0 / 64.0;
 
 // (Cell, pixel) pairs of candidate cells that one pass of a region collects at most
-// (each gives a segment per tetrahedron crossed, about 100 bytes each): taller regions are
-// resolved in bands of rows, so memory stays near 50 MB per thread whatever the scene.
-constexpr double kCandidatePairsPerBand = double(1 << 18);
+// (each gives a segment per tetrahedron crossed, 64 + 16 nq bytes): taller regions are
+// resolved in bands of rows, so the segments stay near 25 MB per thread whatever the
+// scene. (2^18 pairs per band made them the largest buffer of a 1024^2 image of the
+// 4-block reference phantom: 485 MB peak growth against 218 MB with 2^16.)
+constexpr double kCandidatePairsPerBand = double(1 << 16);
 
 // Axis-aligned bounding box (xmin, xmax, ymin, ymax, zmin, zmax) of n points.
 void CellBox(const double* const pts[], int n, double box[6])
