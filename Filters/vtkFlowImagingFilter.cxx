@@ -25,9 +25,11 @@
 #include <vtkDataArray.h>
 #include <vtkDataObject.h>
 #include <vtkDataSet.h>
+#include <vtkDataSetAttributes.h>
 #include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
 #include <vtkGhostCellsGenerator.h>
+#include <vtkIdList.h>
 #include <vtkImageData.h>
 #include <vtkInformation.h>
 #include <vtkInformationVector.h>
@@ -136,6 +138,136 @@ int NumberOfThreads()
   return std::max(1, threads);
 }
 
+// Structured leaves whose cells are 3-D: image data, rectilinear and curvilinear grids
+// with at least two points along every axis (the only structured leaves that give the
+// image anything, and the only ones vtkGhostCellsGenerator gets; see section 3).
+bool IsStructured3D(vtkDataSet* ds, int extent[6])
+{
+  if (auto* image = vtkImageData::SafeDownCast(ds))
+    image->GetExtent(extent);
+  else if (auto* rectilinear = vtkRectilinearGrid::SafeDownCast(ds))
+    rectilinear->GetExtent(extent);
+  else if (auto* curvilinear = vtkStructuredGrid::SafeDownCast(ds))
+    curvilinear->GetExtent(extent);
+  else
+    return false;
+  return extent[1] > extent[0] && extent[3] > extent[2] && extent[5] > extent[4];
+}
+
+// The cells of a structured piece that are its own, not copies of another piece's
+// (vtkGhostType without DUPLICATECELL). Readers and ghost filters wrap their ghost
+// layers around the piece, so these cells form a box: OwnedBox gives its point extent.
+enum class Owned
+{
+  All,      // no duplicate cells: the piece as it is
+  Box,      // the owned cells fill the sub-extent `box` exactly
+  None,     // duplicates only: nothing of the piece's own
+  Irregular // the owned cells are not a box: the piece cannot be stripped
+};
+
+Owned OwnedBox(vtkDataSet* ds, const int extent[6], int box[6])
+{
+  std::copy(extent, extent + 6, box);
+  vtkUnsignedCharArray* ghosts = ds->GetCellGhostArray();
+  const vtkIdType ci = extent[1] - extent[0], cj = extent[3] - extent[2],
+                  ck = extent[5] - extent[4];
+  if (!ghosts)
+    return Owned::All;
+  if (ghosts->GetNumberOfValues() != ci * cj * ck)
+    return Owned::Irregular;
+  vtkIdType lo[3] = { ci, cj, ck }, hi[3] = { -1, -1, -1 }, owned = 0;
+  const unsigned char* g = ghosts->GetPointer(0);
+  for (vtkIdType k = 0, c = 0; k < ck; ++k)
+    for (vtkIdType j = 0; j < cj; ++j)
+      for (vtkIdType i = 0; i < ci; ++i, ++c)
+        if (!(g[c] & vtkDataSetAttributes::DUPLICATECELL))
+        {
+          ++owned;
+          const vtkIdType ijk[3] = { i, j, k };
+          for (int a = 0; a < 3; ++a)
+          {
+            lo[a] = std::min(lo[a], ijk[a]);
+            hi[a] = std::max(hi[a], ijk[a]);
+          }
+        }
+  if (owned == ci * cj * ck)
+    return Owned::All;
+  if (owned == 0)
+    return Owned::None;
+  if (owned != (hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1))
+    return Owned::Irregular;
+  for (int a = 0; a < 3; ++a)
+  {
+    box[2 * a] = extent[2 * a] + int(lo[a]);
+    box[2 * a + 1] = extent[2 * a] + int(hi[a]) + 1; // cell index -> upper point index
+  }
+  return Owned::Box;
+}
+
+// Blanked cells: HIDDENCELL (e.g. PLOT3D IBLANK holes) or REFINEDCELL (covered by finer
+// cells).
+constexpr unsigned char kBlankedCell =
+  vtkDataSetAttributes::HIDDENCELL | vtkDataSetAttributes::REFINEDCELL;
+
+// Cells that are a piece's own (not DUPLICATECELL), and how many of them are blanked,
+// added to counts[0] and counts[1].
+void CountOwnedCells(vtkDataSet* ds, double counts[2])
+{
+  const vtkIdType n = ds ? ds->GetNumberOfCells() : 0;
+  vtkUnsignedCharArray* ghosts = ds ? ds->GetCellGhostArray() : nullptr;
+  if (!ghosts)
+  {
+    counts[0] += double(n);
+    return;
+  }
+  for (vtkIdType c = 0; c < n; ++c)
+  {
+    const unsigned char g = ghosts->GetValue(c);
+    if (!(g & vtkDataSetAttributes::DUPLICATECELL))
+    {
+      counts[0] += 1.0;
+      counts[1] += (g & kBlankedCell) ? 1.0 : 0.0;
+    }
+  }
+}
+
+// The blanking flags of a piece as a plain cell array, to carry them through
+// vtkGhostCellsGenerator (section 3); RestoreBlanking puts them back into a new ghost
+// array of the generator's output and removes the carrier.
+constexpr const char* kBlankingArray = "vtkFlowImagingBlanking";
+
+void AddBlankingArray(vtkDataSet* piece)
+{
+  const vtkIdType n = piece->GetNumberOfCells();
+  vtkUnsignedCharArray* ghosts = piece->GetCellGhostArray();
+  vtkNew<vtkUnsignedCharArray> blanking;
+  blanking->SetName(kBlankingArray);
+  blanking->SetNumberOfValues(n);
+  for (vtkIdType c = 0; c < n; ++c)
+    blanking->SetValue(
+      c, ghosts ? static_cast<unsigned char>(ghosts->GetValue(c) & kBlankedCell) : 0);
+  piece->GetCellData()->AddArray(blanking);
+}
+
+void RestoreBlanking(vtkDataSet* ds)
+{
+  auto* blanking =
+    vtkUnsignedCharArray::SafeDownCast(ds->GetCellData()->GetArray(kBlankingArray));
+  if (!blanking)
+    return;
+  const vtkIdType n = ds->GetNumberOfCells();
+  vtkUnsignedCharArray* old = ds->GetCellGhostArray();
+  // A new array: the output may share its ghost array with the generator's input.
+  vtkNew<vtkUnsignedCharArray> ghosts;
+  ghosts->SetName(vtkDataSetAttributes::GhostArrayName());
+  ghosts->SetNumberOfValues(n);
+  for (vtkIdType c = 0; c < n; ++c)
+    ghosts->SetValue(
+      c, static_cast<unsigned char>((old ? old->GetValue(c) : 0) | blanking->GetValue(c)));
+  ds->GetCellData()->RemoveArray(kBlankingArray);
+  ds->GetCellData()->AddArray(ghosts); // replaces this data set's vtkGhostType
+}
+
 struct Leaf
 {
   vtkDataSet* Data;
@@ -176,6 +308,44 @@ std::vector<Leaf> CollectLeaves(vtkDataObject* input)
 // another rank: world bounding boxes of every non-empty leaf, shared with all ranks
 // (a collective; every rank gets the same answer). Boxes that only touch (shared faces of
 // axis-aligned blocks) do not count; the tolerance is 1e-12 of the scene's size.
+// Bounds of the cells a data set contributes: without ghost copies (DUPLICATECELL, e.g.
+// the layers vtkGhostCellsGenerator adds from a neighbouring block) and blanked cells,
+// which are never integrated. False when no cell counts.
+bool IntegratedBounds(vtkDataSet* ds, double b[6])
+{
+  vtkUnsignedCharArray* ghosts = ds->GetCellGhostArray();
+  double range[2] = { 0.0, 0.0 };
+  if (ghosts)
+    ghosts->GetRange(range);
+  if (!ghosts || range[1] == 0)
+  {
+    ds->GetBounds(b);
+    return true;
+  }
+  constexpr unsigned char skipped = vtkDataSetAttributes::DUPLICATECELL |
+    vtkDataSetAttributes::HIDDENCELL | vtkDataSetAttributes::REFINEDCELL;
+  bool any = false;
+  vtkNew<vtkIdList> ids;
+  for (vtkIdType c = 0; c < ds->GetNumberOfCells(); ++c)
+  {
+    if (ghosts->GetValue(c) & skipped)
+      continue;
+    ds->GetCellPoints(c, ids);
+    for (vtkIdType k = 0; k < ids->GetNumberOfIds(); ++k)
+    {
+      double x[3];
+      ds->GetPoint(ids->GetId(k), x);
+      for (int a = 0; a < 3; ++a)
+      {
+        b[2 * a] = any ? std::min(b[2 * a], x[a]) : x[a];
+        b[2 * a + 1] = any ? std::max(b[2 * a + 1], x[a]) : x[a];
+      }
+      any = true;
+    }
+  }
+  return any;
+}
+
 bool CrossRankOverlaps(const flowimaging_vtk::Parallel& par, const std::vector<Leaf>& leaves)
 {
   if (!par.IsParallel())
@@ -183,10 +353,9 @@ bool CrossRankOverlaps(const flowimaging_vtk::Parallel& par, const std::vector<L
   std::vector<double> mine; // (order, xmin, xmax, ymin, ymax, zmin, zmax) per leaf
   for (const Leaf& leaf : leaves)
   {
-    if (!leaf.Data || leaf.Data->GetNumberOfCells() == 0)
-      continue;
     double b[6];
-    leaf.Data->GetBounds(b);
+    if (!leaf.Data || leaf.Data->GetNumberOfCells() == 0 || !IntegratedBounds(leaf.Data, b))
+      continue;
     mine.push_back(double(leaf.Order));
     mine.insert(mine.end(), b, b + 6);
   }
@@ -434,18 +603,16 @@ int vtkFlowImagingFilter::RequestUpdateExtent(
   else
     inInfo->Remove(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT());
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
-  // Field-space derivatives across the pieces of a parallel reader: ask for two ghost
-  // levels (the Laplacian applies the gradient twice); readers that can, provide them.
-  const bool fieldDerivatives = this->DerivativeMethod == FIELD_SPACE &&
-    (this->OpticalMode == SHADOWGRAPH || this->OpticalMode == SCHLIEREN);
-  if (fieldDerivatives && this->Controller && this->Controller->GetNumberOfProcesses() > 1)
-  {
-    const int asked = inInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS())
-      ? inInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS())
-      : 0;
-    inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS(),
-      std::max(asked, kDerivativeGhostLayers));
-  }
+  // Ghost levels: none. Field-space derivatives need neighbours across piece boundaries
+  // and block interfaces, and RequestData builds them itself whatever the input carries:
+  // structured pieces lose the ghost cells they come with and get two layers from
+  // vtkGhostCellsGenerator (a reader's lie only inside each block, never across block
+  // interfaces); unstructured pieces exchange two layers of boundary cells after
+  // extraction, the same neighbours that ghost cells from a reader would add, and least
+  // squares sees each neighbour once either way. Asked-for ghost cells would only be read,
+  // stored, copied when stripped and skipped. 0 also replaces what consumers of the image
+  // ask for: ghost levels of the image say nothing about the input.
+  inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS(), 0);
   if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
     inInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP(),
       outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()));
@@ -505,7 +672,7 @@ int vtkFlowImagingFilter::RequestData(
 
   // ---- Input ------------------------------------------------------------------------
   std::vector<Leaf> leaves = CollectLeaves(input);
-  vtkIdType totalCells = 0;
+  vtkIdType totalCells = 0, duplicateCells = 0;
   double bounds[6] = { VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX, VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX,
     VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX };
   for (const Leaf& leaf : leaves)
@@ -513,6 +680,11 @@ int vtkFlowImagingFilter::RequestData(
     if (leaf.Data->GetNumberOfCells() == 0)
       continue;
     totalCells += leaf.Data->GetNumberOfCells();
+    // Ghost copies of other pieces' cells (DUPLICATECELL) do not count as the input's cells:
+    // the mean cell size must not depend on how many ranks share the data.
+    if (vtkUnsignedCharArray* ghosts = leaf.Data->GetCellGhostArray())
+      for (vtkIdType c = 0; c < ghosts->GetNumberOfTuples(); ++c)
+        duplicateCells += (ghosts->GetValue(c) & vtkDataSetAttributes::DUPLICATECELL) ? 1 : 0;
     double b[6];
     leaf.Data->GetBounds(b);
     for (int i = 0; i < 3; ++i)
@@ -522,8 +694,10 @@ int vtkFlowImagingFilter::RequestData(
     }
   }
   // Ranks agree on the global bounds and cell count (ranks without data take part too).
-  double cellCount = double(totalCells);
-  par.AllSum(&cellCount, 1);
+  double cellCounts[2] = { double(totalCells), double(duplicateCells) };
+  par.AllSum(cellCounts, 2);
+  const double cellCount = cellCounts[0];
+  const double ownedCellCount = std::max(1.0, cellCounts[0] - cellCounts[1]);
   {
     double mins[3] = { bounds[0], bounds[2], bounds[4] };
     double maxs[3] = { bounds[1], bounds[3], bounds[5] };
@@ -617,8 +791,8 @@ int vtkFlowImagingFilter::RequestData(
   // the diagonal over N^(1/3).
   const double ex = bounds[1] - bounds[0], ey = bounds[3] - bounds[2], ez = bounds[5] - bounds[4];
   const double diagonal = std::sqrt(ex * ex + ey * ey + ez * ez);
-  const double meanCellEdge = ex * ey * ez > 0 ? std::cbrt(ex * ey * ez / cellCount)
-                                                : diagonal / std::cbrt(cellCount);
+  const double meanCellEdge = ex * ey * ez > 0 ? std::cbrt(ex * ey * ez / ownedCellCount)
+                                                : diagonal / std::cbrt(ownedCellCount);
   // The fixed step (FIXED_STEP only): given, or half the mean cell edge.
   double step = 0.0;
   if (this->IntegrationMethod == FIXED_STEP)
@@ -629,15 +803,23 @@ int vtkFlowImagingFilter::RequestData(
     // samples across the input that a ray would take seconds.
     constexpr double kMinStepOverSize = 1e-7;
     constexpr double kMaxSamplesAcross = 1e6;
-    if (!(step >= kMinStepOverSize * size) || diagonal / step > kMaxSamplesAcross)
+    // At least two samples across the input: a coarser lattice misses most of it.
+    constexpr double kMinSamplesAcross = 2.0;
+    if (!(step >= kMinStepOverSize * size) || diagonal / step > kMaxSamplesAcross ||
+      diagonal / step < kMinSamplesAcross)
     {
       std::ostringstream msg;
       msg << "StepSize " << step << " is out of range for this input (depth " << diagonal
           << ", image size " << size << "): it must be at least " << kMinStepOverSize
-          << " of the image size and give at most " << kMaxSamplesAcross
-          << " samples across the input; use 0 for the automatic step";
+          << " of the image size and give between " << kMinSamplesAcross << " and "
+          << kMaxSamplesAcross << " samples across the input; use 0 for the automatic step";
       return failAll(msg.str());
     }
+    if (step > meanCellEdge && par.Rank() == 0)
+      vtkWarningMacro("StepSize " << step << " is coarser than the mean cell edge "
+                                  << meanCellEdge
+                                  << ": the fixed-step samples skip cells and the image "
+                                     "undersamples the field (the Exact method does not)");
   }
 
   // ---- 3. Quantities and ghosts ------------------------------------------------------
@@ -669,47 +851,80 @@ int vtkFlowImagingFilter::RequestData(
   // ranks. Structured blocks get two ghost layers from vtkGhostCellsGenerator (a
   // collective; the decisions below use global counts so that every rank takes part);
   // unstructured blocks exchange the cells around their boundaries after extraction.
-  auto isStructured = [](vtkDataSet* ds) {
-    return vtkImageData::SafeDownCast(ds) || vtkRectilinearGrid::SafeDownCast(ds) ||
-      vtkStructuredGrid::SafeDownCast(ds);
-  };
-  // Structured pieces that already carry ghost cells (a parallel reader asked for ghost
-  // levels, see RequestUpdateExtent, or an upstream ghost filter) keep them:
-  // vtkGhostCellsGenerator, which would strip and rebuild them, loses cells on such input.
-  double pieces[3] = { 0.0, 0.0, 0.0 }; // non-empty leaves, structured ones, with ghosts
+  //
+  // Whatever ghost cells a structured piece comes with are stripped first, and the
+  // generator rebuilds two layers for all of them, so that every interface gets the same
+  // layers whoever made the pieces: a parallel reader's ghost cells (the PLOT3D reader
+  // cuts each block into slabs) lie only inside each block, never across the faces that
+  // blocks share; and vtkGhostCellsGenerator (VTK 9.2) builds wrong ghost layers on
+  // curvilinear pieces that already carry ghost cells (the owned cells stay, but the new
+  // ghost cells' points and values are not those of the cells they copy: measured on the
+  // PLOT3D reader's slabs and on the generator's own output). The cells not marked
+  // DUPLICATECELL form a box of the piece's extent (OwnedBox); the piece cropped to it
+  // keeps its point and cell arrays, blanking flags included.
+  double pieces[2] = { 0.0, 0.0 }; // non-empty leaves, 3-D structured ones
   for (const Leaf& leaf : leaves)
     if (leaf.Data->GetNumberOfCells() > 0)
     {
+      int extent[6];
       pieces[0] += 1.0;
-      pieces[1] += isStructured(leaf.Data) ? 1.0 : 0.0;
-      vtkUnsignedCharArray* ghostArray = leaf.Data->GetCellGhostArray();
-      if (ghostArray && isStructured(leaf.Data))
-      {
-        double range[2];
-        ghostArray->GetRange(range);
-        pieces[2] += range[1] > 0 ? 1.0 : 0.0;
-      }
+      pieces[1] += IsStructured3D(leaf.Data, extent) ? 1.0 : 0.0;
     }
-  par.AllSum(pieces, 3);
+  par.AllSum(pieces, 2);
   const bool severalPieces = pieces[0] > 1;
   vtkSmartPointer<vtkDataObject> ghosted;
   // AMR levels overlap instead of meeting at faces: no interface ghosts for them.
-  if (fieldSpace && severalPieces && pieces[1] > 0 && pieces[2] == 0 &&
-    !vtkUniformGridAMR::SafeDownCast(input))
+  if (fieldSpace && severalPieces && pieces[1] > 0 && !vtkUniformGridAMR::SafeDownCast(input))
   {
-    vtkNew<vtkMultiBlockDataSet> structuredLeaves;
     std::vector<Leaf> others, structured;
+    std::vector<vtkSmartPointer<vtkDataSet>> stripped;
+    // Owned cells, blanked ones among them, pieces left out with their own ghost cells.
+    double before[3] = { 0.0, 0.0, 0.0 };
     for (const Leaf& leaf : leaves)
     {
-      if (!isStructured(leaf.Data) || leaf.Data->GetNumberOfCells() == 0)
+      int extent[6], box[6];
+      const Owned owned = leaf.Data->GetNumberOfCells() > 0 && IsStructured3D(leaf.Data, extent)
+        ? OwnedBox(leaf.Data, extent, box)
+        : Owned::None;
+      // Lower-dimensional and empty leaves add nothing to the image; pieces of duplicates
+      // only neither. An irregular piece keeps its ghost cells (skipped when integrating):
+      // counted once still, with one-sided gradients where it has no ghosts.
+      if (owned == Owned::None || owned == Owned::Irregular)
       {
+        before[2] += owned == Owned::Irregular ? 1.0 : 0.0;
         others.push_back(leaf);
         continue;
       }
-      const unsigned int b = structuredLeaves->GetNumberOfBlocks();
+      // A copy: cropping and the array added below change it, never the input.
+      vtkSmartPointer<vtkDataSet> piece;
+      piece.TakeReference(leaf.Data->NewInstance());
+      piece->ShallowCopy(leaf.Data);
+      if (owned == Owned::Box)
+        piece->Crop(box);
+      CountOwnedCells(piece, before);
       structured.push_back(leaf);
-      structuredLeaves->SetBlock(b, leaf.Data);
-      structuredLeaves->GetMetaData(b)->Set(vtkCompositeDataSet::NAME(), leaf.Name.c_str());
+      stripped.push_back(piece);
+    }
+    par.AllSum(before, 3);
+    if (before[2] > 0 && par.Rank() == 0)
+      vtkWarningMacro(<< before[2]
+                      << " structured pieces have ghost cells that do not wrap a box of "
+                         "their own cells: they keep them, and get no ghost layers from "
+                         "their neighbours (one-sided gradients there)");
+    // vtkGhostCellsGenerator (VTK 9.2) does not always keep HIDDENCELL on the ghost cells
+    // it copies from other ranks (measured: 38 ghost copies of the 95 hidden cells of the
+    // blanked overset phantom cut into 3 slabs came as DUPLICATECELL only), and gradients
+    // would then use blanked values next to piece boundaries. The flags travel instead as
+    // a plain cell array, which it copies like any other, and are put back afterwards;
+    // every piece carries it when any has blanked cells, so that all have the same arrays.
+    vtkNew<vtkMultiBlockDataSet> structuredLeaves;
+    for (std::size_t b = 0; b < stripped.size(); ++b)
+    {
+      if (before[1] > 0)
+        AddBlankingArray(stripped[b]);
+      structuredLeaves->SetBlock(static_cast<unsigned int>(b), stripped[b]);
+      structuredLeaves->GetMetaData(static_cast<unsigned int>(b))
+        ->Set(vtkCompositeDataSet::NAME(), structured[b].Name.c_str());
     }
     vtkNew<vtkGhostCellsGenerator> generator;
     generator->SetController(this->Controller);
@@ -719,17 +934,42 @@ int vtkFlowImagingFilter::RequestData(
     generator->Update();
     ghosted = generator->GetOutputDataObject(0);
     // Block b of the output is block b of the input, with ghost layers: it keeps the
-    // input block's name and order.
-    leaves.clear();
+    // input block's name and order. (A missing block counts no cells: the check below
+    // then keeps the input's pieces.)
     auto* ghostedBlocks = vtkMultiBlockDataSet::SafeDownCast(ghosted);
+    std::vector<Leaf> withGhosts;
+    double after[2] = { 0.0, 0.0 }; // owned cells, blanked ones among them
     for (unsigned int b = 0; b < structuredLeaves->GetNumberOfBlocks(); ++b)
     {
       auto* ds = ghostedBlocks && b < ghostedBlocks->GetNumberOfBlocks()
         ? vtkDataSet::SafeDownCast(ghostedBlocks->GetBlock(b))
         : nullptr;
-      leaves.push_back({ ds ? ds : structured[b].Data, structured[b].Name, structured[b].Order });
+      if (ds)
+        RestoreBlanking(ds);
+      CountOwnedCells(ds, after);
+      withGhosts.push_back(
+        { ds ? ds : structured[b].Data, structured[b].Name, structured[b].Order });
     }
-    leaves.insert(leaves.end(), others.begin(), others.end());
+    // Every cell of the input must come out exactly once as an owned cell, with its
+    // blanking: over all ranks, the owned and blanked counts are unchanged. Should the
+    // generator ever fail that, every rank keeps the input's pieces as they came (cells
+    // counted once, gradients one-sided at interfaces), and says so.
+    par.AllSum(after, 2);
+    if (after[0] == before[0] && after[1] == before[1])
+    {
+      leaves = std::move(withGhosts);
+      leaves.insert(leaves.end(), others.begin(), others.end());
+    }
+    else
+    {
+      ghosted = nullptr;
+      if (par.Rank() == 0)
+        vtkWarningMacro("ghost layers for field-space derivatives: vtkGhostCellsGenerator "
+                        "returned "
+          << after[0] << " own cells (" << after[1] << " blanked) for " << before[0] << " ("
+          << before[1] << "); using the pieces as they came, with one-sided gradients at "
+                          "block interfaces");
+    }
   }
   this->UpdateProgress(0.1);
 

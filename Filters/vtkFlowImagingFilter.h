@@ -45,7 +45,11 @@
  * (vtkSMPTools) integrate sub-regions. Ranks agree on every failure before going on, so
  * bad data on one rank stops all of them with a message, never a hang. Cells marked
  * DUPLICATECELL (ghost layers of parallel readers, D3, RedistributeDataSet) are skipped,
- * so ghost layers never change the image.
+ * so ghost layers never change the image. Field-space derivatives see across rank
+ * boundaries and block interfaces through ghost layers the filter builds itself: structured
+ * pieces lose the ghost cells they came with (a reader's lie only inside each block) and
+ * get two layers from vtkGhostCellsGenerator, keeping their blanking; unstructured pieces
+ * exchange two layers of boundary cells. It asks the input for no ghost levels.
  *
  * Overlaps (physics.md section 6). Cells marked HIDDENCELL (PLOT3D IBLANK = 0 holes, which
  * VTK's PLOT3D reader hides together with every cell touching them) or REFINEDCELL (AMR
@@ -286,7 +290,8 @@ public:
    * Default 0: automatic, half the mean cell edge, 0.5 (V / N)^(1/3) with V the volume of
    * the input's bounding box and N its number of cells (over all ranks). Negative values
    * are clamped to 0. Steps finer than 1e-7 of the image size, or giving more than 1e6
-   * samples across the input's depth, are refused with an error.
+   * or fewer than 2 samples across the input's bounding-box diagonal, are refused with an
+   * error; steps coarser than the mean cell edge give a warning (samples skip cells).
    */
   vtkSetClampMacro(StepSize, double, 0.0, VTK_DOUBLE_MAX);
   vtkGetMacro(StepSize, double);
