@@ -10,7 +10,10 @@ Pareto plots (error against time, log-log, one per quantity) to
 <out>/pareto_{opd,deflection,laplacian}.png (--quick: *_quick.png). It prints the tables
 too. A benchmark, not a test: it asserts nothing. --tables-only rebuilds the tables and
 plots from the JSON; --resume keeps the rows the JSON already has (an interrupted run goes
-on where it stopped); --only SUBSTRING measures only the cases whose key contains it.
+on where it stopped), and with --retry-loaded X measures again the rows whose best run
+shared the machine with more than X cores of other load, keeping the quieter measurement
+(or, as quiet within 0.1 core, the faster: best of the runs);
+--only SUBSTRING measures only the cases whose key contains it.
 
 Every case runs in a fresh pvbatch process (this script with --worker), so that its peak
 memory is its own: the peak resident set growth of the process (VmHWM, reset through
@@ -32,8 +35,9 @@ closed forms of physics.md section 8 (Testing/Python/flowimaging_testing.py): OP
 deflection eps_s (schlieren, vertical knife edge) and Laplacian (shadowgraph
 LaplacianOPD). K = 2.26e-4, rho0 = 1, density 1 + excess on [-1, 1]^3.
 
-Cases (full: about 35 minutes on the 2-core machine when it is quiet; --quick: about
-3 minutes, points per axis up to 80, images up to 1024^2, fewer repeats):
+Cases (full, 112 cases: about 40 minutes on the 2-core machine; --quick, 32 cases: 3 to 4
+minutes, points per axis up to 80, images up to 512^2 but for the 1024^2 headline row,
+fewer repeats):
 - cells: the isotropic Gaussian (A 0.5, sigma 0.3, centre (0.1, -0.05, 0.02)) on the
   Curvilinear Multiblock (warp 0.08, 2 x 2 x 1 blocks) at 22, 48, 80, 128, 172 points per
   axis (9.3e3 to 5.0e6 cells), view along -z, image 1.6 x 1.6 at 256^2 and 1024^2, the
@@ -42,8 +46,12 @@ Cases (full: about 35 minutes on the 2-core machine when it is quiet; --quick: a
 - pixels: the 80^3-point curvilinear Gaussian (0.5M cells, the reference) at 256^2 to
   2048^2, default settings; Image Space at every size (schlieren, shadowgraph);
 - methods on the reference at 256^2: Supersampling 2 for each mode and derivative method;
-  Fixed Step integration at StepSize auto (0) and 1, 0.5, 0.25 x the mean cell edge, when
-  the filter has a StepSize property (else the rows are skipped and the output says so);
+  Image Space at a one-pixel and a two-cell stencil beside its default (when the filter has
+  ImageDerivativeScale); Fixed Step integration at StepSize auto (0, half the mean cell
+  edge) and 1, 0.25, 0.1 x the mean cell edge, when the filter has a StepSize property
+  (else the rows are skipped and the output says so);
+- block interfaces: the reference grid (and 22^3 points) at 256^2 and 1024^2 as 2 x 2 x 1
+  blocks, as one block, and as 2 x 2 x 1 blocks under OverlapRule 'Count All';
 - objects: the uniform sphere (radius 0.5, a sharp rim; OPD only, its one closed form) at
   48, 80, 128 points, 256^2 and 1024^2, Supersampling 1 and 2 (and Fixed Step); the
   anisotropic Gaussian (widths 0.3, 0.2, 0.15) at an oblique view (d ~ (1, -0.6, -1.3),
@@ -670,9 +678,12 @@ def driver(args):
             continue
         load = wait_quiet(args.quiet_wait) if args.quiet_wait > 0 else 0.0
         row, failure = run_case(args, case)
-        if previous_row is not None and (row is None or
-                                         row["other_load"] > previous_row["other_load"]):
-            # The new measurement was no quieter: keep the earlier one.
+        if previous_row is not None and (row is None or (
+                row["other_load"] > previous_row["other_load"] - 0.1 and
+                (row["other_load"] > previous_row["other_load"] + 0.1 or
+                 row["seconds"] >= previous_row["seconds"]))):
+            # The new measurement was not quieter (by 0.1 core), nor as quiet and faster:
+            # keep the earlier one (best of the runs, as within a case).
             say("[%3d/%d] %s: measured again under %s other load; kept the earlier row "
                 "(%.2f)" % (i + 1, len(cases), key, "?" if row is None else
                             "%.2f" % row["other_load"], previous_row["other_load"]))
@@ -861,7 +872,10 @@ def report(args, store, md_path):
                  "processes (the CPU column is then the steadier figure). Peak RSS growth: the "
                  "process's peak resident set during the first execution minus its resident "
                  "set before it (a fresh process per row). Errors: relative L2, and max "
-                 "error / max, against the closed forms at the pixel centres." % args.repeat)
+                 "error / max, against the closed forms at the pixel centres. On this shared "
+                 "virtual machine a row measured again can differ by up to about 30 %% even "
+                 "when nothing else in the machine is busy: compare times to within that."
+                 % args.repeat)
     if not store.get("fixed_step"):
         lines.append("")
         lines.append("**Fixed Step rows skipped**: this build's filter has no StepSize "
@@ -1421,7 +1435,8 @@ def main():
                         help="keep the rows of the JSON whose cases are still in the design")
     parser.add_argument("--retry-loaded", type=float, default=None,
                         help="with --resume: measure again the rows whose best run had more "
-                             "than this many cores of other load, keeping the quieter one")
+                             "than this many cores of other load, keeping the quieter one (as "
+                             "quiet: the faster)")
     parser.add_argument("--only", default=None,
                         help="measure only the cases whose key contains one of these "
                              "comma-separated substrings")
