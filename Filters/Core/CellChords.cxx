@@ -298,6 +298,7 @@ bool DecomposeCell(CellKind kind, const double* const points[], const double* co
     return false;
   for (int t = 0; t < out.NumberOfTets; ++t)
     out.Weights[t] = (dets[t] * total >= 0.0) ? 1.0 : -1.0;
+  out.Volume = std::fabs(total) / 6.0;
   return true;
 }
 

@@ -62,6 +62,7 @@ struct CellTets
   int Tets[kMaxTetsPerCell][4];
   double Weights[kMaxTetsPerCell]; // +1 or -1 (orientation relative to the cell)
   int NumberOfTets = 0;
+  double Volume = 0.0; // |sum of the tets' signed volumes|: the cell's volume
 };
 
 /// Decompose a cell. `points[k]` are the view coordinates of its vertices in VTK order,

@@ -44,27 +44,6 @@ void CellBox(const double* const pts[], int n, double box[6])
   }
 }
 
-// |volume| of a decomposed cell: sum of its tets' signed volumes
-// (p1 - p0) . ((p2 - p0) x (p3 - p0)) / 6 with their orientation weights.
-double CellVolume(const CellTets& cell)
-{
-  double v6 = 0.0;
-  for (int t = 0; t < cell.NumberOfTets; ++t)
-  {
-    const double* p0 = cell.Points[cell.Tets[t][0]];
-    const double* p1 = cell.Points[cell.Tets[t][1]];
-    const double* p2 = cell.Points[cell.Tets[t][2]];
-    const double* p3 = cell.Points[cell.Tets[t][3]];
-    const double a[3] = { p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2] };
-    const double b[3] = { p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2] };
-    const double c[3] = { p3[0] - p0[0], p3[1] - p0[1], p3[2] - p0[2] };
-    const double det = a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
-      a[2] * (b[0] * c[1] - b[1] * c[0]);
-    v6 += cell.Weights[t] * std::fabs(det);
-  }
-  return std::fabs(v6) / 6.0;
-}
-
 PixelRect PixelRange(const ImagePlane& plane, double smin, double smax, double tmin, double tmax)
 {
   PixelRect f;
@@ -517,19 +496,12 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
       if (!this->IsCandidate(*it))
         continue;
       const std::int64_t block = this->GetBlock(*it);
-      bool first = true;
-      double volume = 0.0;
       forEachTetPixel(*it, rowBegin, rowEnd, [&](int t, int i, int j, double tt) {
         RaySegment seg;
         if (!tet.Cross(pixelS(i), tt, seg.Z0, seg.Z1, fNear.data(), fFar.data()))
           return;
-        if (first)
-        {
-          volume = CellVolume(cell);
-          first = false;
-        }
         seg.Weight = cell.Weights[t];
-        seg.CellVolume = volume;
+        seg.CellVolume = cell.Volume;
         seg.Block = block;
         seg.Pixel = std::int32_t((j - rowBegin) * width + (i - region.I0));
         seg.Value = std::int32_t(segments.size());

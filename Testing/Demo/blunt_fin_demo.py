@@ -35,6 +35,12 @@ def to_png(image, array, path, symmetric):
     else:
         lo, hi = float(v.min()), float(v.max())
         g = (v - lo) / (hi - lo) if hi > lo else np.zeros_like(v)
+    write_grey_png(g, path)
+
+
+def write_grey_png(g, path):
+    """8-bit grey PNG of g (ny, nx), values in [0, 1] mapped to black..white."""
+    ny, nx = g.shape
     grey = np.ascontiguousarray((255.0 * g + 0.5).astype(np.uint8).ravel())
     png = vtkImageData()
     png.SetDimensions(nx, ny, 1)

@@ -15,25 +15,15 @@ import sys
 import numpy as np
 import paraview.simple
 from paraview.simple import LoadDistributedPlugin, servermanager
-from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
-from vtkmodules.vtkCommonDataModel import vtkImageData
-from vtkmodules.vtkIOImage import vtkPNGWriter
+from vtkmodules.util.numpy_support import vtk_to_numpy
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from blunt_fin_demo import write_grey_png  # noqa: E402
 
 
 def to_png(values, path, lo, hi):
     """values (ny, nx) mapped linearly from [lo, hi] to black..white."""
-    ny, nx = values.shape
-    g = np.clip((values - lo) / (hi - lo), 0.0, 1.0)
-    grey = np.ascontiguousarray((255.0 * g + 0.5).astype(np.uint8).ravel())
-    png = vtkImageData()
-    png.SetDimensions(nx, ny, 1)
-    scalars = numpy_to_vtk(grey, deep=1)
-    scalars.SetName("grey")
-    png.GetPointData().SetScalars(scalars)
-    writer = vtkPNGWriter()
-    writer.SetFileName(path)
-    writer.SetInputData(png)
-    writer.Write()
+    write_grey_png(np.clip((values - lo) / (hi - lo), 0.0, 1.0), path)
 
 
 def image(source, array, **properties):
