@@ -296,8 +296,25 @@ bool DecomposeCell(CellKind kind, const double* const points[], const double* co
   }
   if (!(total != 0.0) || !std::isfinite(total))
     return false;
+  // A tet whose determinant is within its rounding error (a sliver of a cell collapsed
+  // to a sheet or a rod) has no decidable orientation; its crossings are undecided too
+  // (TetChord::Setup uses the same bound), so its chord is the unsigned depth between its
+  // nearer and farther crossing, which counts with weight +1: a collapsed cell then adds
+  // its (tiny) true chord, never a negative one from noise in the signs.
   for (int t = 0; t < out.NumberOfTets; ++t)
-    out.Weights[t] = (dets[t] * total >= 0.0) ? 1.0 : -1.0;
+  {
+    const int* v = out.Tets[t];
+    const double* a = out.Points[v[0]];
+    double scale = 0.0;
+    for (int k = 1; k < 4; ++k)
+    {
+      const double* q = out.Points[v[k]];
+      const double extent = std::fabs(q[0] - a[0]) + std::fabs(q[1] - a[1]) + std::fabs(q[2] - a[2]);
+      scale = extent > scale ? extent : scale;
+    }
+    const bool undecided = std::fabs(dets[t]) <= 16.0 * kEps * scale * scale * scale;
+    out.Weights[t] = (undecided || dets[t] * total >= 0.0) ? 1.0 : -1.0;
+  }
   out.Volume = std::fabs(total) / 6.0;
   return true;
 }
@@ -401,13 +418,15 @@ void TetChord::Setup(const double* const p[4], const double* const f[4], int nq)
       ? 0
       : ((det > 0.0) == (face.Orientation > 0) ? 1 : -1);
     // Thin in projection (a sliver, or a face seen nearly edge-on): barycentric weights
-    // from edge functions lose their digits there (their error is about eps / relative
-    // area, and moves the crossing anywhere in the face). Such faces are crossed on their
-    // longest projected edge instead (1-D weights along it): a point of the face on the
-    // ray to within the face's projected width, well conditioned, and the same for both
-    // tets of the face, so chords still telescope; along a ray, the integral is
-    // insensitive to first order to where on the ray a crossing lies. Threshold: the
-    // relative area at which the two errors balance, about sqrt(eps).
+    // from normalised edge functions lose their digits there (their error is about
+    // eps / relative area, and moves the crossing anywhere in the face, also along its
+    // long edge, where the depth varies most). Such faces are crossed by "edge and height"
+    // weights instead (see Cross): exact along the longest projected edge, ill conditioned
+    // only across it, where the face's depth varies least. Both rules depend only on the
+    // face, so both tets of a shared face agree. Threshold: relative area 1e-2, where the
+    // normalised weights' depth error (eps / relative area x the face's depth range) is
+    // ~100 eps of it; edge and height weights cost more (about a division and a dozen
+    // products per crossing), so well-shaped faces keep the cheaper rule.
     const int verts[3] = { face.A, face.B, face.C };
     double longest = -1.0;
     for (int e = 0; e < 3; ++e)
@@ -418,13 +437,11 @@ void TetChord::Setup(const double* const p[4], const double* const f[4], int nq)
       if (len2 > longest)
       {
         longest = len2;
-        face.LongFrom = verts[e];
-        face.LongTo = verts[(e + 1) % 3];
         face.LongWeight = e;
         face.LongWeightTo = (e + 1) % 3;
       }
     }
-    constexpr double kThinRelativeArea = 1e-8;
+    constexpr double kThinRelativeArea = 1e-2;
     face.Thin = std::fabs(face.Area2) <= kThinRelativeArea * longest;
   }
 }
@@ -465,29 +482,72 @@ bool TetChord::Cross(
     // sum (equal to orient(A, B, C) in exact arithmetic). The result depends only on the
     // face and the ray, so both cells of a shared face compute the same depth.
     double* lam = lamHit[hits];
+    // Unnormalised weights: l_v = orient of the edge opposite v at x = lambda_v * |Area2|.
+    const double l[3] = { o * face.SignBC * value[face.EdgeBC],
+      o * face.SignCA * value[face.EdgeCA], o * face.SignAB * value[face.EdgeAB] };
     if (face.Thin)
     {
-      // Along the longest projected edge: mu = (x - P).(Q - P) / |Q - P|^2, clamped.
-      const double* p0 = this->P[face.LongFrom];
-      const double* p1 = this->P[face.LongTo];
-      const double es = p1[0] - p0[0], et = p1[1] - p0[1];
+      // Edge and height. Let (A, B) be the longest projected edge, C the opposite vertex
+      // and F = A + phi (B - A) the foot of C on it (phi in [0, 1], as AB is the longest
+      // edge). The crossing is x = A + mu (B - A) + lambda_C (C - F): mu, x's position
+      // along the edge, is a projection (error ~ eps); lambda_C = orient(A, B, x) /
+      // orient(A, B, C), the height ratio, carries the relative error eps |B - A|^2 /
+      // |Area2| of a sliver, but moves the crossing only along C - F, across the face,
+      // where its depth varies least. lambda_C is clamped to the face's cross-section at
+      // mu (all three weights >= 0), so the depth errs by at most eps |B - A| x the depth
+      // slope across the face (a sliver) or by its depth across at mu (a face seen
+      // edge-on, where the ray does run through a segment of the face). Everything comes
+      // from the face's canonical vertices and canonical edge values, so both tets of a
+      // face compute the same crossing bit for bit and chords telescope.
+      // Each weight is taken from the nearer end of the edge (mu and 1 - mu, phi and
+      // 1 - phi as separate projections; orient(A, B, x) and orient(A, B, C) about the end
+      // nearer x and C), so that a crossing near a short edge of a needle keeps its
+      // position along that edge to relative rounding.
+      const int from = face.LongWeight, to = face.LongWeightTo, opp = 3 - from - to;
+      const int ids[3] = { face.A, face.B, face.C };
+      const double* pa = this->P[ids[from]];
+      const double* pb = this->P[ids[to]];
+      const double* pc = this->P[ids[opp]];
+      const double es = pb[0] - pa[0], et = pb[1] - pa[1];
       const double len2 = es * es + et * et;
-      double mu = len2 > 0.0 ? ((s - p0[0]) * es + (t - p0[1]) * et) / len2 : 0.5;
-      mu = std::fmin(1.0, std::fmax(0.0, mu));
-      lam[0] = lam[1] = lam[2] = 0.0;
-      lam[face.LongWeight] = 1.0 - mu;
-      lam[face.LongWeightTo] = mu;
+      double mu = 0.5, muBar = 0.5, phi = 0.5, phiBar = 0.5, lc = 0.0;
+      if (len2 > 0.0)
+      {
+        mu = ((s - pa[0]) * es + (t - pa[1]) * et) / len2;
+        muBar = ((pb[0] - s) * es + (pb[1] - t) * et) / len2;
+        phi = ((pc[0] - pa[0]) * es + (pc[1] - pa[1]) * et) / len2;
+        phiBar = ((pb[0] - pc[0]) * es + (pb[1] - pc[1]) * et) / len2;
+        const double* px = mu <= muBar ? pa : pb;
+        const double* pe = phi <= phiBar ? pa : pb;
+        const double height = es * (t - px[1]) - et * (s - px[0]);
+        const double apex = es * (pc[1] - pe[1]) - et * (pc[0] - pe[0]);
+        lc = apex != 0.0 ? height / apex : 0.0;
+      }
+      mu = mu < 0.0 ? 0.0 : (mu > 1.0 ? 1.0 : mu);
+      muBar = muBar < 0.0 ? 0.0 : (muBar > 1.0 ? 1.0 : muBar);
+      phi = phi < 0.0 ? 0.0 : (phi > 1.0 ? 1.0 : phi);
+      phiBar = phiBar < 0.0 ? 0.0 : (phiBar > 1.0 ? 1.0 : phiBar);
+      lc = lc > 0.0 ? (lc < 1.0 ? lc : 1.0) : 0.0; // (also maps NaN to 0)
+      // Cross-section at mu: weights of B (mu - lambda_C phi) and A (1 - mu - lambda_C
+      // (1 - phi)) non-negative.
+      if (lc * phi > mu)
+        lc = mu / phi;
+      if (lc * phiBar > muBar)
+        lc = muBar / phiBar;
+      const double wb = mu - lc * phi, wa = muBar - lc * phiBar;
+      lam[opp] = lc;
+      lam[to] = wb > 0.0 ? wb : 0.0;
+      lam[from] = wa > 0.0 ? wa : 0.0;
+      // (The three sum to 1 to rounding: mu + muBar = 1 and phi + phiBar = 1 exactly in
+      // exact arithmetic.)
     }
     else
     {
       // (Comparisons rather than std::fmax, which is a library call without fast-math;
       // the values are finite.)
-      const double l0 = o * face.SignBC * value[face.EdgeBC];
-      const double l1 = o * face.SignCA * value[face.EdgeCA];
-      const double l2 = o * face.SignAB * value[face.EdgeAB];
-      lam[0] = l0 > 0.0 ? l0 : 0.0;
-      lam[1] = l1 > 0.0 ? l1 : 0.0;
-      lam[2] = l2 > 0.0 ? l2 : 0.0;
+      lam[0] = l[0] > 0.0 ? l[0] : 0.0;
+      lam[1] = l[1] > 0.0 ? l[1] : 0.0;
+      lam[2] = l[2] > 0.0 ? l[2] : 0.0;
       const double sum = lam[0] + lam[1] + lam[2];
       if (sum > 0.0)
       {

@@ -131,10 +131,9 @@ private:
     double Area2;         // twice the signed projected area (canonical order)
     int Orientation;      // exact sign of Area2; 0 = edge-on face, skipped
     int Entry;            // +1 the ray enters the tet here, -1 leaves, 0 undecided
-    bool Thin;            // projected area within rounding of zero (sliver or edge-on)
-    int LongFrom, LongTo; // its longest projected edge (for thin faces)
-    int LongWeight;       // index (0 A, 1 B, 2 C) of LongFrom and LongTo in the weights
-    int LongWeightTo;
+    bool Thin;            // small relative projected area (sliver or nearly edge-on)
+    int LongWeight;       // its longest projected edge, from weight index (0 A, 1 B, 2 C)
+    int LongWeightTo;     // to weight index (used for thin faces)
   };
   Face Faces[4];
 };

@@ -799,11 +799,7 @@ TEST(Extremes, RandomTetsMatchClippingAndAreNonNegative)
             << " against clipping: max |chord - clip| / diameter " << worstClip << std::endl;
 }
 
-// KNOWN DEFECT (open, issue 6): 30 of 88000 rays exceed the rounding bound, worst chord -1.9e-13 (36x the bound). Crossings of faces within
-// rounding of edge-on are not yet exact enough at the mesh boundary; kept, disabled,
-// so that the figure is on record and the test runs again once fixed
-// (--gtest_also_run_disabled_tests).
-TEST(Extremes, DISABLED_NearlyFlatTetsHaveTinyNonNegativeChords)
+TEST(Extremes, NearlyFlatTetsHaveTinyNonNegativeChords)
 {
   // 4000 nearly degenerate tets: three random vertices, the fourth an affine combination
   // of them (inside or outside their triangle) moved off their plane by 1e-12 x the
@@ -936,11 +932,7 @@ TEST(Extremes, RandomJitteredHexahedraGiveBoundedFiniteChords)
             << " inverted cone tets" << std::endl;
 }
 
-// KNOWN DEFECT (open, issue 6): worst chord -2.5e-12 on 1.5e-12-flat hexahedra (was -0.32 before thin faces were crossed on their long edge). Crossings of faces within
-// rounding of edge-on are not yet exact enough at the mesh boundary; kept, disabled,
-// so that the figure is on record and the test runs again once fixed
-// (--gtest_also_run_disabled_tests).
-TEST(Extremes, DISABLED_NearlyFlatHexahedraHaveTinyNonNegativeChords)
+TEST(Extremes, NearlyFlatHexahedraHaveTinyNonNegativeChords)
 {
   // 1000 nearly degenerate hexahedra: the unit square's bottom vertices at heights in
   // [0, 0.5e-12], the top ones in [1e-12, 1.5e-12] (thin, not tangled), under a random
@@ -1129,11 +1121,7 @@ bool Folded(const std::vector<double>& world, const Explicit& tets)
 }
 } // namespace
 
-// KNOWN DEFECT (open, issue 6): vertex rays in meshes with 1e-12 layers: chord sums off by up to 2.2e-11 (22x the 1e-12 tolerance). Crossings of faces within
-// rounding of edge-on are not yet exact enough at the mesh boundary; kept, disabled,
-// so that the figure is on record and the test runs again once fixed
-// (--gtest_also_run_disabled_tests).
-TEST(Extremes, DISABLED_RandomConformingMeshesChordSumsEqualPathLength)
+TEST(Extremes, RandomConformingMeshesChordSumsEqualPathLength)
 {
   // 120 random conforming meshes of random boxes, as structured hexahedra (non-planar
   // faces) and as Kuhn tets of the same lattice; every other one with a nearly collapsed
@@ -1234,11 +1222,7 @@ TEST(Extremes, DISABLED_RandomConformingMeshesChordSumsEqualPathLength)
   std::cout << "[ measured ] " << rays << " ray cases over 120 random meshes" << std::endl;
 }
 
-// KNOWN DEFECT (open, issue 6): rays through the edges of a w-thin layer: path length off by 1.2e-6 (w = 1e-6, a ray grazing the outer corner), 8e-9 (w = 1e-9), 4e-11 (w = 1e-12); was 2e-8, 2e-5, 2e-2. Crossings of faces within
-// rounding of edge-on are not yet exact enough at the mesh boundary; kept, disabled,
-// so that the figure is on record and the test runs again once fixed
-// (--gtest_also_run_disabled_tests).
-TEST(Extremes, DISABLED_RaysAlongEdgesOfAThinLayerCountItOnce)
+TEST(Extremes, RaysAlongEdgesOfAThinLayerCountItOnce)
 {
   // Mesh-level reproduction of the needle-face defect: a column of 1 x 1 x 3 hexahedra
   // (and its Kuhn tets) over the unit cube whose middle layer has thickness w; single
