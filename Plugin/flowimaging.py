@@ -49,7 +49,10 @@ def show_image(image_filter, view=None, array="Intensity", percentile=99.5):
     """Show the image as a flat grey picture in a render view: Slice representation, 2-D
     camera fitted to it, the Grayscale preset with a range suited to the mode (schlieren and
     shadowgraph in relative scale: symmetric about 0, +- the given percentile of |value|;
-    interferograms: [0, 1]; otherwise the data range). Returns the display."""
+    interferograms: [0, 1]; otherwise the data range). Returns the display.
+
+    The GUI applies the same rule on Apply (Plugin/pqFlowImagingDisplayDefaults.cxx, with
+    array Intensity and percentile 99.5): keep the two in step."""
     view = view or simple.GetActiveViewOrCreate("RenderView")
     display = simple.Show(image_filter, view)
     display.SetRepresentationType("Slice")

@@ -481,6 +481,9 @@
 
       <Hints>
         <ShowInMenu category="Flow Imaging" />
+        <!-- The image is a flat picture: Slice in render views (read by ParaView 5.11's
+             vtkSMParaViewPipelineControllerWithRendering when it makes the display). -->
+        <RepresentationType view="RenderView" type="Slice" />
       </Hints>
     </SourceProxy>
   </ProxyGroup>

@@ -26,6 +26,10 @@
   <pqevent object="pqClientMainWindow/propertiesDock/propertiesPanel/Accept" command="activate" arguments="" />
   <pqevent object="pqClientMainWindow" command="process_events" arguments="500" />
 
+  <!-- What the plain Apply showed (the plugin's GUI defaults), and its screenshot. -->
+  <pqevent object="pqClientMainWindow/pythonShellDock/pythonShell/consoleWidget" command="executeCommand"
+           arguments="gui_steps.check_apply_defaults()" />
+
   <!-- 2-D camera, grey map, screenshot; let the window repaint, then grab the whole screen. -->
   <pqevent object="pqClientMainWindow/pythonShellDock/pythonShell/consoleWidget" command="executeCommand"
            arguments="gui_steps.show_and_screenshot()" />

@@ -23,6 +23,7 @@ from vtkmodules.util.numpy_support import vtk_to_numpy
 OUT = os.environ["FLOWIMAGING_GUI_OUTPUT"]
 DATA = os.environ["FLOWIMAGING_DATA"]
 SCREENSHOT = os.path.join(OUT, "bluntfin_schlieren_screenshot.png")
+APPLY_SCREENSHOT = os.path.join(OUT, "bluntfin_schlieren_on_apply.png")
 SCREEN_GRAB = os.path.join(OUT, "screen.xwd")
 INTENSITY = os.path.join(OUT, "intensity.npy")
 RESULT = os.path.join(OUT, "result.json")
@@ -146,6 +147,79 @@ def set_filter_properties():
     image.DensityArray = ["POINTS", "Density"]
     image.ReferenceDensity = 1.0
     image.Resolution = [400, 200]
+
+
+def _camera_facts(view, bounds):
+    """The view's size and camera, and where an image of these bounds lies in a screenshot
+    (pixels, origin top left): the parallel camera maps a world length L to
+    L * H / (2 * parallel scale) pixels about the view's centre."""
+    size = [int(v) for v in view.ViewSize]
+    camera = view.GetActiveCamera()
+    facts = {
+        "size": size,
+        "background": [float(c) for c in view.Background],
+        "parallel_projection": bool(camera.GetParallelProjection()),
+        "parallel_scale": camera.GetParallelScale(),
+        "focal_point": list(camera.GetFocalPoint()),
+        "direction_of_projection": list(camera.GetDirectionOfProjection()),
+        "view_up": list(camera.GetViewUp()),
+    }
+    w, h = size
+    ppu = h / (2.0 * camera.GetParallelScale())
+    fx, fy, _ = camera.GetFocalPoint()
+    x0, x1, y0, y1 = bounds[:4]
+    # Point data: the Slice covers the point extent (cell centres are the rays).
+    rect = [w / 2.0 + (x0 - fx) * ppu, h / 2.0 - (y1 - fy) * ppu,
+            w / 2.0 + (x1 - fx) * ppu, h / 2.0 - (y0 - fy) * ppu]
+    return facts, rect
+
+
+@_step
+def check_apply_defaults():
+    """Right after the plain Apply, before anything else touches the display: what the
+    plugin's GUI part (pqFlowImagingDisplayDefaults) made of it. Records the display's
+    representation and colouring, the colour map's points, range and rescale mode, the
+    range show_image's rule gives for this image (99.5th percentile of |Intensity|), the
+    view's interaction mode and camera, and a screenshot of the view as Apply left it (the
+    scalar bar and orientation axes hidden for it, nothing else changed)."""
+    (image,) = _flow_imaging_filters()
+    view = ps.GetActiveViewOrCreate("RenderView")
+    display = servermanager.GetRepresentation(image, view)
+    assert display is not None, "Apply made no representation of the image in the render view"
+    lut = display.LookupTable
+    facts = {
+        "Representation": _text(display, "Representation"),
+        "ColorArrayName": list(display.ColorArrayName),
+        "InteractionMode": _text(view, "InteractionMode"),
+        "fin_visible": bool(servermanager.GetRepresentation(ps.FindSource("bluntfin"), view)
+                            .Visibility),
+    }
+    if lut is not None:
+        points = [float(v) for v in lut.RGBPoints]
+        facts["lut_rgb_points"] = points
+        facts["lut_range"] = [points[0], points[-4]] if points else []
+        facts["lut_rescale_mode"] = _text(lut, "AutomaticRescaleRangeMode")
+        facts["lut_is_intensity_lut"] = (lut.SMProxy is
+                                         ps.GetColorTransferFunction("Intensity").SMProxy)
+    data = servermanager.Fetch(image)
+    values = vtk_to_numpy(data.GetPointData().GetArray("Intensity"))
+    magnitudes = np.sort(np.abs(values))
+    top = float(magnitudes[min(len(magnitudes) - 1, int(len(magnitudes) * 99.5 / 100.0))]) or 1.0
+    facts["show_image_rule_range"] = [-top, top]
+    camera_facts, rect = _camera_facts(view, list(image.GetDataInformation().GetBounds()))
+    facts["view"] = camera_facts
+    facts["image_rect"] = rect
+    result["apply_defaults"] = facts
+    # The screenshot of the view as Apply left it.
+    bar = display.IsScalarBarVisible(view)
+    axes = view.OrientationAxesVisibility
+    display.SetScalarBarVisibility(view, False)
+    view.OrientationAxesVisibility = 0
+    ps.SaveScreenshot(APPLY_SCREENSHOT, view, ImageResolution=camera_facts["size"],
+                      TransparentBackground=0)
+    display.SetScalarBarVisibility(view, bar)
+    view.OrientationAxesVisibility = axes
+    result["apply_screenshot"] = APPLY_SCREENSHOT
 
 
 @_step

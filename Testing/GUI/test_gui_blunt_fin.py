@@ -13,7 +13,10 @@ Run by pvpython (for numpy and VTK's PNG reader/writer, not for ParaView itself)
    set the properties, a 2-D grey view, SaveScreenshot, xwd of the whole screen). ParaView
    exits by itself when the events are played (exit code 1 if one failed).
 2. Checks, after the GUI is gone, what the GUI wrote: result.json (every step done, the
-   plugin loaded, the 'Flow Imaging' menu category), the screenshot (size, not one colour,
+   plugin loaded, the 'Flow Imaging' menu category; what the plain Apply showed before any
+   Python touched the display: a Slice coloured by Intensity with a grey map, range
+   symmetric by show_image's rule and kept (rescale mode Never), 2-D interaction, camera
+   along -z; and its screenshot: grey, the filter's image on that range), the screenshot (size, not one colour,
    not background only, the image where the camera puts it, showing the filter's own image
    with the bow shock) and the screen grab (the screenshot's picture is on the screen).
 3. Keeps the screenshot, the screen grab (PNG), result.json and the GUI's log in
@@ -38,7 +41,8 @@ from vtkmodules.vtkIOImage import vtkPNGReader, vtkPNGWriter
 HERE = os.path.dirname(os.path.abspath(__file__))
 SCREEN = (1280, 1024)
 GUI_TIMEOUT = 150  # s; ctest's TIMEOUT is 180
-ARTEFACTS = ["bluntfin_schlieren_screenshot.png", "screen.png", "result.json", "paraview-gui.log"]
+ARTEFACTS = ["bluntfin_schlieren_on_apply.png", "bluntfin_schlieren_screenshot.png", "screen.png",
+             "result.json", "paraview-gui.log"]
 
 failures = []
 
@@ -164,6 +168,66 @@ def check_result(result):
           "Apply shows the image as a Slice coloured by Intensity: %s" % default)
     check(result.get("image_extent") == [0, 399, 0, 199, 0, 0],
           "the output is a 400 x 200 image: extent %s" % result.get("image_extent"))
+
+
+def check_apply_defaults(result):
+    """What the plain Apply showed (pqFlowImagingDisplayDefaults), before show_and_screenshot."""
+    facts = result.get("apply_defaults", {})
+    check(facts.get("Representation") == "Slice",
+          "on Apply: the image is shown as a Slice: %s" % facts.get("Representation"))
+    check(facts.get("ColorArrayName") == ["POINTS", "Intensity"] and facts.get("lut_is_intensity_lut"),
+          "on Apply: coloured by the point array Intensity with its colour map: %s"
+          % facts.get("ColorArrayName"))
+    points = np.asarray(facts.get("lut_rgb_points", []), float).reshape(-1, 4)
+    check(len(points) >= 2 and np.allclose(points[:, 1], points[:, 2])
+          and np.allclose(points[:, 2], points[:, 3])
+          and points[:, 1].min() < 0.05 and points[:, 1].max() > 0.95,
+          "on Apply: the colour map is grey, black to white (R = G = B): %s" % points.tolist())
+    lo, hi = facts.get("lut_range") or [0.0, 0.0]
+    rule = facts.get("show_image_rule_range") or [1.0, -1.0]
+    check(hi > 0 and abs(lo + hi) <= 1e-9 * hi and np.allclose([lo, hi], rule, rtol=1e-9),
+          "on Apply: the schlieren range is symmetric, +- the 99.5th percentile of |Intensity| "
+          "(show_image's rule): %s, the rule gives %s" % ([lo, hi], rule))
+    check(facts.get("lut_rescale_mode") == "Never",
+          "on Apply: ParaView keeps that range (AutomaticRescaleRangeMode %s)"
+          % facts.get("lut_rescale_mode"))
+    view = facts.get("view", {})
+    check(facts.get("InteractionMode") == "2D" and view.get("parallel_projection") is True
+          and np.allclose(view.get("direction_of_projection", [0, 0, 0]), [0, 0, -1])
+          and np.allclose(view.get("view_up", [0, 0, 0]), [0, 1, 0]),
+          "on Apply: 2-D interaction, camera facing the image (along -z, up +y): %s %s"
+          % (facts.get("InteractionMode"), view))
+
+
+def check_apply_screenshot(result, shot, intensity):
+    """The view as Apply left it: the image inside its rectangle is grey and is the filter's
+    Intensity on the recorded range."""
+    facts = result["apply_defaults"]
+    w, h = facts["view"]["size"]
+    check(shot.shape == (h, w, 3),
+          "on Apply: screenshot is %d x %d, the view's size: %s" % (w, h, shot.shape))
+    x0, y0, x1, y1 = facts["image_rect"]
+    rows = np.arange(max(int(np.ceil(y0)) + 3, 0), min(int(y1) - 3, h))
+    cols = np.arange(max(int(np.ceil(x0)) + 3, 0), min(int(x1) - 3, w))
+    if not check(len(rows) > 50 and len(cols) > 50,
+                 "on Apply: the image fills a usable part of the view: %s"
+                 % [round(v, 1) for v in facts["image_rect"]]):
+        return
+    inner = shot[np.ix_(rows, cols)].astype(int)
+    grey = ((np.abs(inner[..., 0] - inner[..., 1]) <= 2)
+            & (np.abs(inner[..., 1] - inner[..., 2]) <= 2))
+    check(grey.mean() > 0.99,
+          "on Apply: grey pixels inside the image (%.2f%%)" % (100 * grey.mean()))
+    g = inner.mean(axis=2)
+    check(g.std() > 5.0, "on Apply: inside, structure, not a flat grey: std %.1f" % g.std())
+    ny, nx = intensity.shape
+    jj = np.clip(np.round((y1 - (rows + 0.5)) / (y1 - y0) * (ny - 1)).astype(int), 0, ny - 1)
+    ii = np.clip(np.round((cols + 0.5 - x0) / (x1 - x0) * (nx - 1)).astype(int), 0, nx - 1)
+    lo, hi = facts["lut_range"]
+    expected = np.clip((intensity[np.ix_(jj, ii)] - lo) / (hi - lo), 0.0, 1.0)
+    correlation = float(np.corrcoef(expected.ravel(), g.ravel())[0, 1])
+    check(correlation > 0.9, "on Apply: the screenshot shows the filter's Intensity on the "
+          "recorded range: correlation %.3f" % correlation)
 
 
 def check_screenshot(result, shot, intensity):
@@ -316,6 +380,13 @@ def main():
         with open(result_path) as f:
             result = json.load(f)
         check_result(result)
+        check_apply_defaults(result)
+
+    apply_path = os.path.join(args.output, "bluntfin_schlieren_on_apply.png")
+    if check(os.path.exists(apply_path), "the screenshot on Apply exists: %s" % apply_path) \
+            and "apply_defaults" in result and os.path.exists(os.path.join(args.output, "intensity.npy")):
+        check_apply_screenshot(result, read_png(apply_path),
+                               np.load(os.path.join(args.output, "intensity.npy")))
 
     shot_path = os.path.join(args.output, "bluntfin_schlieren_screenshot.png")
     shot = None
