@@ -2,9 +2,6 @@
 
 #include "pqApplicationCore.h"
 #include "pqDataRepresentation.h"
-#include "pqOutputPort.h"
-#include "pqPipelineSource.h"
-#include "pqProxy.h"
 #include "pqRenderView.h"
 #include "pqServerManagerModel.h"
 
@@ -19,11 +16,14 @@
 #include "vtkPVRenderView.h"
 #include "vtkPointData.h"
 #include "vtkSMPVRepresentationProxy.h"
+#include "vtkSMProperty.h"
 #include "vtkSMPropertyHelper.h"
+#include "vtkSMPropertyIterator.h"
 #include "vtkSMSourceProxy.h"
 #include "vtkSMTransferFunctionManager.h"
 #include "vtkSMTransferFunctionProxy.h"
 #include "vtkSMViewProxy.h"
+#include "vtkSmartPointer.h"
 
 #include <algorithm>
 #include <cmath>
@@ -43,10 +43,10 @@ constexpr int Schlieren = 1;
 constexpr int Interferogram = 2;
 constexpr int RelativeScale = 0;
 
-// Dynamic Qt properties kept on the pqDataRepresentation / pqPipelineSource.
+// Dynamic Qt properties kept on each pqDataRepresentation.
 const char* const PendingKey = "FlowImagingDefaultsPending";
 const char* const CameraKey = "FlowImagingDefaultsCamera";
-const char* const StateKey = "FlowImagingModifiedState";
+const char* const PropertiesKey = "FlowImagingPropertiesMTime";
 
 bool IsFlowImagingFilter(vtkSMProxy* proxy)
 {
@@ -69,6 +69,21 @@ vtkSMSourceProxy* InputOf(vtkSMProxy* representation, unsigned int* port = nullp
     *port = input.GetOutputPort();
   }
   return vtkSMSourceProxy::SafeDownCast(input.GetAsProxy());
+}
+
+// The latest modification time of the filter's properties: it grows when a property gets a
+// new value (Apply in the properties panel, or a property set from Python), not when only
+// the time step changes.
+qulonglong PropertiesMTime(vtkSMProxy* filter)
+{
+  vtkMTimeType latest = 0;
+  vtkSmartPointer<vtkSMPropertyIterator> it;
+  it.TakeReference(filter->NewPropertyIterator());
+  for (it->Begin(); !it->IsAtEnd(); it->Next())
+  {
+    latest = std::max(latest, it->GetProperty()->GetMTime());
+  }
+  return static_cast<qulonglong>(latest);
 }
 
 // The v of the symmetric range [-v, v]: the value at sorted index floor(n * p / 100) of
@@ -124,14 +139,13 @@ pqFlowImagingDisplayDefaults::~pqFlowImagingDisplayDefaults() = default;
 void pqFlowImagingDisplayDefaults::startup()
 {
   pqServerManagerModel* model = pqApplicationCore::instance()->getServerManagerModel();
-  QObject::connect(model, &pqServerManagerModel::sourceAdded, this,
-    &pqFlowImagingDisplayDefaults::onSourceAdded);
   QObject::connect(model, &pqServerManagerModel::representationAdded, this,
     &pqFlowImagingDisplayDefaults::onRepresentationAdded);
-  // Filters made before the plugin's GUI part started (e.g. loaded with a state file).
-  for (pqPipelineSource* source : model->findItems<pqPipelineSource*>())
+  // Displays made before the plugin's GUI part started (none in practice: the filter's
+  // definition comes with the plugin).
+  for (pqDataRepresentation* representation : model->findItems<pqDataRepresentation*>())
   {
-    this->onSourceAdded(source);
+    this->onRepresentationAdded(representation);
   }
 }
 
@@ -142,18 +156,6 @@ void pqFlowImagingDisplayDefaults::shutdown()
   {
     QObject::disconnect(core->getServerManagerModel(), nullptr, this, nullptr);
   }
-}
-
-//-----------------------------------------------------------------------------
-void pqFlowImagingDisplayDefaults::onSourceAdded(pqPipelineSource* source)
-{
-  if (!source || !IsFlowImagingFilter(source->getProxy()))
-  {
-    return;
-  }
-  source->setProperty(StateKey, static_cast<int>(source->modifiedState()));
-  QObject::connect(source, &pqProxy::modifiedStateChanged, this,
-    &pqFlowImagingDisplayDefaults::onModifiedStateChanged, Qt::UniqueConnection);
 }
 
 //-----------------------------------------------------------------------------
@@ -173,32 +175,10 @@ void pqFlowImagingDisplayDefaults::onRepresentationAdded(pqRepresentation* repre
 }
 
 //-----------------------------------------------------------------------------
-void pqFlowImagingDisplayDefaults::onModifiedStateChanged(pqServerManagerModelItem* item)
-{
-  auto source = qobject_cast<pqPipelineSource*>(item);
-  if (!source)
-  {
-    return;
-  }
-  const int previous = source->property(StateKey).toInt();
-  const int now = static_cast<int>(source->modifiedState());
-  source->setProperty(StateKey, now);
-  if (now != pqProxy::UNMODIFIED || previous == pqProxy::UNMODIFIED)
-  {
-    return;
-  }
-  // Applied: the new image gets the mode's map when its representations update.
-  for (pqDataRepresentation* representation : source->getRepresentations(nullptr))
-  {
-    representation->setProperty(PendingKey, true);
-  }
-}
-
-//-----------------------------------------------------------------------------
 void pqFlowImagingDisplayDefaults::onDataUpdated()
 {
   auto representation = qobject_cast<pqDataRepresentation*>(this->sender());
-  if (!representation || !representation->property(PendingKey).toBool())
+  if (!representation)
   {
     return;
   }
@@ -209,10 +189,24 @@ void pqFlowImagingDisplayDefaults::onDataUpdated()
     QObject::disconnect(representation, nullptr, this, nullptr);
     return;
   }
+  vtkSMProxy* filter = InputOf(representation->getProxy());
+  if (!filter)
+  {
+    return;
+  }
+  // New data from changed properties (or a new display): set the map again. New data of
+  // another time step only: leave the display as the user has it.
+  const qulonglong propertiesTime = PropertiesMTime(filter);
+  const bool pending = representation->property(PendingKey).toBool();
+  if (!pending && propertiesTime <= representation->property(PropertiesKey).toULongLong())
+  {
+    return;
+  }
   if (applyDefaults(representation, representation->property(CameraKey).toBool()))
   {
     representation->setProperty(PendingKey, false);
     representation->setProperty(CameraKey, false);
+    representation->setProperty(PropertiesKey, propertiesTime);
     representation->renderViewEventually();
   }
 }

@@ -7,9 +7,11 @@
  * flowimaging.show_image does the same by hand).
  *
  * It watches the pipeline: for every representation of a ComputationalFlowImaging filter
- * (group "filters") in a render view (XML name "RenderView"), once its data have been
- * updated after the representation was created, and again after every later Apply of the
- * filter's properties, it sets
+ * (group "filters") in a render view (XML name "RenderView"), when its data have been
+ * updated for the first time, and again whenever they are updated after one of the filter's
+ * properties got a new value (Apply in the properties panel, or a property set from
+ * Python; not a new time step alone, so that the user's own changes to the map stay until
+ * the filter changes), it sets
  *
  * - the Slice representation (ServerManager/FlowImagingFilter.xml also asks for it through
  *   the <RepresentationType view="RenderView" type="Slice"/> hint),
@@ -37,9 +39,7 @@
 #include <QObject>
 
 class pqDataRepresentation;
-class pqPipelineSource;
 class pqRepresentation;
-class pqServerManagerModelItem;
 
 class pqFlowImagingDisplayDefaults : public QObject
 {
@@ -70,9 +70,7 @@ public:
   static bool applyDefaults(pqDataRepresentation* representation, bool camera);
 
 private Q_SLOTS:
-  void onSourceAdded(pqPipelineSource* source);
   void onRepresentationAdded(pqRepresentation* representation);
-  void onModifiedStateChanged(pqServerManagerModelItem* item);
   void onDataUpdated();
 
 private:

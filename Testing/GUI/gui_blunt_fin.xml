@@ -35,5 +35,14 @@
            arguments="gui_steps.show_and_screenshot()" />
   <pqevent object="pqClientMainWindow" command="process_events" arguments="1000" />
   <pqevent object="pqClientMainWindow/pythonShellDock/pythonShell/consoleWidget" command="executeCommand"
-           arguments="gui_steps.grab_screen(); gui_steps.finish()" />
+           arguments="gui_steps.grab_screen()" />
+
+  <!-- Optical Mode: Interferogram in the properties panel, Apply again: the map is set again for the new mode. -->
+  <pqevent object="pqClientMainWindow/pythonShellDock/pythonShell/consoleWidget" command="executeCommand"
+           arguments="gui_steps.before_interferogram()" />
+  <pqevent object="pqClientMainWindow/propertiesDock/propertiesPanel/scrollArea/qt_scrollarea_viewport/scrollAreaWidgetContents/PropertiesFrame/ProxyPanel/OpticalMode/ComboBox" command="set_string" arguments="Interferogram" />
+  <pqevent object="pqClientMainWindow/propertiesDock/propertiesPanel/Accept" command="activate" arguments="" />
+  <pqevent object="pqClientMainWindow" command="process_events" arguments="500" />
+  <pqevent object="pqClientMainWindow/pythonShellDock/pythonShell/consoleWidget" command="executeCommand"
+           arguments="gui_steps.check_reapply_defaults(); gui_steps.finish()" />
 </pqevents>

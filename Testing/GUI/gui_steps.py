@@ -301,5 +301,37 @@ def grab_screen():
 
 
 @_step
+def before_interferogram():
+    """After the screenshots, before the user picks Interferogram in the properties panel
+    and applies: the camera as the user (here show_and_screenshot) left it."""
+    view = ps.GetActiveViewOrCreate("RenderView")
+    camera = view.GetActiveCamera()
+    result["camera_before_reapply"] = [camera.GetParallelScale()] + list(camera.GetFocalPoint())
+
+
+@_step
+def check_reapply_defaults():
+    """After the second Apply: the display's map and range are set again for the new mode,
+    the camera is as the user (here show_and_screenshot) left it."""
+    (image,) = _flow_imaging_filters()
+    view = ps.GetActiveViewOrCreate("RenderView")
+    display = servermanager.GetRepresentation(image, view)
+    lut = display.LookupTable
+    camera = view.GetActiveCamera()
+    points = [float(v) for v in lut.RGBPoints]
+    result["reapply_defaults"] = {
+        "OpticalMode": _text(image, "OpticalMode"),
+        "Representation": _text(display, "Representation"),
+        "ColorArrayName": list(display.ColorArrayName),
+        "lut_rgb_points": points,
+        "lut_range": [points[0], points[-4]],
+        "lut_rescale_mode": _text(lut, "AutomaticRescaleRangeMode"),
+        "camera": [camera.GetParallelScale()] + list(camera.GetFocalPoint()),
+        "intensity_range": list(image.GetDataInformation().GetPointDataInformation()
+                                .GetArrayInformation("Intensity").GetComponentRange(0)),
+    }
+
+
+@_step
 def finish():
     result["completed"] = not result["errors"]

@@ -16,7 +16,8 @@ Run by pvpython (for numpy and VTK's PNG reader/writer, not for ParaView itself)
    plugin loaded, the 'Flow Imaging' menu category; what the plain Apply showed before any
    Python touched the display: a Slice coloured by Intensity with a grey map, range
    symmetric by show_image's rule and kept (rescale mode Never), 2-D interaction, camera
-   along -z; and its screenshot: grey, the filter's image on that range), the screenshot (size, not one colour,
+   along -z; and its screenshot: grey, the filter's image on that range; after switching to
+   an interferogram and a second Apply: grey on [0, 1], camera kept), the screenshot (size, not one colour,
    not background only, the image where the camera puts it, showing the filter's own image
    with the bow shock) and the screen grab (the screenshot's picture is on the screen).
 3. Keeps the screenshot, the screen grab (PNG), result.json and the GUI's log in
@@ -197,6 +198,27 @@ def check_apply_defaults(result):
           and np.allclose(view.get("view_up", [0, 0, 0]), [0, 1, 0]),
           "on Apply: 2-D interaction, camera facing the image (along -z, up +y): %s %s"
           % (facts.get("InteractionMode"), view))
+
+
+def check_reapply_defaults(result):
+    """The second Apply (mode switched to Interferogram): map and range set again, camera kept."""
+    facts = result.get("reapply_defaults", {})
+    points = np.asarray(facts.get("lut_rgb_points", []), float).reshape(-1, 4)
+    check(facts.get("OpticalMode") == "Interferogram" and facts.get("Representation") == "Slice"
+          and facts.get("ColorArrayName") == ["POINTS", "Intensity"],
+          "second Apply (Interferogram): still a Slice coloured by Intensity: %s"
+          % {k: facts.get(k) for k in ("OpticalMode", "Representation", "ColorArrayName")})
+    check(len(points) >= 2 and np.allclose(points[:, 1], points[:, 2])
+          and np.allclose(points[:, 2], points[:, 3])
+          and facts.get("lut_range") == [0.0, 1.0] and facts.get("lut_rescale_mode") == "Never",
+          "second Apply: grey map on [0, 1], the interferogram's range, kept: %s, %s"
+          % (facts.get("lut_range"), facts.get("lut_rescale_mode")))
+    lo, hi = facts.get("intensity_range") or [1.0, 0.0]
+    check(0.0 <= lo < 0.1 and 0.9 < hi <= 1.0,
+          "second Apply: the filter made the interferogram (Intensity in [0, 1]): %s" % [lo, hi])
+    check(np.allclose(facts.get("camera", [0.0]), result.get("camera_before_reapply", [1.0])),
+          "second Apply: the camera is left as it was: %s, before %s"
+          % (facts.get("camera"), result.get("camera_before_reapply")))
 
 
 def check_apply_screenshot(result, shot, intensity):
@@ -381,6 +403,7 @@ def main():
             result = json.load(f)
         check_result(result)
         check_apply_defaults(result)
+        check_reapply_defaults(result)
 
     apply_path = os.path.join(args.output, "bluntfin_schlieren_on_apply.png")
     if check(os.path.exists(apply_path), "the screenshot on Apply exists: %s" % apply_path) \
