@@ -24,7 +24,17 @@
 //
 // Orientation. Tets of one cell carry the sign of their volume relative to the cell's total
 // volume, so cells that are not star-shaped from their centroid still integrate to the
-// integral over the region their faces enclose.
+// integral over the region their faces enclose. A tet whose volume is below its rounding
+// error (a sliver of a cell collapsed to a sheet or a rod) has no decidable orientation:
+// it counts with +1 and its chord unsigned (nearer to farther crossing).
+//
+// Crossing depths. Where a ray crosses a face, its depth and weights come from the face's
+// vertices in canonical order, so both tets of a shared face compute them bit for bit
+// alike and chords telescope along a ray. Well-shaped faces use normalised edge-function
+// barycentrics; thin ones (projected area <= 1e-2 of the longest projected edge squared:
+// slivers, needles, faces seen nearly edge-on) "edge and height" weights, exact along the
+// longest edge and clamped to the face's cross-section across it, so that the depth errs
+// by rounding times the face's depth slope, never by its whole depth range.
 #ifndef flowimaging_CellChords_h
 #define flowimaging_CellChords_h
 
