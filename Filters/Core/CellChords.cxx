@@ -118,12 +118,13 @@ int ExactSign(const double a[2], const double b[2], const double c[2], const dou
   return 0;
 }
 
-// Sign of orient(p, q, x) given left = ds (x.t - p.t) and right = dt (x.s - p.s), with
-// ds = q.s - p.s, dt = q.t - p.t rounded; value = left - right. (Split so that a row of
-// rays can reuse `left`, which does not change along the row.)
-inline int OrientSignSplit(const double* p, const double* q, double xs, double xt, double left,
-  double right, double& value)
+// Sign of orient(p, q, x), with the floating value `value` computed from the rounded
+// differences ds = q.s - p.s, dt = q.t - p.t.
+int OrientSign(const double* p, const double* q, double xs, double xt, double ds, double dt,
+  double& value)
 {
+  const double left = ds * (xt - p[1]);
+  const double right = dt * (xs - p[0]);
   value = left - right;
   const double bound = kOrientErrorBound * (std::fabs(left) + std::fabs(right));
   if (value > bound)
@@ -136,14 +137,6 @@ inline int OrientSignSplit(const double* p, const double* q, double xs, double x
   TwoDiff(q[1], p[1], c[0], c[1]);
   TwoDiff(xs, p[0], d[0], d[1]);
   return ExactSign(a, b, c, d);
-}
-
-// Sign of orient(p, q, x), with the floating value `value` computed from the rounded
-// differences ds = q.s - p.s, dt = q.t - p.t.
-int OrientSign(const double* p, const double* q, double xs, double xt, double ds, double dt,
-  double& value)
-{
-  return OrientSignSplit(p, q, xs, xt, ds * (xt - p[1]), dt * (xs - p[0]), value);
 }
 
 // Six times the signed volume of tet (a, b, c, d).
@@ -466,12 +459,7 @@ bool TetChord::Cross(
       OrientSign(this->P[edge.From], this->P[edge.To], s, t, edge.Ds, edge.Dt, value[e]);
     sign[e] = exact != 0 ? exact : edge.Tie;
   }
-  return this->CrossFaces(s, t, value, sign, zNear, zFar, fNearOut, fFarOut);
-}
 
-inline bool TetChord::CrossFaces(double s, double t, const double* value, const int* sign,
-  double& zNear, double& zFar, double* fNearOut, double* fFarOut) const
-{
   // Faces whose projection holds the ray: depth and barycentric weights of the crossing.
   // The chord runs from the entry face to the exit face (signed, so that chords telescope
   // exactly along a ray even through slivers); when a face's role is undecided, from the
@@ -623,37 +611,6 @@ double TetChord::Sample(double s, double t, double weight, double* integral) con
   for (int q = 0; q < this->Nq; ++q)
     integral[q] += scale * (fNear[q] + fFar[q]);
   return chord;
-}
-
-void TetChord::SampleRow(
-  const double* s, int n, double t, double weight, double* integral, int stride) const
-{
-  // Cross and Sample for each ray of the row, with the same arithmetic (bit for bit the
-  // same results); the t-terms of the edge functions, ds (t - p.t), are computed once.
-  double left[6];
-  for (int e = 0; e < 6; ++e)
-    left[e] = this->Edges[e].Ds * (t - this->P[this->Edges[e].From][1]);
-  for (int k = 0; k < n; ++k)
-  {
-    const double sk = s[k];
-    double value[6];
-    int sign[6];
-    for (int e = 0; e < 6; ++e)
-    {
-      const Edge& edge = this->Edges[e];
-      const double* p = this->P[edge.From];
-      const int exact =
-        OrientSignSplit(p, this->P[edge.To], sk, t, left[e], edge.Dt * (sk - p[0]), value[e]);
-      sign[e] = exact != 0 ? exact : edge.Tie;
-    }
-    double zNear, zFar, fNear[kMaxQuantities], fFar[kMaxQuantities];
-    if (!this->CrossFaces(sk, t, value, sign, zNear, zFar, fNear, fFar))
-      continue;
-    const double scale = 0.5 * (zFar - zNear) * weight;
-    double* out = integral + std::size_t(k) * std::size_t(stride);
-    for (int q = 0; q < this->Nq; ++q)
-      out[q] += scale * (fNear[q] + fFar[q]);
-  }
 }
 
 double TetChord::SampleFixed(

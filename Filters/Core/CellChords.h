@@ -116,21 +116,10 @@ public:
   /// Returns the chord length (0 when the ray misses).
   double SampleFixed(double s, double t, double weight, double step, double* integral) const;
 
-  /// Sample for the n rays (s[k], t), k < n, of one row: adds to integral[k * stride + q]
-  /// exactly what Sample(s[k], t, weight, integral + k * stride) adds (the same arithmetic,
-  /// bit for bit), with the row's common terms computed once.
-  void SampleRow(const double* s, int n, double t, double weight, double* integral,
-    int stride) const;
-
   /// Projected bounding box (smin, smax, tmin, tmax).
   const double* Bounds() const { return this->Box; }
 
 private:
-  // The face part of Cross, given the six canonical edge values and effective signs at
-  // (s, t).
-  bool CrossFaces(double s, double t, const double* value, const int* sign, double& zNear,
-    double& zFar, double* fNear, double* fFar) const;
-
   double P[4][3];
   const double* F[4];
   int Nq = 0;

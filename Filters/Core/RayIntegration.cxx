@@ -374,10 +374,9 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
     columnS[std::size_t(i - region.I0)] = this->Plane.PixelS(i);
   auto pixelS = [&](int i) { return columnS[std::size_t(i - region.I0)]; };
 
-  // Visits every (tet, row) of cell g inside rows [rowBegin, rowEnd) of the region with the
-  // run of pixels [i0, i1) whose rays cross the tet's projection (candidates for the exact
-  // inside tests): visitRow(t, i0, i1, j, tt), tt the row's pixel centre.
-  auto forEachTetRow = [&](std::int64_t g, int rowBegin, int rowEnd, auto&& visitRow) {
+  // Visits every (tet, pixel) of cell g inside rows [rowBegin, rowEnd) of the region whose
+  // ray crosses the tet's projection (candidates for the exact inside tests).
+  auto forEachTetPixel = [&](std::int64_t g, int rowBegin, int rowEnd, auto&& visit) {
     CellKind kind;
     const double* pts[8];
     const double* vals[8];
@@ -443,17 +442,10 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
           continue;
         const PixelRect span = PixelRange(this->Plane, sLo, sHi, tt, tt);
         const int ri0 = std::max(ti0, span.I0), ri1 = std::min(ti1, span.I1);
-        if (ri0 < ri1)
-          visitRow(t, ri0, ri1, j, tt);
+        for (int i = ri0; i < ri1; ++i)
+          visit(t, i, j, tt);
       }
     }
-  };
-  // The same, pixel by pixel: visit(t, i, j, tt).
-  auto forEachTetPixel = [&](std::int64_t g, int rowBegin, int rowEnd, auto&& visit) {
-    forEachTetRow(g, rowBegin, rowEnd, [&](int t, int ri0, int ri1, int j, double tt) {
-      for (int i = ri0; i < ri1; ++i)
-        visit(t, i, j, tt);
-    });
   };
 
   // Cells of one block where no other block can be: straight into the image.
@@ -473,9 +465,9 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
           image + (std::size_t(j) * nx + i) * this->Nq);
       });
     else
-      forEachTetRow(*it, region.J0, region.J1, [&](int t, int ri0, int ri1, int j, double tt) {
-        tet.SampleRow(&columnS[std::size_t(ri0 - region.I0)], ri1 - ri0, tt, cell.Weights[t],
-          image + (std::size_t(j) * nx + ri0) * this->Nq, this->Nq);
+      forEachTetPixel(*it, region.J0, region.J1, [&](int t, int i, int j, double tt) {
+        tet.Sample(pixelS(i), tt, cell.Weights[t],
+          image + (std::size_t(j) * nx + i) * this->Nq);
       });
   }
   if (candidatePairs == 0.0)
