@@ -149,6 +149,19 @@ double Det(const double* a, const double* b, const double* c, const double* d)
     u[2] * (v[0] * w[1] - v[1] * w[0]);
 }
 
+// Rounding bound of Det(a, b, c, d): a 3x3 determinant of differences has a relative
+// rounding error below ~ 16 eps (|row|^3), |row| the largest L1 extent from a.
+double DetBound(const double* a, const double* b, const double* c, const double* d)
+{
+  double scale = 0.0;
+  for (const double* q : { b, c, d })
+  {
+    const double extent = std::fabs(q[0] - a[0]) + std::fabs(q[1] - a[1]) + std::fabs(q[2] - a[2]);
+    scale = extent > scale ? extent : scale;
+  }
+  return 16.0 * kEps * scale * scale * scale;
+}
+
 // Boundary faces with outward orientation, VTK vertex order.
 const int kHexFaces[6][4] = { { 0, 4, 7, 3 }, { 1, 2, 6, 5 }, { 0, 1, 5, 4 }, { 3, 7, 6, 2 },
   { 0, 3, 2, 1 }, { 4, 5, 6, 7 } };
@@ -304,15 +317,8 @@ bool DecomposeCell(CellKind kind, const double* const points[], const double* co
   for (int t = 0; t < out.NumberOfTets; ++t)
   {
     const int* v = out.Tets[t];
-    const double* a = out.Points[v[0]];
-    double scale = 0.0;
-    for (int k = 1; k < 4; ++k)
-    {
-      const double* q = out.Points[v[k]];
-      const double extent = std::fabs(q[0] - a[0]) + std::fabs(q[1] - a[1]) + std::fabs(q[2] - a[2]);
-      scale = extent > scale ? extent : scale;
-    }
-    const bool undecided = std::fabs(dets[t]) <= 16.0 * kEps * scale * scale * scale;
+    const bool undecided = std::fabs(dets[t]) <=
+      DetBound(out.Points[v[0]], out.Points[v[1]], out.Points[v[2]], out.Points[v[3]]);
     out.Weights[t] = (undecided || dets[t] * total >= 0.0) ? 1.0 : -1.0;
   }
   out.Volume = std::fabs(total) / 6.0;
@@ -406,15 +412,7 @@ void TetChord::Setup(const double* const p[4], const double* const f[4], int nq)
     // Undecided when the determinant is within its rounding error (a sliver tet).
     const double* opposite = this->P[k];
     const double det = Det(a, b, c, opposite);
-    double scale = 0.0;
-    for (const double* q : { b, c, opposite })
-    {
-      const double extent = std::fabs(q[0] - a[0]) + std::fabs(q[1] - a[1]) + std::fabs(q[2] - a[2]);
-      scale = extent > scale ? extent : scale;
-    }
-    // 3x3 determinant of differences: relative rounding error below ~ 16 eps (|row|^3).
-    const double detBound = 16.0 * kEps * scale * scale * scale;
-    face.Entry = (face.Orientation == 0 || std::fabs(det) <= detBound)
+    face.Entry = (face.Orientation == 0 || std::fabs(det) <= DetBound(a, b, c, opposite))
       ? 0
       : ((det > 0.0) == (face.Orientation > 0) ? 1 : -1);
     // Thin in projection (a sliver, or a face seen nearly edge-on): barycentric weights

@@ -266,26 +266,8 @@ def show_and_screenshot():
     view.ResetCamera(True)  # "Reset Camera Closest": the image's bounds fill the view
     ps.Render(view)
 
-    size = [int(v) for v in view.ViewSize]
-    camera = view.GetActiveCamera()
-    result["view"] = {
-        "size": size,
-        "background": [float(c) for c in view.Background],
-        "parallel_projection": bool(camera.GetParallelProjection()),
-        "parallel_scale": camera.GetParallelScale(),
-        "focal_point": list(camera.GetFocalPoint()),
-        "direction_of_projection": list(camera.GetDirectionOfProjection()),
-        "view_up": list(camera.GetViewUp()),
-    }
-    # Where the image lies in the screenshot (pixels, origin top left): the parallel camera
-    # maps a world length L to L * H / (2 * parallel scale) pixels about the view's centre.
-    w, h = size
-    ppu = h / (2.0 * camera.GetParallelScale())
-    fx, fy, _ = camera.GetFocalPoint()
-    x0, x1, y0, y1 = result["image_bounds"][:4]
-    # Point data: the Slice covers the point extent (cell centres are the rays).
-    result["image_rect"] = [w / 2.0 + (x0 - fx) * ppu, h / 2.0 - (y1 - fy) * ppu,
-                            w / 2.0 + (x1 - fx) * ppu, h / 2.0 - (y0 - fy) * ppu]
+    result["view"], result["image_rect"] = _camera_facts(view, result["image_bounds"])
+    size = result["view"]["size"]
     ps.SaveScreenshot(SCREENSHOT, view, ImageResolution=size, TransparentBackground=0)
     result["screenshot"] = SCREENSHOT
 
