@@ -480,9 +480,6 @@ bool TetChord::Cross(
     // sum (equal to orient(A, B, C) in exact arithmetic). The result depends only on the
     // face and the ray, so both cells of a shared face compute the same depth.
     double* lam = lamHit[hits];
-    // Unnormalised weights: l_v = orient of the edge opposite v at x = lambda_v * |Area2|.
-    const double l[3] = { o * face.SignBC * value[face.EdgeBC],
-      o * face.SignCA * value[face.EdgeCA], o * face.SignAB * value[face.EdgeAB] };
     if (face.Thin)
     {
       // Edge and height. Let (A, B) be the longest projected edge, C the opposite vertex
@@ -541,6 +538,9 @@ bool TetChord::Cross(
     }
     else
     {
+      // Unnormalised weights: l_v = orient of the edge opposite v at x = lambda_v |Area2|.
+      const double l[3] = { o * face.SignBC * value[face.EdgeBC],
+        o * face.SignCA * value[face.EdgeCA], o * face.SignAB * value[face.EdgeAB] };
       // (Comparisons rather than std::fmax, which is a library call without fast-math;
       // the values are finite.)
       lam[0] = l[0] > 0.0 ? l[0] : 0.0;
