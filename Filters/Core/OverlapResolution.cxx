@@ -16,6 +16,124 @@ constexpr std::int64_t kMaxBins = std::int64_t(1) << 24;
 constexpr double kMaxBinsPerAxis = double(1 << 20);
 }
 
+namespace
+{
+// Whether the projections of tetrahedra a and b on the axis n overlap by at most
+// `tolerance` (a length, so the slack scales with |n|; |n|_1 >= |n|_2 bounds it).
+// A vanishing or non-finite axis separates nothing.
+bool SeparatedAlong(
+  const double* const a[4], const double* const b[4], const double n[3], double tolerance)
+{
+  const double norm = std::fabs(n[0]) + std::fabs(n[1]) + std::fabs(n[2]);
+  if (!(norm > 0.0) || !std::isfinite(norm))
+    return false;
+  auto project = [&](const double* const p[4], double& lo, double& hi) {
+    lo = hi = n[0] * p[0][0] + n[1] * p[0][1] + n[2] * p[0][2];
+    for (int k = 1; k < 4; ++k)
+    {
+      const double d = n[0] * p[k][0] + n[1] * p[k][1] + n[2] * p[k][2];
+      lo = d < lo ? d : lo;
+      hi = d > hi ? d : hi;
+    }
+  };
+  double aLo, aHi, bLo, bHi;
+  project(a, aLo, aHi);
+  project(b, bLo, bHi);
+  const double slack = tolerance * norm;
+  return aHi <= bLo + slack || bHi <= aLo + slack;
+}
+
+void Cross3(const double u[3], const double v[3], double n[3])
+{
+  n[0] = u[1] * v[2] - u[2] * v[1];
+  n[1] = u[2] * v[0] - u[0] * v[2];
+  n[2] = u[0] * v[1] - u[1] * v[0];
+}
+
+// Separating-axis test of two tetrahedra (touching counts as apart): face normals of
+// both first (they separate tetrahedra that share a face, and most others), then the
+// cross products of an edge of each.
+bool TetsDisjoint(const double* const a[4], const double* const b[4], double tolerance)
+{
+  static const int kFaces[4][3] = { { 1, 2, 3 }, { 0, 2, 3 }, { 0, 1, 3 }, { 0, 1, 2 } };
+  static const int kEdges[6][2] = { { 0, 1 }, { 0, 2 }, { 0, 3 }, { 1, 2 }, { 1, 3 }, { 2, 3 } };
+  for (const double* const* t : { a, b })
+    for (const auto& f : kFaces)
+    {
+      const double u[3] = { t[f[1]][0] - t[f[0]][0], t[f[1]][1] - t[f[0]][1],
+        t[f[1]][2] - t[f[0]][2] };
+      const double v[3] = { t[f[2]][0] - t[f[0]][0], t[f[2]][1] - t[f[0]][1],
+        t[f[2]][2] - t[f[0]][2] };
+      double n[3];
+      Cross3(u, v, n);
+      if (SeparatedAlong(a, b, n, tolerance))
+        return true;
+    }
+  double ea[6][3], eb[6][3];
+  for (int e = 0; e < 6; ++e)
+    for (int i = 0; i < 3; ++i)
+    {
+      ea[e][i] = a[kEdges[e][1]][i] - a[kEdges[e][0]][i];
+      eb[e][i] = b[kEdges[e][1]][i] - b[kEdges[e][0]][i];
+    }
+  for (const auto& u : ea)
+    for (const auto& v : eb)
+    {
+      double n[3];
+      Cross3(u, v, n);
+      if (SeparatedAlong(a, b, n, tolerance))
+        return true;
+    }
+  return false;
+}
+}
+
+bool CellsDisjoint(const CellTets& a, const CellTets& b, double tolerance)
+{
+  // Boxes of b's tetrahedra, once.
+  double boxes[kMaxTetsPerCell][6];
+  for (int t = 0; t < b.NumberOfTets; ++t)
+    for (int i = 0; i < 3; ++i)
+    {
+      double lo = b.Points[b.Tets[t][0]][i], hi = lo;
+      for (int k = 1; k < 4; ++k)
+      {
+        const double x = b.Points[b.Tets[t][k]][i];
+        lo = x < lo ? x : lo;
+        hi = x > hi ? x : hi;
+      }
+      boxes[t][2 * i] = lo;
+      boxes[t][2 * i + 1] = hi;
+    }
+  for (int ta = 0; ta < a.NumberOfTets; ++ta)
+  {
+    const double* pa[4] = { a.Points[a.Tets[ta][0]], a.Points[a.Tets[ta][1]],
+      a.Points[a.Tets[ta][2]], a.Points[a.Tets[ta][3]] };
+    double box[6];
+    for (int i = 0; i < 3; ++i)
+    {
+      box[2 * i] = box[2 * i + 1] = pa[0][i];
+      for (int k = 1; k < 4; ++k)
+      {
+        box[2 * i] = pa[k][i] < box[2 * i] ? pa[k][i] : box[2 * i];
+        box[2 * i + 1] = pa[k][i] > box[2 * i + 1] ? pa[k][i] : box[2 * i + 1];
+      }
+    }
+    for (int tb = 0; tb < b.NumberOfTets; ++tb)
+    {
+      // Boxes apart (to within the tolerance) on an axis: the coordinate axes come first.
+      double common[6];
+      if (!BoxesOverlap(box, boxes[tb], tolerance, common))
+        continue;
+      const double* pb[4] = { b.Points[b.Tets[tb][0]], b.Points[b.Tets[tb][1]],
+        b.Points[b.Tets[tb][2]], b.Points[b.Tets[tb][3]] };
+      if (!TetsDisjoint(pa, pb, tolerance))
+        return false;
+    }
+  }
+  return true;
+}
+
 bool BoxesOverlap(const double a[6], const double b[6], double tolerance, double intersection[6])
 {
   for (int i = 0; i < 3; ++i)

@@ -9,6 +9,11 @@
 //                a bin touched by another block is a candidate; any two cells of different
 //                blocks that share a point are both candidates (the bin holding that point
 //                is touched by both). Every other cell can be added to its rays directly.
+//   CellsDisjoint proves two cells apart: no tetrahedron of one overlaps a tetrahedron of
+//                the other (separating-axis test). Candidates proven apart from every cell
+//                of another block whose box overlaps theirs leave the candidate path: the
+//                cells on either side of a conforming block interface (blocks that share
+//                their interface points, whose warped cells' boxes overlap across it).
 //   ResolveRay   takes the segments that candidate cells contribute to one ray (one per
 //                tetrahedron crossed: depths of entry and exit and the interpolant's values
 //                there) and integrates, over every elementary interval between consecutive
@@ -35,6 +40,7 @@
 
 namespace flowimaging
 {
+struct CellTets;
 
 /// Who contributes where valid cells of different blocks overlap (values as the filter's
 /// OverlapRule property).
@@ -67,6 +73,17 @@ private:
 /// Whether two boxes intersect with positive volume beyond `tolerance` in each axis;
 /// `intersection` receives the common box.
 bool BoxesOverlap(const double a[6], const double b[6], double tolerance, double intersection[6]);
+
+/// Whether the interiors of two decomposed cells (DecomposeCell) are disjoint to within
+/// `tolerance` (a length): for every pair of their tetrahedra, one from each, a plane is
+/// found with the one on one side and the other on the other side, up to an overlap of
+/// `tolerance` across it. The planes tried are the separating-axis theorem's for convex
+/// polyhedra (the eight face planes of the pair, then planes parallel to one edge of each),
+/// which is complete: two tetrahedra whose overlap along every direction exceeds the
+/// tolerance are reported as overlapping. Conservative: degenerate tetrahedra whose axes
+/// vanish are never proven apart. Cells sharing a face, an edge or a vertex of a conforming
+/// decomposition are apart (the shared face's plane, or another, separates each pair).
+bool CellsDisjoint(const CellTets& a, const CellTets& b, double tolerance);
 
 /// One stretch of one ray inside one tetrahedron of a candidate cell.
 struct RaySegment

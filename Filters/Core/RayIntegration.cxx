@@ -348,15 +348,142 @@ void RayIntegrator::FindOverlapCandidates(bool summarise)
   bins.Setup(region, std::int64_t(cells.size()));
   for (std::size_t c = 0; c < cells.size(); ++c)
     bins.Mark(&cellBoxes[6 * c], cellBlock[c]);
-  this->Candidate.assign(std::size_t(this->TotalCells), 0);
+  std::vector<std::size_t> marked; // indices into `cells`
   for (std::size_t c = 0; c < cells.size(); ++c)
     if (bins.Shared(&cellBoxes[6 * c], cellBlock[c]))
+      marked.push_back(c);
+  double magnitude = 0.0;
+  for (const double x : scene)
+    magnitude = std::fmax(magnitude, std::fabs(x));
+  const std::vector<char> notApart =
+    this->ProveApart(cells, cellBoxes, cellBlock, marked, region, magnitude);
+  this->Candidate.assign(std::size_t(this->TotalCells), 0);
+  for (std::size_t u = 0; u < marked.size(); ++u)
+    if (notApart[u])
     {
-      this->Candidate[std::size_t(cells[c])] = 1;
+      this->Candidate[std::size_t(cells[marked[u]])] = 1;
       ++this->Candidates;
     }
   if (this->Candidates == 0)
     this->Candidate.clear();
+}
+
+std::vector<char> RayIntegrator::ProveApart(const std::vector<std::int64_t>& cells,
+  const std::vector<double>& cellBoxes, const std::vector<int>& cellBlock,
+  const std::vector<std::size_t>& marked, const double region[6], double magnitude) const
+{
+  // Bins say which cells of different blocks come near each other, not which overlap:
+  // across a conforming interface every cell next to it is marked, as warped cells' boxes
+  // overlap there although the cells do not. Each marked cell's box-overlapping cells of
+  // other blocks are found through a grid of cell lists (about one bin per marked cell),
+  // and every such pair is tested once (CellsDisjoint); a cell stays a candidate only if
+  // one of its pairs is not proven apart.
+  // Tolerance: the overlap tolerance (overlaps shorter than 1e-9 of the image size are
+  // rounding, see ResolveRay), at least 32 eps of the coordinates' magnitude (rounding of
+  // the separating-axis projections far from the origin).
+  const double tolerance = std::fmax(this->OverlapTolerance,
+    32.0 * std::numeric_limits<double>::epsilon() * magnitude);
+  const std::size_t n = marked.size();
+  std::vector<char> overlapping(n, 0);
+  if (n == 0)
+    return overlapping;
+  // Grid of about n bins over the region, cubic as far as its extents allow.
+  double extent[3], volume = 1.0;
+  int axes = 0;
+  for (int a = 0; a < 3; ++a)
+  {
+    extent[a] = region[2 * a + 1] - region[2 * a];
+    if (extent[a] > 0.0)
+    {
+      volume *= extent[a];
+      ++axes;
+    }
+  }
+  const double h = axes > 0 ? std::pow(volume / double(n), 1.0 / axes) : 1.0;
+  int dims[3];
+  double inverse[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    // (At most 2^10 bins per axis: the grid stays below 2^30 bins whatever the scene.)
+    dims[a] = extent[a] > 0.0 && h > 0.0 ? int(std::fmin(1024.0, std::fmax(1.0, std::ceil(extent[a] / h)))) : 1;
+    inverse[a] = extent[a] > 0.0 ? dims[a] / extent[a] : 0.0;
+  }
+  auto binRange = [&](const double* box, int lo[3], int hi[3]) {
+    for (int a = 0; a < 3; ++a)
+    {
+      const double x0 = (box[2 * a] - region[2 * a]) * inverse[a];
+      const double x1 = (box[2 * a + 1] - region[2 * a]) * inverse[a];
+      lo[a] = int(std::fmin(std::fmax(std::floor(x0), 0.0), double(dims[a] - 1)));
+      hi[a] = int(std::fmin(std::fmax(std::floor(x1), 0.0), double(dims[a] - 1)));
+      if (!(x0 == x0) || !(x1 == x1))
+        lo[a] = 0, hi[a] = dims[a] - 1;
+    }
+  };
+  const std::size_t bins = std::size_t(dims[0]) * dims[1] * dims[2];
+  std::vector<std::int64_t> first(bins + 1, 0);
+  auto forBins = [&](const double* box, auto&& visit) {
+    int lo[3], hi[3];
+    binRange(box, lo, hi);
+    for (int k = lo[2]; k <= hi[2]; ++k)
+      for (int j = lo[1]; j <= hi[1]; ++j)
+        for (int i = lo[0]; i <= hi[0]; ++i)
+          visit((std::size_t(k) * dims[1] + j) * dims[0] + i);
+  };
+  for (std::size_t u = 0; u < n; ++u)
+    forBins(&cellBoxes[6 * marked[u]], [&](std::size_t b) { ++first[b + 1]; });
+  std::partial_sum(first.begin(), first.end(), first.begin());
+  std::vector<std::int32_t> members(std::size_t(first.back()));
+  {
+    std::vector<std::int64_t> next(first.begin(), first.end() - 1);
+    for (std::size_t u = 0; u < n; ++u)
+      forBins(&cellBoxes[6 * marked[u]],
+        [&](std::size_t b) { members[std::size_t(next[b]++)] = std::int32_t(u); });
+  }
+
+  CellKind kind;
+  const double* pts[8];
+  const double* vals[8];
+  CellTets cu, cv;
+  for (std::size_t u = 0; u < n; ++u)
+  {
+    const double* bu = &cellBoxes[6 * marked[u]];
+    bool decomposed = false;
+    forBins(bu, [&](std::size_t b) {
+      for (std::int64_t m = first[b]; m < first[b + 1]; ++m)
+      {
+        const std::size_t v = std::size_t(members[std::size_t(m)]);
+        if (v <= u || cellBlock[marked[v]] == cellBlock[marked[u]] ||
+          (overlapping[u] && overlapping[v]))
+          continue;
+        const double* bv = &cellBoxes[6 * marked[v]];
+        double common[6];
+        if (!BoxesOverlap(bu, bv, tolerance, common))
+          continue;
+        // Each pair once: in the bin holding the lower corner of the common box.
+        int clo[3], chi[3];
+        binRange(common, clo, chi);
+        if ((std::size_t(clo[2]) * dims[1] + clo[1]) * dims[0] + clo[0] != b)
+          continue;
+        if (!decomposed)
+        {
+          this->GetCell(cells[marked[u]], kind, pts, vals);
+          decomposed = DecomposeCell(kind, pts, vals, this->Nq, cu, this->DiagonalQuantum);
+          if (!decomposed)
+          {
+            overlapping[u] = 1; // (cannot happen for a used cell; stay safe)
+            decomposed = true;
+            cu.NumberOfTets = 0;
+          }
+        }
+        this->GetCell(cells[marked[v]], kind, pts, vals);
+        if (cu.NumberOfTets == 0 ||
+          !DecomposeCell(kind, pts, vals, this->Nq, cv, this->DiagonalQuantum) ||
+          !CellsDisjoint(cu, cv, tolerance))
+          overlapping[u] = overlapping[v] = 1;
+      }
+    });
+  }
+  return overlapping;
 }
 
 OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* overlapLength) const

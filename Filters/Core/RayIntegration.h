@@ -121,6 +121,11 @@ public:
 
 private:
   void Locate(std::int64_t g, int& mesh, std::int64_t& cell) const;
+  // Of the `marked` cells (indices into `cells`, with their boxes and dense block indices),
+  // those not proven apart from every box-overlapping marked cell of another block (1).
+  std::vector<char> ProveApart(const std::vector<std::int64_t>& cells,
+    const std::vector<double>& cellBoxes, const std::vector<int>& cellBlock,
+    const std::vector<std::size_t>& marked, const double region[6], double magnitude) const;
 
   const ImagePlane& Plane;
   const std::vector<Mesh>& Meshes;

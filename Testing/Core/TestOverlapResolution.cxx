@@ -415,3 +415,160 @@ TEST(OverlapResolution, FixedStepSamplesResolvedOverlapsOnce)
   EXPECT_LT(worst, 1e-12);
   EXPECT_GT(extra, 0.5); // counting all samples the fine cube twice
 }
+
+namespace
+{
+// Points of a warped lattice over [-1, 1] x [-0.6, 0.6] x [-0.5, 0.5] with nx x ny x nz
+// points, columns [i0, i1] only, the whole lattice's point (i, j, k) moved by a smooth
+// warp (the same for every column range, so that two ranges sharing column i agree on it
+// bit for bit), shifted along x by `shift`.
+std::vector<double> WarpedColumns(int nx, int ny, int nz, int i0, int i1, double shift)
+{
+  std::vector<double> x;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = i0; i <= i1; ++i)
+      {
+        const double u = -1.0 + 2.0 * i / (nx - 1), v = -0.6 + 1.2 * j / (ny - 1),
+                     w = -0.5 + 1.0 * k / (nz - 1);
+        x.push_back(u + 0.06 * std::sin(kPi * v) * std::cos(kPi * w) + shift);
+        x.push_back(v + 0.05 * std::sin(kPi * u) * std::sin(kPi * w));
+        x.push_back(w + 0.04 * std::cos(kPi * u) * std::sin(kPi * v));
+      }
+  return x;
+}
+}
+
+// Two warped blocks that share their interface points (a conforming interface): their
+// cells' boxes overlap across it in an oblique view, yet no cell is a candidate (each
+// pair is proven apart), and the image equals that of the same lattice as one block.
+// Shifted so that the blocks overlap by a thin slab (1e-4, far above the tolerance), the
+// cells along it are candidates again and resolution finds the overlap.
+TEST(OverlapResolution, ConformingWarpedBlocksAreProvenApart)
+{
+  ImagePlane plane;
+  const double d[3] = { 0.35, -0.25, -1 }, up[3] = { 0, 1, 0 }, c[3] = { 0, 0, 0 };
+  plane.SetView(d, up, c, nullptr);
+  plane.SetImage(2.6, 2.0, 48, 40, nullptr);
+  const int nx = 11, ny = 7, nz = 6, mid = 5;
+  const std::vector<double> whole = ToView(plane, WarpedColumns(nx, ny, nz, 0, nx - 1, 0.0));
+  const std::vector<double> left = ToView(plane, WarpedColumns(nx, ny, nz, 0, mid, 0.0));
+  const std::vector<double> right = ToView(plane, WarpedColumns(nx, ny, nz, mid, nx - 1, 0.0));
+  const std::vector<double> fw = LinearField(whole), fl = LinearField(left), fr = LinearField(right);
+  const int nw[3] = { nx, ny, nz }, nl[3] = { mid + 1, ny, nz }, nr[3] = { nx - mid, ny, nz };
+  Mesh mw = Structured(nw, whole, fw, 2), ml = Structured(nl, left, fl, 2),
+       mr = Structured(nr, right, fr, 2);
+  ml.Block = 0;
+  mr.Block = 1;
+  const Result one = IntegrateScene(plane, { mw }, OverlapRule::FinestCell);
+  const Result two = IntegrateScene(plane, { ml, mr }, OverlapRule::FinestCell);
+  // The bins alone would mark the cells next to the interface: their boxes do overlap.
+  int boxPairs = 0;
+  for (int k = 0; k + 1 < nz; ++k)
+    for (int j = 0; j + 1 < ny; ++j)
+    {
+      double bl[6], br[6], common[6];
+      for (int a = 0; a < 3; ++a)
+      {
+        bl[2 * a] = br[2 * a] = 1e300;
+        bl[2 * a + 1] = br[2 * a + 1] = -1e300;
+      }
+      for (int dk = 0; dk < 2; ++dk)
+        for (int dj = 0; dj < 2; ++dj)
+          for (int di = 0; di < 2; ++di)
+          {
+            const double* pl = &left[3 * ((mid - 1 + di) + (mid + 1) * ((j + dj) + ny * (k + dk)))];
+            const double* pr = &right[3 * (di + (nx - mid) * ((j + dj) + ny * (k + dk)))];
+            for (int a = 0; a < 3; ++a)
+            {
+              bl[2 * a] = std::fmin(bl[2 * a], pl[a]);
+              bl[2 * a + 1] = std::fmax(bl[2 * a + 1], pl[a]);
+              br[2 * a] = std::fmin(br[2 * a], pr[a]);
+              br[2 * a + 1] = std::fmax(br[2 * a + 1], pr[a]);
+            }
+          }
+      boxPairs += flowimaging::BoxesOverlap(bl, br, 1e-9, common);
+    }
+  EXPECT_GT(boxPairs, (ny - 1) * (nz - 1) / 2);
+  EXPECT_EQ(two.Candidates, 0);
+  EXPECT_EQ(two.Summary.Stretches, 0);
+  double worst = 0.0, covered = 0.0;
+  for (std::size_t p = 0; p < one.Image.size(); ++p)
+  {
+    worst = std::fmax(worst, std::fabs(one.Image[p] - two.Image[p]));
+    covered = std::fmax(covered, one.Image[p]);
+  }
+  EXPECT_GT(covered, 1.0);
+  EXPECT_LT(worst, 1e-13);
+
+  // The right block moved left by 1e-4: a real (thin) overlap.
+  const std::vector<double> moved = ToView(plane, WarpedColumns(nx, ny, nz, mid, nx - 1, -1e-4));
+  const std::vector<double> fm = LinearField(moved);
+  Mesh mm = Structured(nr, moved, fm, 2);
+  mm.Block = 1;
+  const Result overlapping = IntegrateScene(plane, { ml, mm }, OverlapRule::FinestCell);
+  EXPECT_GE(overlapping.Candidates, 2 * (ny - 1) * (nz - 1));
+  EXPECT_GT(overlapping.Summary.Stretches, 100);
+}
+
+// CellsDisjoint on single tetrahedra: apart when they share a face, an edge or a vertex,
+// or when a plane parallel to an edge of each (no face plane) separates them; not apart
+// when they overlap, and not when the overlap is only just above the tolerance.
+TEST(OverlapResolution, CellsDisjointSeparatesTetrahedra)
+{
+  auto tet = [](const double (&p)[4][3]) {
+    flowimaging::CellTets c;
+    for (int k = 0; k < 4; ++k)
+      for (int a = 0; a < 3; ++a)
+        c.Points[k][a] = p[k][a];
+    for (int k = 0; k < 4; ++k)
+      c.Tets[0][k] = k;
+    c.Weights[0] = 1.0;
+    c.NumberOfTets = 1;
+    return c;
+  };
+  const double base[4][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 0, 1, 0 }, { 0, 0, 1 } };
+  const double faceShared[4][3] = { { 1, 0, 0 }, { 0, 1, 0 }, { 0, 0, 1 }, { 1, 1, 1 } };
+  const double edgeShared[4][3] = { { 1, 0, 0 }, { 0, 1, 0 }, { 1, 1, -0.5 }, { 1, 1, 0.5 } };
+  const double vertexShared[4][3] = { { 1, 0, 0 }, { 2, 0, 0 }, { 2, 1, 0 }, { 2, 0, 1 } };
+  const double overlapping[4][3] = { { 0.1, 0.1, 0.1 }, { 1, 1, 0 }, { 1, 0, 1 }, { 0, 1, 1 } };
+  // Each the hull of two skew segments, a long one on the side facing the other and a
+  // short one beyond: A of (-1, 0, 0)-(1, 0, 0) and (0, -+0.01, -1), B of
+  // (0, -1, h)-(0, 1, h) and (-+0.01, 0, 1). For h > 0 only the plane z = h/2, parallel to
+  // both long edges, separates them: no face plane does. Both are turned by 0.6 rad
+  // about (1, 2, 3) so that their boxes overlap and no coordinate plane does either.
+  const double crossA0[4][3] = { { -1, 0, 0 }, { 1, 0, 0 }, { 0, -0.01, -1 }, { 0, 0.01, -1 } };
+  const double crossB0[4][3] = { { 0, -1, 0.001 }, { 0, 1, 0.001 }, { -0.01, 0, 1 },
+    { 0.01, 0, 1 } };
+  auto turn = [](const double (&p)[4][3], double lift, double (&out)[4][3]) {
+    const double n = std::sqrt(14.0), a[3] = { 1 / n, 2 / n, 3 / n };
+    const double c = std::cos(0.6), s = std::sin(0.6);
+    for (int k = 0; k < 4; ++k)
+    {
+      const double q[3] = { p[k][0], p[k][1], p[k][2] + lift };
+      const double aq = a[0] * q[0] + a[1] * q[1] + a[2] * q[2];
+      const double cr[3] = { a[1] * q[2] - a[2] * q[1], a[2] * q[0] - a[0] * q[2],
+        a[0] * q[1] - a[1] * q[0] };
+      for (int d = 0; d < 3; ++d)
+        out[k][d] = q[d] * c + cr[d] * s + a[d] * aq * (1 - c);
+    }
+  };
+  double crossA[4][3], crossB[4][3], crossC[4][3];
+  turn(crossA0, 0.0, crossA);
+  turn(crossB0, 0.0, crossB);
+  turn(crossB0, -0.002, crossC); // lowered by 0.002: the long edges pass through each other
+  EXPECT_TRUE(flowimaging::CellsDisjoint(tet(base), tet(faceShared), 1e-12));
+  EXPECT_TRUE(flowimaging::CellsDisjoint(tet(base), tet(edgeShared), 1e-12));
+  EXPECT_TRUE(flowimaging::CellsDisjoint(tet(base), tet(vertexShared), 1e-12));
+  EXPECT_TRUE(flowimaging::CellsDisjoint(tet(crossA), tet(crossB), 1e-12));
+  EXPECT_FALSE(flowimaging::CellsDisjoint(tet(base), tet(overlapping), 1e-12));
+  EXPECT_FALSE(flowimaging::CellsDisjoint(tet(crossA), tet(crossC), 1e-12));
+  // The face-sharing tet pushed into the base by 1e-6: apart under a tolerance of 1e-5,
+  // not under 1e-7.
+  double pushed[4][3];
+  for (int k = 0; k < 4; ++k)
+    for (int a = 0; a < 3; ++a)
+      pushed[k][a] = faceShared[k][a] - 1e-6 / std::sqrt(3.0);
+  EXPECT_TRUE(flowimaging::CellsDisjoint(tet(base), tet(pushed), 1e-5));
+  EXPECT_FALSE(flowimaging::CellsDisjoint(tet(base), tet(pushed), 1e-7));
+}
