@@ -373,6 +373,12 @@ void TetChord::Setup(const double* const p[4], const double* const f[4], int nq)
       e.Tie = e.Dt != 0.0 ? (e.Dt > 0.0 ? -1 : 1) : (e.Ds != 0.0 ? (e.Ds > 0.0 ? 1 : -1) : 0);
     }
 
+  // The tet's orientation, once: the sign of det(P0, P1, P2, P3), undecided within its
+  // rounding bound (a sliver; DecomposeCell's weights use the same test).
+  const double tetDet = Det(this->P[0], this->P[1], this->P[2], this->P[3]);
+  const bool tetUndecided =
+    std::fabs(tetDet) <= DetBound(this->P[0], this->P[1], this->P[2], this->P[3]);
+
   // Faces: face k is opposite vertex k, its vertices taken in canonical order.
   for (int k = 0; k < 4; ++k)
   {
@@ -407,14 +413,35 @@ void TetChord::Setup(const double* const p[4], const double* const f[4], int nq)
     const double* b = this->P[face.B];
     const double* c = this->P[face.C];
     face.Orientation = OrientSign(a, b, c[0], c[1], b[0] - a[0], b[1] - a[1], face.Area2);
+    // Inside: SignXY * sign(edge XY) == Orientation for the three edges, i.e. each edge's
+    // sign is Orientation * SignXY.
+    face.Factor[0] = double(face.Orientation * face.SignBC);
+    face.Factor[1] = double(face.Orientation * face.SignCA);
+    face.Factor[2] = double(face.Orientation * face.SignAB);
+    face.EdgeMask = 0;
+    face.Want = face.Orientation == 0 ? 1u << 6 : 0u;
+    const int faceEdges[3] = { face.EdgeAB, face.EdgeBC, face.EdgeCA };
+    const int faceSigns[3] = { face.SignAB, face.SignBC, face.SignCA };
+    for (int i = 0; i < 3 && face.Orientation != 0; ++i)
+    {
+      face.EdgeMask |= 1u << faceEdges[i];
+      if (face.Orientation * faceSigns[i] > 0)
+        face.Want |= 1u << faceEdges[i];
+    }
     // Entry or exit: the tet lies on the +z side of an entry face, i.e. the inward normal
     // has a positive z component: sign(Area2) * sign(det(B - A, C - A, P_k - A)) > 0.
     // Undecided when the determinant is within its rounding error (a sliver tet).
-    const double* opposite = this->P[k];
-    const double det = Det(a, b, c, opposite);
-    face.Entry = (face.Orientation == 0 || std::fabs(det) <= DetBound(a, b, c, opposite))
+    // det(A, B, C, P_k) is the tet's determinant times the parity of the permutation
+    // (A, B, C, k) of (0, 1, 2, 3).
+    const int order[4] = { face.A, face.B, face.C, k };
+    int inversions = 0;
+    for (int i = 0; i < 4; ++i)
+      for (int j = i + 1; j < 4; ++j)
+        inversions += order[j] < order[i];
+    const bool positive = (tetDet > 0.0) == (inversions % 2 == 0);
+    face.Entry = (face.Orientation == 0 || tetUndecided)
       ? 0
-      : ((det > 0.0) == (face.Orientation > 0) ? 1 : -1);
+      : (positive == (face.Orientation > 0) ? 1 : -1);
     // Thin in projection (a sliver, or a face seen nearly edge-on): barycentric weights
     // from normalised edge functions lose their digits there (their error is about
     // eps / relative area, and moves the crossing anywhere in the face, also along its
@@ -444,18 +471,17 @@ void TetChord::Setup(const double* const p[4], const double* const f[4], int nq)
   }
 }
 
-bool TetChord::Cross(
-  double s, double t, double& zNear, double& zFar, double* fNearOut, double* fFarOut) const
+bool TetChord::Hits(double s, double t, Hit& nearHit, Hit& farHit) const
 {
   // Canonical edge functions and their effective signs at (s, t).
   double value[6];
-  int sign[6];
+  unsigned positive = 0; // bit e: edge e's effective sign is +1
   for (int e = 0; e < 6; ++e)
   {
     const Edge& edge = this->Edges[e];
     const int exact =
       OrientSign(this->P[edge.From], this->P[edge.To], s, t, edge.Ds, edge.Dt, value[e]);
-    sign[e] = exact != 0 ? exact : edge.Tie;
+    positive |= unsigned((exact != 0 ? exact : edge.Tie) > 0) << e;
   }
 
   // Faces whose projection holds the ray: depth and barycentric weights of the crossing.
@@ -468,11 +494,7 @@ bool TetChord::Cross(
   for (int k = 0; k < 4; ++k)
   {
     const Face& face = this->Faces[k];
-    const int o = face.Orientation;
-    if (o == 0)
-      continue;
-    if (face.SignAB * sign[face.EdgeAB] != o || face.SignBC * sign[face.EdgeBC] != o ||
-      face.SignCA * sign[face.EdgeCA] != o)
+    if ((positive & face.EdgeMask) != face.Want)
       continue;
     // Barycentric weights: lambda_C = orient(A, B, x) / orient(A, B, C), and cyclically.
     // The exact signs put x inside; rounding may still leave tiny values of the wrong
@@ -539,8 +561,8 @@ bool TetChord::Cross(
     else
     {
       // Unnormalised weights: l_v = orient of the edge opposite v at x = lambda_v |Area2|.
-      const double l[3] = { o * face.SignBC * value[face.EdgeBC],
-        o * face.SignCA * value[face.EdgeCA], o * face.SignAB * value[face.EdgeAB] };
+      const double l[3] = { face.Factor[0] * value[face.EdgeBC],
+        face.Factor[1] * value[face.EdgeCA], face.Factor[2] * value[face.EdgeAB] };
       // (Comparisons rather than std::fmax, which is a library call without fast-math;
       // the values are finite.)
       lam[0] = l[0] > 0.0 ? l[0] : 0.0;
@@ -582,32 +604,80 @@ bool TetChord::Cross(
         far = h;
     }
   }
-  zNear = zHit[near];
-  zFar = zHit[far];
-  const double* lamNear = lamHit[near];
-  const double* lamFar = lamHit[far];
+  nearHit.Z = zHit[near];
+  farHit.Z = zHit[far];
+  for (int i = 0; i < 3; ++i)
+  {
+    nearHit.Lam[i] = lamHit[near][i];
+    farHit.Lam[i] = lamHit[far][i];
+  }
   const Face& fn = this->Faces[faceHit[near]];
   const Face& ff = this->Faces[faceHit[far]];
-  for (int q = 0; q < this->Nq; ++q)
+  nearHit.F[0] = this->F[fn.A];
+  nearHit.F[1] = this->F[fn.B];
+  nearHit.F[2] = this->F[fn.C];
+  farHit.F[0] = this->F[ff.A];
+  farHit.F[1] = this->F[ff.B];
+  farHit.F[2] = this->F[ff.C];
+  return true;
+}
+
+bool TetChord::Cross(
+  double s, double t, double& zNear, double& zFar, double* fNearOut, double* fFarOut) const
+{
+  Hit hn, hf;
+  if (!this->Hits(s, t, hn, hf))
+    return false;
+  zNear = hn.Z;
+  zFar = hf.Z;
+  // (Pointers and weights in locals: the outputs could alias them, so the compiler would
+  // otherwise load them again for every quantity.)
+  const double *na = hn.F[0], *nb = hn.F[1], *nc = hn.F[2];
+  const double *fa = hf.F[0], *fb = hf.F[1], *fc = hf.F[2];
+  const double n0 = hn.Lam[0], n1 = hn.Lam[1], n2 = hn.Lam[2];
+  const double f0 = hf.Lam[0], f1 = hf.Lam[1], f2 = hf.Lam[2];
+  for (int q = 0, nq = this->Nq; q < nq; ++q)
   {
-    fNearOut[q] = lamNear[0] * this->F[fn.A][q] + lamNear[1] * this->F[fn.B][q] +
-      lamNear[2] * this->F[fn.C][q];
-    fFarOut[q] = lamFar[0] * this->F[ff.A][q] + lamFar[1] * this->F[ff.B][q] +
-      lamFar[2] * this->F[ff.C][q];
+    fNearOut[q] = n0 * na[q] + n1 * nb[q] + n2 * nc[q];
+    fFarOut[q] = f0 * fa[q] + f1 * fb[q] + f2 * fc[q];
   }
   return true;
 }
 
+namespace
+{
+// integral[q] += scale (f_near[q] + f_far[q]), the values interpolated from the hits' face
+// vertices. The image and the vertex values never overlap (__restrict): without it the
+// compiler guards this short loop with run-time overlap checks.
+inline void AddChord(int nq, double scale, const TetChord::Hit& hn, const TetChord::Hit& hf,
+  double* __restrict integral)
+{
+  const double* __restrict na = hn.F[0];
+  const double* __restrict nb = hn.F[1];
+  const double* __restrict nc = hn.F[2];
+  const double* __restrict fa = hf.F[0];
+  const double* __restrict fb = hf.F[1];
+  const double* __restrict fc = hf.F[2];
+  const double n0 = hn.Lam[0], n1 = hn.Lam[1], n2 = hn.Lam[2];
+  const double f0 = hf.Lam[0], f1 = hf.Lam[1], f2 = hf.Lam[2];
+  for (int q = 0; q < nq; ++q)
+  {
+    const double fNear = n0 * na[q] + n1 * nb[q] + n2 * nc[q];
+    const double fFar = f0 * fa[q] + f1 * fb[q] + f2 * fc[q];
+    integral[q] += scale * (fNear + fFar);
+  }
+}
+}
+
 double TetChord::Sample(double s, double t, double weight, double* integral) const
 {
-  double zNear, zFar, fNear[kMaxQuantities], fFar[kMaxQuantities];
-  if (!this->Cross(s, t, zNear, zFar, fNear, fFar))
+  Hit hn, hf;
+  if (!this->Hits(s, t, hn, hf))
     return 0.0;
-  // Linear interpolant along the chord: int f dz = chord * (f_near + f_far) / 2.
-  const double chord = zFar - zNear;
-  const double scale = 0.5 * chord * weight;
-  for (int q = 0; q < this->Nq; ++q)
-    integral[q] += scale * (fNear[q] + fFar[q]);
+  // Linear interpolant along the chord: int f dz = chord * (f_near + f_far) / 2, with
+  // f_near and f_far as Cross gives them (the same operations, so the same bits).
+  const double chord = hf.Z - hn.Z;
+  AddChord(this->Nq, 0.5 * chord * weight, hn, hf, integral);
   return chord;
 }
 

@@ -119,6 +119,15 @@ public:
   /// Projected bounding box (smin, smax, tmin, tmax).
   const double* Bounds() const { return this->Box; }
 
+  /// Where a ray enters or leaves: depth, barycentric weights on the face and its
+  /// vertices' values (Cross's rules, before the values are interpolated).
+  struct Hit
+  {
+    double Z;
+    double Lam[3];
+    const double* F[3];
+  };
+
 private:
   double P[4][3];
   const double* F[4];
@@ -144,8 +153,15 @@ private:
     bool Thin;            // small relative projected area (sliver or nearly edge-on)
     int LongWeight;       // its longest projected edge, from weight index (0 A, 1 B, 2 C)
     int LongWeightTo;     // to weight index (used for thin faces)
+    // The hit test as bits: the ray is inside the face's projection when its edge signs
+    // (bit e set: edge e's effective sign is +1) masked by EdgeMask equal Want (an edge-on
+    // face has a Want that no mask gives).
+    unsigned EdgeMask, Want;
+    double Factor[3]; // Orientation * SignBC, SignCA, SignAB: unnormalised barycentrics
+                      // from the canonical edge values
   };
   Face Faces[4];
+  bool Hits(double s, double t, Hit& nearHit, Hit& farHit) const;
 };
 
 } // namespace flowimaging

@@ -44,12 +44,10 @@ void CellBox(const double* const pts[], int n, double box[6])
   }
 }
 
-PixelRect PixelRange(const ImagePlane& plane, double smin, double smax, double tmin, double tmax)
+// Index range [lo, hi) of the pixel centres, out of `count`, whose continuous indices lie
+// in [a, b] (widened by kPixelSlack); empty for non-finite input.
+inline void IndexRange(double a, double b, int count, int& lo, int& hi)
 {
-  PixelRect f;
-  if (!std::isfinite(smin + smax + tmin + tmax))
-    return f;
-  const int nx = plane.GetNx(), ny = plane.GetNy();
   auto clampIndex = [](double x, int limit) {
     if (!(x > -1.0))
       return -1;
@@ -57,10 +55,22 @@ PixelRect PixelRange(const ImagePlane& plane, double smin, double smax, double t
       return limit;
     return int(x);
   };
-  f.I0 = std::max(0, clampIndex(std::ceil(plane.ColumnOf(smin) - kPixelSlack), nx));
-  f.I1 = std::min(nx, clampIndex(std::floor(plane.ColumnOf(smax) + kPixelSlack), nx) + 1);
-  f.J0 = std::max(0, clampIndex(std::ceil(plane.RowOf(tmin) - kPixelSlack), ny));
-  f.J1 = std::min(ny, clampIndex(std::floor(plane.RowOf(tmax) + kPixelSlack), ny) + 1);
+  if (!(a - a == 0.0 && b - b == 0.0)) // (not finite)
+  {
+    lo = hi = 0;
+    return;
+  }
+  lo = std::max(0, clampIndex(std::ceil(a - kPixelSlack), count));
+  hi = std::min(count, clampIndex(std::floor(b + kPixelSlack), count) + 1);
+}
+
+PixelRect PixelRange(const ImagePlane& plane, double smin, double smax, double tmin, double tmax)
+{
+  PixelRect f;
+  if (!std::isfinite(smin + smax + tmin + tmax))
+    return f;
+  IndexRange(plane.ColumnOf(smin), plane.ColumnOf(smax), plane.GetNx(), f.I0, f.I1);
+  IndexRange(plane.RowOf(tmin), plane.RowOf(tmax), plane.GetNy(), f.J0, f.J1);
   return f;
 }
 }
@@ -567,8 +577,9 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
           }
         if (!(sLo <= sHi))
           continue;
-        const PixelRect span = PixelRange(this->Plane, sLo, sHi, tt, tt);
-        const int ri0 = std::max(ti0, span.I0), ri1 = std::min(ti1, span.I1);
+        int si0, si1;
+        IndexRange(this->Plane.ColumnOf(sLo), this->Plane.ColumnOf(sHi), nx, si0, si1);
+        const int ri0 = std::max(ti0, si0), ri1 = std::min(ti1, si1);
         for (int i = ri0; i < ri1; ++i)
           visit(t, i, j, tt);
       }
