@@ -60,8 +60,10 @@
  * stretch of a ray, OverlapRule decides which one contributes, per stretch, with partly
  * covered chords clipped exactly: FINEST_CELL (the smaller cell, the overset convention),
  * BLOCK_ORDER (the earlier block) or COUNT_ALL (no resolution). Cells are compared only
- * where blocks' bounding boxes overlap in volume, so blocks that merely share faces cost
- * little and separate blocks nothing. Field data: "OverlapRule",
+ * where blocks' bounding boxes overlap in volume, and only those not proven apart from
+ * every nearby cell of another block (a separating-axis test on their tetrahedra): blocks
+ * that share faces (conforming interfaces) and separate blocks cost nothing. Field data:
+ * "OverlapRule",
  * "NumberOfOverlapStretches" (stretches of rays covered by more than one block),
  * "NumberOfOverlapCandidateCells"; with ComputeOverlapLength an "OverlapLength" point
  * array (the length of each pixel's ray covered by more than one block, averaged over

@@ -2,7 +2,7 @@
 // (overset grids, fringe regions), exactly one of them contributes (physics.md section 6).
 // VTK-free.
 //
-// Two parts:
+// Three parts:
 //   OverlapBins  finds the cells that may overlap a cell of another block: a uniform grid
 //                of bins over the boxes where blocks' bounding boxes intersect, each bin
 //                remembering which block's cell boxes touched it. A cell whose box touches
