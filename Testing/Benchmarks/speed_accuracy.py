@@ -1125,9 +1125,9 @@ def model_fit(lines, filt):
         lines.append("| %s | %s | %d | %.2f | %.2f | %.1f | %.0f%% |" % (
             GRID_LABEL[grid], MODE_LABEL[m], n, c0, a * 1e6, b * 1e9, 100 * worst))
     lines.append("")
-    lines.append("The curvilinear rows fit the model worst where the cells are coarse and the "
-                 "image fine (22³ points at 1024²): there the blocks' shared faces add a cost "
-                 "of their own (section 3b).")
+    lines.append("The model leaves out what is neither per cell nor per chord (the images' "
+                 "optics and output arrays, per-tetrahedron set-up of cells many pixels "
+                 "wide); compare the worst rows with the model before extrapolating.")
 
 
 def memory_section(lines, filt, peers):
@@ -1161,8 +1161,9 @@ def memory_section(lines, filt, peers):
                   key=lambda r: (r["points"], r["pixels"], r["mode"]))
     if one:
         lines.append("")
-        lines.append("On the curvilinear grid most of the intercept a at 1024² is the cost of "
-                     "the blocks' shared faces (section 3b); the same grids as one block: %s."
+        lines.append("The curvilinear grids are 2 × 2 × 1 blocks, with ghost layers across "
+                     "their shared faces for field-space derivatives; the same grids as one "
+                     "block (section 3b): %s."
                      % ", ".join("%d³ points, %d², %s: %s" % (
                          r["points"], r["pixels"], MODE_LABEL[r["mode"]],
                          fmt_bytes(r["peak_growth"])) for r in one))
@@ -1302,10 +1303,10 @@ def recommend_section(lines, filt, peers):
                  "both ways and compare." % (e(ani_is), e(ani_fs)))
     lines.append(text)
     if one_block and s1024:
-        lines.append("- **Multiblock data**: the blocks' shared faces cost time and memory "
+        lines.append("- **Multiblock data**: blocks that share faces are proven apart "
                      "(section 3b): the reference as 2 × 2 × 1 blocks takes %s and %s of "
-                     "peak memory at 1024², as one block %s and %s%s. Where blocks only "
-                     "share faces (no overset overlaps) 'Count All' gives the same image." % (
+                     "peak memory at 1024², as one block %s and %s%s (times within this "
+                     "machine's drift of each other are the same)." % (
                          t(s1024), fmt_bytes(s1024["peak_growth"]), t(one_block),
                          fmt_bytes(one_block["peak_growth"]),
                          ", and with `OverlapRule` 'Count All' %s and %s" % (
