@@ -471,6 +471,22 @@ void TetChord::Setup(const double* const p[4], const double* const f[4], int nq)
   }
 }
 
+namespace
+{
+// out[q] = the interpolant at a hit: its face vertices' values weighted by its barycentric
+// weights. The values never overlap the output (__restrict): without it the compiler
+// guards these short loops with run-time overlap checks.
+inline void Interpolate(int nq, const TetChord::Hit& h, double* __restrict out)
+{
+  const double* __restrict a = h.F[0];
+  const double* __restrict b = h.F[1];
+  const double* __restrict c = h.F[2];
+  const double la = h.Lam[0], lb = h.Lam[1], lc = h.Lam[2];
+  for (int q = 0; q < nq; ++q)
+    out[q] = la * a[q] + lb * b[q] + lc * c[q];
+}
+}
+
 bool TetChord::Hits(double s, double t, Hit& nearHit, Hit& farHit) const
 {
   // Canonical edge functions and their effective signs at (s, t).
@@ -630,25 +646,15 @@ bool TetChord::Cross(
     return false;
   zNear = hn.Z;
   zFar = hf.Z;
-  // (Pointers and weights in locals: the outputs could alias them, so the compiler would
-  // otherwise load them again for every quantity.)
-  const double *na = hn.F[0], *nb = hn.F[1], *nc = hn.F[2];
-  const double *fa = hf.F[0], *fb = hf.F[1], *fc = hf.F[2];
-  const double n0 = hn.Lam[0], n1 = hn.Lam[1], n2 = hn.Lam[2];
-  const double f0 = hf.Lam[0], f1 = hf.Lam[1], f2 = hf.Lam[2];
-  for (int q = 0, nq = this->Nq; q < nq; ++q)
-  {
-    fNearOut[q] = n0 * na[q] + n1 * nb[q] + n2 * nc[q];
-    fFarOut[q] = f0 * fa[q] + f1 * fb[q] + f2 * fc[q];
-  }
+  Interpolate(this->Nq, hn, fNearOut);
+  Interpolate(this->Nq, hf, fFarOut);
   return true;
 }
 
 namespace
 {
-// integral[q] += scale (f_near[q] + f_far[q]), the values interpolated from the hits' face
-// vertices. The image and the vertex values never overlap (__restrict): without it the
-// compiler guards this short loop with run-time overlap checks.
+// integral[q] += scale (f_near[q] + f_far[q]), f as Interpolate gives it (the same
+// operations, so the same bits), fused so that nothing goes through memory.
 inline void AddChord(int nq, double scale, const TetChord::Hit& hn, const TetChord::Hit& hf,
   double* __restrict integral)
 {

@@ -90,44 +90,36 @@ bool TetsDisjoint(const double* const a[4], const double* const b[4], double tol
 
 bool CellsDisjoint(const CellTets& a, const CellTets& b, double tolerance)
 {
-  // Boxes of b's tetrahedra, once.
+  // Vertices and box (xmin, xmax, ymin, ymax, zmin, zmax) of tet t of a cell.
+  auto tetOf = [](const CellTets& c, int t, const double* p[4], double box[6]) {
+    for (int k = 0; k < 4; ++k)
+      p[k] = c.Points[c.Tets[t][k]];
+    for (int i = 0; i < 3; ++i)
+    {
+      box[2 * i] = box[2 * i + 1] = p[0][i];
+      for (int k = 1; k < 4; ++k)
+      {
+        box[2 * i] = p[k][i] < box[2 * i] ? p[k][i] : box[2 * i];
+        box[2 * i + 1] = p[k][i] > box[2 * i + 1] ? p[k][i] : box[2 * i + 1];
+      }
+    }
+  };
+  // b's tets once.
+  const double* pbs[kMaxTetsPerCell][4];
   double boxes[kMaxTetsPerCell][6];
   for (int t = 0; t < b.NumberOfTets; ++t)
-    for (int i = 0; i < 3; ++i)
-    {
-      double lo = b.Points[b.Tets[t][0]][i], hi = lo;
-      for (int k = 1; k < 4; ++k)
-      {
-        const double x = b.Points[b.Tets[t][k]][i];
-        lo = x < lo ? x : lo;
-        hi = x > hi ? x : hi;
-      }
-      boxes[t][2 * i] = lo;
-      boxes[t][2 * i + 1] = hi;
-    }
+    tetOf(b, t, pbs[t], boxes[t]);
   for (int ta = 0; ta < a.NumberOfTets; ++ta)
   {
-    const double* pa[4] = { a.Points[a.Tets[ta][0]], a.Points[a.Tets[ta][1]],
-      a.Points[a.Tets[ta][2]], a.Points[a.Tets[ta][3]] };
+    const double* pa[4];
     double box[6];
-    for (int i = 0; i < 3; ++i)
-    {
-      box[2 * i] = box[2 * i + 1] = pa[0][i];
-      for (int k = 1; k < 4; ++k)
-      {
-        box[2 * i] = pa[k][i] < box[2 * i] ? pa[k][i] : box[2 * i];
-        box[2 * i + 1] = pa[k][i] > box[2 * i + 1] ? pa[k][i] : box[2 * i + 1];
-      }
-    }
+    tetOf(a, ta, pa, box);
     for (int tb = 0; tb < b.NumberOfTets; ++tb)
     {
       // Boxes apart (to within the tolerance) on an axis: the coordinate axes come first.
       double common[6];
-      if (!BoxesOverlap(box, boxes[tb], tolerance, common))
-        continue;
-      const double* pb[4] = { b.Points[b.Tets[tb][0]], b.Points[b.Tets[tb][1]],
-        b.Points[b.Tets[tb][2]], b.Points[b.Tets[tb][3]] };
-      if (!TetsDisjoint(pa, pb, tolerance))
+      if (BoxesOverlap(box, boxes[tb], tolerance, common) &&
+        !TetsDisjoint(pa, pbs[tb], tolerance))
         return false;
     }
   }
@@ -146,7 +138,7 @@ bool BoxesOverlap(const double a[6], const double b[6], double tolerance, double
   return true;
 }
 
-void OverlapBins::Setup(const double box[6], std::int64_t bins)
+void BinGrid::Setup(const double box[6], std::int64_t bins)
 {
   bins = std::max<std::int64_t>(1, std::min(bins, kMaxBins));
   // Cubic bins of edge h with about `bins` of them over the box's positive extents.
@@ -178,10 +170,9 @@ void OverlapBins::Setup(const double box[6], std::int64_t bins)
       break;
     h *= 1.25; // rounding up per axis overshot the cap: coarser bins
   }
-  this->Owner.assign(std::size_t(this->Dims[0]) * this->Dims[1] * this->Dims[2], -1);
 }
 
-bool OverlapBins::Range(const double cell[6], int lo[3], int hi[3]) const
+bool BinGrid::Range(const double cell[6], int lo[3], int hi[3]) const
 {
   for (int i = 0; i < 3; ++i)
   {
@@ -196,39 +187,28 @@ bool OverlapBins::Range(const double cell[6], int lo[3], int hi[3]) const
   return true;
 }
 
+void OverlapBins::Setup(const double box[6], std::int64_t bins)
+{
+  this->Grid.Setup(box, bins);
+  this->Owner.assign(this->Grid.NumberOfBins(), -1);
+}
+
 void OverlapBins::Mark(const double cell[6], int block)
 {
-  int lo[3], hi[3];
-  if (!this->Range(cell, lo, hi))
-    return;
-  for (int k = lo[2]; k <= hi[2]; ++k)
-    for (int j = lo[1]; j <= hi[1]; ++j)
-    {
-      std::int32_t* row =
-        this->Owner.data() + (std::size_t(k) * this->Dims[1] + j) * this->Dims[0];
-      for (int i = lo[0]; i <= hi[0]; ++i)
-      {
-        std::int32_t& o = row[i];
-        o = o == -1 ? block : (o == block ? o : -2);
-      }
-    }
+  this->Grid.ForEachBin(cell, [&](std::size_t b) {
+    std::int32_t& o = this->Owner[b];
+    o = o == -1 ? block : (o == block ? o : -2);
+  });
 }
 
 bool OverlapBins::Shared(const double cell[6], int block) const
 {
-  int lo[3], hi[3];
-  if (!this->Range(cell, lo, hi))
-    return false;
-  for (int k = lo[2]; k <= hi[2]; ++k)
-    for (int j = lo[1]; j <= hi[1]; ++j)
-    {
-      const std::int32_t* row =
-        this->Owner.data() + (std::size_t(k) * this->Dims[1] + j) * this->Dims[0];
-      for (int i = lo[0]; i <= hi[0]; ++i)
-        if (row[i] != -1 && row[i] != block)
-          return true;
-    }
-  return false;
+  bool shared = false;
+  this->Grid.ForEachBin(cell, [&](std::size_t b) {
+    const std::int32_t o = this->Owner[b];
+    shared = shared || (o != -1 && o != block);
+  });
+  return shared;
 }
 
 void ResolveRay(OverlapRule rule, const RaySegment* const* segments, int count,

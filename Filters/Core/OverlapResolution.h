@@ -51,6 +51,40 @@ enum class OverlapRule : int
   CountAll = 2
 };
 
+/// A uniform grid of bins over an axis-aligned box (xmin, xmax, ymin, ymax, zmin, zmax):
+/// which bins a cell's box touches.
+class BinGrid
+{
+public:
+  /// About `bins` (>= 1, at most 2^24) cubic bins over `box`'s positive extents.
+  void Setup(const double box[6], std::int64_t bins);
+  std::size_t NumberOfBins() const
+  {
+    return std::size_t(this->Dims[0]) * this->Dims[1] * this->Dims[2];
+  }
+  /// Calls visit(bin index) for every bin that box `cell` touches (none outside the grid).
+  template <typename Visit>
+  void ForEachBin(const double cell[6], Visit&& visit) const
+  {
+    int lo[3], hi[3];
+    if (!this->Range(cell, lo, hi))
+      return;
+    for (int k = lo[2]; k <= hi[2]; ++k)
+      for (int j = lo[1]; j <= hi[1]; ++j)
+      {
+        const std::size_t row = (std::size_t(k) * this->Dims[1] + j) * this->Dims[0];
+        for (int i = lo[0]; i <= hi[0]; ++i)
+          visit(row + std::size_t(i));
+      }
+  }
+
+private:
+  bool Range(const double cell[6], int lo[3], int hi[3]) const;
+  double Origin[3] = { 0, 0, 0 };
+  double InverseStep[3] = { 0, 0, 0 };
+  int Dims[3] = { 0, 0, 0 };
+};
+
 /// Candidate detection over axis-aligned boxes (xmin, xmax, ymin, ymax, zmin, zmax).
 class OverlapBins
 {
@@ -63,10 +97,7 @@ public:
   bool Shared(const double cell[6], int block) const;
 
 private:
-  bool Range(const double cell[6], int lo[3], int hi[3]) const;
-  double Origin[3] = { 0, 0, 0 };
-  double InverseStep[3] = { 0, 0, 0 };
-  int Dims[3] = { 0, 0, 0 };
+  BinGrid Grid;
   std::vector<std::int32_t> Owner; // -1 untouched, b one block, -2 several blocks
 };
 

@@ -397,97 +397,51 @@ std::vector<char> RayIntegrator::ProveApart(const std::vector<std::int64_t>& cel
   std::vector<char> overlapping(n, 0);
   if (n == 0)
     return overlapping;
-  // Grid of about n bins over the region, cubic as far as its extents allow.
-  double extent[3], volume = 1.0;
-  int axes = 0;
-  for (int a = 0; a < 3; ++a)
-  {
-    extent[a] = region[2 * a + 1] - region[2 * a];
-    if (extent[a] > 0.0)
-    {
-      volume *= extent[a];
-      ++axes;
-    }
-  }
-  const double h = axes > 0 ? std::pow(volume / double(n), 1.0 / axes) : 1.0;
-  int dims[3];
-  double inverse[3];
-  for (int a = 0; a < 3; ++a)
-  {
-    // (At most 2^10 bins per axis: the grid stays below 2^30 bins whatever the scene.)
-    dims[a] = extent[a] > 0.0 && h > 0.0 ? int(std::fmin(1024.0, std::fmax(1.0, std::ceil(extent[a] / h)))) : 1;
-    inverse[a] = extent[a] > 0.0 ? dims[a] / extent[a] : 0.0;
-  }
-  auto binRange = [&](const double* box, int lo[3], int hi[3]) {
-    for (int a = 0; a < 3; ++a)
-    {
-      const double x0 = (box[2 * a] - region[2 * a]) * inverse[a];
-      const double x1 = (box[2 * a + 1] - region[2 * a]) * inverse[a];
-      lo[a] = int(std::fmin(std::fmax(std::floor(x0), 0.0), double(dims[a] - 1)));
-      hi[a] = int(std::fmin(std::fmax(std::floor(x1), 0.0), double(dims[a] - 1)));
-      if (!(x0 == x0) || !(x1 == x1))
-        lo[a] = 0, hi[a] = dims[a] - 1;
-    }
-  };
-  const std::size_t bins = std::size_t(dims[0]) * dims[1] * dims[2];
-  std::vector<std::int64_t> first(bins + 1, 0);
-  auto forBins = [&](const double* box, auto&& visit) {
-    int lo[3], hi[3];
-    binRange(box, lo, hi);
-    for (int k = lo[2]; k <= hi[2]; ++k)
-      for (int j = lo[1]; j <= hi[1]; ++j)
-        for (int i = lo[0]; i <= hi[0]; ++i)
-          visit((std::size_t(k) * dims[1] + j) * dims[0] + i);
-  };
+  // Lists of the marked cells touching each of about n bins over the region.
+  BinGrid grid;
+  grid.Setup(region, std::int64_t(n));
+  std::vector<std::int64_t> first(grid.NumberOfBins() + 1, 0);
   for (std::size_t u = 0; u < n; ++u)
-    forBins(&cellBoxes[6 * marked[u]], [&](std::size_t b) { ++first[b + 1]; });
+    grid.ForEachBin(&cellBoxes[6 * marked[u]], [&](std::size_t b) { ++first[b + 1]; });
   std::partial_sum(first.begin(), first.end(), first.begin());
   std::vector<std::int32_t> members(std::size_t(first.back()));
   {
     std::vector<std::int64_t> next(first.begin(), first.end() - 1);
     for (std::size_t u = 0; u < n; ++u)
-      forBins(&cellBoxes[6 * marked[u]],
+      grid.ForEachBin(&cellBoxes[6 * marked[u]],
         [&](std::size_t b) { members[std::size_t(next[b]++)] = std::int32_t(u); });
   }
 
+  // Every pair (u, v > u) of different blocks whose boxes overlap, once (`seen` stamps the
+  // v already met from u, as a pair shares several bins).
   CellKind kind;
   const double* pts[8];
   const double* vals[8];
   CellTets cu, cv;
+  std::vector<std::size_t> seen(n, n);
   for (std::size_t u = 0; u < n; ++u)
   {
     const double* bu = &cellBoxes[6 * marked[u]];
-    bool decomposed = false;
-    forBins(bu, [&](std::size_t b) {
+    bool decomposed = false, valid = false; // cu holds u (when valid)
+    grid.ForEachBin(bu, [&](std::size_t b) {
       for (std::int64_t m = first[b]; m < first[b + 1]; ++m)
       {
         const std::size_t v = std::size_t(members[std::size_t(m)]);
-        if (v <= u || cellBlock[marked[v]] == cellBlock[marked[u]] ||
+        if (v <= u || seen[v] == u || cellBlock[marked[v]] == cellBlock[marked[u]] ||
           (overlapping[u] && overlapping[v]))
           continue;
-        const double* bv = &cellBoxes[6 * marked[v]];
+        seen[v] = u;
         double common[6];
-        if (!BoxesOverlap(bu, bv, tolerance, common))
-          continue;
-        // Each pair once: in the bin holding the lower corner of the common box.
-        int clo[3], chi[3];
-        binRange(common, clo, chi);
-        if ((std::size_t(clo[2]) * dims[1] + clo[1]) * dims[0] + clo[0] != b)
+        if (!BoxesOverlap(bu, &cellBoxes[6 * marked[v]], tolerance, common))
           continue;
         if (!decomposed)
         {
           this->GetCell(cells[marked[u]], kind, pts, vals);
-          decomposed = DecomposeCell(kind, pts, vals, this->Nq, cu, this->DiagonalQuantum);
-          if (!decomposed)
-          {
-            overlapping[u] = 1; // (cannot happen for a used cell; stay safe)
-            decomposed = true;
-            cu.NumberOfTets = 0;
-          }
+          valid = DecomposeCell(kind, pts, vals, this->Nq, cu, this->DiagonalQuantum);
+          decomposed = true;
         }
         this->GetCell(cells[marked[v]], kind, pts, vals);
-        if (cu.NumberOfTets == 0 ||
-          !DecomposeCell(kind, pts, vals, this->Nq, cv, this->DiagonalQuantum) ||
+        if (!valid || !DecomposeCell(kind, pts, vals, this->Nq, cv, this->DiagonalQuantum) ||
           !CellsDisjoint(cu, cv, tolerance))
           overlapping[u] = overlapping[v] = 1;
       }
