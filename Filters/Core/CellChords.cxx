@@ -1,7 +1,13 @@
 #include "CellChords.h"
 
+#include <algorithm>
 #include <cmath>
 #include <initializer_list>
+#include <limits>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace flowimaging
 {
@@ -204,6 +210,198 @@ struct Builder
     }
   }
 };
+
+// Canonical rank of each of n vertices (ties between coincident vertices by index).
+void Ranks(const double (*p)[3], int n, int* rank)
+{
+  for (int a = 0; a < n; ++a)
+  {
+    rank[a] = 0;
+    for (int b = 0; b < n; ++b)
+      if (b != a && (Less(p[b], p[a]) || (b < a && !Less(p[a], p[b]) && !Less(p[b], p[a]))))
+        ++rank[a];
+  }
+}
+
+// The edge between vertices a and b, in its canonical direction (smaller rank first).
+void SetupEdge(const double (*p)[3], const int* rank, int a, int b, ChordEdge& e)
+{
+  const bool forward = rank[a] < rank[b];
+  e.From = forward ? a : b;
+  e.To = forward ? b : a;
+  e.Ds = p[e.To][0] - p[e.From][0];
+  e.Dt = p[e.To][1] - p[e.From][1];
+  // Sign of the edge function at a point moved by (delta, delta^2), delta -> 0+:
+  // E changes by Ds*delta^2 - Dt*delta.
+  e.Tie = e.Dt != 0.0 ? (e.Dt > 0.0 ? -1 : 1) : (e.Ds != 0.0 ? (e.Ds > 0.0 ? 1 : -1) : 0);
+}
+
+// The face (a, b, c), given in canonical order, whose edges are edgeAB, edgeBC and
+// edgeAC (each evaluated canonically: a -> b, b -> c, a -> c).
+void SetupFace(const double (*p)[3], int a, int b, int c, int edgeAB, int edgeBC, int edgeAC,
+  ChordFace& face)
+{
+  face.A = a;
+  face.B = b;
+  face.C = c;
+  face.EdgeAB = edgeAB;
+  face.EdgeBC = edgeBC;
+  face.EdgeAC = edgeAC;
+  const double* pa = p[a];
+  const double* pb = p[b];
+  const double* pc = p[c];
+  face.Orientation = OrientSign(pa, pb, pc[0], pc[1], pb[0] - pa[0], pb[1] - pa[1], face.Area2);
+  // The ray is inside when orient(A, B, x), orient(B, C, x) and orient(C, A, x) all have
+  // the face's orientation; the canonical edge values are orient(A, B, x), orient(B, C, x)
+  // and orient(A, C, x) = -orient(C, A, x). So the unnormalised barycentric of A (from the
+  // edge BC), of B (from CA) and of C (from AB) is the canonical value times
+  // Orientation, -Orientation and Orientation.
+  face.Factor[0] = double(face.Orientation);
+  face.Factor[1] = double(-face.Orientation);
+  face.Factor[2] = double(face.Orientation);
+  face.EdgeMask = 0;
+  face.Want = face.Orientation == 0 ? std::uint32_t(1) << 31 : 0u;
+  if (face.Orientation != 0)
+  {
+    face.EdgeMask = (std::uint32_t(1) << edgeAB) | (std::uint32_t(1) << edgeBC) |
+      (std::uint32_t(1) << edgeAC);
+    face.Want = face.Orientation > 0
+      ? (std::uint32_t(1) << edgeAB) | (std::uint32_t(1) << edgeBC)
+      : std::uint32_t(1) << edgeAC;
+  }
+  // Thin in projection (a sliver, or a face seen nearly edge-on): barycentric weights
+  // from normalised edge functions lose their digits there (their error is about
+  // eps / relative area, and moves the crossing anywhere in the face, also along its
+  // long edge, where the depth varies most). Such faces are crossed by "edge and height"
+  // weights instead (see FaceCrossing): exact along the longest projected edge, ill
+  // conditioned only across it, where the face's depth varies least. Both rules depend
+  // only on the face, so all tets of a shared face agree. Threshold: relative area 1e-2,
+  // where the normalised weights' depth error (eps / relative area x the face's depth
+  // range) is ~100 eps of it; edge and height weights cost more (about a division and a
+  // dozen products per crossing), so well-shaped faces keep the cheaper rule.
+  const int verts[3] = { a, b, c };
+  double longest = -1.0;
+  for (int e = 0; e < 3; ++e)
+  {
+    const double* p0 = p[verts[e]];
+    const double* p1 = p[verts[(e + 1) % 3]];
+    const double len2 = (p1[0] - p0[0]) * (p1[0] - p0[0]) + (p1[1] - p0[1]) * (p1[1] - p0[1]);
+    if (len2 > longest)
+    {
+      longest = len2;
+      face.LongWeight = e;
+      face.LongWeightTo = (e + 1) % 3;
+    }
+  }
+  constexpr double kThinRelativeArea = 1e-2;
+  face.Thin = std::fabs(face.Area2) <= kThinRelativeArea * longest;
+}
+
+// Entry (+1) or exit (-1) of face k of a tet, or 0 when undecided. The tet lies on the +z
+// side of an entry face, i.e. the inward normal has a positive z component:
+// sign(Area2) * sign(det(B - A, C - A, P_k - A)) > 0, undecided when the determinant is
+// within its rounding error (a sliver tet). det(A, B, C, P_k) is the tet's determinant
+// times the parity of the permutation (A, B, C, k) of (0, 1, 2, 3) (local indices).
+int FaceEntry(double tetDet, bool tetUndecided, int localA, int localB, int localC, int k,
+  int orientation)
+{
+  const int order[4] = { localA, localB, localC, k };
+  int inversions = 0;
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j)
+      inversions += order[j] < order[i];
+  const bool positive = (tetDet > 0.0) == (inversions % 2 == 0);
+  return (orientation == 0 || tetUndecided) ? 0 : (positive == (orientation > 0) ? 1 : -1);
+}
+
+// Where the ray (s, t) crosses a face that it hits (see ChordFace): barycentric weights
+// lam (of A, B, C) and the depth, which it returns. `value` holds the canonical edge
+// values at (s, t), indexed as the face's edge indices.
+inline double FaceCrossing(const ChordFace& face, const double (*p)[3], const double* value,
+  double s, double t, double lam[3])
+{
+  if (face.Thin)
+  {
+    // Edge and height. Let (A, B) be the longest projected edge, C the opposite vertex
+    // and F = A + phi (B - A) the foot of C on it (phi in [0, 1], as AB is the longest
+    // edge). The crossing is x = A + mu (B - A) + lambda_C (C - F): mu, x's position
+    // along the edge, is a projection (error ~ eps); lambda_C = orient(A, B, x) /
+    // orient(A, B, C), the height ratio, carries the relative error eps |B - A|^2 /
+    // |Area2| of a sliver, but moves the crossing only along C - F, across the face,
+    // where its depth varies least. lambda_C is clamped to the face's cross-section at
+    // mu (all three weights >= 0), so the depth errs by at most eps |B - A| x the depth
+    // slope across the face (a sliver) or by its depth across at mu (a face seen
+    // edge-on, where the ray does run through a segment of the face). Everything comes
+    // from the face's canonical vertices, so all tets of a face compute the same crossing
+    // bit for bit and chords telescope.
+    // Each weight is taken from the nearer end of the edge (mu and 1 - mu, phi and
+    // 1 - phi as separate projections; orient(A, B, x) and orient(A, B, C) about the end
+    // nearer x and C), so that a crossing near a short edge of a needle keeps its
+    // position along that edge to relative rounding.
+    const int from = face.LongWeight, to = face.LongWeightTo, opp = 3 - from - to;
+    const int ids[3] = { face.A, face.B, face.C };
+    const double* pa = p[ids[from]];
+    const double* pb = p[ids[to]];
+    const double* pc = p[ids[opp]];
+    const double es = pb[0] - pa[0], et = pb[1] - pa[1];
+    const double len2 = es * es + et * et;
+    double mu = 0.5, muBar = 0.5, phi = 0.5, phiBar = 0.5, lc = 0.0;
+    if (len2 > 0.0)
+    {
+      mu = ((s - pa[0]) * es + (t - pa[1]) * et) / len2;
+      muBar = ((pb[0] - s) * es + (pb[1] - t) * et) / len2;
+      phi = ((pc[0] - pa[0]) * es + (pc[1] - pa[1]) * et) / len2;
+      phiBar = ((pb[0] - pc[0]) * es + (pb[1] - pc[1]) * et) / len2;
+      const double* px = mu <= muBar ? pa : pb;
+      const double* pe = phi <= phiBar ? pa : pb;
+      const double height = es * (t - px[1]) - et * (s - px[0]);
+      const double apex = es * (pc[1] - pe[1]) - et * (pc[0] - pe[0]);
+      lc = apex != 0.0 ? height / apex : 0.0;
+    }
+    mu = mu < 0.0 ? 0.0 : (mu > 1.0 ? 1.0 : mu);
+    muBar = muBar < 0.0 ? 0.0 : (muBar > 1.0 ? 1.0 : muBar);
+    phi = phi < 0.0 ? 0.0 : (phi > 1.0 ? 1.0 : phi);
+    phiBar = phiBar < 0.0 ? 0.0 : (phiBar > 1.0 ? 1.0 : phiBar);
+    lc = lc > 0.0 ? (lc < 1.0 ? lc : 1.0) : 0.0; // (also maps NaN to 0)
+    // Cross-section at mu: weights of B (mu - lambda_C phi) and A (1 - mu - lambda_C
+    // (1 - phi)) non-negative.
+    if (lc * phi > mu)
+      lc = mu / phi;
+    if (lc * phiBar > muBar)
+      lc = muBar / phiBar;
+    const double wb = mu - lc * phi, wa = muBar - lc * phiBar;
+    lam[opp] = lc;
+    lam[to] = wb > 0.0 ? wb : 0.0;
+    lam[from] = wa > 0.0 ? wa : 0.0;
+    // (The three sum to 1 to rounding: mu + muBar = 1 and phi + phiBar = 1 exactly in
+    // exact arithmetic.)
+  }
+  else
+  {
+    // Barycentric weights: lambda_C = orient(A, B, x) / orient(A, B, C), and cyclically.
+    // The exact signs put x inside; rounding may still leave tiny values of the wrong
+    // sign (slivers seen edge-on), so they are clamped to the face and normalised by their
+    // sum (equal to orient(A, B, C) in exact arithmetic). The result depends only on the
+    // face and the ray, so all cells of a shared face compute the same depth.
+    const double l[3] = { face.Factor[0] * value[face.EdgeBC],
+      face.Factor[1] * value[face.EdgeAC], face.Factor[2] * value[face.EdgeAB] };
+    // (Comparisons rather than std::fmax, which is a library call without fast-math;
+    // the values are finite.)
+    lam[0] = l[0] > 0.0 ? l[0] : 0.0;
+    lam[1] = l[1] > 0.0 ? l[1] : 0.0;
+    lam[2] = l[2] > 0.0 ? l[2] : 0.0;
+    const double sum = lam[0] + lam[1] + lam[2];
+    if (sum > 0.0)
+    {
+      lam[0] /= sum;
+      lam[1] /= sum;
+      lam[2] /= sum;
+    }
+    else
+      lam[0] = lam[1] = lam[2] = 1.0 / 3.0;
+  }
+  return lam[0] * p[face.A][2] + lam[1] * p[face.B][2] + lam[2] * p[face.C][2];
+}
 } // namespace
 
 int NumberOfVertices(CellKind kind)
@@ -240,6 +438,7 @@ bool DecomposeCell(CellKind kind, const double* const points[], const double* co
     out.Values[k] = values[src];
   }
   out.NumberOfTets = 0;
+  out.NumberOfPoints = nv;
 
   if (kind == CellKind::Tetra)
   {
@@ -282,6 +481,7 @@ bool DecomposeCell(CellKind kind, const double* const points[], const double* co
     for (int q = 0; q < nq; ++q)
       out.CentroidValues[q] /= nv;
     out.Values[nv] = out.CentroidValues;
+    out.NumberOfPoints = nv + 1;
 
     Builder builder{ out, nv, quantum };
     if (kind == CellKind::Wedge)
@@ -299,7 +499,7 @@ bool DecomposeCell(CellKind kind, const double* const points[], const double* co
   }
 
   // Orientation of each tet relative to the whole cell.
-  double dets[kMaxTetsPerCell];
+  double* dets = out.Dets;
   double total = 0.0;
   for (int t = 0; t < out.NumberOfTets; ++t)
   {
@@ -319,6 +519,7 @@ bool DecomposeCell(CellKind kind, const double* const points[], const double* co
     const int* v = out.Tets[t];
     const bool undecided = std::fabs(dets[t]) <=
       DetBound(out.Points[v[0]], out.Points[v[1]], out.Points[v[2]], out.Points[v[3]]);
+    out.Undecided[t] = undecided;
     out.Weights[t] = (undecided || dets[t] * total >= 0.0) ? 1.0 : -1.0;
   }
   out.Volume = std::fabs(total) / 6.0;
@@ -346,32 +547,11 @@ void TetChord::Setup(const double* const p[4], const double* const f[4], int nq)
     this->Box[3] = t > this->Box[3] ? t : this->Box[3];
   }
 
-  // Canonical rank of each vertex (ties between coincident vertices by local index).
   int rank[4];
-  for (int a = 0; a < 4; ++a)
-  {
-    rank[a] = 0;
-    for (int b = 0; b < 4; ++b)
-      if (b != a && (Less(this->P[b], this->P[a]) ||
-                      (b < a && !Less(this->P[a], this->P[b]) && !Less(this->P[b], this->P[a]))))
-        ++rank[a];
-  }
-
-  // Edges, each evaluated in its canonical direction (smaller rank first).
+  Ranks(this->P, 4, rank);
   for (int a = 0; a < 4; ++a)
     for (int b = a + 1; b < 4; ++b)
-    {
-      Edge& e = this->Edges[EdgeIndex(a, b)];
-      const bool forward = rank[a] < rank[b];
-      e.From = forward ? a : b;
-      e.To = forward ? b : a;
-      e.Flip = forward ? 1 : -1;
-      e.Ds = this->P[e.To][0] - this->P[e.From][0];
-      e.Dt = this->P[e.To][1] - this->P[e.From][1];
-      // Sign of the edge function at a point moved by (delta, delta^2), delta -> 0+:
-      // E changes by Ds*delta^2 - Dt*delta.
-      e.Tie = e.Dt != 0.0 ? (e.Dt > 0.0 ? -1 : 1) : (e.Ds != 0.0 ? (e.Ds > 0.0 ? 1 : -1) : 0);
-    }
+      SetupEdge(this->P, rank, a, b, this->Edges[EdgeIndex(a, b)]);
 
   // The tet's orientation, once: the sign of det(P0, P1, P2, P3), undecided within its
   // rounding bound (a sliver; DecomposeCell's weights use the same test).
@@ -386,7 +566,6 @@ void TetChord::Setup(const double* const p[4], const double* const f[4], int nq)
     for (int i = 0; i < 4; ++i)
       if (i != k)
         v[n++] = i;
-    // sort the three by rank
     for (int i = 0; i < 3; ++i)
       for (int j = i + 1; j < 3; ++j)
         if (rank[v[j]] < rank[v[i]])
@@ -395,79 +574,11 @@ void TetChord::Setup(const double* const p[4], const double* const f[4], int nq)
           v[i] = v[j];
           v[j] = tmp;
         }
-    Face& face = this->Faces[k];
-    face.A = v[0];
-    face.B = v[1];
-    face.C = v[2];
-    auto edgeOf = [&](int x, int y, int& edge, int& sign) {
-      const int lo = x < y ? x : y, hi = x < y ? y : x;
-      edge = EdgeIndex(lo, hi);
-      // Value of the edge function for the direction x -> y, from the canonical one.
-      const int localDir = x < y ? 1 : -1;
-      sign = localDir * this->Edges[edge].Flip;
-    };
-    edgeOf(face.A, face.B, face.EdgeAB, face.SignAB);
-    edgeOf(face.B, face.C, face.EdgeBC, face.SignBC);
-    edgeOf(face.C, face.A, face.EdgeCA, face.SignCA);
-    const double* a = this->P[face.A];
-    const double* b = this->P[face.B];
-    const double* c = this->P[face.C];
-    face.Orientation = OrientSign(a, b, c[0], c[1], b[0] - a[0], b[1] - a[1], face.Area2);
-    // Inside: SignXY * sign(edge XY) == Orientation for the three edges, i.e. each edge's
-    // sign is Orientation * SignXY.
-    face.Factor[0] = double(face.Orientation * face.SignBC);
-    face.Factor[1] = double(face.Orientation * face.SignCA);
-    face.Factor[2] = double(face.Orientation * face.SignAB);
-    face.EdgeMask = 0;
-    face.Want = face.Orientation == 0 ? 1u << 6 : 0u;
-    const int faceEdges[3] = { face.EdgeAB, face.EdgeBC, face.EdgeCA };
-    const int faceSigns[3] = { face.SignAB, face.SignBC, face.SignCA };
-    for (int i = 0; i < 3 && face.Orientation != 0; ++i)
-    {
-      face.EdgeMask |= 1u << faceEdges[i];
-      if (face.Orientation * faceSigns[i] > 0)
-        face.Want |= 1u << faceEdges[i];
-    }
-    // Entry or exit: the tet lies on the +z side of an entry face, i.e. the inward normal
-    // has a positive z component: sign(Area2) * sign(det(B - A, C - A, P_k - A)) > 0.
-    // Undecided when the determinant is within its rounding error (a sliver tet).
-    // det(A, B, C, P_k) is the tet's determinant times the parity of the permutation
-    // (A, B, C, k) of (0, 1, 2, 3).
-    const int order[4] = { face.A, face.B, face.C, k };
-    int inversions = 0;
-    for (int i = 0; i < 4; ++i)
-      for (int j = i + 1; j < 4; ++j)
-        inversions += order[j] < order[i];
-    const bool positive = (tetDet > 0.0) == (inversions % 2 == 0);
-    face.Entry = (face.Orientation == 0 || tetUndecided)
-      ? 0
-      : (positive == (face.Orientation > 0) ? 1 : -1);
-    // Thin in projection (a sliver, or a face seen nearly edge-on): barycentric weights
-    // from normalised edge functions lose their digits there (their error is about
-    // eps / relative area, and moves the crossing anywhere in the face, also along its
-    // long edge, where the depth varies most). Such faces are crossed by "edge and height"
-    // weights instead (see Cross): exact along the longest projected edge, ill conditioned
-    // only across it, where the face's depth varies least. Both rules depend only on the
-    // face, so both tets of a shared face agree. Threshold: relative area 1e-2, where the
-    // normalised weights' depth error (eps / relative area x the face's depth range) is
-    // ~100 eps of it; edge and height weights cost more (about a division and a dozen
-    // products per crossing), so well-shaped faces keep the cheaper rule.
-    const int verts[3] = { face.A, face.B, face.C };
-    double longest = -1.0;
-    for (int e = 0; e < 3; ++e)
-    {
-      const double* p0 = this->P[verts[e]];
-      const double* p1 = this->P[verts[(e + 1) % 3]];
-      const double len2 = (p1[0] - p0[0]) * (p1[0] - p0[0]) + (p1[1] - p0[1]) * (p1[1] - p0[1]);
-      if (len2 > longest)
-      {
-        longest = len2;
-        face.LongWeight = e;
-        face.LongWeightTo = (e + 1) % 3;
-      }
-    }
-    constexpr double kThinRelativeArea = 1e-2;
-    face.Thin = std::fabs(face.Area2) <= kThinRelativeArea * longest;
+    auto edge = [](int x, int y) { return x < y ? EdgeIndex(x, y) : EdgeIndex(y, x); };
+    SetupFace(this->P, v[0], v[1], v[2], edge(v[0], v[1]), edge(v[1], v[2]), edge(v[0], v[2]),
+      this->Faces[k]);
+    this->Entry[k] =
+      FaceEntry(tetDet, tetUndecided, v[0], v[1], v[2], k, this->Faces[k].Orientation);
   }
 }
 
@@ -491,13 +602,13 @@ bool TetChord::Hits(double s, double t, Hit& nearHit, Hit& farHit) const
 {
   // Canonical edge functions and their effective signs at (s, t).
   double value[6];
-  unsigned positive = 0; // bit e: edge e's effective sign is +1
+  std::uint32_t positive = 0; // bit e: edge e's effective sign is +1
   for (int e = 0; e < 6; ++e)
   {
-    const Edge& edge = this->Edges[e];
+    const ChordEdge& edge = this->Edges[e];
     const int exact =
       OrientSign(this->P[edge.From], this->P[edge.To], s, t, edge.Ds, edge.Dt, value[e]);
-    positive |= unsigned((exact != 0 ? exact : edge.Tie) > 0) << e;
+    positive |= std::uint32_t((exact != 0 ? exact : edge.Tie) > 0) << e;
   }
 
   // Faces whose projection holds the ray: depth and barycentric weights of the crossing.
@@ -509,96 +620,13 @@ bool TetChord::Hits(double s, double t, Hit& nearHit, Hit& farHit) const
   int faceHit[4];
   for (int k = 0; k < 4; ++k)
   {
-    const Face& face = this->Faces[k];
+    const ChordFace& face = this->Faces[k];
     if ((positive & face.EdgeMask) != face.Want)
       continue;
-    // Barycentric weights: lambda_C = orient(A, B, x) / orient(A, B, C), and cyclically.
-    // The exact signs put x inside; rounding may still leave tiny values of the wrong
-    // sign (slivers seen edge-on), so they are clamped to the face and normalised by their
-    // sum (equal to orient(A, B, C) in exact arithmetic). The result depends only on the
-    // face and the ray, so both cells of a shared face compute the same depth.
-    double* lam = lamHit[hits];
-    if (face.Thin)
-    {
-      // Edge and height. Let (A, B) be the longest projected edge, C the opposite vertex
-      // and F = A + phi (B - A) the foot of C on it (phi in [0, 1], as AB is the longest
-      // edge). The crossing is x = A + mu (B - A) + lambda_C (C - F): mu, x's position
-      // along the edge, is a projection (error ~ eps); lambda_C = orient(A, B, x) /
-      // orient(A, B, C), the height ratio, carries the relative error eps |B - A|^2 /
-      // |Area2| of a sliver, but moves the crossing only along C - F, across the face,
-      // where its depth varies least. lambda_C is clamped to the face's cross-section at
-      // mu (all three weights >= 0), so the depth errs by at most eps |B - A| x the depth
-      // slope across the face (a sliver) or by its depth across at mu (a face seen
-      // edge-on, where the ray does run through a segment of the face). Everything comes
-      // from the face's canonical vertices and canonical edge values, so both tets of a
-      // face compute the same crossing bit for bit and chords telescope.
-      // Each weight is taken from the nearer end of the edge (mu and 1 - mu, phi and
-      // 1 - phi as separate projections; orient(A, B, x) and orient(A, B, C) about the end
-      // nearer x and C), so that a crossing near a short edge of a needle keeps its
-      // position along that edge to relative rounding.
-      const int from = face.LongWeight, to = face.LongWeightTo, opp = 3 - from - to;
-      const int ids[3] = { face.A, face.B, face.C };
-      const double* pa = this->P[ids[from]];
-      const double* pb = this->P[ids[to]];
-      const double* pc = this->P[ids[opp]];
-      const double es = pb[0] - pa[0], et = pb[1] - pa[1];
-      const double len2 = es * es + et * et;
-      double mu = 0.5, muBar = 0.5, phi = 0.5, phiBar = 0.5, lc = 0.0;
-      if (len2 > 0.0)
-      {
-        mu = ((s - pa[0]) * es + (t - pa[1]) * et) / len2;
-        muBar = ((pb[0] - s) * es + (pb[1] - t) * et) / len2;
-        phi = ((pc[0] - pa[0]) * es + (pc[1] - pa[1]) * et) / len2;
-        phiBar = ((pb[0] - pc[0]) * es + (pb[1] - pc[1]) * et) / len2;
-        const double* px = mu <= muBar ? pa : pb;
-        const double* pe = phi <= phiBar ? pa : pb;
-        const double height = es * (t - px[1]) - et * (s - px[0]);
-        const double apex = es * (pc[1] - pe[1]) - et * (pc[0] - pe[0]);
-        lc = apex != 0.0 ? height / apex : 0.0;
-      }
-      mu = mu < 0.0 ? 0.0 : (mu > 1.0 ? 1.0 : mu);
-      muBar = muBar < 0.0 ? 0.0 : (muBar > 1.0 ? 1.0 : muBar);
-      phi = phi < 0.0 ? 0.0 : (phi > 1.0 ? 1.0 : phi);
-      phiBar = phiBar < 0.0 ? 0.0 : (phiBar > 1.0 ? 1.0 : phiBar);
-      lc = lc > 0.0 ? (lc < 1.0 ? lc : 1.0) : 0.0; // (also maps NaN to 0)
-      // Cross-section at mu: weights of B (mu - lambda_C phi) and A (1 - mu - lambda_C
-      // (1 - phi)) non-negative.
-      if (lc * phi > mu)
-        lc = mu / phi;
-      if (lc * phiBar > muBar)
-        lc = muBar / phiBar;
-      const double wb = mu - lc * phi, wa = muBar - lc * phiBar;
-      lam[opp] = lc;
-      lam[to] = wb > 0.0 ? wb : 0.0;
-      lam[from] = wa > 0.0 ? wa : 0.0;
-      // (The three sum to 1 to rounding: mu + muBar = 1 and phi + phiBar = 1 exactly in
-      // exact arithmetic.)
-    }
-    else
-    {
-      // Unnormalised weights: l_v = orient of the edge opposite v at x = lambda_v |Area2|.
-      const double l[3] = { face.Factor[0] * value[face.EdgeBC],
-        face.Factor[1] * value[face.EdgeCA], face.Factor[2] * value[face.EdgeAB] };
-      // (Comparisons rather than std::fmax, which is a library call without fast-math;
-      // the values are finite.)
-      lam[0] = l[0] > 0.0 ? l[0] : 0.0;
-      lam[1] = l[1] > 0.0 ? l[1] : 0.0;
-      lam[2] = l[2] > 0.0 ? l[2] : 0.0;
-      const double sum = lam[0] + lam[1] + lam[2];
-      if (sum > 0.0)
-      {
-        lam[0] /= sum;
-        lam[1] /= sum;
-        lam[2] /= sum;
-      }
-      else
-        lam[0] = lam[1] = lam[2] = 1.0 / 3.0;
-    }
-    zHit[hits] =
-      lam[0] * this->P[face.A][2] + lam[1] * this->P[face.B][2] + lam[2] * this->P[face.C][2];
+    zHit[hits] = FaceCrossing(face, this->P, value, s, t, lamHit[hits]);
     faceHit[hits] = k;
-    entries += face.Entry > 0;
-    exits += face.Entry < 0;
+    entries += this->Entry[k] > 0;
+    exits += this->Entry[k] < 0;
     ++hits;
   }
   if (hits < 2)
@@ -606,7 +634,7 @@ bool TetChord::Hits(double s, double t, Hit& nearHit, Hit& farHit) const
   int near = -1, far = -1;
   if (hits == 2 && entries == 1 && exits == 1)
   {
-    near = this->Faces[faceHit[0]].Entry > 0 ? 0 : 1;
+    near = this->Entry[faceHit[0]] > 0 ? 0 : 1;
     far = 1 - near;
   }
   else
@@ -627,8 +655,8 @@ bool TetChord::Hits(double s, double t, Hit& nearHit, Hit& farHit) const
     nearHit.Lam[i] = lamHit[near][i];
     farHit.Lam[i] = lamHit[far][i];
   }
-  const Face& fn = this->Faces[faceHit[near]];
-  const Face& ff = this->Faces[faceHit[far]];
+  const ChordFace& fn = this->Faces[faceHit[near]];
+  const ChordFace& ff = this->Faces[faceHit[far]];
   nearHit.F[0] = this->F[fn.A];
   nearHit.F[1] = this->F[fn.B];
   nearHit.F[2] = this->F[fn.C];
@@ -709,6 +737,309 @@ double TetChord::SampleFixed(
       integral[q] += scale * (m * fLo[q] + (fHi[q] - fLo[q]) * slope);
   }
   return zFar - zNear;
+}
+
+// ---- CellSweep ---------------------------------------------------------------------
+#if defined(__SSE2__)
+const bool CellSweep::kHaveSimd = true;
+#else
+const bool CellSweep::kHaveSimd = false;
+#endif
+
+// Set-up: the cell's vertices ranked once; each tet's edges and faces looked up by their
+// vertices, so that a pair or triple met in several tets becomes one edge or face; each
+// tet keeps its four face ids (in TetChord's local order) and its entry signs.
+bool CellSweep::Setup(const CellTets& cell, int nq)
+{
+  this->Cell = &cell;
+  this->Nq = nq;
+  this->NumberOfEdges = this->NumberOfFaces = 0;
+  this->NumberOfTets = cell.NumberOfTets;
+  const int np = cell.NumberOfPoints;
+  if (np < 4 || np > kMaxCellVertices || nq < 0 || nq > kMaxQuantities)
+    return false;
+  int rank[kMaxCellVertices];
+  Ranks(cell.Points, np, rank);
+
+  // Edge of vertex pair (a, b), a < b, at edgeOf[a * kMaxCellVertices + b]; face of vertex
+  // set {a, b, c} at faceOf[(1 << a) | (1 << b) | (1 << c)]; 0xff: not seen yet.
+  std::uint8_t edgeOf[kMaxCellVertices * kMaxCellVertices];
+  std::uint8_t faceOf[1 << kMaxCellVertices];
+  std::fill(edgeOf, edgeOf + sizeof(edgeOf), std::uint8_t(0xff));
+  std::fill(faceOf, faceOf + sizeof(faceOf), std::uint8_t(0xff));
+  auto edge = [&](int x, int y) -> int {
+    const int lo = x < y ? x : y, hi = x < y ? y : x;
+    std::uint8_t& id = edgeOf[lo * kMaxCellVertices + hi];
+    if (id == 0xff)
+    {
+      if (this->NumberOfEdges == kMaxCellEdges)
+        return -1;
+      const int n = this->NumberOfEdges++;
+      ChordEdge& e = this->Edges[n];
+      SetupEdge(cell.Points, rank, lo, hi, e);
+      this->FromS[n] = cell.Points[e.From][0];
+      this->FromT[n] = cell.Points[e.From][1];
+      this->Ds[n] = e.Ds;
+      this->Dt[n] = e.Dt;
+      id = std::uint8_t(n);
+    }
+    return id;
+  };
+
+  for (int t = 0; t < cell.NumberOfTets; ++t)
+  {
+    const int* v = cell.Tets[t];
+    Tet& tet = this->Tets[t];
+    tet.Weight = cell.Weights[t];
+    tet.EntryBits = tet.ExitBits = 0;
+    for (int k = 0; k < 4; ++k)
+    {
+      // Face k: the other three local vertices in canonical order.
+      int l[3], n = 0;
+      for (int i = 0; i < 4; ++i)
+        if (i != k)
+          l[n++] = i;
+      for (int i = 0; i < 3; ++i)
+        for (int j = i + 1; j < 3; ++j)
+          if (rank[v[l[j]]] < rank[v[l[i]]])
+          {
+            const int tmp = l[i];
+            l[i] = l[j];
+            l[j] = tmp;
+          }
+      const int a = v[l[0]], b = v[l[1]], c = v[l[2]];
+      std::uint8_t& id = faceOf[(1 << a) | (1 << b) | (1 << c)];
+      if (id == 0xff)
+      {
+        const int ab = edge(a, b), bc = edge(b, c), ac = edge(a, c);
+        if (ab < 0 || bc < 0 || ac < 0 || this->NumberOfFaces == kMaxCellFaces)
+          return false;
+        const int f = this->NumberOfFaces++;
+        SetupFace(cell.Points, a, b, c, ab, bc, ac, this->Faces[f]);
+        this->FaceMask[f] = this->Faces[f].EdgeMask;
+        this->FaceWant[f] = this->Faces[f].Want;
+        this->FaceTets[f] = 0;
+        id = std::uint8_t(f);
+      }
+      tet.Faces[k] = id;
+      this->FaceTets[id] |= std::uint16_t(1u << t);
+      tet.Entry[k] = FaceEntry(
+        cell.Dets[t], cell.Undecided[t], l[0], l[1], l[2], k, this->Faces[id].Orientation);
+      if (tet.Entry[k] > 0)
+        tet.EntryBits |= std::uint32_t(1) << id;
+      if (tet.Entry[k] < 0)
+        tet.ExitBits |= std::uint32_t(1) << id;
+    }
+  }
+  // Unused slots: an edge that is positive everywhere, faces that no mask gives.
+  for (int e = this->NumberOfEdges; e < kEdgeSlots; ++e)
+  {
+    this->FromS[e] = this->FromT[e] = this->Ds[e] = this->Dt[e] = 0.0;
+    this->Left[e] = 1.0;
+    this->AbsLeft[e] = 0.0;
+  }
+  for (int f = this->NumberOfFaces; f < kFaceSlots; ++f)
+  {
+    this->FaceMask[f] = 0;
+    this->FaceWant[f] = std::uint32_t(1) << 31;
+  }
+  return true;
+}
+
+bool CellSweep::Row(double t, double& sLo, double& sHi)
+{
+  this->RowT = t;
+  // The row meets the projection (the union of the tets' projections, inside the hull of
+  // the vertices) between the smallest and largest crossing of the edges; the exact
+  // inside tests decide.
+  sLo = std::numeric_limits<double>::infinity();
+  sHi = -sLo;
+  for (int e = 0; e < this->NumberOfEdges; ++e)
+  {
+    this->Left[e] = this->Ds[e] * (t - this->FromT[e]);
+    this->AbsLeft[e] = std::fabs(this->Left[e]);
+    const double ta = this->FromT[e] - t, tb = ta + this->Dt[e];
+    if (ta * tb > 0.0)
+      continue;
+    const double sa = this->FromS[e], sb = sa + this->Ds[e];
+    if (ta == tb)
+    {
+      const double lo = sa < sb ? sa : sb, hi = sa < sb ? sb : sa;
+      sLo = lo < sLo ? lo : sLo;
+      sHi = hi > sHi ? hi : sHi;
+      continue;
+    }
+    const double sx = sa + ta / (ta - tb) * this->Ds[e];
+    sLo = sx < sLo ? sx : sLo;
+    sHi = sx > sHi ? sx : sHi;
+  }
+  return sLo <= sHi;
+}
+
+// The canonical edge functions at (s, t): OrientSign's floating filter with its row term
+// hoisted (the same operations, so the same values). Bit e of `positive`: the filter says
+// +1; of `unsure`: it cannot decide (the exact predicate must).
+void CellSweep::EdgeSigns(
+  double s, double* value, std::uint32_t& positive, std::uint32_t& unsure) const
+{
+  positive = unsure = 0;
+#if defined(__SSE2__)
+  if (this->Vectorised)
+  {
+    const __m128d vs = _mm_set1_pd(s), vk = _mm_set1_pd(kOrientErrorBound);
+    const __m128d absMask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffLL));
+    for (int e = 0; e < this->NumberOfEdges; e += 2)
+    {
+      const __m128d right =
+        _mm_mul_pd(_mm_load_pd(this->Dt + e), _mm_sub_pd(vs, _mm_load_pd(this->FromS + e)));
+      const __m128d v = _mm_sub_pd(_mm_load_pd(this->Left + e), right);
+      const __m128d bound =
+        _mm_mul_pd(vk, _mm_add_pd(_mm_load_pd(this->AbsLeft + e), _mm_and_pd(right, absMask)));
+      _mm_storeu_pd(value + e, v);
+      positive |= std::uint32_t(_mm_movemask_pd(_mm_cmpgt_pd(v, bound))) << e;
+      unsure |= std::uint32_t(_mm_movemask_pd(_mm_cmpngt_pd(_mm_and_pd(v, absMask), bound)))
+        << e;
+    }
+    const std::uint32_t valid = (std::uint32_t(1) << this->NumberOfEdges) - 1;
+    positive &= valid;
+    unsure &= valid;
+    return;
+  }
+#endif
+  for (int e = 0; e < this->NumberOfEdges; ++e)
+  {
+    const double right = this->Dt[e] * (s - this->FromS[e]);
+    const double v = this->Left[e] - right;
+    const double bound = kOrientErrorBound * (this->AbsLeft[e] + std::fabs(right));
+    value[e] = v;
+    positive |= std::uint32_t(v > bound) << e;
+    unsure |= std::uint32_t(!(std::fabs(v) > bound)) << e;
+  }
+}
+
+// Bit f: the edge signs put the ray inside face f's projection.
+std::uint32_t CellSweep::FacesHit(std::uint32_t positive) const
+{
+  std::uint32_t hit = 0;
+#if defined(__SSE2__)
+  if (this->Vectorised)
+  {
+    const __m128i p = _mm_set1_epi32(int(positive));
+    for (int f = 0; f < this->NumberOfFaces; f += 4)
+    {
+      const __m128i mask = _mm_load_si128(reinterpret_cast<const __m128i*>(this->FaceMask + f));
+      const __m128i want = _mm_load_si128(reinterpret_cast<const __m128i*>(this->FaceWant + f));
+      const __m128i eq = _mm_cmpeq_epi32(_mm_and_si128(p, mask), want);
+      hit |= std::uint32_t(_mm_movemask_ps(_mm_castsi128_ps(eq))) << f;
+    }
+    return hit;
+  }
+#endif
+  for (int f = 0; f < this->NumberOfFaces; ++f)
+    hit |= std::uint32_t((positive & this->FaceMask[f]) == this->FaceWant[f]) << f;
+  return hit;
+}
+
+void CellSweep::Sample(double s, double* __restrict integral) const
+{
+  // Loops over the quantities unrolled for each count (the hot loop's innermost ones).
+  switch (this->Nq)
+  {
+    case 1:
+      return this->SampleQuantities<1>(s, integral);
+    case 2:
+      return this->SampleQuantities<2>(s, integral);
+    case 3:
+      return this->SampleQuantities<3>(s, integral);
+    case 4:
+      return this->SampleQuantities<4>(s, integral);
+    case 5:
+      return this->SampleQuantities<5>(s, integral);
+    default:
+      return this->SampleQuantities<0>(s, integral);
+  }
+}
+
+template <int NQ>
+void CellSweep::SampleQuantities(double s, double* __restrict integral) const
+{
+  const CellTets& cell = *this->Cell;
+  double value[kEdgeSlots];
+  std::uint32_t positive, unsure;
+  this->EdgeSigns(s, value, positive, unsure);
+  while (unsure)
+  {
+    const int e = __builtin_ctz(unsure);
+    unsure &= unsure - 1;
+    const ChordEdge& edge = this->Edges[e];
+    const int exact = OrientSign(
+      cell.Points[edge.From], cell.Points[edge.To], s, this->RowT, edge.Ds, edge.Dt, value[e]);
+    if ((exact != 0 ? exact : edge.Tie) > 0)
+      positive |= std::uint32_t(1) << e;
+  }
+
+  // Faces the ray crosses, each once: depth and the interpolant's values there; the tets
+  // holding two or more of them.
+  const std::uint32_t hit = this->FacesHit(positive);
+  if (hit == 0)
+    return;
+  double z[kMaxCellFaces];
+  double fv[kMaxCellFaces][kMaxQuantities];
+  const int nq = NQ > 0 ? NQ : this->Nq;
+  std::uint32_t once = 0, twice = 0;
+  for (std::uint32_t bits = hit; bits; bits &= bits - 1)
+  {
+    const int f = __builtin_ctz(bits);
+    const ChordFace& face = this->Faces[f];
+    double lam[3];
+    z[f] = FaceCrossing(face, cell.Points, value, s, this->RowT, lam);
+    const double* __restrict a = cell.Values[face.A];
+    const double* __restrict b = cell.Values[face.B];
+    const double* __restrict c = cell.Values[face.C];
+    double* __restrict out = fv[f];
+    for (int q = 0; q < nq; ++q)
+      out[q] = lam[0] * a[q] + lam[1] * b[q] + lam[2] * c[q];
+    twice |= once & this->FaceTets[f];
+    once |= this->FaceTets[f];
+  }
+
+  // Each such tet's chord, in tet order, from its entry to its exit face (TetChord::Hits'
+  // rules: when the faces' roles are not one entry and one exit, from the nearer to the
+  // farther crossing).
+  for (; twice; twice &= twice - 1)
+  {
+    const Tet& tet = this->Tets[__builtin_ctz(twice)];
+    const std::uint32_t entry = hit & tet.EntryBits, exit = hit & tet.ExitBits;
+    int fn, ff;
+    if (entry && exit && (entry & (entry - 1)) == 0 && (exit & (exit - 1)) == 0 &&
+      (hit & (std::uint32_t(1) << tet.Faces[0] | std::uint32_t(1) << tet.Faces[1] |
+               std::uint32_t(1) << tet.Faces[2] | std::uint32_t(1) << tet.Faces[3])) ==
+        (entry | exit))
+    {
+      fn = __builtin_ctz(entry);
+      ff = __builtin_ctz(exit);
+    }
+    else
+    {
+      fn = ff = -1;
+      for (int k = 0; k < 4; ++k)
+      {
+        const int f = tet.Faces[k];
+        if (!(hit & (std::uint32_t(1) << f)))
+          continue;
+        if (fn < 0 || z[f] < z[fn])
+          fn = f;
+        if (ff < 0 || z[f] > z[ff])
+          ff = f;
+      }
+    }
+    const double chord = z[ff] - z[fn];
+    const double scale = 0.5 * chord * tet.Weight;
+    const double* __restrict vn = fv[fn];
+    const double* __restrict vf = fv[ff];
+    for (int q = 0; q < nq; ++q)
+      integral[q] += scale * (vn[q] + vf[q]);
+  }
 }
 
 double LatticeSum(double lo, double hi, double a, double b, double step, double* sumOffset)

@@ -59,6 +59,10 @@ constexpr int kMaxQuantities = 8;
 constexpr int kMaxTetsPerCell = 12;
 /// The most vertices of a cell kind above, plus its centroid.
 constexpr int kMaxCellVertices = 9;
+/// The most distinct edges and faces of one cell's tets (hexahedron: 12 edges, 6 quad
+/// diagonals and 8 spokes to the centroid; 12 boundary triangles and 18 inner ones).
+constexpr int kMaxCellEdges = 26;
+constexpr int kMaxCellFaces = 30;
 
 /// Number of vertices of a cell kind (0 for an unknown kind).
 int NumberOfVertices(CellKind kind);
@@ -72,6 +76,9 @@ struct CellTets
   int Tets[kMaxTetsPerCell][4];
   double Weights[kMaxTetsPerCell]; // +1 or -1 (orientation relative to the cell)
   int NumberOfTets = 0;
+  int NumberOfPoints = 0; // vertices, plus the centroid when the tets use it
+  double Dets[kMaxTetsPerCell]; // six times each tet's signed volume (vertex order)
+  bool Undecided[kMaxTetsPerCell]; // |Dets| within its rounding bound: orientation unknown
   double Volume = 0.0; // |sum of the tets' signed volumes|: the cell's volume
 };
 
@@ -93,6 +100,34 @@ bool DecomposeCell(CellKind kind, const double* const points[], const double* co
 ///   sum f(z_k) = m fLo + (fHi - fLo) (sum z_k - m lo) / (hi - lo).
 /// Returns m; *sumZ receives sum (z_k - lo).
 double LatticeSum(double lo, double hi, double a, double b, double step, double* sumOffset);
+
+/// An edge of a projected tet, evaluated in its canonical direction (From before To in
+/// the canonical order). Shared by TetChord and CellSweep.
+struct ChordEdge
+{
+  int From, To; // vertex indices
+  double Ds, Dt; // To - From in (s, t)
+  int Tie;       // effective sign when the edge function is exactly zero
+};
+
+/// A face of a tet, with its hit test and crossing rule (see the header comment); it
+/// depends only on the face's vertices, so every tet holding the face agrees on it.
+/// Shared by TetChord and CellSweep.
+struct ChordFace
+{
+  int A, B, C;                // vertices in canonical order
+  int EdgeAB, EdgeBC, EdgeAC; // indices of its edges (each A->B, B->C, A->C canonically)
+  double Area2;               // twice the signed projected area (canonical order)
+  int Orientation;            // exact sign of Area2; 0 = edge-on face, never hit
+  bool Thin;                  // small relative projected area (sliver or nearly edge-on)
+  int LongWeight, LongWeightTo; // its longest projected edge, as weight indices (0 A, ...)
+  // The hit test as bits: the ray is inside the face's projection when its edge signs
+  // (bit e set: edge e's effective sign is +1) masked by EdgeMask equal Want (an edge-on
+  // face has a Want that no mask gives).
+  std::uint32_t EdgeMask, Want;
+  double Factor[3]; // signs turning the edge values opposite A, B, C into unnormalised
+                    // barycentrics
+};
 
 /// Ray-tetrahedron chord with the tie rules above.
 class TetChord
@@ -133,35 +168,77 @@ private:
   const double* F[4];
   int Nq = 0;
   double Box[4];
-  // Edges (a < b local); canonical direction from From to To.
-  struct Edge
-  {
-    int From, To;
-    double Ds, Dt;
-    int Tie;  // effective sign when the edge function is exactly zero
-    int Flip; // +1 when a -> b is the canonical direction, -1 otherwise
-  };
-  Edge Edges[6];
-  struct Face
-  {
-    int A, B, C;          // vertices in canonical order
-    int EdgeAB, EdgeBC, EdgeCA; // indices into Edges
-    int SignAB, SignBC, SignCA; // +1 if the face traverses the edge in its a<b direction
-    double Area2;         // twice the signed projected area (canonical order)
-    int Orientation;      // exact sign of Area2; 0 = edge-on face, skipped
-    int Entry;            // +1 the ray enters the tet here, -1 leaves, 0 undecided
-    bool Thin;            // small relative projected area (sliver or nearly edge-on)
-    int LongWeight;       // its longest projected edge, from weight index (0 A, 1 B, 2 C)
-    int LongWeightTo;     // to weight index (used for thin faces)
-    // The hit test as bits: the ray is inside the face's projection when its edge signs
-    // (bit e set: edge e's effective sign is +1) masked by EdgeMask equal Want (an edge-on
-    // face has a Want that no mask gives).
-    unsigned EdgeMask, Want;
-    double Factor[3]; // Orientation * SignBC, SignCA, SignAB: unnormalised barycentrics
-                      // from the canonical edge values
-  };
-  Face Faces[4];
+  ChordEdge Edges[6]; // local vertex pair (a < b) -> EdgeIndex(a, b)
+  ChordFace Faces[4]; // face k is opposite vertex k
+  int Entry[4];       // face k: +1 the ray enters the tet there, -1 leaves, 0 undecided
   bool Hits(double s, double t, Hit& nearHit, Hit& farHit) const;
+};
+
+/// All tets of one cell against the rays of an image row at once: RayIntegrator's exact
+/// path. Each edge and face shared by several tets of the cell is set up once and
+/// evaluated once per ray, not once per tet holding it (a hexahedron's 12 tets have 72
+/// edges and 48 faces, of which 26 and 30 differ). The rules and the arithmetic are
+/// TetChord's, tets are summed in their order, so a cell adds to every ray bit for bit what
+/// TetChord::Sample of its tets adds.
+class CellSweep
+{
+public:
+  /// Prepare a decomposed cell (it must outlive the sweep's use). Returns false when its
+  /// tets hold more distinct edges or faces than kMaxCellEdges / kMaxCellFaces (never for
+  /// DecomposeCell's kinds).
+  bool Setup(const CellTets& cell, int numberOfQuantities);
+
+  /// Start the row of rays at t: [sLo, sHi] receives where they may meet the cell's
+  /// projection (a superset: every edge crossing of the row lies in it); false when the
+  /// row misses the cell.
+  bool Row(double t, double& sLo, double& sHi);
+
+  /// Add, for every tet in order, weight * chord * (f_in + f_out) / 2 along the ray (s, t)
+  /// of the current row to integral[q] (as TetChord::Sample does).
+  void Sample(double s, double* __restrict integral) const;
+
+  /// Whether the edge and face tests run two edges and four faces per SSE2 instruction
+  /// (default, where the compiler targets SSE2) or one at a time (the portable loop; the
+  /// same operations, so the same bits).
+  void SetVectorised(bool on) { this->Vectorised = on && kHaveSimd; }
+  bool GetVectorised() const { return this->Vectorised; }
+  static const bool kHaveSimd;
+
+private:
+  static constexpr int kEdgeSlots = 32; // kMaxCellEdges rounded up to whole vectors
+  static constexpr int kFaceSlots = 32;
+  const CellTets* Cell = nullptr;
+  int Nq = 0;
+  int NumberOfEdges = 0, NumberOfFaces = 0, NumberOfTets = 0;
+  bool Vectorised = kHaveSimd;
+  ChordEdge Edges[kMaxCellEdges];
+  // The edges' terms as arrays, for the per-ray loop: the From vertex's (s, t), the
+  // direction, and per row left = Ds (t - FromT) and its magnitude. Slots past the last
+  // edge hold a constant positive edge (Left 1, Dt 0), which decides no face.
+  alignas(16) double FromS[kEdgeSlots];
+  alignas(16) double FromT[kEdgeSlots];
+  alignas(16) double Ds[kEdgeSlots];
+  alignas(16) double Dt[kEdgeSlots];
+  alignas(16) double Left[kEdgeSlots];
+  alignas(16) double AbsLeft[kEdgeSlots];
+  double RowT = 0.0;
+  ChordFace Faces[kMaxCellFaces];
+  // The faces' hit tests as arrays (slots past the last face never hit).
+  alignas(16) std::uint32_t FaceMask[kFaceSlots];
+  alignas(16) std::uint32_t FaceWant[kFaceSlots];
+  std::uint16_t FaceTets[kMaxCellFaces]; // 1 << tet of the (one or two) tets holding it
+  struct Tet
+  {
+    int Faces[4];       // face k is opposite local vertex k
+    int Entry[4];       // as TetChord's
+    std::uint32_t EntryBits, ExitBits; // 1 << face id of its entry / exit faces
+    double Weight;
+  };
+  Tet Tets[kMaxTetsPerCell];
+  void EdgeSigns(double s, double* value, std::uint32_t& positive, std::uint32_t& unsure) const;
+  std::uint32_t FacesHit(std::uint32_t positive) const;
+  template <int NQ> // NQ quantities (0: NumberOfQuantities)
+  void SampleQuantities(double s, double* __restrict integral) const;
 };
 
 } // namespace flowimaging

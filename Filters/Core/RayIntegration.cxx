@@ -540,6 +540,41 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
     }
   };
 
+  // The exact path: all tets of a cell at once, row by row over its footprint (CellSweep
+  // adds what TetChord::Sample of each tet would, bit for bit).
+  CellSweep sweep;
+  auto sweepCell = [&](std::int64_t g) {
+    CellKind kind;
+    const double* pts[8];
+    const double* vals[8];
+    if (this->GetCell(g, kind, pts, vals) == 0)
+      return;
+    if (!DecomposeCell(kind, pts, vals, this->Nq, cell, this->DiagonalQuantum))
+      return;
+    if (!sweep.Setup(cell, this->Nq))
+    {
+      forEachTetPixel(g, region.J0, region.J1, [&](int t, int i, int j, double tt) {
+        tet.Sample(pixelS(i), tt, cell.Weights[t], image + (std::size_t(j) * nx + i) * this->Nq);
+      });
+      return;
+    }
+    const PixelRect& f = this->Footprints[std::size_t(g)];
+    const int i0 = std::max(f.I0, region.I0), i1 = std::min(f.I1, region.I1);
+    const int j0 = std::max(f.J0, region.J0), j1 = std::min(f.J1, region.J1);
+    for (int j = j0; j < j1; ++j)
+    {
+      const double tt = this->Plane.PixelT(j);
+      double sLo, sHi;
+      if (!sweep.Row(tt, sLo, sHi))
+        continue;
+      int si0, si1;
+      IndexRange(this->Plane.ColumnOf(sLo), this->Plane.ColumnOf(sHi), nx, si0, si1);
+      double* row = image + std::size_t(j) * nx * this->Nq;
+      for (int i = std::max(i0, si0), end = std::min(i1, si1); i < end; ++i)
+        sweep.Sample(pixelS(i), row + std::size_t(i) * this->Nq);
+    }
+  };
+
   // Cells of one block where no other block can be: straight into the image.
   double candidatePairs = 0.0;
   for (const std::int64_t* it = this->Regions.CellsBegin(r); it != this->Regions.CellsEnd(r); ++it)
@@ -557,10 +592,7 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
           image + (std::size_t(j) * nx + i) * this->Nq);
       });
     else
-      forEachTetPixel(*it, region.J0, region.J1, [&](int t, int i, int j, double tt) {
-        tet.Sample(pixelS(i), tt, cell.Weights[t],
-          image + (std::size_t(j) * nx + i) * this->Nq);
-      });
+      sweepCell(*it);
   }
   if (candidatePairs == 0.0)
     return summary;

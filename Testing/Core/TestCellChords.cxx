@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <vector>
 
@@ -689,6 +690,127 @@ TEST(CellChords, DegenerateCells)
         }
     }
   }
+}
+
+// CellSweep integrates all tets of a cell at once, sharing their edges and faces; it must
+// add to every ray exactly what TetChord::Sample of each tet adds (the same bits), with
+// the edge and face tests vectorised or not, and its row span must hold every ray that
+// meets a tet.
+TEST(CellChords, CellSweepAddsWhatItsTetsAddBitForBit)
+{
+  using flowimaging::CellSweep;
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  struct Case
+  {
+    CellKind Kind;
+    std::vector<Vec> Points;
+  };
+  std::vector<Case> cases;
+  const std::vector<Vec> cube = UnitCubeHex();
+  cases.push_back({ CellKind::Hexahedron, cube });
+  cases.push_back({ CellKind::Voxel,
+    { cube[0], cube[1], cube[3], cube[2], cube[4], cube[5], cube[7], cube[6] } });
+  for (int n = 0; n < 12; ++n) // warped hexahedra, some far from convex
+  {
+    std::vector<Vec> pts = cube;
+    const double amplitude = n < 8 ? 0.25 : 0.6;
+    for (Vec& p : pts)
+      for (double& x : p.x)
+        x += amplitude * (uni(rng) - 0.5);
+    cases.push_back({ CellKind::Hexahedron, pts });
+  }
+  cases.push_back({ CellKind::Wedge,
+    { { { 0, 0, 0 } }, { { 1, 0, 0.1 } }, { { 0, 1, 0 } }, { { 0.1, 0, 1 } }, { { 1, 0.2, 1 } },
+      { { 0, 1, 1.2 } } } });
+  cases.push_back({ CellKind::Pyramid,
+    { { { 0, 0, 0 } }, { { 1, 0, 0.2 } }, { { 1, 1, 0 } }, { { 0, 1, 0.1 } }, { { 0.4, 0.6, 1 } } } });
+  cases.push_back(
+    { CellKind::Tetra, { { { 0, 0, 0 } }, { { 1, 0, 0.3 } }, { { 0.2, 1, 0 } }, { { 0.5, 0.4, 1 } } } });
+  {
+    std::vector<Vec> pts = cube; // face x = 0 collapsed to an edge
+    pts[3] = pts[0];
+    pts[7] = pts[4];
+    cases.push_back({ CellKind::Hexahedron, pts });
+    pts = cube; // top face collapsed to a point
+    for (int k = 4; k < 8; ++k)
+      pts[k] = Vec{ { 0.5, 0.5, 1.0 } };
+    cases.push_back({ CellKind::Hexahedron, pts });
+    pts = cube; // a tilted sheet of rounding-level volume
+    for (int k = 4; k < 8; ++k)
+      pts[k] = pts[k - 4];
+    for (Vec& p : pts)
+      p.x[2] = 0.3 * p.x[0] + 0.7 * p.x[1] + 0.1;
+    pts[6].x[2] += 1e-15;
+    cases.push_back({ CellKind::Hexahedron, pts });
+  }
+
+  int compared = 0, hitRays = 0;
+  for (const Case& cs : cases)
+    for (int nq : { 1, 4, 8 })
+    {
+      std::vector<double> store(cs.Points.size() * nq);
+      for (double& v : store)
+        v = uni(rng) - 0.3;
+      std::vector<const double*> p(cs.Points.size()), vals(cs.Points.size());
+      for (std::size_t k = 0; k < cs.Points.size(); ++k)
+      {
+        p[k] = cs.Points[k].x;
+        vals[k] = &store[k * nq];
+      }
+      CellTets cell;
+      if (!DecomposeCell(cs.Kind, p.data(), vals.data(), nq, cell))
+        continue;
+      // Rays: random ones, through every vertex, and along the rows of the vertices.
+      std::vector<std::pair<double, double>> rays;
+      for (int n = 0; n < 400; ++n)
+        rays.emplace_back(1.6 * uni(rng) - 0.3, 1.6 * uni(rng) - 0.3);
+      for (const Vec& a : cs.Points)
+      {
+        rays.emplace_back(a.x[0], a.x[1]);
+        for (const Vec& b : cs.Points)
+          rays.emplace_back(0.5 * (a.x[0] + b.x[0]), a.x[1]);
+      }
+      for (const bool vectorised : { true, false })
+      {
+        CellSweep sweep;
+        sweep.SetVectorised(vectorised);
+        ASSERT_TRUE(sweep.Setup(cell, nq));
+        for (const auto& ray : rays)
+        {
+          double expected[flowimaging::kMaxQuantities] = {};
+          double got[flowimaging::kMaxQuantities] = {};
+          bool met = false;
+          for (int k = 0; k < cell.NumberOfTets; ++k)
+          {
+            const int* v = cell.Tets[k];
+            const double* tp[4] = { cell.Points[v[0]], cell.Points[v[1]], cell.Points[v[2]],
+              cell.Points[v[3]] };
+            const double* tf[4] = { cell.Values[v[0]], cell.Values[v[1]], cell.Values[v[2]],
+              cell.Values[v[3]] };
+            TetChord tet;
+            tet.Setup(tp, tf, nq);
+            met = tet.Sample(ray.first, ray.second, cell.Weights[k], expected) != 0.0 || met;
+          }
+          double sLo, sHi;
+          const bool row = sweep.Row(ray.second, sLo, sHi);
+          sweep.Sample(ray.first, got);
+          if (met)
+          {
+            ++hitRays;
+            EXPECT_TRUE(row && sLo <= ray.first && ray.first <= sHi)
+              << ray.first << " " << ray.second << " kind " << int(cs.Kind);
+          }
+          for (int q = 0; q < nq; ++q)
+            EXPECT_EQ(std::memcmp(&expected[q], &got[q], sizeof(double)), 0)
+              << expected[q] << " " << got[q] << " kind " << int(cs.Kind) << " ray "
+              << ray.first << " " << ray.second << " nq " << nq << " vec " << vectorised;
+          ++compared;
+        }
+      }
+    }
+  EXPECT_GT(compared, 20000);
+  EXPECT_GT(hitRays, 5000);
 }
 
 TEST(CellChords, RejectsUnknownKindAndTooManyQuantities)
