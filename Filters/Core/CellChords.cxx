@@ -740,6 +740,22 @@ double TetChord::SampleFixed(
 }
 
 // ---- CellSweep ---------------------------------------------------------------------
+namespace
+{
+// Index of the lowest set bit of a non-zero mask.
+inline int LowestBit(std::uint32_t bits)
+{
+#if defined(__GNUC__) || defined(__clang__)
+  return __builtin_ctz(bits);
+#else
+  int k = 0;
+  for (; !(bits & 1u); bits >>= 1)
+    ++k;
+  return k;
+#endif
+}
+}
+
 #if defined(__SSE2__)
 const bool CellSweep::kHaveSimd = true;
 #else
@@ -969,7 +985,7 @@ void CellSweep::SampleQuantities(double s, double* __restrict integral) const
   this->EdgeSigns(s, value, positive, unsure);
   while (unsure)
   {
-    const int e = __builtin_ctz(unsure);
+    const int e = LowestBit(unsure);
     unsure &= unsure - 1;
     const ChordEdge& edge = this->Edges[e];
     const int exact = OrientSign(
@@ -989,7 +1005,7 @@ void CellSweep::SampleQuantities(double s, double* __restrict integral) const
   std::uint32_t once = 0, twice = 0;
   for (std::uint32_t bits = hit; bits; bits &= bits - 1)
   {
-    const int f = __builtin_ctz(bits);
+    const int f = LowestBit(bits);
     const ChordFace& face = this->Faces[f];
     double lam[3];
     z[f] = FaceCrossing(face, cell.Points, value, s, this->RowT, lam);
@@ -1008,7 +1024,7 @@ void CellSweep::SampleQuantities(double s, double* __restrict integral) const
   // farther crossing).
   for (; twice; twice &= twice - 1)
   {
-    const Tet& tet = this->Tets[__builtin_ctz(twice)];
+    const Tet& tet = this->Tets[LowestBit(twice)];
     const std::uint32_t entry = hit & tet.EntryBits, exit = hit & tet.ExitBits;
     int fn, ff;
     if (entry && exit && (entry & (entry - 1)) == 0 && (exit & (exit - 1)) == 0 &&
@@ -1016,8 +1032,8 @@ void CellSweep::SampleQuantities(double s, double* __restrict integral) const
                std::uint32_t(1) << tet.Faces[2] | std::uint32_t(1) << tet.Faces[3])) ==
         (entry | exit))
     {
-      fn = __builtin_ctz(entry);
-      ff = __builtin_ctz(exit);
+      fn = LowestBit(entry);
+      ff = LowestBit(exit);
     }
     else
     {
