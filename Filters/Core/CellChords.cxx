@@ -223,6 +223,24 @@ void Ranks(const double (*p)[3], int n, int* rank)
   }
 }
 
+// The local vertices of tet face k (the three other than k) in canonical order, from the
+// ranks of the tet's four vertices.
+void FaceVertices(int k, const int rank[4], int l[3])
+{
+  int n = 0;
+  for (int i = 0; i < 4; ++i)
+    if (i != k)
+      l[n++] = i;
+  for (int i = 0; i < 3; ++i)
+    for (int j = i + 1; j < 3; ++j)
+      if (rank[l[j]] < rank[l[i]])
+      {
+        const int tmp = l[i];
+        l[i] = l[j];
+        l[j] = tmp;
+      }
+}
+
 // The edge between vertices a and b, in its canonical direction (smaller rank first).
 void SetupEdge(const double (*p)[3], const int* rank, int a, int b, ChordEdge& e)
 {
@@ -562,18 +580,8 @@ void TetChord::Setup(const double* const p[4], const double* const f[4], int nq)
   // Faces: face k is opposite vertex k, its vertices taken in canonical order.
   for (int k = 0; k < 4; ++k)
   {
-    int v[3], n = 0;
-    for (int i = 0; i < 4; ++i)
-      if (i != k)
-        v[n++] = i;
-    for (int i = 0; i < 3; ++i)
-      for (int j = i + 1; j < 3; ++j)
-        if (rank[v[j]] < rank[v[i]])
-        {
-          const int tmp = v[i];
-          v[i] = v[j];
-          v[j] = tmp;
-        }
+    int v[3];
+    FaceVertices(k, rank, v);
     auto edge = [](int x, int y) { return x < y ? EdgeIndex(x, y) : EdgeIndex(y, x); };
     SetupFace(this->P, v[0], v[1], v[2], edge(v[0], v[1]), edge(v[1], v[2]), edge(v[0], v[2]),
       this->Faces[k]);
@@ -808,21 +816,11 @@ bool CellSweep::Setup(const CellTets& cell, int nq)
     Tet& tet = this->Tets[t];
     tet.Weight = cell.Weights[t];
     tet.EntryBits = tet.ExitBits = 0;
+    const int localRank[4] = { rank[v[0]], rank[v[1]], rank[v[2]], rank[v[3]] };
     for (int k = 0; k < 4; ++k)
     {
-      // Face k: the other three local vertices in canonical order.
-      int l[3], n = 0;
-      for (int i = 0; i < 4; ++i)
-        if (i != k)
-          l[n++] = i;
-      for (int i = 0; i < 3; ++i)
-        for (int j = i + 1; j < 3; ++j)
-          if (rank[v[l[j]]] < rank[v[l[i]]])
-          {
-            const int tmp = l[i];
-            l[i] = l[j];
-            l[j] = tmp;
-          }
+      int l[3]; // face k's local vertices in canonical order
+      FaceVertices(k, localRank, l);
       const int a = v[l[0]], b = v[l[1]], c = v[l[2]];
       std::uint8_t& id = faceOf[(1 << a) | (1 << b) | (1 << c)];
       if (id == 0xff)

@@ -28,6 +28,10 @@
 // error (a sliver of a cell collapsed to a sheet or a rod) has no decidable orientation:
 // it counts with +1 and its chord unsigned (nearer to farther crossing).
 //
+// Two implementations of these rules: TetChord, one tet at a time (fixed-step sampling,
+// overlap segments, tests), and CellSweep, all tets of a cell at once (the exact path),
+// whose shared edges and faces are evaluated once per ray; both add the same bits.
+//
 // Crossing depths. Where a ray crosses a face, its depth and weights come from the face's
 // vertices in canonical order, so both tets of a shared face compute them bit for bit
 // alike and chords telescope along a ray. Well-shaped faces use normalised edge-function

@@ -465,15 +465,19 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
     columnS[std::size_t(i - region.I0)] = this->Plane.PixelS(i);
   auto pixelS = [&](int i) { return columnS[std::size_t(i - region.I0)]; };
 
-  // Visits every (tet, pixel) of cell g inside rows [rowBegin, rowEnd) of the region whose
-  // ray crosses the tet's projection (candidates for the exact inside tests).
-  auto forEachTetPixel = [&](std::int64_t g, int rowBegin, int rowEnd, auto&& visit) {
+  // Cell g decomposed into `cell` (false: it holds no chord).
+  auto decompose = [&](std::int64_t g) {
     CellKind kind;
     const double* pts[8];
     const double* vals[8];
-    if (this->GetCell(g, kind, pts, vals) == 0)
-      return;
-    if (!DecomposeCell(kind, pts, vals, this->Nq, cell, this->DiagonalQuantum))
+    return this->GetCell(g, kind, pts, vals) != 0 &&
+      DecomposeCell(kind, pts, vals, this->Nq, cell, this->DiagonalQuantum);
+  };
+
+  // Visits every (tet, pixel) of cell g inside rows [rowBegin, rowEnd) of the region whose
+  // ray crosses the tet's projection (candidates for the exact inside tests).
+  auto forEachTetPixel = [&](std::int64_t g, int rowBegin, int rowEnd, auto&& visit) {
+    if (!decompose(g))
       return;
     const PixelRect& f = this->Footprints[std::size_t(g)];
     const int i0 = std::max(f.I0, region.I0), i1 = std::min(f.I1, region.I1);
@@ -544,14 +548,9 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
   // adds what TetChord::Sample of each tet would, bit for bit).
   CellSweep sweep;
   auto sweepCell = [&](std::int64_t g) {
-    CellKind kind;
-    const double* pts[8];
-    const double* vals[8];
-    if (this->GetCell(g, kind, pts, vals) == 0)
+    if (!decompose(g))
       return;
-    if (!DecomposeCell(kind, pts, vals, this->Nq, cell, this->DiagonalQuantum))
-      return;
-    if (!sweep.Setup(cell, this->Nq))
+    if (!sweep.Setup(cell, this->Nq)) // (not for DecomposeCell's kinds): a tet at a time
     {
       forEachTetPixel(g, region.J0, region.J1, [&](int t, int i, int j, double tt) {
         tet.Sample(pixelS(i), tt, cell.Weights[t], image + (std::size_t(j) * nx + i) * this->Nq);

@@ -26,7 +26,7 @@ struct Vec
 // Chord and integrals of one cell along the ray (s, t) of view coordinates, through the
 // public API: DecomposeCell then TetChord for every tet, with the tets' weights.
 double CellChord(CellKind kind, const std::vector<Vec>& pts, const std::vector<const double*>& vals,
-  int nq, double s, double t, double* integral, bool* decomposed = nullptr)
+  int nq, double s, double t, double* integral, bool* decomposed = nullptr, bool* met = nullptr)
 {
   std::vector<const double*> p(pts.size());
   for (std::size_t k = 0; k < pts.size(); ++k)
@@ -49,7 +49,10 @@ double CellChord(CellKind kind, const std::vector<Vec>& pts, const std::vector<c
     const double* tf[4] = { cell.Values[v[0]], cell.Values[v[1]], cell.Values[v[2]],
       cell.Values[v[3]] };
     tet.Setup(tp, tf, nq);
-    chord += cell.Weights[k] * tet.Sample(s, t, cell.Weights[k], integral);
+    const double c = tet.Sample(s, t, cell.Weights[k], integral);
+    if (met && c != 0.0)
+      *met = true; // (some tet holds a chord)
+    chord += cell.Weights[k] * c;
   }
   return chord;
 }
@@ -781,17 +784,7 @@ TEST(CellChords, CellSweepAddsWhatItsTetsAddBitForBit)
           double expected[flowimaging::kMaxQuantities] = {};
           double got[flowimaging::kMaxQuantities] = {};
           bool met = false;
-          for (int k = 0; k < cell.NumberOfTets; ++k)
-          {
-            const int* v = cell.Tets[k];
-            const double* tp[4] = { cell.Points[v[0]], cell.Points[v[1]], cell.Points[v[2]],
-              cell.Points[v[3]] };
-            const double* tf[4] = { cell.Values[v[0]], cell.Values[v[1]], cell.Values[v[2]],
-              cell.Values[v[3]] };
-            TetChord tet;
-            tet.Setup(tp, tf, nq);
-            met = tet.Sample(ray.first, ray.second, cell.Weights[k], expected) != 0.0 || met;
-          }
+          CellChord(cs.Kind, cs.Points, vals, nq, ray.first, ray.second, expected, nullptr, &met);
           double sLo, sHi;
           const bool row = sweep.Row(ray.second, sLo, sHi);
           sweep.Sample(ray.first, got);
@@ -811,6 +804,25 @@ TEST(CellChords, CellSweepAddsWhatItsTetsAddBitForBit)
     }
   EXPECT_GT(compared, 20000);
   EXPECT_GT(hitRays, 5000);
+
+  // Tets that are no decomposition of one cell (every vertex triple of 9 points a face)
+  // hold more distinct faces than the sweep keeps: Setup says so.
+  CellTets scattered;
+  std::vector<const double*> p(8), vals(8);
+  for (int k = 0; k < 8; ++k)
+  {
+    p[k] = cube[k].x;
+    vals[k] = cube[k].x;
+  }
+  ASSERT_TRUE(DecomposeCell(CellKind::Hexahedron, p.data(), vals.data(), 1, scattered));
+  const int quads[12][4] = { { 0, 1, 2, 3 }, { 4, 5, 6, 7 }, { 0, 2, 4, 6 }, { 1, 3, 5, 7 },
+    { 0, 5, 2, 8 }, { 1, 6, 3, 8 }, { 2, 7, 0, 4 }, { 3, 4, 1, 8 }, { 0, 6, 5, 8 },
+    { 1, 7, 4, 2 }, { 2, 8, 7, 5 }, { 3, 6, 8, 0 } };
+  for (int t = 0; t < 12; ++t)
+    for (int k = 0; k < 4; ++k)
+      scattered.Tets[t][k] = quads[t][k];
+  CellSweep sweep;
+  EXPECT_FALSE(sweep.Setup(scattered, 1));
 }
 
 TEST(CellChords, RejectsUnknownKindAndTooManyQuantities)
