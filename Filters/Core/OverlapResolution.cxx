@@ -130,8 +130,8 @@ bool BoxesOverlap(const double a[6], const double b[6], double tolerance, double
 {
   for (int i = 0; i < 3; ++i)
   {
-    intersection[2 * i] = std::fmax(a[2 * i], b[2 * i]);
-    intersection[2 * i + 1] = std::fmin(a[2 * i + 1], b[2 * i + 1]);
+    intersection[2 * i] = FMax(a[2 * i], b[2 * i]);
+    intersection[2 * i + 1] = FMin(a[2 * i + 1], b[2 * i + 1]);
     if (!(intersection[2 * i + 1] - intersection[2 * i] > tolerance))
       return false;
   }

@@ -42,6 +42,11 @@ namespace flowimaging
 {
 struct CellTets;
 
+/// std::fmin and std::fmax (a NaN argument is ignored) as inline comparisons: without
+/// -ffast-math they are library calls, which cost more than the box tests around them.
+inline double FMin(double a, double b) { return (a < b || b != b) ? a : b; }
+inline double FMax(double a, double b) { return (a > b || b != b) ? a : b; }
+
 /// Who contributes where valid cells of different blocks overlap (values as the filter's
 /// OverlapRule property).
 enum class OverlapRule : int

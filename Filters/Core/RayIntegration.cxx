@@ -38,8 +38,8 @@ void CellBox(const double* const pts[], int n, double box[6])
     box[2 * a] = box[2 * a + 1] = pts[0][a];
     for (int k = 1; k < n; ++k)
     {
-      box[2 * a] = std::fmin(box[2 * a], pts[k][a]);
-      box[2 * a + 1] = std::fmax(box[2 * a + 1], pts[k][a]);
+      box[2 * a] = FMin(box[2 * a], pts[k][a]);
+      box[2 * a + 1] = FMax(box[2 * a + 1], pts[k][a]);
     }
   }
 }
@@ -192,10 +192,10 @@ void RayIntegrator::ComputeFootprints(std::int64_t begin, std::int64_t end)
     double smin = pts[0][0], smax = smin, tmin = pts[0][1], tmax = tmin;
     for (int k = 1; k < n; ++k)
     {
-      smin = std::fmin(smin, pts[k][0]);
-      smax = std::fmax(smax, pts[k][0]);
-      tmin = std::fmin(tmin, pts[k][1]);
-      tmax = std::fmax(tmax, pts[k][1]);
+      smin = FMin(smin, pts[k][0]);
+      smax = FMax(smax, pts[k][0]);
+      tmin = FMin(tmin, pts[k][1]);
+      tmax = FMax(tmax, pts[k][1]);
     }
     const PixelRect f = PixelRange(this->Plane, smin, smax, tmin, tmax);
     this->Footprints[g] = f;
@@ -301,10 +301,10 @@ void RayIntegrator::FindOverlapCandidates(bool summarise)
     double* bb = boxes.data() + 6 * std::size_t(indexOf(this->GetBlock(g)));
     for (int a = 0; a < 3; ++a)
     {
-      bb[2 * a] = std::fmin(bb[2 * a], box[2 * a]);
-      bb[2 * a + 1] = std::fmax(bb[2 * a + 1], box[2 * a + 1]);
-      scene[2 * a] = any ? std::fmin(scene[2 * a], box[2 * a]) : box[2 * a];
-      scene[2 * a + 1] = any ? std::fmax(scene[2 * a + 1], box[2 * a + 1]) : box[2 * a + 1];
+      bb[2 * a] = FMin(bb[2 * a], box[2 * a]);
+      bb[2 * a + 1] = FMax(bb[2 * a + 1], box[2 * a + 1]);
+      scene[2 * a] = any ? FMin(scene[2 * a], box[2 * a]) : box[2 * a];
+      scene[2 * a + 1] = any ? FMax(scene[2 * a + 1], box[2 * a + 1]) : box[2 * a + 1];
     }
     any = true;
   }
