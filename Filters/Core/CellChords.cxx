@@ -815,7 +815,7 @@ bool CellSweep::Setup(const CellTets& cell, int nq)
     const int* v = cell.Tets[t];
     Tet& tet = this->Tets[t];
     tet.Weight = cell.Weights[t];
-    tet.EntryBits = tet.ExitBits = 0;
+    tet.Bits = tet.EntryBits = tet.ExitBits = 0;
     const int localRank[4] = { rank[v[0]], rank[v[1]], rank[v[2]], rank[v[3]] };
     for (int k = 0; k < 4; ++k)
     {
@@ -836,12 +836,13 @@ bool CellSweep::Setup(const CellTets& cell, int nq)
         id = std::uint8_t(f);
       }
       tet.Faces[k] = id;
+      tet.Bits |= std::uint32_t(1) << id;
       this->FaceTets[id] |= std::uint16_t(1u << t);
-      tet.Entry[k] = FaceEntry(
+      const int entry = FaceEntry(
         cell.Dets[t], cell.Undecided[t], l[0], l[1], l[2], k, this->Faces[id].Orientation);
-      if (tet.Entry[k] > 0)
+      if (entry > 0)
         tet.EntryBits |= std::uint32_t(1) << id;
-      if (tet.Entry[k] < 0)
+      if (entry < 0)
         tet.ExitBits |= std::uint32_t(1) << id;
     }
   }
@@ -1026,9 +1027,7 @@ void CellSweep::SampleQuantities(double s, double* __restrict integral) const
     const std::uint32_t entry = hit & tet.EntryBits, exit = hit & tet.ExitBits;
     int fn, ff;
     if (entry && exit && (entry & (entry - 1)) == 0 && (exit & (exit - 1)) == 0 &&
-      (hit & (std::uint32_t(1) << tet.Faces[0] | std::uint32_t(1) << tet.Faces[1] |
-               std::uint32_t(1) << tet.Faces[2] | std::uint32_t(1) << tet.Faces[3])) ==
-        (entry | exit))
+      (hit & tet.Bits) == (entry | exit))
     {
       fn = LowestBit(entry);
       ff = LowestBit(exit);

@@ -233,9 +233,9 @@ private:
   std::uint16_t FaceTets[kMaxCellFaces]; // 1 << tet of the (one or two) tets holding it
   struct Tet
   {
-    int Faces[4];       // face k is opposite local vertex k
-    int Entry[4];       // as TetChord's
-    std::uint32_t EntryBits, ExitBits; // 1 << face id of its entry / exit faces
+    int Faces[4]; // face k is opposite local vertex k
+    std::uint32_t Bits, EntryBits, ExitBits; // 1 << face id of its faces, of those where
+                                             // rays enter, of those where they leave
     double Weight;
   };
   Tet Tets[kMaxTetsPerCell];
