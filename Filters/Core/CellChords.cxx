@@ -778,6 +778,7 @@ bool CellSweep::Setup(const CellTets& cell, int nq)
   this->Cell = &cell;
   this->Nq = nq;
   this->NumberOfEdges = this->NumberOfFaces = 0;
+  this->PlaneReady = 0;
   this->NumberOfTets = cell.NumberOfTets;
   const int np = cell.NumberOfPoints;
   if (np < 4 || np > kMaxCellVertices || nq < 0 || nq > kMaxQuantities)
@@ -805,6 +806,7 @@ bool CellSweep::Setup(const CellTets& cell, int nq)
       this->FromT[n] = cell.Points[e.From][1];
       this->Ds[n] = e.Ds;
       this->Dt[n] = e.Dt;
+      this->InvDt[n] = e.Dt != 0.0 ? 1.0 / e.Dt : 0.0;
       id = std::uint8_t(n);
     }
     return id;
@@ -845,11 +847,13 @@ bool CellSweep::Setup(const CellTets& cell, int nq)
       if (entry < 0)
         tet.ExitBits |= std::uint32_t(1) << id;
     }
+    // (A decided tet's faces all have a role but the edge-on ones, which no ray hits.)
+    tet.Decided = !cell.Undecided[t];
   }
   // Unused slots: an edge that is positive everywhere, faces that no mask gives.
   for (int e = this->NumberOfEdges; e < kEdgeSlots; ++e)
   {
-    this->FromS[e] = this->FromT[e] = this->Ds[e] = this->Dt[e] = 0.0;
+    this->FromS[e] = this->FromT[e] = this->Ds[e] = this->Dt[e] = this->InvDt[e] = 0.0;
     this->Left[e] = 1.0;
     this->AbsLeft[e] = 0.0;
   }
@@ -1052,6 +1056,345 @@ void CellSweep::SampleQuantities(double s, double* __restrict integral) const
     const double* __restrict vf = fv[ff];
     for (int q = 0; q < nq; ++q)
       integral[q] += scale * (vn[q] + vf[q]);
+  }
+}
+
+// ---- CellSweep::AddRow: the row rasterised -------------------------------------------
+int CellSweep::EdgeSignAt(int e, double s) const
+{
+  const ChordEdge& edge = this->Edges[e];
+  double value;
+  const int exact = OrientSign(
+    this->Cell->Points[edge.From], this->Cell->Points[edge.To], s, this->RowT, edge.Ds, edge.Dt, value);
+  return exact != 0 ? exact : edge.Tie;
+}
+
+// The planes of face f's depth and values over the image plane (see AddRowQuantities):
+// gradients from the edges A->B and A->C, divided by twice the projected area.
+void CellSweep::SetupPlane(int f)
+{
+  const CellTets& cell = *this->Cell;
+  const ChordFace& face = this->Faces[f];
+  FacePlane& plane = this->Planes[f];
+  const double* pa = cell.Points[face.A];
+  const double* pb = cell.Points[face.B];
+  const double* pc = cell.Points[face.C];
+  const double ds1 = pb[0] - pa[0], dt1 = pb[1] - pa[1];
+  const double ds2 = pc[0] - pa[0], dt2 = pc[1] - pa[1];
+  const double inv = 1.0 / face.Area2; // (non-zero: the face is not edge-on)
+  auto gradient = [&](double va, double vb, double vc, double& gs, double& gt) {
+    const double dv1 = vb - va, dv2 = vc - va;
+    gs = (dv1 * dt2 - dv2 * dt1) * inv;
+    gt = (ds1 * dv2 - ds2 * dv1) * inv;
+  };
+  plane.S = pa[0];
+  plane.T = pa[1];
+  plane.Z = pa[2];
+  gradient(pa[2], pb[2], pc[2], plane.Zs, plane.Zt);
+  const double* a = cell.Values[face.A];
+  const double* b = cell.Values[face.B];
+  const double* c = cell.Values[face.C];
+  for (int q = 0; q < this->Nq; ++q)
+  {
+    plane.F[q] = a[q];
+    gradient(a[q], b[q], c[q], plane.Fs[q], plane.Ft[q]);
+  }
+  this->PlaneReady |= std::uint32_t(1) << f;
+}
+
+void CellSweep::AddRow(const double* s, int n, double* __restrict image)
+{
+  switch (this->Nq)
+  {
+    case 1:
+      return this->AddRowQuantities<1>(s, n, image);
+    case 2:
+      return this->AddRowQuantities<2>(s, n, image);
+    case 3:
+      return this->AddRowQuantities<3>(s, n, image);
+    case 4:
+      return this->AddRowQuantities<4>(s, n, image);
+    case 5:
+      return this->AddRowQuantities<5>(s, n, image);
+    default:
+      return this->AddRowQuantities<0>(s, n, image);
+  }
+}
+
+// The same rules and operations as SampleQuantities, reordered: edges, then faces, then tets
+// over the whole row instead of per ray. Each ray still receives its tets' chords in tet
+// order, so the sums are the same bits.
+template <int NQ>
+void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict image)
+{
+  if (n <= 0)
+    return;
+  const CellTets& cell = *this->Cell;
+  const int nq = NQ > 0 ? NQ : this->Nq;
+  const double t = this->RowT;
+
+  // 1. Edges. The exact edge function orient(From, To, (s, t)) = Left - Dt (s - FromS) is
+  //    linear in s with slope -Dt (its sign exact in the rounded Dt), and the tie rule
+  //    gives a zero the sign it has just right of it, so the effective sign is +1 on
+  //    a prefix of the rays (Dt > 0) or on a suffix (Dt < 0), or constant (Dt = 0). Split[e]
+  //    is where it changes: found from the floating zero crossing and confirmed by exact
+  //    tests on either side of it.
+  int split[kMaxCellEdges];
+  bool suffix[kMaxCellEdges]; // +1 on [split, n) (true) or on [0, split) (false)
+  const double s0 = s[0];
+  const double perRay = n > 1 && s[n - 1] > s0 ? double(n - 1) / (s[n - 1] - s0) : 0.0;
+  for (int e = 0; e < this->NumberOfEdges; ++e)
+  {
+    const double dt = this->Dt[e];
+    if (dt == 0.0)
+    {
+      // Along the row the value is Left, the product of two differences of doubles: its
+      // sign is exact. Zero: the tie rule (zero for a zero-length edge: never +1).
+      const double left = this->Left[e];
+      const bool positive = left > 0.0 || (left == 0.0 && this->Edges[e].Tie > 0);
+      suffix[e] = true;
+      split[e] = positive ? 0 : n;
+      continue;
+    }
+    const bool rises = dt < 0.0;
+    suffix[e] = rises;
+    // First guess: the ray at or after the floating zero crossing (pixel centres are
+    // evenly spaced, so its index follows from the spacing; any guess is corrected).
+    const double x = (this->FromS[e] + this->Left[e] * this->InvDt[e] - s0) * perRay;
+    int k = x > 0.0 ? (x < double(n) ? int(std::ceil(x)) : n) : 0;
+    // "Past the change" at ray i: the effective sign is the suffix's (OrientSign's
+    // floating filter, the exact predicate where it cannot decide).
+    auto past = [&](int i) {
+      const double right = dt * (s[i] - this->FromS[e]);
+      const double v = this->Left[e] - right;
+      const double bound = kOrientErrorBound * (this->AbsLeft[e] + std::fabs(right));
+      const bool positive = v > bound ? true : (v < -bound ? false : this->EdgeSignAt(e, s[i]) > 0);
+      return positive == rises;
+    };
+    while (k > 0 && past(k - 1))
+      --k;
+    while (k < n && !past(k))
+      ++k;
+    split[e] = k;
+  }
+
+  // 2. Faces: a face holds the rays where its edges have the signs of its hit test
+  //    (ChordFace::Want): AB and BC positive and AC not, or the reverse; an edge-on face
+  //    none. Each is an interval, so the face holds a span of rays.
+  int total = 0;
+  for (int f = 0; f < this->NumberOfFaces; ++f)
+  {
+    const ChordFace& face = this->Faces[f];
+    int lo = 0, hi = n;
+    if (face.Orientation == 0)
+      hi = 0;
+    else
+    {
+      const bool want = face.Orientation > 0;
+      const int edges[3] = { face.EdgeAB, face.EdgeBC, face.EdgeAC };
+      const bool wanted[3] = { want, want, !want };
+      for (int k = 0; k < 3; ++k)
+      {
+        const int e = edges[k];
+        if (suffix[e] == wanted[k])
+          lo = split[e] > lo ? split[e] : lo;
+        else
+          hi = split[e] < hi ? split[e] : hi;
+      }
+    }
+    this->SpanLo[f] = lo;
+    this->SpanHi[f] = hi > lo ? hi : lo;
+    this->SpanAt[f] = total;
+    total += this->SpanHi[f] - lo;
+  }
+  if (total == 0)
+    return;
+
+  // 3. Crossings: per face, over its span, the depth and the interpolant's values (thin
+  //    faces by FaceCrossing's rules, the others from the face's planes).
+  if (this->FaceZ.size() < std::size_t(total))
+    this->FaceZ.resize(std::size_t(total));
+  if (this->FaceF.size() < std::size_t(total) * nq)
+    this->FaceF.resize(std::size_t(total) * nq);
+  double* __restrict faceZ = this->FaceZ.data();
+  double* __restrict faceF = this->FaceF.data();
+  for (int f = 0; f < this->NumberOfFaces; ++f)
+  {
+    const int lo = this->SpanLo[f], hi = this->SpanHi[f];
+    if (lo == hi)
+      continue;
+    const ChordFace& face = this->Faces[f];
+    // (Indexed from the span's first ray.)
+    double* __restrict z = faceZ + this->SpanAt[f];
+    double* __restrict fv = faceF + std::size_t(this->SpanAt[f]) * nq;
+    const double* __restrict a = cell.Values[face.A];
+    const double* __restrict b = cell.Values[face.B];
+    const double* __restrict c = cell.Values[face.C];
+    if (face.Thin)
+    {
+      for (int i = 0; i < hi - lo; ++i)
+      {
+        double lam[3];
+        z[i] = FaceCrossing(face, cell.Points, nullptr, s[lo + i], t, lam);
+        for (int q = 0; q < nq; ++q)
+          fv[std::size_t(i) * nq + q] = lam[0] * a[q] + lam[1] * b[q] + lam[2] * c[q];
+      }
+      continue;
+    }
+    // A well-shaped face: depth and values are linear over it, v = vA + vs (s - sA) +
+    // vt (t - tA) with A its canonical first vertex (conditioned by its relative area,
+    // above 1e-2 here), so a ray costs one product and two sums per quantity. Everything
+    // comes from the face's canonical vertices and the ray, so every cell holding the
+    // face computes the same bits and chords telescope.
+    if (!(this->PlaneReady >> f & 1u))
+      this->SetupPlane(f);
+    const FacePlane& plane = this->Planes[f];
+    const double* __restrict sr = s + lo;
+    const double dtA = t - plane.T;
+    const double zRow = plane.Z + plane.Zt * dtA, zs = plane.Zs;
+    for (int i = 0; i < hi - lo; ++i)
+      z[i] = zRow + zs * (sr[i] - plane.S);
+    double vRow[kMaxQuantities], vs[kMaxQuantities];
+    for (int q = 0; q < nq; ++q)
+    {
+      vRow[q] = plane.F[q] + plane.Ft[q] * dtA;
+      vs[q] = plane.Fs[q];
+    }
+    for (int i = 0; i < hi - lo; ++i)
+    {
+      const double ds = sr[i] - plane.S;
+      double* __restrict out = fv + std::size_t(i) * nq;
+      for (int q = 0; q < nq; ++q)
+        out[q] = vRow[q] + vs[q] * ds;
+    }
+  }
+
+  // 4. Tets, in order: over the runs of rays in which the same of its faces are hit, the
+  //    chord from the entry to the exit face (when the hit faces are not one entry and one
+  //    exit: from the nearer to the farther crossing, ray by ray, as SampleQuantities).
+  // The chords of a run [lo, hi) of rays from face fn to face ff.
+  auto addRun = [&](int lo, int hi, int fn, int ff, double weight) {
+    // (Each indexed from the run's first ray.)
+    const int on = this->SpanAt[fn] + lo - this->SpanLo[fn];
+    const int of = this->SpanAt[ff] + lo - this->SpanLo[ff];
+    const double* __restrict zn = faceZ + on;
+    const double* __restrict zf = faceZ + of;
+    const double* __restrict vn = faceF + std::size_t(on) * nq;
+    const double* __restrict vf = faceF + std::size_t(of) * nq;
+    double* __restrict run = image + std::size_t(lo) * nq;
+    for (int i = 0; i < hi - lo; ++i)
+    {
+      const double scale = 0.5 * (zf[i] - zn[i]) * weight;
+      double* __restrict out = run + std::size_t(i) * nq;
+      const double* __restrict an = vn + std::size_t(i) * nq;
+      const double* __restrict af = vf + std::size_t(i) * nq;
+      for (int q = 0; q < nq; ++q)
+        out[q] += scale * (an[q] + af[q]);
+    }
+  };
+  for (int tt = 0; tt < this->NumberOfTets; ++tt)
+  {
+    const Tet& tet = this->Tets[tt];
+    if (tet.Decided)
+    {
+      // Every face has a role: the exact tests put a ray either outside the tet or inside
+      // exactly one entry and one exit face, so the runs are the overlaps of an entry
+      // face's span with an exit face's span (at most four pairs).
+      for (int a = 0; a < 4; ++a)
+      {
+        const int fn = tet.Faces[a];
+        if (!(tet.EntryBits >> fn & 1u) || this->SpanLo[fn] == this->SpanHi[fn])
+          continue;
+        for (int b = 0; b < 4; ++b)
+        {
+          const int ff = tet.Faces[b];
+          if (!(tet.ExitBits >> ff & 1u))
+            continue;
+          const int lo = this->SpanLo[fn] > this->SpanLo[ff] ? this->SpanLo[fn] : this->SpanLo[ff];
+          const int hi = this->SpanHi[fn] < this->SpanHi[ff] ? this->SpanHi[fn] : this->SpanHi[ff];
+          if (lo < hi)
+            addRun(lo, hi, fn, ff, tet.Weight);
+        }
+      }
+      continue;
+    }
+    int cut[8];
+    int cuts = 0;
+    for (int k = 0; k < 4; ++k)
+    {
+      const int f = tet.Faces[k];
+      if (this->SpanLo[f] < this->SpanHi[f])
+      {
+        cut[cuts++] = this->SpanLo[f];
+        cut[cuts++] = this->SpanHi[f];
+      }
+    }
+    if (cuts < 4) // fewer than two faces hit anywhere on the row
+      continue;
+    for (int x = 1; x < cuts; ++x)
+      for (int y = x; y > 0 && cut[y] < cut[y - 1]; --y)
+      {
+        const int tmp = cut[y];
+        cut[y] = cut[y - 1];
+        cut[y - 1] = tmp;
+      }
+    for (int m = 0; m + 1 < cuts; ++m)
+    {
+      const int lo = cut[m], hi = cut[m + 1];
+      if (lo == hi)
+        continue;
+      std::uint32_t hit = 0;
+      int count = 0;
+      for (int k = 0; k < 4; ++k)
+      {
+        const int f = tet.Faces[k];
+        if (this->SpanLo[f] <= lo && lo < this->SpanHi[f])
+        {
+          hit |= std::uint32_t(1) << f;
+          ++count;
+        }
+      }
+      if (count < 2)
+        continue;
+      const std::uint32_t entry = hit & tet.EntryBits, exit = hit & tet.ExitBits;
+      const double weight = tet.Weight;
+      if (entry && exit && (entry & (entry - 1)) == 0 && (exit & (exit - 1)) == 0 &&
+        hit == (entry | exit))
+      {
+        addRun(lo, hi, LowestBit(entry), LowestBit(exit), weight);
+        continue;
+      }
+      for (int i = lo; i < hi; ++i)
+      {
+        int fn = -1, ff = -1;
+        double znear = 0.0, zfar = 0.0;
+        for (int k = 0; k < 4; ++k)
+        {
+          const int f = tet.Faces[k];
+          if (!(hit & (std::uint32_t(1) << f)))
+            continue;
+          const double zk = faceZ[this->SpanAt[f] + i - this->SpanLo[f]];
+          if (fn < 0 || zk < znear)
+          {
+            fn = f;
+            znear = zk;
+          }
+          if (ff < 0 || zk > zfar)
+          {
+            ff = f;
+            zfar = zk;
+          }
+        }
+        const double scale = 0.5 * (zfar - znear) * weight;
+        const double* __restrict an =
+          faceF + std::size_t(this->SpanAt[fn] + i - this->SpanLo[fn]) * nq;
+        const double* __restrict af =
+          faceF + std::size_t(this->SpanAt[ff] + i - this->SpanLo[ff]) * nq;
+        double* __restrict out = image + std::size_t(i) * nq;
+        for (int q = 0; q < nq; ++q)
+          out[q] += scale * (an[q] + af[q]);
+      }
+    }
   }
 }
 

@@ -43,6 +43,7 @@
 #define flowimaging_CellChords_h
 
 #include <cstdint>
+#include <vector>
 
 namespace flowimaging
 {
@@ -201,6 +202,19 @@ public:
   /// of the current row to integral[q] (as TetChord::Sample does).
   void Sample(double s, double* __restrict integral) const;
 
+  /// Rasterise the current row (after Row(t)) over the rays (s[i], t), i in [0, n), s
+  /// non-decreasing (pixel centres): add to image[i nq + q] the chords of the cell's tets,
+  /// in tet order, with Sample's hit tests (the same exact signs and tie rule, so the same
+  /// faces and tets for every ray) and crossings that differ from Sample's by rounding.
+  /// Along a row an edge function is linear in s, so its exact sign changes at most once:
+  /// each edge's change is found once per row (exact tests next to it only), each face's
+  /// hit test becomes a span of rays, each tet's pair of entry and exit faces is constant
+  /// over runs of rays. Per ray only the crossings (a product and two sums per quantity:
+  /// depth and values are planes over a well-shaped face, which every cell holding the
+  /// face evaluates alike, so chords telescope; thin faces cross as in Sample) and the
+  /// chords are computed.
+  void AddRow(const double* s, int n, double* __restrict image);
+
   /// Whether the edge and face tests run two edges and four faces per SSE2 instruction
   /// (default, where the compiler targets SSE2) or one at a time (the portable loop; the
   /// same operations, so the same bits).
@@ -223,6 +237,7 @@ private:
   alignas(16) double FromT[kEdgeSlots];
   alignas(16) double Ds[kEdgeSlots];
   alignas(16) double Dt[kEdgeSlots];
+  alignas(16) double InvDt[kEdgeSlots]; // 1 / Dt (0 where Dt = 0)
   alignas(16) double Left[kEdgeSlots];
   alignas(16) double AbsLeft[kEdgeSlots];
   double RowT = 0.0;
@@ -237,12 +252,31 @@ private:
     std::uint32_t Bits, EntryBits, ExitBits; // 1 << face id of its faces, of those where
                                              // rays enter, of those where they leave
     double Weight;
+    bool Decided; // orientation decided: every face not edge-on an entry or an exit
   };
   Tet Tets[kMaxTetsPerCell];
   void EdgeSigns(double s, double* value, std::uint32_t& positive, std::uint32_t& unsure) const;
   std::uint32_t FacesHit(std::uint32_t positive) const;
   template <int NQ> // NQ quantities (0: NumberOfQuantities)
   void SampleQuantities(double s, double* __restrict integral) const;
+  // Effective sign (+1 or -1, 0 only for a zero-length edge) of edge e at (s, RowT).
+  int EdgeSignAt(int e, double s) const;
+  template <int NQ>
+  void AddRowQuantities(const double* s, int n, double* __restrict image);
+  // AddRow's scratch: per face the span of rays it holds in the current row and the
+  // offset of its crossings in FaceZ (one depth per ray) and FaceF (nq values per ray).
+  int SpanLo[kMaxCellFaces], SpanHi[kMaxCellFaces], SpanAt[kMaxCellFaces];
+  std::vector<double> FaceZ, FaceF;
+  // Depth and values of a well-shaped face as planes over the image plane, v = V + Vs (s - S)
+  // + Vt (t - T) with (S, T) its canonical first vertex; set up when a row first hits it.
+  struct FacePlane
+  {
+    double S, T, Z, Zs, Zt;
+    double F[kMaxQuantities], Fs[kMaxQuantities], Ft[kMaxQuantities];
+  };
+  FacePlane Planes[kMaxCellFaces];
+  std::uint32_t PlaneReady = 0; // bit f: Planes[f] is set up
+  void SetupPlane(int f);
 };
 
 } // namespace flowimaging

@@ -568,9 +568,10 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
         continue;
       int si0, si1;
       IndexRange(this->Plane.ColumnOf(sLo), this->Plane.ColumnOf(sHi), nx, si0, si1);
-      double* row = image + std::size_t(j) * nx * this->Nq;
-      for (int i = std::max(i0, si0), end = std::min(i1, si1); i < end; ++i)
-        sweep.Sample(pixelS(i), row + std::size_t(i) * this->Nq);
+      const int begin = std::max(i0, si0), end = std::min(i1, si1);
+      if (begin < end)
+        sweep.AddRow(&columnS[std::size_t(begin - region.I0)], end - begin,
+          image + (std::size_t(j) * nx + begin) * this->Nq);
     }
   };
 

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <random>
 #include <vector>
@@ -699,16 +700,18 @@ TEST(CellChords, DegenerateCells)
 // add to every ray exactly what TetChord::Sample of each tet adds (the same bits), with
 // the edge and face tests vectorised or not, and its row span must hold every ray that
 // meets a tet.
-TEST(CellChords, CellSweepAddsWhatItsTetsAddBitForBit)
+// Cells for the sweep tests: a cube, a voxel, 12 warped hexahedra (4 far from convex), a
+// wedge, a pyramid, a tet and 3 degenerate hexahedra.
+struct SweepCase
 {
-  using flowimaging::CellSweep;
-  std::mt19937 rng(21);
+  CellKind Kind;
+  std::vector<Vec> Points;
+};
+
+std::vector<SweepCase> SweepCases(std::mt19937& rng)
+{
   std::uniform_real_distribution<double> uni(0.0, 1.0);
-  struct Case
-  {
-    CellKind Kind;
-    std::vector<Vec> Points;
-  };
+  using Case = SweepCase;
   std::vector<Case> cases;
   const std::vector<Vec> cube = UnitCubeHex();
   cases.push_back({ CellKind::Hexahedron, cube });
@@ -747,9 +750,19 @@ TEST(CellChords, CellSweepAddsWhatItsTetsAddBitForBit)
     pts[6].x[2] += 1e-15;
     cases.push_back({ CellKind::Hexahedron, pts });
   }
+  return cases;
+}
+
+TEST(CellChords, CellSweepAddsWhatItsTetsAddBitForBit)
+{
+  using flowimaging::CellSweep;
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  const std::vector<SweepCase> cases = SweepCases(rng);
+  const std::vector<Vec> cube = UnitCubeHex();
 
   int compared = 0, hitRays = 0;
-  for (const Case& cs : cases)
+  for (const SweepCase& cs : cases)
     for (int nq : { 1, 4, 8 })
     {
       std::vector<double> store(cs.Points.size() * nq);
@@ -823,6 +836,79 @@ TEST(CellChords, CellSweepAddsWhatItsTetsAddBitForBit)
       scattered.Tets[t][k] = quads[t][k];
   CellSweep sweep;
   EXPECT_FALSE(sweep.Setup(scattered, 1));
+}
+
+// The rasterised row adds, ray by ray, what Sample adds (the same hit tests; crossings from
+// the faces' planes, equal to rounding): on rows and columns through every vertex (exact
+// ties on edges and vertices), at random rows, on a regular grid of pixel centres and on
+// irregular sorted ones with a repeated ray. Unit cells, values below 1: 1e-14 absolute.
+TEST(CellChords, CellSweepRowAddsWhatItsRaysAdd)
+{
+  using flowimaging::CellSweep;
+  std::mt19937 rng(33);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  const std::vector<SweepCase> cases = SweepCases(rng);
+  int rows = 0, hits = 0;
+  double worst = 0.0;
+  for (const SweepCase& cs : cases)
+    for (int nq : { 1, 3, 8 })
+    {
+      std::vector<double> store(cs.Points.size() * nq);
+      for (double& v : store)
+        v = uni(rng) - 0.3;
+      std::vector<const double*> p(cs.Points.size()), vals(cs.Points.size());
+      for (std::size_t k = 0; k < cs.Points.size(); ++k)
+      {
+        p[k] = cs.Points[k].x;
+        vals[k] = &store[k * nq];
+      }
+      CellTets cell;
+      if (!DecomposeCell(cs.Kind, p.data(), vals.data(), nq, cell))
+        continue;
+      CellSweep sweep;
+      ASSERT_TRUE(sweep.Setup(cell, nq));
+      std::vector<double> ts;
+      for (int n = 0; n < 30; ++n)
+        ts.push_back(1.6 * uni(rng) - 0.3);
+      for (const Vec& a : cs.Points)
+      {
+        ts.push_back(a.x[1]);
+        for (const Vec& b : cs.Points)
+          ts.push_back(0.5 * (a.x[1] + b.x[1]));
+      }
+      std::vector<std::vector<double>> grids(2);
+      for (int i = 0; i <= 24; ++i) // holds 0, 0.5 and 1 exactly
+        grids[0].push_back(-0.25 + i / 16.0);
+      for (int n = 0; n < 30; ++n)
+        grids[1].push_back(1.6 * uni(rng) - 0.3);
+      for (const Vec& a : cs.Points)
+        grids[1].push_back(a.x[0]);
+      grids[1].push_back(grids[1][3]);
+      std::sort(grids[1].begin(), grids[1].end());
+      for (const double t : ts)
+        for (const auto& grid : grids)
+        {
+          const int n = int(grid.size());
+          std::vector<double> expected(std::size_t(n) * nq, 0.0), got(expected.size(), 0.0);
+          double sLo, sHi;
+          sweep.Row(t, sLo, sHi);
+          for (int i = 0; i < n; ++i)
+            sweep.Sample(grid[i], &expected[std::size_t(i) * nq]);
+          sweep.AddRow(grid.data(), n, got.data());
+          for (std::size_t k = 0; k < got.size(); ++k)
+          {
+            hits += expected[k] != 0.0;
+            worst = std::max(worst, std::fabs(got[k] - expected[k]));
+            EXPECT_NEAR(got[k], expected[k], 1e-14)
+              << " kind " << int(cs.Kind) << " row " << t << " ray " << grid[k / nq]
+              << " nq " << nq;
+          }
+          ++rows;
+        }
+    }
+  EXPECT_GT(rows, 5000);
+  EXPECT_GT(hits, 20000);
+  std::printf("[ measured ] rasterised rows against Sample: largest difference %.3g\n", worst);
 }
 
 TEST(CellChords, RejectsUnknownKindAndTooManyQuantities)
