@@ -1036,6 +1036,12 @@ int vtkFlowImagingFilter::RequestData(
   flowimaging::RayIntegrator integrator(plane, meshes, nq);
   integrator.SetOverlapRule(overlapRule);
   integrator.SetFixedStep(step);
+  integrator.SetRangeRunner(
+    [](std::int64_t begin, std::int64_t end, std::int64_t grain,
+      const std::function<void(std::int64_t, std::int64_t)>& body) {
+      ThreadedFor(vtkIdType(begin), vtkIdType(end), vtkIdType(grain),
+        [&](vtkIdType b, vtkIdType e) { body(std::int64_t(b), std::int64_t(e)); });
+    });
   // Grain: footprints of a few thousand cells per task.
   constexpr vtkIdType kCellGrain = 4096;
   ThreadedFor(0, integrator.GetNumberOfCells(), kCellGrain,

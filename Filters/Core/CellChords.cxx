@@ -849,6 +849,35 @@ bool CellSweep::Setup(const CellTets& cell, int nq)
     }
     // (A decided tet's faces all have a role but the edge-on ones, which no ray hits.)
     tet.Decided = !cell.Undecided[t];
+    tet.NumberOfPairs = 0;
+    for (int a = 0; a < 4 && tet.Decided; ++a)
+      for (int b = 0; b < 4; ++b)
+        if ((tet.EntryBits >> tet.Faces[a] & 1u) && (tet.ExitBits >> tet.Faces[b] & 1u))
+        {
+          tet.Pairs[tet.NumberOfPairs][0] = std::uint8_t(tet.Faces[a]);
+          tet.Pairs[tet.NumberOfPairs][1] = std::uint8_t(tet.Faces[b]);
+          ++tet.NumberOfPairs;
+        }
+  }
+  // Each face's span along a row (AddRowQuantities): an edge that must be positive bounds
+  // it from below where its positive side is a suffix of the row (Dt <= 0: the
+  // constant-sign edges, Dt = 0, count as suffixes), from above where it is a prefix; an
+  // edge that must not be positive the other way round.
+  for (int f = 0; f < this->NumberOfFaces; ++f)
+  {
+    const ChordFace& face = this->Faces[f];
+    FaceBound& bound = this->FaceBounds[f];
+    const bool want = face.Orientation > 0;
+    const int edges[3] = { face.EdgeAB, face.EdgeBC, face.EdgeAC };
+    const bool wanted[3] = { want, want, !want };
+    for (int k = 0; k < 3; ++k)
+    {
+      const bool suffix = !(this->Edges[edges[k]].Dt > 0.0);
+      bound.Lo[k] = std::uint8_t(suffix == wanted[k] ? edges[k] : kZeroSlot);
+      bound.Hi[k] = std::uint8_t(suffix == wanted[k] ? kRaySlot : edges[k]);
+    }
+    if (face.Orientation == 0) // edge-on: no ray
+      bound.Hi[0] = std::uint8_t(kZeroSlot);
   }
   // Unused slots: an edge that is positive everywhere, faces that no mask gives.
   for (int e = this->NumberOfEdges; e < kEdgeSlots; ++e)
@@ -863,6 +892,16 @@ bool CellSweep::Setup(const CellTets& cell, int nq)
     this->FaceWant[f] = std::uint32_t(1) << 31;
   }
   return true;
+}
+
+void CellSweep::BeginRow(double t)
+{
+  this->RowT = t;
+  for (int e = 0; e < this->NumberOfEdges; ++e)
+  {
+    this->Left[e] = this->Ds[e] * (t - this->FromT[e]);
+    this->AbsLeft[e] = std::fabs(this->Left[e]);
+  }
 }
 
 bool CellSweep::Row(double t, double& sLo, double& sHi)
@@ -1010,14 +1049,28 @@ void CellSweep::SampleQuantities(double s, double* __restrict integral) const
   {
     const int f = LowestBit(bits);
     const ChordFace& face = this->Faces[f];
-    double lam[3];
-    z[f] = FaceCrossing(face, cell.Points, value, s, this->RowT, lam);
-    const double* __restrict a = cell.Values[face.A];
-    const double* __restrict b = cell.Values[face.B];
-    const double* __restrict c = cell.Values[face.C];
     double* __restrict out = fv[f];
-    for (int q = 0; q < nq; ++q)
-      out[q] = lam[0] * a[q] + lam[1] * b[q] + lam[2] * c[q];
+    if (face.Thin)
+    {
+      double lam[3];
+      z[f] = FaceCrossing(face, cell.Points, value, s, this->RowT, lam);
+      const double* __restrict a = cell.Values[face.A];
+      const double* __restrict b = cell.Values[face.B];
+      const double* __restrict c = cell.Values[face.C];
+      for (int q = 0; q < nq; ++q)
+        out[q] = lam[0] * a[q] + lam[1] * b[q] + lam[2] * c[q];
+    }
+    else
+    {
+      // The face's planes, as AddRowQuantities evaluates them (the same operations).
+      if (!(this->PlaneReady >> f & 1u))
+        this->SetupPlane(f);
+      const FacePlane& plane = this->Planes[f];
+      const double dtA = this->RowT - plane.T, ds = s - plane.S;
+      z[f] = (plane.Z + plane.Zt * dtA) + plane.Zs * ds;
+      for (int q = 0; q < nq; ++q)
+        out[q] = (plane.F[q] + plane.Ft[q] * dtA) + plane.Fs[q] * ds;
+    }
     twice |= once & this->FaceTets[f];
     once |= this->FaceTets[f];
   }
@@ -1060,6 +1113,22 @@ void CellSweep::SampleQuantities(double s, double* __restrict integral) const
 }
 
 // ---- CellSweep::AddRow: the row rasterised -------------------------------------------
+namespace
+{
+// x clamped to [0, limit] (NaN: 0), as min/max instructions rather than branches (where
+// a crossing falls differs edge to edge, so branches would be mispredicted).
+inline double ClampIndex(double x, double limit)
+{
+#if defined(__SSE2__)
+  // (maxsd returns its second operand when either is NaN.)
+  const __m128d v = _mm_max_sd(_mm_set_sd(x), _mm_setzero_pd());
+  return _mm_cvtsd_f64(_mm_min_sd(v, _mm_set_sd(limit)));
+#else
+  return x > 0.0 ? (x < limit ? x : limit) : 0.0;
+#endif
+}
+}
+
 int CellSweep::EdgeSignAt(int e, double s) const
 {
   const ChordEdge& edge = this->Edges[e];
@@ -1071,7 +1140,7 @@ int CellSweep::EdgeSignAt(int e, double s) const
 
 // The planes of face f's depth and values over the image plane (see AddRowQuantities):
 // gradients from the edges A->B and A->C, divided by twice the projected area.
-void CellSweep::SetupPlane(int f)
+void CellSweep::SetupPlane(int f) const
 {
   const CellTets& cell = *this->Cell;
   const ChordFace& face = this->Faces[f];
@@ -1137,39 +1206,68 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
   //    linear in s with slope -Dt (its sign exact in the rounded Dt), and the tie rule
   //    gives a zero the sign it has just right of it, so the effective sign is +1 on
   //    a prefix of the rays (Dt > 0) or on a suffix (Dt < 0), or constant (Dt = 0). Split[e]
-  //    is where it changes: found from the floating zero crossing and confirmed by exact
-  //    tests on either side of it.
-  int split[kMaxCellEdges];
-  bool suffix[kMaxCellEdges]; // +1 on [split, n) (true) or on [0, split) (false)
+  //    is where it changes. The floating zero crossing, as a continuous ray index x, errs
+  //    by less than `margin` (rounding of its terms; pixel centres are evenly spaced to a
+  //    few ulps of the image size, far below kSplitMargin of their spacing), so where x
+  //    lies farther than that from every ray the split is ceil(x); otherwise exact tests on
+  //    the rays around it decide.
+  constexpr double kSplitMargin = 1e-6; // rays
+  int split[kMaxCellEdges + 2];
+  split[kZeroSlot] = 0; // (FaceBound's fillers)
+  split[kRaySlot] = n;
   const double s0 = s[0];
   const double perRay = n > 1 && s[n - 1] > s0 ? double(n - 1) / (s[n - 1] - s0) : 0.0;
+  // The crossings and their margins, for all edges at once (a loop without branches over
+  // the padded slots, which the compiler vectorises).
+  alignas(16) double cross[kEdgeSlots], margins[kEdgeSlots];
+  const int slots = (this->NumberOfEdges + 1) & ~1;
+  const double absS0 = std::fabs(s0);
+  for (int e = 0; e < slots; ++e)
+  {
+    const double shift = this->Left[e] * this->InvDt[e];
+    const double x = (this->FromS[e] + shift - s0) * perRay;
+    cross[e] = x;
+    // (Rounding of the terms, each a few eps of its magnitude, and of the rays' spacing.)
+    margins[e] = kSplitMargin +
+      16.0 * kEps * ((std::fabs(this->FromS[e]) + std::fabs(shift) + absS0) * perRay + std::fabs(x));
+  }
+  const double last = double(n - 1);
   for (int e = 0; e < this->NumberOfEdges; ++e)
   {
     const double dt = this->Dt[e];
+    const double left = this->Left[e];
+    // Along a row with Dt = 0 the value is Left, the product of two differences of
+    // doubles: its sign is exact; zero takes the tie rule (zero for a zero-length edge:
+    // never +1). That edge is +1 on all rays or none, a suffix from 0 or from n.
     if (dt == 0.0)
     {
-      // Along the row the value is Left, the product of two differences of doubles: its
-      // sign is exact. Zero: the tie rule (zero for a zero-length edge: never +1).
-      const double left = this->Left[e];
       const bool positive = left > 0.0 || (left == 0.0 && this->Edges[e].Tie > 0);
-      suffix[e] = true;
       split[e] = positive ? 0 : n;
       continue;
     }
-    const bool rises = dt < 0.0;
-    suffix[e] = rises;
-    // First guess: the ray at or after the floating zero crossing (pixel centres are
-    // evenly spaced, so its index follows from the spacing; any guess is corrected).
-    const double x = (this->FromS[e] + this->Left[e] * this->InvDt[e] - s0) * perRay;
-    int k = x > 0.0 ? (x < double(n) ? int(std::ceil(x)) : n) : 0;
+    const double x = cross[e], margin = margins[e];
+    // k = ceil(x) clamped to [0, n] (NaN: 0), without a library call; ray k - 1 must lie
+    // before the crossing and ray k after it, each by the margin.
+    const double clamped = ClampIndex(x, double(n));
+    int k = int(clamped);
+    k += double(k) < clamped;
+    const double kd = double(k);
+    const bool before = (k == 0) | (x - (kd - 1.0) > margin);
+    const bool after = (k == n) | (kd - x > margin);
+    const bool outside = (x < -margin) | (x > last + margin);
+    split[e] = k;
+    if (perRay > 0.0 && ((before & after) | outside))
+      continue;
+    // Too close to a ray to tell (or a row of one ray): exact tests on the rays around it.
     // "Past the change" at ray i: the effective sign is the suffix's (OrientSign's
     // floating filter, the exact predicate where it cannot decide).
+    const bool rises = dt < 0.0;
     auto past = [&](int i) {
       const double right = dt * (s[i] - this->FromS[e]);
-      const double v = this->Left[e] - right;
+      const double v = left - right;
       const double bound = kOrientErrorBound * (this->AbsLeft[e] + std::fabs(right));
-      const bool positive = v > bound ? true : (v < -bound ? false : this->EdgeSignAt(e, s[i]) > 0);
-      return positive == rises;
+      const bool plus = v > bound ? true : (v < -bound ? false : this->EdgeSignAt(e, s[i]) > 0);
+      return plus == rises;
     };
     while (k > 0 && past(k - 1))
       --k;
@@ -1180,32 +1278,26 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
 
   // 2. Faces: a face holds the rays where its edges have the signs of its hit test
   //    (ChordFace::Want): AB and BC positive and AC not, or the reverse; an edge-on face
-  //    none. Each is an interval, so the face holds a span of rays.
-  int total = 0;
+  //    none. Each is an interval, so the face holds a span of rays: from the largest split
+  //    of the edges that must be positive on a suffix or not positive on a prefix, to the
+  //    smallest split of the others (FaceBounds, from Setup).
+  int total = 0, hitFaces = 0;
+  int hitList[kMaxCellFaces];
   for (int f = 0; f < this->NumberOfFaces; ++f)
   {
-    const ChordFace& face = this->Faces[f];
-    int lo = 0, hi = n;
-    if (face.Orientation == 0)
-      hi = 0;
-    else
-    {
-      const bool want = face.Orientation > 0;
-      const int edges[3] = { face.EdgeAB, face.EdgeBC, face.EdgeAC };
-      const bool wanted[3] = { want, want, !want };
-      for (int k = 0; k < 3; ++k)
-      {
-        const int e = edges[k];
-        if (suffix[e] == wanted[k])
-          lo = split[e] > lo ? split[e] : lo;
-        else
-          hi = split[e] < hi ? split[e] : hi;
-      }
-    }
+    const FaceBound& bound = this->FaceBounds[f];
+    const int l0 = split[bound.Lo[0]], l1 = split[bound.Lo[1]], l2 = split[bound.Lo[2]];
+    const int h0 = split[bound.Hi[0]], h1 = split[bound.Hi[1]], h2 = split[bound.Hi[2]];
+    const int l01 = l0 > l1 ? l0 : l1, h01 = h0 < h1 ? h0 : h1;
+    const int lo = l01 > l2 ? l01 : l2;
+    int hi = h01 < h2 ? h01 : h2;
+    hi = hi > lo ? hi : lo;
     this->SpanLo[f] = lo;
-    this->SpanHi[f] = hi > lo ? hi : lo;
+    this->SpanHi[f] = hi;
     this->SpanAt[f] = total;
-    total += this->SpanHi[f] - lo;
+    total += hi - lo;
+    hitList[hitFaces] = f;
+    hitFaces += hi > lo;
   }
   if (total == 0)
     return;
@@ -1218,11 +1310,10 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
     this->FaceF.resize(std::size_t(total) * nq);
   double* __restrict faceZ = this->FaceZ.data();
   double* __restrict faceF = this->FaceF.data();
-  for (int f = 0; f < this->NumberOfFaces; ++f)
+  for (int h = 0; h < hitFaces; ++h)
   {
+    const int f = hitList[h];
     const int lo = this->SpanLo[f], hi = this->SpanHi[f];
-    if (lo == hi)
-      continue;
     const ChordFace& face = this->Faces[f];
     // (Indexed from the span's first ray.)
     double* __restrict z = faceZ + this->SpanAt[f];
@@ -1252,8 +1343,6 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
     const double* __restrict sr = s + lo;
     const double dtA = t - plane.T;
     const double zRow = plane.Z + plane.Zt * dtA, zs = plane.Zs;
-    for (int i = 0; i < hi - lo; ++i)
-      z[i] = zRow + zs * (sr[i] - plane.S);
     double vRow[kMaxQuantities], vs[kMaxQuantities];
     for (int q = 0; q < nq; ++q)
     {
@@ -1263,6 +1352,7 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
     for (int i = 0; i < hi - lo; ++i)
     {
       const double ds = sr[i] - plane.S;
+      z[i] = zRow + zs * ds;
       double* __restrict out = fv + std::size_t(i) * nq;
       for (int q = 0; q < nq; ++q)
         out[q] = vRow[q] + vs[q] * ds;
@@ -1299,22 +1389,14 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
     {
       // Every face has a role: the exact tests put a ray either outside the tet or inside
       // exactly one entry and one exit face, so the runs are the overlaps of an entry
-      // face's span with an exit face's span (at most four pairs).
-      for (int a = 0; a < 4; ++a)
+      // face's span with an exit face's span.
+      for (int k = 0; k < tet.NumberOfPairs; ++k)
       {
-        const int fn = tet.Faces[a];
-        if (!(tet.EntryBits >> fn & 1u) || this->SpanLo[fn] == this->SpanHi[fn])
-          continue;
-        for (int b = 0; b < 4; ++b)
-        {
-          const int ff = tet.Faces[b];
-          if (!(tet.ExitBits >> ff & 1u))
-            continue;
-          const int lo = this->SpanLo[fn] > this->SpanLo[ff] ? this->SpanLo[fn] : this->SpanLo[ff];
-          const int hi = this->SpanHi[fn] < this->SpanHi[ff] ? this->SpanHi[fn] : this->SpanHi[ff];
-          if (lo < hi)
-            addRun(lo, hi, fn, ff, tet.Weight);
-        }
+        const int fn = tet.Pairs[k][0], ff = tet.Pairs[k][1];
+        const int lo = this->SpanLo[fn] > this->SpanLo[ff] ? this->SpanLo[fn] : this->SpanLo[ff];
+        const int hi = this->SpanHi[fn] < this->SpanHi[ff] ? this->SpanHi[fn] : this->SpanHi[ff];
+        if (lo < hi)
+          addRun(lo, hi, fn, ff, tet.Weight);
       }
       continue;
     }

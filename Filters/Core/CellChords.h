@@ -182,9 +182,14 @@ private:
 /// All tets of one cell against the rays of an image row at once: RayIntegrator's exact
 /// path. Each edge and face shared by several tets of the cell is set up once and
 /// evaluated once per ray, not once per tet holding it (a hexahedron's 12 tets have 72
-/// edges and 48 faces, of which 26 and 30 differ). The rules and the arithmetic are
-/// TetChord's, tets are summed in their order, so a cell adds to every ray bit for bit what
-/// TetChord::Sample of its tets adds.
+/// edges and 48 faces, of which 26 and 30 differ). The hit tests and tie rules are
+/// TetChord's, so every ray meets the same faces and tets. Crossings of well-shaped faces
+/// come from the face's planes of depth and values over the image plane (v = V + Vs (s -
+/// S) + Vt (t - T), (S, T) its canonical first vertex; conditioned by the face's relative
+/// area, above 1e-2), thin faces cross by TetChord's edge-and-height rule; both depend only
+/// on the face and the ray, so every cell holding a face computes the same bits and chords
+/// telescope. A cell's sums equal those of TetChord::Sample of its tets to rounding. Rays
+/// one at a time (Row, Sample) or a row at once (AddRow) add the same bits.
 class CellSweep
 {
 public:
@@ -202,17 +207,18 @@ public:
   /// of the current row to integral[q] (as TetChord::Sample does).
   void Sample(double s, double* __restrict integral) const;
 
-  /// Rasterise the current row (after Row(t)) over the rays (s[i], t), i in [0, n), s
-  /// non-decreasing (pixel centres): add to image[i nq + q] the chords of the cell's tets,
-  /// in tet order, with Sample's hit tests (the same exact signs and tie rule, so the same
-  /// faces and tets for every ray) and crossings that differ from Sample's by rounding.
-  /// Along a row an edge function is linear in s, so its exact sign changes at most once:
-  /// each edge's change is found once per row (exact tests next to it only), each face's
-  /// hit test becomes a span of rays, each tet's pair of entry and exit faces is constant
-  /// over runs of rays. Per ray only the crossings (a product and two sums per quantity:
-  /// depth and values are planes over a well-shaped face, which every cell holding the
-  /// face evaluates alike, so chords telescope; thin faces cross as in Sample) and the
-  /// chords are computed.
+  /// Start the row of rays at t without its span (for AddRow over a known range of rays).
+  void BeginRow(double t);
+
+  /// Rasterise the current row (after Row(t) or BeginRow(t)) over the rays (s[i], t), i in
+  /// [0, n): evenly spaced pixel centres (each within 1e-7 of the spacing of s[0] + i
+  /// (s[n-1] - s[0]) / (n - 1), as ImagePlane::PixelS gives them for any resolution below
+  /// 1e8). Adds to image[i nq + q] what Sample(s[i]) adds, bit for bit. Along a row an edge
+  /// function is linear in s, so its exact sign changes at most once: each edge's change
+  /// is found once per row (exact tests next to it only), each face's hit test becomes a
+  /// span of rays, each tet's pair of entry and exit faces is constant over runs of rays,
+  /// and per ray only the crossings (a product and two sums per quantity) and the chords
+  /// remain. It pays off from rows of about 8 rays (RayIntegrator's choice).
   void AddRow(const double* s, int n, double* __restrict image);
 
   /// Whether the edge and face tests run two edges and four faces per SSE2 instruction
@@ -253,6 +259,8 @@ private:
                                              // rays enter, of those where they leave
     double Weight;
     bool Decided; // orientation decided: every face not edge-on an entry or an exit
+    int NumberOfPairs; // decided: its (entry face, exit face) pairs (e entries, x exits:
+    std::uint8_t Pairs[4][2]; // e x <= 4 as e + x <= 4)
   };
   Tet Tets[kMaxTetsPerCell];
   void EdgeSigns(double s, double* value, std::uint32_t& positive, std::uint32_t& unsure) const;
@@ -274,9 +282,18 @@ private:
     double S, T, Z, Zs, Zt;
     double F[kMaxQuantities], Fs[kMaxQuantities], Ft[kMaxQuantities];
   };
-  FacePlane Planes[kMaxCellFaces];
-  std::uint32_t PlaneReady = 0; // bit f: Planes[f] is set up
-  void SetupPlane(int f);
+  mutable FacePlane Planes[kMaxCellFaces];
+  // The edges that bound a face's span of rays along a row: the span runs from the
+  // largest split of its Lo edges to the smallest of its Hi edges, the unused entries
+  // filled with kZeroSlot (split 0) and kRaySlot (split n, the row's length).
+  static constexpr int kZeroSlot = kMaxCellEdges, kRaySlot = kMaxCellEdges + 1;
+  struct FaceBound
+  {
+    std::uint8_t Lo[3], Hi[3];
+  };
+  FaceBound FaceBounds[kMaxCellFaces];
+  mutable std::uint32_t PlaneReady = 0; // bit f: Planes[f] is set up
+  void SetupPlane(int f) const;
 };
 
 } // namespace flowimaging

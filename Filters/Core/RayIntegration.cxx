@@ -1,6 +1,7 @@
 #include "RayIntegration.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -394,9 +395,8 @@ std::vector<char> RayIntegrator::ProveApart(const std::vector<std::int64_t>& cel
   const double tolerance = std::fmax(this->OverlapTolerance,
     32.0 * std::numeric_limits<double>::epsilon() * magnitude);
   const std::size_t n = marked.size();
-  std::vector<char> overlapping(n, 0);
   if (n == 0)
-    return overlapping;
+    return std::vector<char>();
   // Lists of the marked cells touching each of about n bins over the region.
   BinGrid grid;
   grid.Setup(region, std::int64_t(n));
@@ -413,40 +413,60 @@ std::vector<char> RayIntegrator::ProveApart(const std::vector<std::int64_t>& cel
   }
 
   // Every pair (u, v > u) of different blocks whose boxes overlap, once (`seen` stamps the
-  // v already met from u, as a pair shares several bins).
-  CellKind kind;
-  const double* pts[8];
-  const double* vals[8];
-  CellTets cu, cv;
-  std::vector<std::size_t> seen(n, n);
-  for (std::size_t u = 0; u < n; ++u)
-  {
-    const double* bu = &cellBoxes[6 * marked[u]];
-    bool decomposed = false, valid = false; // cu holds u (when valid)
-    grid.ForEachBin(bu, [&](std::size_t b) {
-      for (std::int64_t m = first[b]; m < first[b + 1]; ++m)
-      {
-        const std::size_t v = std::size_t(members[std::size_t(m)]);
-        if (v <= u || seen[v] == u || cellBlock[marked[v]] == cellBlock[marked[u]] ||
-          (overlapping[u] && overlapping[v]))
-          continue;
-        seen[v] = u;
-        double common[6];
-        if (!BoxesOverlap(bu, &cellBoxes[6 * marked[v]], tolerance, common))
-          continue;
-        if (!decomposed)
+  // v already met from u, as a pair shares several bins). Ranges of u run on several
+  // threads: a cell is a candidate when any of its pairs is not proven apart, so the flags
+  // only ever go from 0 to 1 and the result does not depend on the order (a pair is
+  // skipped only when both of its cells are already flagged).
+  std::vector<std::atomic<char>> flags(n);
+  for (auto& f : flags)
+    f.store(0, std::memory_order_relaxed);
+  auto prove = [&](std::int64_t begin, std::int64_t end) {
+    CellKind kind;
+    const double* pts[8];
+    const double* vals[8];
+    CellTets cu, cv;
+    std::vector<std::size_t> seen(n, n);
+    for (std::size_t u = std::size_t(begin); u < std::size_t(end); ++u)
+    {
+      const double* bu = &cellBoxes[6 * marked[u]];
+      bool decomposed = false, valid = false; // cu holds u (when valid)
+      grid.ForEachBin(bu, [&](std::size_t b) {
+        for (std::int64_t m = first[b]; m < first[b + 1]; ++m)
         {
-          this->GetCell(cells[marked[u]], kind, pts, vals);
-          valid = DecomposeCell(kind, pts, vals, this->Nq, cu, this->DiagonalQuantum);
-          decomposed = true;
+          const std::size_t v = std::size_t(members[std::size_t(m)]);
+          if (v <= u || seen[v] == u || cellBlock[marked[v]] == cellBlock[marked[u]] ||
+            (flags[u].load(std::memory_order_relaxed) && flags[v].load(std::memory_order_relaxed)))
+            continue;
+          seen[v] = u;
+          double common[6];
+          if (!BoxesOverlap(bu, &cellBoxes[6 * marked[v]], tolerance, common))
+            continue;
+          if (!decomposed)
+          {
+            this->GetCell(cells[marked[u]], kind, pts, vals);
+            valid = DecomposeCell(kind, pts, vals, this->Nq, cu, this->DiagonalQuantum);
+            decomposed = true;
+          }
+          this->GetCell(cells[marked[v]], kind, pts, vals);
+          if (!valid || !DecomposeCell(kind, pts, vals, this->Nq, cv, this->DiagonalQuantum) ||
+            !CellsDisjoint(cu, cv, tolerance))
+          {
+            flags[u].store(1, std::memory_order_relaxed);
+            flags[v].store(1, std::memory_order_relaxed);
+          }
         }
-        this->GetCell(cells[marked[v]], kind, pts, vals);
-        if (!valid || !DecomposeCell(kind, pts, vals, this->Nq, cv, this->DiagonalQuantum) ||
-          !CellsDisjoint(cu, cv, tolerance))
-          overlapping[u] = overlapping[v] = 1;
-      }
-    });
-  }
+      });
+    }
+  };
+  // (Chunks of a few thousand cells: each allocates its own stamps, n of them.)
+  const std::int64_t grain = std::max<std::int64_t>(1024, std::int64_t(n) / 16);
+  if (this->Runner)
+    this->Runner(0, std::int64_t(n), grain, prove);
+  else
+    prove(0, std::int64_t(n));
+  std::vector<char> overlapping(n, 0);
+  for (std::size_t u = 0; u < n; ++u)
+    overlapping[u] = flags[u].load(std::memory_order_relaxed);
   return overlapping;
 }
 
@@ -560,18 +580,31 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
     const PixelRect& f = this->Footprints[std::size_t(g)];
     const int i0 = std::max(f.I0, region.I0), i1 = std::min(f.I1, region.I1);
     const int j0 = std::max(f.J0, region.J0), j1 = std::min(f.J1, region.J1);
+    if (i0 >= i1)
+      return;
+    // Cells at least kRowRays columns wide: each row rasterised over the footprint's
+    // columns (AddRow's exact spans find where the cell is); narrower ones ray by ray over
+    // the row's span (Row's per-row set-up costs less than AddRow's there). Both add the
+    // same bits.
+    constexpr int kRowRays = 8;
     for (int j = j0; j < j1; ++j)
     {
       const double tt = this->Plane.PixelT(j);
+      if (i1 - i0 >= kRowRays)
+      {
+        sweep.BeginRow(tt);
+        sweep.AddRow(&columnS[std::size_t(i0 - region.I0)], i1 - i0,
+          image + (std::size_t(j) * nx + i0) * this->Nq);
+        continue;
+      }
       double sLo, sHi;
       if (!sweep.Row(tt, sLo, sHi))
         continue;
       int si0, si1;
       IndexRange(this->Plane.ColumnOf(sLo), this->Plane.ColumnOf(sHi), nx, si0, si1);
-      const int begin = std::max(i0, si0), end = std::min(i1, si1);
-      if (begin < end)
-        sweep.AddRow(&columnS[std::size_t(begin - region.I0)], end - begin,
-          image + (std::size_t(j) * nx + begin) * this->Nq);
+      double* row = image + std::size_t(j) * nx * this->Nq;
+      for (int i = std::max(i0, si0), end = std::min(i1, si1); i < end; ++i)
+        sweep.Sample(pixelS(i), row + std::size_t(i) * this->Nq);
     }
   };
 

@@ -25,6 +25,7 @@
 #include "RegionPartition.h"
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 namespace flowimaging
@@ -87,6 +88,13 @@ public:
   /// see LatticeSum). Set it before phase 3.
   void SetFixedStep(double step) { this->FixedStep = step > 0.0 ? step : 0.0; }
   double GetFixedStep() const { return this->FixedStep; }
+  /// Runs `body` on disjoint ranges that cover [begin, end), in chunks of about `grain`,
+  /// possibly on several threads at once; the integrator's own loops (the separation
+  /// proofs of FindOverlapCandidates) go through it. Default: body(begin, end), serially.
+  using RangeRunner = std::function<void(std::int64_t begin, std::int64_t end,
+    std::int64_t grain, const std::function<void(std::int64_t, std::int64_t)>& body)>;
+  void SetRangeRunner(RangeRunner runner) { this->Runner = std::move(runner); }
+
   /// Between phases 1 and 2: mark the used cells that may overlap a used cell of another
   /// block (see OverlapBins). Nothing is marked for one block, for blocks whose bounding
   /// boxes do not overlap in volume, or (when `summarise` is false) under 'Count All'.
@@ -144,6 +152,7 @@ private:
   std::vector<std::uint8_t> Candidate; // empty: no candidates
   std::int64_t Candidates = 0;
   double OverlapTolerance = 0.0; // shorter overlaps are rounding (see ResolveRay)
+  RangeRunner Runner;
 };
 
 } // namespace flowimaging

@@ -753,7 +753,10 @@ std::vector<SweepCase> SweepCases(std::mt19937& rng)
   return cases;
 }
 
-TEST(CellChords, CellSweepAddsWhatItsTetsAddBitForBit)
+// A cell's sweep adds what TetChord::Sample of its tets adds: the same hit tests (so the
+// same rays meet it) and sums equal to rounding (crossings from the faces' planes), and its
+// SSE2 and portable loops the same bits.
+TEST(CellChords, CellSweepAddsWhatItsTetsAdd)
 {
   using flowimaging::CellSweep;
   std::mt19937 rng(21);
@@ -762,6 +765,7 @@ TEST(CellChords, CellSweepAddsWhatItsTetsAddBitForBit)
   const std::vector<Vec> cube = UnitCubeHex();
 
   int compared = 0, hitRays = 0;
+  double worst = 0.0;
   for (const SweepCase& cs : cases)
     for (int nq : { 1, 4, 8 })
     {
@@ -787,13 +791,15 @@ TEST(CellChords, CellSweepAddsWhatItsTetsAddBitForBit)
         for (const Vec& b : cs.Points)
           rays.emplace_back(0.5 * (a.x[0] + b.x[0]), a.x[1]);
       }
+      std::vector<double> first(rays.size() * nq); // the SSE2 pass's sums
       for (const bool vectorised : { true, false })
       {
         CellSweep sweep;
         sweep.SetVectorised(vectorised);
         ASSERT_TRUE(sweep.Setup(cell, nq));
-        for (const auto& ray : rays)
+        for (std::size_t r = 0; r < rays.size(); ++r)
         {
+          const auto& ray = rays[r];
           double expected[flowimaging::kMaxQuantities] = {};
           double got[flowimaging::kMaxQuantities] = {};
           bool met = false;
@@ -807,16 +813,27 @@ TEST(CellChords, CellSweepAddsWhatItsTetsAddBitForBit)
             EXPECT_TRUE(row && sLo <= ray.first && ray.first <= sHi)
               << ray.first << " " << ray.second << " kind " << int(cs.Kind);
           }
+          // (Crossings from the faces' planes: equal to TetChord's to rounding; unit
+          // cells, values below 1.)
           for (int q = 0; q < nq; ++q)
-            EXPECT_EQ(std::memcmp(&expected[q], &got[q], sizeof(double)), 0)
-              << expected[q] << " " << got[q] << " kind " << int(cs.Kind) << " ray "
-              << ray.first << " " << ray.second << " nq " << nq << " vec " << vectorised;
+          {
+            worst = std::max(worst, std::fabs(got[q] - expected[q]));
+            EXPECT_NEAR(got[q], expected[q], 1e-14)
+              << " kind " << int(cs.Kind) << " ray " << ray.first << " " << ray.second
+              << " nq " << nq << " vec " << vectorised;
+          }
+          // The SSE2 and the portable loop: the same bits.
+          if (vectorised)
+            std::memcpy(&first[r * nq], got, sizeof(double) * nq);
+          else
+            EXPECT_EQ(std::memcmp(&first[r * nq], got, sizeof(double) * nq), 0);
           ++compared;
         }
       }
     }
   EXPECT_GT(compared, 20000);
   EXPECT_GT(hitRays, 5000);
+  std::printf("[ measured ] cell sweeps against their tets: largest difference %.3g\n", worst);
 
   // Tets that are no decomposition of one cell (every vertex triple of 9 points a face)
   // hold more distinct faces than the sweep keeps: Setup says so.
@@ -838,18 +855,16 @@ TEST(CellChords, CellSweepAddsWhatItsTetsAddBitForBit)
   EXPECT_FALSE(sweep.Setup(scattered, 1));
 }
 
-// The rasterised row adds, ray by ray, what Sample adds (the same hit tests; crossings from
-// the faces' planes, equal to rounding): on rows and columns through every vertex (exact
-// ties on edges and vertices), at random rows, on a regular grid of pixel centres and on
-// irregular sorted ones with a repeated ray. Unit cells, values below 1: 1e-14 absolute.
-TEST(CellChords, CellSweepRowAddsWhatItsRaysAdd)
+// The rasterised row adds, ray by ray, the bits that Sample adds: on rows and columns
+// through every vertex (exact ties on edges and vertices), at random rows, on rows of pixel
+// centres through the vertices and on a random one.
+TEST(CellChords, CellSweepRowAddsWhatItsRaysAddBitForBit)
 {
   using flowimaging::CellSweep;
   std::mt19937 rng(33);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   const std::vector<SweepCase> cases = SweepCases(rng);
   int rows = 0, hits = 0;
-  double worst = 0.0;
   for (const SweepCase& cs : cases)
     for (int nq : { 1, 3, 8 })
     {
@@ -876,15 +891,17 @@ TEST(CellChords, CellSweepRowAddsWhatItsRaysAdd)
         for (const Vec& b : cs.Points)
           ts.push_back(0.5 * (a.x[1] + b.x[1]));
       }
-      std::vector<std::vector<double>> grids(2);
-      for (int i = 0; i <= 24; ++i) // holds 0, 0.5 and 1 exactly
+      // Rows of evenly spaced pixel centres (as ImagePlane::PixelS computes them): two that
+      // hold 0, 0.5 and 1 exactly, one of a random width and resolution.
+      std::vector<std::vector<double>> grids(3);
+      for (int i = 0; i <= 24; ++i)
         grids[0].push_back(-0.25 + i / 16.0);
-      for (int n = 0; n < 30; ++n)
-        grids[1].push_back(1.6 * uni(rng) - 0.3);
-      for (const Vec& a : cs.Points)
-        grids[1].push_back(a.x[0]);
-      grids[1].push_back(grids[1][3]);
-      std::sort(grids[1].begin(), grids[1].end());
+      for (int i = 0; i < 96; ++i)
+        grids[1].push_back(-0.5 * 3.0 + (i + 0.5) * 3.0 / 96);
+      const double width = 1.5 + uni(rng);
+      const int columns = 20 + int(40 * uni(rng));
+      for (int i = 0; i < columns; ++i)
+        grids[2].push_back(0.5 - 0.5 * width + (i + 0.5) * width / columns);
       for (const double t : ts)
         for (const auto& grid : grids)
         {
@@ -898,17 +915,15 @@ TEST(CellChords, CellSweepRowAddsWhatItsRaysAdd)
           for (std::size_t k = 0; k < got.size(); ++k)
           {
             hits += expected[k] != 0.0;
-            worst = std::max(worst, std::fabs(got[k] - expected[k]));
-            EXPECT_NEAR(got[k], expected[k], 1e-14)
-              << " kind " << int(cs.Kind) << " row " << t << " ray " << grid[k / nq]
-              << " nq " << nq;
+            EXPECT_EQ(std::memcmp(&expected[k], &got[k], sizeof(double)), 0)
+              << expected[k] << " " << got[k] << " kind " << int(cs.Kind) << " row " << t
+              << " ray " << grid[k / nq] << " nq " << nq;
           }
           ++rows;
         }
     }
   EXPECT_GT(rows, 5000);
   EXPECT_GT(hits, 20000);
-  std::printf("[ measured ] rasterised rows against Sample: largest difference %.3g\n", worst);
 }
 
 TEST(CellChords, RejectsUnknownKindAndTooManyQuantities)
