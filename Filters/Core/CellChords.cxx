@@ -779,6 +779,7 @@ bool CellSweep::Setup(const CellTets& cell, int nq)
   this->Nq = nq;
   this->NumberOfEdges = this->NumberOfFaces = 0;
   this->PlaneReady = 0;
+  this->RowsReady = false;
   this->NumberOfTets = cell.NumberOfTets;
   const int np = cell.NumberOfPoints;
   if (np < 4 || np > kMaxCellVertices || nq < 0 || nq > kMaxQuantities)
@@ -849,6 +850,30 @@ bool CellSweep::Setup(const CellTets& cell, int nq)
     }
     // (A decided tet's faces all have a role but the edge-on ones, which no ray hits.)
     tet.Decided = !cell.Undecided[t];
+
+  }
+  // Unused slots: an edge that is positive everywhere, faces that no mask gives.
+  for (int e = this->NumberOfEdges; e < kEdgeSlots; ++e)
+  {
+    this->FromS[e] = this->FromT[e] = this->Ds[e] = this->Dt[e] = this->InvDt[e] = 0.0;
+    this->Left[e] = 1.0;
+    this->AbsLeft[e] = 0.0;
+  }
+  for (int f = this->NumberOfFaces; f < kFaceSlots; ++f)
+  {
+    this->FaceMask[f] = 0;
+    this->FaceWant[f] = std::uint32_t(1) << 31;
+  }
+  return true;
+}
+
+// What AddRow needs beyond Sample, made when a cell's first row is rasterised: each decided
+// tet's (entry, exit) face pairs and each face's bounding edges.
+void CellSweep::SetupRows()
+{
+  for (int t = 0; t < this->NumberOfTets; ++t)
+  {
+    Tet& tet = this->Tets[t];
     tet.NumberOfPairs = 0;
     for (int a = 0; a < 4 && tet.Decided; ++a)
       for (int b = 0; b < 4; ++b)
@@ -879,19 +904,7 @@ bool CellSweep::Setup(const CellTets& cell, int nq)
     if (face.Orientation == 0) // edge-on: no ray
       bound.Hi[0] = std::uint8_t(kZeroSlot);
   }
-  // Unused slots: an edge that is positive everywhere, faces that no mask gives.
-  for (int e = this->NumberOfEdges; e < kEdgeSlots; ++e)
-  {
-    this->FromS[e] = this->FromT[e] = this->Ds[e] = this->Dt[e] = this->InvDt[e] = 0.0;
-    this->Left[e] = 1.0;
-    this->AbsLeft[e] = 0.0;
-  }
-  for (int f = this->NumberOfFaces; f < kFaceSlots; ++f)
-  {
-    this->FaceMask[f] = 0;
-    this->FaceWant[f] = std::uint32_t(1) << 31;
-  }
-  return true;
+  this->RowsReady = true;
 }
 
 void CellSweep::BeginRow(double t)
@@ -1198,6 +1211,8 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
 {
   if (n <= 0)
     return;
+  if (!this->RowsReady)
+    this->SetupRows();
   const CellTets& cell = *this->Cell;
   const int nq = NQ > 0 ? NQ : this->Nq;
   const double t = this->RowT;

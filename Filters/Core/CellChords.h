@@ -294,6 +294,8 @@ private:
   FaceBound FaceBounds[kMaxCellFaces];
   mutable std::uint32_t PlaneReady = 0; // bit f: Planes[f] is set up
   void SetupPlane(int f) const;
+  bool RowsReady = false; // Tet::Pairs and FaceBounds are set up
+  void SetupRows();
 };
 
 } // namespace flowimaging
