@@ -28,17 +28,22 @@ bool Less(const double* p, const double* q)
 // cells of a face always agree). Quantising makes the choice stable when tied vertices
 // (symmetric grids) round differently, e.g. far from the origin, at other scales or under
 // a tiny rotation of the view; otherwise the interpolant would change on such faces.
-bool DiagonalLess(const double* p, const double* q, double quantum)
+// Each vertex's quantised coordinates (`key`) are found once per cell (QuantisedKey);
+// DiagonalLess compares them, then the exact coordinates.
+void QuantisedKey(const double* p, double quantum, double key[3])
 {
-  if (quantum > 0.0)
-    for (int i = 0; i < 3; ++i)
-    {
-      // Bins centred on multiples of the quantum: "round" coordinates (multiples of
-      // powers of two, common in generated grids) sit mid-bin, not on a bin boundary.
-      const double a = std::floor(p[i] / quantum + 0.5), b = std::floor(q[i] / quantum + 0.5);
-      if (a != b)
-        return a < b;
-    }
+  for (int i = 0; i < 3; ++i)
+    // Bins centred on multiples of the quantum: "round" coordinates (multiples of powers
+    // of two, common in generated grids) sit mid-bin, not on a bin boundary. (quantum 0:
+    // all keys equal, the exact order decides.)
+    key[i] = quantum > 0.0 ? std::floor(p[i] / quantum + 0.5) : 0.0;
+}
+
+bool DiagonalLess(const double* keyP, const double* p, const double* keyQ, const double* q)
+{
+  for (int i = 0; i < 3; ++i)
+    if (keyP[i] != keyQ[i])
+      return keyP[i] < keyQ[i];
   return Less(p, q);
 }
 
@@ -178,7 +183,7 @@ struct Builder
 {
   CellTets& Out;
   int Centroid;
-  double Quantum;
+  const double (*Keys)[3]; // QuantisedKey of each vertex
 
   void Triangle(int a, int b, int c)
   {
@@ -196,7 +201,8 @@ struct Builder
     const int q[4] = { a, b, c, d };
     int m = 0;
     for (int k = 1; k < 4; ++k)
-      if (DiagonalLess(this->Out.Points[q[k]], this->Out.Points[q[m]], this->Quantum))
+      if (DiagonalLess(this->Keys[q[k]], this->Out.Points[q[k]], this->Keys[q[m]],
+            this->Out.Points[q[m]]))
         m = k;
     if (m == 0 || m == 2)
     {
@@ -214,31 +220,36 @@ struct Builder
 // Canonical rank of each of n vertices (ties between coincident vertices by index).
 void Ranks(const double (*p)[3], int n, int* rank)
 {
+  // Vertex b comes before a when Less(p[b], p[a]), or when neither is less and b < a:
+  // for each pair a < b, b is before a exactly when Less(p[b], p[a]). (Comparisons as
+  // integers, not branches: their outcomes are unpredictable.)
   for (int a = 0; a < n; ++a)
-  {
     rank[a] = 0;
-    for (int b = 0; b < n; ++b)
-      if (b != a && (Less(p[b], p[a]) || (b < a && !Less(p[a], p[b]) && !Less(p[b], p[a]))))
-        ++rank[a];
-  }
+  for (int a = 0; a < n; ++a)
+    for (int b = a + 1; b < n; ++b)
+    {
+      const double* x = p[b];
+      const double* y = p[a];
+      const int before = int(x[0] < y[0]) |
+        (int(x[0] == y[0]) & (int(x[1] < y[1]) | (int(x[1] == y[1]) & int(x[2] < y[2]))));
+      rank[a] += before;
+      rank[b] += 1 - before;
+    }
 }
 
 // The local vertices of tet face k (the three other than k) in canonical order, from the
 // ranks of the tet's four vertices.
 void FaceVertices(int k, const int rank[4], int l[3])
 {
-  int n = 0;
-  for (int i = 0; i < 4; ++i)
-    if (i != k)
-      l[n++] = i;
-  for (int i = 0; i < 3; ++i)
-    for (int j = i + 1; j < 3; ++j)
-      if (rank[l[j]] < rank[l[i]])
-      {
-        const int tmp = l[i];
-        l[i] = l[j];
-        l[j] = tmp;
-      }
+  // The three vertices other than k, sorted by their (distinct) ranks: keys rank * 4 +
+  // vertex, sorted by minimum and maximum rather than by branches.
+  const int i0 = int(k == 0), i1 = 1 + int(k <= 1), i2 = 2 + int(k <= 2);
+  const int a = rank[i0] * 4 + i0, b = rank[i1] * 4 + i1, c = rank[i2] * 4 + i2;
+  const int lo = std::min(std::min(a, b), c), hi = std::max(std::max(a, b), c);
+  const int mid = a + b + c - lo - hi;
+  l[0] = lo & 3;
+  l[1] = mid & 3;
+  l[2] = hi & 3;
 }
 
 // The edge between vertices a and b, in its canonical direction (smaller rank first).
@@ -277,16 +288,13 @@ void SetupFace(const double (*p)[3], int a, int b, int c, int edgeAB, int edgeBC
   face.Factor[0] = double(face.Orientation);
   face.Factor[1] = double(-face.Orientation);
   face.Factor[2] = double(face.Orientation);
-  face.EdgeMask = 0;
-  face.Want = face.Orientation == 0 ? std::uint32_t(1) << 31 : 0u;
-  if (face.Orientation != 0)
-  {
-    face.EdgeMask = (std::uint32_t(1) << edgeAB) | (std::uint32_t(1) << edgeBC) |
-      (std::uint32_t(1) << edgeAC);
-    face.Want = face.Orientation > 0
-      ? (std::uint32_t(1) << edgeAB) | (std::uint32_t(1) << edgeBC)
-      : std::uint32_t(1) << edgeAC;
-  }
+  // (Masks rather than branches: the orientation's sign is unpredictable.)
+  const std::uint32_t ab = std::uint32_t(1) << edgeAB, bc = std::uint32_t(1) << edgeBC,
+                      ac = std::uint32_t(1) << edgeAC;
+  const std::uint32_t flat = std::uint32_t(0) - std::uint32_t(face.Orientation == 0);
+  const std::uint32_t plus = std::uint32_t(0) - std::uint32_t(face.Orientation > 0);
+  face.EdgeMask = (ab | bc | ac) & ~flat;
+  face.Want = (flat & (std::uint32_t(1) << 31)) | (~flat & ((plus & (ab | bc)) | (~plus & ac)));
   // Thin in projection (a sliver, or a face seen nearly edge-on): barycentric weights
   // from normalised edge functions lose their digits there (their error is about
   // eps / relative area, and moves the crossing anywhere in the face, also along its
@@ -298,19 +306,20 @@ void SetupFace(const double (*p)[3], int a, int b, int c, int edgeAB, int edgeBC
   // range) is ~100 eps of it; edge and height weights cost more (about a division and a
   // dozen products per crossing), so well-shaped faces keep the cheaper rule.
   const int verts[3] = { a, b, c };
-  double longest = -1.0;
+  double len2[3];
   for (int e = 0; e < 3; ++e)
   {
     const double* p0 = p[verts[e]];
     const double* p1 = p[verts[(e + 1) % 3]];
-    const double len2 = (p1[0] - p0[0]) * (p1[0] - p0[0]) + (p1[1] - p0[1]) * (p1[1] - p0[1]);
-    if (len2 > longest)
-    {
-      longest = len2;
-      face.LongWeight = e;
-      face.LongWeightTo = (e + 1) % 3;
-    }
+    len2[e] = (p1[0] - p0[0]) * (p1[0] - p0[0]) + (p1[1] - p0[1]) * (p1[1] - p0[1]);
   }
+  // The first longest edge (selections, not branches).
+  const bool second = len2[1] > len2[0];
+  const double longest01 = second ? len2[1] : len2[0];
+  const bool third = len2[2] > longest01;
+  const double longest = third ? len2[2] : longest01;
+  face.LongWeight = third ? 2 : int(second);
+  face.LongWeightTo = (face.LongWeight + 1) % 3;
   constexpr double kThinRelativeArea = 1e-2;
   face.Thin = std::fabs(face.Area2) <= kThinRelativeArea * longest;
 }
@@ -457,6 +466,9 @@ bool DecomposeCell(CellKind kind, const double* const points[], const double* co
   }
   out.NumberOfTets = 0;
   out.NumberOfPoints = nv;
+  double keys[kMaxCellVertices][3];
+  for (int k = 0; k < nv; ++k)
+    QuantisedKey(out.Points[k], quantum, keys[k]);
 
   if (kind == CellKind::Tetra)
   {
@@ -471,7 +483,7 @@ bool DecomposeCell(CellKind kind, const double* const points[], const double* co
     // Base quad 0-1-2-3, apex 4: two tets sharing the base diagonal.
     int m = 0;
     for (int k = 1; k < 4; ++k)
-      if (DiagonalLess(out.Points[k], out.Points[m], quantum))
+      if (DiagonalLess(keys[k], out.Points[k], keys[m], out.Points[m]))
         m = k;
     const int a = (m == 0 || m == 2) ? 0 : 1;
     const int tets[2][4] = { { a, a + 1, a + 2, 4 }, { a, a + 2, (a + 3) % 4, 4 } };
@@ -501,7 +513,7 @@ bool DecomposeCell(CellKind kind, const double* const points[], const double* co
     out.Values[nv] = out.CentroidValues;
     out.NumberOfPoints = nv + 1;
 
-    Builder builder{ out, nv, quantum };
+    Builder builder{ out, nv, keys };
     if (kind == CellKind::Wedge)
     {
       for (const auto& tri : kWedgeTriangles)

@@ -53,7 +53,7 @@ bool Solve3(const double a[3][3], const double b[3], double x[3])
   }
   // Relative determinant below ~1e-13 of |A|^3: the system is singular to working accuracy.
   constexpr double relativeSingular = 1e-13;
-  if (!(std::fabs(det) > relativeSingular * std::pow(scale, 1.5)))
+  if (!(std::fabs(det) > relativeSingular * scale * std::sqrt(scale))) // (|A|^3 = scale^1.5)
     return false;
   const double inv = 1.0 / det;
   const double c10 = a[0][2] * a[2][1] - a[0][1] * a[2][2];

@@ -276,7 +276,9 @@ void RayIntegrator::FindOverlapCandidates(bool summarise)
     return int(std::lower_bound(keys.begin(), keys.end(), key) - keys.begin());
   };
 
-  // Bounding box of each block's used cells.
+  // Bounding box of each block's cells that rays meet. (A cell whose footprint holds no
+  // pixel centre meets no ray, so no ray can see it overlap another: cropped and small
+  // images search only the cells they image.)
   const std::size_t nb = keys.size();
   std::vector<double> boxes(6 * nb);
   for (std::size_t b = 0; b < nb; ++b)
@@ -295,7 +297,7 @@ void RayIntegrator::FindOverlapCandidates(bool summarise)
   bool any = false;
   for (std::int64_t g = 0; g < this->TotalCells; ++g)
   {
-    if (this->Status[std::size_t(g)] != Used)
+    if (this->Status[std::size_t(g)] != Used || this->Footprints[std::size_t(g)].Empty())
       continue;
     const int n = this->GetCell(g, kind, pts, vals);
     CellBox(pts, n, box);
@@ -340,7 +342,7 @@ void RayIntegrator::FindOverlapCandidates(bool summarise)
   std::vector<int> cellBlock;
   for (std::int64_t g = 0; g < this->TotalCells; ++g)
   {
-    if (this->Status[std::size_t(g)] != Used)
+    if (this->Status[std::size_t(g)] != Used || this->Footprints[std::size_t(g)].Empty())
       continue;
     const int b = indexOf(this->GetBlock(g));
     if (!involved[std::size_t(b)])
@@ -584,8 +586,8 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
       return;
     // Cells at least kRowRays columns wide: each row rasterised over the footprint's
     // columns (AddRow's exact spans find where the cell is); narrower ones ray by ray over
-    // the row's span (Row's per-row set-up costs less than AddRow's there). Both add the
-    // same bits.
+    // the footprint's columns (the per-ray tests cost less than AddRow's per-row set-up
+    // there, and than finding the row's span). Both add the same bits.
     constexpr int kRowRays = 8;
     for (int j = j0; j < j1; ++j)
     {
@@ -597,13 +599,9 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
           image + (std::size_t(j) * nx + i0) * this->Nq);
         continue;
       }
-      double sLo, sHi;
-      if (!sweep.Row(tt, sLo, sHi))
-        continue;
-      int si0, si1;
-      IndexRange(this->Plane.ColumnOf(sLo), this->Plane.ColumnOf(sHi), nx, si0, si1);
+      sweep.BeginRow(tt);
       double* row = image + std::size_t(j) * nx * this->Nq;
-      for (int i = std::max(i0, si0), end = std::min(i1, si1); i < end; ++i)
+      for (int i = i0; i < i1; ++i)
         sweep.Sample(pixelS(i), row + std::size_t(i) * this->Nq);
     }
   };

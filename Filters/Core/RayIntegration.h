@@ -96,7 +96,8 @@ public:
   void SetRangeRunner(RangeRunner runner) { this->Runner = std::move(runner); }
 
   /// Between phases 1 and 2: mark the used cells that may overlap a used cell of another
-  /// block (see OverlapBins). Nothing is marked for one block, for blocks whose bounding
+  /// block along some ray (see OverlapBins; cells whose footprints hold no ray are left
+  /// out). Nothing is marked for one block, for blocks whose bounding
   /// boxes do not overlap in volume, or (when `summarise` is false) under 'Count All'.
   /// With `summarise`, 'Count All' also marks them, so that the overlaps are measured.
   void FindOverlapCandidates(bool summarise = false);

@@ -753,6 +753,25 @@ std::vector<SweepCase> SweepCases(std::mt19937& rng)
   return cases;
 }
 
+// Decompose a sweep case with random values (nq per vertex, in [-0.3, 0.7)) in `store`,
+// pointed to by `vals`.
+bool DecomposeWithRandomValues(const SweepCase& cs, int nq, std::mt19937& rng,
+  std::vector<double>& store, std::vector<const double*>& vals, CellTets& cell)
+{
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  store.resize(cs.Points.size() * nq);
+  for (double& v : store)
+    v = uni(rng) - 0.3;
+  std::vector<const double*> p(cs.Points.size());
+  vals.resize(cs.Points.size());
+  for (std::size_t k = 0; k < cs.Points.size(); ++k)
+  {
+    p[k] = cs.Points[k].x;
+    vals[k] = &store[k * nq];
+  }
+  return DecomposeCell(cs.Kind, p.data(), vals.data(), nq, cell);
+}
+
 // A cell's sweep adds what TetChord::Sample of its tets adds: the same hit tests (so the
 // same rays meet it) and sums equal to rounding (crossings from the faces' planes), and its
 // SSE2 and portable loops the same bits.
@@ -769,17 +788,10 @@ TEST(CellChords, CellSweepAddsWhatItsTetsAdd)
   for (const SweepCase& cs : cases)
     for (int nq : { 1, 4, 8 })
     {
-      std::vector<double> store(cs.Points.size() * nq);
-      for (double& v : store)
-        v = uni(rng) - 0.3;
-      std::vector<const double*> p(cs.Points.size()), vals(cs.Points.size());
-      for (std::size_t k = 0; k < cs.Points.size(); ++k)
-      {
-        p[k] = cs.Points[k].x;
-        vals[k] = &store[k * nq];
-      }
+      std::vector<double> store;
+      std::vector<const double*> vals;
       CellTets cell;
-      if (!DecomposeCell(cs.Kind, p.data(), vals.data(), nq, cell))
+      if (!DecomposeWithRandomValues(cs, nq, rng, store, vals, cell))
         continue;
       // Rays: random ones, through every vertex, and along the rows of the vertices.
       std::vector<std::pair<double, double>> rays;
@@ -868,17 +880,10 @@ TEST(CellChords, CellSweepRowAddsWhatItsRaysAddBitForBit)
   for (const SweepCase& cs : cases)
     for (int nq : { 1, 3, 8 })
     {
-      std::vector<double> store(cs.Points.size() * nq);
-      for (double& v : store)
-        v = uni(rng) - 0.3;
-      std::vector<const double*> p(cs.Points.size()), vals(cs.Points.size());
-      for (std::size_t k = 0; k < cs.Points.size(); ++k)
-      {
-        p[k] = cs.Points[k].x;
-        vals[k] = &store[k * nq];
-      }
+      std::vector<double> store;
+      std::vector<const double*> vals;
       CellTets cell;
-      if (!DecomposeCell(cs.Kind, p.data(), vals.data(), nq, cell))
+      if (!DecomposeWithRandomValues(cs, nq, rng, store, vals, cell))
         continue;
       CellSweep sweep;
       ASSERT_TRUE(sweep.Setup(cell, nq));
