@@ -30,13 +30,17 @@
 //
 // Two implementations of these rules: TetChord, one tet at a time (fixed-step sampling,
 // overlap segments, tests), and CellSweep, all tets of a cell at once (the exact path),
-// whose shared edges and faces are evaluated once per ray; both add the same bits.
+// whose shared edges and faces are evaluated once per ray, or once per row of rays when
+// the row is rasterised. Both meet the same faces and tets on every ray; their sums agree
+// to rounding (their crossings of well-shaped faces are computed differently, below).
 //
-// Crossing depths. Where a ray crosses a face, its depth and weights come from the face's
-// vertices in canonical order, so both tets of a shared face compute them bit for bit
-// alike and chords telescope along a ray. Well-shaped faces use normalised edge-function
-// barycentrics; thin ones (projected area <= 1e-2 of the longest projected edge squared:
-// slivers, needles, faces seen nearly edge-on) "edge and height" weights, exact along the
+// Crossing depths. Where a ray crosses a face, its depth and values come from the face's
+// vertices in canonical order and the ray alone, so every tet and cell holding a face
+// computes them bit for bit alike and chords telescope along a ray. Well-shaped faces:
+// TetChord uses normalised edge-function barycentrics, CellSweep the face's planes of
+// depth and values over the image plane (one product and two sums per quantity and ray).
+// Thin ones (projected area <= 1e-2 of the longest projected edge squared: slivers,
+// needles, faces seen nearly edge-on), in both, "edge and height" weights, exact along the
 // longest edge and clamped to the face's cross-section across it, so that the depth errs
 // by rounding times the face's depth slope, never by its whole depth range.
 #ifndef flowimaging_CellChords_h

@@ -567,7 +567,7 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
   };
 
   // The exact path: all tets of a cell at once, row by row over its footprint (CellSweep
-  // adds what TetChord::Sample of each tet would, bit for bit).
+  // meets the rays TetChord::Sample of each tet would, with the same sums to rounding).
   CellSweep sweep;
   auto sweepCell = [&](std::int64_t g) {
     if (!decompose(g))

@@ -7,8 +7,9 @@
 //   2. Regions: RegionPartition cuts the image into regions of equal work and bins cells.
 //   3. Integration: each region integrates the chords of its cells for the rays inside it:
 //      exactly, a cell at a time (CellSweep: its tets' shared edges and faces evaluated
-//      once per ray), or at fixed steps and for overlap candidates a tet at a time
-//      (TetChord), with the same rules and, for the exact sums, the same bits.
+//      once per row of rays for cells at least 8 columns wide, once per ray for narrower
+//      ones, with the same bits either way), or at fixed steps and for overlap candidates
+//      a tet at a time (TetChord), with the same hit rules and sums equal to rounding.
 //      Regions do not overlap, so threads write disjoint pixels; within a pixel the cells
 //      are summed in increasing global cell order, so the image does not depend on the
 //      number of regions or threads.
