@@ -792,6 +792,7 @@ bool CellSweep::Setup(const CellTets& cell, int nq)
   this->NumberOfEdges = this->NumberOfFaces = 0;
   this->PlaneReady = 0;
   this->RowsReady = false;
+  this->EdgeOnFaces = false;
   this->NumberOfTets = cell.NumberOfTets;
   const int np = cell.NumberOfPoints;
   if (np < 4 || np > kMaxCellVertices || nq < 0 || nq > kMaxQuantities)
@@ -845,6 +846,7 @@ bool CellSweep::Setup(const CellTets& cell, int nq)
           return false;
         const int f = this->NumberOfFaces++;
         SetupFace(cell.Points, a, b, c, ab, bc, ac, this->Faces[f]);
+        this->EdgeOnFaces |= this->Faces[f].Orientation == 0;
         this->FaceMask[f] = this->Faces[f].EdgeMask;
         this->FaceWant[f] = this->Faces[f].Want;
         this->FaceTets[f] = 0;

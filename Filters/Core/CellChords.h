@@ -214,6 +214,10 @@ public:
   /// Start the row of rays at t without its span (for AddRow over a known range of rays).
   void BeginRow(double t);
 
+  /// Whether some face of the cell is seen exactly edge-on (views along a grid axis): rays
+  /// there meet exact ties often, which cost the per-ray tests far more than AddRow.
+  bool HasEdgeOnFaces() const { return this->EdgeOnFaces; }
+
   /// Rasterise the current row (after Row(t) or BeginRow(t)) over the rays (s[i], t), i in
   /// [0, n): evenly spaced pixel centres (each within 1e-7 of the spacing of s[0] + i
   /// (s[n-1] - s[0]) / (n - 1), as ImagePlane::PixelS gives them for any resolution below
@@ -299,6 +303,7 @@ private:
   mutable std::uint32_t PlaneReady = 0; // bit f: Planes[f] is set up
   void SetupPlane(int f) const;
   bool RowsReady = false; // Tet::Pairs and FaceBounds are set up
+  bool EdgeOnFaces = false;
   void SetupRows();
 };
 

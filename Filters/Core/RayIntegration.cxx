@@ -584,15 +584,19 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
     const int j0 = std::max(f.J0, region.J0), j1 = std::min(f.J1, region.J1);
     if (i0 >= i1)
       return;
-    // Cells at least kRowRays columns wide: each row rasterised over the footprint's
-    // columns (AddRow's exact spans find where the cell is); narrower ones ray by ray over
-    // the footprint's columns (the per-ray tests cost less than AddRow's per-row set-up
-    // there, and than finding the row's span). Both add the same bits.
-    constexpr int kRowRays = 8;
+    // Cells at least kRowRays columns wide, or kEdgeOnRowRays with a face seen edge-on
+    // (views along a grid axis, where rays meet exact ties often): each row rasterised over
+    // the footprint's columns (AddRow's exact spans find where the cell is); narrower ones
+    // ray by ray over the footprint's columns (the per-ray tests cost less than AddRow's
+    // per-row set-up there). Both add the same bits. (Measured with one thread on an 80^3
+    // warped lattice: the two equal at 8 columns; on an axis-aligned 120^3 lattice at 2,
+    // and the rows 1.35x faster at 4, 2x at 7.)
+    constexpr int kRowRays = 8, kEdgeOnRowRays = 3;
+    const bool rows = i1 - i0 >= (sweep.HasEdgeOnFaces() ? kEdgeOnRowRays : kRowRays);
     for (int j = j0; j < j1; ++j)
     {
       const double tt = this->Plane.PixelT(j);
-      if (i1 - i0 >= kRowRays)
+      if (rows)
       {
         sweep.BeginRow(tt);
         sweep.AddRow(&columnS[std::size_t(i0 - region.I0)], i1 - i0,
