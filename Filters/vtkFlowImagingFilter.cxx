@@ -1033,15 +1033,17 @@ int vtkFlowImagingFilter::RequestData(
   const std::size_t fineRays = std::size_t(nxs) * nys;
   const auto overlapRule = static_cast<flowimaging::OverlapRule>(this->OverlapRule);
   const bool measureOverlaps = this->ComputeOverlapLength;
-  flowimaging::RayIntegrator integrator(plane, meshes, nq);
-  integrator.SetOverlapRule(overlapRule);
-  integrator.SetFixedStep(step);
-  integrator.SetRangeRunner(
+  // The integrators' own loops (overlap separation proofs) on the filter's threads.
+  const flowimaging::RayIntegrator::RangeRunner threadedRanges =
     [](std::int64_t begin, std::int64_t end, std::int64_t grain,
       const std::function<void(std::int64_t, std::int64_t)>& body) {
       ThreadedFor(vtkIdType(begin), vtkIdType(end), vtkIdType(grain),
         [&](vtkIdType b, vtkIdType e) { body(std::int64_t(b), std::int64_t(e)); });
-    });
+    };
+  flowimaging::RayIntegrator integrator(plane, meshes, nq);
+  integrator.SetOverlapRule(overlapRule);
+  integrator.SetFixedStep(step);
+  integrator.SetRangeRunner(threadedRanges);
   // Grain: footprints of a few thousand cells per task.
   constexpr vtkIdType kCellGrain = 4096;
   ThreadedFor(0, integrator.GetNumberOfCells(), kCellGrain,
@@ -1174,6 +1176,7 @@ int vtkFlowImagingFilter::RequestData(
     flowimaging::RayIntegrator local(plane, mine, nq);
     local.SetOverlapRule(overlapRule);
     local.SetFixedStep(step);
+    local.SetRangeRunner(threadedRanges);
     ThreadedFor(0, local.GetNumberOfCells(), kCellGrain,
       [&](vtkIdType begin, vtkIdType end) { local.ComputeFootprints(begin, end); });
     local.FindOverlapCandidates(measureOverlaps);

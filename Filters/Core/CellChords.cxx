@@ -864,7 +864,6 @@ bool CellSweep::Setup(const CellTets& cell, int nq)
     }
     // (A decided tet's faces all have a role but the edge-on ones, which no ray hits.)
     tet.Decided = !cell.Undecided[t];
-
   }
   // Unused slots: an edge that is positive everywhere, faces that no mask gives.
   for (int e = this->NumberOfEdges; e < kEdgeSlots; ++e)
@@ -1056,10 +1055,7 @@ void CellSweep::SampleQuantities(double s, double* __restrict integral) const
   {
     const int e = LowestBit(unsure);
     unsure &= unsure - 1;
-    const ChordEdge& edge = this->Edges[e];
-    const int exact = OrientSign(
-      cell.Points[edge.From], cell.Points[edge.To], s, this->RowT, edge.Ds, edge.Dt, value[e]);
-    if ((exact != 0 ? exact : edge.Tie) > 0)
+    if (this->EdgeSignAt(e, s) > 0)
       positive |= std::uint32_t(1) << e;
   }
 
@@ -1156,6 +1152,7 @@ inline double ClampIndex(double x, double limit)
 }
 }
 
+// OrientSign's floating filter, the exact predicate where it cannot decide, then the tie.
 int CellSweep::EdgeSignAt(int e, double s) const
 {
   const ChordEdge& edge = this->Edges[e];
@@ -1288,16 +1285,9 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
     if (perRay > 0.0 && ((before & after) | outside))
       continue;
     // Too close to a ray to tell (or a row of one ray): exact tests on the rays around it.
-    // "Past the change" at ray i: the effective sign is the suffix's (OrientSign's
-    // floating filter, the exact predicate where it cannot decide).
+    // "Past the change" at ray i: the effective sign is the suffix's.
     const bool rises = dt < 0.0;
-    auto past = [&](int i) {
-      const double right = dt * (s[i] - this->FromS[e]);
-      const double v = left - right;
-      const double bound = kOrientErrorBound * (this->AbsLeft[e] + std::fabs(right));
-      const bool plus = v > bound ? true : (v < -bound ? false : this->EdgeSignAt(e, s[i]) > 0);
-      return plus == rises;
-    };
+    auto past = [&](int i) { return (this->EdgeSignAt(e, s[i]) > 0) == rises; };
     while (k > 0 && past(k - 1))
       --k;
     while (k < n && !past(k))

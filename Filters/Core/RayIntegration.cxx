@@ -595,18 +595,13 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
     const bool rows = i1 - i0 >= (sweep.HasEdgeOnFaces() ? kEdgeOnRowRays : kRowRays);
     for (int j = j0; j < j1; ++j)
     {
-      const double tt = this->Plane.PixelT(j);
-      if (rows)
-      {
-        sweep.BeginRow(tt);
-        sweep.AddRow(&columnS[std::size_t(i0 - region.I0)], i1 - i0,
-          image + (std::size_t(j) * nx + i0) * this->Nq);
-        continue;
-      }
-      sweep.BeginRow(tt);
+      sweep.BeginRow(this->Plane.PixelT(j));
       double* row = image + std::size_t(j) * nx * this->Nq;
-      for (int i = i0; i < i1; ++i)
-        sweep.Sample(pixelS(i), row + std::size_t(i) * this->Nq);
+      if (rows)
+        sweep.AddRow(&columnS[std::size_t(i0 - region.I0)], i1 - i0, row + std::size_t(i0) * this->Nq);
+      else
+        for (int i = i0; i < i1; ++i)
+          sweep.Sample(pixelS(i), row + std::size_t(i) * this->Nq);
     }
   };
 

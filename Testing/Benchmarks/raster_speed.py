@@ -328,13 +328,20 @@ def shown_path(path):
     return os.path.relpath(path, ROOT) if path.startswith(ROOT + os.sep) else path
 
 
+def baseline_name(path):
+    """The older build's plugin list as the page and the JSON name it: relative to the
+    repository when inside it, else OLD.plugins.xml (what it is goes in --baseline-label)."""
+    shown = shown_path(path)
+    return "OLD.plugins.xml" if os.path.isabs(shown) else shown
+
+
 def command_line(args, current):
     words = ["PV_PLUGIN_CONFIG_FILE=%s" % shown_path(current), "pvbatch",
              "Testing/Benchmarks/raster_speed.py"]
     argv = sys.argv[1:]
     for i, a in enumerate(argv):
         if i > 0 and argv[i - 1] == "--baseline-plugins":
-            words.append("OLD.plugins.xml")  # (the older build's plugin list: see below)
+            words.append(baseline_name(a))
         elif i > 0 and argv[i - 1] == "--baseline-label":
             words.append(json.dumps(a))
         else:
@@ -364,13 +371,14 @@ def driver(args):
     commit = git_commit()
     store = dict(title="raster speed", quick=args.quick, rows={}, peer=[], failures=[],
                  command=command_line(args, current), plugins=shown_path(current),
-                 baseline_plugins=baseline and shown_path(baseline), commit=commit,
+                 baseline_plugins=baseline and baseline_name(baseline), commit=commit,
                  baseline_label=args.baseline_label,
                  repeat=args.repeat, date=datetime.datetime.now().isoformat(timespec="seconds"))
     if args.only and os.path.exists(json_path):
         with open(json_path) as f:
             old = json.load(f)
-        if old.get("baseline_plugins") == store["baseline_plugins"]:
+        if (old.get("baseline_plugins"), old.get("baseline_label")) == \
+                (store["baseline_plugins"], store["baseline_label"]):
             store["rows"] = {k: v for k, v in old.get("rows", {}).items() if k not in only}
             store["peer"] = [] if "modes256" in only else old.get("peer", [])
     store["machine"] = machine_facts()
