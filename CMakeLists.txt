@@ -13,7 +13,7 @@ find_package(ParaView 5.11 REQUIRED)
 
 include(GNUInstallDirs)
 # Plugins and libraries land in <build>/lib so that the plugin is found at
-# <build>/lib/paraview-plugins/FlowImaging/FlowImaging.so (interface.md).
+# <build>/lib/paraview-plugins/FlowImaging/FlowImaging.so (Documentation/interface.md).
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")

@@ -1,5 +1,5 @@
-"""Closed-form accuracy of the imaging filter on the reference case of issue 2 / the paper's
-size: 80^3 points over [-1, 1]^3 in 4 face-sharing curvilinear blocks with a smooth
+"""Closed-form accuracy of the imaging filter on the reference case, the paper's size of
+problem: 80^3 points over [-1, 1]^3 in 4 face-sharing curvilinear blocks with a smooth
 interior warp of 8% amplitude (0.5M cells), point density 1 + 0.5 exp(-|x - c|^2 / 0.3^2),
 c = (0.1, -0.05, 0.02), rho0 = 1, view along -z, image 1.6 x 1.6 centred at the origin, 256^2.
 
@@ -9,7 +9,7 @@ c = (0.1, -0.05, 0.02), rho0 = 1, view along -z, image 1.6 x 1.6 centred at the 
 Prints a Markdown table: for each derivative method, the wall time of the filter, the
 peak resident memory of the process so far, and the relative L2 and max errors of OPD,
 schlieren deflection (eps_s) and shadowgraph Laplacian against the closed form of
-physics.md section 8. A benchmark, not a test: it asserts nothing.
+Documentation/physics.md section 8. A benchmark, not a test: it asserts nothing.
 """
 import argparse
 import os
@@ -84,7 +84,7 @@ def main():
             label = {"Optical Path Difference": "OPD", "Schlieren": "schlieren eps_s",
                      "Shadowgraph": "shadowgraph lap OPD"}[mode]
             print("| %s | %s | %.2f | %.2e | %.2e |" % (method, label, sec, l2, mx))
-    print("\nGoals (issue 2): OPD <= 3e-3, schlieren <= 1e-2, shadowgraph <= 3e-2 (rel. L2).")
+    print("\nGoals: OPD <= 3e-3, schlieren <= 1e-2, shadowgraph <= 3e-2 (rel. L2).")
 
 
 if __name__ == "__main__":

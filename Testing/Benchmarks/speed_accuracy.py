@@ -31,8 +31,8 @@ thread), all cores unless VTK_SMP_MAX_THREADS caps them; the peer is also measur
 ParaView's default backend (one thread) at some lattice sizes.
 
 Errors: relative L2 and max |error| / max |expected| at the pixel centres against the
-closed forms of physics.md section 8 (Testing/Python/flowimaging_testing.py): OPD,
-deflection eps_s (schlieren, vertical knife edge) and Laplacian (shadowgraph
+closed forms of Documentation/physics.md section 8 (Testing/Python/flowimaging_testing.py):
+OPD, deflection eps_s (schlieren, vertical knife edge) and Laplacian (shadowgraph
 LaplacianOPD). K = 2.26e-4, rho0 = 1, density 1 + excess on [-1, 1]^3.
 
 Cases (full, 112 cases: about 40 minutes on the 2-core machine; --quick, 32 cases: 3 to 4

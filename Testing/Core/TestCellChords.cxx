@@ -1,5 +1,5 @@
 // CellChords: single-cell chords and exact line integrals against closed forms and an
-// independent convex-polyhedron clipper (physics.md section 5).
+// independent convex-polyhedron clipper (Documentation/physics.md section 5).
 #include "CellChords.h"
 #include "ImagePlane.h"
 

@@ -394,7 +394,8 @@ TEST(Derivatives, ImageDerivativesThinImages)
 
 TEST(Derivatives, ImageLaplacianIsSecondOrderForSmoothImages)
 {
-  // The Gaussian OPD of physics.md section 8: lap = OPD (4 r^2 / sigma^4 - 4 / sigma^2).
+  // The Gaussian OPD of Documentation/physics.md section 8:
+  // lap = OPD (4 r^2 / sigma^4 - 4 / sigma^2).
   const double sigma = 0.3;
   std::vector<double> errors;
   for (int n : { 33, 65, 129 })

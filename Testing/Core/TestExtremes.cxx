@@ -1,7 +1,7 @@
 // Extremes: numerical stability of the core far from the origin, at tiny and huge scales,
 // along very long rays, through cells over six decades of size, and on random (also nearly
 // degenerate) cells and meshes. Each tolerance is derived from the rounding of the inputs
-// it is about (comments at each check); the issue's looser figure is quoted beside it.
+// it is about (comments at each check); the looser goal is quoted beside it.
 #include "CellChords.h"
 #include "Derivatives.h"
 #include "ImagePlane.h"
@@ -202,7 +202,7 @@ TEST(Extremes, TranslationByOneMillionGivesTheSameImage)
   // absolute rounding of half an ulp, 2^-34 ~ 5.8e-11; the view coordinates (x - c).u
   // therefore move by at most ~3e-10 (two roundings and the dot product), i.e. ~1.5e-10
   // of the object's size 2. Chords and the linear integral move by a few times that:
-  // tolerance 1e-8 relative (the issue asks 1e-6).
+  // tolerance 1e-8 relative (the goal is 1e-6).
   const std::vector<double> world = WarpedLattice(kDims, kBox, 0.05);
   const double origin[3] = { 0, 0, 0 };
   const std::vector<double> values = OneAndLinear(world, origin);
@@ -304,7 +304,7 @@ TEST(Extremes, ScaledCoordinatesScaleTheImageExactly)
   // Coordinates, image centre and image size multiplied by a: every chord and every
   // integral of (unchanged) point values scales by a. For a = 1e-6 and 1e6 each scaled
   // coordinate carries one relative rounding (eps/2); nothing else changes, so images
-  // agree to a few eps relative: tolerance 1e-12 (the issue asks 1e-9). Gradients scale
+  // agree to a few eps relative: tolerance 1e-12 (the goal is 1e-9). Gradients scale
   // by 1/a and second derivatives by 1/a^2, to the same tolerance. For powers of two
   // (2^-20, 2^20, 2^-60, 2^60) every operation of the core is exact under the scaling
   // (no absolute threshold anywhere): images and gradients must be bitwise a times,
@@ -389,7 +389,7 @@ TEST(Extremes, TwoHundredThousandCellRayHasNoSummationLoss)
   // 0.3 depth + 0.35 depth^2. About 6e5 chords of ~1.7e-6 are added per ray; each chord and
   // each addition carries one rounding of eps/2 relative to the running values, so the
   // worst case is ~6e5 eps ~ 1.3e-10 relative and the expected (random-walk) error
-  // ~sqrt(6e5) eps ~ 1.7e-13: the issue's 1e-10 relative.
+  // ~sqrt(6e5) eps ~ 1.7e-13: the goal is 1e-10 relative.
   const int nz = 200000;
   const int n[3] = { 2, 2, nz + 1 };
   // Images (one integration each, every pixel a 2e5-cell ray):

@@ -1,4 +1,5 @@
-// ImagePlane: view basis, view coordinates and the pixel <-> plane maps (physics.md 1).
+// ImagePlane: view basis, view coordinates and the pixel <-> plane maps
+// (Documentation/physics.md section 1).
 #include "ImagePlane.h"
 
 #include <gtest/gtest.h>

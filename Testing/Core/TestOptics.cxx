@@ -1,4 +1,4 @@
-// Optics: the instrument models of physics.md section 4.
+// Optics: the instrument models of Documentation/physics.md section 4.
 #include "Optics.h"
 
 #include <gtest/gtest.h>

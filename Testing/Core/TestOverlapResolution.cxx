@@ -1,5 +1,6 @@
 // OverlapResolution and the overlap path of RayIntegrator: per-ray priority of blocks with
-// exact clipping, against hand-computed integrals and closed forms (physics.md section 6).
+// exact clipping, against hand-computed integrals and closed forms
+// (Documentation/physics.md section 6).
 #include "OverlapResolution.h"
 #include "RayIntegration.h"
 #include "CoreTestSupport.h"

@@ -1,5 +1,5 @@
 // RayIntegrator: watertightness and exactness of whole-mesh line integrals, against an
-// independent slab-method ray/box intersection (physics.md sections 1 and 5).
+// independent slab-method ray/box intersection (Documentation/physics.md sections 1 and 5).
 #include "RayIntegration.h"
 #include "CoreTestSupport.h"
 

@@ -1,8 +1,8 @@
-"""Render the README's overlap pictures: the Overset Boxes phantom (a fine box inside a
-coarse box, both valid everywhere, an off-centre Gaussian blob in a gas of density 1)
-imaged with OverlapRule 'Count All' (every cell counts: the fine box's gas is counted
-twice) and 'Finest Cell' (the default: one cell per stretch of ray), and the blanked
-variant, where only a fringe of coarse cells still overlaps the fine box.
+"""Render the overlap pictures of Documentation/overlaps.md: the Overset Boxes phantom (a
+fine box inside a coarse box, both valid everywhere, an off-centre Gaussian blob in a gas
+of density 1) imaged with OverlapRule 'Count All' (every cell counts: the fine box's gas
+is counted twice) and 'Finest Cell' (the default: one cell per stretch of ray), and the
+blanked variant, where only a fringe of coarse cells still overlaps the fine box.
 
     PV_PLUGIN_CONFIG_FILE=<build>/lib/paraview-plugins/flowimaging.plugins.xml \
         pvbatch Testing/Demo/overset_demo.py <output directory>

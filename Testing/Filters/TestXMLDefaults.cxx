@@ -1,7 +1,8 @@
 // The server-manager XML defaults equal the C++ defaults, for every property of the filter
-// and the phantom (interface.md: "XML defaults equal the C++ defaults"). The XML is parsed
-// here; the C++ values come from fresh objects' getters. A property with a default in the
-// XML but no getter in the tables below fails the test, so new properties cannot slip by.
+// and the phantom (Documentation/interface.md: "XML defaults equal the C++ defaults"). The
+// XML is parsed here; the C++ values come from fresh objects' getters. A property with a
+// default in the XML but no getter in the tables below fails the test, so new properties
+// cannot slip by.
 #include "vtkFlowImagingFilter.h"
 #include "vtkFlowImagingPhantom.h"
 

@@ -28,7 +28,7 @@ flowimaging_add_pvbatch_test(GenericCells test_generic_cells.py)
 flowimaging_add_pvbatch_test(ModelValidity test_model_validity.py)
 flowimaging_add_pvbatch_test(PythonHelpers test_python_helpers.py)
 
-# MPI: the same images on 1, 2, 3 and 4 ranks (issue 3). The one-process run writes the
+# MPI: the same images on 1, 2, 3 and 4 ranks. The one-process run writes the
 # reference images that the MPI runs compare against (a ctest fixture).
 find_program(flowimaging_mpiexec NAMES mpiexec mpirun REQUIRED)
 set(flowimaging_parallel_reference "${CMAKE_CURRENT_BINARY_DIR}/parallel-reference")
@@ -91,7 +91,7 @@ flowimaging_add_pvbatch_test(Extremes test_extremes.py)
 flowimaging_add_pvbatch_test(FixedStep test_fixed_step.py)
 flowimaging_add_pvbatch_test(OversetPhantoms test_overset_phantoms.py)
 
-# Overlapping grids counted once, on real data (issue 4): PLOT3D blocks sharing a face
+# Overlapping grids counted once, on real data: PLOT3D blocks sharing a face
 # against the same grid as one block, PLOT3D with IBLANK, Enzo AMR with covered cells;
 # serially and on 3 ranks, both held against expected values computed serially on rank 0.
 flowimaging_add_pvbatch_test(OverlapData.Ranks1 test_overlap_data.py TIMEOUT 180)
@@ -105,7 +105,7 @@ set_tests_properties("python.OverlapData.Ranks3" PROPERTIES
   ENVIRONMENT "PV_PLUGIN_CONFIG_FILE=${flowimaging_plugins_file};PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR};FLOWIMAGING_DATA=${PROJECT_SOURCE_DIR}/Testing/Data;FLOWIMAGING_TEST_OUTPUT=${CMAKE_CURRENT_BINARY_DIR}"
   FAIL_REGULAR_EXPRESSION "Traceback|Segmentation fault")
 
-# Overset phantoms under every OverlapRule against closed forms (issue 4), serially and on
+# Overset phantoms under every OverlapRule against closed forms, serially and on
 # 3 ranks (where Auto must pick Region Partition to resolve overlaps across ranks).
 flowimaging_add_pvbatch_test(OversetOverlaps.Ranks1 test_overset_overlaps.py TIMEOUT 240)
 add_test(NAME "python.OversetOverlaps.Ranks3"

@@ -1,6 +1,6 @@
 """Shared helpers of the pvbatch tests: loading the plugin by name, fetching images as
-numpy arrays, and the closed-form answers of physics.md section 8 (computed here,
-independently of the plugin)."""
+numpy arrays, and the closed-form answers of Documentation/physics.md section 8 (computed
+here, independently of the plugin)."""
 import math
 import os
 import sys
@@ -87,7 +87,7 @@ class Image:
 
 
 def view_basis(direction, up):
-    """(d, u, v) of physics.md section 1, computed independently of the plugin."""
+    """(d, u, v) of Documentation/physics.md section 1, computed apart from the plugin."""
     d = np.asarray(direction, float)
     d = d / np.linalg.norm(d)
     w = np.asarray(up, float)
@@ -110,7 +110,8 @@ def gaussian_fields(image, K, amplitude, widths, center, image_center, direction
       OPD = K A sqrt(pi / d^T M d) exp(-x0^T P x0),
       dOPD/ds = -2 (u^T P x0) OPD,
       lap OPD = [4 ((u^T P x0)^2 + (v^T P x0)^2) - 2 (u^T P u + v^T P v)] OPD.
-    For sigma_x = sigma_y = sigma_z this is physics.md section 8's isotropic formula."""
+    For sigma_x = sigma_y = sigma_z this is the isotropic formula of Documentation/physics.md
+    section 8."""
     d, u, v = view_basis(direction, up)
     M = np.diag(1.0 / np.asarray(widths, float) ** 2)
     Md = M @ d

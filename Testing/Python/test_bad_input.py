@@ -1,5 +1,5 @@
 """Every bad input gets a clear error naming the problem, no output image, and a pipeline
-that works again once the input is fixed (the brief's "Bad input" list)."""
+that works again once the input is fixed (each case below)."""
 import resource
 
 import numpy as np

@@ -3,7 +3,7 @@ pvbatch subprocess (and once under mpirun --sym).
 
     pvbatch test_batch_tool.py [--tool PATH] [--plugin PATH] [--mpiexec PATH]
 
-1. --help exits 0 and names every option (the parser's and the issue's list); the tool's
+1. --help exits 0 and names every option (the parser's and the list below); the tool's
    table of the filter's defaults (what --help shows) equals the loaded filter's defaults.
 2. A bad option, a missing input file and a missing --plugin exit non-zero with a clear
    message and no traceback.

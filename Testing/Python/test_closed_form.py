@@ -1,9 +1,9 @@
-"""Closed-form comparisons of the imaging filter (physics.md sections 1, 4 and 8).
+"""Closed-form comparisons of the imaging filter (Documentation/physics.md sections 1, 4, 8).
 
 Every mode on every phantom grid kind, the physical intensity scales, an oblique view of
 the anisotropic Gaussian (with proof that mirrored or transposed answers fail), the
 uniform sphere, cell data, supersampling, a species mixture, 4 blocks against 1 block, and
-the output geometry of interface.md.
+the output geometry of Documentation/interface.md.
 
 Tolerances are derived from the resolution. The piecewise-linear representation of a
 smooth field has a relative L2 error of C (h/sigma)^2 (h the grid spacing, sigma the
@@ -403,7 +403,7 @@ for warp in (0.08, 0.0):
     ps.Delete(one)
 
 # ---------------------------------------------------------------------------------------
-# 11. Output geometry (interface.md): non-square image, off-centre.
+# 11. Output geometry (Documentation/interface.md): non-square image, off-centre.
 src = phantom("Image Data")
 Wg, Hg, nx, ny = 1.6, 1.2, 96, 72
 img = image(src, OpticalMode="Optical Path Difference", ImageSize=[Wg, Hg],

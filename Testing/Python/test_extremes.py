@@ -82,9 +82,9 @@ def point_array(grid, name, values):
 #    Translation: world coordinates near 1e6 carry half an ulp, 5.8e-11, of rounding, so
 #    view coordinates (x - c).u move by <~ 3e-10, i.e. 1e-8 of the grid spacing 1/16:
 #    OPD and its field-space derivatives (differences of coordinates, one or two levels)
-#    change by ~1e-8 relative at most: the 1e-6 holds with room.
+#    change by ~1e-8 relative at most: the goal of 1e-6 holds with room.
 #    Scales: every length (Bounds, Center, Width, ImageSize) times a; each scaled number
-#    carries one relative rounding, so images scale exactly to a few eps: the issue's
+#    carries one relative rounding, so images scale exactly to a few eps: the goal of
 #    1e-9 (OPD x a, deflection x 1, Laplacian x 1/a).
 N1 = 33
 SHIFT = np.array([1e6, 1e6, 1e6])

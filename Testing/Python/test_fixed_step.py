@@ -1,4 +1,4 @@
-"""IntegrationMethod 'Fixed Step' (Wu, Le & He's sampling at a fixed dz, issue 5): against
+"""IntegrationMethod 'Fixed Step' (Wu, Le & He's sampling at a fixed dz): against
 the closed form and against the exact method on the same grid.
 
 The fixed-step image is the trapezoid rule, on the lattice of depths z_k = k dz, of the

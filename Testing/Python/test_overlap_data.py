@@ -1,4 +1,4 @@
-"""Overlapping grids counted once, on real data (issue 4), serially and under MPI:
+"""Overlapping grids counted once, on real data, serially and under MPI:
 
     pvbatch test_overlap_data.py
     mpiexec -np 3 pvbatch --sym test_overlap_data.py

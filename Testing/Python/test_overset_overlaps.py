@@ -1,5 +1,5 @@
-"""Overlapping grids counted once (issue 4): the overset phantoms imaged under every
-OverlapRule, held against closed forms computed here (physics.md sections 6 and 8).
+"""Overlapping grids counted once: the overset phantoms imaged under every OverlapRule,
+held against closed forms computed here (Documentation/physics.md sections 6 and 8).
 Runs serially and under `mpiexec -np 3 pvbatch --sym` (the images land on rank 0, which
 checks; every rank makes the same calls, since the filter is collective).
 

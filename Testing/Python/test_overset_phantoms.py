@@ -1,4 +1,4 @@
-"""The overset grid kinds of the phantom and its Spherical Shell object (issue 4 item 5):
+"""The overset grid kinds of the phantom and its Spherical Shell object:
 Overset Boxes, Overset Boxes (Blanked) and Yin-Yang Shell.
 
 Every reference is computed here with numpy from the documented formulas, not by the

@@ -1,4 +1,4 @@
-"""The image does not depend on the number of MPI ranks (issue 3).
+"""The image does not depend on the number of MPI ranks.
 
     pvbatch test_parallel.py --write DIR                       # 1 process: the reference
     mpirun -np N pvbatch --sym test_parallel.py --compare DIR  # N ranks: same images

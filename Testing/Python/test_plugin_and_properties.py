@@ -1,12 +1,12 @@
-"""The plugin loads by name and drives through paraview.simple as interface.md says:
-names, defaults, output arrays per mode, output geometry, field data, pipeline time."""
+"""The plugin loads by name and drives through paraview.simple as Documentation/interface.md
+says: names, defaults, output arrays per mode, output geometry, field data, pipeline time."""
 import numpy as np
 import paraview.simple as ps
 
 import flowimaging_testing as ft
 
 # ParaView knows the plugin by its name, from the plugin list the build writes
-# (PV_PLUGIN_CONFIG_FILE), and finds it where interface.md says.
+# (PV_PLUGIN_CONFIG_FILE), and finds it where Documentation/interface.md says.
 from paraview import servermanager  # noqa: E402
 
 ft.load_plugin()
@@ -34,7 +34,7 @@ defaults = {
 for name, value in defaults.items():
     got = getattr(f, name)
     got = got.GetData() if isinstance(value, str) else (list(got) if isinstance(value, list) else got)
-    ft.check(got == value, "default %s = %r (interface.md: %r)" % (name, got, value))
+    ft.check(got == value, "default %s = %r (Documentation/interface.md: %r)" % (name, got, value))
 ft.check(f.DensityArray[1] == "Density",
          "DensityArray defaults to the array named Density")
 ps.Delete(f)
