@@ -184,6 +184,7 @@ struct Builder
   CellTets& Out;
   int Centroid;
   const double (*Keys)[3]; // QuantisedKey of each vertex
+  int Diagonals = 0, Quads = 0; // bit q: quad q split from its second vertex
 
   void Triangle(int a, int b, int c)
   {
@@ -213,7 +214,9 @@ struct Builder
     {
       this->Triangle(b, c, d);
       this->Triangle(b, d, a);
+      this->Diagonals |= 1 << this->Quads;
     }
+    ++this->Quads;
   }
 };
 
@@ -332,11 +335,10 @@ void SetupFace(const double (*p)[3], int a, int b, int c, int edgeAB, int edgeBC
 int FaceEntry(double tetDet, bool tetUndecided, int localA, int localB, int localC, int k,
   int orientation)
 {
-  const int order[4] = { localA, localB, localC, k };
-  int inversions = 0;
-  for (int i = 0; i < 4; ++i)
-    for (int j = i + 1; j < 4; ++j)
-      inversions += order[j] < order[i];
+  // Inversions of (A, B, C, k), a permutation of (0, 1, 2, 3): those among A, B and C,
+  // plus the 3 - k of them greater than k.
+  const int inversions =
+    3 - k + int(localA > localB) + int(localA > localC) + int(localB > localC);
   const bool positive = (tetDet > 0.0) == (inversions % 2 == 0);
   return (orientation == 0 || tetUndecided) ? 0 : (positive == (orientation > 0) ? 1 : -1);
 }
@@ -466,6 +468,7 @@ bool DecomposeCell(CellKind kind, const double* const points[], const double* co
   }
   out.NumberOfTets = 0;
   out.NumberOfPoints = nv;
+  out.Pattern = -1;
   double keys[kMaxCellVertices][3];
   for (int k = 0; k < nv; ++k)
     QuantisedKey(out.Points[k], quantum, keys[k]);
@@ -477,6 +480,7 @@ bool DecomposeCell(CellKind kind, const double* const points[], const double* co
     out.Tets[0][2] = 2;
     out.Tets[0][3] = 3;
     out.NumberOfTets = 1;
+    out.Pattern = 0;
   }
   else if (kind == CellKind::Pyramid)
   {
@@ -491,6 +495,7 @@ bool DecomposeCell(CellKind kind, const double* const points[], const double* co
       for (int k = 0; k < 4; ++k)
         out.Tets[t][k] = tets[t][k];
     out.NumberOfTets = 2;
+    out.Pattern = 1 + a;
   }
   else
   {
@@ -520,11 +525,13 @@ bool DecomposeCell(CellKind kind, const double* const points[], const double* co
         builder.Triangle(tri[0], tri[1], tri[2]);
       for (const auto& quad : kWedgeQuads)
         builder.Quad(quad[0], quad[1], quad[2], quad[3]);
+      out.Pattern = 3 + builder.Diagonals;
     }
     else
     {
       for (const auto& quad : kHexFaces)
         builder.Quad(quad[0], quad[1], quad[2], quad[3]);
+      out.Pattern = 3 + 8 + builder.Diagonals;
     }
   }
 
@@ -782,24 +789,14 @@ const bool CellSweep::kHaveSimd = true;
 const bool CellSweep::kHaveSimd = false;
 #endif
 
-// Set-up: the cell's vertices ranked once; each tet's edges and faces looked up by their
-// vertices, so that a pair or triple met in several tets becomes one edge or face; each
-// tet keeps its four face ids (in TetChord's local order) and its entry signs.
-bool CellSweep::Setup(const CellTets& cell, int nq)
+// The edges and faces of the cell's tets, found by their vertices: a pair or triple met
+// in several tets becomes one edge or face. Topology.Valid is false when there are more
+// than kMaxCellEdges or kMaxCellFaces of them.
+void CellSweep::BuildTopology(const CellTets& cell, Topology& topology)
 {
-  this->Cell = &cell;
-  this->Nq = nq;
-  this->NumberOfEdges = this->NumberOfFaces = 0;
-  this->PlaneReady = 0;
-  this->RowsReady = false;
-  this->EdgeOnFaces = false;
-  this->NumberOfTets = cell.NumberOfTets;
-  const int np = cell.NumberOfPoints;
-  if (np < 4 || np > kMaxCellVertices || nq < 0 || nq > kMaxQuantities)
-    return false;
-  int rank[kMaxCellVertices];
-  Ranks(cell.Points, np, rank);
-
+  topology.Ready = true;
+  topology.Valid = false;
+  topology.NumberOfEdges = topology.NumberOfFaces = 0;
   // Edge of vertex pair (a, b), a < b, at edgeOf[a * kMaxCellVertices + b]; face of vertex
   // set {a, b, c} at faceOf[(1 << a) | (1 << b) | (1 << c)]; 0xff: not seen yet.
   std::uint8_t edgeOf[kMaxCellVertices * kMaxCellVertices];
@@ -811,56 +808,137 @@ bool CellSweep::Setup(const CellTets& cell, int nq)
     std::uint8_t& id = edgeOf[lo * kMaxCellVertices + hi];
     if (id == 0xff)
     {
-      if (this->NumberOfEdges == kMaxCellEdges)
+      if (topology.NumberOfEdges == kMaxCellEdges)
         return -1;
-      const int n = this->NumberOfEdges++;
-      ChordEdge& e = this->Edges[n];
-      SetupEdge(cell.Points, rank, lo, hi, e);
-      this->FromS[n] = cell.Points[e.From][0];
-      this->FromT[n] = cell.Points[e.From][1];
-      this->Ds[n] = e.Ds;
-      this->Dt[n] = e.Dt;
-      this->InvDt[n] = e.Dt != 0.0 ? 1.0 / e.Dt : 0.0;
+      const int n = topology.NumberOfEdges++;
+      topology.Edge[n][0] = std::uint8_t(lo);
+      topology.Edge[n][1] = std::uint8_t(hi);
       id = std::uint8_t(n);
     }
     return id;
   };
-
   for (int t = 0; t < cell.NumberOfTets; ++t)
   {
     const int* v = cell.Tets[t];
-    Tet& tet = this->Tets[t];
-    tet.Weight = cell.Weights[t];
-    tet.Bits = tet.EntryBits = tet.ExitBits = 0;
-    const int localRank[4] = { rank[v[0]], rank[v[1]], rank[v[2]], rank[v[3]] };
+    topology.TetBits[t] = 0;
     for (int k = 0; k < 4; ++k)
     {
-      int l[3]; // face k's local vertices in canonical order
-      FaceVertices(k, localRank, l);
-      const int a = v[l[0]], b = v[l[1]], c = v[l[2]];
-      std::uint8_t& id = faceOf[(1 << a) | (1 << b) | (1 << c)];
+      const int l[3] = { int(k == 0), 1 + int(k <= 1), 2 + int(k <= 2) }; // the others
+      std::uint8_t& id = faceOf[(1 << v[l[0]]) | (1 << v[l[1]]) | (1 << v[l[2]])];
       if (id == 0xff)
       {
-        const int ab = edge(a, b), bc = edge(b, c), ac = edge(a, c);
-        if (ab < 0 || bc < 0 || ac < 0 || this->NumberOfFaces == kMaxCellFaces)
-          return false;
-        const int f = this->NumberOfFaces++;
-        SetupFace(cell.Points, a, b, c, ab, bc, ac, this->Faces[f]);
-        this->EdgeOnFaces |= this->Faces[f].Orientation == 0;
-        this->FaceMask[f] = this->Faces[f].EdgeMask;
-        this->FaceWant[f] = this->Faces[f].Want;
-        this->FaceTets[f] = 0;
+        if (topology.NumberOfFaces == kMaxCellFaces)
+          return;
+        const int f = topology.NumberOfFaces++;
+        const int opposite[3] = { edge(v[l[1]], v[l[2]]), edge(v[l[0]], v[l[2]]),
+          edge(v[l[0]], v[l[1]]) };
+        for (int i = 0; i < 3; ++i)
+        {
+          if (opposite[i] < 0)
+            return;
+          topology.Face[f][i] = std::uint8_t(v[l[i]]);
+          topology.Opposite[f][i] = std::uint8_t(opposite[i]);
+        }
+        topology.FaceTets[f] = 0;
         id = std::uint8_t(f);
       }
-      tet.Faces[k] = id;
-      tet.Bits |= std::uint32_t(1) << id;
-      this->FaceTets[id] |= std::uint16_t(1u << t);
-      const int entry = FaceEntry(
-        cell.Dets[t], cell.Undecided[t], l[0], l[1], l[2], k, this->Faces[id].Orientation);
-      if (entry > 0)
-        tet.EntryBits |= std::uint32_t(1) << id;
-      if (entry < 0)
-        tet.ExitBits |= std::uint32_t(1) << id;
+      topology.TetFace[t][k] = id;
+      topology.TetBits[t] |= std::uint32_t(1) << id;
+      topology.FaceTets[id] |= std::uint16_t(1u << t);
+      for (int i = 0; i < 3; ++i) // where the face's vertices sit in this tet
+        for (int m = 0; m < 4; ++m)
+          if (v[m] == topology.Face[id][i])
+            topology.TetLocal[t][k][i] = std::uint8_t(m);
+    }
+  }
+  topology.Valid = true;
+}
+
+const CellSweep::Topology* CellSweep::TopologyOf(const CellTets& cell)
+{
+  Topology* topology = &this->Scratch;
+  if (cell.Pattern >= 0 && cell.Pattern < kCellPatterns)
+  {
+    if (this->Topologies.empty())
+      this->Topologies.resize(std::size_t(kCellPatterns));
+    topology = &this->Topologies[std::size_t(cell.Pattern)];
+  }
+  if (!topology->Ready || topology == &this->Scratch)
+    BuildTopology(cell, *topology);
+  return topology->Valid ? topology : nullptr;
+}
+
+// Set-up: the cell's vertices ranked once; its edges and faces (from its pattern's
+// topology) put in canonical order by the ranks and set up once each; each tet keeps its
+// four face ids (in TetChord's local order) and its entry signs.
+bool CellSweep::Setup(const CellTets& cell, int nq)
+{
+  this->Cell = &cell;
+  this->Nq = nq;
+  this->NumberOfEdges = this->NumberOfFaces = 0;
+  this->PlaneReady = 0;
+  this->RowsReady = false;
+  this->EdgeOnFaces = false;
+  this->NumberOfTets = cell.NumberOfTets;
+  const int np = cell.NumberOfPoints;
+  if (np < 4 || np > kMaxCellVertices || nq < 0 || nq > kMaxQuantities ||
+    cell.NumberOfTets < 1 || cell.NumberOfTets > kMaxTetsPerCell)
+    return false;
+  const Topology* topology = this->TopologyOf(cell);
+  if (!topology)
+    return false;
+  int rank[kMaxCellVertices];
+  Ranks(cell.Points, np, rank);
+
+  this->NumberOfEdges = topology->NumberOfEdges;
+  for (int n = 0; n < this->NumberOfEdges; ++n)
+  {
+    ChordEdge& e = this->Edges[n];
+    SetupEdge(cell.Points, rank, topology->Edge[n][0], topology->Edge[n][1], e);
+    this->FromS[n] = cell.Points[e.From][0];
+    this->FromT[n] = cell.Points[e.From][1];
+    this->Ds[n] = e.Ds;
+    this->Dt[n] = e.Dt;
+    this->InvDt[n] = e.Dt != 0.0 ? 1.0 / e.Dt : 0.0;
+  }
+
+  // Each face's vertices in canonical order: positions 0, 1, 2 of Face[f] sorted by rank
+  // (keys rank * 4 + position, by minimum and maximum rather than by branches).
+  this->NumberOfFaces = topology->NumberOfFaces;
+  std::uint8_t order[kMaxCellFaces][3];
+  for (int f = 0; f < this->NumberOfFaces; ++f)
+  {
+    const std::uint8_t* v = topology->Face[f];
+    const int x = rank[v[0]] * 4, y = rank[v[1]] * 4 + 1, z = rank[v[2]] * 4 + 2;
+    const int lo = std::min(std::min(x, y), z), hi = std::max(std::max(x, y), z);
+    const int i0 = lo & 3, i1 = (x + y + z - lo - hi) & 3, i2 = hi & 3;
+    order[f][0] = std::uint8_t(i0);
+    order[f][1] = std::uint8_t(i1);
+    order[f][2] = std::uint8_t(i2);
+    const std::uint8_t* opposite = topology->Opposite[f];
+    SetupFace(cell.Points, v[i0], v[i1], v[i2], opposite[i2], opposite[i0], opposite[i1],
+      this->Faces[f]);
+    this->EdgeOnFaces |= this->Faces[f].Orientation == 0;
+    this->FaceMask[f] = this->Faces[f].EdgeMask;
+    this->FaceWant[f] = this->Faces[f].Want;
+    this->FaceTets[f] = topology->FaceTets[f];
+  }
+
+  for (int t = 0; t < cell.NumberOfTets; ++t)
+  {
+    Tet& tet = this->Tets[t];
+    tet.Weight = cell.Weights[t];
+    tet.Bits = topology->TetBits[t];
+    tet.EntryBits = tet.ExitBits = 0;
+    for (int k = 0; k < 4; ++k)
+    {
+      const int f = topology->TetFace[t][k];
+      const std::uint8_t* local = topology->TetLocal[t][k];
+      tet.Faces[k] = f;
+      const int entry = FaceEntry(cell.Dets[t], cell.Undecided[t], local[order[f][0]],
+        local[order[f][1]], local[order[f][2]], k, this->Faces[f].Orientation);
+      tet.EntryBits |= std::uint32_t(entry > 0) << f;
+      tet.ExitBits |= std::uint32_t(entry < 0) << f;
     }
     // (A decided tet's faces all have a role but the edge-on ones, which no ray hits.)
     tet.Decided = !cell.Undecided[t];

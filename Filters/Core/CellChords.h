@@ -72,6 +72,9 @@ constexpr int kMaxCellVertices = 9;
 /// diagonals and 8 spokes to the centroid; 12 boundary triangles and 18 inner ones).
 constexpr int kMaxCellEdges = 26;
 constexpr int kMaxCellFaces = 30;
+/// Number of decomposition patterns DecomposeCell produces (CellTets::Pattern): one tet,
+/// 2 pyramid splits, 2^3 wedge splits, 2^6 hexahedron splits.
+constexpr int kCellPatterns = 1 + 2 + 8 + 64;
 
 /// Number of vertices of a cell kind (0 for an unknown kind).
 int NumberOfVertices(CellKind kind);
@@ -89,6 +92,10 @@ struct CellTets
   double Dets[kMaxTetsPerCell]; // six times each tet's signed volume (vertex order)
   bool Undecided[kMaxTetsPerCell]; // |Dets| within its rounding bound: orientation unknown
   double Volume = 0.0; // |sum of the tets' signed volumes|: the cell's volume
+  // Which of DecomposeCell's kCellPatterns tet lists (a kind and its quad diagonals) the
+  // tets are, in [0, kCellPatterns); -1 for tets given otherwise. Cells of one pattern
+  // have the same edges and faces, so CellSweep derives them once per pattern.
+  int Pattern = -1;
 };
 
 /// Decompose a cell. `points[k]` are the view coordinates of its vertices in VTK order,
@@ -271,6 +278,26 @@ private:
     std::uint8_t Pairs[4][2]; // e x <= 4 as e + x <= 4)
   };
   Tet Tets[kMaxTetsPerCell];
+  // The edges and faces of a list of tets and each tet's faces: they depend only on the
+  // tets' vertex lists, so they are derived once per pattern (CellTets::Pattern) and
+  // reused for every cell of it. Vertices, edges and faces are cell-local indices; faces
+  // are numbered as the tets first hold them (tet by tet, face k opposite local vertex k).
+  struct Topology
+  {
+    bool Ready = false, Valid = false;
+    int NumberOfEdges = 0, NumberOfFaces = 0;
+    std::uint8_t Edge[kMaxCellEdges][2];      // its vertices, the smaller first
+    std::uint8_t Face[kMaxCellFaces][3];      // its vertices, in the order first met
+    std::uint8_t Opposite[kMaxCellFaces][3];  // the edge opposite Face[f][i]
+    std::uint16_t FaceTets[kMaxCellFaces];    // 1 << tet of the tets holding it
+    std::uint8_t TetFace[kMaxTetsPerCell][4]; // the face opposite local vertex k
+    std::uint8_t TetLocal[kMaxTetsPerCell][4][3]; // the local index of Face[...][i] in tet
+    std::uint32_t TetBits[kMaxTetsPerCell];   // 1 << face id of its faces
+  };
+  std::vector<Topology> Topologies; // by pattern, made on first use
+  Topology Scratch;                 // for tets without a pattern
+  static void BuildTopology(const CellTets& cell, Topology& topology);
+  const Topology* TopologyOf(const CellTets& cell);
   void EdgeSigns(double s, double* value, std::uint32_t& positive, std::uint32_t& unsure) const;
   std::uint32_t FacesHit(std::uint32_t positive) const;
   template <int NQ> // NQ quantities (0: NumberOfQuantities)

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <random>
 #include <vector>
 
@@ -929,6 +930,53 @@ TEST(CellChords, CellSweepRowAddsWhatItsRaysAddBitForBit)
     }
   EXPECT_GT(rows, 5000);
   EXPECT_GT(hits, 20000);
+}
+
+// CellSweep derives a cell's edges and faces once per decomposition pattern and reuses
+// them for every cell of the pattern. Its premise: cells of one pattern have the same tet
+// vertex lists. Its result: a sweep that has met many cells adds, bit for bit, what a
+// sweep of the same cell with no pattern (edges and faces found afresh) adds.
+TEST(CellChords, CellSweepPatternsReuseTheirTopology)
+{
+  using flowimaging::CellSweep;
+  std::mt19937 rng(71);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  std::map<int, std::vector<int>> tetsOf; // pattern -> its first cell's tet vertex lists
+  CellSweep reused;
+  int compared = 0, hits = 0;
+  for (int round = 0; round < 20; ++round)
+    for (const SweepCase& cs : SweepCases(rng))
+    {
+      std::vector<double> store;
+      std::vector<const double*> vals;
+      CellTets cell;
+      if (!DecomposeWithRandomValues(cs, 2, rng, store, vals, cell))
+        continue;
+      ASSERT_GE(cell.Pattern, 0);
+      ASSERT_LT(cell.Pattern, flowimaging::kCellPatterns);
+      std::vector<int> tets(&cell.Tets[0][0], &cell.Tets[0][0] + 4 * cell.NumberOfTets);
+      const auto seen = tetsOf.emplace(cell.Pattern, tets);
+      EXPECT_EQ(seen.first->second, tets) << "pattern " << cell.Pattern;
+      CellTets fresh = cell;
+      fresh.Pattern = -1;
+      CellSweep alone;
+      ASSERT_TRUE(reused.Setup(cell, 2));
+      ASSERT_TRUE(alone.Setup(fresh, 2));
+      for (int r = 0; r < 40; ++r)
+      {
+        const double s = 1.6 * uni(rng) - 0.3, t = 1.6 * uni(rng) - 0.3;
+        double a[2] = { 0, 0 }, b[2] = { 0, 0 }, sLo, sHi;
+        reused.Row(t, sLo, sHi);
+        alone.Row(t, sLo, sHi);
+        reused.Sample(s, a);
+        alone.Sample(s, b);
+        hits += a[0] != 0.0;
+        EXPECT_EQ(std::memcmp(a, b, sizeof(a)), 0) << "pattern " << cell.Pattern;
+        ++compared;
+      }
+    }
+  EXPECT_GT(tetsOf.size(), 10u);
+  EXPECT_GT(hits, compared / 10);
 }
 
 TEST(CellChords, RejectsUnknownKindAndTooManyQuantities)
