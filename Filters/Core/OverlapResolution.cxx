@@ -18,28 +18,33 @@ constexpr double kMaxBinsPerAxis = double(1 << 20);
 
 namespace
 {
-// Whether the projections of tetrahedra a and b on the axis n overlap by at most
-// `tolerance` (a length, so the slack scales with |n|; |n|_1 >= |n|_2 bounds it).
-// A vanishing or non-finite axis separates nothing.
-bool SeparatedAlong(
-  const double* const a[4], const double* const b[4], const double n[3], double tolerance)
+// The separating-axis test below: along an axis n, tetrahedra a and b are apart when
+// their projections overlap by at most `tolerance` (a length, so the slack scales with
+// |n|; |n|_1 >= |n|_2 bounds it). A vanishing or non-finite axis separates nothing.
+double AxisNorm(const double n[3])
 {
-  const double norm = std::fabs(n[0]) + std::fabs(n[1]) + std::fabs(n[2]);
-  if (!(norm > 0.0) || !std::isfinite(norm))
-    return false;
-  auto project = [&](const double* const p[4], double& lo, double& hi) {
-    lo = hi = n[0] * p[0][0] + n[1] * p[0][1] + n[2] * p[0][2];
-    for (int k = 1; k < 4; ++k)
-    {
-      const double d = n[0] * p[k][0] + n[1] * p[k][1] + n[2] * p[k][2];
-      lo = d < lo ? d : lo;
-      hi = d > hi ? d : hi;
-    }
-  };
-  double aLo, aHi, bLo, bHi;
-  project(a, aLo, aHi);
-  project(b, bLo, bHi);
-  const double slack = tolerance * norm;
+  return std::fabs(n[0]) + std::fabs(n[1]) + std::fabs(n[2]);
+}
+
+bool UsableAxis(double norm)
+{
+  return norm > 0.0 && std::isfinite(norm);
+}
+
+// Projection [lo, hi] of a tetrahedron on the axis n.
+void Project(const double* const p[4], const double n[3], double& lo, double& hi)
+{
+  lo = hi = n[0] * p[0][0] + n[1] * p[0][1] + n[2] * p[0][2];
+  for (int k = 1; k < 4; ++k)
+  {
+    const double d = n[0] * p[k][0] + n[1] * p[k][1] + n[2] * p[k][2];
+    lo = d < lo ? d : lo;
+    hi = d > hi ? d : hi;
+  }
+}
+
+bool Apart(double aLo, double aHi, double bLo, double bHi, double slack)
+{
   return aHi <= bLo + slack || bHi <= aLo + slack;
 }
 
@@ -50,80 +55,143 @@ void Cross3(const double u[3], const double v[3], double n[3])
   n[2] = u[0] * v[1] - u[1] * v[0];
 }
 
-// Separating-axis test of two tetrahedra (touching counts as apart): face normals of
-// both first (they separate tetrahedra that share a face, and most others), then the
-// cross products of an edge of each.
-bool TetsDisjoint(const double* const a[4], const double* const b[4], double tolerance)
+const int kFaces[4][3] = { { 1, 2, 3 }, { 0, 2, 3 }, { 0, 1, 3 }, { 0, 1, 2 } };
+const int kEdges[6][2] = { { 0, 1 }, { 0, 2 }, { 0, 3 }, { 1, 2 }, { 1, 3 }, { 2, 3 } };
+
+// Separating-axis test of two prepared tetrahedra (touching counts as apart): face
+// normals of both first (they separate tetrahedra that share a face, and most others),
+// then the cross products of an edge of each.
+bool TetsDisjoint(const SeparationTets::Tet& a, const SeparationTets::Tet& b, double tolerance)
 {
-  static const int kFaces[4][3] = { { 1, 2, 3 }, { 0, 2, 3 }, { 0, 1, 3 }, { 0, 1, 2 } };
-  static const int kEdges[6][2] = { { 0, 1 }, { 0, 2 }, { 0, 3 }, { 1, 2 }, { 1, 3 }, { 2, 3 } };
-  for (const double* const* t : { a, b })
-    for (const auto& f : kFaces)
+  for (int f = 0; f < 4; ++f)
+  {
+    double lo, hi;
+    if (UsableAxis(a.Norm[f]))
     {
-      const double u[3] = { t[f[1]][0] - t[f[0]][0], t[f[1]][1] - t[f[0]][1],
-        t[f[1]][2] - t[f[0]][2] };
-      const double v[3] = { t[f[2]][0] - t[f[0]][0], t[f[2]][1] - t[f[0]][1],
-        t[f[2]][2] - t[f[0]][2] };
-      double n[3];
-      Cross3(u, v, n);
-      if (SeparatedAlong(a, b, n, tolerance))
+      Project(b.P, a.Normal[f], lo, hi);
+      if (Apart(a.Lo[f], a.Hi[f], lo, hi, tolerance * a.Norm[f]))
         return true;
     }
-  double ea[6][3], eb[6][3];
-  for (int e = 0; e < 6; ++e)
-    for (int i = 0; i < 3; ++i)
+    if (UsableAxis(b.Norm[f]))
     {
-      ea[e][i] = a[kEdges[e][1]][i] - a[kEdges[e][0]][i];
-      eb[e][i] = b[kEdges[e][1]][i] - b[kEdges[e][0]][i];
+      Project(a.P, b.Normal[f], lo, hi);
+      if (Apart(lo, hi, b.Lo[f], b.Hi[f], tolerance * b.Norm[f]))
+        return true;
     }
-  for (const auto& u : ea)
-    for (const auto& v : eb)
+  }
+  for (const auto& u : a.Edge)
+    for (const auto& v : b.Edge)
     {
       double n[3];
       Cross3(u, v, n);
-      if (SeparatedAlong(a, b, n, tolerance))
+      const double norm = AxisNorm(n);
+      if (!UsableAxis(norm))
+        continue;
+      double aLo, aHi, bLo, bHi;
+      Project(a.P, n, aLo, aHi);
+      Project(b.P, n, bLo, bHi);
+      if (Apart(aLo, aHi, bLo, bHi, tolerance * norm))
         return true;
     }
   return false;
 }
+
+// BoxesOverlap without the common box.
+bool BoxesMeet(const double a[6], const double b[6], double tolerance)
+{
+  for (int i = 0; i < 3; ++i)
+    if (!(FMin(a[2 * i + 1], b[2 * i + 1]) - FMax(a[2 * i], b[2 * i]) > tolerance))
+      return false;
+  return true;
+}
 }
 
-bool CellsDisjoint(const CellTets& a, const CellTets& b, double tolerance)
+void PrepareSeparation(const CellTets& cell, SeparationTets& out)
 {
-  // Vertices and box (xmin, xmax, ymin, ymax, zmin, zmax) of tet t of a cell.
-  auto tetOf = [](const CellTets& c, int t, const double* p[4], double box[6]) {
+  out.NumberOfTets = cell.NumberOfTets;
+  for (int t = 0; t < cell.NumberOfTets; ++t)
+  {
+    SeparationTets::Tet& tet = out.Tets[t];
+    const double* const* p = tet.P;
     for (int k = 0; k < 4; ++k)
-      p[k] = c.Points[c.Tets[t][k]];
+      tet.P[k] = cell.Points[cell.Tets[t][k]];
     for (int i = 0; i < 3; ++i)
     {
-      box[2 * i] = box[2 * i + 1] = p[0][i];
+      tet.Box[2 * i] = tet.Box[2 * i + 1] = p[0][i];
       for (int k = 1; k < 4; ++k)
       {
-        box[2 * i] = p[k][i] < box[2 * i] ? p[k][i] : box[2 * i];
-        box[2 * i + 1] = p[k][i] > box[2 * i + 1] ? p[k][i] : box[2 * i + 1];
+        tet.Box[2 * i] = p[k][i] < tet.Box[2 * i] ? p[k][i] : tet.Box[2 * i];
+        tet.Box[2 * i + 1] = p[k][i] > tet.Box[2 * i + 1] ? p[k][i] : tet.Box[2 * i + 1];
       }
     }
-  };
-  // b's tets once.
-  const double* pbs[kMaxTetsPerCell][4];
-  double boxes[kMaxTetsPerCell][6];
-  for (int t = 0; t < b.NumberOfTets; ++t)
-    tetOf(b, t, pbs[t], boxes[t]);
+    tet.Axes = false;
+    for (int i = 0; i < 6; i += 2)
+    {
+      out.Box[i] = t == 0 ? tet.Box[i] : FMin(out.Box[i], tet.Box[i]);
+      out.Box[i + 1] = t == 0 ? tet.Box[i + 1] : FMax(out.Box[i + 1], tet.Box[i + 1]);
+    }
+  }
+}
+
+namespace
+{
+void PrepareAxes(SeparationTets::Tet& tet)
+{
+  if (tet.Axes)
+    return;
+  const double* const* p = tet.P;
+  for (int f = 0; f < 4; ++f)
+  {
+    const int* v = kFaces[f];
+    const double u[3] = { p[v[1]][0] - p[v[0]][0], p[v[1]][1] - p[v[0]][1],
+      p[v[1]][2] - p[v[0]][2] };
+    const double w[3] = { p[v[2]][0] - p[v[0]][0], p[v[2]][1] - p[v[0]][1],
+      p[v[2]][2] - p[v[0]][2] };
+    Cross3(u, w, tet.Normal[f]);
+    tet.Norm[f] = AxisNorm(tet.Normal[f]);
+    Project(p, tet.Normal[f], tet.Lo[f], tet.Hi[f]);
+  }
+  for (int e = 0; e < 6; ++e)
+    for (int i = 0; i < 3; ++i)
+      tet.Edge[e][i] = p[kEdges[e][1]][i] - p[kEdges[e][0]][i];
+  tet.Axes = true;
+}
+}
+
+bool CellsDisjoint(SeparationTets& a, SeparationTets& b, double tolerance)
+{
+  // Pairs of tetrahedra whose boxes meet (to within the tolerance; the coordinate axes
+  // come first). A box that misses the other cell's box misses each of its tetrahedra's,
+  // so those are left out first.
+  int near[kMaxTetsPerCell];
+  int nearB = 0;
+  for (int tb = 0; tb < b.NumberOfTets; ++tb)
+    if (BoxesMeet(b.Tets[tb].Box, a.Box, tolerance))
+      near[nearB++] = tb;
   for (int ta = 0; ta < a.NumberOfTets; ++ta)
   {
-    const double* pa[4];
-    double box[6];
-    tetOf(a, ta, pa, box);
-    for (int tb = 0; tb < b.NumberOfTets; ++tb)
+    if (!BoxesMeet(a.Tets[ta].Box, b.Box, tolerance))
+      continue;
+    for (int k = 0; k < nearB; ++k)
     {
-      // Boxes apart (to within the tolerance) on an axis: the coordinate axes come first.
-      double common[6];
-      if (BoxesOverlap(box, boxes[tb], tolerance, common) &&
-        !TetsDisjoint(pa, pbs[tb], tolerance))
+      const int tb = near[k];
+      if (!BoxesMeet(a.Tets[ta].Box, b.Tets[tb].Box, tolerance))
+        continue;
+      PrepareAxes(a.Tets[ta]);
+      PrepareAxes(b.Tets[tb]);
+      if (!TetsDisjoint(a.Tets[ta], b.Tets[tb], tolerance))
         return false;
     }
   }
   return true;
+}
+
+bool CellsDisjoint(const CellTets& a, const CellTets& b, double tolerance)
+{
+  SeparationTets sa, sb;
+  PrepareSeparation(a, sa);
+  PrepareSeparation(b, sb);
+  return CellsDisjoint(sa, sb, tolerance);
 }
 
 bool BoxesOverlap(const double a[6], const double b[6], double tolerance, double intersection[6])

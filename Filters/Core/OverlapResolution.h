@@ -35,12 +35,13 @@
 #ifndef flowimaging_OverlapResolution_h
 #define flowimaging_OverlapResolution_h
 
+#include "CellChords.h"
+
 #include <cstdint>
 #include <vector>
 
 namespace flowimaging
 {
-struct CellTets;
 
 /// std::fmin and std::fmax (a NaN argument is ignored) as inline comparisons: without
 /// -ffast-math they are library calls, which cost more than the box tests around them.
@@ -120,6 +121,31 @@ bool BoxesOverlap(const double a[6], const double b[6], double tolerance, double
 /// vanish are never proven apart. Cells sharing a face, an edge or a vertex of a conforming
 /// decomposition are apart (the shared face's plane, or another, separates each pair).
 bool CellsDisjoint(const CellTets& a, const CellTets& b, double tolerance);
+
+/// A decomposed cell's tetrahedra prepared for separation tests: per tetrahedron its
+/// vertices and box (PrepareSeparation), and, once a test first needs them, its face
+/// normals (with their L1 norms and the tetrahedron's own extent along each) and edge
+/// vectors: computed once per cell instead of once per pair of tetrahedra, and only for
+/// the tetrahedra whose boxes meet the other cell's. CellsDisjoint on prepared cells
+/// decides as the one above (the same axes, the same arithmetic).
+struct SeparationTets
+{
+  struct Tet
+  {
+    const double* P[4]; // into the CellTets, which must outlive this
+    double Box[6];
+    bool Axes = false;   // Normal, Norm, Lo, Hi and Edge are set
+    double Normal[4][3]; // of the face opposite vertex k
+    double Norm[4];
+    double Lo[4], Hi[4];
+    double Edge[6][3];
+  };
+  int NumberOfTets = 0;
+  double Box[6]; // the union of the tetrahedra's boxes
+  Tet Tets[kMaxTetsPerCell];
+};
+void PrepareSeparation(const CellTets& cell, SeparationTets& out);
+bool CellsDisjoint(SeparationTets& a, SeparationTets& b, double tolerance);
 
 /// One stretch of one ray inside one tetrahedron of a candidate cell.
 struct RaySegment

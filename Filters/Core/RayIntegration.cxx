@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <numeric>
 
 namespace flowimaging
@@ -276,85 +277,156 @@ void RayIntegrator::FindOverlapCandidates(bool summarise)
     return int(std::lower_bound(keys.begin(), keys.end(), key) - keys.begin());
   };
 
+  // Ranges of cells on the runner's threads (or here): the passes below either merge
+  // minima and maxima or write one flag per cell, so their results do not depend on how
+  // the ranges are split or ordered.
+  auto forRanges = [&](const std::function<void(std::int64_t, std::int64_t)>& body) {
+    constexpr std::int64_t kGrain = 16384; // cells per task
+    if (this->Runner)
+      this->Runner(0, this->TotalCells, kGrain, body);
+    else
+      body(0, this->TotalCells);
+  };
+  auto imaged = [&](std::int64_t g) {
+    return this->Status[std::size_t(g)] == Used && !this->Footprints[std::size_t(g)].Empty();
+  };
+
   // Bounding box of each block's cells that rays meet. (A cell whose footprint holds no
   // pixel centre meets no ray, so no ray can see it overlap another: cropped and small
   // images search only the cells they image.)
   const std::size_t nb = keys.size();
   std::vector<double> boxes(6 * nb);
   for (std::size_t b = 0; b < nb; ++b)
-  {
     for (int a = 0; a < 3; ++a)
     {
       boxes[6 * b + 2 * a] = std::numeric_limits<double>::infinity();
       boxes[6 * b + 2 * a + 1] = -std::numeric_limits<double>::infinity();
     }
-  }
-  CellKind kind;
-  const double* pts[8];
-  const double* vals[8];
-  double box[6];
+  std::mutex merge;
+  forRanges([&](std::int64_t begin, std::int64_t end) {
+    std::vector<double> local(boxes.size());
+    for (std::size_t b = 0; b < nb; ++b)
+      for (int a = 0; a < 3; ++a)
+      {
+        local[6 * b + 2 * a] = std::numeric_limits<double>::infinity();
+        local[6 * b + 2 * a + 1] = -std::numeric_limits<double>::infinity();
+      }
+    CellKind kind;
+    const double* pts[8];
+    const double* vals[8];
+    double box[6];
+    for (std::int64_t g = begin; g < end; ++g)
+    {
+      if (!imaged(g))
+        continue;
+      CellBox(pts, this->GetCell(g, kind, pts, vals), box);
+      double* bb = local.data() + 6 * std::size_t(indexOf(this->GetBlock(g)));
+      for (int a = 0; a < 3; ++a)
+      {
+        bb[2 * a] = FMin(bb[2 * a], box[2 * a]);
+        bb[2 * a + 1] = FMax(bb[2 * a + 1], box[2 * a + 1]);
+      }
+    }
+    const std::lock_guard<std::mutex> lock(merge);
+    for (std::size_t i = 0; i < boxes.size(); i += 2)
+    {
+      boxes[i] = FMin(boxes[i], local[i]);
+      boxes[i + 1] = FMax(boxes[i + 1], local[i + 1]);
+    }
+  });
+  // The scene: the union of the blocks' boxes.
   double scene[6] = { 0, 0, 0, 0, 0, 0 };
   bool any = false;
-  for (std::int64_t g = 0; g < this->TotalCells; ++g)
+  for (std::size_t b = 0; b < nb; ++b)
   {
-    if (this->Status[std::size_t(g)] != Used || this->Footprints[std::size_t(g)].Empty())
-      continue;
-    const int n = this->GetCell(g, kind, pts, vals);
-    CellBox(pts, n, box);
-    double* bb = boxes.data() + 6 * std::size_t(indexOf(this->GetBlock(g)));
+    if (!(boxes[6 * b] <= boxes[6 * b + 1]))
+      continue; // no imaged cell
     for (int a = 0; a < 3; ++a)
     {
-      bb[2 * a] = FMin(bb[2 * a], box[2 * a]);
-      bb[2 * a + 1] = FMax(bb[2 * a + 1], box[2 * a + 1]);
-      scene[2 * a] = any ? FMin(scene[2 * a], box[2 * a]) : box[2 * a];
-      scene[2 * a + 1] = any ? FMax(scene[2 * a + 1], box[2 * a + 1]) : box[2 * a + 1];
+      scene[2 * a] = any ? FMin(scene[2 * a], boxes[6 * b + 2 * a]) : boxes[6 * b + 2 * a];
+      scene[2 * a + 1] =
+        any ? FMax(scene[2 * a + 1], boxes[6 * b + 2 * a + 1]) : boxes[6 * b + 2 * a + 1];
     }
     any = true;
   }
   // Pairs of blocks whose boxes overlap in volume (beyond rounding of the scene's size):
-  // the union of their common boxes is where cells may overlap.
+  // cells may overlap only inside their common boxes. Each block keeps the common boxes
+  // of its pairs (or, past kMaxCommonBoxes of them, their bounding box), and `region`
+  // bounds them all.
+  constexpr std::size_t kMaxCommonBoxes = 16;
   const double size = std::fmax(scene[1] - scene[0], std::fmax(scene[3] - scene[2], scene[5] - scene[4]));
   const double tolerance = 1e-12 * size;
   double region[6];
   bool overlapping = false;
-  std::vector<char> involved(nb, 0);
+  std::vector<std::vector<double>> common(nb); // 6 per common box
+  auto widen = [](double* into, const double* box, bool first) {
+    for (int i = 0; i < 3; ++i)
+    {
+      into[2 * i] = first ? box[2 * i] : std::fmin(into[2 * i], box[2 * i]);
+      into[2 * i + 1] = first ? box[2 * i + 1] : std::fmax(into[2 * i + 1], box[2 * i + 1]);
+    }
+  };
   for (std::size_t a = 0; a < nb; ++a)
     for (std::size_t b = a + 1; b < nb; ++b)
     {
-      double common[6];
-      if (!BoxesOverlap(&boxes[6 * a], &boxes[6 * b], tolerance, common))
+      double both[6];
+      if (!BoxesOverlap(&boxes[6 * a], &boxes[6 * b], tolerance, both))
         continue;
-      involved[a] = involved[b] = 1;
-      for (int i = 0; i < 3; ++i)
-      {
-        region[2 * i] = overlapping ? std::fmin(region[2 * i], common[2 * i]) : common[2 * i];
-        region[2 * i + 1] =
-          overlapping ? std::fmax(region[2 * i + 1], common[2 * i + 1]) : common[2 * i + 1];
-      }
+      for (const std::size_t x : { a, b })
+        common[x].insert(common[x].end(), both, both + 6);
+      widen(region, both, !overlapping);
       overlapping = true;
     }
   if (!overlapping)
     return;
+  for (std::vector<double>& list : common)
+    if (list.size() > 6 * kMaxCommonBoxes)
+    {
+      for (std::size_t k = 6; k < list.size(); k += 6)
+        widen(list.data(), &list[k], false);
+      list.resize(6);
+    }
 
-  // The cells of involved blocks that reach into that region, with their boxes.
+  // The imaged cells that reach into a common box of their block, with their boxes.
+  std::vector<char> near(std::size_t(this->TotalCells), 0);
+  forRanges([&](std::int64_t begin, std::int64_t end) {
+    CellKind kind;
+    const double* pts[8];
+    const double* vals[8];
+    double box[6];
+    for (std::int64_t g = begin; g < end; ++g)
+    {
+      if (!imaged(g))
+        continue;
+      const std::vector<double>& list = common[std::size_t(indexOf(this->GetBlock(g)))];
+      if (list.empty())
+        continue;
+      CellBox(pts, this->GetCell(g, kind, pts, vals), box);
+      for (std::size_t k = 0; k < list.size() && !near[std::size_t(g)]; k += 6)
+      {
+        const double* c = &list[k];
+        near[std::size_t(g)] = !(box[1] < c[0] || box[0] > c[1] || box[3] < c[2] ||
+          box[2] > c[3] || box[5] < c[4] || box[4] > c[5]);
+      }
+    }
+  });
   std::vector<std::int64_t> cells;
   std::vector<double> cellBoxes;
   std::vector<int> cellBlock;
-  for (std::int64_t g = 0; g < this->TotalCells; ++g)
   {
-    if (this->Status[std::size_t(g)] != Used || this->Footprints[std::size_t(g)].Empty())
-      continue;
-    const int b = indexOf(this->GetBlock(g));
-    if (!involved[std::size_t(b)])
-      continue;
-    const int n = this->GetCell(g, kind, pts, vals);
-    CellBox(pts, n, box);
-    if (box[1] < region[0] || box[0] > region[1] || box[3] < region[2] || box[2] > region[3] ||
-      box[5] < region[4] || box[4] > region[5])
-      continue;
-    cells.push_back(g);
-    cellBoxes.insert(cellBoxes.end(), box, box + 6);
-    cellBlock.push_back(b);
+    CellKind kind;
+    const double* pts[8];
+    const double* vals[8];
+    double box[6];
+    for (std::int64_t g = 0; g < this->TotalCells; ++g)
+    {
+      if (!near[std::size_t(g)])
+        continue;
+      CellBox(pts, this->GetCell(g, kind, pts, vals), box);
+      cells.push_back(g);
+      cellBoxes.insert(cellBoxes.end(), box, box + 6);
+      cellBlock.push_back(indexOf(this->GetBlock(g)));
+    }
   }
   // About one bin per such cell: bins then resolve cells of the finer grids.
   OverlapBins bins;
@@ -427,6 +499,7 @@ std::vector<char> RayIntegrator::ProveApart(const std::vector<std::int64_t>& cel
     const double* pts[8];
     const double* vals[8];
     CellTets cu, cv;
+    SeparationTets su, sv;
     std::vector<std::size_t> seen(n, n);
     for (std::size_t u = std::size_t(begin); u < std::size_t(end); ++u)
     {
@@ -447,11 +520,15 @@ std::vector<char> RayIntegrator::ProveApart(const std::vector<std::int64_t>& cel
           {
             this->GetCell(cells[marked[u]], kind, pts, vals);
             valid = DecomposeCell(kind, pts, vals, this->Nq, cu, this->DiagonalQuantum);
+            if (valid)
+              PrepareSeparation(cu, su);
             decomposed = true;
           }
           this->GetCell(cells[marked[v]], kind, pts, vals);
-          if (!valid || !DecomposeCell(kind, pts, vals, this->Nq, cv, this->DiagonalQuantum) ||
-            !CellsDisjoint(cu, cv, tolerance))
+          const bool other = valid && DecomposeCell(kind, pts, vals, this->Nq, cv, this->DiagonalQuantum);
+          if (other)
+            PrepareSeparation(cv, sv);
+          if (!other || !CellsDisjoint(su, sv, tolerance))
           {
             flags[u].store(1, std::memory_order_relaxed);
             flags[v].store(1, std::memory_order_relaxed);
