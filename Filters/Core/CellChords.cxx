@@ -1380,6 +1380,7 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
   //    smallest split of the others (FaceBounds, from Setup).
   int total = 0, hitFaces = 0;
   int hitList[kMaxCellFaces];
+  std::uint32_t hitMask = 0; // bit f: face f holds rays of this row
   for (int f = 0; f < this->NumberOfFaces; ++f)
   {
     const FaceBound& bound = this->FaceBounds[f];
@@ -1395,6 +1396,7 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
     total += hi - lo;
     hitList[hitFaces] = f;
     hitFaces += hi > lo;
+    hitMask |= std::uint32_t(hi > lo) << f;
   }
   if (total == 0)
     return;
@@ -1482,8 +1484,14 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
   for (int tt = 0; tt < this->NumberOfTets; ++tt)
   {
     const Tet& tet = this->Tets[tt];
+    // A tet holds chords on this row only where two of its faces hold rays of it.
+    const std::uint32_t tetHit = tet.Bits & hitMask;
+    if ((tetHit & (tetHit - 1)) == 0)
+      continue;
     if (tet.Decided)
     {
+      if (!(tet.EntryBits & hitMask) || !(tet.ExitBits & hitMask))
+        continue;
       // Every face has a role: the exact tests put a ray either outside the tet or inside
       // exactly one entry and one exit face, so the runs are the overlaps of an entry
       // face's span with an exit face's span.

@@ -1,5 +1,5 @@
 // CellChords: the chord of a straight ray through a cell and the exact integral of the
-// cell's interpolant along it (physics.md section 5). VTK-free.
+// cell's interpolant along it (Documentation/physics.md section 5). VTK-free.
 //
 // Every cell is integrated as a set of tetrahedra on which the interpolant is linear, so
 // along a chord it is linear and  int f dz = chord * (f_in + f_out) / 2  exactly.

@@ -1,5 +1,5 @@
 // Derivatives: point-gradient reconstruction in the field, and derivative stencils on the
-// image (physics.md sections 3 and 5). VTK-free.
+// image (Documentation/physics.md sections 3 and 5). VTK-free.
 //
 // Two routes give the deflection and the Laplacian of the OPD:
 //  * image space: differentiate the projected OPD image (cheap; its second differences see

@@ -1,5 +1,5 @@
 // ImagePlane: the view basis (d, u, v), the image centre c, and the pixel <-> plane
-// coordinate maps of physics.md section 1. VTK-free.
+// coordinate maps of Documentation/physics.md section 1. VTK-free.
 #ifndef flowimaging_ImagePlane_h
 #define flowimaging_ImagePlane_h
 

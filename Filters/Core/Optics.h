@@ -1,5 +1,5 @@
 // Optics: from the line integrals of a ray to what the chosen instrument shows
-// (physics.md section 4; the paper's eqs. 2.1-2.9). VTK-free.
+// (Documentation/physics.md section 4; the paper's eqs. 2.1-2.9). VTK-free.
 #ifndef flowimaging_Optics_h
 #define flowimaging_Optics_h
 

@@ -1,5 +1,5 @@
 // OverlapResolution: where cells of different blocks cover the same stretch of a ray
-// (overset grids, fringe regions), exactly one of them contributes (physics.md section 6).
+// (overset grids, fringe regions), exactly one of them contributes (Documentation/physics.md section 6).
 // VTK-free.
 //
 // Three parts:

@@ -1,5 +1,5 @@
 // RayIntegration: exact line integrals of cell interpolants along the rays of an image,
-// region by region (physics.md sections 3 and 5). VTK-free.
+// region by region (Documentation/physics.md sections 3 and 5). VTK-free.
 //
 // Phases, each callable on disjoint ranges from several threads:
 //   1. Footprints: every cell's pixel rectangle on the image plane; cells to skip
