@@ -183,8 +183,8 @@ struct Builder
 {
   CellTets& Out;
   int Centroid;
-  const double (*Keys)[3]; // QuantisedKey of each vertex
-  int Diagonals = 0, Quads = 0; // bit q: quad q split from its second vertex
+  int Diagonals; // bit q: quad q split from its second vertex (ChooseDiagonals)
+  int Quads = 0;
 
   void Triangle(int a, int b, int c)
   {
@@ -195,17 +195,11 @@ struct Builder
     tet[3] = this->Centroid;
   }
 
-  // Quad (a, b, c, d) in cyclic order, split along the diagonal from its canonical
-  // smallest vertex; both triangles keep the quad's orientation.
+  // The next quad (a, b, c, d), in cyclic order, split along its diagonal; both triangles
+  // keep the quad's orientation.
   void Quad(int a, int b, int c, int d)
   {
-    const int q[4] = { a, b, c, d };
-    int m = 0;
-    for (int k = 1; k < 4; ++k)
-      if (DiagonalLess(this->Keys[q[k]], this->Out.Points[q[k]], this->Keys[q[m]],
-            this->Out.Points[q[m]]))
-        m = k;
-    if (m == 0 || m == 2)
+    if (!(this->Diagonals >> this->Quads++ & 1))
     {
       this->Triangle(a, b, c);
       this->Triangle(a, c, d);
@@ -214,11 +208,24 @@ struct Builder
     {
       this->Triangle(b, c, d);
       this->Triangle(b, d, a);
-      this->Diagonals |= 1 << this->Quads;
     }
-    ++this->Quads;
   }
 };
+
+// Bit for the quad (a, b, c, d) of vertices `p` with quantised keys `keys`: 0 when its
+// canonical smallest vertex is a or c (split a-c), 1 when b or d (split b-d).
+int QuadDiagonal(const double* const p[], const double (*keys)[3], int a, int b, int c, int d)
+{
+  const int q[4] = { a, b, c, d };
+  int m = 0;
+  for (int k = 1; k < 4; ++k)
+    if (DiagonalLess(keys[q[k]], p[q[k]], keys[q[m]], p[q[m]]))
+      m = k;
+  return m & 1;
+}
+
+// A voxel is a hexahedron with vertices 2 <-> 3 and 6 <-> 7 exchanged.
+const int kVoxelToHex[8] = { 0, 1, 3, 2, 4, 5, 7, 6 };
 
 // Canonical rank of each of n vertices (ties between coincident vertices by index).
 void Ranks(const double (*p)[3], int n, int* rank)
@@ -450,28 +457,64 @@ int NumberOfVertices(CellKind kind)
   return 0;
 }
 
+int ChooseDiagonals(CellKind kind, const double* const points[], double quantum)
+{
+  const int nv = NumberOfVertices(kind);
+  if (nv == 0)
+    return 0;
+  const double* p[8];
+  double keys[8][3];
+  for (int k = 0; k < nv; ++k)
+  {
+    p[k] = points[kind == CellKind::Voxel ? kVoxelToHex[k] : k];
+    QuantisedKey(p[k], quantum, keys[k]);
+  }
+  int bits = 0;
+  switch (kind)
+  {
+    case CellKind::Pyramid:
+      bits = QuadDiagonal(p, keys, 0, 1, 2, 3);
+      break;
+    case CellKind::Wedge:
+      for (int q = 0; q < 3; ++q)
+        bits |= QuadDiagonal(p, keys, kWedgeQuads[q][0], kWedgeQuads[q][1], kWedgeQuads[q][2],
+                  kWedgeQuads[q][3])
+          << q;
+      break;
+    case CellKind::Hexahedron:
+    case CellKind::Voxel:
+      for (int q = 0; q < 6; ++q)
+        bits |= QuadDiagonal(p, keys, kHexFaces[q][0], kHexFaces[q][1], kHexFaces[q][2],
+                  kHexFaces[q][3])
+          << q;
+      break;
+    default:
+      break;
+  }
+  return bits;
+}
+
 bool DecomposeCell(CellKind kind, const double* const points[], const double* const values[],
-  int nq, CellTets& out, double quantum)
+  int nq, CellTets& out, double quantum, int diagonals)
 {
   const int nv = NumberOfVertices(kind);
   if (nv == 0 || nq < 0 || nq > kMaxQuantities)
     return false;
-  // A voxel is a hexahedron with vertices 2 <-> 3 and 6 <-> 7 exchanged.
-  static const int voxelToHex[8] = { 0, 1, 3, 2, 4, 5, 7, 6 };
+  const double* p[8];
   for (int k = 0; k < nv; ++k)
   {
-    const int src = kind == CellKind::Voxel ? voxelToHex[k] : k;
+    const int src = kind == CellKind::Voxel ? kVoxelToHex[k] : k;
     out.Points[k][0] = points[src][0];
     out.Points[k][1] = points[src][1];
     out.Points[k][2] = points[src][2];
     out.Values[k] = values[src];
+    p[k] = points[k];
   }
+  if (diagonals < 0)
+    diagonals = ChooseDiagonals(kind, p, quantum);
   out.NumberOfTets = 0;
   out.NumberOfPoints = nv;
   out.Pattern = -1;
-  double keys[kMaxCellVertices][3];
-  for (int k = 0; k < nv; ++k)
-    QuantisedKey(out.Points[k], quantum, keys[k]);
 
   if (kind == CellKind::Tetra)
   {
@@ -485,11 +528,7 @@ bool DecomposeCell(CellKind kind, const double* const points[], const double* co
   else if (kind == CellKind::Pyramid)
   {
     // Base quad 0-1-2-3, apex 4: two tets sharing the base diagonal.
-    int m = 0;
-    for (int k = 1; k < 4; ++k)
-      if (DiagonalLess(keys[k], out.Points[k], keys[m], out.Points[m]))
-        m = k;
-    const int a = (m == 0 || m == 2) ? 0 : 1;
+    const int a = diagonals & 1;
     const int tets[2][4] = { { a, a + 1, a + 2, 4 }, { a, a + 2, (a + 3) % 4, 4 } };
     for (int t = 0; t < 2; ++t)
       for (int k = 0; k < 4; ++k)
@@ -518,20 +557,23 @@ bool DecomposeCell(CellKind kind, const double* const points[], const double* co
     out.Values[nv] = out.CentroidValues;
     out.NumberOfPoints = nv + 1;
 
-    Builder builder{ out, nv, keys };
     if (kind == CellKind::Wedge)
     {
+      diagonals &= 7;
+      Builder builder{ out, nv, diagonals };
       for (const auto& tri : kWedgeTriangles)
         builder.Triangle(tri[0], tri[1], tri[2]);
       for (const auto& quad : kWedgeQuads)
         builder.Quad(quad[0], quad[1], quad[2], quad[3]);
-      out.Pattern = 3 + builder.Diagonals;
+      out.Pattern = 3 + diagonals;
     }
     else
     {
+      diagonals &= 63;
+      Builder builder{ out, nv, diagonals };
       for (const auto& quad : kHexFaces)
         builder.Quad(quad[0], quad[1], quad[2], quad[3]);
-      out.Pattern = 3 + 8 + builder.Diagonals;
+      out.Pattern = 3 + 8 + diagonals;
     }
   }
 

@@ -101,11 +101,20 @@ struct CellTets
 /// Decompose a cell. `points[k]` are the view coordinates of its vertices in VTK order,
 /// `values[k]` their quantity vectors (for cell data pass the cell's vector for every k).
 /// Returns false for an unknown kind or a cell whose total volume is exactly zero (a fully
-/// collapsed cell, which holds no chord). `quantum` (length, 0 = exact): quad diagonals are
-/// chosen from coordinates quantised to it, so that vertices tied in a symmetric grid keep
-/// their choice when their coordinates round differently (see RayIntegrator).
+/// collapsed cell, which holds no chord). Quad diagonals: `diagonals` as ChooseDiagonals
+/// gives them (from the cell's world coordinates: the same tets for every view), or, when
+/// negative, chosen here from `points` quantised to `quantum` (length, 0 = exact).
 bool DecomposeCell(CellKind kind, const double* const points[], const double* const values[],
-  int numberOfQuantities, CellTets& out, double quantum = 0.0);
+  int numberOfQuantities, CellTets& out, double quantum = 0.0, int diagonals = -1);
+
+/// The quad diagonals DecomposeCell takes for a cell of `kind` with vertices `points` (any
+/// coordinates, in VTK order): bit q set when quad q is split from its second vertex, each
+/// quad split along the diagonal from its canonical smallest vertex (lexicographic on the
+/// coordinates quantised to `quantum`, then exact), so that two cells sharing a face split
+/// it alike. Quantising keeps the choice when tied vertices (symmetric grids) round
+/// differently. Chosen from world coordinates, with a quantum from the data's size, the
+/// decomposition, hence the interpolant the image integrates, does not depend on the view.
+int ChooseDiagonals(CellKind kind, const double* const points[], double quantum);
 
 /// Fixed-step sampling (Wu, Le & He's trapezoid rule on a lattice of depths z_k = k step,
 /// of the integrand extended by zero outside the cells, which is step * sum f(z_k)) of a

@@ -155,6 +155,15 @@ int RayIntegrator::GetCell(
   return n;
 }
 
+int RayIntegrator::GetDiagonals(std::int64_t g) const
+{
+  int mi;
+  std::int64_t c;
+  this->Locate(g, mi, c);
+  const Mesh& m = this->Meshes[std::size_t(mi)];
+  return m.CellDiagonals ? int(m.CellDiagonals[c]) : -1;
+}
+
 void RayIntegrator::ComputeFootprints(std::int64_t begin, std::int64_t end)
 {
   for (std::int64_t g = begin; g < end; ++g)
@@ -519,13 +528,16 @@ std::vector<char> RayIntegrator::ProveApart(const std::vector<std::int64_t>& cel
           if (!decomposed)
           {
             this->GetCell(cells[marked[u]], kind, pts, vals);
-            valid = DecomposeCell(kind, pts, vals, this->Nq, cu, this->DiagonalQuantum);
+            valid = DecomposeCell(kind, pts, vals, this->Nq, cu, this->DiagonalQuantum,
+              this->GetDiagonals(cells[marked[u]]));
             if (valid)
               PrepareSeparation(cu, su);
             decomposed = true;
           }
           this->GetCell(cells[marked[v]], kind, pts, vals);
-          const bool other = valid && DecomposeCell(kind, pts, vals, this->Nq, cv, this->DiagonalQuantum);
+          const bool other = valid &&
+            DecomposeCell(kind, pts, vals, this->Nq, cv, this->DiagonalQuantum,
+              this->GetDiagonals(cells[marked[v]]));
           if (other)
             PrepareSeparation(cv, sv);
           if (!other || !CellsDisjoint(su, sv, tolerance))
@@ -570,7 +582,7 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
     const double* pts[8];
     const double* vals[8];
     return this->GetCell(g, kind, pts, vals) != 0 &&
-      DecomposeCell(kind, pts, vals, this->Nq, cell, this->DiagonalQuantum);
+      DecomposeCell(kind, pts, vals, this->Nq, cell, this->DiagonalQuantum, this->GetDiagonals(g));
   };
 
   // Visits every (tet, pixel) of cell g inside rows [rowBegin, rowEnd) of the region whose

@@ -55,6 +55,10 @@ struct Mesh
   std::int64_t Block = 0;
   /// Per-cell keys instead of Block (cells gathered from several blocks), or null.
   const std::int64_t* CellBlocks = nullptr;
+  /// Per cell, the quad diagonals of its decomposition as ChooseDiagonals gives them from
+  /// its world coordinates (the imaged interpolant is then the same for every view), or
+  /// null: chosen from the view coordinates.
+  const std::uint8_t* CellDiagonals = nullptr;
 };
 
 /// Counts of one integration.
@@ -131,6 +135,9 @@ public:
   /// count (0 when the cell cannot be integrated).
   int GetCell(std::int64_t g, CellKind& kind, const double* points[8],
     const double* values[8]) const;
+  /// The quad diagonals of global cell g (Mesh::CellDiagonals), or -1 when its mesh has
+  /// none.
+  int GetDiagonals(std::int64_t g) const;
 
 private:
   void Locate(std::int64_t g, int& mesh, std::int64_t& cell) const;

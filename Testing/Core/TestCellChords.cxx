@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -977,6 +978,92 @@ TEST(CellChords, CellSweepPatternsReuseTheirTopology)
     }
   EXPECT_GT(tetsOf.size(), 10u);
   EXPECT_GT(hits, compared / 10);
+}
+
+// Diagonals chosen from world coordinates (ChooseDiagonals) make the decomposition, hence
+// the interpolant and its volume integral, the same for every view: a warped lattice of
+// hexahedra with a non-linear field, seen through six rotations, integrates to the same
+// value to rounding; diagonals chosen from the view coordinates change it.
+TEST(CellChords, WorldDiagonalsMakeTheInterpolantViewIndependent)
+{
+  constexpr int n = 7; // points per axis
+  std::vector<Vec> world;
+  std::vector<double> f;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+      {
+        const double x = double(i) / (n - 1), y = double(j) / (n - 1), z = double(k) / (n - 1);
+        const double w = 0.06 * std::sin(3.1 * x + 1.3 * y) * std::cos(2.3 * z - 0.4 * x);
+        world.push_back(Vec{ { x + w, y - 0.7 * w, z + 0.4 * w } });
+        f.push_back(std::exp(-4.0 * ((x - 0.4) * (x - 0.4) + y * y)) + 0.3 * z * z);
+      }
+  auto index = [](int i, int j, int k) { return i + n * (j + n * k); };
+  // Rotations about three axes by pairs of angles, plus a translation.
+  std::vector<std::array<double, 9>> rotations;
+  for (int a = 0; a < 6; ++a)
+  {
+    const double u = 0.37 + 0.91 * a, v = 1.1 - 0.53 * a, w = 0.2 * a * a;
+    const double cu = std::cos(u), su = std::sin(u), cv = std::cos(v), sv = std::sin(v),
+                 cw = std::cos(w), sw = std::sin(w);
+    // Rz(u) Ry(v) Rx(w)
+    rotations.push_back({ cu * cv, cu * sv * sw - su * cw, cu * sv * cw + su * sw, su * cv,
+      su * sv * sw + cu * cw, su * sv * cw - cu * sw, -sv, cv * sw, cv * cw });
+  }
+  const double worldQuantum = std::ldexp(1.0, -24);
+  auto integral = [&](const std::array<double, 9>& r, bool worldDiagonals) {
+    std::vector<Vec> view(world.size());
+    for (std::size_t p = 0; p < world.size(); ++p)
+      for (int a = 0; a < 3; ++a)
+        view[p].x[a] = r[3 * a] * world[p].x[0] + r[3 * a + 1] * world[p].x[1] +
+          r[3 * a + 2] * world[p].x[2] + 0.25 * (a + 1);
+    double sum = 0.0;
+    for (int k = 0; k + 1 < n; ++k)
+      for (int j = 0; j + 1 < n; ++j)
+        for (int i = 0; i + 1 < n; ++i)
+        {
+          const int ids[8] = { index(i, j, k), index(i + 1, j, k), index(i + 1, j + 1, k),
+            index(i, j + 1, k), index(i, j, k + 1), index(i + 1, j, k + 1),
+            index(i + 1, j + 1, k + 1), index(i, j + 1, k + 1) };
+          const double* wp[8];
+          const double* vp[8];
+          const double* vals[8];
+          for (int m = 0; m < 8; ++m)
+          {
+            wp[m] = world[std::size_t(ids[m])].x;
+            vp[m] = view[std::size_t(ids[m])].x;
+            vals[m] = &f[std::size_t(ids[m])];
+          }
+          const int diagonals =
+            worldDiagonals ? flowimaging::ChooseDiagonals(CellKind::Hexahedron, wp, worldQuantum) : -1;
+          CellTets cell;
+          EXPECT_TRUE(DecomposeCell(CellKind::Hexahedron, vp, vals, 1, cell, 0.0, diagonals));
+          double total = 0.0;
+          for (int t = 0; t < cell.NumberOfTets; ++t)
+            total += cell.Dets[t];
+          for (int t = 0; t < cell.NumberOfTets; ++t)
+          {
+            double mean = 0.0;
+            for (int m = 0; m < 4; ++m)
+              mean += 0.25 * cell.Values[cell.Tets[t][m]][0];
+            sum += (total > 0.0 ? 1.0 : -1.0) * cell.Dets[t] / 6.0 * mean;
+          }
+        }
+    return sum;
+  };
+  const double reference = integral(rotations[0], true);
+  double worst = 0.0, viewWorst = 0.0;
+  const double viewReference = integral(rotations[0], false);
+  for (const auto& r : rotations)
+  {
+    worst = std::max(worst, std::fabs(integral(r, true) - reference) / std::fabs(reference));
+    viewWorst =
+      std::max(viewWorst, std::fabs(integral(r, false) - viewReference) / std::fabs(viewReference));
+  }
+  EXPECT_LE(worst, 1e-13);
+  EXPECT_GT(viewWorst, 1e-7); // (the test can tell the two apart)
+  std::printf("relative spread over 6 views: world diagonals %.2e, view diagonals %.2e\n", worst,
+    viewWorst);
 }
 
 TEST(CellChords, RejectsUnknownKindAndTooManyQuantities)
