@@ -53,14 +53,15 @@ def write_grey_png(g, path):
     writer.Write()
 
 
-def main(out_dir):
-    os.makedirs(out_dir, exist_ok=True)
-    if not hasattr(paraview.simple, "ComputationalFlowImaging"):
-        # Not auto-loaded (PV_PLUGIN_PATH auto-loads): load by name from the plugin list
-        # that PV_PLUGIN_CONFIG_FILE points to.
-        LoadDistributedPlugin("FlowImaging", remote=False, ns=globals())
-    reader = PLOT3DReader(FileName=os.path.join(DATA, "bluntfinxyz.bin"),
-                          QFileName=[os.path.join(DATA, "bluntfinq.bin")])
+def blunt_fin_reader():
+    """The bundled blunt fin (PLOT3D grid and solution) as a reader proxy."""
+    return PLOT3DReader(FileName=os.path.join(DATA, "bluntfinxyz.bin"),
+                        QFileName=[os.path.join(DATA, "bluntfinq.bin")])
+
+
+def shots(reader):
+    """The demo images: (name, ComputationalFlowImaging settings, array shown, symmetric
+    grey scale) for each."""
     # The solution is non-dimensional (free-stream density 1): read it as a 1 cm fin
     # (lengths in cm) in a stream of 0.1 kg/m^3, so that K * rho_inf * (m per unit) =
     # 2.26e-4 * 0.1 * 0.01 = 2.26e-7 per unit; then rays drift far less than a pixel.
@@ -68,17 +69,26 @@ def main(out_dir):
                   GladstoneDaleConstant=2.26e-7,
                   ViewDirection=[0.0, 0.0, -1.0], ViewUp=[0.0, 1.0, 0.0],
                   Resolution=[880, 340])
-    shots = [
+    modes = [
         ("shadowgraph", dict(OpticalMode="Shadowgraph"), "Intensity", True),
         ("schlieren", dict(OpticalMode="Schlieren", KnifeEdgeAngle=0.0), "Intensity", True),
         # A plate angle of 4.3e-7 rad per unit gives about 30 reference fringes.
         ("interferogram", dict(OpticalMode="Interferogram", FringeTilt=4.3e-7),
          "Intensity", False),
     ]
-    for name, settings, array, symmetric in shots:
-        args = dict(common)
-        args.update(settings)
-        image_filter = paraview.simple.ComputationalFlowImaging(**args)
+    return [(name, dict(common, **settings), array, symmetric)
+            for name, settings, array, symmetric in modes]
+
+
+def main(out_dir):
+    os.makedirs(out_dir, exist_ok=True)
+    if not hasattr(paraview.simple, "ComputationalFlowImaging"):
+        # Not auto-loaded (PV_PLUGIN_PATH auto-loads): load by name from the plugin list
+        # that PV_PLUGIN_CONFIG_FILE points to.
+        LoadDistributedPlugin("FlowImaging", remote=False, ns=globals())
+    reader = blunt_fin_reader()
+    for name, settings, array, symmetric in shots(reader):
+        image_filter = paraview.simple.ComputationalFlowImaging(**settings)
         image = servermanager.Fetch(image_filter)
         png = os.path.join(out_dir, "blunt_fin_%s.png" % name)
         to_png(image, array, png, symmetric)
