@@ -14,9 +14,11 @@ endforeach ()
 
 set(private_sources
   Private/vtkFlowImagingExtract.cxx
+  Private/vtkFlowImagingGhosts.cxx
   Private/vtkFlowImagingParallel.cxx)
 set(private_headers
   Private/vtkFlowImagingExtract.h
+  Private/vtkFlowImagingGhosts.h
   Private/vtkFlowImagingParallel.h)
 
 vtk_module_add_module(FlowImaging::Filters

@@ -17,6 +17,7 @@
 #include "Optics.h"
 #include "RayIntegration.h"
 #include "vtkFlowImagingExtract.h"
+#include "vtkFlowImagingGhosts.h"
 #include "vtkFlowImagingParallel.h"
 
 #include <vtkCellData.h>
@@ -67,8 +68,6 @@ constexpr int kMaxResolution = 16384;
 constexpr double kMaxRays = double(1 << 26);
 // Regions per thread when NumberOfRegions is automatic: enough for load balance.
 constexpr int kRegionsPerThread = 8;
-// Ghost layers for field-space derivatives: the Laplacian applies the gradient twice.
-constexpr int kDerivativeGhostLayers = 2;
 // |L lap OPD| above which the linear shadowgraph is reported invalid (it needs << 1).
 constexpr double kLinearShadowgraphLimit = 0.1;
 // Progress reports (and abort checks) while integrating.
@@ -138,171 +137,7 @@ int NumberOfThreads()
   return std::max(1, threads);
 }
 
-// Structured leaves whose cells are 3-D: image data, rectilinear and curvilinear grids
-// with at least two points along every axis (the only structured leaves that give the
-// image anything, and the only ones vtkGhostCellsGenerator gets; see section 3).
-bool IsStructured3D(vtkDataSet* ds, int extent[6])
-{
-  if (auto* image = vtkImageData::SafeDownCast(ds))
-    image->GetExtent(extent);
-  else if (auto* rectilinear = vtkRectilinearGrid::SafeDownCast(ds))
-    rectilinear->GetExtent(extent);
-  else if (auto* curvilinear = vtkStructuredGrid::SafeDownCast(ds))
-    curvilinear->GetExtent(extent);
-  else
-    return false;
-  return extent[1] > extent[0] && extent[3] > extent[2] && extent[5] > extent[4];
-}
-
-// The cells of a structured piece that are its own, not copies of another piece's
-// (vtkGhostType without DUPLICATECELL). Readers and ghost filters wrap their ghost
-// layers around the piece, so these cells form a box: OwnedBox gives its point extent.
-enum class Owned
-{
-  All,      // no duplicate cells: the piece as it is
-  Box,      // the owned cells fill the sub-extent `box` exactly
-  None,     // duplicates only: nothing of the piece's own
-  Irregular // the owned cells are not a box: the piece cannot be stripped
-};
-
-Owned OwnedBox(vtkDataSet* ds, const int extent[6], int box[6])
-{
-  std::copy(extent, extent + 6, box);
-  vtkUnsignedCharArray* ghosts = ds->GetCellGhostArray();
-  const vtkIdType ci = extent[1] - extent[0], cj = extent[3] - extent[2],
-                  ck = extent[5] - extent[4];
-  if (!ghosts)
-    return Owned::All;
-  if (ghosts->GetNumberOfValues() != ci * cj * ck)
-    return Owned::Irregular;
-  vtkIdType lo[3] = { ci, cj, ck }, hi[3] = { -1, -1, -1 }, owned = 0;
-  const unsigned char* g = ghosts->GetPointer(0);
-  for (vtkIdType k = 0, c = 0; k < ck; ++k)
-    for (vtkIdType j = 0; j < cj; ++j)
-      for (vtkIdType i = 0; i < ci; ++i, ++c)
-        if (!(g[c] & vtkDataSetAttributes::DUPLICATECELL))
-        {
-          ++owned;
-          const vtkIdType ijk[3] = { i, j, k };
-          for (int a = 0; a < 3; ++a)
-          {
-            lo[a] = std::min(lo[a], ijk[a]);
-            hi[a] = std::max(hi[a], ijk[a]);
-          }
-        }
-  if (owned == ci * cj * ck)
-    return Owned::All;
-  if (owned == 0)
-    return Owned::None;
-  if (owned != (hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1))
-    return Owned::Irregular;
-  for (int a = 0; a < 3; ++a)
-  {
-    box[2 * a] = extent[2 * a] + int(lo[a]);
-    box[2 * a + 1] = extent[2 * a] + int(hi[a]) + 1; // cell index -> upper point index
-  }
-  return Owned::Box;
-}
-
-// Blanked cells: HIDDENCELL (e.g. PLOT3D IBLANK holes) or REFINEDCELL (covered by finer
-// cells).
-constexpr unsigned char kBlankedCell =
-  vtkDataSetAttributes::HIDDENCELL | vtkDataSetAttributes::REFINEDCELL;
-
-// Cells that are a piece's own (not DUPLICATECELL), and how many of them are blanked,
-// added to counts[0] and counts[1].
-void CountOwnedCells(vtkDataSet* ds, double counts[2])
-{
-  const vtkIdType n = ds ? ds->GetNumberOfCells() : 0;
-  vtkUnsignedCharArray* ghosts = ds ? ds->GetCellGhostArray() : nullptr;
-  if (!ghosts)
-  {
-    counts[0] += double(n);
-    return;
-  }
-  for (vtkIdType c = 0; c < n; ++c)
-  {
-    const unsigned char g = ghosts->GetValue(c);
-    if (!(g & vtkDataSetAttributes::DUPLICATECELL))
-    {
-      counts[0] += 1.0;
-      counts[1] += (g & kBlankedCell) ? 1.0 : 0.0;
-    }
-  }
-}
-
-// The blanking flags of a piece as a plain cell array, to carry them through
-// vtkGhostCellsGenerator (section 3); RestoreBlanking puts them back into a new ghost
-// array of the generator's output and removes the carrier.
-constexpr const char* kBlankingArray = "vtkFlowImagingBlanking";
-
-void AddBlankingArray(vtkDataSet* piece)
-{
-  const vtkIdType n = piece->GetNumberOfCells();
-  vtkUnsignedCharArray* ghosts = piece->GetCellGhostArray();
-  vtkNew<vtkUnsignedCharArray> blanking;
-  blanking->SetName(kBlankingArray);
-  blanking->SetNumberOfValues(n);
-  for (vtkIdType c = 0; c < n; ++c)
-    blanking->SetValue(
-      c, ghosts ? static_cast<unsigned char>(ghosts->GetValue(c) & kBlankedCell) : 0);
-  piece->GetCellData()->AddArray(blanking);
-}
-
-void RestoreBlanking(vtkDataSet* ds)
-{
-  auto* blanking =
-    vtkUnsignedCharArray::SafeDownCast(ds->GetCellData()->GetArray(kBlankingArray));
-  if (!blanking)
-    return;
-  const vtkIdType n = ds->GetNumberOfCells();
-  vtkUnsignedCharArray* old = ds->GetCellGhostArray();
-  // A new array: the output may share its ghost array with the generator's input.
-  vtkNew<vtkUnsignedCharArray> ghosts;
-  ghosts->SetName(vtkDataSetAttributes::GhostArrayName());
-  ghosts->SetNumberOfValues(n);
-  for (vtkIdType c = 0; c < n; ++c)
-    ghosts->SetValue(
-      c, static_cast<unsigned char>((old ? old->GetValue(c) : 0) | blanking->GetValue(c)));
-  ds->GetCellData()->RemoveArray(kBlankingArray);
-  ds->GetCellData()->AddArray(ghosts); // replaces this data set's vtkGhostType
-}
-
-struct Leaf
-{
-  vtkDataSet* Data;
-  std::string Name;
-  std::int64_t Order; // flat index in the composite input: the block's identity and priority
-};
-
-std::vector<Leaf> CollectLeaves(vtkDataObject* input)
-{
-  std::vector<Leaf> leaves;
-  if (auto* ds = vtkDataSet::SafeDownCast(input))
-  {
-    leaves.push_back({ ds, "input", 0 });
-    return leaves;
-  }
-  auto* cd = vtkCompositeDataSet::SafeDownCast(input);
-  if (!cd)
-    return leaves;
-  vtkSmartPointer<vtkCompositeDataIterator> it;
-  it.TakeReference(cd->NewIterator());
-  it->SkipEmptyNodesOn();
-  for (it->InitTraversal(); !it->IsDoneWithTraversal(); it->GoToNextItem())
-  {
-    auto* ds = vtkDataSet::SafeDownCast(it->GetCurrentDataObject());
-    if (!ds)
-      continue;
-    std::string name;
-    if (it->HasCurrentMetaData() && it->GetCurrentMetaData()->Has(vtkCompositeDataSet::NAME()))
-      name = it->GetCurrentMetaData()->Get(vtkCompositeDataSet::NAME());
-    if (name.empty())
-      name = "block " + std::to_string(it->GetCurrentFlatIndex());
-    leaves.push_back({ ds, name, std::int64_t(it->GetCurrentFlatIndex()) });
-  }
-  return leaves;
-}
+using flowimaging_vtk::Leaf;
 
 // Whether a block held by one rank may overlap, in volume, a block of another key held by
 // another rank: world bounding boxes of every non-empty leaf, shared with all ranks
@@ -322,13 +157,11 @@ bool IntegratedBounds(vtkDataSet* ds, double b[6])
     ds->GetBounds(b);
     return true;
   }
-  constexpr unsigned char skipped = vtkDataSetAttributes::DUPLICATECELL |
-    vtkDataSetAttributes::HIDDENCELL | vtkDataSetAttributes::REFINEDCELL;
   bool any = false;
   vtkNew<vtkIdList> ids;
   for (vtkIdType c = 0; c < ds->GetNumberOfCells(); ++c)
   {
-    if (ghosts->GetValue(c) & skipped)
+    if (ghosts->GetValue(c) & flowimaging_vtk::kSkippedCells)
       continue;
     ds->GetCellPoints(c, ids);
     for (vtkIdType k = 0; k < ids->GetNumberOfIds(); ++k)
@@ -671,7 +504,7 @@ int vtkFlowImagingFilter::RequestData(
       return failAll("every species needs a mass-fraction array name and a finite K_i");
 
   // ---- Input ------------------------------------------------------------------------
-  std::vector<Leaf> leaves = CollectLeaves(input);
+  std::vector<Leaf> leaves = flowimaging_vtk::CollectLeaves(input);
   vtkIdType totalCells = 0, duplicateCells = 0;
   double bounds[6] = { VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX, VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX,
     VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX };
@@ -849,128 +682,15 @@ int vtkFlowImagingFilter::RequestData(
   // Gradients must see across block interfaces and across the partition boundaries of
   // ranks (physics.md section 5) whenever the data come in more than one piece over all
   // ranks. Structured blocks get two ghost layers from vtkGhostCellsGenerator (a
-  // collective; the decisions below use global counts so that every rank takes part);
+  // collective; the decisions use global counts so that every rank takes part);
   // unstructured blocks exchange the cells around their boundaries after extraction.
-  //
-  // Whatever ghost cells a structured piece comes with are stripped first, and the
-  // generator rebuilds two layers for all of them, so that every interface gets the same
-  // layers whoever made the pieces: a parallel reader's ghost cells (the PLOT3D reader
-  // cuts each block into slabs) lie only inside each block, never across the faces that
-  // blocks share; and vtkGhostCellsGenerator (VTK 9.2) builds wrong ghost layers on
-  // curvilinear pieces that already carry ghost cells (the owned cells stay, but the new
-  // ghost cells' points and values are not those of the cells they copy: measured on the
-  // PLOT3D reader's slabs and on the generator's own output). The cells not marked
-  // DUPLICATECELL form a box of the piece's extent (OwnedBox); the piece cropped to it
-  // keeps its point and cell arrays, blanking flags included.
-  double pieces[2] = { 0.0, 0.0 }; // non-empty leaves, 3-D structured ones
-  for (const Leaf& leaf : leaves)
-    if (leaf.Data->GetNumberOfCells() > 0)
-    {
-      int extent[6];
-      pieces[0] += 1.0;
-      pieces[1] += IsStructured3D(leaf.Data, extent) ? 1.0 : 0.0;
-    }
-  par.AllSum(pieces, 2);
-  const bool severalPieces = pieces[0] > 1;
-  vtkSmartPointer<vtkDataObject> ghosted;
+  flowimaging_vtk::Ghosts ghosts(par, this->Controller, this);
+  ghosts.CountPieces(leaves);
+  const bool severalPieces = ghosts.SeveralPieces();
   // AMR levels overlap instead of meeting at faces: no interface ghosts for them.
-  if (fieldSpace && severalPieces && pieces[1] > 0 && !vtkUniformGridAMR::SafeDownCast(input))
-  {
-    std::vector<Leaf> others, structured;
-    std::vector<vtkSmartPointer<vtkDataSet>> stripped;
-    // Owned cells, blanked ones among them, pieces left out with their own ghost cells.
-    double before[3] = { 0.0, 0.0, 0.0 };
-    for (const Leaf& leaf : leaves)
-    {
-      int extent[6], box[6];
-      const Owned owned = leaf.Data->GetNumberOfCells() > 0 && IsStructured3D(leaf.Data, extent)
-        ? OwnedBox(leaf.Data, extent, box)
-        : Owned::None;
-      // Lower-dimensional and empty leaves add nothing to the image; pieces of duplicates
-      // only neither. An irregular piece keeps its ghost cells (skipped when integrating):
-      // counted once still, with one-sided gradients where it has no ghosts.
-      if (owned == Owned::None || owned == Owned::Irregular)
-      {
-        before[2] += owned == Owned::Irregular ? 1.0 : 0.0;
-        others.push_back(leaf);
-        continue;
-      }
-      // A copy: cropping and the array added below change it, never the input.
-      vtkSmartPointer<vtkDataSet> piece;
-      piece.TakeReference(leaf.Data->NewInstance());
-      piece->ShallowCopy(leaf.Data);
-      if (owned == Owned::Box)
-        piece->Crop(box);
-      CountOwnedCells(piece, before);
-      structured.push_back(leaf);
-      stripped.push_back(piece);
-    }
-    par.AllSum(before, 3);
-    if (before[2] > 0 && par.Rank() == 0)
-      vtkWarningMacro(<< before[2]
-                      << " structured pieces have ghost cells that do not wrap a box of "
-                         "their own cells: they keep them, and get no ghost layers from "
-                         "their neighbours (one-sided gradients there)");
-    // vtkGhostCellsGenerator (VTK 9.2) does not always keep HIDDENCELL on the ghost cells
-    // it copies from other ranks (measured: 38 ghost copies of the 95 hidden cells of the
-    // blanked overset phantom cut into 3 slabs came as DUPLICATECELL only), and gradients
-    // would then use blanked values next to piece boundaries. The flags travel instead as
-    // a plain cell array, which it copies like any other, and are put back afterwards;
-    // every piece carries it when any has blanked cells, so that all have the same arrays.
-    vtkNew<vtkMultiBlockDataSet> structuredLeaves;
-    for (std::size_t b = 0; b < stripped.size(); ++b)
-    {
-      if (before[1] > 0)
-        AddBlankingArray(stripped[b]);
-      structuredLeaves->SetBlock(static_cast<unsigned int>(b), stripped[b]);
-      structuredLeaves->GetMetaData(static_cast<unsigned int>(b))
-        ->Set(vtkCompositeDataSet::NAME(), structured[b].Name.c_str());
-    }
-    vtkNew<vtkGhostCellsGenerator> generator;
-    generator->SetController(this->Controller);
-    generator->SetInputData(structuredLeaves);
-    generator->BuildIfRequiredOff();
-    generator->SetNumberOfGhostLayers(kDerivativeGhostLayers);
-    generator->Update();
-    ghosted = generator->GetOutputDataObject(0);
-    // Block b of the output is block b of the input, with ghost layers: it keeps the
-    // input block's name and order. (A missing block counts no cells: the check below
-    // then keeps the input's pieces.)
-    auto* ghostedBlocks = vtkMultiBlockDataSet::SafeDownCast(ghosted);
-    std::vector<Leaf> withGhosts;
-    double after[2] = { 0.0, 0.0 }; // owned cells, blanked ones among them
-    for (unsigned int b = 0; b < structuredLeaves->GetNumberOfBlocks(); ++b)
-    {
-      auto* ds = ghostedBlocks && b < ghostedBlocks->GetNumberOfBlocks()
-        ? vtkDataSet::SafeDownCast(ghostedBlocks->GetBlock(b))
-        : nullptr;
-      if (ds)
-        RestoreBlanking(ds);
-      CountOwnedCells(ds, after);
-      withGhosts.push_back(
-        { ds ? ds : structured[b].Data, structured[b].Name, structured[b].Order });
-    }
-    // Every cell of the input must come out exactly once as an owned cell, with its
-    // blanking: over all ranks, the owned and blanked counts are unchanged. Should the
-    // generator ever fail that, every rank keeps the input's pieces as they came (cells
-    // counted once, gradients one-sided at interfaces), and says so.
-    par.AllSum(after, 2);
-    if (after[0] == before[0] && after[1] == before[1])
-    {
-      leaves = std::move(withGhosts);
-      leaves.insert(leaves.end(), others.begin(), others.end());
-    }
-    else
-    {
-      ghosted = nullptr;
-      if (par.Rank() == 0)
-        vtkWarningMacro("ghost layers for field-space derivatives: vtkGhostCellsGenerator "
-                        "returned "
-          << after[0] << " own cells (" << after[1] << " blanked) for " << before[0] << " ("
-          << before[1] << "); using the pieces as they came, with one-sided gradients at "
-                          "block interfaces");
-    }
-  }
+  if (fieldSpace && severalPieces && ghosts.AnyStructured() &&
+    !vtkUniformGridAMR::SafeDownCast(input))
+    ghosts.AddStructuredLayers(leaves);
   this->UpdateProgress(0.1);
 
   // ---- 4. Extract --------------------------------------------------------------------

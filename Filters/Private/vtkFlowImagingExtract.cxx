@@ -1,20 +1,25 @@
 #include "vtkFlowImagingExtract.h"
 
 #include "Derivatives.h"
+#include "vtkFlowImagingGhosts.h"
 
 #include <vtkCellData.h>
 #include <vtkCellType.h>
 #include <vtkCellTypes.h>
+#include <vtkCompositeDataIterator.h>
+#include <vtkCompositeDataSet.h>
 #include <vtkDataArray.h>
 #include <vtkDataSet.h>
 #include <vtkDataSetAttributes.h>
 #include <vtkGenericCell.h>
 #include <vtkIdList.h>
 #include <vtkImageData.h>
+#include <vtkInformation.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkRectilinearGrid.h>
+#include <vtkSmartPointer.h>
 #include <vtkStructuredGrid.h>
 #include <vtkUnsignedCharArray.h>
 #include <vtkUnstructuredGrid.h>
@@ -27,6 +32,35 @@
 namespace flowimaging_vtk
 {
 using flowimaging::CellKind;
+
+std::vector<Leaf> CollectLeaves(vtkDataObject* input)
+{
+  std::vector<Leaf> leaves;
+  if (auto* ds = vtkDataSet::SafeDownCast(input))
+  {
+    leaves.push_back({ ds, "input", 0 });
+    return leaves;
+  }
+  auto* cd = vtkCompositeDataSet::SafeDownCast(input);
+  if (!cd)
+    return leaves;
+  vtkSmartPointer<vtkCompositeDataIterator> it;
+  it.TakeReference(cd->NewIterator());
+  it->SkipEmptyNodesOn();
+  for (it->InitTraversal(); !it->IsDoneWithTraversal(); it->GoToNextItem())
+  {
+    auto* ds = vtkDataSet::SafeDownCast(it->GetCurrentDataObject());
+    if (!ds)
+      continue;
+    std::string name;
+    if (it->HasCurrentMetaData() && it->GetCurrentMetaData()->Has(vtkCompositeDataSet::NAME()))
+      name = it->GetCurrentMetaData()->Get(vtkCompositeDataSet::NAME());
+    if (name.empty())
+      name = "block " + std::to_string(it->GetCurrentFlatIndex());
+    leaves.push_back({ ds, name, std::int64_t(it->GetCurrentFlatIndex()) });
+  }
+  return leaves;
+}
 
 flowimaging::Mesh BlockRecords::AsMesh() const
 {
@@ -302,8 +336,6 @@ bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const Extract
   // marks them, so that stencils stay on the cells that do.
   if (vtkUnsignedCharArray* ghosts = block->GetCellGhostArray())
   {
-    const unsigned char skip = vtkDataSetAttributes::DUPLICATECELL |
-      vtkDataSetAttributes::HIDDENCELL | vtkDataSetAttributes::REFINEDCELL;
     const unsigned char blank = vtkDataSetAttributes::HIDDENCELL;
     const std::size_t n = structured ? std::size_t(numCells) : sourceCell.size();
     out.Skip.assign(n, 0);
@@ -311,7 +343,7 @@ bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const Extract
     for (std::size_t c = 0; c < n; ++c)
     {
       const unsigned char g = ghosts->GetValue(structured ? vtkIdType(c) : sourceCell[c]);
-      out.Skip[c] = (g & skip) ? 1 : 0;
+      out.Skip[c] = (g & kSkippedCells) ? 1 : 0;
       anyBlank = anyBlank || (g & blank);
     }
     if (anyBlank)
@@ -322,7 +354,7 @@ bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const Extract
           (ghosts->GetValue(structured ? vtkIdType(c) : sourceCell[c]) & blank) ? 1 : 0;
     }
     for (std::size_t c = 0; c < std::size_t(numCells); ++c)
-      if (ghosts->GetValue(vtkIdType(c)) & skip)
+      if (ghosts->GetValue(vtkIdType(c)) & kSkippedCells)
         ++counts.CellsGhost;
   }
 
@@ -348,7 +380,7 @@ bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const Extract
 
   out.Values.assign(std::size_t(numPoints) * nq, 0.0);
   for (vtkIdType p = 0; p < numPoints; ++p)
-    out.Values[std::size_t(p) * nq] = dn[std::size_t(p)];
+    out.Values[std::size_t(p) * nq + QuantityDn] = dn[std::size_t(p)];
   if (settings.Derivatives == FieldDerivatives::None)
     return true;
   // Structured blocks differentiate now (their ghost layers, if any, are in the block);
@@ -367,7 +399,7 @@ void AppendBoundaryLayers(const BlockRecords& block, std::vector<double>& out)
   const int nq = block.NumberOfQuantities;
   for (std::int64_t c : flowimaging::BoundaryLayerCells(numPoints, std::int64_t(block.Kinds.size()),
          block.Offsets.data(), block.Connectivity.data(), block.Kinds.data(),
-         kDerivativeLayers))
+         kDerivativeGhostLayers))
   {
     if (!block.Blanked.empty() && block.Blanked[std::size_t(c)])
       continue; // no data for gradients
@@ -381,7 +413,8 @@ void AppendBoundaryLayers(const BlockRecords& block, std::vector<double>& out)
       out.insert(out.end(), x, x + 3);
     }
     for (std::int64_t k = 0; k < n; ++k)
-      out.push_back(block.Values[std::size_t(block.Connectivity[std::size_t(first + k)]) * nq]);
+      out.push_back(
+        block.Values[std::size_t(block.Connectivity[std::size_t(first + k)]) * nq + QuantityDn]);
   }
 }
 
@@ -434,7 +467,7 @@ void AddFieldDerivatives(BlockRecords& out, const ExtractSettings& settings,
   std::vector<double> points(out.Points);
   std::vector<double> dn(static_cast<std::size_t>(numPoints));
   for (std::int64_t p = 0; p < numPoints; ++p)
-    dn[std::size_t(p)] = out.Values[std::size_t(p) * nq];
+    dn[std::size_t(p)] = out.Values[std::size_t(p) * nq + QuantityDn];
   // Cells that hold data for the gradients: all but the blanked ones.
   std::vector<std::int64_t> offsets(1, 0), connectivity;
   for (std::size_t c = 0; !structured && c + 1 < out.Offsets.size(); ++c)
@@ -478,7 +511,7 @@ void AddFieldDerivatives(BlockRecords& out, const ExtractSettings& settings,
     }
     std::vector<char> taken(starts.size(), 0);
     // Two passes: cells touching the block, then cells touching those.
-    for (int pass = 0; pass < kDerivativeLayers; ++pass)
+    for (int pass = 0; pass < kDerivativeGhostLayers; ++pass)
     {
       std::vector<std::size_t> joined;
       for (std::size_t r = 0; r < starts.size(); ++r)
@@ -537,8 +570,8 @@ void AddFieldDerivatives(BlockRecords& out, const ExtractSettings& settings,
     // eqs. (2.2)-(2.3): integrands d(dn)/ds and d(dn)/dt.
     for (std::int64_t p = 0; p < numPoints; ++p)
     {
-      out.Values[std::size_t(p) * nq + 1] = g[std::size_t(3 * p)];
-      out.Values[std::size_t(p) * nq + 2] = g[std::size_t(3 * p + 1)];
+      out.Values[std::size_t(p) * nq + QuantityDnDs] = g[std::size_t(3 * p)];
+      out.Values[std::size_t(p) * nq + QuantityDnDt] = g[std::size_t(3 * p + 1)];
     }
     return;
   }
@@ -547,7 +580,8 @@ void AddFieldDerivatives(BlockRecords& out, const ExtractSettings& settings,
   gradient(g.data(), 3, 0, hs.data());
   gradient(g.data(), 3, 1, ht.data());
   for (std::int64_t p = 0; p < numPoints; ++p)
-    out.Values[std::size_t(p) * nq + 1] = hs[std::size_t(3 * p)] + ht[std::size_t(3 * p + 1)];
+    out.Values[std::size_t(p) * nq + QuantityLaplacianDn] =
+      hs[std::size_t(3 * p)] + ht[std::size_t(3 * p + 1)];
 }
 
 } // namespace flowimaging_vtk

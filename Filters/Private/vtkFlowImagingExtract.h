@@ -17,17 +17,28 @@
 #include <utility>
 #include <vector>
 
+class vtkDataObject;
 class vtkDataSet;
 
 namespace flowimaging_vtk
 {
 
-/// Which derivatives of dn to integrate in the field, after dn itself (quantity 0).
+/// Which derivatives of dn to integrate in the field, after dn itself.
 enum class FieldDerivatives
 {
   None,        // quantities: dn
   Deflection,  // quantities: dn, d(dn)/ds, d(dn)/dt
   Laplacian    // quantities: dn, d2(dn)/ds2 + d2(dn)/dt2
+};
+
+/// Where each quantity sits among the NumberOfQuantities values of a point or cell, and
+/// among the integrated sums of a ray.
+enum QuantityIndex : int
+{
+  QuantityDn = 0,         // dn = n - n0, every mode
+  QuantityDnDs = 1,       // d(dn)/ds (Deflection)
+  QuantityDnDt = 2,       // d(dn)/dt (Deflection)
+  QuantityLaplacianDn = 1 // d2(dn)/ds2 + d2(dn)/dt2 (Laplacian)
 };
 
 struct ExtractSettings
@@ -42,11 +53,25 @@ struct ExtractSettings
 
   int NumberOfQuantities() const
   {
-    return this->Derivatives == FieldDerivatives::Deflection
-      ? 3
-      : (this->Derivatives == FieldDerivatives::Laplacian ? 2 : 1);
+    return 1 +
+      (this->Derivatives == FieldDerivatives::Deflection ? QuantityDnDt
+          : this->Derivatives == FieldDerivatives::Laplacian ? QuantityLaplacianDn
+                                                            : QuantityDn);
   }
 };
+
+/// One leaf of the input: a data set with its name and its place in the input.
+struct Leaf
+{
+  vtkDataSet* Data;
+  std::string Name;
+  std::int64_t Order; // flat index in the composite input: the block's identity and priority
+};
+
+/// The data-set leaves of a data set or composite data set (null nodes left out), in
+/// flat-index order; unnamed blocks are called "block <flat index>", a lone data set
+/// "input".
+std::vector<Leaf> CollectLeaves(vtkDataObject* input);
 
 /// Counts over the extracted blocks.
 struct ExtractCounts
@@ -77,14 +102,10 @@ struct BlockRecords
   flowimaging::Mesh AsMesh() const;
 };
 
-/// Layers of cells around a block's boundary that least-squares gradients applied twice
-/// need from the other side (the Laplacian).
-constexpr int kDerivativeLayers = 2;
-
-/// The cells within kDerivativeLayers of an unstructured block's boundary, as records
-/// (kind, n, n x 3 coordinates, n values of dn) appended to `out`: what other blocks and
-/// ranks need to differentiate across the boundary. Structured blocks add nothing (their
-/// ghost layers come from vtkGhostCellsGenerator).
+/// The cells within kDerivativeGhostLayers (vtkFlowImagingGhosts.h) of an unstructured
+/// block's boundary, as records (kind, n, n x 3 coordinates, n values of dn) appended to
+/// `out`: what other blocks and ranks need to differentiate across the boundary.
+/// Structured blocks add nothing (their ghost layers come from vtkGhostCellsGenerator).
 void AppendBoundaryLayers(const BlockRecords& block, std::vector<double>& out);
 
 /// Field-space derivatives of dn for a block that ExtractBlock left pending: structured

@@ -54,6 +54,33 @@ void Parallel::AllSum(double* values, std::size_t n) const
   this->Controller->AllReduce(in.data(), values, vtkIdType(n), vtkCommunicator::SUM_OP);
 }
 
+namespace
+{
+// Gathers the named values, applies `reduce` to them in place, and puts them back.
+template <typename Reduce>
+void ReduceNamed(std::initializer_list<double*> values, Reduce&& reduce)
+{
+  std::vector<double> packed;
+  packed.reserve(values.size());
+  for (const double* v : values)
+    packed.push_back(*v);
+  reduce(packed);
+  std::size_t i = 0;
+  for (double* v : values)
+    *v = packed[i++];
+}
+} // namespace
+
+void Parallel::AllSum(std::initializer_list<double*> values) const
+{
+  ReduceNamed(values, [this](std::vector<double>& v) { this->AllSum(v); });
+}
+
+void Parallel::AllMax(std::initializer_list<double*> values) const
+{
+  ReduceNamed(values, [this](std::vector<double>& v) { this->AllMax(v.data(), int(v.size())); });
+}
+
 void Parallel::SumToRoot(std::vector<double>& values) const
 {
   if (!this->Controller || values.empty())

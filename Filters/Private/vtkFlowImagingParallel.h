@@ -6,6 +6,7 @@
 #define vtkFlowImagingParallel_h
 
 #include <cstdint>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,10 @@ public:
   void AllMax(double* values, int n) const;
   void AllSum(double* values, std::size_t n) const;
   void AllSum(std::vector<double>& values) const { this->AllSum(values.data(), values.size()); }
+  /// The same for named values (e.g. the fields of a counts struct), reduced in one call:
+  /// par.AllSum({ &counts.Owned, &counts.Blanked }).
+  void AllSum(std::initializer_list<double*> values) const;
+  void AllMax(std::initializer_list<double*> values) const;
 
   /// Sum of `values` over ranks, onto rank 0 (other ranks' vectors are left unspecified).
   void SumToRoot(std::vector<double>& values) const;

@@ -1,0 +1,297 @@
+#include "vtkFlowImagingGhosts.h"
+
+#include "vtkFlowImagingParallel.h"
+
+#include <vtkCellData.h>
+#include <vtkCompositeDataSet.h>
+#include <vtkDataSet.h>
+#include <vtkGhostCellsGenerator.h>
+#include <vtkImageData.h>
+#include <vtkInformation.h>
+#include <vtkMultiBlockDataSet.h>
+#include <vtkMultiProcessController.h>
+#include <vtkNew.h>
+#include <vtkObject.h>
+#include <vtkRectilinearGrid.h>
+#include <vtkStructuredGrid.h>
+#include <vtkUnsignedCharArray.h>
+
+#include <algorithm>
+#include <utility>
+
+namespace flowimaging_vtk
+{
+namespace
+{
+// Structured leaves whose cells are 3-D: image data, rectilinear and curvilinear grids
+// with at least two points along every axis (the only structured leaves that give the
+// image anything, and the only ones vtkGhostCellsGenerator gets).
+bool IsStructured3D(vtkDataSet* ds, int extent[6])
+{
+  if (auto* image = vtkImageData::SafeDownCast(ds))
+    image->GetExtent(extent);
+  else if (auto* rectilinear = vtkRectilinearGrid::SafeDownCast(ds))
+    rectilinear->GetExtent(extent);
+  else if (auto* curvilinear = vtkStructuredGrid::SafeDownCast(ds))
+    curvilinear->GetExtent(extent);
+  else
+    return false;
+  return extent[1] > extent[0] && extent[3] > extent[2] && extent[5] > extent[4];
+}
+
+// The cells of a structured piece that are its own, not copies of another piece's
+// (vtkGhostType without DUPLICATECELL). Readers and ghost filters wrap their ghost
+// layers around the piece, so these cells form a box: OwnedBox gives its point extent.
+enum class Owned
+{
+  All,      // no duplicate cells: the piece as it is
+  Box,      // the owned cells fill the sub-extent `box` exactly
+  None,     // duplicates only: nothing of the piece's own
+  Irregular // the owned cells are not a box: the piece cannot be stripped
+};
+
+Owned OwnedBox(vtkDataSet* ds, const int extent[6], int box[6])
+{
+  std::copy(extent, extent + 6, box);
+  vtkUnsignedCharArray* ghosts = ds->GetCellGhostArray();
+  const vtkIdType ci = extent[1] - extent[0], cj = extent[3] - extent[2],
+                  ck = extent[5] - extent[4];
+  if (!ghosts)
+    return Owned::All;
+  if (ghosts->GetNumberOfValues() != ci * cj * ck)
+    return Owned::Irregular;
+  vtkIdType lo[3] = { ci, cj, ck }, hi[3] = { -1, -1, -1 }, owned = 0;
+  const unsigned char* g = ghosts->GetPointer(0);
+  for (vtkIdType k = 0, c = 0; k < ck; ++k)
+    for (vtkIdType j = 0; j < cj; ++j)
+      for (vtkIdType i = 0; i < ci; ++i, ++c)
+        if (!(g[c] & vtkDataSetAttributes::DUPLICATECELL))
+        {
+          ++owned;
+          const vtkIdType ijk[3] = { i, j, k };
+          for (int a = 0; a < 3; ++a)
+          {
+            lo[a] = std::min(lo[a], ijk[a]);
+            hi[a] = std::max(hi[a], ijk[a]);
+          }
+        }
+  if (owned == ci * cj * ck)
+    return Owned::All;
+  if (owned == 0)
+    return Owned::None;
+  if (owned != (hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1))
+    return Owned::Irregular;
+  for (int a = 0; a < 3; ++a)
+  {
+    box[2 * a] = extent[2 * a] + int(lo[a]);
+    box[2 * a + 1] = extent[2 * a] + int(hi[a]) + 1; // cell index -> upper point index
+  }
+  return Owned::Box;
+}
+
+// Cells that are pieces' own (not DUPLICATECELL), and the blanked ones among them.
+struct OwnedCells
+{
+  double Owned = 0.0;
+  double Blanked = 0.0;
+
+  void Add(vtkDataSet* ds)
+  {
+    const vtkIdType n = ds ? ds->GetNumberOfCells() : 0;
+    vtkUnsignedCharArray* ghosts = ds ? ds->GetCellGhostArray() : nullptr;
+    if (!ghosts)
+    {
+      this->Owned += double(n);
+      return;
+    }
+    for (vtkIdType c = 0; c < n; ++c)
+    {
+      const unsigned char g = ghosts->GetValue(c);
+      if (!(g & vtkDataSetAttributes::DUPLICATECELL))
+      {
+        this->Owned += 1.0;
+        this->Blanked += (g & kBlankedCells) ? 1.0 : 0.0;
+      }
+    }
+  }
+  void SumOverRanks(const Parallel& par) { par.AllSum({ &this->Owned, &this->Blanked }); }
+  bool operator==(const OwnedCells& o) const
+  {
+    return this->Owned == o.Owned && this->Blanked == o.Blanked;
+  }
+};
+
+// vtkGhostCellsGenerator (VTK 9.2) does not always keep HIDDENCELL on the ghost cells it
+// copies from other ranks (measured: 38 ghost copies of the 95 hidden cells of the
+// blanked overset phantom cut into 3 slabs came as DUPLICATECELL only), and gradients
+// would then use blanked values next to piece boundaries. The flags travel instead as a
+// plain cell array, which it copies like any other; RestoreBlanking puts them back into a
+// new ghost array of the generator's output and removes the carrier.
+constexpr const char* kBlankingArray = "vtkFlowImagingBlanking";
+
+void AddBlankingArray(vtkDataSet* piece)
+{
+  const vtkIdType n = piece->GetNumberOfCells();
+  vtkUnsignedCharArray* ghosts = piece->GetCellGhostArray();
+  vtkNew<vtkUnsignedCharArray> blanking;
+  blanking->SetName(kBlankingArray);
+  blanking->SetNumberOfValues(n);
+  for (vtkIdType c = 0; c < n; ++c)
+    blanking->SetValue(
+      c, ghosts ? static_cast<unsigned char>(ghosts->GetValue(c) & kBlankedCells) : 0);
+  piece->GetCellData()->AddArray(blanking);
+}
+
+void RestoreBlanking(vtkDataSet* ds)
+{
+  auto* blanking =
+    vtkUnsignedCharArray::SafeDownCast(ds->GetCellData()->GetArray(kBlankingArray));
+  if (!blanking)
+    return;
+  const vtkIdType n = ds->GetNumberOfCells();
+  vtkUnsignedCharArray* old = ds->GetCellGhostArray();
+  // A new array: the output may share its ghost array with the generator's input.
+  vtkNew<vtkUnsignedCharArray> ghosts;
+  ghosts->SetName(vtkDataSetAttributes::GhostArrayName());
+  ghosts->SetNumberOfValues(n);
+  for (vtkIdType c = 0; c < n; ++c)
+    ghosts->SetValue(
+      c, static_cast<unsigned char>((old ? old->GetValue(c) : 0) | blanking->GetValue(c)));
+  ds->GetCellData()->RemoveArray(kBlankingArray);
+  ds->GetCellData()->AddArray(ghosts); // replaces this data set's vtkGhostType
+}
+} // namespace
+
+// The leaves sorted for the generator: structured pieces stripped of their own ghost
+// cells (with the leaves they came from), and the others, which keep what they have.
+struct Ghosts::Split
+{
+  std::vector<Leaf> Structured;
+  std::vector<vtkSmartPointer<vtkDataSet>> Stripped;
+  std::vector<Leaf> Others;
+  OwnedCells Before;           // owned cells of the stripped pieces, over all ranks
+  double IrregularPieces = 0.0; // pieces left out with their own ghost cells
+};
+
+Ghosts::Ghosts(const Parallel& par, vtkMultiProcessController* controller, vtkObject* reporter)
+  : Par(par)
+  , Controller(controller)
+  , Reporter(reporter)
+{
+}
+
+void Ghosts::CountPieces(const std::vector<Leaf>& leaves)
+{
+  this->Pieces = this->StructuredPieces = 0.0;
+  for (const Leaf& leaf : leaves)
+    if (leaf.Data->GetNumberOfCells() > 0)
+    {
+      int extent[6];
+      this->Pieces += 1.0;
+      this->StructuredPieces += IsStructured3D(leaf.Data, extent) ? 1.0 : 0.0;
+    }
+  this->Par.AllSum({ &this->Pieces, &this->StructuredPieces });
+}
+
+void Ghosts::StripOwnGhosts(const std::vector<Leaf>& leaves, Split& split) const
+{
+  for (const Leaf& leaf : leaves)
+  {
+    int extent[6], box[6];
+    const Owned owned = leaf.Data->GetNumberOfCells() > 0 && IsStructured3D(leaf.Data, extent)
+      ? OwnedBox(leaf.Data, extent, box)
+      : Owned::None;
+    // Lower-dimensional and empty leaves add nothing to the image; pieces of duplicates
+    // only neither. An irregular piece keeps its ghost cells (skipped when integrating):
+    // counted once still, with one-sided gradients where it has no ghosts.
+    if (owned == Owned::None || owned == Owned::Irregular)
+    {
+      split.IrregularPieces += owned == Owned::Irregular ? 1.0 : 0.0;
+      split.Others.push_back(leaf);
+      continue;
+    }
+    // A copy: cropping and the blanking array change it, never the input.
+    vtkSmartPointer<vtkDataSet> piece;
+    piece.TakeReference(leaf.Data->NewInstance());
+    piece->ShallowCopy(leaf.Data);
+    if (owned == Owned::Box)
+      piece->Crop(box);
+    split.Before.Add(piece);
+    split.Structured.push_back(leaf);
+    split.Stripped.push_back(piece);
+  }
+  split.Before.SumOverRanks(this->Par);
+  this->Par.AllSum({ &split.IrregularPieces });
+  if (split.IrregularPieces > 0 && this->Par.Rank() == 0)
+    vtkWarningWithObjectMacro(this->Reporter,
+      << split.IrregularPieces
+      << " structured pieces have ghost cells that do not wrap a box of their own cells: "
+         "they keep them, and get no ghost layers from their neighbours (one-sided "
+         "gradients there)");
+}
+
+vtkSmartPointer<vtkDataObject> Ghosts::Generate(const Split& split) const
+{
+  // Every piece carries the blanking array when any has blanked cells, so that all have
+  // the same arrays.
+  vtkNew<vtkMultiBlockDataSet> structuredLeaves;
+  for (std::size_t b = 0; b < split.Stripped.size(); ++b)
+  {
+    if (split.Before.Blanked > 0)
+      AddBlankingArray(split.Stripped[b]);
+    structuredLeaves->SetBlock(static_cast<unsigned int>(b), split.Stripped[b]);
+    structuredLeaves->GetMetaData(static_cast<unsigned int>(b))
+      ->Set(vtkCompositeDataSet::NAME(), split.Structured[b].Name.c_str());
+  }
+  vtkNew<vtkGhostCellsGenerator> generator;
+  generator->SetController(this->Controller);
+  generator->SetInputData(structuredLeaves);
+  generator->BuildIfRequiredOff();
+  generator->SetNumberOfGhostLayers(kDerivativeGhostLayers);
+  generator->Update();
+  return generator->GetOutputDataObject(0);
+}
+
+void Ghosts::AddStructuredLayers(std::vector<Leaf>& leaves)
+{
+  Split split;
+  this->StripOwnGhosts(leaves, split);
+  vtkSmartPointer<vtkDataObject> generated = this->Generate(split);
+  // Block b of the output is block b of the input, with ghost layers: it keeps the input
+  // block's name and order. (A missing block counts no cells: the check below then keeps
+  // the input's pieces.)
+  auto* ghostedBlocks = vtkMultiBlockDataSet::SafeDownCast(generated);
+  std::vector<Leaf> withGhosts;
+  OwnedCells after;
+  for (std::size_t b = 0; b < split.Structured.size(); ++b)
+  {
+    const unsigned int block = static_cast<unsigned int>(b);
+    auto* ds = ghostedBlocks && block < ghostedBlocks->GetNumberOfBlocks()
+      ? vtkDataSet::SafeDownCast(ghostedBlocks->GetBlock(block))
+      : nullptr;
+    if (ds)
+      RestoreBlanking(ds);
+    after.Add(ds);
+    const Leaf& leaf = split.Structured[b];
+    withGhosts.push_back({ ds ? ds : leaf.Data, leaf.Name, leaf.Order });
+  }
+  // Every cell of the input must come out exactly once as an owned cell, with its
+  // blanking: over all ranks, the owned and blanked counts are unchanged. Should the
+  // generator ever fail that, every rank keeps the input's pieces as they came (cells
+  // counted once, gradients one-sided at interfaces), and says so.
+  after.SumOverRanks(this->Par);
+  if (after == split.Before)
+  {
+    this->Generated = generated;
+    leaves = std::move(withGhosts);
+    leaves.insert(leaves.end(), split.Others.begin(), split.Others.end());
+  }
+  else if (this->Par.Rank() == 0)
+    vtkWarningWithObjectMacro(this->Reporter,
+      "ghost layers for field-space derivatives: vtkGhostCellsGenerator returned "
+        << after.Owned << " own cells (" << after.Blanked << " blanked) for "
+        << split.Before.Owned << " (" << split.Before.Blanked
+        << "); using the pieces as they came, with one-sided gradients at block interfaces");
+}
+
+} // namespace flowimaging_vtk

@@ -1,0 +1,91 @@
+/**
+ * @class   flowimaging_vtk::Ghosts
+ * @brief   the ghost-layer phase of vtkFlowImagingFilter: two layers of ghost cells
+ *          around every structured piece, so that field-space derivatives see across
+ *          block interfaces and rank boundaries.
+ *
+ * VTK-side helper of vtkFlowImagingFilter; not wrapped, not part of the public API. The
+ * header also holds the vtkGhostType facts every phase of the filter uses: which cells are
+ * never integrated (kSkippedCells), which carry no valid data (kBlankedCells), and how
+ * many ghost layers derivatives need (kDerivativeGhostLayers).
+ *
+ * Whatever ghost cells a structured piece comes with are stripped first, and
+ * vtkGhostCellsGenerator rebuilds kDerivativeGhostLayers layers for all of them, so that
+ * every interface gets the same layers whoever made the pieces: a parallel reader's ghost
+ * cells (the PLOT3D reader cuts each block into slabs) lie only inside each block, never
+ * across the faces that blocks share; and vtkGhostCellsGenerator (VTK 9.2) builds wrong
+ * ghost layers on curvilinear pieces that already carry ghost cells (the owned cells stay,
+ * but the new ghost cells' points and values are not those of the cells they copy:
+ * measured on the PLOT3D reader's slabs and on the generator's own output). The cells not
+ * marked DUPLICATECELL form a box of the piece's extent; the piece cropped to it keeps its
+ * point and cell arrays, blanking flags included. Unstructured pieces are left as they
+ * are: they exchange their boundary cells after extraction (AppendBoundaryLayers).
+ *
+ * Parallel: CountPieces and AddStructuredLayers are collectives (every rank calls them,
+ * with or without data) and every rank takes the same decisions, from global counts.
+ * Warnings are reported by rank 0 only, through the owning filter.
+ */
+#ifndef vtkFlowImagingGhosts_h
+#define vtkFlowImagingGhosts_h
+
+#include "vtkFlowImagingExtract.h" // for Leaf
+
+#include <vtkDataSetAttributes.h>
+#include <vtkSmartPointer.h>
+
+#include <vector>
+
+class vtkDataObject;
+class vtkMultiProcessController;
+class vtkObject;
+
+namespace flowimaging_vtk
+{
+class Parallel;
+
+/// Cells never integrated: copies of other pieces' cells (DUPLICATECELL), cells blanked by
+/// a reader (HIDDENCELL, e.g. PLOT3D IBLANK holes) and AMR cells covered by finer levels
+/// (REFINEDCELL).
+constexpr unsigned char kSkippedCells = vtkDataSetAttributes::DUPLICATECELL |
+  vtkDataSetAttributes::HIDDENCELL | vtkDataSetAttributes::REFINEDCELL;
+/// Blanked cells, the skipped cells that are a piece's own: HIDDENCELL or REFINEDCELL.
+constexpr unsigned char kBlankedCells =
+  vtkDataSetAttributes::HIDDENCELL | vtkDataSetAttributes::REFINEDCELL;
+/// Layers of cells around a piece that field-space derivatives need from its neighbours:
+/// the Laplacian applies the gradient twice.
+constexpr int kDerivativeGhostLayers = 2;
+
+class Ghosts
+{
+public:
+  /// `controller` runs vtkGhostCellsGenerator; `reporter` (the filter) reports warnings.
+  Ghosts(const Parallel& par, vtkMultiProcessController* controller, vtkObject* reporter);
+
+  /// Counts the non-empty leaves, and the 3-D structured ones, over all ranks (collective).
+  void CountPieces(const std::vector<Leaf>& leaves);
+  /// Whether the data come in more than one piece over all ranks (after CountPieces).
+  bool SeveralPieces() const { return this->Pieces > 1; }
+  /// Whether any rank holds a 3-D structured piece (after CountPieces).
+  bool AnyStructured() const { return this->StructuredPieces > 0; }
+
+  /// Replaces every 3-D structured leaf by a copy stripped of its own ghost cells with
+  /// kDerivativeGhostLayers layers from its neighbours (collective), keeping blanking,
+  /// names and block order. Should the generator lose or duplicate a cell (the owned and
+  /// blanked counts over all ranks change), the leaves stay as they came, with a warning.
+  void AddStructuredLayers(std::vector<Leaf>& leaves);
+
+private:
+  struct Split;
+  void StripOwnGhosts(const std::vector<Leaf>& leaves, Split& split) const;
+  vtkSmartPointer<vtkDataObject> Generate(const Split& split) const;
+
+  const Parallel& Par;
+  vtkMultiProcessController* Controller;
+  vtkObject* Reporter;
+  double Pieces = 0.0;
+  double StructuredPieces = 0.0;
+  vtkSmartPointer<vtkDataObject> Generated; // holds the data of the leaves it replaced
+};
+
+} // namespace flowimaging_vtk
+#endif
