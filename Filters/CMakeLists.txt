@@ -15,11 +15,17 @@ endforeach ()
 set(private_sources
   Private/vtkFlowImagingExtract.cxx
   Private/vtkFlowImagingGhosts.cxx
-  Private/vtkFlowImagingParallel.cxx)
+  Private/vtkFlowImagingParallel.cxx
+  Private/vtkFlowImagingRegionPartition.cxx
+  Private/vtkFlowImagingStrategy.cxx
+  Private/vtkFlowImagingSumComposite.cxx)
 set(private_headers
   Private/vtkFlowImagingExtract.h
   Private/vtkFlowImagingGhosts.h
-  Private/vtkFlowImagingParallel.h)
+  Private/vtkFlowImagingParallel.h
+  Private/vtkFlowImagingRegionPartition.h
+  Private/vtkFlowImagingStrategy.h
+  Private/vtkFlowImagingSumComposite.h)
 
 vtk_module_add_module(FlowImaging::Filters
   EXPORT_MACRO_PREFIX FLOWIMAGINGFILTERS

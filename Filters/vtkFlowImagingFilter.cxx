@@ -19,6 +19,7 @@
 #include "vtkFlowImagingExtract.h"
 #include "vtkFlowImagingGhosts.h"
 #include "vtkFlowImagingParallel.h"
+#include "vtkFlowImagingStrategy.h"
 
 #include <vtkCellData.h>
 #include <vtkCompositeDataIterator.h>
@@ -70,8 +71,6 @@ constexpr double kMaxRays = double(1 << 26);
 constexpr int kRegionsPerThread = 8;
 // |L lap OPD| above which the linear shadowgraph is reported invalid (it needs << 1).
 constexpr double kLinearShadowgraphLimit = 0.1;
-// Progress reports (and abort checks) while integrating.
-constexpr int kProgressSteps = 10;
 
 const char* ModeName(int mode)
 {
@@ -101,123 +100,7 @@ const char* StrategyName(int strategy)
   }
 }
 
-// Threads. Debian's ParaView 5.11 builds vtkSMPTools with its Sequential backend as the
-// default: unless the user chose a backend (VTK_SMP_BACKEND_IN_USE), the filter's own loops
-// run on STDThread threads (VTK_SMP_MAX_THREADS still caps them).
-bool UseOwnThreads()
-{
-  const char* backend = vtkSMPTools::GetBackend();
-  return backend && std::string(backend) == "Sequential" && !std::getenv("VTK_SMP_BACKEND_IN_USE");
-}
-
-vtkSMPTools::Config ThreadConfig()
-{
-  const char* cap = std::getenv("VTK_SMP_MAX_THREADS");
-  return vtkSMPTools::Config{ cap ? std::max(0, std::atoi(cap)) : 0, "STDThread", false };
-}
-
-template <typename Functor>
-void ThreadedFor(vtkIdType begin, vtkIdType end, vtkIdType grain, Functor&& functor)
-{
-  if (UseOwnThreads())
-    vtkSMPTools::LocalScope(
-      ThreadConfig(), [&]() { vtkSMPTools::For(begin, end, grain, functor); });
-  else
-    vtkSMPTools::For(begin, end, grain, functor);
-}
-
-int NumberOfThreads()
-{
-  int threads = 1;
-  if (UseOwnThreads())
-    vtkSMPTools::LocalScope(
-      ThreadConfig(), [&]() { threads = vtkSMPTools::GetEstimatedNumberOfThreads(); });
-  else
-    threads = vtkSMPTools::GetEstimatedNumberOfThreads();
-  return std::max(1, threads);
-}
-
 using flowimaging_vtk::Leaf;
-
-// Whether a block held by one rank may overlap, in volume, a block of another key held by
-// another rank: world bounding boxes of every non-empty leaf, shared with all ranks
-// (a collective; every rank gets the same answer). Boxes that only touch (shared faces of
-// axis-aligned blocks) do not count; the tolerance is 1e-12 of the scene's size.
-// Bounds of the cells a data set contributes: without ghost copies (DUPLICATECELL, e.g.
-// the layers vtkGhostCellsGenerator adds from a neighbouring block) and blanked cells,
-// which are never integrated. False when no cell counts.
-bool IntegratedBounds(vtkDataSet* ds, double b[6])
-{
-  vtkUnsignedCharArray* ghosts = ds->GetCellGhostArray();
-  double range[2] = { 0.0, 0.0 };
-  if (ghosts)
-    ghosts->GetRange(range);
-  if (!ghosts || range[1] == 0)
-  {
-    ds->GetBounds(b);
-    return true;
-  }
-  bool any = false;
-  vtkNew<vtkIdList> ids;
-  for (vtkIdType c = 0; c < ds->GetNumberOfCells(); ++c)
-  {
-    if (ghosts->GetValue(c) & flowimaging_vtk::kSkippedCells)
-      continue;
-    ds->GetCellPoints(c, ids);
-    for (vtkIdType k = 0; k < ids->GetNumberOfIds(); ++k)
-    {
-      double x[3];
-      ds->GetPoint(ids->GetId(k), x);
-      for (int a = 0; a < 3; ++a)
-      {
-        b[2 * a] = any ? std::min(b[2 * a], x[a]) : x[a];
-        b[2 * a + 1] = any ? std::max(b[2 * a + 1], x[a]) : x[a];
-      }
-      any = true;
-    }
-  }
-  return any;
-}
-
-bool CrossRankOverlaps(const flowimaging_vtk::Parallel& par, const std::vector<Leaf>& leaves)
-{
-  if (!par.IsParallel())
-    return false;
-  std::vector<double> mine; // (order, xmin, xmax, ymin, ymax, zmin, zmax) per leaf
-  for (const Leaf& leaf : leaves)
-  {
-    double b[6];
-    if (!leaf.Data || leaf.Data->GetNumberOfCells() == 0 || !IntegratedBounds(leaf.Data, b))
-      continue;
-    mine.push_back(double(leaf.Order));
-    mine.insert(mine.end(), b, b + 6);
-  }
-  const std::vector<std::vector<double>> outgoing(std::size_t(par.Size()), mine);
-  const std::vector<double> others = par.Exchange(outgoing, nullptr);
-  double extent[2] = { VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX };
-  for (const std::vector<double>* list : { static_cast<const std::vector<double>*>(&mine), &others })
-    for (std::size_t a = 0; a + 7 <= list->size(); a += 7)
-      for (int c = 1; c < 7; ++c)
-      {
-        extent[0] = std::min(extent[0], (*list)[a + c]);
-        extent[1] = std::max(extent[1], (*list)[a + c]);
-      }
-  const double tolerance = 1e-12 * std::max(extent[1] - extent[0], 0.0);
-  double found = 0.0;
-  for (std::size_t a = 0; a + 7 <= mine.size() && found == 0.0; a += 7)
-    for (std::size_t b = 0; b + 7 <= others.size(); b += 7)
-    {
-      double common[6];
-      if (mine[a] != others[b] &&
-        flowimaging::BoxesOverlap(&mine[a + 1], &others[b + 1], tolerance, common))
-      {
-        found = 1.0;
-        break;
-      }
-    }
-  par.AllMax(&found, 1);
-  return found > 0.0;
-}
 
 const char* OverlapRuleName(int rule)
 {
@@ -753,32 +636,31 @@ int vtkFlowImagingFilter::RequestData(
   const std::size_t fineRays = std::size_t(nxs) * nys;
   const auto overlapRule = static_cast<flowimaging::OverlapRule>(this->OverlapRule);
   const bool measureOverlaps = this->ComputeOverlapLength;
-  // The integrators' own loops (overlap separation proofs) on the filter's threads.
-  const flowimaging::RayIntegrator::RangeRunner threadedRanges =
-    [](std::int64_t begin, std::int64_t end, std::int64_t grain,
-      const std::function<void(std::int64_t, std::int64_t)>& body) {
-      ThreadedFor(vtkIdType(begin), vtkIdType(end), vtkIdType(grain),
-        [&](vtkIdType b, vtkIdType e) { body(std::int64_t(b), std::int64_t(e)); });
-    };
-  flowimaging::RayIntegrator integrator(plane, meshes, nq);
-  integrator.SetOverlapRule(overlapRule);
-  integrator.SetFixedStep(step);
-  integrator.SetRangeRunner(threadedRanges);
-  // Grain: footprints of a few thousand cells per task.
-  constexpr vtkIdType kCellGrain = 4096;
-  ThreadedFor(0, integrator.GetNumberOfCells(), kCellGrain,
-    [&](vtkIdType begin, vtkIdType end) { integrator.ComputeFootprints(begin, end); });
-  integrator.FindOverlapCandidates(measureOverlaps);
-  const flowimaging::IntegrationCounts used = integrator.GetCounts();
-  const int threadRegions = this->NumberOfRegions > 0
+  flowimaging_vtk::IntegrationJob job;
+  job.Plane = &plane;
+  job.Meshes = &meshes;
+  job.NumberOfQuantities = nq;
+  job.Rule = overlapRule;
+  job.Step = step;
+  job.MeasureOverlaps = measureOverlaps;
+  job.OnPoints = onPoints;
+  job.ThreadRegions = this->NumberOfRegions > 0
     ? this->NumberOfRegions
-    : kRegionsPerThread * NumberOfThreads();
+    : kRegionsPerThread * flowimaging_vtk::NumberOfThreads();
+  job.Progress = [this](int done, int batches) {
+    this->UpdateProgress(0.3 + 0.6 * done / batches);
+    return this->GetAbortExecute() != 0;
+  };
+  const int threadRegions = job.ThreadRegions;
+  flowimaging::RayIntegrator integrator(plane, meshes, nq);
+  flowimaging_vtk::IntegrationStrategy::Prepare(job, integrator);
+  const flowimaging::IntegrationCounts used = integrator.GetCounts();
   // Sum compositing is exact while every cell adds to its rays independently, that is
   // unless overlaps must be resolved (or measured) between blocks on different ranks:
   // then a ray's cells must meet on one rank, and Auto picks region partitioning.
   const bool crossRankOverlaps = (overlapRule != flowimaging::OverlapRule::CountAll ||
                                    measureOverlaps) &&
-    CrossRankOverlaps(par, leaves);
+    flowimaging_vtk::BlocksMayOverlapAcrossRanks(par, leaves);
   const int strategy = this->ParallelStrategy != AUTO_STRATEGY ? this->ParallelStrategy
     : crossRankOverlaps                                         ? REGION_PARTITION
                                                                 : SUM_COMPOSITE;
@@ -786,154 +668,29 @@ int vtkFlowImagingFilter::RequestData(
     vtkWarningMacro("ParallelStrategy 'Sum Composite' cannot compare cells on different "
                     "ranks: overlaps between blocks held by different ranks are counted "
                     "twice. Use 'Auto' or 'Region Partition' to resolve them");
-  std::vector<double> sums(fineRays * nq, 0.0);
-  std::vector<double> overlapLength(measureOverlaps ? fineRays : 0, 0.0);
-  double overlapStretches = 0.0;
-  // Regions are integrated in a few batches: between batches (on the main thread) the
-  // filter reports progress and honours an abort request. A batch keeps at least two
-  // regions per thread busy.
-  bool aborted = false;
-  auto integrate = [&](const flowimaging::RayIntegrator& with) {
-    const int nr = with.GetPartition().GetNumberOfRegions();
-    const int threads = NumberOfThreads();
-    const int batches = std::max(1, std::min(kProgressSteps, nr / (2 * threads)));
-    std::vector<flowimaging::OverlapSummary> found(std::size_t(std::max(nr, 0)));
-    for (int b = 0; b < batches && !aborted; ++b)
-    {
-      ThreadedFor(vtkIdType(nr) * b / batches, vtkIdType(nr) * (b + 1) / batches, 1,
-        [&](vtkIdType begin, vtkIdType end) {
-          for (vtkIdType r = begin; r < end; ++r)
-            found[std::size_t(r)] = with.IntegrateRegion(
-              int(r), sums.data(), overlapLength.empty() ? nullptr : overlapLength.data());
-        });
-      this->UpdateProgress(0.3 + 0.6 * (b + 1) / batches);
-      aborted = this->GetAbortExecute() != 0;
-    }
-    for (const flowimaging::OverlapSummary& f : found)
-      overlapStretches += double(f.Stretches);
-  };
-  // Work of this rank (footprint pixels + set-up per cell), for the load balance.
-  std::vector<double> rankWork(std::size_t(par.Size()), 0.0);
-  double bytesSent = 0.0;
-  flowimaging_vtk::BlockRecords receivedBlock;
-  double localCandidates = double(used.OverlapCandidates);
-  if (strategy == SUM_COMPOSITE || !par.IsParallel())
-  {
-    // Each rank integrates its own cells over the whole image; partial images add up.
-    integrator.Partition(threadRegions);
-    integrate(integrator);
-    for (int r = 0; r < integrator.GetPartition().GetNumberOfRegions(); ++r)
-      rankWork[std::size_t(par.Rank())] += integrator.GetPartition().GetWork(r);
-  }
-  else
-  {
-    // Region partitioning (the paper's method): the image is cut into one region of equal
-    // global work per rank, each owned by the rank holding most of its cells; each cell
-    // travels, as a compact record in view coordinates, to the owners of the regions its
-    // footprint overlaps; each rank integrates its region with every contribution at
-    // hand, its threads on sub-regions.
-    const std::vector<double> localWork =
-      flowimaging::RegionPartition::SplatWork(nxs, nys, integrator.GetFootprints());
-    std::vector<double> work = localWork;
-    par.AllSum(work);
-    flowimaging::PixelRect whole;
-    whole.I1 = nxs;
-    whole.J1 = nys;
-    flowimaging::RegionPartition ranks;
-    ranks.BalanceWork(nxs, nys, work, whole, par.Size());
-    const int owners = ranks.GetNumberOfRegions();
-    // Who owns which region: the rank that already holds most of its work, greedily
-    // (largest held work first), so that as few cells as possible travel.
-    const std::size_t p = std::size_t(par.Size());
-    std::vector<double> held(p * std::size_t(owners), 0.0); // [rank][region]
-    for (int r = 0; r < owners; ++r)
-      held[std::size_t(par.Rank()) * owners + r] =
-        flowimaging::RegionPartition::WorkOf(nxs, localWork, ranks.GetRegion(r));
-    par.AllSum(held);
-    std::vector<int> owner(std::size_t(owners), -1);
-    std::vector<char> taken(p, 0);
-    for (int assigned = 0; assigned < owners; ++assigned)
-    {
-      double best = -1.0;
-      int bestRank = -1, bestRegion = -1;
-      for (std::size_t q = 0; q < p; ++q)
-        for (int r = 0; r < owners; ++r)
-          if (!taken[q] && owner[std::size_t(r)] < 0 && held[q * owners + r] > best)
-          {
-            best = held[q * owners + r];
-            bestRank = int(q);
-            bestRegion = r;
-          }
-      owner[std::size_t(bestRegion)] = bestRank;
-      taken[std::size_t(bestRank)] = 1;
-    }
-    int myRegion = -1;
-    for (int r = 0; r < owners; ++r)
-      if (owner[std::size_t(r)] == par.Rank())
-        myRegion = r;
-    std::vector<std::vector<double>> outgoing(std::size_t(par.Size()));
-    const std::vector<flowimaging::PixelRect>& footprints = integrator.GetFootprints();
-    for (std::int64_t g = 0; g < integrator.GetNumberOfCells(); ++g)
-    {
-      const flowimaging::PixelRect& f = footprints[std::size_t(g)];
-      if (f.Empty())
-        continue;
-      for (int r = 0; r < owners; ++r)
-      {
-        const flowimaging::PixelRect& region = ranks.GetRegion(r);
-        if (r == myRegion || f.I1 <= region.I0 || region.I1 <= f.I0 || f.J1 <= region.J0 ||
-          region.J1 <= f.J0)
-          continue;
-        flowimaging_vtk::AppendCellRecord(
-          integrator, g, onPoints, nq, outgoing[std::size_t(owner[std::size_t(r)])]);
-      }
-    }
-    flowimaging_vtk::RecordsToBlock(par.Exchange(outgoing, &bytesSent), onPoints, nq,
-      receivedBlock);
-    outgoing.clear();
-    std::vector<flowimaging::Mesh> mine = meshes;
-    mine.push_back(receivedBlock.AsMesh());
-    flowimaging::RayIntegrator local(plane, mine, nq);
-    local.SetOverlapRule(overlapRule);
-    local.SetFixedStep(step);
-    local.SetRangeRunner(threadedRanges);
-    ThreadedFor(0, local.GetNumberOfCells(), kCellGrain,
-      [&](vtkIdType begin, vtkIdType end) { local.ComputeFootprints(begin, end); });
-    local.FindOverlapCandidates(measureOverlaps);
-    localCandidates = double(local.GetCounts().OverlapCandidates);
-    flowimaging::RegionPartition sub;
-    if (myRegion >= 0)
-    {
-      const flowimaging::PixelRect& region = ranks.GetRegion(myRegion);
-      sub.BalanceWork(nxs, nys, work, region, threadRegions);
-      rankWork[std::size_t(par.Rank())] =
-        flowimaging::RegionPartition::WorkOf(nxs, work, region);
-    }
-    local.Partition(sub.GetRegions());
-    integrate(local);
-  }
+  const auto kind = strategy == SUM_COMPOSITE || !par.IsParallel()
+    ? flowimaging_vtk::StrategyKind::SumComposite
+    : flowimaging_vtk::StrategyKind::RegionPartition;
+  std::unique_ptr<flowimaging_vtk::IntegrationStrategy> integration =
+    flowimaging_vtk::IntegrationStrategy::New(kind, par, job);
+  flowimaging_vtk::IntegrationResult rays;
+  integration->Integrate(integrator, rays);
   // An abort on any rank stops all of them (agreed before the next collective).
-  if (!par.AllOk(!aborted))
+  if (!par.AllOk(!rays.Aborted))
   {
     if (par.Rank() == 0)
       vtkWarningMacro("aborted: no image");
     output->Initialize();
     return 0;
   }
-  // Rank 0 gathers the image: partial images (sum compositing) or disjoint tiles with
-  // zeros elsewhere (region partitioning) add up alike.
-  if (par.IsParallel() && par.Rank() != 0)
-    bytesSent += double(sums.size()) * sizeof(double);
-  par.SumToRoot(sums);
-  if (measureOverlaps)
-    par.SumToRoot(overlapLength);
-  double overlapCounts[2] = { overlapStretches, localCandidates };
-  par.AllSum(overlapCounts, 2);
-  par.AllSum(rankWork);
-  double usedCounts[4] = { double(used.CellsUsed), double(used.CellsSkipped),
-    double(used.CellsEmpty), double(used.CellsCollapsed) };
-  par.AllSum(usedCounts, 4);
-  par.AllSum(&bytesSent, 1);
+  integration->Reduce(used, rays);
+  std::vector<double>& sums = rays.Sums;
+  const std::vector<double>& overlapLength = rays.OverlapLength;
+  const std::vector<double>& rankWork = rays.RankWork;
+  const double bytesSent = rays.BytesSent;
+  const double overlapCounts[2] = { rays.OverlapStretches, rays.OverlapCandidates };
+  const double usedCounts[4] = { rays.Cells.CellsUsed, 0.0, rays.Cells.CellsEmpty,
+    rays.Cells.CellsCollapsed };
   double maxWork = 0.0, meanWork = 0.0;
   for (double w : rankWork)
   {
