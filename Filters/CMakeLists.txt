@@ -15,6 +15,7 @@ endforeach ()
 set(private_sources
   Private/vtkFlowImagingExtract.cxx
   Private/vtkFlowImagingGhosts.cxx
+  Private/vtkFlowImagingOutput.cxx
   Private/vtkFlowImagingParallel.cxx
   Private/vtkFlowImagingRegionPartition.cxx
   Private/vtkFlowImagingStrategy.cxx
@@ -22,6 +23,7 @@ set(private_sources
 set(private_headers
   Private/vtkFlowImagingExtract.h
   Private/vtkFlowImagingGhosts.h
+  Private/vtkFlowImagingOutput.h
   Private/vtkFlowImagingParallel.h
   Private/vtkFlowImagingRegionPartition.h
   Private/vtkFlowImagingStrategy.h

@@ -1,15 +1,16 @@
-// vtkFlowImagingFilter: validate -> extract -> core -> assemble.
-//
-// Phases of RequestData:
-//   1. Validate the settings and the input (density array, 3-D cells, finite values).
-//   2. Build the image plane (view basis, centre, size) from the properties and bounds.
-//   3. Field-space derivatives on a multiblock input need neighbours across block
-//      interfaces: two layers of ghost cells are generated first (physics.md section 5),
-//      and skipped when integrating since they are marked DUPLICATECELL.
-//   4. Extract every leaf into core records (view coordinates, n - n0 and its derivatives).
-//   5. Core: footprints -> balanced regions -> exact chord integration per region, on
-//      threads (vtkSMPTools), one traversal for every quantity the mode needs.
-//   6. Optics on the (super-sampled) ray grid, average to pixels, assemble the output.
+// vtkFlowImagingFilter: RequestData drives the phases, each a method below or a helper
+// of Filters/Private:
+//   1. The scene: settings, input bounds and counts, density array, image plane, step.
+//   2. Ghost layers for field-space derivatives across block interfaces and ranks
+//      (vtkFlowImagingGhosts; physics.md section 5), skipped when integrating since they
+//      are marked DUPLICATECELL.
+//   3. Extraction of every leaf into core records (view coordinates, n - n0 and its
+//      derivatives; vtkFlowImagingExtract).
+//   4. Integration through a parallel strategy (vtkFlowImagingStrategy): footprints ->
+//      balanced regions -> chord integration per region, on threads, one traversal for
+//      every quantity the mode needs.
+//   5. Optics and validity on the (super-sampled) ray grid.
+//   6. The output: pixel averages and field data (vtkFlowImagingOutput).
 #include "vtkFlowImagingFilter.h"
 
 #include "Derivatives.h"
@@ -18,42 +19,28 @@
 #include "RayIntegration.h"
 #include "vtkFlowImagingExtract.h"
 #include "vtkFlowImagingGhosts.h"
+#include "vtkFlowImagingOutput.h"
 #include "vtkFlowImagingParallel.h"
 #include "vtkFlowImagingStrategy.h"
 
 #include <vtkCellData.h>
-#include <vtkCompositeDataIterator.h>
-#include <vtkCompositeDataSet.h>
 #include <vtkDataArray.h>
 #include <vtkDataObject.h>
 #include <vtkDataSet.h>
 #include <vtkDataSetAttributes.h>
-#include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
-#include <vtkGhostCellsGenerator.h>
-#include <vtkIdList.h>
 #include <vtkImageData.h>
 #include <vtkInformation.h>
 #include <vtkInformationVector.h>
-#include <vtkIntArray.h>
-#include <vtkMath.h>
-#include <vtkMultiBlockDataSet.h>
 #include <vtkMultiProcessController.h>
-#include <vtkRectilinearGrid.h>
-#include <vtkStructuredGrid.h>
-#include <vtkNew.h>
 #include <vtkObjectFactory.h>
 #include <vtkPointData.h>
-#include <vtkSMPTools.h>
-#include <vtkSmartPointer.h>
 #include <vtkStreamingDemandDrivenPipeline.h>
-#include <vtkStringArray.h>
 #include <vtkUniformGridAMR.h>
 #include <vtkUnsignedCharArray.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -63,6 +50,11 @@ vtkStandardNewMacro(vtkFlowImagingFilter);
 
 namespace
 {
+using flowimaging_vtk::AddDouble;
+using flowimaging_vtk::AddDoubles;
+using flowimaging_vtk::AddString;
+using flowimaging_vtk::Leaf;
+
 // Largest accepted pixel count per axis, and rays per image (after supersampling): an
 // image of 2^26 rays with 3 quantities needs about 1.6 GB of accumulators.
 constexpr int kMaxResolution = 16384;
@@ -100,8 +92,6 @@ const char* StrategyName(int strategy)
   }
 }
 
-using flowimaging_vtk::Leaf;
-
 const char* OverlapRuleName(int rule)
 {
   switch (rule)
@@ -114,7 +104,6 @@ const char* OverlapRuleName(int rule)
       return "Finest Cell";
   }
 }
-
 
 // The default density array: a density-like name, else the active scalars, else the first
 // one-component numeric array (point data before cell data, first leaf that has one).
@@ -156,42 +145,6 @@ bool DefaultDensity(const std::vector<Leaf>& leaves, std::string& name, bool& on
   return false;
 }
 
-void AddString(vtkFieldData* fd, const char* name, const std::string& value)
-{
-  vtkNew<vtkStringArray> a;
-  a->SetName(name);
-  a->InsertNextValue(value);
-  fd->AddArray(a);
-}
-
-void AddDoubles(vtkFieldData* fd, const char* name, const double* values, int n)
-{
-  vtkNew<vtkDoubleArray> a;
-  a->SetName(name);
-  a->SetNumberOfComponents(n);
-  a->InsertNextTuple(values);
-  fd->AddArray(a);
-}
-
-void AddDouble(vtkFieldData* fd, const char* name, double value)
-{
-  AddDoubles(fd, name, &value, 1);
-}
-
-void AddCount(vtkFieldData* fd, const char* name, double value)
-{
-  // Counts may exceed 2^31: stored as doubles (exact up to 2^53).
-  AddDouble(fd, name, value);
-}
-
-vtkSmartPointer<vtkDoubleArray> NewPointArray(const char* name, int components, vtkIdType n)
-{
-  auto a = vtkSmartPointer<vtkDoubleArray>::New();
-  a->SetName(name);
-  a->SetNumberOfComponents(components);
-  a->SetNumberOfTuples(n);
-  return a;
-}
 } // namespace
 
 struct vtkFlowImagingFilter::Internals
@@ -335,41 +288,144 @@ int vtkFlowImagingFilter::RequestUpdateExtent(
   return 1;
 }
 
+namespace
+{
+// ExtractCounts summed over ranks.
+struct CellTotals
+{
+  double Cells3D = 0.0;
+  double LowerDimension = 0.0;
+  double Skipped = 0.0; // DUPLICATECELL, HIDDENCELL or REFINEDCELL
+  double Generic = 0.0;
+  double SingularGradients = 0.0;
+};
+
+// The images on the (super-sampled) ray grid, on the rank that holds the image; the
+// mode's arrays only (others empty).
+struct RayImages
+{
+  std::vector<double> Opd, EpsS, EpsT, Laplacian, Fringe, Intensity;
+  int StrideS = 1, StrideT = 1; // image-space derivative stencils, rays per axis
+};
+
+// Is the picture to be trusted? The measures, over all ranks.
+struct Validity
+{
+  double AliasedFraction = 0.0;        // interferogram pixels whose fringes alias
+  double MaxDeflection = 0.0;          // rad
+  double MaxDisplacement = 0.0;        // ray drift inside the object
+  double MaxShadowgraphContrast = 0.0; // |L lap OPD|
+};
+} // namespace
+
+// The state of one RequestData, handed from phase to phase.
+struct vtkFlowImagingFilter::Run
+{
+  Run(vtkMultiProcessController* controller, vtkDataObject* input, vtkFlowImagingFilter* self)
+    : Par(controller)
+    , Input(input)
+    , Ghosts(this->Par, controller, self)
+  {
+  }
+  double PixelSize() const { return std::min(this->Width / this->Nx, this->Height / this->Ny); }
+
+  flowimaging_vtk::Parallel Par;
+  vtkDataObject* Input;
+  int Nx = 1, Ny = 1, K = 1; // pixels, rays per pixel and axis
+  flowimaging::OpticsSettings Optics;
+  // The scene: the input (global bounds and counts), its density and the view.
+  std::vector<Leaf> Leaves;
+  double Bounds[6] = { VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX, VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX,
+    VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX };
+  double OwnedCellCount = 1.0; // cells without ghost copies, over all ranks (at least 1)
+  std::string DensityName;
+  bool OnPoints = true;
+  flowimaging::ImagePlane Plane;
+  double Width = 0.0, Height = 0.0; // the image's size
+  double Diagonal = 0.0, MeanCellEdge = 0.0;
+  double Step = 0.0; // FIXED_STEP's step, else 0
+  bool NeedsDerivatives = false, FieldSpace = false;
+  flowimaging_vtk::ExtractSettings Settings;
+  // Ghost layers and extraction.
+  flowimaging_vtk::Ghosts Ghosts;
+  std::vector<flowimaging_vtk::BlockRecords> Records;
+  std::vector<flowimaging::Mesh> Meshes;
+  flowimaging_vtk::ExtractCounts Counts; // this rank's
+  CellTotals Cells;                       // over all ranks
+  // Integration, optics, validity.
+  int Strategy = AUTO_STRATEGY;
+  int ThreadRegions = 1;
+  flowimaging_vtk::IntegrationResult Rays;
+  RayImages Images;
+  Validity Valid;
+};
+
 int vtkFlowImagingFilter::RequestData(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
-  vtkInformation* inInfo = inputVector[0]->GetInformationObject(0);
-  vtkInformation* outInfo = outputVector->GetInformationObject(0);
-  vtkDataObject* input = vtkDataObject::GetData(inInfo);
-  vtkImageData* output = vtkImageData::GetData(outInfo);
+  vtkDataObject* input = vtkDataObject::GetData(inputVector[0]->GetInformationObject(0));
+  vtkImageData* output = vtkImageData::GetData(outputVector->GetInformationObject(0));
   if (!output)
   {
     vtkErrorMacro("output is not a vtkImageData");
     return 0;
   }
   output->Initialize();
-  // Collectives: every rank takes every step below, with or without data; failures are
-  // agreed on (failAll: a rule every rank evaluates alike; failLocal: this rank's data,
-  // agreed with an all-reduce) so that no rank returns early between two collectives.
-  flowimaging_vtk::Parallel par(this->Controller);
-  auto failAll = [&](const std::string& message) {
-    if (par.Rank() == 0)
-      vtkErrorMacro(<< message);
+  // Every rank takes every phase, with or without data. A phase fails on every rank or on
+  // none: its rules are evaluated alike on global values, or this rank's verdict is agreed
+  // with an all-reduce, so no rank leaves while others wait in a collective.
+  Run run(this->Controller, input, this);
+  auto stop = [output]() {
     output->Initialize();
     return 0;
   };
+  // 1. The scene: settings, input, density array, image plane and integration step.
+  if (!this->ValidateSettings(run) || !this->ResolveInput(run) || !this->ResolveDensity(run) ||
+    !this->ResolveImagePlane(run) || !this->ResolveStep(run))
+    return stop();
+  this->ResolveQuantities(run);
+  // 2. Ghost layers for field-space derivatives across pieces.
+  this->BuildGhostLayers(run);
+  this->UpdateProgress(0.1);
+  // 3. Extraction into the core's records.
+  if (!this->ExtractRecords(run))
+    return stop();
+  this->UpdateProgress(0.3);
+  // 4. Integration through the parallel strategy.
+  if (!this->IntegrateRays(run))
+    return stop();
+  this->UpdateProgress(0.9);
+  // 5. Optics and validity on the ray grid.
+  this->ComputeRayQuantities(run);
+  this->ApplyOptics(run);
+  this->CheckValidity(run);
+  // 6. The output image.
+  this->AssembleOutput(run, output);
+  this->UpdateProgress(1.0);
+  return 1;
+}
 
-  // ---- 1. Validate settings --------------------------------------------------------
-  const int nx = this->Resolution[0], ny = this->Resolution[1], k = this->Supersampling;
+bool vtkFlowImagingFilter::FailAll(const Run& run, const std::string& message) const
+{
+  if (run.Par.Rank() == 0)
+    vtkErrorMacro(<< message);
+  return false;
+}
+
+bool vtkFlowImagingFilter::ValidateSettings(Run& run) const
+{
+  run.Nx = this->Resolution[0];
+  run.Ny = this->Resolution[1];
+  run.K = this->Supersampling;
   std::string error;
   if (!this->ValidResolution(&error))
-    return failAll(error);
+    return this->FailAll(run, error);
   if (this->ImageSize[0] < 0 || this->ImageSize[1] < 0 || !std::isfinite(this->ImageSize[0]) ||
     !std::isfinite(this->ImageSize[1]))
-    return failAll("image size must be non-negative and finite (0 = fit the input)");
+    return this->FailAll(run, "image size must be non-negative and finite (0 = fit the input)");
   if (!std::isfinite(this->GladstoneDaleConstant) || !std::isfinite(this->ReferenceDensity))
-    return failAll("Gladstone-Dale constant and reference density must be finite");
-  flowimaging::OpticsSettings optics;
+    return this->FailAll(run, "Gladstone-Dale constant and reference density must be finite");
+  flowimaging::OpticsSettings& optics = run.Optics;
   optics.Mode = static_cast<flowimaging::OpticalMode>(this->OpticalMode);
   optics.Scale = static_cast<flowimaging::IntensityScale>(this->IntensityScale);
   optics.Wavelength = this->Wavelength;
@@ -381,26 +437,28 @@ int vtkFlowImagingFilter::RequestData(
   optics.SourceImageHeight = this->SourceImageHeight;
   optics.CutoffHeight = this->CutoffHeight;
   if (!optics.Validate(&error))
-    return failAll(error);
+    return this->FailAll(run, error);
   for (const auto& species : this->Internal->Species)
     if (species.first.empty() || !std::isfinite(species.second))
-      return failAll("every species needs a mass-fraction array name and a finite K_i");
+      return this->FailAll(run, "every species needs a mass-fraction array name and a finite K_i");
+  return true;
+}
 
-  // ---- Input ------------------------------------------------------------------------
-  std::vector<Leaf> leaves = flowimaging_vtk::CollectLeaves(input);
-  vtkIdType totalCells = 0, duplicateCells = 0;
-  double bounds[6] = { VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX, VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX,
-    VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX };
-  for (const Leaf& leaf : leaves)
+bool vtkFlowImagingFilter::ResolveInput(Run& run) const
+{
+  run.Leaves = flowimaging_vtk::CollectLeaves(run.Input);
+  double cells = 0.0, duplicates = 0.0;
+  double* bounds = run.Bounds;
+  for (const Leaf& leaf : run.Leaves)
   {
     if (leaf.Data->GetNumberOfCells() == 0)
       continue;
-    totalCells += leaf.Data->GetNumberOfCells();
+    cells += double(leaf.Data->GetNumberOfCells());
     // Ghost copies of other pieces' cells (DUPLICATECELL) do not count as the input's cells:
     // the mean cell size must not depend on how many ranks share the data.
     if (vtkUnsignedCharArray* ghosts = leaf.Data->GetCellGhostArray())
       for (vtkIdType c = 0; c < ghosts->GetNumberOfTuples(); ++c)
-        duplicateCells += (ghosts->GetValue(c) & vtkDataSetAttributes::DUPLICATECELL) ? 1 : 0;
+        duplicates += (ghosts->GetValue(c) & vtkDataSetAttributes::DUPLICATECELL) ? 1 : 0;
     double b[6];
     leaf.Data->GetBounds(b);
     for (int i = 0; i < 3; ++i)
@@ -410,88 +468,87 @@ int vtkFlowImagingFilter::RequestData(
     }
   }
   // Ranks agree on the global bounds and cell count (ranks without data take part too).
-  double cellCounts[2] = { double(totalCells), double(duplicateCells) };
-  par.AllSum(cellCounts, 2);
-  const double cellCount = cellCounts[0];
-  const double ownedCellCount = std::max(1.0, cellCounts[0] - cellCounts[1]);
+  run.Par.AllSum({ &cells, &duplicates });
+  run.OwnedCellCount = std::max(1.0, cells - duplicates);
+  double mins[3] = { bounds[0], bounds[2], bounds[4] };
+  double maxs[3] = { bounds[1], bounds[3], bounds[5] };
+  run.Par.AllMin(mins, 3);
+  run.Par.AllMax(maxs, 3);
+  for (int i = 0; i < 3; ++i)
   {
-    double mins[3] = { bounds[0], bounds[2], bounds[4] };
-    double maxs[3] = { bounds[1], bounds[3], bounds[5] };
-    par.AllMin(mins, 3);
-    par.AllMax(maxs, 3);
-    for (int i = 0; i < 3; ++i)
-    {
-      bounds[2 * i] = mins[i];
-      bounds[2 * i + 1] = maxs[i];
-    }
+    bounds[2 * i] = mins[i];
+    bounds[2 * i + 1] = maxs[i];
   }
-  if (cellCount == 0)
-    return failAll("the input is empty: it has no cells to image");
-  for (double b : bounds)
-    if (!std::isfinite(b))
-      return failAll("the input has non-finite point coordinates");
+  if (cells == 0)
+    return this->FailAll(run, "the input is empty: it has no cells to image");
+  for (int i = 0; i < 6; ++i)
+    if (!std::isfinite(bounds[i]))
+      return this->FailAll(run, "the input has non-finite point coordinates");
+  return true;
+}
 
+bool vtkFlowImagingFilter::ResolveDensity(Run& run)
+{
   // The density array: the selection, or the default rule on the lowest rank with data.
-  std::string densityName;
-  bool onPoints = true;
-  auto hasArray = [&](const std::string& name, bool points) {
-    for (const Leaf& leaf : leaves)
+  vtkInformation* arrayInfo = this->GetInputArrayInformation(0);
+  if (!arrayInfo || !arrayInfo->Has(vtkDataObject::FIELD_NAME()) ||
+    !arrayInfo->Get(vtkDataObject::FIELD_NAME()) ||
+    *arrayInfo->Get(vtkDataObject::FIELD_NAME()) == '\0')
+  {
+    const bool mine = DefaultDensity(run.Leaves, run.DensityName, run.OnPoints);
+    double source = mine ? run.Par.Rank() : run.Par.Size();
+    run.Par.AllMin(&source, 1);
+    if (source >= run.Par.Size())
+      return this->FailAll(run, "no density array: the input has no one-component numeric point "
+                                "or cell array");
+    int points = run.OnPoints ? 1 : 0;
+    run.Par.Broadcast(run.DensityName, points, int(source));
+    run.OnPoints = points != 0;
+    return true;
+  }
+  run.DensityName = arrayInfo->Get(vtkDataObject::FIELD_NAME());
+  const int association = arrayInfo->Has(vtkDataObject::FIELD_ASSOCIATION())
+    ? arrayInfo->Get(vtkDataObject::FIELD_ASSOCIATION())
+    : vtkDataObject::FIELD_ASSOCIATION_POINTS;
+  if (association != vtkDataObject::FIELD_ASSOCIATION_POINTS &&
+    association != vtkDataObject::FIELD_ASSOCIATION_CELLS)
+    return this->FailAll(run, "the density array must be point data or cell data");
+  run.OnPoints = association == vtkDataObject::FIELD_ASSOCIATION_POINTS;
+  // A selection made before the input's arrays were known may carry the wrong
+  // association: when the name exists (on any rank) only with the other one, use that.
+  auto hasArray = [&](bool points) {
+    for (const Leaf& leaf : run.Leaves)
     {
       vtkDataSetAttributes* a = points
         ? static_cast<vtkDataSetAttributes*>(leaf.Data->GetPointData())
         : static_cast<vtkDataSetAttributes*>(leaf.Data->GetCellData());
-      if (a->GetAbstractArray(name.c_str()))
-        return true;
+      if (a->GetAbstractArray(run.DensityName.c_str()))
+        return 1.0;
     }
-    return false;
+    return 0.0;
   };
-  vtkInformation* arrayInfo = this->GetInputArrayInformation(0);
-  if (arrayInfo && arrayInfo->Has(vtkDataObject::FIELD_NAME()) &&
-    arrayInfo->Get(vtkDataObject::FIELD_NAME()) &&
-    *arrayInfo->Get(vtkDataObject::FIELD_NAME()) != '\0')
-  {
-    densityName = arrayInfo->Get(vtkDataObject::FIELD_NAME());
-    const int association = arrayInfo->Has(vtkDataObject::FIELD_ASSOCIATION())
-      ? arrayInfo->Get(vtkDataObject::FIELD_ASSOCIATION())
-      : vtkDataObject::FIELD_ASSOCIATION_POINTS;
-    if (association != vtkDataObject::FIELD_ASSOCIATION_POINTS &&
-      association != vtkDataObject::FIELD_ASSOCIATION_CELLS)
-      return failAll("the density array must be point data or cell data");
-    onPoints = association == vtkDataObject::FIELD_ASSOCIATION_POINTS;
-    // A selection made before the input's arrays were known may carry the wrong
-    // association: when the name exists (on any rank) only with the other one, use that.
-    double found[2] = { hasArray(densityName, onPoints) ? 1.0 : 0.0,
-      hasArray(densityName, !onPoints) ? 1.0 : 0.0 };
-    par.AllMax(found, 2);
-    if (found[0] == 0.0 && found[1] != 0.0)
-      onPoints = !onPoints;
-  }
-  else
-  {
-    const bool mine = DefaultDensity(leaves, densityName, onPoints);
-    double source = mine ? par.Rank() : par.Size();
-    par.AllMin(&source, 1);
-    if (source >= par.Size())
-      return failAll("no density array: the input has no one-component numeric point or cell "
-                     "array");
-    int points = onPoints ? 1 : 0;
-    par.Broadcast(densityName, points, int(source));
-    onPoints = points != 0;
-  }
+  double selected = hasArray(run.OnPoints), other = hasArray(!run.OnPoints);
+  run.Par.AllMax({ &selected, &other });
+  if (selected == 0.0 && other != 0.0)
+    run.OnPoints = !run.OnPoints;
+  return true;
+}
 
-  // ---- 2. Image plane --------------------------------------------------------------
+bool vtkFlowImagingFilter::ResolveImagePlane(Run& run) const
+{
+  const double* bounds = run.Bounds;
   double center[3] = { this->ImageCenter[0], this->ImageCenter[1], this->ImageCenter[2] };
   if (this->UseInputCenter)
     for (int i = 0; i < 3; ++i)
       center[i] = 0.5 * (bounds[2 * i] + bounds[2 * i + 1]);
-  flowimaging::ImagePlane plane;
-  if (!plane.SetView(this->ViewDirection, this->ViewUp, center, &error))
-    return failAll(error);
+  std::string error;
+  if (!run.Plane.SetView(this->ViewDirection, this->ViewUp, center, &error))
+    return this->FailAll(run, error);
   double width = this->ImageSize[0], height = this->ImageSize[1];
   if (width == 0 || height == 0)
   {
     double fitW, fitH;
-    plane.FitBounds(bounds, &fitW, &fitH);
+    run.Plane.FitBounds(bounds, &fitW, &fitH);
     // A flat input seen edge-on has no extent across the view: give it one pixel's worth
     // of the other axis so that the image stays well defined.
     if (width == 0)
@@ -499,151 +556,179 @@ int vtkFlowImagingFilter::RequestData(
     if (height == 0)
       height = fitH > 0 ? fitH : width;
   }
-  if (!plane.SetImage(width, height, nx * k, ny * k, &error))
-    return failAll(error);
-
+  run.Width = width;
+  run.Height = height;
+  if (!run.Plane.SetImage(width, height, run.Nx * run.K, run.Ny * run.K, &error))
+    return this->FailAll(run, error);
   // The mean cell edge of the input, (V / N)^(1/3) with V the volume of its bounding box
   // and N its cells (global V and N: every rank takes the same value); for a flat box,
   // the diagonal over N^(1/3).
   const double ex = bounds[1] - bounds[0], ey = bounds[3] - bounds[2], ez = bounds[5] - bounds[4];
-  const double diagonal = std::sqrt(ex * ex + ey * ey + ez * ez);
-  const double meanCellEdge = ex * ey * ez > 0 ? std::cbrt(ex * ey * ez / ownedCellCount)
-                                                : diagonal / std::cbrt(ownedCellCount);
-  // The fixed step (FIXED_STEP only): given, or half the mean cell edge.
-  double step = 0.0;
-  if (this->IntegrationMethod == FIXED_STEP)
-  {
-    step = this->StepSize > 0 ? this->StepSize : 0.5 * meanCellEdge;
-    const double size = std::max(width, height);
-    // Refused before any work: steps below rounding of the image's size, or so many
-    // samples across the input that a ray would take seconds.
-    constexpr double kMinStepOverSize = 1e-7;
-    constexpr double kMaxSamplesAcross = 1e6;
-    // At least two samples across the input: a coarser lattice misses most of it.
-    constexpr double kMinSamplesAcross = 2.0;
-    if (!(step >= kMinStepOverSize * size) || diagonal / step > kMaxSamplesAcross ||
-      diagonal / step < kMinSamplesAcross)
-    {
-      std::ostringstream msg;
-      msg << "StepSize " << step << " is out of range for this input (depth " << diagonal
-          << ", image size " << size << "): it must be at least " << kMinStepOverSize
-          << " of the image size and give between " << kMinSamplesAcross << " and "
-          << kMaxSamplesAcross << " samples across the input; use 0 for the automatic step";
-      return failAll(msg.str());
-    }
-    if (step > meanCellEdge && par.Rank() == 0)
-      vtkWarningMacro("StepSize " << step << " is coarser than the mean cell edge "
-                                  << meanCellEdge
-                                  << ": the fixed-step samples skip cells and the image "
-                                     "undersamples the field (the Exact method does not)");
-  }
+  run.Diagonal = std::sqrt(ex * ex + ey * ey + ez * ez);
+  run.MeanCellEdge = ex * ey * ez > 0 ? std::cbrt(ex * ey * ez / run.OwnedCellCount)
+                                      : run.Diagonal / std::cbrt(run.OwnedCellCount);
+  return true;
+}
 
-  // ---- 3. Quantities and ghosts ------------------------------------------------------
-  const bool needsDerivatives =
-    this->OpticalMode == SHADOWGRAPH || this->OpticalMode == SCHLIEREN;
-  int derivativeMethod = this->DerivativeMethod;
-  if (needsDerivatives && derivativeMethod == FIELD_SPACE && !onPoints)
+bool vtkFlowImagingFilter::ResolveStep(Run& run) const
+{
+  // The fixed step (FIXED_STEP only): given, or half the mean cell edge.
+  if (this->IntegrationMethod != FIXED_STEP)
+    return true;
+  const double step = this->StepSize > 0 ? this->StepSize : 0.5 * run.MeanCellEdge;
+  run.Step = step;
+  const double size = std::max(run.Width, run.Height);
+  // Refused before any work: steps below rounding of the image's size, or so many
+  // samples across the input that a ray would take seconds.
+  constexpr double kMinStepOverSize = 1e-7;
+  constexpr double kMaxSamplesAcross = 1e6;
+  // At least two samples across the input: a coarser lattice misses most of it.
+  constexpr double kMinSamplesAcross = 2.0;
+  if (!(step >= kMinStepOverSize * size) || run.Diagonal / step > kMaxSamplesAcross ||
+    run.Diagonal / step < kMinSamplesAcross)
   {
-    if (par.Rank() == 0)
-      vtkWarningMacro("density '" << densityName
-                                << "' is cell data, which has no point gradients: using "
-                                   "image-space derivatives");
+    std::ostringstream msg;
+    msg << "StepSize " << step << " is out of range for this input (depth " << run.Diagonal
+        << ", image size " << size << "): it must be at least " << kMinStepOverSize
+        << " of the image size and give between " << kMinSamplesAcross << " and "
+        << kMaxSamplesAcross << " samples across the input; use 0 for the automatic step";
+    return this->FailAll(run, msg.str());
+  }
+  if (step > run.MeanCellEdge && run.Par.Rank() == 0)
+    vtkWarningMacro("StepSize " << step << " is coarser than the mean cell edge "
+                                << run.MeanCellEdge
+                                << ": the fixed-step samples skip cells and the image "
+                                   "undersamples the field (the Exact method does not)");
+  return true;
+}
+
+void vtkFlowImagingFilter::ResolveQuantities(Run& run) const
+{
+  run.NeedsDerivatives = this->OpticalMode == SHADOWGRAPH || this->OpticalMode == SCHLIEREN;
+  int derivativeMethod = this->DerivativeMethod;
+  if (run.NeedsDerivatives && derivativeMethod == FIELD_SPACE && !run.OnPoints)
+  {
+    if (run.Par.Rank() == 0)
+      vtkWarningMacro("density '" << run.DensityName
+                                  << "' is cell data, which has no point gradients: using "
+                                     "image-space derivatives");
     derivativeMethod = IMAGE_SPACE;
   }
-  const bool fieldSpace = needsDerivatives && derivativeMethod == FIELD_SPACE;
-  flowimaging_vtk::ExtractSettings settings;
-  settings.Plane = &plane;
-  settings.DensityName = densityName;
-  settings.DensityOnPoints = onPoints;
+  run.FieldSpace = run.NeedsDerivatives && derivativeMethod == FIELD_SPACE;
+  flowimaging_vtk::ExtractSettings& settings = run.Settings;
+  settings.Plane = &run.Plane;
+  settings.DensityName = run.DensityName;
+  settings.DensityOnPoints = run.OnPoints;
   settings.GladstoneDale = this->GladstoneDaleConstant;
   settings.ReferenceDensity = this->ReferenceDensity;
   settings.Species = this->Internal->Species;
-  settings.Derivatives = !fieldSpace ? flowimaging_vtk::FieldDerivatives::None
-    : this->OpticalMode == SCHLIEREN ? flowimaging_vtk::FieldDerivatives::Deflection
-                                     : flowimaging_vtk::FieldDerivatives::Laplacian;
+  settings.Derivatives = !run.FieldSpace ? flowimaging_vtk::FieldDerivatives::None
+    : this->OpticalMode == SCHLIEREN     ? flowimaging_vtk::FieldDerivatives::Deflection
+                                         : flowimaging_vtk::FieldDerivatives::Laplacian;
+}
 
+void vtkFlowImagingFilter::BuildGhostLayers(Run& run) const
+{
   // Gradients must see across block interfaces and across the partition boundaries of
   // ranks (physics.md section 5) whenever the data come in more than one piece over all
-  // ranks. Structured blocks get two ghost layers from vtkGhostCellsGenerator (a
-  // collective; the decisions use global counts so that every rank takes part);
-  // unstructured blocks exchange the cells around their boundaries after extraction.
-  flowimaging_vtk::Ghosts ghosts(par, this->Controller, this);
-  ghosts.CountPieces(leaves);
-  const bool severalPieces = ghosts.SeveralPieces();
+  // ranks. Structured blocks get ghost layers from vtkGhostCellsGenerator (a collective;
+  // the decisions use global counts so that every rank takes part); unstructured blocks
+  // exchange the cells around their boundaries after extraction.
+  run.Ghosts.CountPieces(run.Leaves);
   // AMR levels overlap instead of meeting at faces: no interface ghosts for them.
-  if (fieldSpace && severalPieces && ghosts.AnyStructured() &&
-    !vtkUniformGridAMR::SafeDownCast(input))
-    ghosts.AddStructuredLayers(leaves);
-  this->UpdateProgress(0.1);
+  if (run.FieldSpace && run.Ghosts.SeveralPieces() && run.Ghosts.AnyStructured() &&
+    !vtkUniformGridAMR::SafeDownCast(run.Input))
+    run.Ghosts.AddStructuredLayers(run.Leaves);
+}
 
-  // ---- 4. Extract --------------------------------------------------------------------
-  std::vector<flowimaging_vtk::BlockRecords> records(leaves.size());
-  std::vector<flowimaging::Mesh> meshes;
-  flowimaging_vtk::ExtractCounts counts;
+bool vtkFlowImagingFilter::ExtractRecords(Run& run) const
+{
+  run.Records.resize(run.Leaves.size());
+  flowimaging_vtk::ExtractCounts& counts = run.Counts;
+  std::string error;
   bool extracted = true;
-  for (std::size_t b = 0; b < leaves.size() && extracted; ++b)
+  for (std::size_t b = 0; b < run.Leaves.size() && extracted; ++b)
   {
-    extracted = flowimaging_vtk::ExtractBlock(
-      leaves[b].Data, leaves[b].Name, settings, records[b], counts, error);
-    meshes.push_back(records[b].AsMesh());
-    meshes.back().Block = leaves[b].Order;
+    const Leaf& leaf = run.Leaves[b];
+    extracted =
+      flowimaging_vtk::ExtractBlock(leaf.Data, leaf.Name, run.Settings, run.Records[b], counts, error);
+    run.Meshes.push_back(run.Records[b].AsMesh());
+    run.Meshes.back().Block = leaf.Order;
   }
   // This rank's data may be bad while others' are fine: report here, agree, stop together.
   if (!extracted)
     vtkErrorMacro(<< error);
-  if (!par.AllOk(extracted))
+  if (!run.Par.AllOk(extracted))
   {
-    if (extracted && par.Rank() == 0)
+    if (extracted && run.Par.Rank() == 0)
       vtkErrorMacro("another rank refused its data (see its message); no image");
-    output->Initialize();
-    return 0;
+    return false;
   }
-  // Unstructured blocks: least squares over their cells plus the two layers of cells
-  // around every other block's and rank's boundary that share points with them.
-  double pending = 0.0;
-  for (const auto& block : records)
-    pending += block.DerivativesPending ? 1.0 : 0.0;
-  par.AllSum(&pending, 1);
-  if (pending > 0)
-  {
-    std::vector<double> halo;
-    if (severalPieces)
-    {
-      for (const auto& block : records)
-        flowimaging_vtk::AppendBoundaryLayers(block, halo);
-      std::vector<std::vector<double>> outgoing(std::size_t(par.Size()), halo);
-      const std::vector<double> received = par.Exchange(outgoing, nullptr);
-      halo.insert(halo.end(), received.begin(), received.end());
-    }
-    for (auto& block : records)
-      flowimaging_vtk::AddFieldDerivatives(block, settings, &halo, counts);
-  }
-  double globalCounts[6] = { double(counts.Cells3D), double(counts.CellsLowerDimension),
-    double(counts.CellsGhost), double(counts.GenericCells), double(counts.SingularGradients),
-    0.0 };
-  par.AllSum(globalCounts, 6);
-  if (globalCounts[0] == 0)
-    return failAll("the input has no 3-D cells (only points, lines or surfaces): a flow image "
-                   "needs a volume");
-  if (globalCounts[4] > 0 && par.Rank() == 0)
-    vtkWarningMacro(<< globalCounts[4]
+  this->AddUnstructuredDerivatives(run);
+  CellTotals& cells = run.Cells;
+  cells = { double(counts.Cells3D), double(counts.CellsLowerDimension), double(counts.CellsGhost),
+    double(counts.GenericCells), double(counts.SingularGradients) };
+  run.Par.AllSum({ &cells.Cells3D, &cells.LowerDimension, &cells.Skipped, &cells.Generic,
+    &cells.SingularGradients });
+  if (cells.Cells3D == 0)
+    return this->FailAll(run, "the input has no 3-D cells (only points, lines or surfaces): a "
+                              "flow image needs a volume");
+  if (cells.SingularGradients > 0 && run.Par.Rank() == 0)
+    vtkWarningMacro(<< cells.SingularGradients
                     << " points have degenerate neighbourhoods; their gradient is set to zero");
-  this->UpdateProgress(0.3);
+  return true;
+}
 
-  // ---- 5. Core: footprints, regions, integration -------------------------------------
-  const int nq = settings.NumberOfQuantities();
-  const int nxs = plane.GetNx(), nys = plane.GetNy();
-  const std::size_t fineRays = std::size_t(nxs) * nys;
-  const auto overlapRule = static_cast<flowimaging::OverlapRule>(this->OverlapRule);
-  const bool measureOverlaps = this->ComputeOverlapLength;
+void vtkFlowImagingFilter::AddUnstructuredDerivatives(Run& run) const
+{
+  // Unstructured blocks: least squares over their cells plus the layers of cells around
+  // every other block's and rank's boundary that share points with them.
+  double pending = 0.0;
+  for (const auto& block : run.Records)
+    pending += block.DerivativesPending ? 1.0 : 0.0;
+  run.Par.AllSum({ &pending });
+  if (pending == 0)
+    return;
+  std::vector<double> halo;
+  if (run.Ghosts.SeveralPieces())
+  {
+    for (const auto& block : run.Records)
+      flowimaging_vtk::AppendBoundaryLayers(block, halo);
+    std::vector<std::vector<double>> outgoing(std::size_t(run.Par.Size()), halo);
+    const std::vector<double> received = run.Par.Exchange(outgoing, nullptr);
+    halo.insert(halo.end(), received.begin(), received.end());
+  }
+  for (auto& block : run.Records)
+    flowimaging_vtk::AddFieldDerivatives(block, run.Settings, &halo, run.Counts);
+}
+
+int vtkFlowImagingFilter::ChooseStrategy(const Run& run) const
+{
+  // Sum compositing is exact while every cell adds to its rays independently, that is
+  // unless overlaps must be resolved (or measured) between blocks on different ranks:
+  // then a ray's cells must meet on one rank, and Auto picks region partitioning.
+  const bool crossRankOverlaps = (this->OverlapRule != COUNT_ALL || this->ComputeOverlapLength) &&
+    flowimaging_vtk::BlocksMayOverlapAcrossRanks(run.Par, run.Leaves);
+  const int strategy = this->ParallelStrategy != AUTO_STRATEGY ? this->ParallelStrategy
+    : crossRankOverlaps                                         ? REGION_PARTITION
+                                                                : SUM_COMPOSITE;
+  if (strategy == SUM_COMPOSITE && crossRankOverlaps && run.Par.Rank() == 0)
+    vtkWarningMacro("ParallelStrategy 'Sum Composite' cannot compare cells on different "
+                    "ranks: overlaps between blocks held by different ranks are counted "
+                    "twice. Use 'Auto' or 'Region Partition' to resolve them");
+  return strategy;
+}
+
+bool vtkFlowImagingFilter::IntegrateRays(Run& run)
+{
   flowimaging_vtk::IntegrationJob job;
-  job.Plane = &plane;
-  job.Meshes = &meshes;
-  job.NumberOfQuantities = nq;
-  job.Rule = overlapRule;
-  job.Step = step;
-  job.MeasureOverlaps = measureOverlaps;
-  job.OnPoints = onPoints;
+  job.Plane = &run.Plane;
+  job.Meshes = &run.Meshes;
+  job.NumberOfQuantities = run.Settings.NumberOfQuantities();
+  job.Rule = static_cast<flowimaging::OverlapRule>(this->OverlapRule);
+  job.Step = run.Step;
+  job.MeasureOverlaps = this->ComputeOverlapLength;
+  job.OnPoints = run.OnPoints;
   job.ThreadRegions = this->NumberOfRegions > 0
     ? this->NumberOfRegions
     : kRegionsPerThread * flowimaging_vtk::NumberOfThreads();
@@ -651,232 +736,205 @@ int vtkFlowImagingFilter::RequestData(
     this->UpdateProgress(0.3 + 0.6 * done / batches);
     return this->GetAbortExecute() != 0;
   };
-  const int threadRegions = job.ThreadRegions;
-  flowimaging::RayIntegrator integrator(plane, meshes, nq);
+  run.ThreadRegions = job.ThreadRegions;
+  flowimaging::RayIntegrator integrator(run.Plane, run.Meshes, job.NumberOfQuantities);
   flowimaging_vtk::IntegrationStrategy::Prepare(job, integrator);
-  const flowimaging::IntegrationCounts used = integrator.GetCounts();
-  // Sum compositing is exact while every cell adds to its rays independently, that is
-  // unless overlaps must be resolved (or measured) between blocks on different ranks:
-  // then a ray's cells must meet on one rank, and Auto picks region partitioning.
-  const bool crossRankOverlaps = (overlapRule != flowimaging::OverlapRule::CountAll ||
-                                   measureOverlaps) &&
-    flowimaging_vtk::BlocksMayOverlapAcrossRanks(par, leaves);
-  const int strategy = this->ParallelStrategy != AUTO_STRATEGY ? this->ParallelStrategy
-    : crossRankOverlaps                                         ? REGION_PARTITION
-                                                                : SUM_COMPOSITE;
-  if (strategy == SUM_COMPOSITE && crossRankOverlaps && par.Rank() == 0)
-    vtkWarningMacro("ParallelStrategy 'Sum Composite' cannot compare cells on different "
-                    "ranks: overlaps between blocks held by different ranks are counted "
-                    "twice. Use 'Auto' or 'Region Partition' to resolve them");
-  const auto kind = strategy == SUM_COMPOSITE || !par.IsParallel()
+  const flowimaging::IntegrationCounts cells = integrator.GetCounts();
+  run.Strategy = this->ChooseStrategy(run);
+  // One process integrates alone, whatever the strategy: as one partial image.
+  const auto kind = run.Strategy == SUM_COMPOSITE || !run.Par.IsParallel()
     ? flowimaging_vtk::StrategyKind::SumComposite
     : flowimaging_vtk::StrategyKind::RegionPartition;
-  std::unique_ptr<flowimaging_vtk::IntegrationStrategy> integration =
-    flowimaging_vtk::IntegrationStrategy::New(kind, par, job);
-  flowimaging_vtk::IntegrationResult rays;
-  integration->Integrate(integrator, rays);
+  auto strategy = flowimaging_vtk::IntegrationStrategy::New(kind, run.Par, job);
+  strategy->Integrate(integrator, run.Rays);
   // An abort on any rank stops all of them (agreed before the next collective).
-  if (!par.AllOk(!rays.Aborted))
+  if (!run.Par.AllOk(!run.Rays.Aborted))
   {
-    if (par.Rank() == 0)
+    if (run.Par.Rank() == 0)
       vtkWarningMacro("aborted: no image");
-    output->Initialize();
-    return 0;
+    return false;
   }
-  integration->Reduce(used, rays);
-  std::vector<double>& sums = rays.Sums;
-  const std::vector<double>& overlapLength = rays.OverlapLength;
-  const std::vector<double>& rankWork = rays.RankWork;
-  const double bytesSent = rays.BytesSent;
-  const double overlapCounts[2] = { rays.OverlapStretches, rays.OverlapCandidates };
-  const double usedCounts[4] = { rays.Cells.CellsUsed, 0.0, rays.Cells.CellsEmpty,
-    rays.Cells.CellsCollapsed };
-  double maxWork = 0.0, meanWork = 0.0;
-  for (double w : rankWork)
-  {
-    maxWork = std::max(maxWork, w);
-    meanWork += w / par.Size();
-  }
-  this->UpdateProgress(0.9);
+  strategy->Reduce(cells, run.Rays);
+  return true;
+}
 
-  // Other ranks: an empty image with the same arrays and field data.
-  const bool holdsImage = par.Rank() == 0;
-
-  // ---- 6. Optics on the ray grid, then average k x k rays per pixel ----------------
-  const std::size_t raysHere = holdsImage ? fineRays : 0;
+void vtkFlowImagingFilter::ComputeRayQuantities(Run& run) const
+{
+  // Other ranks hold no rays: an empty image with the same arrays and field data.
+  const bool holdsImage = run.Par.Rank() == 0;
+  const std::size_t rays =
+    holdsImage ? std::size_t(run.Plane.GetNx()) * std::size_t(run.Plane.GetNy()) : 0;
+  const int nxs = run.Plane.GetNx(), nys = run.Plane.GetNy();
+  const double ds = run.Plane.PixelWidth(), dt = run.Plane.PixelHeight();
+  const std::size_t nq = std::size_t(run.Settings.NumberOfQuantities());
+  const std::vector<double>& sums = run.Rays.Sums;
+  RayImages& images = run.Images;
   // Image-space derivative scale: ImageDerivativeScale, or the mean cell edge, as a stencil
   // stride in rays per axis (at least 1): differences over about one cell, not over the
   // kinks of the piecewise-linear field between finer pixels.
-  const double derivativeScale =
-    this->ImageDerivativeScale > 0 ? this->ImageDerivativeScale : meanCellEdge;
-  auto strideOf = [&](double rayPitch) {
-    const double r = derivativeScale / rayPitch;
+  const double scale = this->ImageDerivativeScale > 0 ? this->ImageDerivativeScale : run.MeanCellEdge;
+  auto strideOf = [scale](double rayPitch) {
+    const double r = scale / rayPitch;
     return r >= 1.5 && std::isfinite(r) ? int(std::min(std::round(r), 1024.0)) : 1;
   };
-  const int strideS = strideOf(plane.PixelWidth()), strideT = strideOf(plane.PixelHeight());
-  std::vector<double> opd(raysHere), epsS, epsT, lap, fringe, intensity(raysHere);
-  for (std::size_t p = 0; p < raysHere; ++p)
-    opd[p] = sums[p * nq];
+  images.StrideS = strideOf(ds);
+  images.StrideT = strideOf(dt);
+  images.Opd.resize(rays);
+  for (std::size_t p = 0; p < rays; ++p)
+    images.Opd[p] = sums[p * nq + flowimaging_vtk::QuantityDn];
+  const double* opd = images.Opd.data();
   if (this->OpticalMode == SCHLIEREN)
   {
-    epsS.resize(raysHere);
-    epsT.resize(raysHere);
-    if (fieldSpace)
-      for (std::size_t p = 0; p < raysHere; ++p)
+    images.EpsS.resize(rays);
+    images.EpsT.resize(rays);
+    if (run.FieldSpace)
+      for (std::size_t p = 0; p < rays; ++p)
       {
-        epsS[p] = sums[p * nq + 1];
-        epsT[p] = sums[p * nq + 2];
+        images.EpsS[p] = sums[p * nq + flowimaging_vtk::QuantityDnDs];
+        images.EpsT[p] = sums[p * nq + flowimaging_vtk::QuantityDnDt];
       }
     else if (holdsImage)
-      flowimaging::ImageDerivatives(nxs, nys, plane.PixelWidth(), plane.PixelHeight(),
-        opd.data(), epsS.data(), epsT.data(), nullptr, strideS, strideT);
+      flowimaging::ImageDerivatives(nxs, nys, ds, dt, opd, images.EpsS.data(),
+        images.EpsT.data(), nullptr, images.StrideS, images.StrideT);
   }
   if (this->OpticalMode == SHADOWGRAPH)
   {
-    lap.resize(raysHere);
-    if (fieldSpace)
-      for (std::size_t p = 0; p < raysHere; ++p)
-        lap[p] = sums[p * nq + 1];
+    images.Laplacian.resize(rays);
+    if (run.FieldSpace)
+      for (std::size_t p = 0; p < rays; ++p)
+        images.Laplacian[p] = sums[p * nq + flowimaging_vtk::QuantityLaplacianDn];
     else if (holdsImage)
-      flowimaging::ImageDerivatives(nxs, nys, plane.PixelWidth(), plane.PixelHeight(),
-        opd.data(), nullptr, nullptr, lap.data(), strideS, strideT);
+      flowimaging::ImageDerivatives(nxs, nys, ds, dt, opd, nullptr, nullptr,
+        images.Laplacian.data(), images.StrideS, images.StrideT);
   }
+  run.Rays.Sums = std::vector<double>(); // the sums are spent: free them
+}
+
+void vtkFlowImagingFilter::ApplyOptics(Run& run) const
+{
+  RayImages& images = run.Images;
+  const std::size_t rays = images.Opd.size();
+  images.Intensity.resize(rays);
   if (this->OpticalMode == INTERFEROGRAM)
-    fringe.resize(raysHere);
-  sums.clear();
-  sums.shrink_to_fit();
-  for (int j = 0; j < (holdsImage ? nys : 0); ++j)
-    for (int i = 0; i < nxs; ++i)
+    images.Fringe.resize(rays);
+  for (int j = 0; j < (run.Par.Rank() == 0 ? run.Plane.GetNy() : 0); ++j)
+    for (int i = 0; i < run.Plane.GetNx(); ++i)
     {
-      const std::size_t p = std::size_t(j) * nxs + i;
-      const double s = plane.PixelS(i), t = plane.PixelT(j);
-      if (!fringe.empty())
-        fringe[p] = flowimaging::FringeNumber(optics, s, t, opd[p]);
-      intensity[p] = flowimaging::Intensity(optics, s, t, opd[p], epsS.empty() ? 0.0 : epsS[p],
-        epsT.empty() ? 0.0 : epsT[p], lap.empty() ? 0.0 : lap[p]);
+      const std::size_t p = std::size_t(j) * run.Plane.GetNx() + i;
+      const double s = run.Plane.PixelS(i), t = run.Plane.PixelT(j);
+      if (!images.Fringe.empty())
+        images.Fringe[p] = flowimaging::FringeNumber(run.Optics, s, t, images.Opd[p]);
+      images.Intensity[p] = flowimaging::Intensity(run.Optics, s, t, images.Opd[p],
+        images.EpsS.empty() ? 0.0 : images.EpsS[p], images.EpsT.empty() ? 0.0 : images.EpsT[p],
+        images.Laplacian.empty() ? 0.0 : images.Laplacian[p]);
     }
+}
 
-  // Is the picture to be trusted? Interferogram fringes finer than two rays alias; the
-  // straight-ray model needs each ray's drift inside the object (deflection x depth) below
-  // a pixel; the linear shadowgraph needs |L lap OPD| << 1. Measured on rank 0, shared.
-  double validity[4] = { 0.0, 0.0, 0.0, 0.0 }; // aliased, max eps, drift, |L lap|
-  if (holdsImage)
+void vtkFlowImagingFilter::CheckValidity(Run& run) const
+{
+  // Interferogram fringes finer than two rays alias; the straight-ray model needs each
+  // ray's drift inside the object (deflection x depth) below a pixel; the linear
+  // shadowgraph needs |L lap OPD| << 1. Measured on rank 0, shared.
+  Validity& v = run.Valid;
+  if (run.Par.Rank() == 0)
+    this->MeasureValidity(run);
+  run.Par.AllMax(
+    { &v.AliasedFraction, &v.MaxDeflection, &v.MaxDisplacement, &v.MaxShadowgraphContrast });
+  if (run.Par.Rank() != 0)
+    return;
+  if (v.AliasedFraction > 0)
+    vtkWarningMacro(<< 100.0 * v.AliasedFraction << "% of the interferogram's pixels alias: "
+                    << "fringes finer than two rays; raise Resolution or Supersampling");
+  if (v.MaxDisplacement > run.PixelSize())
+    vtkWarningMacro("straight rays are not valid for this scene: rays drift up to "
+      << v.MaxDisplacement << " inside the object (max deflection " << v.MaxDeflection
+      << " rad), more than a pixel (" << run.PixelSize() << ")");
+  if (this->OpticalMode == SHADOWGRAPH && this->IntensityScale == PHYSICAL &&
+    v.MaxShadowgraphContrast > kLinearShadowgraphLimit)
+    vtkWarningMacro("the linear shadowgraph is not valid for this scene: |L lap OPD| reaches "
+      << v.MaxShadowgraphContrast
+      << " (it needs << 1; rays cross and caustics form): reduce the screen distance");
+}
+
+void vtkFlowImagingFilter::MeasureValidity(Run& run) const
+{
+  const RayImages& images = run.Images;
+  const int nxs = run.Plane.GetNx(), nys = run.Plane.GetNy();
+  const std::size_t rays = images.Opd.size();
+  Validity& v = run.Valid;
+  if (!images.Fringe.empty())
+    v.AliasedFraction = flowimaging::AliasedPixelFraction(nxs, nys, run.K, images.Fringe.data());
+  // Deflections for the drift: the schlieren's own, else differences of the OPD.
+  std::vector<double> es(images.EpsS), et(images.EpsT);
+  if (es.empty())
   {
-    if (!fringe.empty())
-      validity[0] = flowimaging::AliasedPixelFraction(nxs, nys, k, fringe.data());
-    std::vector<double> es(epsS), et(epsT);
-    if (es.empty())
-    {
-      es.resize(raysHere);
-      et.resize(raysHere);
-      flowimaging::ImageDerivatives(
-        nxs, nys, plane.PixelWidth(), plane.PixelHeight(), opd.data(), es.data(), et.data(), nullptr);
-    }
-    // Depth of the data along the view: the extent of the bounds' corners along d.
-    double zmin = VTK_DOUBLE_MAX, zmax = -VTK_DOUBLE_MAX;
-    for (int corner = 0; corner < 8; ++corner)
-    {
-      const double x[3] = { bounds[corner & 1], bounds[2 + ((corner >> 1) & 1)],
-        bounds[4 + ((corner >> 2) & 1)] };
-      double stz[3];
-      plane.ToView(x, stz);
-      zmin = std::min(zmin, stz[2]);
-      zmax = std::max(zmax, stz[2]);
-    }
-    const flowimaging::ModelValidity v = flowimaging::MeasureValidity(raysHere, es.data(),
-      et.data(), lap.empty() ? nullptr : lap.data(), zmax - zmin, this->ScreenDistance);
-    validity[1] = v.MaxDeflection;
-    validity[2] = v.MaxDisplacement;
-    validity[3] = v.MaxShadowgraphContrast;
+    es.resize(rays);
+    et.resize(rays);
+    flowimaging::ImageDerivatives(nxs, nys, run.Plane.PixelWidth(), run.Plane.PixelHeight(),
+      images.Opd.data(), es.data(), et.data(), nullptr);
   }
-  par.AllMax(validity, 4);
-  const double pixelSize = std::min(width / nx, height / ny);
-  if (par.Rank() == 0)
+  // Depth of the data along the view: the extent of the bounds' corners along d.
+  double zmin = VTK_DOUBLE_MAX, zmax = -VTK_DOUBLE_MAX;
+  for (int corner = 0; corner < 8; ++corner)
   {
-    if (validity[0] > 0)
-      vtkWarningMacro(<< 100.0 * validity[0] << "% of the interferogram's pixels alias: "
-                      << "fringes finer than two rays; raise Resolution or Supersampling");
-    if (validity[2] > pixelSize)
-      vtkWarningMacro("straight rays are not valid for this scene: rays drift up to "
-        << validity[2] << " inside the object (max deflection " << validity[1]
-        << " rad), more than a pixel (" << pixelSize << ")");
-    if (this->OpticalMode == SHADOWGRAPH && this->IntensityScale == PHYSICAL &&
-      validity[3] > kLinearShadowgraphLimit)
-      vtkWarningMacro("the linear shadowgraph is not valid for this scene: |L lap OPD| reaches "
-        << validity[3] << " (it needs << 1; rays cross and caustics form): reduce the "
-                          "screen distance");
+    const double x[3] = { run.Bounds[corner & 1], run.Bounds[2 + ((corner >> 1) & 1)],
+      run.Bounds[4 + ((corner >> 2) & 1)] };
+    double stz[3];
+    run.Plane.ToView(x, stz);
+    zmin = std::min(zmin, stz[2]);
+    zmax = std::max(zmax, stz[2]);
   }
+  const flowimaging::ModelValidity m = flowimaging::MeasureValidity(rays, es.data(), et.data(),
+    images.Laplacian.empty() ? nullptr : images.Laplacian.data(), zmax - zmin,
+    this->ScreenDistance);
+  v.MaxDeflection = m.MaxDeflection;
+  v.MaxDisplacement = m.MaxDisplacement;
+  v.MaxShadowgraphContrast = m.MaxShadowgraphContrast;
+}
 
-  const vtkIdType numPixels = holdsImage ? vtkIdType(nx) * ny : 0;
-  auto average = [&](const std::vector<double>& fine, vtkDoubleArray* out, int component) {
-    const double norm = 1.0 / (double(k) * k);
-    for (int j = 0; j < (holdsImage ? ny : 0); ++j)
-      for (int i = 0; i < nx; ++i)
-      {
-        double sum = 0.0;
-        for (int b = 0; b < k; ++b)
-          for (int a = 0; a < k; ++a)
-            sum += fine[std::size_t(j * k + b) * nxs + std::size_t(i * k + a)];
-        out->SetComponent(vtkIdType(j) * nx + i, component, sum * norm);
-      }
-  };
-
-  // ---- Assemble ----------------------------------------------------------------------
-  if (holdsImage)
-    output->SetExtent(0, nx - 1, 0, ny - 1, 0, 0);
-  else
-    output->SetExtent(0, -1, 0, -1, 0, -1);
-  output->SetSpacing(width / nx, height / ny, 1.0);
-  output->SetOrigin(-0.5 * width + 0.5 * width / nx, -0.5 * height + 0.5 * height / ny, 0.0);
-  auto intensityArray = NewPointArray("Intensity", 1, numPixels);
-  average(intensity, intensityArray, 0);
-  auto opdArray = NewPointArray("OpticalPathDifference", 1, numPixels);
-  average(opd, opdArray, 0);
-  output->GetPointData()->SetScalars(intensityArray);
-  output->GetPointData()->AddArray(opdArray);
+void vtkFlowImagingFilter::AssembleOutput(const Run& run, vtkImageData* output) const
+{
+  const flowimaging_vtk::OutputImage out(output, run.Nx, run.Ny, run.K, run.Par.Rank() == 0);
+  out.SetGeometry(run.Width, run.Height);
+  const RayImages& images = run.Images;
+  out.AddPointArray("Intensity", { &images.Intensity }, true);
+  out.AddPointArray("OpticalPathDifference", { &images.Opd });
   if (this->OpticalMode == SCHLIEREN)
-  {
-    auto deflection = NewPointArray("Deflection", 2, numPixels);
-    average(epsS, deflection, 0);
-    average(epsT, deflection, 1);
-    output->GetPointData()->AddArray(deflection);
-  }
+    out.AddPointArray("Deflection", { &images.EpsS, &images.EpsT });
   if (this->OpticalMode == INTERFEROGRAM)
-  {
-    auto fringeArray = NewPointArray("FringeNumber", 1, numPixels);
-    average(fringe, fringeArray, 0);
-    output->GetPointData()->AddArray(fringeArray);
-  }
+    out.AddPointArray("FringeNumber", { &images.Fringe });
   if (this->OpticalMode == SHADOWGRAPH)
-  {
-    auto lapArray = NewPointArray("LaplacianOPD", 1, numPixels);
-    average(lap, lapArray, 0);
-    output->GetPointData()->AddArray(lapArray);
-  }
-  if (measureOverlaps)
-  {
-    auto overlapArray = NewPointArray("OverlapLength", 1, numPixels);
-    average(overlapLength, overlapArray, 0);
-    output->GetPointData()->AddArray(overlapArray);
-  }
-
+    out.AddPointArray("LaplacianOPD", { &images.Laplacian });
+  if (this->ComputeOverlapLength)
+    out.AddPointArray("OverlapLength", { &run.Rays.OverlapLength });
   // Field data: what made the image.
-  vtkFieldData* fd = output->GetFieldData();
+  this->AddSceneFieldData(run, output->GetFieldData());
+  this->AddMethodFieldData(run, output->GetFieldData());
+  this->AddCountFieldData(run, output->GetFieldData());
+  // Pipeline time passes through.
+  if (run.Input->GetInformation()->Has(vtkDataObject::DATA_TIME_STEP()))
+    output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(),
+      run.Input->GetInformation()->Get(vtkDataObject::DATA_TIME_STEP()));
+}
+
+void vtkFlowImagingFilter::AddSceneFieldData(const Run& run, vtkFieldData* fd) const
+{
   AddString(fd, "OpticalMode", ModeName(this->OpticalMode));
   AddString(fd, "IntensityScale", this->IntensityScale == PHYSICAL ? "Physical" : "Relative");
-  AddString(fd, "DensityArray", densityName + (onPoints ? " (points)" : " (cells)"));
-  AddDoubles(fd, "ViewDirection", plane.Direction(), 3);
-  AddDoubles(fd, "ViewUp", plane.Up(), 3);
-  AddDoubles(fd, "ViewRight", plane.Right(), 3);
-  AddDoubles(fd, "ImageCenter", plane.Center(), 3);
-  const double size[2] = { width, height };
+  AddString(fd, "DensityArray", run.DensityName + (run.OnPoints ? " (points)" : " (cells)"));
+  AddDoubles(fd, "ViewDirection", run.Plane.Direction(), 3);
+  AddDoubles(fd, "ViewUp", run.Plane.Up(), 3);
+  AddDoubles(fd, "ViewRight", run.Plane.Right(), 3);
+  AddDoubles(fd, "ImageCenter", run.Plane.Center(), 3);
+  const double size[2] = { run.Width, run.Height };
   AddDoubles(fd, "ImageSize", size, 2);
   AddDouble(fd, "Wavelength", this->Wavelength);
   AddDouble(fd, "GladstoneDaleConstant", this->GladstoneDaleConstant);
   AddDouble(fd, "ReferenceDensity", this->ReferenceDensity);
   AddDouble(fd, "NumberOfSpecies", double(this->Internal->Species.size()));
   AddDouble(fd, "FringeTilt", this->FringeTilt);
-  AddString(fd, "FringeOrientation", this->FringeOrientation == HORIZONTAL ? "Horizontal" : "Vertical");
+  AddString(fd,
+    "FringeOrientation", this->FringeOrientation == HORIZONTAL ? "Horizontal" : "Vertical");
   AddDouble(fd, "KnifeEdgeAngle", this->KnifeEdgeAngle);
   if (this->IntensityScale == PHYSICAL)
   {
@@ -885,49 +943,59 @@ int vtkFlowImagingFilter::RequestData(
     AddDouble(fd, "SourceImageHeight", this->SourceImageHeight);
     AddDouble(fd, "CutoffHeight", this->CutoffHeight);
   }
+  const Validity& v = run.Valid;
   if (this->OpticalMode == INTERFEROGRAM)
-    AddDouble(fd, "AliasedPixelFraction", validity[0]);
-  AddDouble(fd, "MaxDeflection", validity[1]);
-  AddDouble(fd, "MaxRayDisplacement", validity[2]);
-  AddDouble(fd, "RayDisplacementOverPixel", validity[2] / pixelSize);
+    AddDouble(fd, "AliasedPixelFraction", v.AliasedFraction);
+  AddDouble(fd, "MaxDeflection", v.MaxDeflection);
+  AddDouble(fd, "MaxRayDisplacement", v.MaxDisplacement);
+  AddDouble(fd, "RayDisplacementOverPixel", v.MaxDisplacement / run.PixelSize());
   if (this->OpticalMode == SHADOWGRAPH)
-    AddDouble(fd, "MaxShadowgraphContrast", validity[3]);
-  AddString(fd, "IntegrationMethod", this->IntegrationMethod == FIXED_STEP ? "Fixed Step" : "Exact");
+    AddDouble(fd, "MaxShadowgraphContrast", v.MaxShadowgraphContrast);
+}
+
+void vtkFlowImagingFilter::AddMethodFieldData(const Run& run, vtkFieldData* fd) const
+{
+  AddString(fd,
+    "IntegrationMethod", this->IntegrationMethod == FIXED_STEP ? "Fixed Step" : "Exact");
   if (this->IntegrationMethod == FIXED_STEP)
-    AddDouble(fd, "StepSize", step);
+    AddDouble(fd, "StepSize", run.Step);
   AddString(fd, "DerivativeMethod",
-    !needsDerivatives ? "None" : (fieldSpace ? "Field Space" : "Image Space"));
-  if (needsDerivatives && !fieldSpace)
+    !run.NeedsDerivatives ? "None" : (run.FieldSpace ? "Field Space" : "Image Space"));
+  if (run.NeedsDerivatives && !run.FieldSpace)
   {
-    const double strides[2] = { double(strideS), double(strideT) };
+    const double strides[2] = { double(run.Images.StrideS), double(run.Images.StrideT) };
     AddDoubles(fd, "ImageDerivativeStride", strides, 2);
   }
-  AddDouble(fd, "Supersampling", k);
-  AddCount(fd, "NumberOfRays", double(fineRays));
-  AddCount(fd, "NumberOfThreadRegions", threadRegions);
-  AddCount(fd, "NumberOfCellsUsed", usedCounts[0]);
-  AddCount(fd, "NumberOfCellsSkipped", globalCounts[2]);
-  AddCount(fd, "NumberOfCellsEmpty", usedCounts[2]);
-  AddCount(fd, "NumberOfCellsCollapsed", usedCounts[3]);
-  AddCount(fd, "NumberOfCellsLowerDimension", globalCounts[1]);
-  AddCount(fd, "NumberOfCellsGeneric", globalCounts[3]);
-  AddString(fd, "OverlapRule", OverlapRuleName(this->OverlapRule));
-  AddCount(fd, "NumberOfOverlapStretches", overlapCounts[0]);
-  AddCount(fd, "NumberOfOverlapCandidateCells", overlapCounts[1]);
-  AddString(fd, "ParallelStrategy", StrategyName(strategy));
-  AddString(fd, "ParallelStrategyRequested", StrategyName(this->ParallelStrategy));
-  AddCount(fd, "NumberOfRanks", par.Size());
-  AddCount(fd, "BytesCommunicated", bytesSent);
-  AddDoubles(fd, "WorkPerRank", rankWork.data(), int(rankWork.size()));
-  // Load balance: max / mean of the work per rank (1 = perfect).
-  AddDouble(fd, "LoadBalance", meanWork > 0 ? maxWork / meanWork : 1.0);
+  AddDouble(fd, "Supersampling", run.K);
+}
 
-  // Pipeline time passes through.
-  if (input->GetInformation()->Has(vtkDataObject::DATA_TIME_STEP()))
-    output->GetInformation()->Set(
-      vtkDataObject::DATA_TIME_STEP(), input->GetInformation()->Get(vtkDataObject::DATA_TIME_STEP()));
-  this->UpdateProgress(1.0);
-  return 1;
+void vtkFlowImagingFilter::AddCountFieldData(const Run& run, vtkFieldData* fd) const
+{
+  const flowimaging_vtk::IntegrationResult& rays = run.Rays;
+  AddDouble(fd, "NumberOfRays", double(std::size_t(run.Plane.GetNx()) * run.Plane.GetNy()));
+  AddDouble(fd, "NumberOfThreadRegions", run.ThreadRegions);
+  AddDouble(fd, "NumberOfCellsUsed", rays.Cells.CellsUsed);
+  AddDouble(fd, "NumberOfCellsSkipped", run.Cells.Skipped);
+  AddDouble(fd, "NumberOfCellsEmpty", rays.Cells.CellsEmpty);
+  AddDouble(fd, "NumberOfCellsCollapsed", rays.Cells.CellsCollapsed);
+  AddDouble(fd, "NumberOfCellsLowerDimension", run.Cells.LowerDimension);
+  AddDouble(fd, "NumberOfCellsGeneric", run.Cells.Generic);
+  AddString(fd, "OverlapRule", OverlapRuleName(this->OverlapRule));
+  AddDouble(fd, "NumberOfOverlapStretches", rays.OverlapStretches);
+  AddDouble(fd, "NumberOfOverlapCandidateCells", rays.OverlapCandidates);
+  AddString(fd, "ParallelStrategy", StrategyName(run.Strategy));
+  AddString(fd, "ParallelStrategyRequested", StrategyName(this->ParallelStrategy));
+  AddDouble(fd, "NumberOfRanks", run.Par.Size());
+  AddDouble(fd, "BytesCommunicated", rays.BytesSent);
+  AddDoubles(fd, "WorkPerRank", rays.RankWork.data(), int(rays.RankWork.size()));
+  // Load balance: max / mean of the work per rank (1 = perfect).
+  double maxWork = 0.0, meanWork = 0.0;
+  for (double w : rays.RankWork)
+  {
+    maxWork = std::max(maxWork, w);
+    meanWork += w / run.Par.Size();
+  }
+  AddDouble(fd, "LoadBalance", meanWork > 0 ? maxWork / meanWork : 1.0);
 }
 
 void vtkFlowImagingFilter::PrintSelf(ostream& os, vtkIndent indent)

@@ -79,9 +79,11 @@
 #include "vtkImageAlgorithm.h"
 
 #include <memory> // for std::unique_ptr
-
-class vtkMultiProcessController;
 #include <string> // for std::string
+
+class vtkFieldData;
+class vtkImageData;
+class vtkMultiProcessController;
 
 class FLOWIMAGINGFILTERS_EXPORT vtkFlowImagingFilter : public vtkImageAlgorithm
 {
@@ -443,6 +445,35 @@ private:
   void operator=(const vtkFlowImagingFilter&) = delete;
 
   bool ValidResolution(std::string* error) const;
+
+  ///@{
+  /**
+   * The phases of RequestData, in order, over the state of one execution (Run). Every
+   * rank calls each of them; a phase that returns false has failed on every rank alike
+   * (its verdict agreed over the ranks) and has reported why.
+   */
+  struct Run;
+  bool FailAll(const Run& run, const std::string& message) const;
+  bool ValidateSettings(Run& run) const;
+  bool ResolveInput(Run& run) const;
+  bool ResolveDensity(Run& run);
+  bool ResolveImagePlane(Run& run) const;
+  bool ResolveStep(Run& run) const;
+  void ResolveQuantities(Run& run) const;
+  void BuildGhostLayers(Run& run) const;
+  bool ExtractRecords(Run& run) const;
+  void AddUnstructuredDerivatives(Run& run) const;
+  int ChooseStrategy(const Run& run) const;
+  bool IntegrateRays(Run& run);
+  void ComputeRayQuantities(Run& run) const;
+  void ApplyOptics(Run& run) const;
+  void CheckValidity(Run& run) const;
+  void MeasureValidity(Run& run) const;
+  void AssembleOutput(const Run& run, vtkImageData* output) const;
+  void AddSceneFieldData(const Run& run, vtkFieldData* fd) const;
+  void AddMethodFieldData(const Run& run, vtkFieldData* fd) const;
+  void AddCountFieldData(const Run& run, vtkFieldData* fd) const;
+  ///@}
 
   struct Internals;
   std::unique_ptr<Internals> Internal;

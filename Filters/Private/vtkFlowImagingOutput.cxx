@@ -1,0 +1,84 @@
+#include "vtkFlowImagingOutput.h"
+
+#include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
+#include <vtkImageData.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkStringArray.h>
+
+namespace flowimaging_vtk
+{
+
+OutputImage::OutputImage(vtkImageData* output, int nx, int ny, int k, bool holdsImage)
+  : Output(output)
+  , Nx(nx)
+  , Ny(ny)
+  , K(k)
+  , HoldsImage(holdsImage)
+{
+}
+
+void OutputImage::SetGeometry(double width, double height) const
+{
+  if (this->HoldsImage)
+    this->Output->SetExtent(0, this->Nx - 1, 0, this->Ny - 1, 0, 0);
+  else
+    this->Output->SetExtent(0, -1, 0, -1, 0, -1);
+  this->Output->SetSpacing(width / this->Nx, height / this->Ny, 1.0);
+  this->Output->SetOrigin(
+    -0.5 * width + 0.5 * width / this->Nx, -0.5 * height + 0.5 * height / this->Ny, 0.0);
+}
+
+void OutputImage::AddPointArray(const char* name,
+  std::initializer_list<const std::vector<double>*> components, bool scalars) const
+{
+  const int nx = this->Nx, k = this->K, nxs = nx * k;
+  vtkNew<vtkDoubleArray> array;
+  array->SetName(name);
+  array->SetNumberOfComponents(int(components.size()));
+  array->SetNumberOfTuples(this->HoldsImage ? vtkIdType(nx) * this->Ny : 0);
+  const double norm = 1.0 / (double(k) * k);
+  int component = 0;
+  for (const std::vector<double>* fine : components)
+  {
+    for (int j = 0; j < (this->HoldsImage ? this->Ny : 0); ++j)
+      for (int i = 0; i < nx; ++i)
+      {
+        double sum = 0.0;
+        for (int b = 0; b < k; ++b)
+          for (int a = 0; a < k; ++a)
+            sum += (*fine)[std::size_t(j * k + b) * nxs + std::size_t(i * k + a)];
+        array->SetComponent(vtkIdType(j) * nx + i, component, sum * norm);
+      }
+    ++component;
+  }
+  if (scalars)
+    this->Output->GetPointData()->SetScalars(array);
+  else
+    this->Output->GetPointData()->AddArray(array);
+}
+
+void AddString(vtkFieldData* fd, const char* name, const std::string& value)
+{
+  vtkNew<vtkStringArray> a;
+  a->SetName(name);
+  a->InsertNextValue(value);
+  fd->AddArray(a);
+}
+
+void AddDoubles(vtkFieldData* fd, const char* name, const double* values, int n)
+{
+  vtkNew<vtkDoubleArray> a;
+  a->SetName(name);
+  a->SetNumberOfComponents(n);
+  a->InsertNextTuple(values);
+  fd->AddArray(a);
+}
+
+void AddDouble(vtkFieldData* fd, const char* name, double value)
+{
+  AddDoubles(fd, name, &value, 1);
+}
+
+} // namespace flowimaging_vtk
