@@ -86,18 +86,28 @@ flowimaging::Mesh BlockRecords::AsMesh() const
   return m;
 }
 
+bool StructuredExtent(vtkDataSet* ds, int extent[6])
+{
+  if (auto* image = vtkImageData::SafeDownCast(ds))
+    image->GetExtent(extent);
+  else if (auto* rectilinear = vtkRectilinearGrid::SafeDownCast(ds))
+    rectilinear->GetExtent(extent);
+  else if (auto* curvilinear = vtkStructuredGrid::SafeDownCast(ds))
+    curvilinear->GetExtent(extent);
+  else
+    return false;
+  return true;
+}
+
 namespace
 {
 bool StructuredDims(vtkDataSet* ds, int dims[3])
 {
-  if (auto* img = vtkImageData::SafeDownCast(ds))
-    img->GetDimensions(dims);
-  else if (auto* rg = vtkRectilinearGrid::SafeDownCast(ds))
-    rg->GetDimensions(dims);
-  else if (auto* sg = vtkStructuredGrid::SafeDownCast(ds))
-    sg->GetDimensions(dims);
-  else
+  int extent[6];
+  if (!StructuredExtent(ds, extent))
     return false;
+  for (int a = 0; a < 3; ++a)
+    dims[a] = extent[2 * a + 1] - extent[2 * a] + 1;
   return true;
 }
 

@@ -73,6 +73,10 @@ struct Leaf
 /// "input".
 std::vector<Leaf> CollectLeaves(vtkDataObject* input);
 
+/// The point extent of a structured data set (image data, rectilinear or curvilinear
+/// grid); false for any other kind.
+bool StructuredExtent(vtkDataSet* ds, int extent[6]);
+
 /// Counts over the extracted blocks.
 struct ExtractCounts
 {

@@ -6,14 +6,11 @@
 #include <vtkCompositeDataSet.h>
 #include <vtkDataSet.h>
 #include <vtkGhostCellsGenerator.h>
-#include <vtkImageData.h>
 #include <vtkInformation.h>
 #include <vtkMultiBlockDataSet.h>
 #include <vtkMultiProcessController.h>
 #include <vtkNew.h>
 #include <vtkObject.h>
-#include <vtkRectilinearGrid.h>
-#include <vtkStructuredGrid.h>
 #include <vtkUnsignedCharArray.h>
 
 #include <algorithm>
@@ -28,15 +25,8 @@ namespace
 // image anything, and the only ones vtkGhostCellsGenerator gets).
 bool IsStructured3D(vtkDataSet* ds, int extent[6])
 {
-  if (auto* image = vtkImageData::SafeDownCast(ds))
-    image->GetExtent(extent);
-  else if (auto* rectilinear = vtkRectilinearGrid::SafeDownCast(ds))
-    rectilinear->GetExtent(extent);
-  else if (auto* curvilinear = vtkStructuredGrid::SafeDownCast(ds))
-    curvilinear->GetExtent(extent);
-  else
-    return false;
-  return extent[1] > extent[0] && extent[3] > extent[2] && extent[5] > extent[4];
+  return StructuredExtent(ds, extent) && extent[1] > extent[0] && extent[3] > extent[2] &&
+    extent[5] > extent[4];
 }
 
 // The cells of a structured piece that are its own, not copies of another piece's
