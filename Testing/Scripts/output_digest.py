@@ -12,13 +12,15 @@ multiblock, unstructured tetrahedra, overset and blanked overset boxes and Yin-Y
 the wavelet's image data; the bundled blunt fin), each seen along an axis and obliquely,
 each with both parallel strategies; then variants on a few of them (fixed step,
 image-space derivatives, physical scale, supersampling, species, regions, overlap rules
-and overlap length, cell data, ghost layers, PLOT3D multi-block, AMR); and the blunt-fin
-demo's images (Testing/Demo/blunt_fin_demo.py). Every rank's output is digested: point
+and overlap length, cell data, ghost layers, PLOT3D multi-block, AMR); settings the filter
+refuses; and the blunt-fin demo's images (Testing/Demo/blunt_fin_demo.py). Every rank's output is digested: point
 data and field data, one line per array,
 
     np<ranks> r<rank> <case> <point|field>:<array> <type> <tuples>x<components> <sha256>
 
-sorted. The image is the same on any number of ranks only to rounding, and the field data
+with one line each for the order of the point and of the field arrays, for the image's
+geometry and for the messages printed (warnings and errors, without object addresses and
+source locations), sorted. The image is the same on any number of ranks only to rounding, and the field data
 records the ranks, so the lines carry the number of ranks: --write FILE replaces FILE's
 lines of this number of ranks (keeping the others), --compare FILE compares with them and
 exits 1 listing the arrays that differ, are missing or are new. Without either option the
@@ -27,6 +29,7 @@ lines are printed.
 import argparse
 import hashlib
 import os
+import re
 import sys
 
 import numpy as np
@@ -37,7 +40,8 @@ sys.path.insert(0, os.path.join(HERE, "..", "Demo"))
 
 import paraview.simple as ps  # noqa: E402
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy  # noqa: E402
-from vtkmodules.vtkCommonCore import vtkUnsignedCharArray  # noqa: E402
+from vtkmodules.vtkCommonCore import (vtkOutputWindow, vtkStringOutputWindow,  # noqa: E402
+                                      vtkUnsignedCharArray)
 from vtkmodules.vtkParallelCore import vtkMultiProcessController  # noqa: E402
 
 import blunt_fin_demo  # noqa: E402
@@ -94,6 +98,45 @@ EXTRA_INPUTS = {
 }
 
 
+# (grid, mode, settings, label): variants seen obliquely, with every strategy.
+VARIANTS = [
+    ("phantom-curvilinear", "opd", dict(IntegrationMethod="Fixed Step"), "fixed-step"),
+    ("phantom-curvilinear", "schlieren", dict(IntegrationMethod="Fixed Step",
+                                              StepSize=0.05), "fixed-step-given"),
+    ("phantom-tets", "shadowgraph", dict(IntegrationMethod="Fixed Step"), "fixed-step"),
+    ("phantom-curvilinear", "schlieren", dict(DerivativeMethod="Image Space"), "image-space"),
+    ("phantom-tets", "shadowgraph", dict(DerivativeMethod="Image Space",
+                                         ImageDerivativeScale=0.2), "image-space-scale"),
+    ("phantom-curvilinear", "shadowgraph", dict(IntensityScale="Physical",
+                                                ScreenDistance=2.0), "physical"),
+    ("phantom-tets", "schlieren", dict(IntensityScale="Physical", KnifeEdgeAngle=90.0),
+     "physical-horizontal-edge"),
+    ("phantom-curvilinear", "interferogram", dict(Supersampling=2, FringeTilt=2e-5,
+                                                  FringeOrientation="Horizontal"),
+     "supersampled-fringes"),
+    ("phantom-image", "schlieren", dict(NumberOfRegions=3, KnifeEdgeAngle=30.0), "regions"),
+    ("phantom-curvilinear", "opd", dict(ImageSize=[1.5, 1.2], UseInputCenter=0,
+                                        ImageCenter=[0.1, 0.0, -0.05]), "framed"),
+    ("species", "schlieren", dict(Species=["Y", "3e-4"]), "mixture"),
+    ("cell-data", "schlieren", {}, ""),
+    ("cell-data", "opd", {}, ""),
+    ("ghost-layers", "schlieren", {}, ""),
+    ("ghost-layers", "shadowgraph", {}, ""),
+    ("ghost-layers", "opd", dict(IntegrationMethod="Fixed Step"), "fixed-step"),
+    ("plot3d-multi", "schlieren", {}, ""),
+    ("plot3d-multi", "shadowgraph", {}, ""),
+    ("enzo-amr", "opd", {}, ""),
+    ("enzo-amr", "schlieren", {}, ""),
+]
+
+# (label, mode, settings) the filter refuses: every rank must stop alike, with the same
+# message.
+REFUSED = [("step-too-fine", "opd", dict(IntegrationMethod="Fixed Step", StepSize=1e-12)),
+           ("view-up-parallel", "schlieren", dict(ViewUp=[0.45, -0.35, -0.82])),
+           ("missing-density", "opd", dict(DensityArray=["POINTS", "NoSuchArray"])),
+           ("negative-size", "shadowgraph", dict(ImageSize=[-1.0, 1.0]))]
+
+
 def cases():
     """(case name, input, ComputationalFlowImaging settings) of every image."""
     inputs = dict(GRIDS, **EXTRA_INPUTS)
@@ -113,35 +156,7 @@ def cases():
             for view in VIEWS:
                 for strategy in STRATEGIES:
                     out.append(case(grid, mode, view, strategy))
-    variants = [
-        ("phantom-curvilinear", "opd", dict(IntegrationMethod="Fixed Step"), "fixed-step"),
-        ("phantom-curvilinear", "schlieren", dict(IntegrationMethod="Fixed Step",
-                                                  StepSize=0.05), "fixed-step-given"),
-        ("phantom-tets", "shadowgraph", dict(IntegrationMethod="Fixed Step"), "fixed-step"),
-        ("phantom-curvilinear", "schlieren", dict(DerivativeMethod="Image Space"), "image-space"),
-        ("phantom-tets", "shadowgraph", dict(DerivativeMethod="Image Space",
-                                             ImageDerivativeScale=0.2), "image-space-scale"),
-        ("phantom-curvilinear", "shadowgraph", dict(IntensityScale="Physical",
-                                                    ScreenDistance=2.0), "physical"),
-        ("phantom-tets", "schlieren", dict(IntensityScale="Physical", KnifeEdgeAngle=90.0),
-         "physical-horizontal-edge"),
-        ("phantom-curvilinear", "interferogram", dict(Supersampling=2, FringeTilt=2e-5,
-                                                      FringeOrientation="Horizontal"),
-         "supersampled-fringes"),
-        ("phantom-image", "schlieren", dict(NumberOfRegions=3, KnifeEdgeAngle=30.0), "regions"),
-        ("phantom-curvilinear", "opd", dict(ImageSize=[1.5, 1.2], UseInputCenter=0,
-                                            ImageCenter=[0.1, 0.0, -0.05]), "framed"),
-        ("species", "schlieren", dict(Species=["Y", "3e-4"]), "mixture"),
-        ("cell-data", "schlieren", {}, ""),
-        ("cell-data", "opd", {}, ""),
-        ("ghost-layers", "schlieren", {}, ""),
-        ("ghost-layers", "shadowgraph", {}, ""),
-        ("ghost-layers", "opd", dict(IntegrationMethod="Fixed Step"), "fixed-step"),
-        ("plot3d-multi", "schlieren", {}, ""),
-        ("plot3d-multi", "shadowgraph", {}, ""),
-        ("enzo-amr", "opd", {}, ""),
-        ("enzo-amr", "schlieren", {}, ""),
-    ]
+    variants = list(VARIANTS)
     for rule in ("Finest Cell", "Block Order", "Count All"):
         for grid in ("phantom-overset", "phantom-overset-blanked", "phantom-yinyang"):
             variants.append((grid, "opd", dict(OverlapRule=rule, ComputeOverlapLength=1),
@@ -151,6 +166,9 @@ def cases():
     for grid, mode, settings, label in variants:
         for strategy in list(STRATEGIES) + ["auto"]:
             out.append(case(grid, mode, "oblique", strategy, label, **settings))
+    for label, mode, settings in REFUSED:
+        out.append(case("phantom-curvilinear", mode, "oblique", "auto", "refused-" + label,
+                        **settings))
     reader = GRIDS["blunt-fin"][0]
     for name, settings, _, _ in blunt_fin_demo.shots(reader):
         settings = dict(settings)
@@ -183,10 +201,41 @@ def image_lines(name, image):
         lines.append(array_line(prefix, "point", pd.GetArray(i)))
     for i in range(fd.GetNumberOfArrays()):
         lines.append(array_line(prefix, "field", fd.GetAbstractArray(i)))
+    # The arrays' order is part of the output too (consumers may index them).
+    for kind, data in (("point", pd), ("field", fd)):
+        names = [data.GetAbstractArray(i).GetName() for i in range(data.GetNumberOfArrays())]
+        lines.append("%s order:%s %s" % (prefix, kind, ",".join(names)))
     dims = image.GetDimensions()
     lines.append("%s geometry dims=%dx%dx%d origin=%r spacing=%r" % (
         prefix, dims[0], dims[1], dims[2], tuple(image.GetOrigin()), tuple(image.GetSpacing())))
     return lines
+
+
+def messages_line(name, text):
+    """The digest of what VTK printed while a case ran: the messages without the object
+    addresses, source locations and modification times, which say where and when, not
+    what."""
+    kept = []
+    for line in text.splitlines():
+        if (not line.strip() or re.match(r"^(Warning|ERROR|Generic Warning|Error): In ", line)
+                or re.match(r"^\s*Modified Time: \d+$", line)):
+            continue
+        kept.append(re.sub(r"\(0x[0-9a-fA-F]+\)", "(object)", line.strip()))
+    return "np%d r%d %s messages %d %s" % (size, rank, name, len(kept),
+                                          hashlib.sha256("\n".join(kept).encode()).hexdigest())
+
+
+def update(proxy):
+    """Update `proxy`; returns what VTK printed meanwhile."""
+    previous = vtkOutputWindow.GetInstance()
+    previous.Register(None)
+    messages = vtkStringOutputWindow()
+    vtkOutputWindow.SetInstance(messages)
+    try:
+        proxy.UpdatePipeline()
+    finally:
+        vtkOutputWindow.SetInstance(previous)
+    return messages.GetOutput()
 
 
 def gather_lines(lines):
@@ -211,7 +260,7 @@ def run():
     for name, source, settings in cases():
         ps.SetActiveSource(source)
         f = ps.ComputationalFlowImaging(Input=source, **settings)
-        f.UpdatePipeline()
+        lines.append(messages_line(name, update(f)))
         lines += image_lines(name, f.GetClientSideObject().GetOutputDataObject(0))
         ps.Delete(f)
     return sorted(gather_lines(lines))
