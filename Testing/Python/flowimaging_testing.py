@@ -9,6 +9,7 @@ import numpy as np
 import paraview.simple as ps
 from paraview import servermanager
 from vtkmodules.util.numpy_support import vtk_to_numpy
+from vtkmodules.vtkCommonCore import vtkOutputWindow, vtkStringOutputWindow
 
 DATA = os.environ.get("FLOWIMAGING_DATA",
                       os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "Data"))
@@ -30,6 +31,22 @@ def say(text):
     out = sys.__stdout__ or sys.stdout
     out.write(text + "\n")
     out.flush()
+
+
+def run_capturing(proxy, fetch=True):
+    """Update `proxy` and, with `fetch`, fetch its output, capturing what VTK prints
+    meanwhile: returns (output, or None without `fetch`; the messages). ParaView's output
+    window comes back afterwards, also on an exception."""
+    previous = vtkOutputWindow.GetInstance()
+    previous.Register(None)
+    window = vtkStringOutputWindow()
+    vtkOutputWindow.SetInstance(window)
+    try:
+        proxy.UpdatePipeline()
+        out = servermanager.Fetch(proxy) if fetch else None
+    finally:
+        vtkOutputWindow.SetInstance(previous)
+    return out, window.GetOutput()
 
 
 def check(condition, message):

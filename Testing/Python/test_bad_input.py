@@ -5,7 +5,7 @@ import resource
 import numpy as np
 import paraview.simple as ps
 from vtkmodules.util.numpy_support import numpy_to_vtk
-from vtkmodules.vtkCommonCore import vtkOutputWindow, vtkStringArray, vtkStringOutputWindow
+from vtkmodules.vtkCommonCore import vtkStringArray
 from vtkmodules.vtkCommonDataModel import vtkImageData, vtkUnstructuredGrid
 
 import flowimaging_testing as ft
@@ -34,17 +34,8 @@ def producer(data):
 
 def run(f):
     """Update; return (number of output points, messages printed)."""
-    # Capture what VTK prints while the filter runs, then restore ParaView's window.
-    previous = vtkOutputWindow.GetInstance()
-    previous.Register(None)
-    messages = vtkStringOutputWindow()
-    vtkOutputWindow.SetInstance(messages)
-    try:
-        f.UpdatePipeline()
-        out = ps.servermanager.Fetch(f)
-    finally:
-        vtkOutputWindow.SetInstance(previous)
-    return out.GetNumberOfPoints(), messages.GetOutput()
+    out, text = ft.run_capturing(f)
+    return out.GetNumberOfPoints(), text
 
 
 def expect_error(name, f, words, fix):

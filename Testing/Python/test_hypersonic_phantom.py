@@ -26,7 +26,6 @@ import numpy as np
 import paraview.simple as ps
 from paraview import servermanager as sm
 from vtkmodules.util.numpy_support import vtk_to_numpy
-from vtkmodules.vtkCommonCore import vtkOutputWindow, vtkStringOutputWindow
 
 import flowimaging_testing as ft
 
@@ -189,16 +188,8 @@ for bad, word in ((dict(MachNumber=1.0), "MachNumber"), (dict(MachNumber=1.0 + 1
                   (dict(BackgroundDensity=0.0), "BackgroundDensity")):
     src = ps.FlowImagingPhantom(ObjectType="Hypersonic Sphere", GridType="Image Data",
                                 Dimensions=[8, 8, 8], **bad)
-    previous = vtkOutputWindow.GetInstance()
-    previous.Register(None)
-    messages = vtkStringOutputWindow()
-    vtkOutputWindow.SetInstance(messages)
-    try:
-        src.UpdatePipeline()
-        out = sm.Fetch(src)
-    finally:
-        vtkOutputWindow.SetInstance(previous)
-    ft.check(out.GetNumberOfBlocks() == 0 and word in messages.GetOutput(),
+    out, text = ft.run_capturing(src)
+    ft.check(out.GetNumberOfBlocks() == 0 and word in text,
              "%s rejected: %d blocks, error names %s" % (bad, out.GetNumberOfBlocks(), word))
     ps.Delete(src)
 

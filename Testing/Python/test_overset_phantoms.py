@@ -28,7 +28,6 @@ import numpy as np
 import paraview.simple as ps
 from paraview import servermanager as sm
 from vtkmodules.util.numpy_support import vtk_to_numpy
-from vtkmodules.vtkCommonCore import vtkOutputWindow, vtkStringOutputWindow
 from vtkmodules.vtkCommonDataModel import vtkDataSetAttributes, vtkStaticCellLocator
 
 import flowimaging_testing as ft
@@ -153,20 +152,6 @@ def hex_volumes(P):
         a, b, d = c[m1] - c[0], c[m2] - c[0], c[6] - c[0]
         vols.append(sign * np.einsum("ij,ij->i", a, np.cross(b, d)))
     return np.array(vols)
-
-
-def run_capturing(src):
-    """Update and fetch; return (output, messages VTK printed)."""
-    previous = vtkOutputWindow.GetInstance()
-    previous.Register(None)
-    messages = vtkStringOutputWindow()
-    vtkOutputWindow.SetInstance(messages)
-    try:
-        src.UpdatePipeline()
-        out = sm.Fetch(src)
-    finally:
-        vtkOutputWindow.SetInstance(previous)
-    return out, messages.GetOutput()
 
 
 # ---------------------------------------------------------------------------------------
@@ -419,13 +404,13 @@ for grid, dims, props, whole in cases:
 # 4. Invalid parameters: a message naming the property, an empty output, and the source
 #    working again once fixed. Also what the kinds ignore is not checked.
 def expect_error(what, src, word, fix):
-    out, text = run_capturing(src)
+    out, text = ft.run_capturing(src)
     ft.check(out.GetNumberOfBlocks() == 0 and word in text and "ERR" in text,
              "%s rejected: %d blocks, error names %s: %s" % (
                  what, out.GetNumberOfBlocks(), word,
                  [line for line in text.splitlines() if word in line][:1]))
     fix()
-    out, text = run_capturing(src)
+    out, text = ft.run_capturing(src)
     ft.check(out.GetNumberOfBlocks() == 2 and out.GetBlock(0).GetNumberOfPoints() > 0
              and "ERR" not in text, "%s: works again once fixed (%d blocks)"
              % (what, out.GetNumberOfBlocks()))
@@ -458,7 +443,7 @@ for bad in ([-1.2, 0.4, -0.4, 0.4, -0.4, 0.4],      # x min below Bounds
 src = ps.FlowImagingPhantom(GridType="Yin-Yang Shell", Dimensions=small,
                             Bounds=[1, -1, 1, -1, 1, -1], FineBoxBounds=[-5, 5] * 3,
                             **dict(SHELL, Width=0.0))
-out, text = run_capturing(src)
+out, text = ft.run_capturing(src)
 ft.check(out.GetNumberOfBlocks() == 2 and "ERR" not in text,
          "Yin-Yang ignores Bounds and FineBoxBounds, the Spherical Shell Width: %d blocks, no "
          "error" % out.GetNumberOfBlocks())

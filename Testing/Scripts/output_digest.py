@@ -40,8 +40,7 @@ sys.path.insert(0, os.path.join(HERE, "..", "Demo"))
 
 import paraview.simple as ps  # noqa: E402
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy  # noqa: E402
-from vtkmodules.vtkCommonCore import (vtkOutputWindow, vtkStringOutputWindow,  # noqa: E402
-                                      vtkUnsignedCharArray)
+from vtkmodules.vtkCommonCore import vtkUnsignedCharArray  # noqa: E402
 from vtkmodules.vtkParallelCore import vtkMultiProcessController  # noqa: E402
 
 import blunt_fin_demo  # noqa: E402
@@ -225,19 +224,6 @@ def messages_line(name, text):
                                           hashlib.sha256("\n".join(kept).encode()).hexdigest())
 
 
-def update(proxy):
-    """Update `proxy`; returns what VTK printed meanwhile."""
-    previous = vtkOutputWindow.GetInstance()
-    previous.Register(None)
-    messages = vtkStringOutputWindow()
-    vtkOutputWindow.SetInstance(messages)
-    try:
-        proxy.UpdatePipeline()
-    finally:
-        vtkOutputWindow.SetInstance(previous)
-    return messages.GetOutput()
-
-
 def gather_lines(lines):
     """Every rank's lines on rank 0 (collective); other ranks get their own."""
     controller = vtkMultiProcessController.GetGlobalController()
@@ -260,7 +246,7 @@ def run():
     for name, source, settings in cases():
         ps.SetActiveSource(source)
         f = ps.ComputationalFlowImaging(Input=source, **settings)
-        lines.append(messages_line(name, update(f)))
+        lines.append(messages_line(name, ft.run_capturing(f, fetch=False)[1]))
         lines += image_lines(name, f.GetClientSideObject().GetOutputDataObject(0))
         ps.Delete(f)
     return sorted(gather_lines(lines))
