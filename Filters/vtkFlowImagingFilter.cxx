@@ -2,8 +2,8 @@
 // of Filters/Private:
 //   1. The scene: settings, input bounds and counts, density array, image plane, step.
 //   2. Ghost layers for field-space derivatives across block interfaces and ranks
-//      (vtkFlowImagingGhosts; physics.md section 5), skipped when integrating since they
-//      are marked DUPLICATECELL.
+//      (vtkFlowImagingGhosts), skipped when integrating since they are marked
+//      DUPLICATECELL.
 //   3. Extraction of every leaf into core records (view coordinates, n - n0 and its
 //      derivatives; vtkFlowImagingExtract).
 //   4. Integration through a parallel strategy (vtkFlowImagingStrategy): footprints ->
@@ -630,10 +630,10 @@ void vtkFlowImagingFilter::ResolveQuantities(Run& run) const
 void vtkFlowImagingFilter::BuildGhostLayers(Run& run) const
 {
   // Gradients must see across block interfaces and across the partition boundaries of
-  // ranks (physics.md section 5) whenever the data come in more than one piece over all
-  // ranks. Structured blocks get ghost layers from vtkGhostCellsGenerator (a collective;
-  // the decisions use global counts so that every rank takes part); unstructured blocks
-  // exchange the cells around their boundaries after extraction.
+  // ranks whenever the data come in more than one piece over all ranks. Structured
+  // blocks get ghost layers from vtkGhostCellsGenerator (a collective; the decisions use
+  // global counts so that every rank takes part); unstructured blocks exchange the cells
+  // around their boundaries after extraction.
   run.Ghosts.CountPieces(run.Leaves);
   // AMR levels overlap instead of meeting at faces: no interface ghosts for them.
   if (run.FieldSpace && run.Ghosts.SeveralPieces() && run.Ghosts.AnyStructured() &&

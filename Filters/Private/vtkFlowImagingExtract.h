@@ -82,7 +82,7 @@ struct ExtractCounts
 {
   std::int64_t Cells3D = 0;          // 3-D cells found
   std::int64_t CellsLowerDimension = 0; // 0-, 1-, 2-D cells (no volume, ignored)
-  std::int64_t CellsGhost = 0;       // DUPLICATECELL, HIDDENCELL or REFINEDCELL (skipped)
+  std::int64_t CellsGhost = 0;       // cells of kSkippedCells (vtkFlowImagingGhosts.h)
   std::int64_t GenericCells = 0;     // 3-D cells integrated through their triangulation
   std::int64_t SingularGradients = 0; // points whose gradient could not be reconstructed
 };

@@ -1,8 +1,8 @@
 /**
  * @class   flowimaging_vtk::Ghosts
- * @brief   the ghost-layer phase of vtkFlowImagingFilter: two layers of ghost cells
- *          around every structured piece, so that field-space derivatives see across
- *          block interfaces and rank boundaries.
+ * @brief   the ghost-layer phase of vtkFlowImagingFilter: layers of ghost cells around
+ *          every structured piece, so that field-space derivatives see across block
+ *          interfaces and rank boundaries.
  *
  * VTK-side helper of vtkFlowImagingFilter; not wrapped, not part of the public API. The
  * header also holds the vtkGhostType facts every phase of the filter uses: which cells are
