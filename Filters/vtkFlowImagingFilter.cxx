@@ -625,6 +625,12 @@ void vtkFlowImagingFilter::ResolveQuantities(Run& run) const
   settings.Derivatives = !run.FieldSpace ? flowimaging_vtk::FieldDerivatives::None
     : this->OpticalMode == SCHLIEREN     ? flowimaging_vtk::FieldDerivatives::Deflection
                                          : flowimaging_vtk::FieldDerivatives::Laplacian;
+  // Quad diagonals from world coordinates quantised to 2^-24 of the input's size (a power
+  // of two: scaling the data by powers of two keeps the choice), the same on every rank.
+  const double size = std::max({ run.Bounds[1] - run.Bounds[0], run.Bounds[3] - run.Bounds[2],
+    run.Bounds[5] - run.Bounds[4] });
+  settings.DiagonalQuantum =
+    size > 0.0 && std::isfinite(size) ? std::ldexp(1.0, std::ilogb(size) - 24) : 0.0;
 }
 
 void vtkFlowImagingFilter::BuildGhostLayers(Run& run) const

@@ -10,9 +10,10 @@
 //   wedge, hex  every quad face split along its diagonal from its canonical smallest
 //               vertex, every boundary triangle coned to the cell centroid (value = mean of
 //               the vertex values): 8 and 12 tets.
-// "Canonical smallest" compares view coordinates (quantised, then exact) lexicographically,
-// so two cells sharing a face (in one block or in two) split it the same way: the
-// decomposition is conforming.
+// "Canonical smallest" compares coordinates (quantised, then exact) lexicographically, so
+// two cells sharing a face (in one block or in two) split it the same way: the
+// decomposition is conforming. The filter compares world coordinates (ChooseDiagonals),
+// so the decomposition is the same for every view.
 //
 // Watertightness. A ray (s, t) meets a tet where (s, t) lies inside the projections of
 // two of its faces, one where it enters and one where it leaves. Point-in-triangle tests

@@ -161,7 +161,7 @@ int RayIntegrator::GetDiagonals(std::int64_t g) const
   std::int64_t c;
   this->Locate(g, mi, c);
   const Mesh& m = this->Meshes[std::size_t(mi)];
-  return m.CellDiagonals ? int(m.CellDiagonals[c]) : -1;
+  return m.CellDiagonals && m.CellDiagonals[c] != kViewDiagonals ? int(m.CellDiagonals[c]) : -1;
 }
 
 void RayIntegrator::ComputeFootprints(std::int64_t begin, std::int64_t end)

@@ -37,6 +37,9 @@ namespace flowimaging
 /// index i + (nx-1) (j + (ny-1) k)) or explicit (Offsets/Connectivity/Kinds).
 /// Exactly one of PointValues and CellValues is set; each holds NumberOfQuantities values
 /// per point or cell (point data: linear on each tet; cell data: constant per cell).
+/// Mesh::CellDiagonals of a cell whose diagonals are chosen from the view coordinates.
+constexpr std::uint8_t kViewDiagonals = 0xff;
+
 struct Mesh
 {
   const double* Points = nullptr;
@@ -57,7 +60,7 @@ struct Mesh
   const std::int64_t* CellBlocks = nullptr;
   /// Per cell, the quad diagonals of its decomposition as ChooseDiagonals gives them from
   /// its world coordinates (the imaged interpolant is then the same for every view), or
-  /// null: chosen from the view coordinates.
+  /// null (or kViewDiagonals for a cell): chosen from the view coordinates.
   const std::uint8_t* CellDiagonals = nullptr;
 };
 

@@ -2,6 +2,9 @@
 
 #include "Derivatives.h"
 #include "vtkFlowImagingGhosts.h"
+#include "vtkFlowImagingStrategy.h"
+
+#include <algorithm>
 
 #include <vtkCellData.h>
 #include <vtkCellType.h>
@@ -83,6 +86,7 @@ flowimaging::Mesh BlockRecords::AsMesh() const
   (this->OnPoints ? m.PointValues : m.CellValues) = this->Values.data();
   m.CellSkip = this->Skip.empty() ? nullptr : this->Skip.data();
   m.CellBlocks = this->CellBlocks.empty() ? nullptr : this->CellBlocks.data();
+  m.CellDiagonals = this->Diagonals.empty() ? nullptr : this->Diagonals.data();
   return m;
 }
 
@@ -212,6 +216,7 @@ void AppendCellRecord(const flowimaging::RayIntegrator& integrator, std::int64_t
   out.push_back(double(static_cast<int>(kind)));
   out.push_back(double(n));
   out.push_back(double(integrator.GetBlock(g))); // flat index: exact in a double
+  out.push_back(double(integrator.GetDiagonals(g)));
   for (int k = 0; k < n; ++k)
     out.insert(out.end(), points[k], points[k] + 3);
   for (int k = 0; k < (onPoints ? n : 1); ++k)
@@ -225,7 +230,7 @@ void RecordsToBlock(const std::vector<double>& records, bool onPoints, int nq, B
   out.NumberOfQuantities = nq;
   out.Offsets.push_back(0);
   std::size_t at = 0;
-  constexpr std::size_t header = 3; // kind, n, block
+  constexpr std::size_t header = 4; // kind, n, block, diagonals
   while (at + header <= records.size())
   {
     const int kind = int(records[at]);
@@ -235,6 +240,8 @@ void RecordsToBlock(const std::vector<double>& records, bool onPoints, int nq, B
       break; // malformed tail: cannot happen with AppendCellRecord's records
     const std::int64_t first = std::int64_t(out.Points.size() / 3);
     out.CellBlocks.push_back(std::int64_t(records[at + 2]));
+    const int diagonals = int(records[at + 3]);
+    out.Diagonals.push_back(diagonals < 0 ? flowimaging::kViewDiagonals : std::uint8_t(diagonals));
     out.Points.insert(out.Points.end(), records.begin() + std::ptrdiff_t(at + header),
       records.begin() + std::ptrdiff_t(at + header + 3 * n));
     out.Values.insert(out.Values.end(), records.begin() + std::ptrdiff_t(at + header + 3 * n),
@@ -245,6 +252,52 @@ void RecordsToBlock(const std::vector<double>& records, bool onPoints, int nq, B
     out.Kinds.push_back(std::uint8_t(kind));
     at += size;
   }
+}
+
+namespace
+{
+// Each cell's quad diagonals (flowimaging::ChooseDiagonals) from the block's world
+// coordinates `world` (3 per point), the cells as the core will read them: the implicit
+// hexahedra of a structured block (in RayIntegrator's vertex order), else its explicit cells.
+std::vector<std::uint8_t> WorldDiagonals(
+  const BlockRecords& block, const std::vector<double>& world, double quantum)
+{
+  const bool structured = block.Dims[0] > 0;
+  const std::int64_t nx = block.Dims[0], ny = block.Dims[1];
+  const std::int64_t cells = structured
+    ? (nx - 1) * (ny - 1) * std::int64_t(block.Dims[2] - 1)
+    : std::int64_t(block.Kinds.size());
+  std::vector<std::uint8_t> diagonals(std::size_t(std::max<std::int64_t>(cells, 0)), 0);
+  ThreadedFor(0, vtkIdType(cells), 16384, [&](vtkIdType begin, vtkIdType end) {
+    for (vtkIdType c = begin; c < end; ++c)
+    {
+      const double* p[8];
+      CellKind kind = CellKind::Hexahedron;
+      if (structured)
+      {
+        const std::int64_t i = c % (nx - 1), j = (c / (nx - 1)) % (ny - 1),
+                           k = c / ((nx - 1) * (ny - 1));
+        const std::int64_t q = i + nx * (j + ny * k), sj = nx, sk = nx * ny;
+        const std::int64_t ids[8] = { q, q + 1, q + 1 + sj, q + sj, q + sk, q + 1 + sk,
+          q + 1 + sj + sk, q + sj + sk };
+        for (int m = 0; m < 8; ++m)
+          p[m] = &world[std::size_t(3 * ids[m])];
+      }
+      else
+      {
+        kind = static_cast<CellKind>(block.Kinds[std::size_t(c)]);
+        const std::int64_t first = block.Offsets[std::size_t(c)];
+        const int n = int(block.Offsets[std::size_t(c) + 1] - first);
+        if (n != flowimaging::NumberOfVertices(kind))
+          continue;
+        for (int m = 0; m < n; ++m)
+          p[m] = &world[std::size_t(3 * block.Connectivity[std::size_t(first + m)])];
+      }
+      diagonals[std::size_t(c)] = std::uint8_t(flowimaging::ChooseDiagonals(kind, p, quantum));
+    }
+  });
+  return diagonals;
+}
 }
 
 bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const ExtractSettings& settings,
@@ -330,13 +383,17 @@ bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const Extract
       return true;
   }
 
-  // Points in view coordinates.
+  // Points in view coordinates; the cells' quad diagonals from the world coordinates.
   out.Points.resize(std::size_t(3 * numPoints));
-  for (vtkIdType p = 0; p < numPoints; ++p)
   {
-    double x[3];
-    block->GetPoint(p, x);
-    settings.Plane->ToView(x, &out.Points[std::size_t(3 * p)]);
+    std::vector<double> world(std::size_t(3 * numPoints));
+    for (vtkIdType p = 0; p < numPoints; ++p)
+    {
+      double* x = &world[std::size_t(3 * p)];
+      block->GetPoint(p, x);
+      settings.Plane->ToView(x, &out.Points[std::size_t(3 * p)]);
+    }
+    out.Diagonals = WorldDiagonals(out, world, settings.DiagonalQuantum);
   }
 
   // Cells to skip: ghosts from parallel readers and filters, blanked cells.

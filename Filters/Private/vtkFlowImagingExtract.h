@@ -50,6 +50,10 @@ struct ExtractSettings
   double ReferenceDensity = 0.0;  // rho0
   std::vector<std::pair<std::string, double>> Species; // (mass-fraction array, K_i)
   FieldDerivatives Derivatives = FieldDerivatives::None;
+  // Quad diagonals are chosen from world coordinates quantised to this length
+  // (flowimaging::ChooseDiagonals), so that the imaged interpolant is the same for every
+  // view: the input's size over 2^24, rounded down to a power of two.
+  double DiagonalQuantum = 0.0;
 
   int NumberOfQuantities() const
   {
@@ -98,6 +102,7 @@ struct BlockRecords
   std::vector<std::uint8_t> Skip;    // per cell: never integrated
   std::vector<std::uint8_t> Blanked; // per cell: blanked (no data for gradients); may be empty
   std::vector<std::int64_t> CellBlocks; // per cell: block key (cells from records); may be empty
+  std::vector<std::uint8_t> Diagonals;  // per cell: quad diagonals from world coordinates
   int Dims[3] = { 0, 0, 0 };
   bool OnPoints = true;
   int NumberOfQuantities = 1;
@@ -119,8 +124,8 @@ void AddFieldDerivatives(BlockRecords& block, const ExtractSettings& settings,
   const std::vector<double>* halo, ExtractCounts& counts);
 
 /// Compact record of global cell g of `integrator` in view coordinates, appended to `out`:
-/// kind, vertex count n, its block key (GetBlock), n x 3 coordinates, then n x nq point
-/// values (point data) or nq cell values. This is what region partitioning sends between ranks (not data sets).
+/// kind, vertex count n, its block key (GetBlock), its quad diagonals (GetDiagonals),
+/// n x 3 coordinates, then n x nq point values (point data) or nq cell values. This is what region partitioning sends between ranks (not data sets).
 void AppendCellRecord(const flowimaging::RayIntegrator& integrator, std::int64_t g,
   bool onPoints, int nq, std::vector<double>& out);
 

@@ -296,13 +296,12 @@ if root:
           "multi-bin: IntegrateVariables on the reader output %.12g = on the standalone-read "
           "blocks %.12g" % (mass_iv, mass_serial))
 # The integral of a hexahedron's piecewise-linear interpolant depends on its tetrahedral
-# decomposition, which the filter chooses in view coordinates (README: ~2e-4 between views
-# of the blunt fin; more on this coarse stride-3 grid with its wall gradients): with the
-# four six-tetrahedra decompositions around one main diagonal, numpy gives int rho dV from
-# -5.8e-3 to +3.0e-3 of IntegrateVariables'. Measured here (rel, 256^2 to 2048^2, the
-# midpoint rule's share converged by 512^2): +x (up z) -1.9e-3 .. -2.6e-3, +x (up y)
-# -1.5e-4 .. +1.9e-4, -y -4.2e-4, -z -5.3e-4 .. +7.6e-5, (1, -2, 0.5) -5.1e-4; the same on
-# 3 ranks to 2e-6. Tolerance 5e-3, twice the worst measured. Counting the ghost layers that
+# decomposition, which the filter chooses from world coordinates, the same for every view:
+# with the four six-tetrahedra decompositions around one main diagonal, numpy gives int rho
+# dV from -5.8e-3 to +3.0e-3 of IntegrateVariables' on this coarse stride-3 grid with its
+# wall gradients. Measured here at NRES^2 (rel): +x +3.0e-4, -y -1.9e-4, -z +2.6e-4,
+# (1, -2, 0.5) -2.1e-4 (the pixel quadrature; with diagonals chosen in view coordinates the
+# views differed by up to 2.6e-3). Tolerance 5e-3. Counting the ghost layers that
 # schlieren and shadowgraph give each block (two cell layers of the other block) would add
 # 11 % (computed below); dropping a block, far more.
 SUM_TOL = 5e-3
