@@ -51,9 +51,10 @@
  * get two layers from vtkGhostCellsGenerator, keeping their blanking; unstructured pieces
  * exchange two layers of boundary cells. It asks the input for no ghost levels.
  *
- * Overlaps (physics.md section 6). Cells marked HIDDENCELL (PLOT3D IBLANK = 0 holes, which
- * VTK's PLOT3D reader hides together with every cell touching them) or REFINEDCELL (AMR
- * cells covered by a finer level) are never integrated, like DUPLICATECELL; negative
+ * Overlaps (Documentation/physics.md section 6). Cells marked HIDDENCELL (PLOT3D
+ * IBLANK = 0 holes, which VTK's PLOT3D reader hides together with every cell touching
+ * them) or REFINEDCELL (AMR cells covered by a finer level) are never integrated, like
+ * DUPLICATECELL; negative
  * IBLANK (fringe and orphan points of overset grids) and IBLANK > 1 mark valid data, which
  * the reader does not hide. Where valid cells of different blocks (leaves of the
  * composite input, identified and ordered by their flat index) still cover the same
@@ -245,7 +246,7 @@ public:
   ///@{
   /**
    * RELATIVE (default): the paper's proportional integrals (schlieren eps_theta in rad,
-   * shadowgraph lap OPD in 1/m). PHYSICAL: the optical-system models of physics.md
+   * shadowgraph lap OPD in 1/m). PHYSICAL: the optical-system models of Documentation/physics.md
    * section 4 (I/I0). Interferograms and OPD images are the same in both.
    */
   vtkSetClampMacro(IntensityScale, int, RELATIVE, PHYSICAL);

@@ -118,7 +118,7 @@ struct BowShock
   }
 };
 
-// The closed-form objects of physics.md section 8 (the settings they need).
+// The closed-form objects of Documentation/physics.md section 8 (the settings they need).
 struct DensityModel
 {
   int Type;

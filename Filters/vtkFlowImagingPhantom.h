@@ -10,7 +10,7 @@
  *     Density(x) = BackgroundDensity + excess(x)
  *
  * evaluated at the (possibly warped) point positions. The excess is one of
- * the validation objects of physics.md section 8, whose line integrals are
+ * the validation objects of Documentation/physics.md section 8, whose line integrals are
  * known in closed form:
  *
  * - Gaussian (ObjectType 0):

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <initializer_list>
 #include <limits>
 
@@ -30,13 +31,23 @@ bool Less(const double* p, const double* q)
 // a tiny rotation of the view; otherwise the interpolant would change on such faces.
 // Each vertex's quantised coordinates (`key`) are found once per cell (QuantisedKey);
 // DiagonalLess compares them, then the exact coordinates.
+// floor(x), without a library call: through a 64-bit integer where |x| < 2^52 (larger
+// doubles are integers already; NaN stays NaN).
+inline double Floor(double x)
+{
+  if (!(std::fabs(x) < 4503599627370496.0)) // 2^52
+    return x;
+  const double t = double(static_cast<std::int64_t>(x)); // x rounded towards zero
+  return t - double(t > x);
+}
+
 void QuantisedKey(const double* p, double quantum, double key[3])
 {
+  // Bins centred on multiples of the quantum: "round" coordinates (multiples of powers of
+  // two, common in generated grids) sit mid-bin, not on a bin boundary. (quantum 0: all
+  // keys equal, the exact order decides.)
   for (int i = 0; i < 3; ++i)
-    // Bins centred on multiples of the quantum: "round" coordinates (multiples of powers
-    // of two, common in generated grids) sit mid-bin, not on a bin boundary. (quantum 0:
-    // all keys equal, the exact order decides.)
-    key[i] = quantum > 0.0 ? std::floor(p[i] / quantum + 0.5) : 0.0;
+    key[i] = quantum > 0.0 ? Floor(p[i] / quantum + 0.5) : 0.0;
 }
 
 bool DiagonalLess(const double* keyP, const double* p, const double* keyQ, const double* q)

@@ -1,6 +1,6 @@
 // OverlapResolution: where cells of different blocks cover the same stretch of a ray
-// (overset grids, fringe regions), exactly one of them contributes (Documentation/physics.md section 6).
-// VTK-free.
+// (overset grids, fringe regions), exactly one of them contributes
+// (Documentation/physics.md section 6). VTK-free.
 //
 // Three parts:
 //   OverlapBins  finds the cells that may overlap a cell of another block: a uniform grid

@@ -2,7 +2,8 @@
 // VTK-side helper of vtkFlowImagingFilter; not wrapped, not part of the public API.
 //
 // For every leaf data set: points to view coordinates, the refractive-index excess
-//   dn = K rho - K0 rho0,   K = sum_i K_i a_i (species) or K0      (physics.md section 2)
+//   dn = K rho - K0 rho0,   K = sum_i K_i a_i (species) or K0
+// (Documentation/physics.md section 2)
 // at points or cells, optional field-space derivatives of dn (point data only), cell
 // connectivity in core kinds (other 3-D cells through their VTK triangulation into tets),
 // and the cells to skip (vtkGhostType DUPLICATECELL, HIDDENCELL or REFINEDCELL).
@@ -125,7 +126,8 @@ void AddFieldDerivatives(BlockRecords& block, const ExtractSettings& settings,
 
 /// Compact record of global cell g of `integrator` in view coordinates, appended to `out`:
 /// kind, vertex count n, its block key (GetBlock), its quad diagonals (GetDiagonals),
-/// n x 3 coordinates, then n x nq point values (point data) or nq cell values. This is what region partitioning sends between ranks (not data sets).
+/// n x 3 coordinates, then n x nq point values (point data) or nq cell values. This is
+/// what region partitioning sends between ranks (not data sets).
 void AppendCellRecord(const flowimaging::RayIntegrator& integrator, std::int64_t g,
   bool onPoints, int nq, std::vector<double>& out);
 
@@ -135,7 +137,8 @@ void RecordsToBlock(const std::vector<double>& records, bool onPoints, int nq, B
 
 /// Extract one leaf: view coordinates, dn, and its field-space derivatives for a
 /// structured block (unstructured blocks are left DerivativesPending for
-/// AddFieldDerivatives, which needs the cells around their boundary). Returns false with `error` set for a block the filter must refuse
+/// AddFieldDerivatives, which needs the cells around their boundary). Returns false with
+/// `error` set for a block the filter must refuse
 /// (density missing, not numeric or not one component; non-finite density or species
 /// values; species array missing). A block without 3-D cells returns true with no cells.
 bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const ExtractSettings& settings,

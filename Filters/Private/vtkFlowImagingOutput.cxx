@@ -39,6 +39,10 @@ void OutputImage::AddPointArray(const char* name,
   array->SetNumberOfComponents(int(components.size()));
   array->SetNumberOfTuples(this->HoldsImage ? vtkIdType(nx) * this->Ny : 0);
   const double norm = 1.0 / (double(k) * k);
+  // (Written through the array's own pointer: SetComponent, a virtual call per value,
+  // cost more than the averages.)
+  double* values = array->GetPointer(0);
+  const int nc = int(components.size());
   int component = 0;
   for (const std::vector<double>* fine : components)
   {
@@ -49,7 +53,7 @@ void OutputImage::AddPointArray(const char* name,
         for (int b = 0; b < k; ++b)
           for (int a = 0; a < k; ++a)
             sum += (*fine)[std::size_t(j * k + b) * nxs + std::size_t(i * k + a)];
-        array->SetComponent(vtkIdType(j) * nx + i, component, sum * norm);
+        values[(std::size_t(j) * nx + i) * nc + component] = sum * norm;
       }
     ++component;
   }
