@@ -14,12 +14,14 @@
 #include <vtkDataArray.h>
 #include <vtkDataSet.h>
 #include <vtkDataSetAttributes.h>
+#include <vtkDoubleArray.h>
 #include <vtkGenericCell.h>
 #include <vtkIdList.h>
 #include <vtkImageData.h>
 #include <vtkInformation.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
+#include <vtkPointSet.h>
 #include <vtkPoints.h>
 #include <vtkRectilinearGrid.h>
 #include <vtkSmartPointer.h>
@@ -257,10 +259,11 @@ void RecordsToBlock(const std::vector<double>& records, bool onPoints, int nq, B
 namespace
 {
 // Each cell's quad diagonals (flowimaging::ChooseDiagonals) from the block's world
-// coordinates `world` (3 per point), the cells as the core will read them: the implicit
-// hexahedra of a structured block (in RayIntegrator's vertex order), else its explicit cells.
+// coordinates `world` (3 doubles per point), the cells as the core will read them: the
+// implicit hexahedra of a structured block (in RayIntegrator's vertex order), else its
+// explicit cells.
 std::vector<std::uint8_t> WorldDiagonals(
-  const BlockRecords& block, const std::vector<double>& world, double quantum)
+  const BlockRecords& block, const double* world, double quantum)
 {
   const bool structured = block.Dims[0] > 0;
   const std::int64_t nx = block.Dims[0], ny = block.Dims[1];
@@ -281,7 +284,7 @@ std::vector<std::uint8_t> WorldDiagonals(
         const std::int64_t ids[8] = { q, q + 1, q + 1 + sj, q + sj, q + sk, q + 1 + sk,
           q + 1 + sj + sk, q + sj + sk };
         for (int m = 0; m < 8; ++m)
-          p[m] = &world[std::size_t(3 * ids[m])];
+          p[m] = world + 3 * ids[m];
       }
       else
       {
@@ -291,7 +294,7 @@ std::vector<std::uint8_t> WorldDiagonals(
         if (n != flowimaging::NumberOfVertices(kind))
           continue;
         for (int m = 0; m < n; ++m)
-          p[m] = &world[std::size_t(3 * block.Connectivity[std::size_t(first + m)])];
+          p[m] = world + 3 * block.Connectivity[std::size_t(first + m)];
       }
       diagonals[std::size_t(c)] = std::uint8_t(flowimaging::ChooseDiagonals(kind, p, quantum));
     }
@@ -383,17 +386,30 @@ bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const Extract
       return true;
   }
 
-  // Points in view coordinates; the cells' quad diagonals from the world coordinates.
+  // Points in view coordinates (on the filter's threads: VTK's GetPoint(id, x) is thread
+  // safe once first called from one thread); the cells' quad diagonals from the world
+  // coordinates, read in place where the block stores them as doubles, else from a copy.
   out.Points.resize(std::size_t(3 * numPoints));
   {
-    std::vector<double> world(std::size_t(3 * numPoints));
-    for (vtkIdType p = 0; p < numPoints; ++p)
-    {
-      double* x = &world[std::size_t(3 * p)];
-      block->GetPoint(p, x);
-      settings.Plane->ToView(x, &out.Points[std::size_t(3 * p)]);
-    }
-    out.Diagonals = WorldDiagonals(out, world, settings.DiagonalQuantum);
+    double first[3];
+    block->GetPoint(0, first);
+    const double* world = nullptr;
+    if (auto* pointSet = vtkPointSet::SafeDownCast(block))
+      if (auto* stored = vtkDoubleArray::SafeDownCast(
+            pointSet->GetPoints() ? pointSet->GetPoints()->GetData() : nullptr))
+        world = stored->GetNumberOfTuples() == numPoints ? stored->GetPointer(0) : nullptr;
+    std::vector<double> copy(world ? 0 : std::size_t(3 * numPoints));
+    ThreadedFor(0, numPoints, 16384, [&](vtkIdType begin, vtkIdType end) {
+      for (vtkIdType p = begin; p < end; ++p)
+      {
+        double x[3];
+        block->GetPoint(p, x);
+        settings.Plane->ToView(x, &out.Points[std::size_t(3 * p)]);
+        if (!world)
+          std::copy(x, x + 3, &copy[std::size_t(3 * p)]);
+      }
+    });
+    out.Diagonals = WorldDiagonals(out, world ? world : copy.data(), settings.DiagonalQuantum);
   }
 
   // Cells to skip: ghosts from parallel readers and filters, blanked cells.
