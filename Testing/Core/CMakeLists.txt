@@ -7,7 +7,10 @@ set(flowimaging_core_tests
   TestOverlapResolution.cxx
   TestDerivatives.cxx
   TestOptics.cxx
-  TestExtremes.cxx)
+  TestScaleInvariance.cxx
+  TestLongRays.cxx
+  TestDegenerateCells.cxx
+  TestRandomMeshes.cxx)
 add_executable(FlowImagingCoreTests ${flowimaging_core_tests})
 target_link_libraries(FlowImagingCoreTests PRIVATE FlowImagingCore GTest::gtest_main)
 

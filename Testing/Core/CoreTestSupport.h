@@ -8,6 +8,7 @@
 #include "RayIntegration.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <initializer_list>
@@ -51,6 +52,33 @@ struct ExplicitCells
     return m;
   }
 };
+
+// n[0] x n[1] x n[2] lattice over `box` (point i + nx (j + ny k)), displaced in the interior by a smooth warp that
+// vanishes on the boundary (the union of the cells is exactly the box; faces are not
+// planar).
+inline std::vector<double> WarpedLattice(const int n[3], const Box& box, double warp)
+{
+  std::vector<double> x(3 * std::size_t(n[0]) * n[1] * n[2]);
+  for (int k = 0; k < n[2]; ++k)
+    for (int j = 0; j < n[1]; ++j)
+      for (int i = 0; i < n[0]; ++i)
+      {
+        const double xi[3] = { double(i) / (n[0] - 1), double(j) / (n[1] - 1),
+          double(k) / (n[2] - 1) };
+        const std::size_t p = i + std::size_t(n[0]) * (j + std::size_t(n[1]) * k);
+        const bool interior =
+          i > 0 && i < n[0] - 1 && j > 0 && j < n[1] - 1 && k > 0 && k < n[2] - 1;
+        const double bump = std::sin(kPi * xi[0]) * std::sin(kPi * xi[1]) * std::sin(kPi * xi[2]);
+        for (int c = 0; c < 3; ++c)
+        {
+          const double size = box.Hi[c] - box.Lo[c];
+          x[3 * p + c] = box.Lo[c] + size * xi[c];
+          if (interior)
+            x[3 * p + c] += warp * size * bump * std::cos(2 * kPi * xi[(c + 1) % 3] + 1.3 * c);
+        }
+      }
+  return x;
+}
 
 /// A structured mesh of n[0] x n[1] x n[2] points (view coordinates) with nq values each.
 inline flowimaging::Mesh Structured(const int n[3], const std::vector<double>& view,

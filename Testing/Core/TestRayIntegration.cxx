@@ -28,33 +28,9 @@ using flowimaging_test::kPi;
 using flowimaging_test::Slab;
 using flowimaging_test::Structured;
 using flowimaging_test::ToView;
+using flowimaging_test::WarpedLattice;
 
 
-// Structured lattice of n[0] x n[1] x n[2] points over `box`, point i + nx (j + ny k),
-// displaced in the interior by a smooth warp that vanishes on the box boundary (so the
-// union of the cells is exactly the box).
-std::vector<double> Lattice(const int n[3], const Box& box, double warp)
-{
-  std::vector<double> x(3 * std::size_t(n[0]) * n[1] * n[2]);
-  for (int k = 0; k < n[2]; ++k)
-    for (int j = 0; j < n[1]; ++j)
-      for (int i = 0; i < n[0]; ++i)
-      {
-        const double xi[3] = { double(i) / (n[0] - 1), double(j) / (n[1] - 1),
-          double(k) / (n[2] - 1) };
-        const std::size_t p = i + std::size_t(n[0]) * (j + std::size_t(n[1]) * k);
-        const double bump = std::sin(kPi * xi[0]) * std::sin(kPi * xi[1]) * std::sin(kPi * xi[2]);
-        for (int c = 0; c < 3; ++c)
-        {
-          const double phase = std::cos(2 * kPi * xi[(c + 1) % 3] + 1.3 * c);
-          const double size = box.Hi[c] - box.Lo[c];
-          x[3 * p + c] = box.Lo[c] + size * xi[c];
-          if (i > 0 && i < n[0] - 1 && j > 0 && j < n[1] - 1 && k > 0 && k < n[2] - 1)
-            x[3 * p + c] += warp * size * bump * phase;
-        }
-      }
-  return x;
-}
 
 
 // Quantities per point: 1 and the linear field f(x) = kA + kG.x.
@@ -212,7 +188,7 @@ void RandomView(ImagePlane& plane, std::mt19937& rng)
 
 TEST(RayIntegration, WarpedStructuredGridDefaultViewIsWatertight)
 {
-  const std::vector<double> world = Lattice(kDims, kBox, 0.05);
+  const std::vector<double> world = WarpedLattice(kDims, kBox, 0.05);
   const std::vector<double> values = OneAndLinear(world);
   std::mt19937 rng(17);
   for (int trial = 0; trial < 3; ++trial)
@@ -237,7 +213,7 @@ TEST(RayIntegration, WarpedStructuredGridDefaultViewIsWatertight)
 
 TEST(RayIntegration, WarpedStructuredGridObliqueViewsAreWatertight)
 {
-  const std::vector<double> world = Lattice(kDims, kBox, 0.05);
+  const std::vector<double> world = WarpedLattice(kDims, kBox, 0.05);
   const std::vector<double> values = OneAndLinear(world);
   std::mt19937 rng(4242);
   for (int trial = 0; trial < 8; ++trial)
@@ -257,7 +233,7 @@ TEST(RayIntegration, WarpedStructuredGridObliqueViewsAreWatertight)
 TEST(RayIntegration, SinglePixelRandomRays)
 {
   // One ray per image: place it anywhere by moving the image centre.
-  const std::vector<double> world = Lattice(kDims, kBox, 0.05);
+  const std::vector<double> world = WarpedLattice(kDims, kBox, 0.05);
   const std::vector<double> values = OneAndLinear(world);
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
@@ -291,7 +267,7 @@ TEST(RayIntegration, RaysThroughAndNextToProjectedVertices)
   // its view coordinates are exactly (0, 0, 0)) and within 1e-15 of them: hexahedra and
   // tets, where many faces, edges and tets meet.
   const int n[3] = { 7, 6, 5 };
-  const std::vector<double> world = Lattice(n, kBox, 0.05);
+  const std::vector<double> world = WarpedLattice(n, kBox, 0.05);
   const std::vector<double> values = OneAndLinear(world);
   const Unstructured tets = Explicit(n, world, Split::Kuhn);
   std::mt19937 rng(555);
@@ -398,7 +374,7 @@ void ExpectExactBoxImage(const ImagePlane& plane, const std::vector<double>& ima
 
 TEST(RayIntegration, ExactGridLinesVerticesAndFacesStructured)
 {
-  const std::vector<double> world = Lattice(kExactDims, kExactBox, 0.0);
+  const std::vector<double> world = WarpedLattice(kExactDims, kExactBox, 0.0);
   const std::vector<double> values = OneAndLinear(world);
   int v = 0;
   for (const ImagePlane& plane : AxisViews())
@@ -411,7 +387,7 @@ TEST(RayIntegration, ExactGridLinesVerticesAndFacesStructured)
 
 TEST(RayIntegration, ExactGridLinesExplicitCells)
 {
-  const std::vector<double> lattice = Lattice(kExactDims, kExactBox, 0.0);
+  const std::vector<double> lattice = WarpedLattice(kExactDims, kExactBox, 0.0);
   const struct
   {
     Split Kind;
@@ -496,7 +472,7 @@ TEST(RayIntegration, GridLinesOnRoundedPixelCentres)
 TEST(RayIntegration, WarpedExplicitMeshesAreWatertight)
 {
   const int n[3] = { 7, 6, 5 };
-  const std::vector<double> lattice = Lattice(n, kBox, 0.05);
+  const std::vector<double> lattice = WarpedLattice(n, kBox, 0.05);
   std::mt19937 rng(77);
   const struct
   {
@@ -537,7 +513,7 @@ TEST(RayIntegration, TwoBlocksSharingAFaceEqualOneBlock)
   // i = 5 (the interface is parallel to the rays in the default view, and pixel centres
   // are placed on it).
   const int n[3] = { 12, 10, 9 };
-  std::vector<double> world = Lattice(n, kBox, 0.05);
+  std::vector<double> world = WarpedLattice(n, kBox, 0.05);
   const int cut = 5;
   const double xCut = world[3 * cut]; // on the boundary: not warped
   for (std::size_t p = cut; p < world.size() / 3; p += n[0])
@@ -596,7 +572,7 @@ TEST(RayIntegration, TwoBlocksSharingAFaceEqualOneBlock)
 TEST(RayIntegration, CellDataIsPiecewiseConstant)
 {
   // Exact grid, default view, one value per k-layer of cells: integral = sum v_k dz_k.
-  const std::vector<double> world = Lattice(kExactDims, kExactBox, 0.0);
+  const std::vector<double> world = WarpedLattice(kExactDims, kExactBox, 0.0);
   const int cx = kExactDims[0] - 1, cy = kExactDims[1] - 1, cz = kExactDims[2] - 1;
   std::vector<double> cellValues(std::size_t(cx) * cy * cz);
   const double layer[4] = { 1.5, -0.5, 3.0, 0.25 };
@@ -637,7 +613,7 @@ TEST(RayIntegration, CellDataIsPiecewiseConstant)
 
 TEST(RayIntegration, SkippedEmptyAndInvalidCells)
 {
-  const std::vector<double> world = Lattice(kExactDims, kExactBox, 0.0);
+  const std::vector<double> world = WarpedLattice(kExactDims, kExactBox, 0.0);
   std::vector<double> values = OneAndLinear(world);
   ImagePlane plane;
   ASSERT_TRUE(plane.SetImage(2.0, 1.5, 16, 12, nullptr)); // pixel centres inside cells
@@ -712,7 +688,7 @@ TEST(RayIntegration, CollapsedLayerChangesNothing)
 {
   // The same box with and without a doubled k-plane (a layer of zero-volume cells).
   const int n[3] = { 8, 7, 6 };
-  const std::vector<double> world = Lattice(n, kBox, 0.04);
+  const std::vector<double> world = WarpedLattice(n, kBox, 0.04);
   const int dup = 3;
   const int m[3] = { n[0], n[1], n[2] + 1 };
   std::vector<double> doubled;
@@ -749,7 +725,7 @@ TEST(RayIntegration, DegenerateHexahedraGiveFiniteImages)
   // A structured grid whose i = 3 and i = 4 columns of points coincide in the lower half
   // (cells collapsed to wedges and sheets) and whose j = 2 plane is pinched onto j = 3.
   const int n[3] = { 8, 7, 6 };
-  std::vector<double> world = Lattice(n, kBox, 0.0);
+  std::vector<double> world = WarpedLattice(n, kBox, 0.0);
   for (int k = 0; k < n[2]; ++k)
     for (int j = 0; j < n[1]; ++j)
     {
@@ -818,7 +794,7 @@ TEST(RayIntegration, NonFiniteAndFarAwayCellsAreHarmless)
 
 TEST(RayIntegration, FootprintsInChunksGiveTheSameImage)
 {
-  const std::vector<double> world = Lattice(kDims, kBox, 0.05);
+  const std::vector<double> world = WarpedLattice(kDims, kBox, 0.05);
   const auto values = OneAndLinear(world);
   std::mt19937 rng(2);
   ImagePlane plane;
@@ -846,7 +822,7 @@ TEST(RayIntegration, ThreadsOnDisjointRangesAndRegions)
 {
   // The phases are documented thread-safe for disjoint cell ranges and distinct regions:
   // 4 threads must give the serial image bit for bit.
-  const std::vector<double> world = Lattice(kDims, kBox, 0.05);
+  const std::vector<double> world = WarpedLattice(kDims, kBox, 0.05);
   const auto values = OneAndLinear(world);
   std::mt19937 rng(64);
   ImagePlane plane;
@@ -887,7 +863,7 @@ TEST(RayIntegration, InvertedCellOrientationGivesTheSameImage)
   // the integrals must not change sign or size.
   Box mirrored = kBox;
   std::swap(mirrored.Lo[0], mirrored.Hi[0]);
-  const std::vector<double> world = Lattice(kDims, mirrored, 0.05);
+  const std::vector<double> world = WarpedLattice(kDims, mirrored, 0.05);
   const auto values = OneAndLinear(world);
   std::mt19937 rng(65);
   for (int trial = 0; trial < 3; ++trial)
