@@ -11,6 +11,7 @@
 #include "vtkDataArray.h"
 #include "vtkDataObject.h"
 #include "vtkDataSet.h"
+#include "vtkFlowImagingFilter.h"
 #include "vtkPVArrayInformation.h"
 #include "vtkPVDataInformation.h"
 #include "vtkPVRenderView.h"
@@ -37,11 +38,11 @@ namespace
 const char* const ImageArray = "Intensity";
 constexpr double SymmetricPercentile = 99.5;
 
-// Values of the filter's OpticalMode and IntensityScale (ServerManager/FlowImagingFilter.xml).
-constexpr int Shadowgraph = 0;
-constexpr int Schlieren = 1;
-constexpr int Interferogram = 2;
-constexpr int RelativeScale = 0;
+// Values of the filter's OpticalMode and IntensityScale: the filter's own enums.
+constexpr int Shadowgraph = vtkFlowImagingFilter::SHADOWGRAPH;
+constexpr int Schlieren = vtkFlowImagingFilter::SCHLIEREN;
+constexpr int Interferogram = vtkFlowImagingFilter::INTERFEROGRAM;
+constexpr int RelativeScale = vtkFlowImagingFilter::RELATIVE;
 
 // Dynamic Qt properties kept on each pqDataRepresentation.
 const char* const PendingKey = "FlowImagingDefaultsPending";
