@@ -316,6 +316,11 @@ void SetupFace(const double (*p)[3], int a, int b, int c, int edgeAB, int edgeBC
   const std::uint32_t plus = std::uint32_t(0) - std::uint32_t(face.Orientation > 0);
   face.EdgeMask = (ab | bc | ac) & ~flat;
   face.Want = (flat & (std::uint32_t(1) << 31)) | (~flat & ((plus & (ab | bc)) | (~plus & ac)));
+}
+
+// The face's shape: whether it is thin, and its longest projected edge (after SetupFace).
+void SetupFaceShape(const double (*p)[3], ChordFace& face)
+{
   // Thin in projection (a sliver, or a face seen nearly edge-on): barycentric weights
   // from normalised edge functions lose their digits there (their error is about
   // eps / relative area, and moves the crossing anywhere in the face, also along its
@@ -326,7 +331,7 @@ void SetupFace(const double (*p)[3], int a, int b, int c, int edgeAB, int edgeBC
   // where the normalised weights' depth error (eps / relative area x the face's depth
   // range) is ~100 eps of it; edge and height weights cost more (about a division and a
   // dozen products per crossing), so well-shaped faces keep the cheaper rule.
-  const int verts[3] = { a, b, c };
+  const int verts[3] = { face.A, face.B, face.C };
   double len2[3];
   for (int e = 0; e < 3; ++e)
   {
@@ -657,6 +662,7 @@ void TetChord::Setup(const double* const p[4], const double* const f[4], int nq)
     auto edge = [](int x, int y) { return x < y ? EdgeIndex(x, y) : EdgeIndex(y, x); };
     SetupFace(this->P, v[0], v[1], v[2], edge(v[0], v[1]), edge(v[1], v[2]), edge(v[0], v[2]),
       this->Faces[k]);
+    SetupFaceShape(this->P, this->Faces[k]);
     this->Entry[k] =
       FaceEntry(tetDet, tetUndecided, v[0], v[1], v[2], k, this->Faces[k].Orientation);
   }
@@ -952,7 +958,6 @@ bool CellSweep::Setup(const CellTets& cell, int nq)
     this->FromT[n] = cell.Points[e.From][1];
     this->Ds[n] = e.Ds;
     this->Dt[n] = e.Dt;
-    this->InvDt[n] = e.Dt != 0.0 ? 1.0 / e.Dt : 0.0;
   }
 
   // Each face's vertices in canonical order: positions 0, 1, 2 of Face[f] sorted by rank
@@ -1015,6 +1020,8 @@ bool CellSweep::Setup(const CellTets& cell, int nq)
 // tet's (entry, exit) face pairs and each face's bounding edges.
 void CellSweep::SetupRows()
 {
+  for (int e = 0; e < this->NumberOfEdges; ++e)
+    this->InvDt[e] = this->Dt[e] != 0.0 ? 1.0 / this->Dt[e] : 0.0;
   for (int t = 0; t < this->NumberOfTets; ++t)
   {
     Tet& tet = this->Tets[t];
@@ -1202,6 +1209,8 @@ void CellSweep::SampleQuantities(double s, double* __restrict integral) const
   for (std::uint32_t bits = hit; bits; bits &= bits - 1)
   {
     const int f = LowestBit(bits);
+    if (!(this->PlaneReady >> f & 1u))
+      this->SetupPlane(f);
     const ChordFace& face = this->Faces[f];
     double* __restrict out = fv[f];
     if (face.Thin)
@@ -1217,8 +1226,6 @@ void CellSweep::SampleQuantities(double s, double* __restrict integral) const
     else
     {
       // The face's planes, as AddRowQuantities evaluates them (the same operations).
-      if (!(this->PlaneReady >> f & 1u))
-        this->SetupPlane(f);
       const FacePlane& plane = this->Planes[f];
       const double dtA = this->RowT - plane.T, ds = s - plane.S;
       z[f] = (plane.Z + plane.Zt * dtA) + plane.Zs * ds;
@@ -1293,12 +1300,17 @@ int CellSweep::EdgeSignAt(int e, double s) const
   return exact != 0 ? exact : edge.Tie;
 }
 
-// The planes of face f's depth and values over the image plane (see AddRowQuantities):
-// gradients from the edges A->B and A->C, divided by twice the projected area.
+// Face f's shape (thin or not), and for a well-shaped face the planes of its depth and
+// values over the image plane (see AddRowQuantities): gradients from the edges A->B and
+// A->C, divided by twice the projected area. Made when a ray first crosses the face.
 void CellSweep::SetupPlane(int f) const
 {
   const CellTets& cell = *this->Cell;
-  const ChordFace& face = this->Faces[f];
+  ChordFace& face = this->Faces[f];
+  this->PlaneReady |= std::uint32_t(1) << f;
+  SetupFaceShape(cell.Points, face);
+  if (face.Thin)
+    return; // crossed by the edge-and-height rule, no planes
   FacePlane& plane = this->Planes[f];
   const double* pa = cell.Points[face.A];
   const double* pb = cell.Points[face.B];
@@ -1323,7 +1335,6 @@ void CellSweep::SetupPlane(int f) const
     plane.F[q] = a[q];
     gradient(a[q], b[q], c[q], plane.Fs[q], plane.Ft[q]);
   }
-  this->PlaneReady |= std::uint32_t(1) << f;
 }
 
 void CellSweep::AddRow(const double* s, int n, double* __restrict image)
@@ -1466,6 +1477,8 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
   {
     const int f = hitList[h];
     const int lo = this->SpanLo[f], hi = this->SpanHi[f];
+    if (!(this->PlaneReady >> f & 1u))
+      this->SetupPlane(f);
     const ChordFace& face = this->Faces[f];
     // (Indexed from the span's first ray.)
     double* __restrict z = faceZ + this->SpanAt[f];
@@ -1489,8 +1502,6 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
     // above 1e-2 here), so a ray costs one product and two sums per quantity. Everything
     // comes from the face's canonical vertices and the ray, so every cell holding the
     // face computes the same bits and chords telescope.
-    if (!(this->PlaneReady >> f & 1u))
-      this->SetupPlane(f);
     const FacePlane& plane = this->Planes[f];
     const double* __restrict sr = s + lo;
     const double dtA = t - plane.T;

@@ -272,7 +272,9 @@ private:
   alignas(16) double Left[kEdgeSlots];
   alignas(16) double AbsLeft[kEdgeSlots];
   double RowT = 0.0;
-  ChordFace Faces[kMaxCellFaces];
+  // (Each face's shape, ChordFace::Thin and its longest edge, is completed by SetupPlane
+  // when a ray first crosses it.)
+  mutable ChordFace Faces[kMaxCellFaces];
   // The faces' hit tests as arrays (slots past the last face never hit).
   alignas(16) std::uint32_t FaceMask[kFaceSlots];
   alignas(16) std::uint32_t FaceWant[kFaceSlots];
@@ -337,7 +339,7 @@ private:
     std::uint8_t Lo[3], Hi[3];
   };
   FaceBound FaceBounds[kMaxCellFaces];
-  mutable std::uint32_t PlaneReady = 0; // bit f: Planes[f] is set up
+  mutable std::uint32_t PlaneReady = 0; // bit f: Faces[f]'s shape (and Planes[f]) set up
   void SetupPlane(int f) const;
   bool RowsReady = false; // Tet::Pairs and FaceBounds are set up
   bool EdgeOnFaces = false;
