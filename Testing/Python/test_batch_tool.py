@@ -180,19 +180,19 @@ def rel_max(a, b):
 spec = importlib.util.spec_from_file_location("flowimaging_render_tool", TOOL)
 tool = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(tool)
-ISSUE_OPTIONS = ["--mode", "--view", "--up", "--resolution", "--output-dir", "--array",
-                 "--reference-density", "--k", "--wavelength", "--fringe-tilt",
-                 "--knife-edge-angle", "--scale", "--screen-distance", "--supersampling",
-                 "--derivative-method", "--parallel-strategy", "--png8", "--png16", "--vti",
-                 "--times", "--plot3d-q", "--plugin"]
+DOCUMENTED_OPTIONS = ["--mode", "--view", "--up", "--resolution", "--output-dir", "--array",
+                      "--reference-density", "--k", "--wavelength", "--fringe-tilt",
+                      "--knife-edge-angle", "--scale", "--screen-distance", "--supersampling",
+                      "--derivative-method", "--parallel-strategy", "--png8", "--png16", "--vti",
+                      "--times", "--plot3d-q", "--plugin"]
 parser_options = [s for a in tool.build_parser()._actions for s in a.option_strings
                   if s.startswith("--")]
 rc, out, err, secs = run_tool(["--help"])
 ft.say("--help: %.1f s" % secs)
 ft.check(rc == 0, "--help exits 0 (rc %d) %s" % (rc, tail(err) if rc else ""))
-missing = [o for o in sorted(set(ISSUE_OPTIONS + parser_options)) if o not in out]
+missing = [o for o in sorted(set(DOCUMENTED_OPTIONS + parser_options)) if o not in out]
 ft.check(not missing, "--help names every option (%d); missing %s"
-         % (len(set(ISSUE_OPTIONS + parser_options)), missing))
+         % (len(set(DOCUMENTED_OPTIONS + parser_options)), missing))
 for word in ("m^3/kg", "rad", "degrees", "default", "16-bit", "value = offset + scale * pixel",
              "mpirun", "_16bit.json", "INPUT"):
     ft.check(word in out, "--help mentions %r" % word)
