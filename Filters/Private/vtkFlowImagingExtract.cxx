@@ -300,132 +300,123 @@ std::vector<std::uint8_t> WorldDiagonals(
 }
 }
 
-bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const ExtractSettings& settings,
-  BlockRecords& out, ExtractCounts& counts, std::string& error)
+namespace
+{
+// The explicit core cells of an unstructured block: linear 3-D cells keep their
+// connectivity, other 3-D cells become VTK's tetrahedra; sourceCell maps each core cell
+// back to its VTK cell. Lower-dimensional cells are counted and dropped.
+void ExtractExplicitCells(vtkDataSet* block, vtkIdType numCells, BlockRecords& out,
+  ExtractCounts& counts, std::vector<vtkIdType>& sourceCell)
+{
+  vtkNew<vtkGenericCell> cell;
+  vtkNew<vtkIdList> ids;
+  vtkNew<vtkIdList> tetIds;
+  vtkNew<vtkPoints> tetPoints;
+  out.Offsets.push_back(0);
+  auto* ug = vtkUnstructuredGrid::SafeDownCast(block);
+  for (vtkIdType c = 0; c < numCells; ++c)
+  {
+    const int type = block->GetCellType(c);
+    if (vtkCellTypes::GetDimension(type) != 3)
+    {
+      ++counts.CellsLowerDimension;
+      continue;
+    }
+    ++counts.Cells3D;
+    const std::uint8_t kind = CoreKind(type);
+    if (kind != 0)
+    {
+      if (ug)
+      {
+        vtkIdType npts;
+        const vtkIdType* pts;
+        ug->GetCellPoints(c, npts, pts);
+        out.Connectivity.insert(out.Connectivity.end(), pts, pts + npts);
+      }
+      else
+      {
+        block->GetCellPoints(c, ids);
+        for (vtkIdType k = 0; k < ids->GetNumberOfIds(); ++k)
+          out.Connectivity.push_back(ids->GetId(k));
+      }
+      out.Kinds.push_back(kind);
+      out.Offsets.push_back(std::int64_t(out.Connectivity.size()));
+      sourceCell.push_back(c);
+      continue;
+    }
+    // Generic path: VTK's own triangulation of the cell into tetrahedra.
+    ++counts.GenericCells;
+    block->GetCell(c, cell);
+    tetIds->Reset();
+    tetPoints->Reset();
+    cell->Triangulate(0, tetIds, tetPoints);
+    for (vtkIdType k = 0; k + 3 < tetIds->GetNumberOfIds(); k += 4)
+    {
+      for (int v = 0; v < 4; ++v)
+        out.Connectivity.push_back(tetIds->GetId(k + v));
+      out.Kinds.push_back(std::uint8_t(CellKind::Tetra));
+      out.Offsets.push_back(std::int64_t(out.Connectivity.size()));
+      sourceCell.push_back(c);
+    }
+  }
+}
+
+// Points in view coordinates; the cells' quad diagonals from the world coordinates.
+void ExtractPoints(
+  vtkDataSet* block, vtkIdType numPoints, const ExtractSettings& settings, BlockRecords& out)
+{
+  out.Points.resize(std::size_t(3 * numPoints));
+  std::vector<double> world(std::size_t(3 * numPoints));
+  for (vtkIdType p = 0; p < numPoints; ++p)
+  {
+    double* x = &world[std::size_t(3 * p)];
+    block->GetPoint(p, x);
+    settings.Plane->ToView(x, &out.Points[std::size_t(3 * p)]);
+  }
+  out.Diagonals = WorldDiagonals(out, world, settings.DiagonalQuantum);
+}
+
+// Cells to skip: ghosts from parallel readers and filters, blanked cells.
+// Copies of other pieces' cells (DUPLICATECELL), cells blanked by the reader
+// (HIDDENCELL: PLOT3D IBLANK holes) and AMR cells covered by finer levels (REFINEDCELL)
+// are never integrated. Blanked cells also hold no data for gradients: BlankedCells
+// marks them, so that stencils stay on the cells that do.
+void ExtractSkipFlags(vtkDataSet* block, bool structured, vtkIdType numCells,
+  const std::vector<vtkIdType>& sourceCell, BlockRecords& out, ExtractCounts& counts)
+{
+  vtkUnsignedCharArray* ghosts = block->GetCellGhostArray();
+  if (!ghosts)
+    return;
+  const unsigned char blank = vtkDataSetAttributes::HIDDENCELL;
+  const std::size_t n = structured ? std::size_t(numCells) : sourceCell.size();
+  out.Skip.assign(n, 0);
+  bool anyBlank = false;
+  for (std::size_t c = 0; c < n; ++c)
+  {
+    const unsigned char g = ghosts->GetValue(structured ? vtkIdType(c) : sourceCell[c]);
+    out.Skip[c] = (g & kSkippedCells) ? 1 : 0;
+    anyBlank = anyBlank || (g & blank);
+  }
+  if (anyBlank)
+  {
+    out.Blanked.assign(n, 0);
+    for (std::size_t c = 0; c < n; ++c)
+      out.Blanked[c] =
+        (ghosts->GetValue(structured ? vtkIdType(c) : sourceCell[c]) & blank) ? 1 : 0;
+  }
+  for (std::size_t c = 0; c < std::size_t(numCells); ++c)
+    if (ghosts->GetValue(vtkIdType(c)) & kSkippedCells)
+      ++counts.CellsGhost;
+}
+
+// The refractive-index excess as the block's values, and for point data its field-space
+// derivatives (now for a structured block, later for an unstructured one).
+bool ExtractValues(vtkDataSet* block, const std::string& blockName, const ExtractSettings& settings,
+  bool structured, const std::vector<vtkIdType>& sourceCell, BlockRecords& out,
+  ExtractCounts& counts, std::string& error)
 {
   const vtkIdType numPoints = block->GetNumberOfPoints();
   const vtkIdType numCells = block->GetNumberOfCells();
-  out = BlockRecords();
-  out.OnPoints = settings.DensityOnPoints;
-  out.NumberOfQuantities = settings.NumberOfQuantities();
-  if (numPoints == 0 || numCells == 0)
-    return true;
-
-  // Cells: structured blocks keep implicit hexahedra; others become explicit core cells.
-  std::vector<vtkIdType> sourceCell; // original cell of each explicit core cell
-  int dims[3];
-  const bool structured = StructuredDims(block, dims);
-  if (structured)
-  {
-    if (dims[0] < 2 || dims[1] < 2 || dims[2] < 2)
-    {
-      counts.CellsLowerDimension += numCells;
-      return true;
-    }
-    for (int k = 0; k < 3; ++k)
-      out.Dims[k] = dims[k];
-    counts.Cells3D += numCells;
-  }
-  else
-  {
-    vtkNew<vtkGenericCell> cell;
-    vtkNew<vtkIdList> ids;
-    vtkNew<vtkIdList> tetIds;
-    vtkNew<vtkPoints> tetPoints;
-    out.Offsets.push_back(0);
-    auto* ug = vtkUnstructuredGrid::SafeDownCast(block);
-    for (vtkIdType c = 0; c < numCells; ++c)
-    {
-      const int type = block->GetCellType(c);
-      if (vtkCellTypes::GetDimension(type) != 3)
-      {
-        ++counts.CellsLowerDimension;
-        continue;
-      }
-      ++counts.Cells3D;
-      const std::uint8_t kind = CoreKind(type);
-      if (kind != 0)
-      {
-        if (ug)
-        {
-          vtkIdType npts;
-          const vtkIdType* pts;
-          ug->GetCellPoints(c, npts, pts);
-          out.Connectivity.insert(out.Connectivity.end(), pts, pts + npts);
-        }
-        else
-        {
-          block->GetCellPoints(c, ids);
-          for (vtkIdType k = 0; k < ids->GetNumberOfIds(); ++k)
-            out.Connectivity.push_back(ids->GetId(k));
-        }
-        out.Kinds.push_back(kind);
-        out.Offsets.push_back(std::int64_t(out.Connectivity.size()));
-        sourceCell.push_back(c);
-        continue;
-      }
-      // Generic path: VTK's own triangulation of the cell into tetrahedra.
-      ++counts.GenericCells;
-      block->GetCell(c, cell);
-      tetIds->Reset();
-      tetPoints->Reset();
-      cell->Triangulate(0, tetIds, tetPoints);
-      for (vtkIdType k = 0; k + 3 < tetIds->GetNumberOfIds(); k += 4)
-      {
-        for (int v = 0; v < 4; ++v)
-          out.Connectivity.push_back(tetIds->GetId(k + v));
-        out.Kinds.push_back(std::uint8_t(CellKind::Tetra));
-        out.Offsets.push_back(std::int64_t(out.Connectivity.size()));
-        sourceCell.push_back(c);
-      }
-    }
-    if (out.Kinds.empty())
-      return true;
-  }
-
-  // Points in view coordinates; the cells' quad diagonals from the world coordinates.
-  out.Points.resize(std::size_t(3 * numPoints));
-  {
-    std::vector<double> world(std::size_t(3 * numPoints));
-    for (vtkIdType p = 0; p < numPoints; ++p)
-    {
-      double* x = &world[std::size_t(3 * p)];
-      block->GetPoint(p, x);
-      settings.Plane->ToView(x, &out.Points[std::size_t(3 * p)]);
-    }
-    out.Diagonals = WorldDiagonals(out, world, settings.DiagonalQuantum);
-  }
-
-  // Cells to skip: ghosts from parallel readers and filters, blanked cells.
-  // Copies of other pieces' cells (DUPLICATECELL), cells blanked by the reader
-  // (HIDDENCELL: PLOT3D IBLANK holes) and AMR cells covered by finer levels (REFINEDCELL)
-  // are never integrated. Blanked cells also hold no data for gradients: BlankedCells
-  // marks them, so that stencils stay on the cells that do.
-  if (vtkUnsignedCharArray* ghosts = block->GetCellGhostArray())
-  {
-    const unsigned char blank = vtkDataSetAttributes::HIDDENCELL;
-    const std::size_t n = structured ? std::size_t(numCells) : sourceCell.size();
-    out.Skip.assign(n, 0);
-    bool anyBlank = false;
-    for (std::size_t c = 0; c < n; ++c)
-    {
-      const unsigned char g = ghosts->GetValue(structured ? vtkIdType(c) : sourceCell[c]);
-      out.Skip[c] = (g & kSkippedCells) ? 1 : 0;
-      anyBlank = anyBlank || (g & blank);
-    }
-    if (anyBlank)
-    {
-      out.Blanked.assign(n, 0);
-      for (std::size_t c = 0; c < n; ++c)
-        out.Blanked[c] =
-          (ghosts->GetValue(structured ? vtkIdType(c) : sourceCell[c]) & blank) ? 1 : 0;
-    }
-    for (std::size_t c = 0; c < std::size_t(numCells); ++c)
-      if (ghosts->GetValue(vtkIdType(c)) & kSkippedCells)
-        ++counts.CellsGhost;
-  }
-
-  // Refractive-index excess and its field-space derivatives.
   std::vector<double> dn;
   vtkDataSetAttributes* attributes = settings.DensityOnPoints
     ? static_cast<vtkDataSetAttributes*>(block->GetPointData())
@@ -456,6 +447,44 @@ bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const Extract
   if (structured)
     AddFieldDerivatives(out, settings, nullptr, counts);
   return true;
+}
+} // namespace
+
+bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const ExtractSettings& settings,
+  BlockRecords& out, ExtractCounts& counts, std::string& error)
+{
+  const vtkIdType numPoints = block->GetNumberOfPoints();
+  const vtkIdType numCells = block->GetNumberOfCells();
+  out = BlockRecords();
+  out.OnPoints = settings.DensityOnPoints;
+  out.NumberOfQuantities = settings.NumberOfQuantities();
+  if (numPoints == 0 || numCells == 0)
+    return true;
+
+  // Cells: structured blocks keep implicit hexahedra; others become explicit core cells.
+  std::vector<vtkIdType> sourceCell; // original cell of each explicit core cell
+  int dims[3];
+  const bool structured = StructuredDims(block, dims);
+  if (structured)
+  {
+    if (dims[0] < 2 || dims[1] < 2 || dims[2] < 2)
+    {
+      counts.CellsLowerDimension += numCells;
+      return true;
+    }
+    for (int k = 0; k < 3; ++k)
+      out.Dims[k] = dims[k];
+    counts.Cells3D += numCells;
+  }
+  else
+  {
+    ExtractExplicitCells(block, numCells, out, counts, sourceCell);
+    if (out.Kinds.empty())
+      return true;
+  }
+  ExtractPoints(block, numPoints, settings, out);
+  ExtractSkipFlags(block, structured, numCells, sourceCell, out, counts);
+  return ExtractValues(block, blockName, settings, structured, sourceCell, out, counts, error);
 }
 
 void AppendBoundaryLayers(const BlockRecords& block, std::vector<double>& out)
@@ -517,6 +546,100 @@ PointKey KeyOf(const double* x)
 }
 } // namespace
 
+namespace
+{
+// Cells that hold data for the gradients of an unstructured block: all but the blanked
+// ones, appended to offsets (which starts with its leading 0) and connectivity.
+void GradientCells(const BlockRecords& out, std::vector<std::int64_t>& offsets,
+  std::vector<std::int64_t>& connectivity)
+{
+  for (std::size_t c = 0; c + 1 < out.Offsets.size(); ++c)
+  {
+    if (!out.Blanked.empty() && out.Blanked[c])
+      continue;
+    connectivity.insert(connectivity.end(), out.Connectivity.begin() + out.Offsets[c],
+      out.Connectivity.begin() + out.Offsets[c + 1]);
+    offsets.push_back(std::int64_t(connectivity.size()));
+  }
+}
+
+// Structured stencils use only points of cells that are not blanked: 1 for each such point.
+std::vector<std::uint8_t> UsablePoints(const BlockRecords& out, std::int64_t numPoints)
+{
+  std::vector<std::uint8_t> usable(std::size_t(numPoints), 0);
+  const std::int64_t nx = out.Dims[0], ny = out.Dims[1], nz = out.Dims[2];
+  for (std::int64_t k = 0; k + 1 < nz; ++k)
+    for (std::int64_t j = 0; j + 1 < ny; ++j)
+      for (std::int64_t i = 0; i + 1 < nx; ++i)
+      {
+        if (out.Blanked[std::size_t(i + (nx - 1) * (j + (ny - 1) * k))])
+          continue;
+        for (int corner = 0; corner < 8; ++corner)
+          usable[std::size_t((i + (corner & 1)) +
+            nx * ((j + ((corner >> 1) & 1)) + ny * (k + ((corner >> 2) & 1))))] = 1;
+      }
+  return usable;
+}
+
+// Joins the halo cells that share points with the block (two layers), merged by exact
+// coordinates: new points go to points and dn, the cells to offsets and connectivity.
+// Records of halo: kind, n, n x 3 coordinates, n values of dn.
+void MergeHalo(const BlockRecords& out, const std::vector<double>& halo,
+  std::vector<double>& points, std::vector<double>& dn, std::vector<std::int64_t>& offsets,
+  std::vector<std::int64_t>& connectivity)
+{
+  const std::int64_t numPoints = std::int64_t(out.Points.size() / 3);
+  std::unordered_map<PointKey, std::int64_t, PointKeyHash> ids;
+  ids.reserve(std::size_t(numPoints) * 2);
+  for (std::int64_t p = 0; p < numPoints; ++p)
+    ids.emplace(KeyOf(&out.Points[std::size_t(3 * p)]), p);
+  std::vector<std::size_t> starts;
+  for (std::size_t at = 0; at + 2 <= halo.size();)
+  {
+    const std::size_t n = std::size_t(halo[at + 1]);
+    starts.push_back(at);
+    at += 2 + 4 * n;
+  }
+  std::vector<char> taken(starts.size(), 0);
+  // Two passes: cells touching the block, then cells touching those.
+  for (int pass = 0; pass < kDerivativeGhostLayers; ++pass)
+  {
+    std::vector<std::size_t> joined;
+    for (std::size_t r = 0; r < starts.size(); ++r)
+    {
+      if (taken[r])
+        continue;
+      const std::size_t n = std::size_t(halo[starts[r] + 1]);
+      const double* x = halo.data() + starts[r] + 2;
+      for (std::size_t k = 0; k < n; ++k)
+        if (ids.count(KeyOf(x + 3 * k)))
+        {
+          joined.push_back(r);
+          break;
+        }
+    }
+    for (std::size_t r : joined)
+    {
+      taken[r] = 1;
+      const std::size_t n = std::size_t(halo[starts[r] + 1]);
+      const double* x = halo.data() + starts[r] + 2;
+      const double* v = x + 3 * n;
+      for (std::size_t k = 0; k < n; ++k)
+      {
+        auto inserted = ids.emplace(KeyOf(x + 3 * k), std::int64_t(points.size() / 3));
+        if (inserted.second)
+        {
+          points.insert(points.end(), x + 3 * k, x + 3 * k + 3);
+          dn.push_back(v[k]);
+        }
+        connectivity.push_back(inserted.first->second);
+      }
+      offsets.push_back(std::int64_t(connectivity.size()));
+    }
+  }
+}
+} // namespace
+
 void AddFieldDerivatives(BlockRecords& out, const ExtractSettings& settings,
   const std::vector<double>* halo, ExtractCounts& counts)
 {
@@ -535,85 +658,14 @@ void AddFieldDerivatives(BlockRecords& out, const ExtractSettings& settings,
   std::vector<double> dn(static_cast<std::size_t>(numPoints));
   for (std::int64_t p = 0; p < numPoints; ++p)
     dn[std::size_t(p)] = out.Values[std::size_t(p) * nq + QuantityDn];
-  // Cells that hold data for the gradients: all but the blanked ones.
   std::vector<std::int64_t> offsets(1, 0), connectivity;
-  for (std::size_t c = 0; !structured && c + 1 < out.Offsets.size(); ++c)
-  {
-    if (!out.Blanked.empty() && out.Blanked[c])
-      continue;
-    connectivity.insert(connectivity.end(), out.Connectivity.begin() + out.Offsets[c],
-      out.Connectivity.begin() + out.Offsets[c + 1]);
-    offsets.push_back(std::int64_t(connectivity.size()));
-  }
-  // Structured stencils use only points of cells that are not blanked.
+  if (!structured)
+    GradientCells(out, offsets, connectivity);
   std::vector<std::uint8_t> usable;
   if (structured && !out.Blanked.empty())
-  {
-    usable.assign(std::size_t(numPoints), 0);
-    const std::int64_t nx = out.Dims[0], ny = out.Dims[1], nz = out.Dims[2];
-    for (std::int64_t k = 0; k + 1 < nz; ++k)
-      for (std::int64_t j = 0; j + 1 < ny; ++j)
-        for (std::int64_t i = 0; i + 1 < nx; ++i)
-        {
-          if (out.Blanked[std::size_t(i + (nx - 1) * (j + (ny - 1) * k))])
-            continue;
-          for (int corner = 0; corner < 8; ++corner)
-            usable[std::size_t((i + (corner & 1)) +
-              nx * ((j + ((corner >> 1) & 1)) + ny * (k + ((corner >> 2) & 1))))] = 1;
-        }
-  }
+    usable = UsablePoints(out, numPoints);
   if (!structured && halo && !halo->empty())
-  {
-    std::unordered_map<PointKey, std::int64_t, PointKeyHash> ids;
-    ids.reserve(std::size_t(numPoints) * 2);
-    for (std::int64_t p = 0; p < numPoints; ++p)
-      ids.emplace(KeyOf(&out.Points[std::size_t(3 * p)]), p);
-    // Records: kind, n, n x 3 coordinates, n values of dn.
-    std::vector<std::size_t> starts;
-    for (std::size_t at = 0; at + 2 <= halo->size();)
-    {
-      const std::size_t n = std::size_t((*halo)[at + 1]);
-      starts.push_back(at);
-      at += 2 + 4 * n;
-    }
-    std::vector<char> taken(starts.size(), 0);
-    // Two passes: cells touching the block, then cells touching those.
-    for (int pass = 0; pass < kDerivativeGhostLayers; ++pass)
-    {
-      std::vector<std::size_t> joined;
-      for (std::size_t r = 0; r < starts.size(); ++r)
-      {
-        if (taken[r])
-          continue;
-        const std::size_t n = std::size_t((*halo)[starts[r] + 1]);
-        const double* x = halo->data() + starts[r] + 2;
-        for (std::size_t k = 0; k < n; ++k)
-          if (ids.count(KeyOf(x + 3 * k)))
-          {
-            joined.push_back(r);
-            break;
-          }
-      }
-      for (std::size_t r : joined)
-      {
-        taken[r] = 1;
-        const std::size_t n = std::size_t((*halo)[starts[r] + 1]);
-        const double* x = halo->data() + starts[r] + 2;
-        const double* v = x + 3 * n;
-        for (std::size_t k = 0; k < n; ++k)
-        {
-          auto inserted = ids.emplace(KeyOf(x + 3 * k), std::int64_t(points.size() / 3));
-          if (inserted.second)
-          {
-            points.insert(points.end(), x + 3 * k, x + 3 * k + 3);
-            dn.push_back(v[k]);
-          }
-          connectivity.push_back(inserted.first->second);
-        }
-        offsets.push_back(std::int64_t(connectivity.size()));
-      }
-    }
-  }
+    MergeHalo(out, *halo, points, dn, offsets, connectivity);
   const std::int64_t extended = std::int64_t(points.size() / 3);
 
   // Gradient operator: structured differences or least squares.
