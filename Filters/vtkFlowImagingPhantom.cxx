@@ -23,6 +23,7 @@
 #include "vtkUnstructuredGrid.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -481,6 +482,251 @@ double TetVolume6(const double* p0, const double* p1, const double* p2, const do
   return a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
     a[2] * (b[0] * c[1] - b[1] * c[0]);
 }
+// The piece a request asks for, or the whole data set (piece 0 of 1) when the request
+// is out of range.
+void RequestedPiece(vtkInformation* outInfo, int& piece, int& numPieces)
+{
+  piece = 0;
+  numPieces = 1;
+  if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER()))
+  {
+    piece = outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER());
+  }
+  if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES()))
+  {
+    numPieces = outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES());
+  }
+  if (numPieces < 1 || piece < 0 || piece >= numPieces)
+  {
+    piece = 0;
+    numPieces = 1;
+  }
+}
+
+// The kinds made of whole vtkStructuredGrid blocks: the blocks' names and the maker of
+// block b.
+struct BlockSet
+{
+  std::vector<std::string> Names;
+  std::function<vtkSmartPointer<vtkStructuredGrid>(int)> Make;
+};
+
+// Curvilinear Multiblock: the warped lattice cut into divisions[a] blocks along axis a
+// (clamped to [1, cells[a]]). map and model must outlive the set.
+BlockSet CurvilinearBlocks(const int divisions[3], const int numCells[3], const LatticeMap& map,
+  const DensityModel& model)
+{
+  BlockSet set;
+  std::array<int, 3> divs;
+  const std::array<int, 3> cells = { numCells[0], numCells[1], numCells[2] };
+  for (int a = 0; a < 3; ++a)
+  {
+    divs[a] = divisions[a] < 1 ? 1 : divisions[a] > cells[a] ? cells[a] : divisions[a];
+  }
+  const int numBlocks = divs[0] * divs[1] * divs[2];
+  for (int b = 0; b < numBlocks; ++b)
+  {
+    set.Names.push_back("Block " + std::to_string(b));
+  }
+  set.Make = [&map, &model, divs, cells](int b) {
+    const int bidx[3] = { b % divs[0], (b / divs[0]) % divs[1], b / (divs[0] * divs[1]) };
+    PointRange r;
+    for (int a = 0; a < 3; ++a)
+    {
+      // Block bidx covers cells [bidx*n/D, (bidx+1)*n/D): points one more.
+      r.Lo[a] = static_cast<int>(static_cast<std::int64_t>(cells[a]) * bidx[a] / divs[a]);
+      r.Hi[a] = static_cast<int>(static_cast<std::int64_t>(cells[a]) * (bidx[a] + 1) / divs[a]);
+    }
+    return MakeStructuredBlock(map, r, model);
+  };
+  return set;
+}
+
+// Yin-Yang Shell: the two patches of the shell between radii[0] and radii[1] around
+// center, each with dims points. model must outlive the set.
+BlockSet YinYangBlocks(
+  const double center[3], const int dims[3], const double radii[2], const DensityModel& model)
+{
+  BlockSet set;
+  set.Names = { "Yin", "Yang" };
+  ShellPatchMap shellMap;
+  for (int a = 0; a < 3; ++a)
+  {
+    shellMap.Center[a] = center[a];
+    shellMap.Dims[a] = dims[a];
+  }
+  shellMap.Radii[0] = radii[0];
+  shellMap.Radii[1] = radii[1];
+  const PointRange full = FullRange(dims);
+  set.Make = [&model, shellMap, full](int b) {
+    ShellPatchMap patch = shellMap;
+    patch.Yang = b == 1;
+    return MakeStructuredBlock(patch, full, model);
+  };
+  return set;
+}
+
+// Overset boxes: block 0 the fine box (its own warped lattice over fineBounds), block 1
+// the coarse box (map, the lattice over Bounds); blanked adds the PLOT3D-style hole of
+// the coarse box. map and model must outlive the set.
+BlockSet OversetBlocks(const double fineBounds[6], const int dims[3], double warpAmplitude,
+  const LatticeMap& map, const int cells[3], bool blanked, const DensityModel& model)
+{
+  BlockSet set;
+  set.Names = { "Fine Box", "Coarse Box" };
+  const LatticeMap fineMap = MakeLatticeMap(fineBounds, dims, warpAmplitude);
+  std::array<double, 6> hole;
+  for (int a = 0; a < 3; ++a)
+  {
+    // FineBoxBounds shrunk by 1.5 coarse spacings h = (max - min) / (n - 1).
+    const double h = map.Len[a] / cells[a];
+    hole[2 * a] = fineBounds[2 * a] + kHoleInsetSpacings * h;
+    hole[2 * a + 1] = fineBounds[2 * a + 1] - kHoleInsetSpacings * h;
+  }
+  const PointRange full = FullRange(dims);
+  set.Make = [&map, &model, fineMap, hole, full, blanked](int b) {
+    vtkSmartPointer<vtkStructuredGrid> grid =
+      MakeStructuredBlock(b == 0 ? fineMap : map, full, model);
+    if (blanked)
+    {
+      AddBlanking(grid, b == 0 ? nullptr : hole.data());
+    }
+    return grid;
+  };
+  return set;
+}
+
+// Names every block of set on output and makes this piece's share of them (the others
+// stay null: same structure and names on every piece), reporting progress on algorithm.
+void WriteBlocks(vtkMultiBlockDataSet* output, const BlockSet& set, int piece, int numPieces,
+  vtkAlgorithm* algorithm)
+{
+  const int numBlocks = static_cast<int>(set.Names.size());
+  output->SetNumberOfBlocks(static_cast<unsigned int>(numBlocks));
+  vtkIdType firstBlock, endBlock;
+  PieceShare(numBlocks, piece, numPieces, firstBlock, endBlock);
+  for (int b = 0; b < numBlocks; ++b)
+  {
+    output->GetMetaData(static_cast<unsigned int>(b))
+      ->Set(vtkCompositeDataSet::NAME(), set.Names[b].c_str());
+    if (b < firstBlock || b >= endBlock)
+    {
+      continue; // another piece's block
+    }
+    output->SetBlock(static_cast<unsigned int>(b), set.Make(b));
+    algorithm->UpdateProgress(static_cast<double>(b + 1 - firstBlock) / (endBlock - firstBlock));
+  }
+}
+
+// Image Data: the points of range r of the unwarped lattice (map) with "Density";
+// an empty image when empty.
+vtkSmartPointer<vtkImageData> MakeImageBlock(const LatticeMap& map, const PointRange& r,
+  const int cells[3], const DensityModel& model, bool empty)
+{
+  auto image = vtkSmartPointer<vtkImageData>::New();
+  if (empty)
+  {
+    return image;
+  }
+  double spacing[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    spacing[a] = map.Len[a] / cells[a];
+  }
+  image->SetOrigin(map.Lo[0], map.Lo[1], map.Lo[2]);
+  image->SetSpacing(spacing);
+  image->SetExtent(r.Lo[0], r.Hi[0], r.Lo[1], r.Hi[1], r.Lo[2], r.Hi[2]);
+  // Density at the positions vtkImageData reports: origin + index * spacing.
+  const vtkIdType n = r.NumberOfPoints();
+  const vtkIdType ni = r.Size(0);
+  const vtkIdType nij = ni * r.Size(1);
+  auto density = vtkSmartPointer<vtkDoubleArray>::New();
+  density->SetName("Density");
+  density->SetNumberOfTuples(n);
+  double* rho = density->GetPointer(0);
+  vtkSMPTools::For(0, n, [&](vtkIdType begin, vtkIdType end) {
+    for (vtkIdType id = begin; id < end; ++id)
+    {
+      const vtkIdType idx[3] = { r.Lo[0] + id % ni, r.Lo[1] + (id % nij) / ni,
+        r.Lo[2] + id / nij };
+      const double x[3] = { map.Lo[0] + idx[0] * spacing[0], map.Lo[1] + idx[1] * spacing[1],
+        map.Lo[2] + idx[2] * spacing[2] };
+      rho[id] = model(x);
+    }
+  });
+  image->GetPointData()->SetScalars(density);
+  return image;
+}
+
+// The Kuhn subdivision of the hexahedra of range r (points xyz, i fastest) into six
+// positively oriented tetrahedra each.
+vtkSmartPointer<vtkCellArray> KuhnTetrahedra(const PointRange& r, const double* xyz)
+{
+  const vtkIdType ni = r.Size(0);
+  const vtkIdType nj = r.Size(1);
+  const vtkIdType hi = ni - 1;
+  const vtkIdType hj = nj - 1;
+  const vtkIdType hk = r.Size(2) - 1;
+  const vtkIdType numHex = hi * hj * hk;
+  // One tetrahedron per ordering (a, b, c) of the axes, vertices v, v+e_a, v+e_a+e_b,
+  // v+(1,1,1). Corner bit 1 = +x, 2 = +y, 4 = +z.
+  static const int kPerm[6][3] = { { 0, 1, 2 }, { 0, 2, 1 }, { 1, 0, 2 }, { 1, 2, 0 },
+    { 2, 0, 1 }, { 2, 1, 0 } };
+  vtkNew<vtkIdTypeArray> connectivity;
+  connectivity->SetNumberOfTuples(numHex * 24);
+  vtkIdType* conn = connectivity->GetPointer(0);
+  vtkSMPTools::For(0, numHex, [&](vtkIdType begin, vtkIdType end) {
+    for (vtkIdType h = begin; h < end; ++h)
+    {
+      const vtkIdType i = h % hi;
+      const vtkIdType j = (h / hi) % hj;
+      const vtkIdType k = h / (hi * hj);
+      vtkIdType corner[8];
+      for (int c = 0; c < 8; ++c)
+      {
+        corner[c] = (i + (c & 1)) + ni * ((j + ((c >> 1) & 1)) + nj * (k + ((c >> 2) & 1)));
+      }
+      vtkIdType* t = conn + 24 * h;
+      for (int p = 0; p < 6; ++p, t += 4)
+      {
+        const int b0 = 1 << kPerm[p][0];
+        const int b1 = b0 | (1 << kPerm[p][1]);
+        t[0] = corner[0];
+        t[1] = corner[b0];
+        t[2] = corner[b1];
+        t[3] = corner[7];
+        if (TetVolume6(xyz + 3 * t[0], xyz + 3 * t[1], xyz + 3 * t[2], xyz + 3 * t[3]) < 0.0)
+        {
+          std::swap(t[1], t[2]);
+        }
+      }
+    }
+  });
+  auto tets = vtkSmartPointer<vtkCellArray>::New();
+  tets->SetData(4, connectivity);
+  return tets;
+}
+
+// Unstructured Tetrahedra: the points of range r of the warped lattice (map) with
+// "Density", Kuhn-subdivided; no cells (and no points) when empty.
+vtkSmartPointer<vtkUnstructuredGrid> MakeTetrahedraBlock(
+  const LatticeMap& map, const PointRange& r, const DensityModel& model, bool empty)
+{
+  auto ugrid = vtkSmartPointer<vtkUnstructuredGrid>::New();
+  if (empty)
+  {
+    vtkNew<vtkPoints> points;
+    points->SetDataTypeToDouble();
+    ugrid->SetPoints(points);
+    return ugrid;
+  }
+  vtkSmartPointer<vtkPoints> points = MakeLatticePoints(map, r);
+  const double* xyz = vtkDoubleArray::SafeDownCast(points->GetData())->GetPointer(0);
+  ugrid->SetPoints(points);
+  ugrid->GetPointData()->SetScalars(MakeDensity(model, r.NumberOfPoints(), xyz));
+  ugrid->SetCells(VTK_TETRA, KuhnTetrahedra(r, xyz));
+  return ugrid;
+}
 } // namespace
 
 //------------------------------------------------------------------------------
@@ -666,22 +912,8 @@ int vtkFlowImagingPhantom::RequestData(
   {
     return 0;
   }
-
-  int piece = 0;
-  int numPieces = 1;
-  if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER()))
-  {
-    piece = outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER());
-  }
-  if (outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES()))
-  {
-    numPieces = outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES());
-  }
-  if (numPieces < 1 || piece < 0 || piece >= numPieces)
-  {
-    piece = 0;
-    numPieces = 1;
-  }
+  int piece, numPieces;
+  RequestedPiece(outInfo, piece, numPieces);
 
   if (this->GridType != IMAGE_DATA && this->GridType != YIN_YANG_SHELL &&
     this->WarpAmplitude > 0.3)
@@ -702,98 +934,24 @@ int vtkFlowImagingPhantom::RequestData(
   // The kinds made of whole vtkStructuredGrid blocks: each piece makes its
   // share of the blocks, the others are null (same structure and names on
   // every piece).
-  if (this->GridType == CURVILINEAR_MULTIBLOCK || this->GridType == OVERSET_BOXES ||
-    this->GridType == OVERSET_BOXES_BLANKED || this->GridType == YIN_YANG_SHELL)
+  if (this->GridType == CURVILINEAR_MULTIBLOCK)
   {
-    std::vector<std::string> names;
-    std::function<vtkSmartPointer<vtkStructuredGrid>(int)> makeBlock;
-    const PointRange full = FullRange(this->Dimensions);
-    int divs[3];
-    LatticeMap fineMap;
-    double hole[6];
-    ShellPatchMap shellMap;
-    if (this->GridType == CURVILINEAR_MULTIBLOCK)
-    {
-      for (int a = 0; a < 3; ++a)
-      {
-        divs[a] = this->BlockDivisions[a] < 1 ? 1
-          : this->BlockDivisions[a] > cells[a] ? cells[a]
-                                               : this->BlockDivisions[a];
-      }
-      const int numBlocks = divs[0] * divs[1] * divs[2];
-      for (int b = 0; b < numBlocks; ++b)
-      {
-        names.push_back("Block " + std::to_string(b));
-      }
-      makeBlock = [&](int b) {
-        const int bidx[3] = { b % divs[0], (b / divs[0]) % divs[1], b / (divs[0] * divs[1]) };
-        PointRange r;
-        for (int a = 0; a < 3; ++a)
-        {
-          // Block bidx covers cells [bidx*n/D, (bidx+1)*n/D): points one more.
-          r.Lo[a] = static_cast<int>(static_cast<std::int64_t>(cells[a]) * bidx[a] / divs[a]);
-          r.Hi[a] =
-            static_cast<int>(static_cast<std::int64_t>(cells[a]) * (bidx[a] + 1) / divs[a]);
-        }
-        return MakeStructuredBlock(map, r, model);
-      };
-    }
-    else if (this->GridType == YIN_YANG_SHELL)
-    {
-      names = { "Yin", "Yang" };
-      for (int a = 0; a < 3; ++a)
-      {
-        shellMap.Center[a] = this->Center[a];
-        shellMap.Dims[a] = this->Dimensions[a];
-      }
-      shellMap.Radii[0] = this->ShellRadii[0];
-      shellMap.Radii[1] = this->ShellRadii[1];
-      makeBlock = [&](int b) {
-        ShellPatchMap patch = shellMap;
-        patch.Yang = b == 1;
-        return MakeStructuredBlock(patch, full, model);
-      };
-    }
-    else
-    {
-      // Overset boxes: block 0 the fine box (its own warped lattice), block 1
-      // the coarse box (the lattice over Bounds).
-      names = { "Fine Box", "Coarse Box" };
-      fineMap = MakeLatticeMap(this->FineBoxBounds, this->Dimensions, this->WarpAmplitude);
-      for (int a = 0; a < 3; ++a)
-      {
-        // FineBoxBounds shrunk by 1.5 coarse spacings h = (max - min) / (n - 1).
-        const double h = map.Len[a] / cells[a];
-        hole[2 * a] = this->FineBoxBounds[2 * a] + kHoleInsetSpacings * h;
-        hole[2 * a + 1] = this->FineBoxBounds[2 * a + 1] - kHoleInsetSpacings * h;
-      }
-      const bool blanked = this->GridType == OVERSET_BOXES_BLANKED;
-      makeBlock = [&, blanked](int b) {
-        vtkSmartPointer<vtkStructuredGrid> grid =
-          MakeStructuredBlock(b == 0 ? fineMap : map, full, model);
-        if (blanked)
-        {
-          AddBlanking(grid, b == 0 ? nullptr : hole);
-        }
-        return grid;
-      };
-    }
-
-    const int numBlocks = static_cast<int>(names.size());
-    output->SetNumberOfBlocks(static_cast<unsigned int>(numBlocks));
-    vtkIdType firstBlock, endBlock;
-    PieceShare(numBlocks, piece, numPieces, firstBlock, endBlock);
-    for (int b = 0; b < numBlocks; ++b)
-    {
-      output->GetMetaData(static_cast<unsigned int>(b))
-        ->Set(vtkCompositeDataSet::NAME(), names[b].c_str());
-      if (b < firstBlock || b >= endBlock)
-      {
-        continue; // another piece's block
-      }
-      output->SetBlock(static_cast<unsigned int>(b), makeBlock(b));
-      this->UpdateProgress(static_cast<double>(b + 1 - firstBlock) / (endBlock - firstBlock));
-    }
+    WriteBlocks(output, CurvilinearBlocks(this->BlockDivisions, cells, map, model), piece,
+      numPieces, this);
+    return 1;
+  }
+  if (this->GridType == YIN_YANG_SHELL)
+  {
+    WriteBlocks(output, YinYangBlocks(this->Center, this->Dimensions, this->ShellRadii, model),
+      piece, numPieces, this);
+    return 1;
+  }
+  if (this->GridType == OVERSET_BOXES || this->GridType == OVERSET_BOXES_BLANKED)
+  {
+    WriteBlocks(output,
+      OversetBlocks(this->FineBoxBounds, this->Dimensions, this->WarpAmplitude, map, cells,
+        this->GridType == OVERSET_BOXES_BLANKED, model),
+      piece, numPieces, this);
     return 1;
   }
 
@@ -805,111 +963,18 @@ int vtkFlowImagingPhantom::RequestData(
   vtkIdType cellBegin, cellEnd;
   PieceShare(cells[slab], piece, numPieces, cellBegin, cellEnd);
   const bool empty = cellEnd <= cellBegin;
-  PointRange r;
-  for (int a = 0; a < 3; ++a)
-  {
-    r.Lo[a] = 0;
-    r.Hi[a] = this->Dimensions[a] - 1;
-  }
+  PointRange r = FullRange(this->Dimensions);
   r.Lo[slab] = static_cast<int>(cellBegin);
   r.Hi[slab] = static_cast<int>(cellEnd);
 
   if (this->GridType == IMAGE_DATA)
   {
-    vtkNew<vtkImageData> image;
-    if (!empty)
-    {
-      double spacing[3];
-      for (int a = 0; a < 3; ++a)
-      {
-        spacing[a] = map.Len[a] / cells[a];
-      }
-      image->SetOrigin(map.Lo[0], map.Lo[1], map.Lo[2]);
-      image->SetSpacing(spacing);
-      image->SetExtent(r.Lo[0], r.Hi[0], r.Lo[1], r.Hi[1], r.Lo[2], r.Hi[2]);
-      // Density at the positions vtkImageData reports: origin + index * spacing.
-      const vtkIdType n = r.NumberOfPoints();
-      const vtkIdType ni = r.Size(0);
-      const vtkIdType nij = ni * r.Size(1);
-      auto density = vtkSmartPointer<vtkDoubleArray>::New();
-      density->SetName("Density");
-      density->SetNumberOfTuples(n);
-      double* rho = density->GetPointer(0);
-      vtkSMPTools::For(0, n, [&](vtkIdType begin, vtkIdType end) {
-        for (vtkIdType id = begin; id < end; ++id)
-        {
-          const vtkIdType idx[3] = { r.Lo[0] + id % ni, r.Lo[1] + (id % nij) / ni,
-            r.Lo[2] + id / nij };
-          const double x[3] = { map.Lo[0] + idx[0] * spacing[0], map.Lo[1] + idx[1] * spacing[1],
-            map.Lo[2] + idx[2] * spacing[2] };
-          rho[id] = model(x);
-        }
-      });
-      image->GetPointData()->SetScalars(density);
-    }
-    output->SetBlock(0, image);
-    return 1;
+    output->SetBlock(0, MakeImageBlock(map, r, cells, model, empty));
   }
-
-  // Unstructured Tetrahedra.
-  vtkNew<vtkUnstructuredGrid> ugrid;
-  if (empty)
+  else
   {
-    vtkNew<vtkPoints> points;
-    points->SetDataTypeToDouble();
-    ugrid->SetPoints(points);
-    output->SetBlock(0, ugrid);
-    return 1;
+    output->SetBlock(0, MakeTetrahedraBlock(map, r, model, empty));
   }
-  vtkSmartPointer<vtkPoints> points = MakeLatticePoints(map, r);
-  const double* xyz = vtkDoubleArray::SafeDownCast(points->GetData())->GetPointer(0);
-  ugrid->SetPoints(points);
-  ugrid->GetPointData()->SetScalars(MakeDensity(model, r.NumberOfPoints(), xyz));
-
-  const vtkIdType ni = r.Size(0);
-  const vtkIdType nj = r.Size(1);
-  const vtkIdType hi = ni - 1;
-  const vtkIdType hj = nj - 1;
-  const vtkIdType hk = r.Size(2) - 1;
-  const vtkIdType numHex = hi * hj * hk;
-  // Kuhn subdivision: one tetrahedron per ordering (a, b, c) of the axes,
-  // vertices v, v+e_a, v+e_a+e_b, v+(1,1,1). Corner bit 1 = +x, 2 = +y, 4 = +z.
-  static const int kPerm[6][3] = { { 0, 1, 2 }, { 0, 2, 1 }, { 1, 0, 2 }, { 1, 2, 0 },
-    { 2, 0, 1 }, { 2, 1, 0 } };
-  vtkNew<vtkIdTypeArray> connectivity;
-  connectivity->SetNumberOfTuples(numHex * 24);
-  vtkIdType* conn = connectivity->GetPointer(0);
-  vtkSMPTools::For(0, numHex, [&](vtkIdType begin, vtkIdType end) {
-    for (vtkIdType h = begin; h < end; ++h)
-    {
-      const vtkIdType i = h % hi;
-      const vtkIdType j = (h / hi) % hj;
-      const vtkIdType k = h / (hi * hj);
-      vtkIdType corner[8];
-      for (int c = 0; c < 8; ++c)
-      {
-        corner[c] = (i + (c & 1)) + ni * ((j + ((c >> 1) & 1)) + nj * (k + ((c >> 2) & 1)));
-      }
-      vtkIdType* t = conn + 24 * h;
-      for (int p = 0; p < 6; ++p, t += 4)
-      {
-        const int b0 = 1 << kPerm[p][0];
-        const int b1 = b0 | (1 << kPerm[p][1]);
-        t[0] = corner[0];
-        t[1] = corner[b0];
-        t[2] = corner[b1];
-        t[3] = corner[7];
-        if (TetVolume6(xyz + 3 * t[0], xyz + 3 * t[1], xyz + 3 * t[2], xyz + 3 * t[3]) < 0.0)
-        {
-          std::swap(t[1], t[2]);
-        }
-      }
-    }
-  });
-  vtkNew<vtkCellArray> tets;
-  tets->SetData(4, connectivity);
-  ugrid->SetCells(VTK_TETRA, tets);
-  output->SetBlock(0, ugrid);
   return 1;
 }
 
