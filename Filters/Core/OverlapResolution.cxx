@@ -279,25 +279,38 @@ bool OverlapBins::Shared(const double cell[6], int block) const
   return shared;
 }
 
-void ResolveRay(OverlapRule rule, const RaySegment* const* segments, int count,
-  const double* values, int nq, double tolerance, double* integral, OverlapSummary& summary,
-  ResolveScratch& scratch, double step)
+namespace
 {
+constexpr std::int64_t kNoWinner = std::numeric_limits<std::int64_t>::max();
+
+// What ResolveRay adds segments to: their end values (2 nq per segment, f at Z0 then f at
+// Z1), the fixed lattice step (0: exact) and the integral (nq values).
+struct SegmentAdder
+{
+  const double* Values;
+  int Nq;
+  double Step;
+  double* Integral;
+
   // Piece [a, b) of segment s (oriented lo -> hi), exactly or by the fixed-step lattice.
-  auto addPiece = [&](const RaySegment& s, double a, double b) {
-    const double* f = values + std::size_t(s.Value) * 2 * nq;
+  void AddPiece(const RaySegment& s, double a, double b) const
+  {
+    const int nq = this->Nq;
+    const double* f = this->Values + std::size_t(s.Value) * 2 * nq;
     const bool forward = s.Z0 <= s.Z1;
     const double lo = forward ? s.Z0 : s.Z1, hi = forward ? s.Z1 : s.Z0;
     const double* fLo = forward ? f : f + nq;
     const double* fHi = forward ? f + nq : f;
     const double weight = forward ? s.Weight : -s.Weight;
-    if (step > 0.0)
+    if (this->Step > 0.0)
     {
+      const double step = this->Step;
       double offset = 0.0;
       const double m = LatticeSum(lo, hi, a, b, step, &offset);
       if (m > 0.0)
         for (int q = 0; q < nq; ++q)
-          integral[q] += weight * step * (m * fLo[q] + (fHi[q] - fLo[q]) * offset / (hi - lo));
+          this->Integral[q] +=
+            weight * step * (m * fLo[q] + (fHi[q] - fLo[q]) * offset / (hi - lo));
       return;
     }
     const double inverse = 1.0 / (hi - lo);
@@ -307,32 +320,38 @@ void ResolveRay(OverlapRule rule, const RaySegment* const* segments, int count,
     {
       const double fa = fLo[q] + (fHi[q] - fLo[q]) * ua;
       const double fb = fLo[q] + (fHi[q] - fLo[q]) * ub;
-      integral[q] += scale * (fa + fb);
+      this->Integral[q] += scale * (fa + fb);
     }
-  };
+  }
+
   // The whole segment, as the direct path adds it: chord (f0 + f1) / 2 (signed chord).
-  auto addWhole = [&](const RaySegment& s) {
-    if (step > 0.0)
+  void AddWhole(const RaySegment& s) const
+  {
+    if (this->Step > 0.0)
     {
-      addPiece(s, std::fmin(s.Z0, s.Z1), std::fmax(s.Z0, s.Z1));
+      this->AddPiece(s, std::fmin(s.Z0, s.Z1), std::fmax(s.Z0, s.Z1));
       return;
     }
-    const double* f = values + std::size_t(s.Value) * 2 * nq;
+    const int nq = this->Nq;
+    const double* f = this->Values + std::size_t(s.Value) * 2 * nq;
     const double scale = 0.5 * (s.Z1 - s.Z0) * s.Weight;
     for (int q = 0; q < nq; ++q)
-      integral[q] += scale * (f[q] + f[nq + q]);
-  };
+      this->Integral[q] += scale * (f[q] + f[nq + q]);
+  }
+};
+
+bool OneBlock(const RaySegment* const* segments, int count)
+{
   bool oneBlock = true;
   for (int k = 1; k < count && oneBlock; ++k)
     oneBlock = segments[k]->Block == segments[0]->Block;
-  if (oneBlock)
-  {
-    for (int k = 0; k < count; ++k)
-      addWhole(*segments[k]);
-    return;
-  }
+  return oneBlock;
+}
 
-  // Elementary intervals: between consecutive distinct end points of all segments.
+// Elementary intervals: between consecutive distinct end points of all segments
+// (scratch.Breaks); segment k spans intervals [First[k], Last[k]). Returns their number.
+int ElementaryIntervals(const RaySegment* const* segments, int count, ResolveScratch& scratch)
+{
   std::vector<double>& breaks = scratch.Breaks;
   breaks.clear();
   for (int k = 0; k < count; ++k)
@@ -342,7 +361,6 @@ void ResolveRay(OverlapRule rule, const RaySegment* const* segments, int count,
   }
   std::sort(breaks.begin(), breaks.end());
   breaks.erase(std::unique(breaks.begin(), breaks.end()), breaks.end());
-  const int intervals = int(breaks.size()) - 1;
   scratch.First.resize(std::size_t(count));
   scratch.Last.resize(std::size_t(count));
   for (int k = 0; k < count; ++k)
@@ -354,17 +372,45 @@ void ResolveRay(OverlapRule rule, const RaySegment* const* segments, int count,
     scratch.Last[std::size_t(k)] =
       int(std::lower_bound(breaks.begin(), breaks.end(), hi) - breaks.begin());
   }
+  return int(breaks.size()) - 1;
+}
 
-  // Per interval: how many times the blocks cover it, and the winner (smallest (volume,
-  // block) for 'Finest Cell', smallest block for 'Block Order'). Coverage counts oriented
-  // weights: block b covers an interval net_b times, the sum of its segments' oriented
-  // weights there. A ray exactly along an edge or through a vertex shared by several
-  // blocks meets chords of +1 and -1 in different blocks (the tie rules count such a ray
-  // once in total, not once per block), so only a total of two or more is an overlap;
-  // there the winner is chosen among the blocks of positive net, and only it adds.
-  constexpr std::int64_t none = std::numeric_limits<std::int64_t>::max();
+// The net oriented coverage of block's segments (scratch.Net) and their smallest cell
+// volume (scratch.BlockVolume; 0 unless byVolume) on each interval.
+void BlockCoverage(const RaySegment* const* segments, int count, std::int64_t block,
+  bool byVolume, ResolveScratch& scratch)
+{
+  std::fill(scratch.Net.begin(), scratch.Net.end(), 0.0);
+  std::fill(scratch.BlockVolume.begin(), scratch.BlockVolume.end(),
+    std::numeric_limits<double>::infinity());
+  for (int k = 0; k < count; ++k)
+  {
+    const RaySegment& s = *segments[k];
+    if (s.Block != block)
+      continue;
+    const double oriented = s.Z0 <= s.Z1 ? s.Weight : -s.Weight;
+    for (int i = scratch.First[std::size_t(k)]; i < scratch.Last[std::size_t(k)]; ++i)
+    {
+      scratch.Net[std::size_t(i)] += oriented;
+      scratch.BlockVolume[std::size_t(i)] =
+        std::fmin(scratch.BlockVolume[std::size_t(i)], byVolume ? s.CellVolume : 0.0);
+    }
+  }
+}
+
+// Per interval: how many times the blocks cover it (scratch.Total), and the winner
+// (scratch.Winner: smallest (volume, block) for 'Finest Cell', smallest block for 'Block
+// Order'; kNoWinner where covered once or not at all). Coverage counts oriented weights:
+// block b covers an interval net_b times, the sum of its segments' oriented weights
+// there. A ray exactly along an edge or through a vertex shared by several blocks meets
+// chords of +1 and -1 in different blocks (the tie rules count such a ray once in total,
+// not once per block), so only a total of two or more is an overlap; there the winner is
+// chosen among the blocks of positive net, and only it adds.
+void ChooseWinners(OverlapRule rule, const RaySegment* const* segments, int count,
+  int intervals, ResolveScratch& scratch)
+{
   const std::size_t ni = std::size_t(std::max(intervals, 0));
-  scratch.Winner.assign(ni, none);
+  scratch.Winner.assign(ni, kNoWinner);
   scratch.WinnerVolume.assign(ni, std::numeric_limits<double>::infinity());
   scratch.Total.assign(ni, 0.0);
   scratch.Net.resize(ni);
@@ -378,22 +424,7 @@ void ResolveRay(OverlapRule rule, const RaySegment* const* segments, int count,
     std::unique(scratch.Blocks.begin(), scratch.Blocks.end()), scratch.Blocks.end());
   for (const std::int64_t block : scratch.Blocks)
   {
-    std::fill(scratch.Net.begin(), scratch.Net.end(), 0.0);
-    std::fill(scratch.BlockVolume.begin(), scratch.BlockVolume.end(),
-      std::numeric_limits<double>::infinity());
-    for (int k = 0; k < count; ++k)
-    {
-      const RaySegment& s = *segments[k];
-      if (s.Block != block)
-        continue;
-      const double oriented = s.Z0 <= s.Z1 ? s.Weight : -s.Weight;
-      for (int i = scratch.First[std::size_t(k)]; i < scratch.Last[std::size_t(k)]; ++i)
-      {
-        scratch.Net[std::size_t(i)] += oriented;
-        scratch.BlockVolume[std::size_t(i)] =
-          std::fmin(scratch.BlockVolume[std::size_t(i)], byVolume ? s.CellVolume : 0.0);
-      }
-    }
+    BlockCoverage(segments, count, block, byVolume, scratch);
     for (std::size_t i = 0; i < ni; ++i)
     {
       const double net = std::round(scratch.Net[i]); // weights are +-1
@@ -412,9 +443,14 @@ void ResolveRay(OverlapRule rule, const RaySegment* const* segments, int count,
   // Covered once (or not at all): no resolution, every segment there adds.
   for (std::size_t i = 0; i < ni; ++i)
     if (scratch.Total[i] < 2.0)
-      scratch.Winner[i] = none;
+      scratch.Winner[i] = kNoWinner;
+}
 
-  // Report the stretches covered by several blocks (longer than the tolerance).
+// Report the stretches covered by several blocks (longer than the tolerance).
+void ReportStretches(
+  const ResolveScratch& scratch, int intervals, double tolerance, OverlapSummary& summary)
+{
+  const std::vector<double>& breaks = scratch.Breaks;
   bool inStretch = false;
   for (int i = 0; i < intervals; ++i)
   {
@@ -429,43 +465,62 @@ void ResolveRay(OverlapRule rule, const RaySegment* const* segments, int count,
     else if (length > tolerance)
       inStretch = false;
   }
+}
 
-  // Add what each segment wins: whole, or clipped to its runs of won intervals.
+// Add what segment s (spanning intervals [first, last)) wins: whole, or clipped to its
+// runs of won intervals. Intervals covered once keep all their segments.
+void AddWon(const SegmentAdder& adder, const RaySegment& s, int first, int last,
+  const ResolveScratch& scratch)
+{
+  auto wins = [&](int i) {
+    const std::int64_t w = scratch.Winner[std::size_t(i)];
+    return w == s.Block || w == kNoWinner;
+  };
+  bool all = true;
+  for (int i = first; i < last && all; ++i)
+    all = wins(i);
+  if (all)
+  {
+    adder.AddWhole(s);
+    return;
+  }
+  for (int i = first; i < last;)
+  {
+    if (!wins(i))
+    {
+      ++i;
+      continue;
+    }
+    int end = i;
+    while (end < last && wins(end))
+      ++end;
+    adder.AddPiece(s, scratch.Breaks[std::size_t(i)], scratch.Breaks[std::size_t(end)]);
+    i = end;
+  }
+}
+} // namespace
+
+void ResolveRay(OverlapRule rule, const RaySegment* const* segments, int count,
+  const double* values, int nq, double tolerance, double* integral, OverlapSummary& summary,
+  ResolveScratch& scratch, double step)
+{
+  const SegmentAdder adder{ values, nq, step, integral };
+  if (OneBlock(segments, count))
+  {
+    for (int k = 0; k < count; ++k)
+      adder.AddWhole(*segments[k]);
+    return;
+  }
+  const int intervals = ElementaryIntervals(segments, count, scratch);
+  ChooseWinners(rule, segments, count, intervals, scratch);
+  ReportStretches(scratch, intervals, tolerance, summary);
   for (int k = 0; k < count; ++k)
   {
-    const RaySegment& s = *segments[k];
-    const int first = scratch.First[std::size_t(k)], last = scratch.Last[std::size_t(k)];
     if (rule == OverlapRule::CountAll)
-    {
-      addWhole(s);
-      continue;
-    }
-    // Intervals covered once keep all their segments.
-    auto wins = [&](int i) {
-      const std::int64_t w = scratch.Winner[std::size_t(i)];
-      return w == s.Block || w == none;
-    };
-    bool all = true;
-    for (int i = first; i < last && all; ++i)
-      all = wins(i);
-    if (all)
-    {
-      addWhole(s);
-      continue;
-    }
-    for (int i = first; i < last;)
-    {
-      if (!wins(i))
-      {
-        ++i;
-        continue;
-      }
-      int end = i;
-      while (end < last && wins(end))
-        ++end;
-      addPiece(s, breaks[std::size_t(i)], breaks[std::size_t(end)]);
-      i = end;
-    }
+      adder.AddWhole(*segments[k]);
+    else
+      AddWon(adder, *segments[k], scratch.First[std::size_t(k)], scratch.Last[std::size_t(k)],
+        scratch);
   }
 }
 
