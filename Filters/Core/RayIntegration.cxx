@@ -561,221 +561,295 @@ std::vector<char> RayIntegrator::ProveApart(const std::vector<std::int64_t>& cel
   return overlapping;
 }
 
-OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* overlapLength) const
+namespace
 {
-  const PixelRect& region = this->Regions.GetRegion(r);
-  const int nx = this->Plane.GetNx();
-  CellTets cell;
-  TetChord tet;
-  OverlapSummary summary;
+// Span [sLo, sHi] of the projected tetrahedron p on the row t = tt; false where the row
+// misses it. The projection is the convex hull of the four vertices, whose edges are
+// among the six vertex pairs, so the row meets it between the smallest and largest
+// crossing of those segments (the caller widens it by the slack of PixelRange); the exact
+// inside tests decide.
+inline bool RowSpan(const double* const p[4], double tt, double& sLo, double& sHi)
+{
+  sLo = std::numeric_limits<double>::infinity();
+  sHi = -sLo;
+  for (int a = 0; a < 4; ++a)
+    for (int b = a + 1; b < 4; ++b)
+    {
+      const double ta = p[a][1] - tt, tb2 = p[b][1] - tt;
+      if (ta * tb2 > 0.0)
+        continue;
+      // (Plain comparisons, not std::fmin/fmax: coordinates are finite here, and
+      // this loop runs for every row of every tet.)
+      if (ta == tb2)
+      {
+        const double lo = p[a][0] < p[b][0] ? p[a][0] : p[b][0];
+        const double hi = p[a][0] < p[b][0] ? p[b][0] : p[a][0];
+        sLo = lo < sLo ? lo : sLo;
+        sHi = hi > sHi ? hi : sHi;
+        continue;
+      }
+      const double sx = p[a][0] + ta / (ta - tb2) * (p[b][0] - p[a][0]);
+      sLo = sx < sLo ? sx : sLo;
+      sHi = sx > sHi ? sx : sHi;
+    }
+  return sLo <= sHi;
+}
+} // namespace
 
-  // Pixel centres of the region's columns (the same values as ImagePlane::PixelS, looked
-  // up rather than recomputed, with a division, for every tet of every pixel).
-  std::vector<double> columnS(std::size_t(std::max(region.I1 - region.I0, 0)));
-  for (int i = region.I0; i < region.I1; ++i)
-    columnS[std::size_t(i - region.I0)] = this->Plane.PixelS(i);
-  auto pixelS = [&](int i) { return columnS[std::size_t(i - region.I0)]; };
+// Phase 3 of one region (IntegrateRegion): the pixel centres of its columns, and the
+// cell, tetrahedron, sweep and candidate segments that its cells go through in turn.
+class RayIntegrator::RegionPass
+{
+public:
+  RegionPass(const RayIntegrator& integrator, int r, double* image)
+    : In(integrator)
+    , R(r)
+    , Region(integrator.Regions.GetRegion(r))
+    , Nx(integrator.Plane.GetNx())
+    , Nq(integrator.Nq)
+    , Image(image)
+  {
+    // Pixel centres of the region's columns (the same values as ImagePlane::PixelS, looked
+    // up rather than recomputed, with a division, for every tet of every pixel).
+    this->ColumnS.resize(std::size_t(std::max(this->Region.I1 - this->Region.I0, 0)));
+    for (int i = this->Region.I0; i < this->Region.I1; ++i)
+      this->ColumnS[std::size_t(i - this->Region.I0)] = integrator.Plane.PixelS(i);
+  }
 
-  // Cell g decomposed into `cell` (false: it holds no chord).
-  auto decompose = [&](std::int64_t g) {
-    CellKind kind;
-    const double* pts[8];
-    const double* vals[8];
-    return this->GetCell(g, kind, pts, vals) != 0 &&
-      DecomposeCell(kind, pts, vals, this->Nq, cell, this->DiagonalQuantum, this->GetDiagonals(g));
-  };
+  // Cells of one block where no other block can be: straight into the image. Returns the
+  // number of (cell, pixel) pairs of the candidate cells' footprints in the region.
+  double IntegrateDirect();
+  // Candidate cells: their segments, collected for a band of rows at a time, resolved ray
+  // by ray. Within a ray the segments keep the order of the cells (increasing global
+  // index) and tets, so the sums do not depend on regions, bands or threads.
+  OverlapSummary IntegrateCandidates(double candidatePairs, double* overlapLength);
 
+private:
+  double PixelS(int i) const { return this->ColumnS[std::size_t(i - this->Region.I0)]; }
+  // Cell g decomposed into Cell (false: it holds no chord).
+  bool Decompose(std::int64_t g);
   // Visits every (tet, pixel) of cell g inside rows [rowBegin, rowEnd) of the region whose
   // ray crosses the tet's projection (candidates for the exact inside tests).
-  auto forEachTetPixel = [&](std::int64_t g, int rowBegin, int rowEnd, auto&& visit) {
-    if (!decompose(g))
-      return;
-    const PixelRect& f = this->Footprints[std::size_t(g)];
-    const int i0 = std::max(f.I0, region.I0), i1 = std::min(f.I1, region.I1);
-    const int j0 = std::max({ f.J0, region.J0, rowBegin }), j1 = std::min({ f.J1, region.J1, rowEnd });
-    for (int t = 0; t < cell.NumberOfTets; ++t)
-    {
-      const int* v = cell.Tets[t];
-      const double* p[4] = { cell.Points[v[0]], cell.Points[v[1]], cell.Points[v[2]],
-        cell.Points[v[3]] };
-      // Pixel range of this tet inside the cell's footprint and the region, from its
-      // projected box, before the (costlier) set-up: small tets often hold no ray.
-      double tb[4] = { p[0][0], p[0][0], p[0][1], p[0][1] };
-      for (int k = 1; k < 4; ++k)
-      {
-        tb[0] = p[k][0] < tb[0] ? p[k][0] : tb[0];
-        tb[1] = p[k][0] > tb[1] ? p[k][0] : tb[1];
-        tb[2] = p[k][1] < tb[2] ? p[k][1] : tb[2];
-        tb[3] = p[k][1] > tb[3] ? p[k][1] : tb[3];
-      }
-      const PixelRect tr = PixelRange(this->Plane, tb[0], tb[1], tb[2], tb[3]);
-      const int ti0 = std::max(i0, tr.I0), ti1 = std::min(i1, tr.I1);
-      const int tj0 = std::max(j0, tr.J0), tj1 = std::min(j1, tr.J1);
-      if (ti0 >= ti1 || tj0 >= tj1)
-        continue;
-      const double* fv[4] = { cell.Values[v[0]], cell.Values[v[1]], cell.Values[v[2]],
-        cell.Values[v[3]] };
-      tet.Setup(p, fv, this->Nq);
-      for (int j = tj0; j < tj1; ++j)
-      {
-        const double tt = this->Plane.PixelT(j);
-        // Span of the projected tet on this row: the projection is the convex hull of the
-        // four vertices, whose edges are among the six vertex pairs, so the row meets it
-        // between the smallest and largest crossing of those segments (widened by the
-        // slack of PixelRange); the exact inside tests decide.
-        double sLo = std::numeric_limits<double>::infinity(), sHi = -sLo;
-        for (int a = 0; a < 4; ++a)
-          for (int b = a + 1; b < 4; ++b)
-          {
-            const double ta = p[a][1] - tt, tb2 = p[b][1] - tt;
-            if (ta * tb2 > 0.0)
-              continue;
-            // (Plain comparisons, not std::fmin/fmax: coordinates are finite here, and
-            // this loop runs for every row of every tet.)
-            if (ta == tb2)
-            {
-              const double lo = p[a][0] < p[b][0] ? p[a][0] : p[b][0];
-              const double hi = p[a][0] < p[b][0] ? p[b][0] : p[a][0];
-              sLo = lo < sLo ? lo : sLo;
-              sHi = hi > sHi ? hi : sHi;
-              continue;
-            }
-            const double sx = p[a][0] + ta / (ta - tb2) * (p[b][0] - p[a][0]);
-            sLo = sx < sLo ? sx : sLo;
-            sHi = sx > sHi ? sx : sHi;
-          }
-        if (!(sLo <= sHi))
-          continue;
-        int si0, si1;
-        IndexRange(this->Plane.ColumnOf(sLo), this->Plane.ColumnOf(sHi), nx, si0, si1);
-        const int ri0 = std::max(ti0, si0), ri1 = std::min(ti1, si1);
-        for (int i = ri0; i < ri1; ++i)
-          visit(t, i, j, tt);
-      }
-    }
-  };
+  template <typename Visit>
+  void ForEachTetPixel(std::int64_t g, int rowBegin, int rowEnd, Visit&& visit);
+  // The exact path: all tets of a cell at once, row by row over its footprint.
+  void SweepCell(std::int64_t g);
+  // The segments of the candidate cells on the rays of rows [rowBegin, rowEnd), with their
+  // values, then Start and Order: them sorted by ray (counting sort, stable).
+  void CollectSegments(int rowBegin, int rowEnd);
 
-  // The exact path: all tets of a cell at once, row by row over its footprint (CellSweep
-  // meets the rays TetChord::Sample of each tet would, with the same sums to rounding).
-  CellSweep sweep;
-  auto sweepCell = [&](std::int64_t g) {
-    if (!decompose(g))
-      return;
-    if (!sweep.Setup(cell, this->Nq)) // (not for DecomposeCell's kinds): a tet at a time
-    {
-      forEachTetPixel(g, region.J0, region.J1, [&](int t, int i, int j, double tt) {
-        tet.Sample(pixelS(i), tt, cell.Weights[t], image + (std::size_t(j) * nx + i) * this->Nq);
-      });
-      return;
-    }
-    const PixelRect& f = this->Footprints[std::size_t(g)];
-    const int i0 = std::max(f.I0, region.I0), i1 = std::min(f.I1, region.I1);
-    const int j0 = std::max(f.J0, region.J0), j1 = std::min(f.J1, region.J1);
-    if (i0 >= i1)
-      return;
-    // Cells at least kRowRays columns wide, or kEdgeOnRowRays with a face seen edge-on
-    // (views along a grid axis, where rays meet exact ties often): each row rasterised over
-    // the footprint's columns (AddRow's exact spans find where the cell is); narrower ones
-    // ray by ray over the footprint's columns (the per-ray tests cost less than AddRow's
-    // per-row set-up there). Both add the same bits. (Measured with one thread on an 80^3
-    // warped lattice: the two equal at 8 columns; on an axis-aligned 120^3 lattice at 2,
-    // and the rows 1.35x faster at 4, 2x at 7.)
-    constexpr int kRowRays = 8, kEdgeOnRowRays = 3;
-    const bool rows = i1 - i0 >= (sweep.HasEdgeOnFaces() ? kEdgeOnRowRays : kRowRays);
-    for (int j = j0; j < j1; ++j)
-    {
-      sweep.BeginRow(this->Plane.PixelT(j));
-      double* row = image + std::size_t(j) * nx * this->Nq;
-      if (rows)
-        sweep.AddRow(&columnS[std::size_t(i0 - region.I0)], i1 - i0, row + std::size_t(i0) * this->Nq);
-      else
-        for (int i = i0; i < i1; ++i)
-          sweep.Sample(pixelS(i), row + std::size_t(i) * this->Nq);
-    }
-  };
+  const RayIntegrator& In;
+  const int R;
+  const PixelRect& Region;
+  const int Nx;
+  const int Nq;
+  double* const Image;
+  std::vector<double> ColumnS;
+  CellTets Cell;
+  TetChord Tet;
+  CellSweep Sweep;
+  std::vector<RaySegment> Segments;
+  std::vector<double> Values;
+  std::vector<std::int64_t> Start;
+  std::vector<const RaySegment*> Order;
+  ResolveScratch Scratch;
+};
 
-  // Cells of one block where no other block can be: straight into the image.
-  double candidatePairs = 0.0;
-  for (const std::int64_t* it = this->Regions.CellsBegin(r); it != this->Regions.CellsEnd(r); ++it)
+bool RayIntegrator::RegionPass::Decompose(std::int64_t g)
+{
+  CellKind kind;
+  const double* pts[8];
+  const double* vals[8];
+  return this->In.GetCell(g, kind, pts, vals) != 0 &&
+    DecomposeCell(
+      kind, pts, vals, this->Nq, this->Cell, this->In.DiagonalQuantum, this->In.GetDiagonals(g));
+}
+
+template <typename Visit>
+void RayIntegrator::RegionPass::ForEachTetPixel(
+  std::int64_t g, int rowBegin, int rowEnd, Visit&& visit)
+{
+  if (!this->Decompose(g))
+    return;
+  const PixelRect& region = this->Region;
+  const CellTets& cell = this->Cell;
+  const ImagePlane& plane = this->In.Plane;
+  const PixelRect& f = this->In.Footprints[std::size_t(g)];
+  const int i0 = std::max(f.I0, region.I0), i1 = std::min(f.I1, region.I1);
+  const int j0 = std::max({ f.J0, region.J0, rowBegin }), j1 = std::min({ f.J1, region.J1, rowEnd });
+  for (int t = 0; t < cell.NumberOfTets; ++t)
   {
-    if (this->IsCandidate(*it))
+    const int* v = cell.Tets[t];
+    const double* p[4] = { cell.Points[v[0]], cell.Points[v[1]], cell.Points[v[2]],
+      cell.Points[v[3]] };
+    // Pixel range of this tet inside the cell's footprint and the region, from its
+    // projected box, before the (costlier) set-up: small tets often hold no ray.
+    double tb[4] = { p[0][0], p[0][0], p[0][1], p[0][1] };
+    for (int k = 1; k < 4; ++k)
     {
-      const PixelRect& f = this->Footprints[std::size_t(*it)];
+      tb[0] = p[k][0] < tb[0] ? p[k][0] : tb[0];
+      tb[1] = p[k][0] > tb[1] ? p[k][0] : tb[1];
+      tb[2] = p[k][1] < tb[2] ? p[k][1] : tb[2];
+      tb[3] = p[k][1] > tb[3] ? p[k][1] : tb[3];
+    }
+    const PixelRect tr = PixelRange(plane, tb[0], tb[1], tb[2], tb[3]);
+    const int ti0 = std::max(i0, tr.I0), ti1 = std::min(i1, tr.I1);
+    const int tj0 = std::max(j0, tr.J0), tj1 = std::min(j1, tr.J1);
+    if (ti0 >= ti1 || tj0 >= tj1)
+      continue;
+    const double* fv[4] = { cell.Values[v[0]], cell.Values[v[1]], cell.Values[v[2]],
+      cell.Values[v[3]] };
+    this->Tet.Setup(p, fv, this->Nq);
+    for (int j = tj0; j < tj1; ++j)
+    {
+      const double tt = plane.PixelT(j);
+      double sLo, sHi;
+      if (!RowSpan(p, tt, sLo, sHi))
+        continue;
+      int si0, si1;
+      IndexRange(plane.ColumnOf(sLo), plane.ColumnOf(sHi), this->Nx, si0, si1);
+      const int ri0 = std::max(ti0, si0), ri1 = std::min(ti1, si1);
+      for (int i = ri0; i < ri1; ++i)
+        visit(t, i, j, tt);
+    }
+  }
+}
+
+// (CellSweep meets the rays TetChord::Sample of each tet would, with the same sums to
+// rounding.)
+void RayIntegrator::RegionPass::SweepCell(std::int64_t g)
+{
+  if (!this->Decompose(g))
+    return;
+  const PixelRect& region = this->Region;
+  const int nx = this->Nx, nq = this->Nq;
+  CellSweep& sweep = this->Sweep;
+  if (!sweep.Setup(this->Cell, nq)) // (not for DecomposeCell's kinds): a tet at a time
+  {
+    this->ForEachTetPixel(g, region.J0, region.J1, [&](int t, int i, int j, double tt) {
+      this->Tet.Sample(this->PixelS(i), tt, this->Cell.Weights[t],
+        this->Image + (std::size_t(j) * nx + i) * nq);
+    });
+    return;
+  }
+  const PixelRect& f = this->In.Footprints[std::size_t(g)];
+  const int i0 = std::max(f.I0, region.I0), i1 = std::min(f.I1, region.I1);
+  const int j0 = std::max(f.J0, region.J0), j1 = std::min(f.J1, region.J1);
+  if (i0 >= i1)
+    return;
+  // Cells at least kRowRays columns wide, or kEdgeOnRowRays with a face seen edge-on
+  // (views along a grid axis, where rays meet exact ties often): each row rasterised over
+  // the footprint's columns (AddRow's exact spans find where the cell is); narrower ones
+  // ray by ray over the footprint's columns (the per-ray tests cost less than AddRow's
+  // per-row set-up there). Both add the same bits. (Measured with one thread on an 80^3
+  // warped lattice: the two equal at 8 columns; on an axis-aligned 120^3 lattice at 2,
+  // and the rows 1.35x faster at 4, 2x at 7.)
+  constexpr int kRowRays = 8, kEdgeOnRowRays = 3;
+  const bool rows = i1 - i0 >= (sweep.HasEdgeOnFaces() ? kEdgeOnRowRays : kRowRays);
+  for (int j = j0; j < j1; ++j)
+  {
+    sweep.BeginRow(this->In.Plane.PixelT(j));
+    double* row = this->Image + std::size_t(j) * nx * nq;
+    if (rows)
+      sweep.AddRow(&this->ColumnS[std::size_t(i0 - region.I0)], i1 - i0, row + std::size_t(i0) * nq);
+    else
+      for (int i = i0; i < i1; ++i)
+        sweep.Sample(this->PixelS(i), row + std::size_t(i) * nq);
+  }
+}
+
+double RayIntegrator::RegionPass::IntegrateDirect()
+{
+  const RayIntegrator& in = this->In;
+  const PixelRect& region = this->Region;
+  const int nx = this->Nx, nq = this->Nq;
+  double candidatePairs = 0.0;
+  for (const std::int64_t* it = in.Regions.CellsBegin(this->R); it != in.Regions.CellsEnd(this->R);
+       ++it)
+  {
+    if (in.IsCandidate(*it))
+    {
+      const PixelRect& f = in.Footprints[std::size_t(*it)];
       candidatePairs += double(std::max(0, std::min(f.I1, region.I1) - std::max(f.I0, region.I0))) *
         double(std::max(0, std::min(f.J1, region.J1) - std::max(f.J0, region.J0)));
       continue;
     }
-    if (this->FixedStep > 0.0)
-      forEachTetPixel(*it, region.J0, region.J1, [&](int t, int i, int j, double tt) {
-        tet.SampleFixed(pixelS(i), tt, cell.Weights[t], this->FixedStep,
-          image + (std::size_t(j) * nx + i) * this->Nq);
+    if (in.FixedStep > 0.0)
+      this->ForEachTetPixel(*it, region.J0, region.J1, [&](int t, int i, int j, double tt) {
+        this->Tet.SampleFixed(this->PixelS(i), tt, this->Cell.Weights[t], in.FixedStep,
+          this->Image + (std::size_t(j) * nx + i) * nq);
       });
     else
-      sweepCell(*it);
+      this->SweepCell(*it);
   }
-  if (candidatePairs == 0.0)
-    return summary;
+  return candidatePairs;
+}
 
-  // Candidate cells: their segments, collected for a band of rows at a time, resolved ray
-  // by ray. Within a ray the segments keep the order of the cells (increasing global index)
-  // and tets, so the sums do not depend on regions, bands or threads.
+void RayIntegrator::RegionPass::CollectSegments(int rowBegin, int rowEnd)
+{
+  const RayIntegrator& in = this->In;
+  const int width = this->Region.I1 - this->Region.I0;
+  std::vector<double> fNear(std::size_t(this->Nq)), fFar(std::size_t(this->Nq));
+  this->Segments.clear();
+  this->Values.clear();
+  for (const std::int64_t* it = in.Regions.CellsBegin(this->R); it != in.Regions.CellsEnd(this->R);
+       ++it)
+  {
+    if (!in.IsCandidate(*it))
+      continue;
+    const std::int64_t block = in.GetBlock(*it);
+    this->ForEachTetPixel(*it, rowBegin, rowEnd, [&](int t, int i, int j, double tt) {
+      RaySegment seg;
+      if (!this->Tet.Cross(this->PixelS(i), tt, seg.Z0, seg.Z1, fNear.data(), fFar.data()))
+        return;
+      seg.Weight = this->Cell.Weights[t];
+      seg.CellVolume = this->Cell.Volume;
+      seg.Block = block;
+      seg.Pixel = std::int32_t((j - rowBegin) * width + (i - this->Region.I0));
+      seg.Value = std::int32_t(this->Segments.size());
+      this->Segments.push_back(seg);
+      this->Values.insert(this->Values.end(), fNear.begin(), fNear.end());
+      this->Values.insert(this->Values.end(), fFar.begin(), fFar.end());
+    });
+  }
+  // Counting sort by ray, stable.
+  const std::size_t pixels = std::size_t(rowEnd - rowBegin) * std::size_t(width);
+  this->Start.assign(pixels + 1, 0);
+  for (const RaySegment& seg : this->Segments)
+    ++this->Start[std::size_t(seg.Pixel) + 1];
+  std::partial_sum(this->Start.begin(), this->Start.end(), this->Start.begin());
+  this->Order.resize(this->Segments.size());
+  std::vector<std::int64_t> next(this->Start.begin(), this->Start.end() - 1);
+  for (const RaySegment& seg : this->Segments)
+    this->Order[std::size_t(next[std::size_t(seg.Pixel)]++)] = &seg;
+}
+
+OverlapSummary RayIntegrator::RegionPass::IntegrateCandidates(
+  double candidatePairs, double* overlapLength)
+{
+  const RayIntegrator& in = this->In;
+  const PixelRect& region = this->Region;
+  OverlapSummary summary;
   const int rows = region.J1 - region.J0, width = region.I1 - region.I0;
   const int bands = int(std::min<double>(rows, std::ceil(candidatePairs / kCandidatePairsPerBand)));
-  std::vector<RaySegment> segments;
-  std::vector<double> values;
-  std::vector<std::int64_t> start;
-  std::vector<const RaySegment*> order;
-  ResolveScratch scratch;
-  std::vector<double> fNear(std::size_t(this->Nq)), fFar(std::size_t(this->Nq));
   for (int band = 0; band < bands; ++band)
   {
     const int rowBegin = region.J0 + int(std::int64_t(rows) * band / bands);
     const int rowEnd = region.J0 + int(std::int64_t(rows) * (band + 1) / bands);
-    segments.clear();
-    values.clear();
-    for (const std::int64_t* it = this->Regions.CellsBegin(r); it != this->Regions.CellsEnd(r);
-         ++it)
-    {
-      if (!this->IsCandidate(*it))
-        continue;
-      const std::int64_t block = this->GetBlock(*it);
-      forEachTetPixel(*it, rowBegin, rowEnd, [&](int t, int i, int j, double tt) {
-        RaySegment seg;
-        if (!tet.Cross(pixelS(i), tt, seg.Z0, seg.Z1, fNear.data(), fFar.data()))
-          return;
-        seg.Weight = cell.Weights[t];
-        seg.CellVolume = cell.Volume;
-        seg.Block = block;
-        seg.Pixel = std::int32_t((j - rowBegin) * width + (i - region.I0));
-        seg.Value = std::int32_t(segments.size());
-        segments.push_back(seg);
-        values.insert(values.end(), fNear.begin(), fNear.end());
-        values.insert(values.end(), fFar.begin(), fFar.end());
-      });
-    }
-    // Counting sort by ray, stable.
+    this->CollectSegments(rowBegin, rowEnd);
     const std::size_t pixels = std::size_t(rowEnd - rowBegin) * std::size_t(width);
-    start.assign(pixels + 1, 0);
-    for (const RaySegment& seg : segments)
-      ++start[std::size_t(seg.Pixel) + 1];
-    std::partial_sum(start.begin(), start.end(), start.begin());
-    order.resize(segments.size());
-    {
-      std::vector<std::int64_t> next(start.begin(), start.end() - 1);
-      for (const RaySegment& seg : segments)
-        order[std::size_t(next[std::size_t(seg.Pixel)]++)] = &seg;
-    }
     for (std::size_t p = 0; p < pixels; ++p)
     {
-      const int count = int(start[p + 1] - start[p]);
+      const int count = int(this->Start[p + 1] - this->Start[p]);
       if (count == 0)
         continue;
       const int i = region.I0 + int(p % std::size_t(width));
       const int j = rowBegin + int(p / std::size_t(width));
-      const std::size_t pixel = std::size_t(j) * nx + i;
+      const std::size_t pixel = std::size_t(j) * this->Nx + i;
       OverlapSummary ray;
-      ResolveRay(this->Rule, order.data() + start[p], count, values.data(), this->Nq,
-        this->OverlapTolerance, image + pixel * this->Nq, ray, scratch, this->FixedStep);
+      ResolveRay(in.Rule, this->Order.data() + this->Start[p], count, this->Values.data(),
+        this->Nq, in.OverlapTolerance, this->Image + pixel * this->Nq, ray, this->Scratch,
+        in.FixedStep);
       summary.Length += ray.Length;
       summary.Stretches += ray.Stretches;
       if (overlapLength)
@@ -783,6 +857,15 @@ OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* over
     }
   }
   return summary;
+}
+
+OverlapSummary RayIntegrator::IntegrateRegion(int r, double* image, double* overlapLength) const
+{
+  RegionPass pass(*this, r, image);
+  const double candidatePairs = pass.IntegrateDirect();
+  if (candidatePairs == 0.0)
+    return OverlapSummary();
+  return pass.IntegrateCandidates(candidatePairs, overlapLength);
 }
 
 } // namespace flowimaging

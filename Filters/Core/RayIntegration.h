@@ -143,6 +143,8 @@ public:
   int GetDiagonals(std::int64_t g) const;
 
 private:
+  class RegionPass; // phase 3 of one region (IntegrateRegion)
+
   void Locate(std::int64_t g, int& mesh, std::int64_t& cell) const;
   // Of the `marked` cells (indices into `cells`, with their boxes and dense block indices),
   // those not proven apart from every box-overlapping marked cell of another block (1).
