@@ -260,13 +260,94 @@ std::int64_t RayIntegrator::GetBlock(std::int64_t g) const
   return m.CellBlocks ? m.CellBlocks[c] : m.Block;
 }
 
-void RayIntegrator::FindOverlapCandidates(bool summarise)
+namespace
 {
-  this->Candidate.clear();
-  this->Candidates = 0;
-  if (this->Rule == OverlapRule::CountAll && !summarise)
-    return;
-  // The blocks present (dense indices of their keys), from the meshes.
+// Dense index of a block key among the sorted keys.
+int KeyIndex(const std::vector<std::int64_t>& keys, std::int64_t key)
+{
+  return int(std::lower_bound(keys.begin(), keys.end(), key) - keys.begin());
+}
+
+// nb empty boxes (+inf, -inf on each axis), 6 doubles each.
+std::vector<double> EmptyBoxes(std::size_t nb)
+{
+  std::vector<double> boxes(6 * nb);
+  for (std::size_t b = 0; b < nb; ++b)
+    for (int a = 0; a < 3; ++a)
+    {
+      boxes[6 * b + 2 * a] = std::numeric_limits<double>::infinity();
+      boxes[6 * b + 2 * a + 1] = -std::numeric_limits<double>::infinity();
+    }
+  return boxes;
+}
+
+// The scene: the union of the blocks' boxes (those with an imaged cell); zero if none.
+void SceneBox(const std::vector<double>& boxes, double scene[6])
+{
+  for (int i = 0; i < 6; ++i)
+    scene[i] = 0.0;
+  bool any = false;
+  for (std::size_t b = 0; b < boxes.size() / 6; ++b)
+  {
+    if (!(boxes[6 * b] <= boxes[6 * b + 1]))
+      continue; // no imaged cell
+    for (int a = 0; a < 3; ++a)
+    {
+      scene[2 * a] = any ? FMin(scene[2 * a], boxes[6 * b + 2 * a]) : boxes[6 * b + 2 * a];
+      scene[2 * a + 1] =
+        any ? FMax(scene[2 * a + 1], boxes[6 * b + 2 * a + 1]) : boxes[6 * b + 2 * a + 1];
+    }
+    any = true;
+  }
+}
+
+// into = box (first) or the bounding box of into and box.
+void Widen(double* into, const double* box, bool first)
+{
+  for (int i = 0; i < 3; ++i)
+  {
+    into[2 * i] = first ? box[2 * i] : std::fmin(into[2 * i], box[2 * i]);
+    into[2 * i + 1] = first ? box[2 * i + 1] : std::fmax(into[2 * i + 1], box[2 * i + 1]);
+  }
+}
+
+// Pairs of blocks whose boxes overlap in volume (beyond `tolerance`): cells may overlap
+// only inside their common boxes. Each block keeps the common boxes of its pairs in
+// common (6 per box; past kMaxCommonBoxes of them, their bounding box), and `region`
+// bounds them all. False when no pair overlaps.
+bool CommonBoxes(const std::vector<double>& boxes, double tolerance,
+  std::vector<std::vector<double>>& common, double region[6])
+{
+  constexpr std::size_t kMaxCommonBoxes = 16;
+  const std::size_t nb = boxes.size() / 6;
+  common.assign(nb, std::vector<double>());
+  bool overlapping = false;
+  for (std::size_t a = 0; a < nb; ++a)
+    for (std::size_t b = a + 1; b < nb; ++b)
+    {
+      double both[6];
+      if (!BoxesOverlap(&boxes[6 * a], &boxes[6 * b], tolerance, both))
+        continue;
+      for (const std::size_t x : { a, b })
+        common[x].insert(common[x].end(), both, both + 6);
+      Widen(region, both, !overlapping);
+      overlapping = true;
+    }
+  if (!overlapping)
+    return false;
+  for (std::vector<double>& list : common)
+    if (list.size() > 6 * kMaxCommonBoxes)
+    {
+      for (std::size_t k = 6; k < list.size(); k += 6)
+        Widen(list.data(), &list[k], false);
+      list.resize(6);
+    }
+  return true;
+}
+} // namespace
+
+std::vector<std::int64_t> RayIntegrator::BlockKeys() const
+{
   std::vector<std::int64_t> keys;
   for (std::size_t mi = 0; mi < this->Meshes.size(); ++mi)
   {
@@ -280,56 +361,40 @@ void RayIntegrator::FindOverlapCandidates(bool summarise)
     std::sort(keys.begin(), keys.end());
     keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
   }
-  if (keys.size() < 2)
-    return;
-  auto indexOf = [&](std::int64_t key) {
-    return int(std::lower_bound(keys.begin(), keys.end(), key) - keys.begin());
-  };
+  return keys;
+}
 
-  // Ranges of cells on the runner's threads (or here): the passes below either merge
-  // minima and maxima or write one flag per cell, so their results do not depend on how
-  // the ranges are split or ordered.
-  auto forRanges = [&](const std::function<void(std::int64_t, std::int64_t)>& body) {
-    constexpr std::int64_t kGrain = 16384; // cells per task
-    if (this->Runner)
-      this->Runner(0, this->TotalCells, kGrain, body);
-    else
-      body(0, this->TotalCells);
-  };
-  auto imaged = [&](std::int64_t g) {
-    return this->Status[std::size_t(g)] == Used && !this->Footprints[std::size_t(g)].Empty();
-  };
+void RayIntegrator::ForCellRanges(
+  const std::function<void(std::int64_t, std::int64_t)>& body) const
+{
+  constexpr std::int64_t kGrain = 16384; // cells per task
+  if (this->Runner)
+    this->Runner(0, this->TotalCells, kGrain, body);
+  else
+    body(0, this->TotalCells);
+}
 
-  // Bounding box of each block's cells that rays meet. (A cell whose footprint holds no
-  // pixel centre meets no ray, so no ray can see it overlap another: cropped and small
-  // images search only the cells they image.)
-  const std::size_t nb = keys.size();
-  std::vector<double> boxes(6 * nb);
-  for (std::size_t b = 0; b < nb; ++b)
-    for (int a = 0; a < 3; ++a)
-    {
-      boxes[6 * b + 2 * a] = std::numeric_limits<double>::infinity();
-      boxes[6 * b + 2 * a + 1] = -std::numeric_limits<double>::infinity();
-    }
+bool RayIntegrator::Imaged(std::int64_t g) const
+{
+  return this->Status[std::size_t(g)] == Used && !this->Footprints[std::size_t(g)].Empty();
+}
+
+std::vector<double> RayIntegrator::BlockBoxes(const std::vector<std::int64_t>& keys) const
+{
+  std::vector<double> boxes = EmptyBoxes(keys.size());
   std::mutex merge;
-  forRanges([&](std::int64_t begin, std::int64_t end) {
-    std::vector<double> local(boxes.size());
-    for (std::size_t b = 0; b < nb; ++b)
-      for (int a = 0; a < 3; ++a)
-      {
-        local[6 * b + 2 * a] = std::numeric_limits<double>::infinity();
-        local[6 * b + 2 * a + 1] = -std::numeric_limits<double>::infinity();
-      }
+  this->ForCellRanges([&](std::int64_t begin, std::int64_t end) {
+    std::vector<double> local = EmptyBoxes(keys.size());
     CellKind kind;
     const double* pts[8];
     const double* vals[8];
     double box[6];
     for (std::int64_t g = begin; g < end; ++g)
     {
-      if (!imaged(g))
+      if (!this->Imaged(g))
         continue;
       CellBox(pts, this->GetCell(g, kind, pts, vals), box);
-      double* bb = local.data() + 6 * std::size_t(indexOf(this->GetBlock(g)));
+      double* bb = local.data() + 6 * std::size_t(KeyIndex(keys, this->GetBlock(g)));
       for (int a = 0; a < 3; ++a)
       {
         bb[2 * a] = FMin(bb[2 * a], box[2 * a]);
@@ -343,71 +408,23 @@ void RayIntegrator::FindOverlapCandidates(bool summarise)
       boxes[i + 1] = FMax(boxes[i + 1], local[i + 1]);
     }
   });
-  // The scene: the union of the blocks' boxes.
-  double scene[6] = { 0, 0, 0, 0, 0, 0 };
-  bool any = false;
-  for (std::size_t b = 0; b < nb; ++b)
-  {
-    if (!(boxes[6 * b] <= boxes[6 * b + 1]))
-      continue; // no imaged cell
-    for (int a = 0; a < 3; ++a)
-    {
-      scene[2 * a] = any ? FMin(scene[2 * a], boxes[6 * b + 2 * a]) : boxes[6 * b + 2 * a];
-      scene[2 * a + 1] =
-        any ? FMax(scene[2 * a + 1], boxes[6 * b + 2 * a + 1]) : boxes[6 * b + 2 * a + 1];
-    }
-    any = true;
-  }
-  // Pairs of blocks whose boxes overlap in volume (beyond rounding of the scene's size):
-  // cells may overlap only inside their common boxes. Each block keeps the common boxes
-  // of its pairs (or, past kMaxCommonBoxes of them, their bounding box), and `region`
-  // bounds them all.
-  constexpr std::size_t kMaxCommonBoxes = 16;
-  const double size = std::fmax(scene[1] - scene[0], std::fmax(scene[3] - scene[2], scene[5] - scene[4]));
-  const double tolerance = 1e-12 * size;
-  double region[6];
-  bool overlapping = false;
-  std::vector<std::vector<double>> common(nb); // 6 per common box
-  auto widen = [](double* into, const double* box, bool first) {
-    for (int i = 0; i < 3; ++i)
-    {
-      into[2 * i] = first ? box[2 * i] : std::fmin(into[2 * i], box[2 * i]);
-      into[2 * i + 1] = first ? box[2 * i + 1] : std::fmax(into[2 * i + 1], box[2 * i + 1]);
-    }
-  };
-  for (std::size_t a = 0; a < nb; ++a)
-    for (std::size_t b = a + 1; b < nb; ++b)
-    {
-      double both[6];
-      if (!BoxesOverlap(&boxes[6 * a], &boxes[6 * b], tolerance, both))
-        continue;
-      for (const std::size_t x : { a, b })
-        common[x].insert(common[x].end(), both, both + 6);
-      widen(region, both, !overlapping);
-      overlapping = true;
-    }
-  if (!overlapping)
-    return;
-  for (std::vector<double>& list : common)
-    if (list.size() > 6 * kMaxCommonBoxes)
-    {
-      for (std::size_t k = 6; k < list.size(); k += 6)
-        widen(list.data(), &list[k], false);
-      list.resize(6);
-    }
+  return boxes;
+}
 
-  // The imaged cells that reach into a common box of their block, with their boxes.
+std::vector<char> RayIntegrator::NearCells(
+  const std::vector<std::int64_t>& keys, const std::vector<std::vector<double>>& common) const
+{
   std::vector<char> near(std::size_t(this->TotalCells), 0);
-  forRanges([&](std::int64_t begin, std::int64_t end) {
+  this->ForCellRanges([&](std::int64_t begin, std::int64_t end) {
     CellKind kind;
     const double* pts[8];
     const double* vals[8];
     double box[6];
     for (std::int64_t g = begin; g < end; ++g)
     {
-      if (!imaged(g))
+      if (!this->Imaged(g))
         continue;
-      const std::vector<double>& list = common[std::size_t(indexOf(this->GetBlock(g)))];
+      const std::vector<double>& list = common[std::size_t(KeyIndex(keys, this->GetBlock(g)))];
       if (list.empty())
         continue;
       CellBox(pts, this->GetCell(g, kind, pts, vals), box);
@@ -419,33 +436,72 @@ void RayIntegrator::FindOverlapCandidates(bool summarise)
       }
     }
   });
-  std::vector<std::int64_t> cells;
-  std::vector<double> cellBoxes;
-  std::vector<int> cellBlock;
+  return near;
+}
+
+std::vector<std::size_t> RayIntegrator::SharedCells(const std::vector<char>& near,
+  const std::vector<std::int64_t>& keys, const double region[6], std::vector<std::int64_t>& cells,
+  std::vector<double>& cellBoxes, std::vector<int>& cellBlock) const
+{
+  CellKind kind;
+  const double* pts[8];
+  const double* vals[8];
+  double box[6];
+  for (std::int64_t g = 0; g < this->TotalCells; ++g)
   {
-    CellKind kind;
-    const double* pts[8];
-    const double* vals[8];
-    double box[6];
-    for (std::int64_t g = 0; g < this->TotalCells; ++g)
-    {
-      if (!near[std::size_t(g)])
-        continue;
-      CellBox(pts, this->GetCell(g, kind, pts, vals), box);
-      cells.push_back(g);
-      cellBoxes.insert(cellBoxes.end(), box, box + 6);
-      cellBlock.push_back(indexOf(this->GetBlock(g)));
-    }
+    if (!near[std::size_t(g)])
+      continue;
+    CellBox(pts, this->GetCell(g, kind, pts, vals), box);
+    cells.push_back(g);
+    cellBoxes.insert(cellBoxes.end(), box, box + 6);
+    cellBlock.push_back(KeyIndex(keys, this->GetBlock(g)));
   }
   // About one bin per such cell: bins then resolve cells of the finer grids.
   OverlapBins bins;
   bins.Setup(region, std::int64_t(cells.size()));
   for (std::size_t c = 0; c < cells.size(); ++c)
     bins.Mark(&cellBoxes[6 * c], cellBlock[c]);
-  std::vector<std::size_t> marked; // indices into `cells`
+  std::vector<std::size_t> marked;
   for (std::size_t c = 0; c < cells.size(); ++c)
     if (bins.Shared(&cellBoxes[6 * c], cellBlock[c]))
       marked.push_back(c);
+  return marked;
+}
+
+void RayIntegrator::FindOverlapCandidates(bool summarise)
+{
+  this->Candidate.clear();
+  this->Candidates = 0;
+  if (this->Rule == OverlapRule::CountAll && !summarise)
+    return;
+  // The blocks present (dense indices of their keys), from the meshes.
+  const std::vector<std::int64_t> keys = this->BlockKeys();
+  if (keys.size() < 2)
+    return;
+
+  // Bounding box of each block's cells that rays meet. (A cell whose footprint holds no
+  // pixel centre meets no ray, so no ray can see it overlap another: cropped and small
+  // images search only the cells they image.) The passes over cells either merge minima
+  // and maxima or write one flag per cell, so their results do not depend on how the
+  // ranges of cells are split or ordered.
+  const std::vector<double> boxes = this->BlockBoxes(keys);
+  double scene[6];
+  SceneBox(boxes, scene);
+  // Common boxes beyond rounding of the scene's size.
+  const double size = std::fmax(scene[1] - scene[0], std::fmax(scene[3] - scene[2], scene[5] - scene[4]));
+  const double tolerance = 1e-12 * size;
+  double region[6];
+  std::vector<std::vector<double>> common; // 6 per common box
+  if (!CommonBoxes(boxes, tolerance, common, region))
+    return;
+
+  // The imaged cells that reach into a common box of their block, with their boxes; of
+  // them, those whose bins another block's cells share (indices into `cells`).
+  std::vector<std::int64_t> cells;
+  std::vector<double> cellBoxes;
+  std::vector<int> cellBlock;
+  const std::vector<std::size_t> marked =
+    this->SharedCells(this->NearCells(keys, common), keys, region, cells, cellBoxes, cellBlock);
   double magnitude = 0.0;
   for (const double x : scene)
     magnitude = std::fmax(magnitude, std::fabs(x));
@@ -462,38 +518,50 @@ void RayIntegrator::FindOverlapCandidates(bool summarise)
     this->Candidate.clear();
 }
 
+namespace
+{
+// Lists of the marked cells (indices into `marked`) touching each of about marked.size()
+// bins of grid over the region: bin b's in members[first[b], first[b + 1]).
+void MarkedCellLists(const std::vector<double>& cellBoxes, const std::vector<std::size_t>& marked,
+  const double region[6], BinGrid& grid, std::vector<std::int64_t>& first,
+  std::vector<std::int32_t>& members)
+{
+  const std::size_t n = marked.size();
+  grid.Setup(region, std::int64_t(n));
+  first.assign(grid.NumberOfBins() + 1, 0);
+  for (std::size_t u = 0; u < n; ++u)
+    grid.ForEachBin(&cellBoxes[6 * marked[u]], [&](std::size_t b) { ++first[b + 1]; });
+  std::partial_sum(first.begin(), first.end(), first.begin());
+  members.resize(std::size_t(first.back()));
+  std::vector<std::int64_t> next(first.begin(), first.end() - 1);
+  for (std::size_t u = 0; u < n; ++u)
+    grid.ForEachBin(&cellBoxes[6 * marked[u]],
+      [&](std::size_t b) { members[std::size_t(next[b]++)] = std::int32_t(u); });
+}
+} // namespace
+
+// Bins say which cells of different blocks come near each other, not which overlap:
+// across a conforming interface every cell next to it is marked, as warped cells' boxes
+// overlap there although the cells do not. Each marked cell's box-overlapping cells of
+// other blocks are found through a grid of cell lists (about one bin per marked cell),
+// and every such pair is tested once (CellsDisjoint); a cell stays a candidate only if
+// one of its pairs is not proven apart.
+// Tolerance: the overlap tolerance (overlaps shorter than 1e-9 of the image size are
+// rounding, see ResolveRay), at least 32 eps of the coordinates' magnitude (rounding of
+// the separating-axis projections far from the origin).
 std::vector<char> RayIntegrator::ProveApart(const std::vector<std::int64_t>& cells,
   const std::vector<double>& cellBoxes, const std::vector<int>& cellBlock,
   const std::vector<std::size_t>& marked, const double region[6], double magnitude) const
 {
-  // Bins say which cells of different blocks come near each other, not which overlap:
-  // across a conforming interface every cell next to it is marked, as warped cells' boxes
-  // overlap there although the cells do not. Each marked cell's box-overlapping cells of
-  // other blocks are found through a grid of cell lists (about one bin per marked cell),
-  // and every such pair is tested once (CellsDisjoint); a cell stays a candidate only if
-  // one of its pairs is not proven apart.
-  // Tolerance: the overlap tolerance (overlaps shorter than 1e-9 of the image size are
-  // rounding, see ResolveRay), at least 32 eps of the coordinates' magnitude (rounding of
-  // the separating-axis projections far from the origin).
   const double tolerance = std::fmax(this->OverlapTolerance,
     32.0 * std::numeric_limits<double>::epsilon() * magnitude);
   const std::size_t n = marked.size();
   if (n == 0)
     return std::vector<char>();
-  // Lists of the marked cells touching each of about n bins over the region.
   BinGrid grid;
-  grid.Setup(region, std::int64_t(n));
-  std::vector<std::int64_t> first(grid.NumberOfBins() + 1, 0);
-  for (std::size_t u = 0; u < n; ++u)
-    grid.ForEachBin(&cellBoxes[6 * marked[u]], [&](std::size_t b) { ++first[b + 1]; });
-  std::partial_sum(first.begin(), first.end(), first.begin());
-  std::vector<std::int32_t> members(std::size_t(first.back()));
-  {
-    std::vector<std::int64_t> next(first.begin(), first.end() - 1);
-    for (std::size_t u = 0; u < n; ++u)
-      grid.ForEachBin(&cellBoxes[6 * marked[u]],
-        [&](std::size_t b) { members[std::size_t(next[b]++)] = std::int32_t(u); });
-  }
+  std::vector<std::int64_t> first;
+  std::vector<std::int32_t> members;
+  MarkedCellLists(cellBoxes, marked, region, grid, first, members);
 
   // Every pair (u, v > u) of different blocks whose boxes overlap, once (`seen` stamps the
   // v already met from u, as a pair shares several bins). Ranges of u run on several

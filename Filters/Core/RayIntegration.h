@@ -146,6 +146,24 @@ private:
   class RegionPass; // phase 3 of one region (IntegrateRegion)
 
   void Locate(std::int64_t g, int& mesh, std::int64_t& cell) const;
+  // FindOverlapCandidates' steps. The sorted keys of the blocks present in the meshes.
+  std::vector<std::int64_t> BlockKeys() const;
+  // body over ranges of all global cells, on the runner's threads (or here).
+  void ForCellRanges(const std::function<void(std::int64_t, std::int64_t)>& body) const;
+  // Whether global cell g is used and its footprint holds a pixel centre.
+  bool Imaged(std::int64_t g) const;
+  // Bounding box of each block's imaged cells (6 per dense block index; empty boxes are
+  // +inf, -inf).
+  std::vector<double> BlockBoxes(const std::vector<std::int64_t>& keys) const;
+  // The imaged cells that reach into a common box of their block (1 per global cell).
+  std::vector<char> NearCells(const std::vector<std::int64_t>& keys,
+    const std::vector<std::vector<double>>& common) const;
+  // The near cells, appended to `cells` with their boxes and dense block indices; returns
+  // those whose bins over `region` a cell of another block shares (indices into `cells`).
+  std::vector<std::size_t> SharedCells(const std::vector<char>& near,
+    const std::vector<std::int64_t>& keys, const double region[6],
+    std::vector<std::int64_t>& cells, std::vector<double>& cellBoxes,
+    std::vector<int>& cellBlock) const;
   // Of the `marked` cells (indices into `cells`, with their boxes and dense block indices),
   // those not proven apart from every box-overlapping marked cell of another block (1).
   std::vector<char> ProveApart(const std::vector<std::int64_t>& cells,
