@@ -793,16 +793,17 @@ def agree(failed):
 # ---------------------------------------------------------------------------------------
 # main
 
-def main(argv=None):
-    global RANK, SIZE
-    RANK, SIZE = _rank_and_size()
-    parser = build_parser()
-    args = parser.parse_args(argv)
+def output_formats(args):
+    """The output formats asked for: 8-bit PNG when none is."""
     want = {"png8": args.png8, "png16": args.png16, "vti": args.vti}
     if not any(want.values()):
         want["png8"] = True
-    modes = list(dict.fromkeys(args.mode or [MODE_OF_FILTER[FILTER_DEFAULTS["OpticalMode"]]]))
-    views = make_views(args, parser)
+    return want
+
+
+def check_inputs(args, parser):
+    """Stop (parser.error) on missing input files and on option values that the parser's
+    types cannot check alone."""
     for f in args.inputs + (args.plot3d_q or []):
         if not os.path.exists(f):
             parser.error("input file not found: %s" % f)
@@ -817,6 +818,11 @@ def main(argv=None):
                 float(k)
             except ValueError:
                 parser.error("--species %s %s: K must be a number (m^3/kg)" % (name, k))
+
+
+def input_groups(args, parser):
+    """The inputs as they are imaged, with the file name stem of each group's outputs: one
+    group per file, or one of all files (a file series, or a PLOT3D grid and its Q files)."""
     groups = [list(args.inputs)] if (args.series or args.plot3d_q) else [[f] for f in args.inputs]
     stems = [stem_of(g[0]) for g in groups]
     if args.series and len(args.inputs) > 1:
@@ -826,23 +832,29 @@ def main(argv=None):
     if dup:
         parser.error("inputs with the same file name stem %s would write the same files; "
                      "image them in separate runs with different --output-dir" % ", ".join(dup))
+    return groups, stems
 
-    # Only rank 0 writes; a failure there must stop every rank.
-    failed = False
-    if RANK == 0:
-        try:
-            os.makedirs(args.output_dir, exist_ok=True)
-            if not os.access(args.output_dir, os.W_OK):
-                raise OSError("not writable")
-        except OSError as e:
-            say("flowimaging_render: error: --output-dir %s: %s" % (args.output_dir, e), err=True)
-            failed = True
-    if agree(failed):
-        return 1
 
+def output_dir_failed(output_dir):
+    """Rank 0 (the only writer) makes the output directory: True when that failed there."""
+    if RANK != 0:
+        return False
+    try:
+        os.makedirs(output_dir, exist_ok=True)
+        if not os.access(output_dir, os.W_OK):
+            raise OSError("not writable")
+    except OSError as e:
+        say("flowimaging_render: error: --output-dir %s: %s" % (output_dir, e), err=True)
+        return True
+    return False
+
+
+def start_paraview(plugin):
+    """paraview.simple with the plugin loaded on every rank, or None (reported) when it did
+    not load on some rank."""
     import paraview.simple as ps
     try:
-        load_plugin(ps, args.plugin)
+        load_plugin(ps, plugin)
     except ToolError as e:
         failed, message = True, str(e)
     else:
@@ -850,8 +862,12 @@ def main(argv=None):
     if agree(failed):
         say("flowimaging_render: error: %s" % (message or "the plugin did not load on every rank"),
             err=True)
-        return 1
+        return None
+    return ps
 
+
+def filter_settings(args):
+    """The filter properties that the options set (the others keep the filter's defaults)."""
     settings = {}
     if args.resolution:
         settings["Resolution"] = list(args.resolution)
@@ -879,102 +895,162 @@ def main(argv=None):
             settings[prop] = table[value]
     if args.species:
         settings["Species"] = [x for name, k in args.species for x in (name, k)]
-    scale = args.scale or FILTER_DEFAULTS["IntensityScale"].lower()
-    resolution = list(args.resolution or FILTER_DEFAULTS["Resolution"])
+    return settings
 
+
+def open_group(ps, files, run):
+    """The reader of one input group, its time steps, the chosen (index, time) pairs and the
+    density array, updated at the first chosen time; None (reported) when that failed on
+    some rank. Every rank reads and updates the pipeline (collective work); they agree on
+    the outcome, so that a rank that fails does not leave the others waiting."""
+    label = ", ".join(files)
+    failed, message = False, None
+    try:
+        reader = open_input(ps, files, run.args.plot3d_q)
+        times = timestep_values(reader)
+        chosen = select_times(times, run.args.times, label)
+        if chosen[0][1] is not None:
+            reader.UpdatePipeline(chosen[0][1])
+        else:
+            reader.UpdatePipeline()
+        density = choose_density(reader, run.args.array, files)
+    except ToolError as e:
+        failed, message = True, str(e)
+    if agree(failed):
+        say("flowimaging_render: error: %s" % (message or "reading %s failed on another "
+                                               "rank" % label), err=True)
+        return None
+    return reader, times, chosen, density
+
+
+def make_filters(ps, reader, density, run):
+    """One imaging filter on reader per mode and view: (mode, tag, direction, up, filter)."""
+    filters = []
+    for mode in run.modes:
+        for tag, direction, up in run.views:
+            props = dict(run.settings)
+            props.update(Input=reader, DensityArray=list(density),
+                         OpticalMode=MODES[mode], ViewDirection=direction, ViewUp=up)
+            ps.SetActiveSource(reader)
+            f = ps.ComputationalFlowImaging(**props)
+            filters.append((mode, tag, direction, up, f))
+    return filters
+
+
+def write_image(image, base, run, meta, time_value):
+    """Rank 0: write the chosen files of one image and report them. Returns (None, the paths
+    written), or (the error message, []) when writing failed."""
+    try:
+        written = write_outputs(image, base, run.args.output_dir, run.want, meta, time_value)
+    except (ToolError, OSError) as e:
+        return str(e), []
+    except Exception:  # a bug: report it, but stop all ranks cleanly
+        import traceback
+        traceback.print_exc(file=_stream(True))
+        return "internal error while writing %s" % base, []
+    for w in written:
+        say("wrote %s" % w)
+    return None, written
+
+
+def write_pvds(pvd, output_dir):
+    """Rank 0: one .pvd collection per entry of pvd. Returns (failed, files written)."""
+    count = 0
+    if RANK == 0:
+        for name, entries in pvd.items():
+            path = os.path.join(output_dir, name + ".pvd")
+            try:
+                write_pvd(path, entries)
+            except OSError as e:
+                say("flowimaging_render: error: %s: %s" % (path, e), err=True)
+                return True, count
+            say("wrote %s" % path)
+            count += 1
+    return False, count
+
+
+def image_group(ps, files, stem, run):
+    """Image one input group in every mode and view at each chosen time. Returns the number
+    of files written, or None (reported) when some rank failed."""
+    opened = open_group(ps, files, run)
+    if opened is None:
+        return None
+    reader, times, chosen, density = opened
+    label = ", ".join(files)
+    filters = make_filters(ps, reader, density, run)
+    series = len(times) > 1
+    width = len(str(len(times) - 1))
+    pvd = {}
+    count = 0
+    for index, t in chosen:
+        for mode, tag, direction, up, f in filters:
+            base = "%s_%s_%s" % (stem, mode, tag)
+            if series:
+                base += "_t%0*d" % (width, index)
+            if t is not None:
+                f.UpdatePipeline(t)
+            else:
+                f.UpdatePipeline()
+            image = f.GetClientSideObject().GetOutputDataObject(0)
+            message = None
+            if RANK == 0:
+                nx, ny, _ = image.GetDimensions()
+                if image.GetPointData().GetArray("Intensity") is None or \
+                        [nx, ny] != run.resolution:
+                    message = ("the imaging filter failed for %s, mode %s, view %s%s "
+                               "(see its messages above)"
+                               % (label, mode, tag, "" if t is None else ", time %g" % t))
+                else:
+                    meta = {"input": [os.path.abspath(x) for x in files], "mode": mode,
+                            "intensity_scale": run.scale, "view": tag,
+                            "view_direction": direction, "view_up": up, "time_index": index,
+                            "time": t}
+                    message, written = write_image(image, base, run, meta,
+                                                   t if series else None)
+                    count += len(written)
+                    if message is None and series and run.want["vti"]:
+                        pvd.setdefault("%s_%s_%s" % (stem, mode, tag), []).append(
+                            (t, base + ".vti"))
+            if agree(message is not None):
+                say("flowimaging_render: error: %s"
+                    % (message or "a rank failed (see the messages above)"), err=True)
+                return None
+    failed, written = write_pvds(pvd, run.args.output_dir)
+    count += written
+    if agree(failed):
+        return None
+    for *_, f in filters:
+        ps.Delete(f)
+    ps.Delete(reader)
+    return count
+
+
+def main(argv=None):
+    global RANK, SIZE
+    RANK, SIZE = _rank_and_size()
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    want = output_formats(args)
+    modes = list(dict.fromkeys(args.mode or [MODE_OF_FILTER[FILTER_DEFAULTS["OpticalMode"]]]))
+    views = make_views(args, parser)
+    check_inputs(args, parser)
+    groups, stems = input_groups(args, parser)
+    # Only rank 0 writes; a failure there must stop every rank.
+    if agree(output_dir_failed(args.output_dir)):
+        return 1
+    ps = start_paraview(args.plugin)
+    if ps is None:
+        return 1
+    run = argparse.Namespace(
+        args=args, want=want, modes=modes, views=views, settings=filter_settings(args),
+        scale=args.scale or FILTER_DEFAULTS["IntensityScale"].lower(),
+        resolution=list(args.resolution or FILTER_DEFAULTS["Resolution"]))
     count = 0
     for files, stem in zip(groups, stems):
-        label = ", ".join(files)
-        # Every rank reads and updates the pipeline (collective work); they agree on the
-        # outcome, so that a rank that fails does not leave the others waiting.
-        failed, message = False, None
-        try:
-            reader = open_input(ps, files, args.plot3d_q)
-            times = timestep_values(reader)
-            chosen = select_times(times, args.times, label)
-            if chosen[0][1] is not None:
-                reader.UpdatePipeline(chosen[0][1])
-            else:
-                reader.UpdatePipeline()
-            density = choose_density(reader, args.array, files)
-        except ToolError as e:
-            failed, message = True, str(e)
-        if agree(failed):
-            say("flowimaging_render: error: %s" % (message or "reading %s failed on another "
-                                                   "rank" % label), err=True)
+        written = image_group(ps, files, stem, run)
+        if written is None:
             return 1
-        filters = []
-        for mode in modes:
-            for tag, direction, up in views:
-                props = dict(settings)
-                props.update(Input=reader, DensityArray=list(density),
-                             OpticalMode=MODES[mode], ViewDirection=direction, ViewUp=up)
-                ps.SetActiveSource(reader)
-                f = ps.ComputationalFlowImaging(**props)
-                filters.append((mode, tag, direction, up, f))
-        series = len(times) > 1
-        width = len(str(len(times) - 1))
-        pvd = {}
-        for index, t in chosen:
-            for mode, tag, direction, up, f in filters:
-                base = "%s_%s_%s" % (stem, mode, tag)
-                if series:
-                    base += "_t%0*d" % (width, index)
-                if t is not None:
-                    f.UpdatePipeline(t)
-                else:
-                    f.UpdatePipeline()
-                image = f.GetClientSideObject().GetOutputDataObject(0)
-                failed, message = False, None
-                if RANK == 0:
-                    nx, ny, _ = image.GetDimensions()
-                    if image.GetPointData().GetArray("Intensity") is None or \
-                            [nx, ny] != resolution:
-                        failed = True
-                        message = ("the imaging filter failed for %s, mode %s, view %s%s "
-                                   "(see its messages above)"
-                                   % (label, mode, tag, "" if t is None else ", time %g" % t))
-                    else:
-                        meta = {"input": [os.path.abspath(x) for x in files], "mode": mode,
-                                "intensity_scale": scale, "view": tag, "view_direction": direction,
-                                "view_up": up, "time_index": index, "time": t}
-                        try:
-                            written = write_outputs(image, base, args.output_dir, want, meta,
-                                                    t if series else None)
-                        except (ToolError, OSError) as e:
-                            failed, message = True, str(e)
-                        except Exception:  # a bug: report it, but stop all ranks cleanly
-                            import traceback
-                            traceback.print_exc(file=_stream(True))
-                            failed, message = True, "internal error while writing %s" % base
-                        else:
-                            for w in written:
-                                say("wrote %s" % w)
-                            count += len(written)
-                            if series and want["vti"]:
-                                pvd.setdefault("%s_%s_%s" % (stem, mode, tag), []).append(
-                                    (t, base + ".vti"))
-                if agree(failed):
-                    say("flowimaging_render: error: %s"
-                        % (message or "a rank failed (see the messages above)"), err=True)
-                    return 1
-        failed = False
-        if RANK == 0:
-            for name, entries in pvd.items():
-                path = os.path.join(args.output_dir, name + ".pvd")
-                try:
-                    write_pvd(path, entries)
-                except OSError as e:
-                    say("flowimaging_render: error: %s: %s" % (path, e), err=True)
-                    failed = True
-                    break
-                say("wrote %s" % path)
-                count += 1
-        if agree(failed):
-            return 1
-        for *_, f in filters:
-            ps.Delete(f)
-        ps.Delete(reader)
+        count += written
     say("flowimaging_render: %d file(s) in %s" % (count, args.output_dir))
     return 0
 
