@@ -151,43 +151,49 @@ void BuildPointNeighbors(std::int64_t numberOfPoints, std::int64_t numberOfCells
   }
 }
 
-std::vector<std::int64_t> BoundaryLayerCells(std::int64_t numberOfPoints,
-  std::int64_t numberOfCells, const std::int64_t* offsets, const std::int64_t* connectivity,
-  const std::uint8_t* kinds, int layers)
+namespace
 {
-  // Faces of each kind (local vertex numbers, VTK order), for counting their uses.
-  static const std::vector<std::vector<int>> tetra = { { 0, 1, 2 }, { 0, 1, 3 }, { 1, 2, 3 },
-    { 0, 2, 3 } };
-  static const std::vector<std::vector<int>> voxel = { { 0, 2, 6, 4 }, { 1, 3, 7, 5 },
-    { 0, 1, 5, 4 }, { 2, 3, 7, 6 }, { 0, 1, 3, 2 }, { 4, 5, 7, 6 } };
-  static const std::vector<std::vector<int>> hexahedron = { { 0, 4, 7, 3 }, { 1, 2, 6, 5 },
-    { 0, 1, 5, 4 }, { 3, 7, 6, 2 }, { 0, 3, 2, 1 }, { 4, 5, 6, 7 } };
-  static const std::vector<std::vector<int>> wedge = { { 0, 1, 2 }, { 3, 5, 4 }, { 0, 3, 4, 1 },
-    { 1, 4, 5, 2 }, { 2, 5, 3, 0 } };
-  static const std::vector<std::vector<int>> pyramid = { { 0, 3, 2, 1 }, { 0, 1, 4 },
-    { 1, 2, 4 }, { 2, 3, 4 }, { 3, 0, 4 } };
-  auto facesOf = [&](std::uint8_t kind) -> const std::vector<std::vector<int>>* {
-    switch (kind)
-    {
-      case 10:
-        return &tetra;
-      case 11:
-        return &voxel;
-      case 12:
-        return &hexahedron;
-      case 13:
-        return &wedge;
-      case 14:
-        return &pyramid;
-      default:
-        return nullptr;
-    }
-  };
+using FaceList = std::vector<std::vector<int>>;
+
+// Faces of each kind (local vertex numbers, VTK order), for counting their uses; null for
+// other kinds.
+const FaceList* FacesOf(std::uint8_t kind)
+{
+  static const FaceList tetra = { { 0, 1, 2 }, { 0, 1, 3 }, { 1, 2, 3 }, { 0, 2, 3 } };
+  static const FaceList voxel = { { 0, 2, 6, 4 }, { 1, 3, 7, 5 }, { 0, 1, 5, 4 },
+    { 2, 3, 7, 6 }, { 0, 1, 3, 2 }, { 4, 5, 7, 6 } };
+  static const FaceList hexahedron = { { 0, 4, 7, 3 }, { 1, 2, 6, 5 }, { 0, 1, 5, 4 },
+    { 3, 7, 6, 2 }, { 0, 3, 2, 1 }, { 4, 5, 6, 7 } };
+  static const FaceList wedge = { { 0, 1, 2 }, { 3, 5, 4 }, { 0, 3, 4, 1 }, { 1, 4, 5, 2 },
+    { 2, 5, 3, 0 } };
+  static const FaceList pyramid = { { 0, 3, 2, 1 }, { 0, 1, 4 }, { 1, 2, 4 }, { 2, 3, 4 },
+    { 3, 0, 4 } };
+  switch (kind)
+  {
+    case 10:
+      return &tetra;
+    case 11:
+      return &voxel;
+    case 12:
+      return &hexahedron;
+    case 13:
+      return &wedge;
+    case 14:
+      return &pyramid;
+    default:
+      return nullptr;
+  }
+}
+
+// 1 for every point of a boundary face (a face that only one cell uses).
+std::vector<char> BoundaryPoints(std::int64_t numberOfPoints, std::int64_t numberOfCells,
+  const std::int64_t* offsets, const std::int64_t* connectivity, const std::uint8_t* kinds)
+{
   // Face key: its sorted point ids (a fourth id of -1 for triangles).
   std::vector<std::array<std::int64_t, 4>> faces;
   for (std::int64_t c = 0; c < numberOfCells; ++c)
   {
-    const auto* list = facesOf(kinds[c]);
+    const FaceList* list = FacesOf(kinds[c]);
     if (!list)
       continue;
     const std::int64_t* ids = connectivity + offsets[c];
@@ -213,6 +219,16 @@ std::vector<std::int64_t> BoundaryLayerCells(std::int64_t numberOfPoints,
           marked[std::size_t(id)] = 1;
     f = g;
   }
+  return marked;
+}
+} // namespace
+
+std::vector<std::int64_t> BoundaryLayerCells(std::int64_t numberOfPoints,
+  std::int64_t numberOfCells, const std::int64_t* offsets, const std::int64_t* connectivity,
+  const std::uint8_t* kinds, int layers)
+{
+  std::vector<char> marked =
+    BoundaryPoints(numberOfPoints, numberOfCells, offsets, connectivity, kinds);
   // Grow layer by layer: cells with a marked point join, and mark all their points.
   std::vector<char> inLayer(std::size_t(numberOfCells), 0);
   for (int layer = 0; layer < layers; ++layer)
