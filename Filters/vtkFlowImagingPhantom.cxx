@@ -755,6 +755,13 @@ void vtkFlowImagingPhantom::EvaluateLatticePoint(int i, int j, int k, double x[3
 //------------------------------------------------------------------------------
 bool vtkFlowImagingPhantom::CheckParameters()
 {
+  return this->CheckLattice() && this->CheckFineBox() && this->CheckObject() &&
+    this->CheckHypersonicSphere();
+}
+
+//------------------------------------------------------------------------------
+bool vtkFlowImagingPhantom::CheckLattice()
+{
   const char* axes = "xyz";
   double numPoints = 1.0;
   for (int a = 0; a < 3; ++a)
@@ -786,31 +793,45 @@ bool vtkFlowImagingPhantom::CheckParameters()
                                 << " points; at most 2^31 = 2147483648 are allowed.");
     return false;
   }
-  if (this->GridType == OVERSET_BOXES || this->GridType == OVERSET_BOXES_BLANKED)
+  return true;
+}
+
+//------------------------------------------------------------------------------
+bool vtkFlowImagingPhantom::CheckFineBox()
+{
+  if (!(this->GridType == OVERSET_BOXES || this->GridType == OVERSET_BOXES_BLANKED))
   {
-    const double* f = this->FineBoxBounds;
-    const double* b = this->Bounds;
-    for (int a = 0; a < 3; ++a)
+    return true;
+  }
+  const char* axes = "xyz";
+  const double* f = this->FineBoxBounds;
+  const double* b = this->Bounds;
+  for (int a = 0; a < 3; ++a)
+  {
+    if (!(f[2 * a + 1] > f[2 * a]) || !std::isfinite(f[2 * a + 1] - f[2 * a]))
     {
-      if (!(f[2 * a + 1] > f[2 * a]) || !std::isfinite(f[2 * a + 1] - f[2 * a]))
-      {
-        vtkErrorMacro("FineBoxBounds along " << axes[a] << " are [" << f[2 * a] << ", "
-                                             << f[2 * a + 1]
-                                             << "]; the maximum must be greater than the "
-                                                "minimum.");
-        return false;
-      }
-      if (!(b[2 * a] < f[2 * a] && f[2 * a + 1] < b[2 * a + 1]))
-      {
-        vtkErrorMacro("FineBoxBounds along " << axes[a] << " are [" << f[2 * a] << ", "
-                                             << f[2 * a + 1]
-                                             << "]; the fine box must lie strictly inside "
-                                                "Bounds ["
-                                             << b[2 * a] << ", " << b[2 * a + 1] << "].");
-        return false;
-      }
+      vtkErrorMacro("FineBoxBounds along " << axes[a] << " are [" << f[2 * a] << ", "
+                                           << f[2 * a + 1]
+                                           << "]; the maximum must be greater than the "
+                                              "minimum.");
+      return false;
+    }
+    if (!(b[2 * a] < f[2 * a] && f[2 * a + 1] < b[2 * a + 1]))
+    {
+      vtkErrorMacro("FineBoxBounds along " << axes[a] << " are [" << f[2 * a] << ", "
+                                           << f[2 * a + 1]
+                                           << "]; the fine box must lie strictly inside "
+                                              "Bounds ["
+                                           << b[2 * a] << ", " << b[2 * a + 1] << "].");
+      return false;
     }
   }
+  return true;
+}
+
+//------------------------------------------------------------------------------
+bool vtkFlowImagingPhantom::CheckObject()
+{
   if (this->ObjectType == SPHERICAL_SHELL || this->GridType == YIN_YANG_SHELL)
   {
     const double ri = this->ShellRadii[0];
@@ -845,43 +866,50 @@ bool vtkFlowImagingPhantom::CheckParameters()
                                                 "radius).");
     return false;
   }
-  if (this->ObjectType == HYPERSONIC_SPHERE)
+  return true;
+}
+
+//------------------------------------------------------------------------------
+bool vtkFlowImagingPhantom::CheckHypersonicSphere()
+{
+  if (this->ObjectType != HYPERSONIC_SPHERE)
   {
-    if (!(this->MachNumber > 1.0) || !std::isfinite(this->MachNumber))
-    {
-      vtkErrorMacro("MachNumber is " << this->MachNumber
-                                     << "; the Hypersonic Sphere needs a finite M > 1.");
-      return false;
-    }
-    if (!(this->SpecificHeatRatio > 1.0 && this->SpecificHeatRatio <= 5.0 / 3.0 + 1e-6))
-    {
-      vtkErrorMacro("SpecificHeatRatio is " << this->SpecificHeatRatio
-                                            << "; it must be in (1, 5/3].");
-      return false;
-    }
-    const double* f = this->FlowDirection;
-    const double norm = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
-    if (!(norm > 0.0) || !std::isfinite(norm))
-    {
-      vtkErrorMacro("FlowDirection is (" << f[0] << ", " << f[1] << ", " << f[2]
-                                         << "); it must be a non-zero, finite vector.");
-      return false;
-    }
-    if (!(this->BackgroundDensity > 0.0))
-    {
-      vtkErrorMacro("BackgroundDensity (the free-stream density of the Hypersonic Sphere) is "
-        << this->BackgroundDensity << "; it must be > 0.");
-      return false;
-    }
-    BowShock shock;
-    shock.Init(this->Width, this->MachNumber, this->SpecificHeatRatio, f);
-    if (!shock.Valid)
-    {
-      vtkErrorMacro("MachNumber " << this->MachNumber
-                                  << " is too close to 1: Billig's shock radius of curvature "
-                                     "1.143 R exp(0.54 / (M - 1)^1.2) overflows.");
-      return false;
-    }
+    return true;
+  }
+  if (!(this->MachNumber > 1.0) || !std::isfinite(this->MachNumber))
+  {
+    vtkErrorMacro("MachNumber is " << this->MachNumber
+                                   << "; the Hypersonic Sphere needs a finite M > 1.");
+    return false;
+  }
+  if (!(this->SpecificHeatRatio > 1.0 && this->SpecificHeatRatio <= 5.0 / 3.0 + 1e-6))
+  {
+    vtkErrorMacro("SpecificHeatRatio is " << this->SpecificHeatRatio
+                                          << "; it must be in (1, 5/3].");
+    return false;
+  }
+  const double* f = this->FlowDirection;
+  const double norm = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+  if (!(norm > 0.0) || !std::isfinite(norm))
+  {
+    vtkErrorMacro("FlowDirection is (" << f[0] << ", " << f[1] << ", " << f[2]
+                                       << "); it must be a non-zero, finite vector.");
+    return false;
+  }
+  if (!(this->BackgroundDensity > 0.0))
+  {
+    vtkErrorMacro("BackgroundDensity (the free-stream density of the Hypersonic Sphere) is "
+      << this->BackgroundDensity << "; it must be > 0.");
+    return false;
+  }
+  BowShock shock;
+  shock.Init(this->Width, this->MachNumber, this->SpecificHeatRatio, f);
+  if (!shock.Valid)
+  {
+    vtkErrorMacro("MachNumber " << this->MachNumber
+                                << " is too close to 1: Billig's shock radius of curvature "
+                                   "1.143 R exp(0.54 / (M - 1)^1.2) overflows.");
+    return false;
   }
   return true;
 }

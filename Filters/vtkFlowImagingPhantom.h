@@ -507,6 +507,13 @@ private:
   // Checks the parameters; reports with vtkErrorMacro and returns false if
   // they cannot produce a grid.
   bool CheckParameters();
+  // Its parts: Dimensions and Bounds; FineBoxBounds of the overset kinds;
+  // ShellRadii, Widths and Width of the objects that use them; the Hypersonic
+  // Sphere's flow parameters.
+  bool CheckLattice();
+  bool CheckFineBox();
+  bool CheckObject();
+  bool CheckHypersonicSphere();
 };
 
 #endif
