@@ -871,13 +871,16 @@ void vtkFlowImagingFilter::MeasureValidity(Run& run) const
   if (!images.Fringe.empty())
     v.AliasedFraction = flowimaging::AliasedPixelFraction(nxs, nys, run.K, images.Fringe.data());
   // Deflections for the drift: the schlieren's own, else differences of the OPD.
-  std::vector<double> es(images.EpsS), et(images.EpsT);
-  if (es.empty())
+  std::vector<double> differences;
+  const double* es = images.EpsS.data();
+  const double* et = images.EpsT.data();
+  if (images.EpsS.empty())
   {
-    es.resize(rays);
-    et.resize(rays);
+    differences.resize(2 * rays);
     flowimaging::ImageDerivatives(nxs, nys, run.Plane.PixelWidth(), run.Plane.PixelHeight(),
-      images.Opd.data(), es.data(), et.data(), nullptr);
+      images.Opd.data(), differences.data(), differences.data() + rays, nullptr);
+    es = differences.data();
+    et = differences.data() + rays;
   }
   // Depth of the data along the view: the extent of the bounds' corners along d.
   double zmin = VTK_DOUBLE_MAX, zmax = -VTK_DOUBLE_MAX;
@@ -890,7 +893,7 @@ void vtkFlowImagingFilter::MeasureValidity(Run& run) const
     zmin = std::min(zmin, stz[2]);
     zmax = std::max(zmax, stz[2]);
   }
-  const flowimaging::ModelValidity m = flowimaging::MeasureValidity(rays, es.data(), et.data(),
+  const flowimaging::ModelValidity m = flowimaging::MeasureValidity(rays, es, et,
     images.Laplacian.empty() ? nullptr : images.Laplacian.data(), zmax - zmin,
     this->ScreenDistance);
   v.MaxDeflection = m.MaxDeflection;
