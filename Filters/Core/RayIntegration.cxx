@@ -379,22 +379,31 @@ bool RayIntegrator::Imaged(std::int64_t g) const
   return this->Status[std::size_t(g)] == Used && !this->Footprints[std::size_t(g)].Empty();
 }
 
+int RayIntegrator::ImagedBox(
+  const std::vector<std::int64_t>& keys, std::int64_t g, double box[6]) const
+{
+  if (!this->Imaged(g))
+    return -1;
+  CellKind kind;
+  const double* pts[8];
+  const double* vals[8];
+  CellBox(pts, this->GetCell(g, kind, pts, vals), box);
+  return KeyIndex(keys, this->GetBlock(g));
+}
+
 std::vector<double> RayIntegrator::BlockBoxes(const std::vector<std::int64_t>& keys) const
 {
   std::vector<double> boxes = EmptyBoxes(keys.size());
   std::mutex merge;
   this->ForCellRanges([&](std::int64_t begin, std::int64_t end) {
     std::vector<double> local = EmptyBoxes(keys.size());
-    CellKind kind;
-    const double* pts[8];
-    const double* vals[8];
     double box[6];
     for (std::int64_t g = begin; g < end; ++g)
     {
-      if (!this->Imaged(g))
+      const int b = this->ImagedBox(keys, g, box);
+      if (b < 0)
         continue;
-      CellBox(pts, this->GetCell(g, kind, pts, vals), box);
-      double* bb = local.data() + 6 * std::size_t(KeyIndex(keys, this->GetBlock(g)));
+      double* bb = local.data() + 6 * std::size_t(b);
       for (int a = 0; a < 3; ++a)
       {
         bb[2 * a] = FMin(bb[2 * a], box[2 * a]);
@@ -416,18 +425,13 @@ std::vector<char> RayIntegrator::NearCells(
 {
   std::vector<char> near(std::size_t(this->TotalCells), 0);
   this->ForCellRanges([&](std::int64_t begin, std::int64_t end) {
-    CellKind kind;
-    const double* pts[8];
-    const double* vals[8];
     double box[6];
     for (std::int64_t g = begin; g < end; ++g)
     {
-      if (!this->Imaged(g))
+      const int b = this->ImagedBox(keys, g, box);
+      if (b < 0)
         continue;
-      const std::vector<double>& list = common[std::size_t(KeyIndex(keys, this->GetBlock(g)))];
-      if (list.empty())
-        continue;
-      CellBox(pts, this->GetCell(g, kind, pts, vals), box);
+      const std::vector<double>& list = common[std::size_t(b)];
       for (std::size_t k = 0; k < list.size() && !near[std::size_t(g)]; k += 6)
       {
         const double* c = &list[k];

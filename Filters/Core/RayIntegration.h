@@ -152,6 +152,8 @@ private:
   void ForCellRanges(const std::function<void(std::int64_t, std::int64_t)>& body) const;
   // Whether global cell g is used and its footprint holds a pixel centre.
   bool Imaged(std::int64_t g) const;
+  // The dense block index (in keys) and box of global cell g when it is imaged, else -1.
+  int ImagedBox(const std::vector<std::int64_t>& keys, std::int64_t g, double box[6]) const;
   // Bounding box of each block's imaged cells (6 per dense block index; empty boxes are
   // +inf, -inf).
   std::vector<double> BlockBoxes(const std::vector<std::int64_t>& keys) const;
