@@ -366,92 +366,103 @@ int FaceEntry(double tetDet, bool tetUndecided, int localA, int localB, int loca
   return (orientation == 0 || tetUndecided) ? 0 : (positive == (orientation > 0) ? 1 : -1);
 }
 
+// Weights lam (of A, B, C) of the crossing of ray (s, t) with a thin face, by the edge
+// and height rule.
+inline void ThinFaceWeights(
+  const ChordFace& face, const double (*p)[3], double s, double t, double lam[3])
+{
+  // Edge and height. Let (A, B) be the longest projected edge, C the opposite vertex
+  // and F = A + phi (B - A) the foot of C on it (phi in [0, 1], as AB is the longest
+  // edge). The crossing is x = A + mu (B - A) + lambda_C (C - F): mu, x's position
+  // along the edge, is a projection (error ~ eps); lambda_C = orient(A, B, x) /
+  // orient(A, B, C), the height ratio, carries the relative error eps |B - A|^2 /
+  // |Area2| of a sliver, but moves the crossing only along C - F, across the face,
+  // where its depth varies least. lambda_C is clamped to the face's cross-section at
+  // mu (all three weights >= 0), so the depth errs by at most eps |B - A| x the depth
+  // slope across the face (a sliver) or by its depth across at mu (a face seen
+  // edge-on, where the ray does run through a segment of the face). Everything comes
+  // from the face's canonical vertices, so all tets of a face compute the same crossing
+  // bit for bit and chords telescope.
+  // Each weight is taken from the nearer end of the edge (mu and 1 - mu, phi and
+  // 1 - phi as separate projections; orient(A, B, x) and orient(A, B, C) about the end
+  // nearer x and C), so that a crossing near a short edge of a needle keeps its
+  // position along that edge to relative rounding.
+  const int from = face.LongWeight, to = face.LongWeightTo, opp = 3 - from - to;
+  const int ids[3] = { face.A, face.B, face.C };
+  const double* pa = p[ids[from]];
+  const double* pb = p[ids[to]];
+  const double* pc = p[ids[opp]];
+  const double es = pb[0] - pa[0], et = pb[1] - pa[1];
+  const double len2 = es * es + et * et;
+  double mu = 0.5, muBar = 0.5, phi = 0.5, phiBar = 0.5, lc = 0.0;
+  if (len2 > 0.0)
+  {
+    mu = ((s - pa[0]) * es + (t - pa[1]) * et) / len2;
+    muBar = ((pb[0] - s) * es + (pb[1] - t) * et) / len2;
+    phi = ((pc[0] - pa[0]) * es + (pc[1] - pa[1]) * et) / len2;
+    phiBar = ((pb[0] - pc[0]) * es + (pb[1] - pc[1]) * et) / len2;
+    const double* px = mu <= muBar ? pa : pb;
+    const double* pe = phi <= phiBar ? pa : pb;
+    const double height = es * (t - px[1]) - et * (s - px[0]);
+    const double apex = es * (pc[1] - pe[1]) - et * (pc[0] - pe[0]);
+    lc = apex != 0.0 ? height / apex : 0.0;
+  }
+  mu = mu < 0.0 ? 0.0 : (mu > 1.0 ? 1.0 : mu);
+  muBar = muBar < 0.0 ? 0.0 : (muBar > 1.0 ? 1.0 : muBar);
+  phi = phi < 0.0 ? 0.0 : (phi > 1.0 ? 1.0 : phi);
+  phiBar = phiBar < 0.0 ? 0.0 : (phiBar > 1.0 ? 1.0 : phiBar);
+  lc = lc > 0.0 ? (lc < 1.0 ? lc : 1.0) : 0.0; // (also maps NaN to 0)
+  // Cross-section at mu: weights of B (mu - lambda_C phi) and A (1 - mu - lambda_C
+  // (1 - phi)) non-negative.
+  if (lc * phi > mu)
+    lc = mu / phi;
+  if (lc * phiBar > muBar)
+    lc = muBar / phiBar;
+  const double wb = mu - lc * phi, wa = muBar - lc * phiBar;
+  lam[opp] = lc;
+  lam[to] = wb > 0.0 ? wb : 0.0;
+  lam[from] = wa > 0.0 ? wa : 0.0;
+  // (The three sum to 1 to rounding: mu + muBar = 1 and phi + phiBar = 1 exactly in
+  // exact arithmetic.)
+}
+
+// Weights lam (of A, B, C) of the crossing of ray (s, t) with a well-shaped face, from the
+// canonical edge values `value` at (s, t), indexed as the face's edge indices.
+inline void BarycentricWeights(const ChordFace& face, const double* value, double lam[3])
+{
+  // Barycentric weights: lambda_C = orient(A, B, x) / orient(A, B, C), and cyclically.
+  // The exact signs put x inside; rounding may still leave tiny values of the wrong
+  // sign (slivers seen edge-on), so they are clamped to the face and normalised by their
+  // sum (equal to orient(A, B, C) in exact arithmetic). The result depends only on the
+  // face and the ray, so all cells of a shared face compute the same depth.
+  const double l[3] = { face.Factor[0] * value[face.EdgeBC],
+    face.Factor[1] * value[face.EdgeAC], face.Factor[2] * value[face.EdgeAB] };
+  // (Comparisons rather than std::fmax, which is a library call without fast-math;
+  // the values are finite.)
+  lam[0] = l[0] > 0.0 ? l[0] : 0.0;
+  lam[1] = l[1] > 0.0 ? l[1] : 0.0;
+  lam[2] = l[2] > 0.0 ? l[2] : 0.0;
+  const double sum = lam[0] + lam[1] + lam[2];
+  if (sum > 0.0)
+  {
+    lam[0] /= sum;
+    lam[1] /= sum;
+    lam[2] /= sum;
+  }
+  else
+    lam[0] = lam[1] = lam[2] = 1.0 / 3.0;
+}
+
 // Where the ray (s, t) crosses a face that it hits (see ChordFace): barycentric weights
 // lam (of A, B, C) and the depth, which it returns. `value` holds the canonical edge
-// values at (s, t), indexed as the face's edge indices.
+// values at (s, t), indexed as the face's edge indices (unused for thin faces).
 inline double FaceCrossing(const ChordFace& face, const double (*p)[3], const double* value,
   double s, double t, double lam[3])
 {
   if (face.Thin)
-  {
-    // Edge and height. Let (A, B) be the longest projected edge, C the opposite vertex
-    // and F = A + phi (B - A) the foot of C on it (phi in [0, 1], as AB is the longest
-    // edge). The crossing is x = A + mu (B - A) + lambda_C (C - F): mu, x's position
-    // along the edge, is a projection (error ~ eps); lambda_C = orient(A, B, x) /
-    // orient(A, B, C), the height ratio, carries the relative error eps |B - A|^2 /
-    // |Area2| of a sliver, but moves the crossing only along C - F, across the face,
-    // where its depth varies least. lambda_C is clamped to the face's cross-section at
-    // mu (all three weights >= 0), so the depth errs by at most eps |B - A| x the depth
-    // slope across the face (a sliver) or by its depth across at mu (a face seen
-    // edge-on, where the ray does run through a segment of the face). Everything comes
-    // from the face's canonical vertices, so all tets of a face compute the same crossing
-    // bit for bit and chords telescope.
-    // Each weight is taken from the nearer end of the edge (mu and 1 - mu, phi and
-    // 1 - phi as separate projections; orient(A, B, x) and orient(A, B, C) about the end
-    // nearer x and C), so that a crossing near a short edge of a needle keeps its
-    // position along that edge to relative rounding.
-    const int from = face.LongWeight, to = face.LongWeightTo, opp = 3 - from - to;
-    const int ids[3] = { face.A, face.B, face.C };
-    const double* pa = p[ids[from]];
-    const double* pb = p[ids[to]];
-    const double* pc = p[ids[opp]];
-    const double es = pb[0] - pa[0], et = pb[1] - pa[1];
-    const double len2 = es * es + et * et;
-    double mu = 0.5, muBar = 0.5, phi = 0.5, phiBar = 0.5, lc = 0.0;
-    if (len2 > 0.0)
-    {
-      mu = ((s - pa[0]) * es + (t - pa[1]) * et) / len2;
-      muBar = ((pb[0] - s) * es + (pb[1] - t) * et) / len2;
-      phi = ((pc[0] - pa[0]) * es + (pc[1] - pa[1]) * et) / len2;
-      phiBar = ((pb[0] - pc[0]) * es + (pb[1] - pc[1]) * et) / len2;
-      const double* px = mu <= muBar ? pa : pb;
-      const double* pe = phi <= phiBar ? pa : pb;
-      const double height = es * (t - px[1]) - et * (s - px[0]);
-      const double apex = es * (pc[1] - pe[1]) - et * (pc[0] - pe[0]);
-      lc = apex != 0.0 ? height / apex : 0.0;
-    }
-    mu = mu < 0.0 ? 0.0 : (mu > 1.0 ? 1.0 : mu);
-    muBar = muBar < 0.0 ? 0.0 : (muBar > 1.0 ? 1.0 : muBar);
-    phi = phi < 0.0 ? 0.0 : (phi > 1.0 ? 1.0 : phi);
-    phiBar = phiBar < 0.0 ? 0.0 : (phiBar > 1.0 ? 1.0 : phiBar);
-    lc = lc > 0.0 ? (lc < 1.0 ? lc : 1.0) : 0.0; // (also maps NaN to 0)
-    // Cross-section at mu: weights of B (mu - lambda_C phi) and A (1 - mu - lambda_C
-    // (1 - phi)) non-negative.
-    if (lc * phi > mu)
-      lc = mu / phi;
-    if (lc * phiBar > muBar)
-      lc = muBar / phiBar;
-    const double wb = mu - lc * phi, wa = muBar - lc * phiBar;
-    lam[opp] = lc;
-    lam[to] = wb > 0.0 ? wb : 0.0;
-    lam[from] = wa > 0.0 ? wa : 0.0;
-    // (The three sum to 1 to rounding: mu + muBar = 1 and phi + phiBar = 1 exactly in
-    // exact arithmetic.)
-  }
+    ThinFaceWeights(face, p, s, t, lam);
   else
-  {
-    // Barycentric weights: lambda_C = orient(A, B, x) / orient(A, B, C), and cyclically.
-    // The exact signs put x inside; rounding may still leave tiny values of the wrong
-    // sign (slivers seen edge-on), so they are clamped to the face and normalised by their
-    // sum (equal to orient(A, B, C) in exact arithmetic). The result depends only on the
-    // face and the ray, so all cells of a shared face compute the same depth.
-    const double l[3] = { face.Factor[0] * value[face.EdgeBC],
-      face.Factor[1] * value[face.EdgeAC], face.Factor[2] * value[face.EdgeAB] };
-    // (Comparisons rather than std::fmax, which is a library call without fast-math;
-    // the values are finite.)
-    lam[0] = l[0] > 0.0 ? l[0] : 0.0;
-    lam[1] = l[1] > 0.0 ? l[1] : 0.0;
-    lam[2] = l[2] > 0.0 ? l[2] : 0.0;
-    const double sum = lam[0] + lam[1] + lam[2];
-    if (sum > 0.0)
-    {
-      lam[0] /= sum;
-      lam[1] /= sum;
-      lam[2] /= sum;
-    }
-    else
-      lam[0] = lam[1] = lam[2] = 1.0 / 3.0;
-  }
+    BarycentricWeights(face, value, lam);
   return lam[0] * p[face.A][2] + lam[1] * p[face.B][2] + lam[2] * p[face.C][2];
 }
 } // namespace
@@ -510,6 +521,63 @@ int ChooseDiagonals(CellKind kind, const double* const points[], double quantum)
   return bits;
 }
 
+namespace
+{
+// The centroid of a cell's nv vertices as vertex nv, its values the vertices' mean.
+void AddCentroid(CellTets& out, int nv, int nq)
+{
+  double* c = out.Points[nv];
+  c[0] = c[1] = c[2] = 0.0;
+  for (int q = 0; q < nq; ++q)
+    out.CentroidValues[q] = 0.0;
+  for (int k = 0; k < nv; ++k)
+  {
+    for (int i = 0; i < 3; ++i)
+      c[i] += out.Points[k][i];
+    for (int q = 0; q < nq; ++q)
+      out.CentroidValues[q] += out.Values[k][q];
+  }
+  for (int i = 0; i < 3; ++i)
+    c[i] /= nv;
+  for (int q = 0; q < nq; ++q)
+    out.CentroidValues[q] /= nv;
+  out.Values[nv] = out.CentroidValues;
+  out.NumberOfPoints = nv + 1;
+}
+
+// Each tet's orientation relative to the whole cell (weights, undecided slivers) and the
+// cell's volume; false for a cell whose total volume is zero or not finite.
+bool OrientTets(CellTets& out)
+{
+  // Orientation of each tet relative to the whole cell.
+  double* dets = out.Dets;
+  double total = 0.0;
+  for (int t = 0; t < out.NumberOfTets; ++t)
+  {
+    const int* v = out.Tets[t];
+    dets[t] = Det(out.Points[v[0]], out.Points[v[1]], out.Points[v[2]], out.Points[v[3]]);
+    total += dets[t];
+  }
+  if (!(total != 0.0) || !std::isfinite(total))
+    return false;
+  // A tet whose determinant is within its rounding error (a sliver of a cell collapsed
+  // to a sheet or a rod) has no decidable orientation; its crossings are undecided too
+  // (TetChord::Setup uses the same bound), so its chord is the unsigned depth between its
+  // nearer and farther crossing, which counts with weight +1: a collapsed cell then adds
+  // its (tiny) true chord, never a negative one from noise in the signs.
+  for (int t = 0; t < out.NumberOfTets; ++t)
+  {
+    const int* v = out.Tets[t];
+    const bool undecided = std::fabs(dets[t]) <=
+      DetBound(out.Points[v[0]], out.Points[v[1]], out.Points[v[2]], out.Points[v[3]]);
+    out.Undecided[t] = undecided;
+    out.Weights[t] = (undecided || dets[t] * total >= 0.0) ? 1.0 : -1.0;
+  }
+  out.Volume = std::fabs(total) / 6.0;
+  return true;
+}
+}
+
 bool DecomposeCell(CellKind kind, const double* const points[], const double* const values[],
   int nq, CellTets& out, double quantum, int diagonals)
 {
@@ -555,23 +623,7 @@ bool DecomposeCell(CellKind kind, const double* const points[], const double* co
   else
   {
     // Cone the triangulated boundary to the centroid (vertex index nv).
-    double* c = out.Points[nv];
-    c[0] = c[1] = c[2] = 0.0;
-    for (int q = 0; q < nq; ++q)
-      out.CentroidValues[q] = 0.0;
-    for (int k = 0; k < nv; ++k)
-    {
-      for (int i = 0; i < 3; ++i)
-        c[i] += out.Points[k][i];
-      for (int q = 0; q < nq; ++q)
-        out.CentroidValues[q] += out.Values[k][q];
-    }
-    for (int i = 0; i < 3; ++i)
-      c[i] /= nv;
-    for (int q = 0; q < nq; ++q)
-      out.CentroidValues[q] /= nv;
-    out.Values[nv] = out.CentroidValues;
-    out.NumberOfPoints = nv + 1;
+    AddCentroid(out, nv, nq);
 
     if (kind == CellKind::Wedge)
     {
@@ -593,32 +645,7 @@ bool DecomposeCell(CellKind kind, const double* const points[], const double* co
     }
   }
 
-  // Orientation of each tet relative to the whole cell.
-  double* dets = out.Dets;
-  double total = 0.0;
-  for (int t = 0; t < out.NumberOfTets; ++t)
-  {
-    const int* v = out.Tets[t];
-    dets[t] = Det(out.Points[v[0]], out.Points[v[1]], out.Points[v[2]], out.Points[v[3]]);
-    total += dets[t];
-  }
-  if (!(total != 0.0) || !std::isfinite(total))
-    return false;
-  // A tet whose determinant is within its rounding error (a sliver of a cell collapsed
-  // to a sheet or a rod) has no decidable orientation; its crossings are undecided too
-  // (TetChord::Setup uses the same bound), so its chord is the unsigned depth between its
-  // nearer and farther crossing, which counts with weight +1: a collapsed cell then adds
-  // its (tiny) true chord, never a negative one from noise in the signs.
-  for (int t = 0; t < out.NumberOfTets; ++t)
-  {
-    const int* v = out.Tets[t];
-    const bool undecided = std::fabs(dets[t]) <=
-      DetBound(out.Points[v[0]], out.Points[v[1]], out.Points[v[2]], out.Points[v[3]]);
-    out.Undecided[t] = undecided;
-    out.Weights[t] = (undecided || dets[t] * total >= 0.0) ? 1.0 : -1.0;
-  }
-  out.Volume = std::fabs(total) / 6.0;
-  return true;
+  return OrientTets(out);
 }
 
 void TetChord::Setup(const double* const p[4], const double* const f[4], int nq)
@@ -929,7 +956,9 @@ const CellSweep::Topology* CellSweep::TopologyOf(const CellTets& cell)
 
 // Set-up: the cell's vertices ranked once; its edges and faces (from its pattern's
 // topology) put in canonical order by the ranks and set up once each; each tet keeps its
-// four face ids (in TetChord's local order) and its entry signs.
+// four face ids (in TetChord's local order) and its entry signs. (One function of three
+// loops over 85 lines: they share the ranks and the faces' canonical orders, and it runs
+// once per cell, its instructions counted in Documentation/raster-kernel.md.)
 bool CellSweep::Setup(const CellTets& cell, int nq)
 {
   this->Cell = &cell;
@@ -1182,6 +1211,8 @@ void CellSweep::Sample(double s, double* __restrict integral) const
   }
 }
 
+// (One function of about 90 lines: the per-ray path, whose edge signs, face crossings and
+// chords share the ray's arrays on the stack.)
 template <int NQ>
 void CellSweep::SampleQuantities(double s, double* __restrict integral) const
 {
@@ -1358,7 +1389,9 @@ void CellSweep::AddRow(const double* s, int n, double* __restrict image)
 
 // The same rules and operations as SampleQuantities, reordered: edges, then faces, then tets
 // over the whole row instead of per ray. Each ray still receives its tets' chords in tet
-// order, so the sums are the same bits.
+// order, so the sums are the same bits. (One function of four numbered phases, about 290
+// lines: the phases hand each other the row's splits, spans and crossings in local arrays;
+// it is the kernel's hot loop, measured in Documentation/raster-kernel.md.)
 template <int NQ>
 void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict image)
 {
