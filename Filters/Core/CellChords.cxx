@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <initializer_list>
 #include <limits>
 
@@ -41,13 +42,28 @@ inline double Floor(double x)
   return t - double(t > x);
 }
 
-void QuantisedKey(const double* p, double quantum, double key[3])
+// `scale` is 1 / quantum when that is exact (a power-of-two quantum), else 0: then
+// p * scale equals p / quantum bit for bit and costs a product instead of a division.
+void QuantisedKey(const double* p, double quantum, double scale, double key[3])
 {
   // Bins centred on multiples of the quantum: "round" coordinates (multiples of powers of
   // two, common in generated grids) sit mid-bin, not on a bin boundary. (quantum 0: all
   // keys equal, the exact order decides.)
   for (int i = 0; i < 3; ++i)
-    key[i] = quantum > 0.0 ? Floor(p[i] / quantum + 0.5) : 0.0;
+    key[i] = quantum > 0.0 ? Floor((scale > 0.0 ? p[i] * scale : p[i] / quantum) + 0.5) : 0.0;
+}
+
+// 1 / quantum when it is exact (quantum a positive normal power of two whose inverse is
+// normal too), else 0.
+double ExactInverse(double quantum)
+{
+  std::uint64_t bits;
+  std::memcpy(&bits, &quantum, sizeof(bits));
+  const std::uint64_t exponent = bits >> 52, mantissa = bits & ((std::uint64_t(1) << 52) - 1);
+  // (Sign bit clear, exponent neither 0 nor all ones, mantissa 0: +2^(e - 1023); its
+  // inverse is normal for e - 1023 in [-1022, 1022].)
+  const bool power = mantissa == 0 && exponent >= 1 && exponent <= 2045;
+  return power ? 1.0 / quantum : 0.0;
 }
 
 bool DiagonalLess(const double* keyP, const double* p, const double* keyQ, const double* q)
@@ -491,10 +507,11 @@ int ChooseDiagonals(CellKind kind, const double* const points[], double quantum)
     return 0;
   const double* p[8];
   double keys[8][3];
+  const double scale = ExactInverse(quantum);
   for (int k = 0; k < nv; ++k)
   {
     p[k] = points[kind == CellKind::Voxel ? kVoxelToHex[k] : k];
-    QuantisedKey(p[k], quantum, keys[k]);
+    QuantisedKey(p[k], quantum, scale, keys[k]);
   }
   int bits = 0;
   switch (kind)
