@@ -239,16 +239,22 @@ struct Builder
   }
 };
 
-// Bit for the quad (a, b, c, d) of vertices `p` with quantised keys `keys`: 0 when its
-// canonical smallest vertex is a or c (split a-c), 1 when b or d (split b-d).
-int QuadDiagonal(const double* const p[], const double (*keys)[3], int a, int b, int c, int d)
+// Bits of quads q[0..n) (vertices in cyclic order) of vertices `p` with quantised keys
+// `keys`: bit i is 0 when quad i's canonical smallest vertex is its first or third (split
+// along that diagonal), 1 when its second or fourth.
+int QuadDiagonals(const double* const p[], const double (*keys)[3], const int (*quads)[4], int n)
 {
-  const int q[4] = { a, b, c, d };
-  int m = 0;
-  for (int k = 1; k < 4; ++k)
-    if (DiagonalLess(keys[q[k]], p[q[k]], keys[q[m]], p[q[m]]))
-      m = k;
-  return m & 1;
+  int bits = 0;
+  for (int i = 0; i < n; ++i)
+  {
+    const int* q = quads[i];
+    int m = 0;
+    for (int k = 1; k < 4; ++k)
+      if (DiagonalLess(keys[q[k]], p[q[k]], keys[q[m]], p[q[m]]))
+        m = k;
+    bits |= (m & 1) << i;
+  }
+  return bits;
 }
 
 // A voxel is a hexahedron with vertices 2 <-> 3 and 6 <-> 7 exchanged.
@@ -513,29 +519,19 @@ int ChooseDiagonals(CellKind kind, const double* const points[], double quantum)
     p[k] = points[kind == CellKind::Voxel ? kVoxelToHex[k] : k];
     QuantisedKey(p[k], quantum, scale, keys[k]);
   }
-  int bits = 0;
+  static const int kPyramidBase[1][4] = { { 0, 1, 2, 3 } };
   switch (kind)
   {
     case CellKind::Pyramid:
-      bits = QuadDiagonal(p, keys, 0, 1, 2, 3);
-      break;
+      return QuadDiagonals(p, keys, kPyramidBase, 1);
     case CellKind::Wedge:
-      for (int q = 0; q < 3; ++q)
-        bits |= QuadDiagonal(p, keys, kWedgeQuads[q][0], kWedgeQuads[q][1], kWedgeQuads[q][2],
-                  kWedgeQuads[q][3])
-          << q;
-      break;
+      return QuadDiagonals(p, keys, kWedgeQuads, 3);
     case CellKind::Hexahedron:
     case CellKind::Voxel:
-      for (int q = 0; q < 6; ++q)
-        bits |= QuadDiagonal(p, keys, kHexFaces[q][0], kHexFaces[q][1], kHexFaces[q][2],
-                  kHexFaces[q][3])
-          << q;
-      break;
+      return QuadDiagonals(p, keys, kHexFaces, 6);
     default:
-      break;
+      return 0;
   }
-  return bits;
 }
 
 namespace

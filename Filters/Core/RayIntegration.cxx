@@ -120,19 +120,18 @@ int RayIntegrator::GetCell(
   int mi;
   std::int64_t c;
   this->Locate(g, mi, c);
-  const Mesh& m = this->Meshes[mi];
+  return this->GetMeshCell(mi, c, kind, points, values);
+}
+
+int RayIntegrator::GetMeshCell(int mi, std::int64_t c, CellKind& kind, const double* points[8],
+  const double* values[8]) const
+{
+  const Mesh& m = this->Meshes[std::size_t(mi)];
   std::int64_t ids[8];
   int n = 0;
   if (m.Dims[0] > 0)
   {
-    const std::int64_t nx = m.Dims[0], ny = m.Dims[1];
-    const std::int64_t cx = nx - 1, cy = ny - 1;
-    const std::int64_t i = c % cx, j = (c / cx) % cy, k = c / (cx * cy);
-    const std::int64_t p = i + nx * (j + ny * k);
-    const std::int64_t sj = nx, sk = nx * ny;
-    const std::int64_t hex[8] = { p, p + 1, p + 1 + sj, p + sj, p + sk, p + 1 + sk,
-      p + 1 + sj + sk, p + sj + sk };
-    std::copy(hex, hex + 8, ids);
+    StructuredHexPoints(m.Dims, c, ids);
     kind = CellKind::Hexahedron;
     n = 8;
   }
@@ -160,8 +159,25 @@ int RayIntegrator::GetDiagonals(std::int64_t g) const
   int mi;
   std::int64_t c;
   this->Locate(g, mi, c);
+  return this->MeshDiagonals(mi, c);
+}
+
+int RayIntegrator::MeshDiagonals(int mi, std::int64_t c) const
+{
   const Mesh& m = this->Meshes[std::size_t(mi)];
   return m.CellDiagonals && m.CellDiagonals[c] != kViewDiagonals ? int(m.CellDiagonals[c]) : -1;
+}
+
+bool RayIntegrator::Decompose(std::int64_t g, CellTets& out) const
+{
+  int mi;
+  std::int64_t c;
+  this->Locate(g, mi, c);
+  CellKind kind;
+  const double* pts[8];
+  const double* vals[8];
+  return this->GetMeshCell(mi, c, kind, pts, vals) != 0 &&
+    DecomposeCell(kind, pts, vals, this->Nq, out, this->DiagonalQuantum, this->MeshDiagonals(mi, c));
 }
 
 void RayIntegrator::ComputeFootprints(std::int64_t begin, std::int64_t end)
@@ -576,9 +592,6 @@ std::vector<char> RayIntegrator::ProveApart(const std::vector<std::int64_t>& cel
   for (auto& f : flags)
     f.store(0, std::memory_order_relaxed);
   auto prove = [&](std::int64_t begin, std::int64_t end) {
-    CellKind kind;
-    const double* pts[8];
-    const double* vals[8];
     CellTets cu, cv;
     SeparationTets su, sv;
     std::vector<std::size_t> seen(n, n);
@@ -599,17 +612,12 @@ std::vector<char> RayIntegrator::ProveApart(const std::vector<std::int64_t>& cel
             continue;
           if (!decomposed)
           {
-            this->GetCell(cells[marked[u]], kind, pts, vals);
-            valid = DecomposeCell(kind, pts, vals, this->Nq, cu, this->DiagonalQuantum,
-              this->GetDiagonals(cells[marked[u]]));
+            valid = this->Decompose(cells[marked[u]], cu);
             if (valid)
               PrepareSeparation(cu, su);
             decomposed = true;
           }
-          this->GetCell(cells[marked[v]], kind, pts, vals);
-          const bool other = valid &&
-            DecomposeCell(kind, pts, vals, this->Nq, cv, this->DiagonalQuantum,
-              this->GetDiagonals(cells[marked[v]]));
+          const bool other = valid && this->Decompose(cells[marked[v]], cv);
           if (other)
             PrepareSeparation(cv, sv);
           if (!other || !CellsDisjoint(su, sv, tolerance))
@@ -729,12 +737,7 @@ private:
 
 bool RayIntegrator::RegionPass::Decompose(std::int64_t g)
 {
-  CellKind kind;
-  const double* pts[8];
-  const double* vals[8];
-  return this->In.GetCell(g, kind, pts, vals) != 0 &&
-    DecomposeCell(
-      kind, pts, vals, this->Nq, this->Cell, this->In.DiagonalQuantum, this->In.GetDiagonals(g));
+  return this->In.Decompose(g, this->Cell);
 }
 
 template <typename Visit>

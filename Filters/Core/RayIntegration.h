@@ -32,14 +32,27 @@
 namespace flowimaging
 {
 
+/// Mesh::CellDiagonals of a cell whose diagonals are chosen from the view coordinates.
+constexpr std::uint8_t kViewDiagonals = 0xff;
+
+/// The point ids of cell c of a structured block of dims[0] x dims[1] x dims[2] points, in
+/// VTK's hexahedron order (Mesh's point and cell numbering).
+inline void StructuredHexPoints(const int dims[3], std::int64_t c, std::int64_t ids[8])
+{
+  const std::int64_t nx = dims[0], ny = dims[1], cx = nx - 1, cy = ny - 1;
+  const std::int64_t i = c % cx, j = (c / cx) % cy, k = c / (cx * cy);
+  const std::int64_t p = i + nx * (j + ny * k), sj = nx, sk = nx * ny;
+  const std::int64_t hex[8] = { p, p + 1, p + 1 + sj, p + sj, p + sk, p + 1 + sk,
+    p + 1 + sj + sk, p + sj + sk };
+  for (int v = 0; v < 8; ++v)
+    ids[v] = hex[v];
+}
+
 /// One block of cells, with its points already in view coordinates (ImagePlane::ToView).
 /// Either structured (Dims > 0: implicit hexahedra, point index i + nx (j + ny k), cell
 /// index i + (nx-1) (j + (ny-1) k)) or explicit (Offsets/Connectivity/Kinds).
 /// Exactly one of PointValues and CellValues is set; each holds NumberOfQuantities values
 /// per point or cell (point data: linear on each tet; cell data: constant per cell).
-/// Mesh::CellDiagonals of a cell whose diagonals are chosen from the view coordinates.
-constexpr std::uint8_t kViewDiagonals = 0xff;
-
 struct Mesh
 {
   const double* Points = nullptr;
@@ -138,6 +151,9 @@ public:
   /// count (0 when the cell cannot be integrated).
   int GetCell(std::int64_t g, CellKind& kind, const double* points[8],
     const double* values[8]) const;
+  /// Decompose global cell g (DecomposeCell, with its mesh's CellDiagonals); false when it
+  /// cannot be integrated.
+  bool Decompose(std::int64_t g, CellTets& out) const;
   /// The quad diagonals of global cell g (Mesh::CellDiagonals), or -1 when its mesh has
   /// none.
   int GetDiagonals(std::int64_t g) const;
@@ -146,6 +162,10 @@ private:
   class RegionPass; // phase 3 of one region (IntegrateRegion)
 
   void Locate(std::int64_t g, int& mesh, std::int64_t& cell) const;
+  // GetCell and GetDiagonals of cell c of mesh mi.
+  int GetMeshCell(int mi, std::int64_t c, CellKind& kind, const double* points[8],
+    const double* values[8]) const;
+  int MeshDiagonals(int mi, std::int64_t c) const;
   // FindOverlapCandidates' steps. The sorted keys of the blocks present in the meshes.
   std::vector<std::int64_t> BlockKeys() const;
   // body over ranges of all global cells, on the runner's threads (or here).

@@ -260,15 +260,13 @@ namespace
 {
 // Each cell's quad diagonals (flowimaging::ChooseDiagonals) from the block's world
 // coordinates `world` (3 doubles per point), the cells as the core will read them: the
-// implicit hexahedra of a structured block (in RayIntegrator's vertex order), else its
-// explicit cells.
+// implicit hexahedra of a structured block (StructuredHexPoints), else its explicit cells.
 std::vector<std::uint8_t> WorldDiagonals(
   const BlockRecords& block, const double* world, double quantum)
 {
   const bool structured = block.Dims[0] > 0;
-  const std::int64_t nx = block.Dims[0], ny = block.Dims[1];
   const std::int64_t cells = structured
-    ? (nx - 1) * (ny - 1) * std::int64_t(block.Dims[2] - 1)
+    ? std::int64_t(block.Dims[0] - 1) * (block.Dims[1] - 1) * (block.Dims[2] - 1)
     : std::int64_t(block.Kinds.size());
   std::vector<std::uint8_t> diagonals(std::size_t(std::max<std::int64_t>(cells, 0)), 0);
   ThreadedFor(0, vtkIdType(cells), 16384, [&](vtkIdType begin, vtkIdType end) {
@@ -278,11 +276,8 @@ std::vector<std::uint8_t> WorldDiagonals(
       CellKind kind = CellKind::Hexahedron;
       if (structured)
       {
-        const std::int64_t i = c % (nx - 1), j = (c / (nx - 1)) % (ny - 1),
-                           k = c / ((nx - 1) * (ny - 1));
-        const std::int64_t q = i + nx * (j + ny * k), sj = nx, sk = nx * ny;
-        const std::int64_t ids[8] = { q, q + 1, q + 1 + sj, q + sj, q + sk, q + 1 + sk,
-          q + 1 + sj + sk, q + sj + sk };
+        std::int64_t ids[8];
+        flowimaging::StructuredHexPoints(block.Dims, c, ids);
         for (int m = 0; m < 8; ++m)
           p[m] = world + 3 * ids[m];
       }
