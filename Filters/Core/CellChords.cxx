@@ -939,6 +939,16 @@ void CellSweep::BuildTopology(const CellTets& cell, Topology& topology)
           topology.Opposite[f][i] = std::uint8_t(opposite[i]);
         }
         topology.FaceTets[f] = 0;
+        // The orientation-free hit test (FacesHit): the cycle F0 -> F1 -> F2 -> F0 of the
+        // face's vertices runs along the edges opposite F2, F0 and F1.
+        topology.FaceEdges[f] = topology.FaceReversed[f] = 0;
+        for (int i = 0; i < 3; ++i)
+        {
+          const std::uint32_t bit = std::uint32_t(1) << opposite[(i + 2) % 3];
+          topology.FaceEdges[f] |= bit;
+          if (v[l[i]] > v[l[(i + 1) % 3]])
+            topology.FaceReversed[f] |= bit;
+        }
         id = std::uint8_t(f);
       }
       topology.TetFace[t][k] = id;
@@ -949,6 +959,13 @@ void CellSweep::BuildTopology(const CellTets& cell, Topology& topology)
           if (v[m] == topology.Face[id][i])
             topology.TetLocal[t][k][i] = std::uint8_t(m);
     }
+  }
+  for (int f = topology.NumberOfFaces; f < kFaceSlots; ++f)
+  {
+    // (An edge mask of bits no edge has, so that (Q ^ reversed) & mask is neither 0 nor
+    // the mask: never hit.)
+    topology.FaceEdges[f] = std::uint32_t(3) << 30;
+    topology.FaceReversed[f] = std::uint32_t(1) << 31;
   }
   topology.Valid = true;
 }
@@ -967,101 +984,161 @@ const CellSweep::Topology* CellSweep::TopologyOf(const CellTets& cell)
   return topology->Valid ? topology : nullptr;
 }
 
-// Set-up: the cell's vertices ranked once; its edges and faces (from its pattern's
-// topology) put in canonical order by the ranks and set up once each; each tet keeps its
-// four face ids (in TetChord's local order) and its entry signs. (One function of three
-// loops over 85 lines: they share the ranks and the faces' canonical orders, and it runs
-// once per cell, its instructions counted in Documentation/raster-kernel.md.)
+// Set-up: the cell's vertices ranked once and its edges (from its pattern's topology) put
+// in canonical direction by the ranks; each tet keeps its four face ids (in TetChord's
+// local order). Faces are set up when a ray first crosses them (SetupFaceAt) or when the
+// first row is rasterised (SetupAllFaces): a cell that one or two rays cross needs a few of
+// its faces, and the per-ray hit test (FacesHit) needs none of them.
 bool CellSweep::Setup(const CellTets& cell, int nq)
 {
   this->Cell = &cell;
   this->Nq = nq;
   this->NumberOfEdges = this->NumberOfFaces = 0;
-  this->PlaneReady = 0;
-  this->RowsReady = false;
-  this->EdgeOnFaces = false;
+  this->PlaneReady = this->FaceReady = 0;
+  this->AllFacesReady = this->RowsReady = false;
+  this->EdgeOnFaces = -1;
   this->NumberOfTets = cell.NumberOfTets;
   const int np = cell.NumberOfPoints;
   if (np < 4 || np > kMaxCellVertices || nq < 0 || nq > kMaxQuantities ||
     cell.NumberOfTets < 1 || cell.NumberOfTets > kMaxTetsPerCell)
     return false;
   const Topology* topology = this->TopologyOf(cell);
+  this->Topo = topology;
   if (!topology)
     return false;
-  int rank[kMaxCellVertices];
+  int* rank = this->Rank;
   Ranks(cell.Points, np, rank);
 
   this->NumberOfEdges = topology->NumberOfEdges;
+  std::uint32_t forward = 0;
   for (int n = 0; n < this->NumberOfEdges; ++n)
   {
     ChordEdge& e = this->Edges[n];
     SetupEdge(cell.Points, rank, topology->Edge[n][0], topology->Edge[n][1], e);
+    forward |= std::uint32_t(e.From == topology->Edge[n][0]) << n;
     this->FromS[n] = cell.Points[e.From][0];
     this->FromT[n] = cell.Points[e.From][1];
     this->Ds[n] = e.Ds;
     this->Dt[n] = e.Dt;
   }
-
-  // Each face's vertices in canonical order: positions 0, 1, 2 of Face[f] sorted by rank
-  // (keys rank * 4 + position, by minimum and maximum rather than by branches).
+  this->ForwardBits = forward;
   this->NumberOfFaces = topology->NumberOfFaces;
-  std::uint8_t order[kMaxCellFaces][3];
-  for (int f = 0; f < this->NumberOfFaces; ++f)
-  {
-    const std::uint8_t* v = topology->Face[f];
-    const int x = rank[v[0]] * 4, y = rank[v[1]] * 4 + 1, z = rank[v[2]] * 4 + 2;
-    const int lo = std::min(std::min(x, y), z), hi = std::max(std::max(x, y), z);
-    const int i0 = lo & 3, i1 = (x + y + z - lo - hi) & 3, i2 = hi & 3;
-    order[f][0] = std::uint8_t(i0);
-    order[f][1] = std::uint8_t(i1);
-    order[f][2] = std::uint8_t(i2);
-    const std::uint8_t* opposite = topology->Opposite[f];
-    SetupFace(cell.Points, v[i0], v[i1], v[i2], opposite[i2], opposite[i0], opposite[i1],
-      this->Faces[f]);
-    this->EdgeOnFaces |= this->Faces[f].Orientation == 0;
-    this->FaceMask[f] = this->Faces[f].EdgeMask;
-    this->FaceWant[f] = this->Faces[f].Want;
-    this->FaceTets[f] = topology->FaceTets[f];
-  }
-
   for (int t = 0; t < cell.NumberOfTets; ++t)
   {
     Tet& tet = this->Tets[t];
     tet.Weight = cell.Weights[t];
     tet.Bits = topology->TetBits[t];
-    tet.EntryBits = tet.ExitBits = 0;
+    tet.Known = tet.EntryBits = tet.ExitBits = 0;
     for (int k = 0; k < 4; ++k)
-    {
-      const int f = topology->TetFace[t][k];
-      const std::uint8_t* local = topology->TetLocal[t][k];
-      tet.Faces[k] = f;
-      const int entry = FaceEntry(cell.Dets[t], cell.Undecided[t], local[order[f][0]],
-        local[order[f][1]], local[order[f][2]], k, this->Faces[f].Orientation);
-      tet.EntryBits |= std::uint32_t(entry > 0) << f;
-      tet.ExitBits |= std::uint32_t(entry < 0) << f;
-    }
+      tet.Faces[k] = topology->TetFace[t][k];
     // (A decided tet's faces all have a role but the edge-on ones, which no ray hits.)
     tet.Decided = !cell.Undecided[t];
   }
-  // Unused slots: an edge that is positive everywhere, faces that no mask gives.
+  // Unused slots: an edge that is positive everywhere.
   for (int e = this->NumberOfEdges; e < kEdgeSlots; ++e)
   {
     this->FromS[e] = this->FromT[e] = this->Ds[e] = this->Dt[e] = this->InvDt[e] = 0.0;
     this->Left[e] = 1.0;
     this->AbsLeft[e] = 0.0;
   }
+  return true;
+}
+
+// Face f: its vertices in canonical order (positions 0, 1, 2 of Face[f] sorted by rank;
+// keys rank * 4 + position, by minimum and maximum rather than by branches), orientation,
+// hit mask and edges.
+inline void CellSweep::SetupFaceAt(int f) const
+{
+  const Topology& topology = *this->Topo;
+  const int* rank = this->Rank;
+  const std::uint8_t* v = topology.Face[f];
+  const int x = rank[v[0]] * 4, y = rank[v[1]] * 4 + 1, z = rank[v[2]] * 4 + 2;
+  const int lo = std::min(std::min(x, y), z), hi = std::max(std::max(x, y), z);
+  const int i0 = lo & 3, i1 = (x + y + z - lo - hi) & 3, i2 = hi & 3;
+  std::uint8_t* order = this->FaceOrder[f];
+  order[0] = std::uint8_t(i0);
+  order[1] = std::uint8_t(i1);
+  order[2] = std::uint8_t(i2);
+  const std::uint8_t* opposite = topology.Opposite[f];
+  SetupFace(this->Cell->Points, v[i0], v[i1], v[i2], opposite[i2], opposite[i0], opposite[i1],
+    this->Faces[f]);
+  this->FaceReady |= std::uint32_t(1) << f;
+}
+
+// The roles (entry or exit) of `faces`, some of tet t's faces, all of them set up.
+inline void CellSweep::LearnRoles(Tet& tet, int t, std::uint32_t faces) const
+{
+  const CellTets& cell = *this->Cell;
+  for (int k = 0; k < 4; ++k)
+  {
+    const int f = tet.Faces[k];
+    if (faces != tet.Bits && !(faces >> f & 1u))
+      continue;
+    const std::uint8_t* local = this->Topo->TetLocal[t][k];
+    const std::uint8_t* order = this->FaceOrder[f];
+    const int entry = FaceEntry(cell.Dets[t], cell.Undecided[t], local[order[0]],
+      local[order[1]], local[order[2]], k, this->Faces[f].Orientation);
+    tet.EntryBits |= std::uint32_t(entry > 0) << f;
+    tet.ExitBits |= std::uint32_t(entry < 0) << f;
+  }
+  tet.Known |= faces;
+}
+
+// Every face and every tet's entry and exit faces, for the rows.
+void CellSweep::SetupAllFaces()
+{
+  bool edgeOn = false;
+  for (int f = 0; f < this->NumberOfFaces; ++f)
+  {
+    if (!(this->FaceReady >> f & 1u))
+      this->SetupFaceAt(f);
+    edgeOn |= this->Faces[f].Orientation == 0;
+    this->FaceMask[f] = this->Faces[f].EdgeMask;
+    this->FaceWant[f] = this->Faces[f].Want;
+  }
   for (int f = this->NumberOfFaces; f < kFaceSlots; ++f)
   {
     this->FaceMask[f] = 0;
     this->FaceWant[f] = std::uint32_t(1) << 31;
   }
-  return true;
+  for (int t = 0; t < this->NumberOfTets; ++t)
+  {
+    Tet& tet = this->Tets[t];
+    if (tet.Known != tet.Bits)
+      this->LearnRoles(tet, t, tet.Bits & ~tet.Known);
+  }
+  this->EdgeOnFaces = edgeOn ? 1 : 0;
+  this->AllFacesReady = true;
+}
+
+bool CellSweep::HasEdgeOnFaces()
+{
+  // A face is edge-on when its projected vertices are collinear: the exact orientation of
+  // its vertices in any order is zero.
+  if (this->EdgeOnFaces < 0)
+  {
+    const CellTets& cell = *this->Cell;
+    bool edgeOn = false;
+    for (int f = 0; f < this->NumberOfFaces && !edgeOn; ++f)
+    {
+      const std::uint8_t* v = this->Topo->Face[f];
+      const double* pa = cell.Points[v[0]];
+      const double* pb = cell.Points[v[1]];
+      const double* pc = cell.Points[v[2]];
+      double area2;
+      edgeOn = OrientSign(pa, pb, pc[0], pc[1], pb[0] - pa[0], pb[1] - pa[1], area2) == 0;
+    }
+    this->EdgeOnFaces = edgeOn ? 1 : 0;
+  }
+  return this->EdgeOnFaces > 0;
 }
 
 // What AddRow needs beyond Sample, made when a cell's first row is rasterised: each decided
 // tet's (entry, exit) face pairs and each face's bounding edges.
 void CellSweep::SetupRows()
 {
+  if (!this->AllFacesReady)
+    this->SetupAllFaces();
   for (int e = 0; e < this->NumberOfEdges; ++e)
     this->InvDt[e] = this->Dt[e] != 0.0 ? 1.0 / this->Dt[e] : 0.0;
   for (int t = 0; t < this->NumberOfTets; ++t)
@@ -1181,52 +1258,98 @@ void CellSweep::EdgeSigns(
   }
 }
 
-// Bit f: the edge signs put the ray inside face f's projection.
-std::uint32_t CellSweep::FacesHit(std::uint32_t positive) const
+// Bit f: the edge signs put the ray inside face f's projection. Every edge sign is exact,
+// and a zero edge function takes the sign it has at the ray moved by (delta, delta^2),
+// delta -> 0+, so the rule reads for a ray in general position: it is inside a triangle
+// exactly when the edge functions of the triangle's cycle have one sign, the triangle's
+// orientation (no point has the three signs opposite to it, and no point has three equal
+// signs about collinear vertices, or about coincident ones, whose zero edge counts as
+// negative). So the test needs neither the face's orientation nor its canonical order: the
+// canonical sign of an edge is its cycle's sign where the cycle runs from the lower rank
+// to the higher, i.e. where the edge's direction (Q = positive ^ ForwardBits) and the
+// cycle's (FaceReversed) agree; bits (Q ^ FaceReversed) & FaceEdges all 0 or all 1.
+template <bool AllFaces>
+inline std::uint32_t CellSweep::FacesHit(std::uint32_t positive) const
 {
+  if (AllFaces)
+  {
+    std::uint32_t hit = 0;
+#if defined(__SSE2__)
+    if (this->Vectorised)
+    {
+      const __m128i p = _mm_set1_epi32(int(positive));
+      for (int f = 0; f < this->NumberOfFaces; f += 4)
+      {
+        const __m128i mask = _mm_load_si128(reinterpret_cast<const __m128i*>(this->FaceMask + f));
+        const __m128i want = _mm_load_si128(reinterpret_cast<const __m128i*>(this->FaceWant + f));
+        const __m128i eq = _mm_cmpeq_epi32(_mm_and_si128(p, mask), want);
+        hit |= std::uint32_t(_mm_movemask_ps(_mm_castsi128_ps(eq))) << f;
+      }
+      return hit;
+    }
+#endif
+    for (int f = 0; f < this->NumberOfFaces; ++f)
+      hit |= std::uint32_t((positive & this->FaceMask[f]) == this->FaceWant[f]) << f;
+    return hit;
+  }
+  const Topology& topology = *this->Topo;
+  const std::uint32_t q = positive ^ this->ForwardBits;
   std::uint32_t hit = 0;
 #if defined(__SSE2__)
   if (this->Vectorised)
   {
-    const __m128i p = _mm_set1_epi32(int(positive));
+    const __m128i vq = _mm_set1_epi32(int(q)), zero = _mm_setzero_si128();
     for (int f = 0; f < this->NumberOfFaces; f += 4)
     {
-      const __m128i mask = _mm_load_si128(reinterpret_cast<const __m128i*>(this->FaceMask + f));
-      const __m128i want = _mm_load_si128(reinterpret_cast<const __m128i*>(this->FaceWant + f));
-      const __m128i eq = _mm_cmpeq_epi32(_mm_and_si128(p, mask), want);
-      hit |= std::uint32_t(_mm_movemask_ps(_mm_castsi128_ps(eq))) << f;
+      const __m128i mask =
+        _mm_load_si128(reinterpret_cast<const __m128i*>(topology.FaceEdges + f));
+      const __m128i reversed =
+        _mm_load_si128(reinterpret_cast<const __m128i*>(topology.FaceReversed + f));
+      const __m128i x = _mm_and_si128(_mm_xor_si128(vq, reversed), mask);
+      const __m128i same = _mm_or_si128(_mm_cmpeq_epi32(x, zero), _mm_cmpeq_epi32(x, mask));
+      hit |= std::uint32_t(_mm_movemask_ps(_mm_castsi128_ps(same))) << f;
     }
-    return hit;
+    return hit & ((std::uint32_t(1) << this->NumberOfFaces) - 1);
   }
 #endif
   for (int f = 0; f < this->NumberOfFaces; ++f)
-    hit |= std::uint32_t((positive & this->FaceMask[f]) == this->FaceWant[f]) << f;
+  {
+    const std::uint32_t x = (q ^ topology.FaceReversed[f]) & topology.FaceEdges[f];
+    hit |= std::uint32_t(x == 0 || x == topology.FaceEdges[f]) << f;
+  }
   return hit;
 }
 
 void CellSweep::Sample(double s, double* __restrict integral) const
 {
   // Loops over the quantities unrolled for each count (the hot loop's innermost ones).
+  const bool all = this->AllFacesReady;
   switch (this->Nq)
   {
     case 1:
-      return this->SampleQuantities<1>(s, integral);
+      return all ? this->SampleQuantities<1, true>(s, integral)
+                 : this->SampleQuantities<1, false>(s, integral);
     case 2:
-      return this->SampleQuantities<2>(s, integral);
+      return all ? this->SampleQuantities<2, true>(s, integral)
+                 : this->SampleQuantities<2, false>(s, integral);
     case 3:
-      return this->SampleQuantities<3>(s, integral);
+      return all ? this->SampleQuantities<3, true>(s, integral)
+                 : this->SampleQuantities<3, false>(s, integral);
     case 4:
-      return this->SampleQuantities<4>(s, integral);
+      return all ? this->SampleQuantities<4, true>(s, integral)
+                 : this->SampleQuantities<4, false>(s, integral);
     case 5:
-      return this->SampleQuantities<5>(s, integral);
+      return all ? this->SampleQuantities<5, true>(s, integral)
+                 : this->SampleQuantities<5, false>(s, integral);
     default:
-      return this->SampleQuantities<0>(s, integral);
+      return all ? this->SampleQuantities<0, true>(s, integral)
+                 : this->SampleQuantities<0, false>(s, integral);
   }
 }
 
 // (One function of about 90 lines: the per-ray path, whose edge signs, face crossings and
 // chords share the ray's arrays on the stack.)
-template <int NQ>
+template <int NQ, bool AllFaces>
 void CellSweep::SampleQuantities(double s, double* __restrict integral) const
 {
   const CellTets& cell = *this->Cell;
@@ -1243,7 +1366,7 @@ void CellSweep::SampleQuantities(double s, double* __restrict integral) const
 
   // Faces the ray crosses, each once: depth and the interpolant's values there; the tets
   // holding two or more of them.
-  const std::uint32_t hit = this->FacesHit(positive);
+  const std::uint32_t hit = this->FacesHit<AllFaces>(positive);
   if (hit == 0)
     return;
   double z[kMaxCellFaces];
@@ -1254,7 +1377,11 @@ void CellSweep::SampleQuantities(double s, double* __restrict integral) const
   {
     const int f = LowestBit(bits);
     if (!(this->PlaneReady >> f & 1u))
+    {
+      if (!AllFaces && !(this->FaceReady >> f & 1u))
+        this->SetupFaceAt(f);
       this->SetupPlane(f);
+    }
     const ChordFace& face = this->Faces[f];
     double* __restrict out = fv[f];
     if (face.Thin)
@@ -1276,8 +1403,8 @@ void CellSweep::SampleQuantities(double s, double* __restrict integral) const
       for (int q = 0; q < nq; ++q)
         out[q] = (plane.F[q] + plane.Ft[q] * dtA) + plane.Fs[q] * ds;
     }
-    twice |= once & this->FaceTets[f];
-    once |= this->FaceTets[f];
+    twice |= once & this->Topo->FaceTets[f];
+    once |= this->Topo->FaceTets[f];
   }
 
   // Each such tet's chord, in tet order, from its entry to its exit face (TetChord::Hits'
@@ -1285,7 +1412,14 @@ void CellSweep::SampleQuantities(double s, double* __restrict integral) const
   // farther crossing).
   for (; twice; twice &= twice - 1)
   {
-    const Tet& tet = this->Tets[LowestBit(twice)];
+    const int t = LowestBit(twice);
+    Tet& tet = this->Tets[t];
+    if (!AllFaces)
+    {
+      const std::uint32_t unknown = hit & tet.Bits & ~tet.Known;
+      if (unknown)
+        this->LearnRoles(tet, t, unknown);
+    }
     const std::uint32_t entry = hit & tet.EntryBits, exit = hit & tet.ExitBits;
     int fn, ff;
     if (entry && exit && (entry & (entry - 1)) == 0 && (exit & (exit - 1)) == 0 &&

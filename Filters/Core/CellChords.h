@@ -231,9 +231,14 @@ public:
   /// Start the row of rays at t without its span (for AddRow over a known range of rays).
   void BeginRow(double t);
 
+  /// Set up every face of the cell now, for a cell that many rays cross. Otherwise the
+  /// per-ray path (Sample) sets up each face when a ray first crosses it, and AddRow all
+  /// of them on its first row; the sums are the same bits either way.
+  void SetupAllFaces();
+
   /// Whether some face of the cell is seen exactly edge-on (views along a grid axis): rays
   /// there meet exact ties often, which cost the per-ray tests far more than AddRow.
-  bool HasEdgeOnFaces() const { return this->EdgeOnFaces; }
+  bool HasEdgeOnFaces();
 
   /// Rasterise the current row (after Row(t) or BeginRow(t)) over the rays (s[i], t), i in
   /// [0, n): evenly spaced pixel centres (each within 1e-7 of the spacing of s[0] + i
@@ -256,11 +261,16 @@ public:
 private:
   static constexpr int kEdgeSlots = 32; // kMaxCellEdges rounded up to whole vectors
   static constexpr int kFaceSlots = 32;
+  struct Topology;
   const CellTets* Cell = nullptr;
+  const Topology* Topo = nullptr;
   int Nq = 0;
   int NumberOfEdges = 0, NumberOfFaces = 0, NumberOfTets = 0;
   bool Vectorised = kHaveSimd;
+  int Rank[kMaxCellVertices]; // canonical rank of each vertex
   ChordEdge Edges[kMaxCellEdges];
+  // Bit e: edge e's canonical direction runs from its smaller to its larger vertex index.
+  std::uint32_t ForwardBits = 0;
   // The edges' terms as arrays, for the per-ray loop: the From vertex's (s, t), the
   // direction, and per row left = Ds (t - FromT) and its magnitude. Slots past the last
   // edge hold a constant positive edge (Left 1, Dt 0), which decides no face.
@@ -272,24 +282,32 @@ private:
   alignas(16) double Left[kEdgeSlots];
   alignas(16) double AbsLeft[kEdgeSlots];
   double RowT = 0.0;
-  // (Each face's shape, ChordFace::Thin and its longest edge, is completed by SetupPlane
-  // when a ray first crosses it.)
+  // Faces are set up when first needed: by the per-ray path when a ray first crosses one
+  // (SetupFaceAt; its shape, ChordFace::Thin and its longest edge, and its planes by
+  // SetupPlane), all at once for rows (SetupAllFaces). Bit f of FaceReady: Faces[f] and
+  // FaceOrder[f] are set.
   mutable ChordFace Faces[kMaxCellFaces];
-  // The faces' hit tests as arrays (slots past the last face never hit).
+  mutable std::uint8_t FaceOrder[kMaxCellFaces][3]; // positions in Topology::Face, by rank
+  mutable std::uint32_t FaceReady = 0;
+  bool AllFacesReady = false;
+  // With every face set up, the hit tests with the faces' orientations, one comparison a
+  // face: the edge signs masked by FaceMask equal FaceWant (ChordFace::EdgeMask, Want).
   alignas(16) std::uint32_t FaceMask[kFaceSlots];
   alignas(16) std::uint32_t FaceWant[kFaceSlots];
-  std::uint16_t FaceTets[kMaxCellFaces]; // 1 << tet of the (one or two) tets holding it
+  int EdgeOnFaces = -1; // whether a face is seen edge-on; -1: not known yet
   struct Tet
   {
     int Faces[4]; // face k is opposite local vertex k
-    std::uint32_t Bits, EntryBits, ExitBits; // 1 << face id of its faces, of those where
-                                             // rays enter, of those where they leave
+    std::uint32_t Bits; // 1 << face id of its faces
+    // Of its faces whose role is known (Known), those where rays enter and where they
+    // leave; all four once the rows are set up.
+    std::uint32_t Known, EntryBits, ExitBits;
     double Weight;
     bool Decided; // orientation decided: every face not edge-on an entry or an exit
     int NumberOfPairs; // decided: its (entry face, exit face) pairs (e entries, x exits:
     std::uint8_t Pairs[4][2]; // e x <= 4 as e + x <= 4)
   };
-  Tet Tets[kMaxTetsPerCell];
+  mutable Tet Tets[kMaxTetsPerCell];
   // The edges and faces of a list of tets and each tet's faces: they depend only on the
   // tets' vertex lists, so they are derived once per pattern (CellTets::Pattern) and
   // reused for every cell of it. Vertices, edges and faces are cell-local indices; faces
@@ -301,6 +319,11 @@ private:
     std::uint8_t Edge[kMaxCellEdges][2];      // its vertices, the smaller first
     std::uint8_t Face[kMaxCellFaces][3];      // its vertices, in the order first met
     std::uint8_t Opposite[kMaxCellFaces][3];  // the edge opposite Face[f][i]
+    // The faces' hit tests without their orientation (see FacesHit): bits of face f's
+    // three edges, and of those that its cycle Face[f][0] -> [1] -> [2] -> [0] runs from
+    // the larger vertex index to the smaller. Slots past the last face never hit.
+    alignas(16) std::uint32_t FaceEdges[kFaceSlots];
+    alignas(16) std::uint32_t FaceReversed[kFaceSlots];
     std::uint16_t FaceTets[kMaxCellFaces];    // 1 << tet of the tets holding it
     std::uint8_t TetFace[kMaxTetsPerCell][4]; // the face opposite local vertex k
     std::uint8_t TetLocal[kMaxTetsPerCell][4][3]; // the local index of Face[...][i] in tet
@@ -310,9 +333,12 @@ private:
   Topology Scratch;                 // for tets without a pattern
   static void BuildTopology(const CellTets& cell, Topology& topology);
   const Topology* TopologyOf(const CellTets& cell);
+  void SetupFaceAt(int f) const;
+  void LearnRoles(Tet& tet, int t, std::uint32_t faces) const;
   void EdgeSigns(double s, double* value, std::uint32_t& positive, std::uint32_t& unsure) const;
+  template <bool AllFaces> // whether every face is set up (SetupAllFaces)
   std::uint32_t FacesHit(std::uint32_t positive) const;
-  template <int NQ> // NQ quantities (0: NumberOfQuantities)
+  template <int NQ, bool AllFaces> // NQ quantities (0: NumberOfQuantities)
   void SampleQuantities(double s, double* __restrict integral) const;
   // Effective sign (+1 or -1, 0 only for a zero-length edge) of edge e at (s, RowT).
   int EdgeSignAt(int e, double s) const;
@@ -342,7 +368,6 @@ private:
   mutable std::uint32_t PlaneReady = 0; // bit f: Faces[f]'s shape (and Planes[f]) set up
   void SetupPlane(int f) const;
   bool RowsReady = false; // Tet::Pairs and FaceBounds are set up
-  bool EdgeOnFaces = false;
   void SetupRows();
 };
 

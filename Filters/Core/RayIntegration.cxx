@@ -820,7 +820,15 @@ void RayIntegrator::RegionPass::SweepCell(std::int64_t g)
   // warped lattice: the two equal at 8 columns; on an axis-aligned 120^3 lattice at 2,
   // and the rows 1.35x faster at 4, 2x at 7.)
   constexpr int kRowRays = 8, kEdgeOnRowRays = 3;
-  const bool rows = i1 - i0 >= (sweep.HasEdgeOnFaces() ? kEdgeOnRowRays : kRowRays);
+  // A cell whose footprint holds few rays gets only the faces they cross set up (the
+  // per-ray path does that by itself); one with more than kLazyFaceRays, all of them at
+  // once, which costs less per face. (Measured with one thread on an 80^3 warped lattice,
+  // oblique view: instructions at 64^2 pixels, under one ray per cell, -27 %; at 128^2,
+  // about three rays per cell, -3 %.)
+  constexpr int kLazyFaceRays = 8;
+  if ((i1 - i0) * (j1 - j0) > kLazyFaceRays)
+    sweep.SetupAllFaces();
+  const bool rows = i1 - i0 >= kRowRays || (i1 - i0 >= kEdgeOnRowRays && sweep.HasEdgeOnFaces());
   for (int j = j0; j < j1; ++j)
   {
     sweep.BeginRow(this->In.Plane.PixelT(j));

@@ -933,6 +933,68 @@ TEST(CellChords, CellSweepRowAddsWhatItsRaysAddBitForBit)
   EXPECT_GT(hits, 20000);
 }
 
+// The per-ray path sets up a face only when a ray first crosses it, and finds the faces a
+// ray crosses without their orientations (the signs of the face's edge cycle agree).
+// With every face set up beforehand it uses the orientations: both must meet the same
+// faces and tets and add the same bits, on rays through vertices and edges (exact ties)
+// and on collapsed and edge-on cells. Each lazy sum comes from a sweep set up afresh for
+// its ray, so that every ray is the first one.
+TEST(CellChords, CellSweepFacesSetUpOnFirstCrossingAddTheSameBits)
+{
+  using flowimaging::CellSweep;
+  std::mt19937 rng(47);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  int rays = 0, hits = 0;
+  for (const SweepCase& cs : SweepCases(rng))
+    for (int nq : { 1, 3 })
+    {
+      std::vector<double> store;
+      std::vector<const double*> vals;
+      CellTets cell;
+      if (!DecomposeWithRandomValues(cs, nq, rng, store, vals, cell))
+        continue;
+      CellSweep eager;
+      ASSERT_TRUE(eager.Setup(cell, nq));
+      eager.SetupAllFaces();
+      // Rays through the vertices, through midpoints of vertex pairs, and at random.
+      std::vector<double> ss, ts;
+      for (const Vec& a : cs.Points)
+        for (const Vec& b : cs.Points)
+        {
+          ss.push_back(0.5 * (a.x[0] + b.x[0]));
+          ts.push_back(0.5 * (a.x[1] + b.x[1]));
+        }
+      for (int n = 0; n < 40; ++n)
+      {
+        ss.push_back(1.6 * uni(rng) - 0.3);
+        ts.push_back(1.6 * uni(rng) - 0.3);
+      }
+      for (const double t : ts)
+      {
+        eager.BeginRow(t);
+        for (const double s : ss)
+        {
+          CellSweep lazy;
+          ASSERT_TRUE(lazy.Setup(cell, nq));
+          lazy.BeginRow(t);
+          std::vector<double> expected(std::size_t(nq), 0.0), got(std::size_t(nq), 0.0);
+          eager.Sample(s, expected.data());
+          lazy.Sample(s, got.data());
+          for (int q = 0; q < nq; ++q)
+          {
+            hits += expected[std::size_t(q)] != 0.0;
+            EXPECT_EQ(std::memcmp(&expected[std::size_t(q)], &got[std::size_t(q)], sizeof(double)), 0)
+              << expected[std::size_t(q)] << " " << got[std::size_t(q)] << " kind "
+              << int(cs.Kind) << " ray " << s << " " << t;
+          }
+          ++rays;
+        }
+      }
+    }
+  EXPECT_GT(rays, 50000);
+  EXPECT_GT(hits, 20000);
+}
+
 // CellSweep derives a cell's edges and faces once per decomposition pattern and reuses
 // them for every cell of the pattern. Its premise: cells of one pattern have the same tet
 // vertex lists. Its result: a sweep that has met many cells adds, bit for bit, what a
