@@ -150,6 +150,7 @@ bool DefaultDensity(const std::vector<Leaf>& leaves, std::string& name, bool& on
 struct vtkFlowImagingFilter::Internals
 {
   std::vector<std::pair<std::string, double>> Species;
+  flowimaging_vtk::GhostCache Ghosts; // the ghost layers of the last update
 };
 
 vtkCxxSetObjectMacro(vtkFlowImagingFilter, Controller, vtkMultiProcessController);
@@ -633,7 +634,7 @@ void vtkFlowImagingFilter::ResolveQuantities(Run& run) const
     size > 0.0 && std::isfinite(size) ? std::ldexp(1.0, std::ilogb(size) - 24) : 0.0;
 }
 
-void vtkFlowImagingFilter::BuildGhostLayers(Run& run) const
+void vtkFlowImagingFilter::BuildGhostLayers(Run& run)
 {
   // Gradients must see across block interfaces and across the partition boundaries of
   // ranks whenever the data come in more than one piece over all ranks. Structured
@@ -642,9 +643,13 @@ void vtkFlowImagingFilter::BuildGhostLayers(Run& run) const
   // around their boundaries after extraction.
   run.Ghosts.CountPieces(run.Leaves);
   // AMR levels overlap instead of meeting at faces: no interface ghosts for them.
+  // The layers of the last update are kept for the next one (a new view of the same
+  // input), and released when an update needs none.
   if (run.FieldSpace && run.Ghosts.SeveralPieces() && run.Ghosts.AnyStructured() &&
     !vtkUniformGridAMR::SafeDownCast(run.Input))
-    run.Ghosts.AddStructuredLayers(run.Leaves);
+    run.Ghosts.AddStructuredLayers(run.Leaves, &this->Internal->Ghosts);
+  else
+    this->Internal->Ghosts.Clear();
 }
 
 bool vtkFlowImagingFilter::ExtractRecords(Run& run) const

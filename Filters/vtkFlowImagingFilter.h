@@ -461,7 +461,7 @@ private:
   bool ResolveImagePlane(Run& run) const;
   bool ResolveStep(Run& run) const;
   void ResolveQuantities(Run& run) const;
-  void BuildGhostLayers(Run& run) const;
+  void BuildGhostLayers(Run& run);
   bool ExtractRecords(Run& run) const;
   void AddUnstructuredDerivatives(Run& run) const;
   int ChooseStrategy(const Run& run) const;

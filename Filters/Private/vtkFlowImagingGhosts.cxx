@@ -5,15 +5,23 @@
 #include <vtkCellData.h>
 #include <vtkCompositeDataSet.h>
 #include <vtkDataSet.h>
+#include <vtkFieldData.h>
 #include <vtkGhostCellsGenerator.h>
+#include <vtkImageData.h>
 #include <vtkInformation.h>
+#include <vtkMatrix3x3.h>
 #include <vtkMultiBlockDataSet.h>
 #include <vtkMultiProcessController.h>
 #include <vtkNew.h>
 #include <vtkObject.h>
+#include <vtkPointData.h>
+#include <vtkPointSet.h>
+#include <vtkRectilinearGrid.h>
 #include <vtkUnsignedCharArray.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
 #include <utility>
 
 namespace flowimaging_vtk
@@ -242,8 +250,87 @@ vtkSmartPointer<vtkDataObject> Ghosts::Generate(const Split& split) const
   return generator->GetOutputDataObject(0);
 }
 
-void Ghosts::AddStructuredLayers(std::vector<Leaf>& leaves)
+void GhostCache::Clear()
 {
+  this->Input.clear();
+  this->Leaves.clear();
+  this->Replaced.clear();
+  this->Generated = nullptr;
+}
+
+GhostCache::Key GhostCache::KeyOf(const std::vector<Leaf>& leaves)
+{
+  Key key;
+  auto object = [&key](vtkObject* o) {
+    key.push_back(std::uint64_t(reinterpret_cast<std::uintptr_t>(o)));
+    key.push_back(o ? std::uint64_t(o->GetMTime()) : 0);
+  };
+  auto doubles = [&key](const double* v, int n) {
+    for (int i = 0; i < n; ++i)
+    {
+      std::uint64_t bits;
+      std::memcpy(&bits, v + i, sizeof(bits));
+      key.push_back(bits);
+    }
+  };
+  for (const Leaf& leaf : leaves)
+  {
+    vtkDataSet* ds = leaf.Data;
+    key.push_back(std::uint64_t(leaf.Order));
+    key.push_back(std::uint64_t(ds->GetDataObjectType()));
+    key.push_back(std::uint64_t(ds->GetNumberOfPoints()));
+    key.push_back(std::uint64_t(ds->GetNumberOfCells()));
+    int extent[6] = { 0, -1, 0, -1, 0, -1 };
+    StructuredExtent(ds, extent);
+    for (int e : extent)
+      key.push_back(std::uint64_t(std::int64_t(e)));
+    if (auto* points = vtkPointSet::SafeDownCast(ds))
+      object(points->GetPoints());
+    else if (auto* grid = vtkRectilinearGrid::SafeDownCast(ds))
+    {
+      object(grid->GetXCoordinates());
+      object(grid->GetYCoordinates());
+      object(grid->GetZCoordinates());
+    }
+    else if (auto* image = vtkImageData::SafeDownCast(ds))
+    {
+      doubles(image->GetOrigin(), 3);
+      doubles(image->GetSpacing(), 3);
+      doubles(image->GetDirectionMatrix()->GetData(), 9);
+    }
+    else
+      object(ds); // (no other kind gets ghost layers; its identity will do)
+    for (vtkFieldData* arrays : { static_cast<vtkFieldData*>(ds->GetPointData()),
+           static_cast<vtkFieldData*>(ds->GetCellData()) })
+    {
+      key.push_back(std::uint64_t(arrays->GetNumberOfArrays()));
+      for (int a = 0; a < arrays->GetNumberOfArrays(); ++a)
+        object(arrays->GetAbstractArray(a));
+    }
+  }
+  return key;
+}
+
+void Ghosts::AddStructuredLayers(std::vector<Leaf>& leaves, GhostCache* cache)
+{
+  // The cached leaves serve when they do on every rank (the generator is a collective).
+  const GhostCache::Key key = GhostCache::KeyOf(leaves);
+  const bool cached = cache && cache->Generated && cache->Input == key;
+  if (this->Par.AllOk(cached))
+  {
+    // The ghosted leaves, then this update's leaves that got no layers (the objects of
+    // the last update may be gone), in the order AddStructuredLayers gives them.
+    std::vector<Leaf> result = cache->Leaves;
+    for (std::size_t i = 0; i < leaves.size(); ++i)
+      if (!cache->Replaced[i])
+        result.push_back(leaves[i]);
+    leaves = std::move(result);
+    this->Generated = cache->Generated;
+    return;
+  }
+  if (cache)
+    cache->Clear();
+  const std::vector<Leaf> input = leaves;
   Split split;
   this->StripOwnGhosts(leaves, split);
   vtkSmartPointer<vtkDataObject> generated = this->Generate(split);
@@ -275,6 +362,18 @@ void Ghosts::AddStructuredLayers(std::vector<Leaf>& leaves)
     this->Generated = generated;
     leaves = std::move(withGhosts);
     leaves.insert(leaves.end(), split.Others.begin(), split.Others.end());
+    // (Kept only without warnings, so that every update that builds these leaves warns
+    // alike; the irregular-piece count is over all ranks, so all keep or none.)
+    if (cache && split.IrregularPieces == 0)
+    {
+      cache->Input = key;
+      cache->Leaves.assign(leaves.begin(), leaves.begin() + split.Structured.size());
+      cache->Replaced.clear();
+      for (const Leaf& leaf : input)
+        cache->Replaced.push_back(std::any_of(split.Structured.begin(), split.Structured.end(),
+          [&leaf](const Leaf& s) { return s.Data == leaf.Data; }));
+      cache->Generated = generated;
+    }
   }
   else if (this->Par.Rank() == 0)
     vtkWarningWithObjectMacro(this->Reporter,

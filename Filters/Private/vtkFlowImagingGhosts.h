@@ -32,10 +32,13 @@
 
 #include <vtkDataSetAttributes.h>
 #include <vtkSmartPointer.h>
+#include <vtkType.h>
 
+#include <cstdint>
 #include <vector>
 
 class vtkDataObject;
+class vtkDataSet;
 class vtkMultiProcessController;
 class vtkObject;
 
@@ -55,6 +58,30 @@ constexpr unsigned char kBlankedCells =
 /// the Laplacian applies the gradient twice.
 constexpr int kDerivativeGhostLayers = 2;
 
+/// The ghosted leaves of an update, which the filter keeps for the next one: a new view
+/// of the same input (in the GUI: change the view, Apply) reuses them instead of building
+/// the ghost layers again. The key is what the layers are made of, leaf by leaf: its
+/// place, kind, extent and geometry (points or coordinates, by object and modification
+/// time; an image's origin, spacing and orientation) and every point and cell array (by
+/// object and modification time). The data sets themselves may be new objects on every
+/// update (ParaView passes its sources' outputs on as shallow copies), their arrays are
+/// not; any change of the data, or a new time step, builds the layers anew.
+class GhostCache
+{
+public:
+  /// Forget the cached leaves and release their data.
+  void Clear();
+
+private:
+  friend class Ghosts;
+  using Key = std::vector<std::uint64_t>;
+  static Key KeyOf(const std::vector<Leaf>& leaves);
+  Key Input;                // what the cached leaves were made from
+  std::vector<Leaf> Leaves;   // the structured leaves with ghost layers
+  std::vector<bool> Replaced; // per input leaf: one of them (else it got no layers)
+  vtkSmartPointer<vtkDataObject> Generated; // holds their data
+};
+
 class Ghosts
 {
 public:
@@ -72,7 +99,10 @@ public:
   /// kDerivativeGhostLayers layers from its neighbours (collective), keeping blanking,
   /// names and block order. Should the generator lose or duplicate a cell (the owned and
   /// blanked counts over all ranks change), the leaves stay as they came, with a warning.
-  void AddStructuredLayers(std::vector<Leaf>& leaves);
+  /// `cache` (may be null): the leaves of an earlier call, taken when every rank's input
+  /// leaves are the ones they were made from; else replaced by this call's leaves (kept
+  /// only when the layers were built without a warning).
+  void AddStructuredLayers(std::vector<Leaf>& leaves, GhostCache* cache);
 
 private:
   struct Split;

@@ -27,6 +27,7 @@ flowimaging_add_pvbatch_test(CGNSCellData test_cgns_cell_data.py)
 flowimaging_add_pvbatch_test(GenericCells test_generic_cells.py)
 flowimaging_add_pvbatch_test(ModelValidity test_model_validity.py)
 flowimaging_add_pvbatch_test(PythonHelpers test_python_helpers.py)
+flowimaging_add_pvbatch_test(RepeatedUpdates test_repeated_updates.py)
 
 # MPI: the same images on 1, 2, 3 and 4 ranks. The one-process run writes the
 # reference images that the MPI runs compare against (a ctest fixture).
@@ -47,6 +48,16 @@ foreach (ranks 2 3 4)
     ENVIRONMENT "PV_PLUGIN_CONFIG_FILE=${flowimaging_plugins_file};PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR};FLOWIMAGING_DATA=${PROJECT_SOURCE_DIR}/Testing/Data"
     FAIL_REGULAR_EXPRESSION "Traceback|Segmentation fault")
 endforeach ()
+
+# Updates that reuse the ghost layers of the last one agree on it over the ranks.
+add_test(NAME "python.RepeatedUpdates.Ranks3"
+  COMMAND "${flowimaging_mpiexec}" --allow-run-as-root --oversubscribe -np 3
+    "${flowimaging_pvbatch}" --sym "${CMAKE_CURRENT_SOURCE_DIR}/test_repeated_updates.py"
+  WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+set_tests_properties("python.RepeatedUpdates.Ranks3" PROPERTIES
+  TIMEOUT 300
+  ENVIRONMENT "PV_PLUGIN_CONFIG_FILE=${flowimaging_plugins_file};PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR};FLOWIMAGING_DATA=${PROJECT_SOURCE_DIR}/Testing/Data"
+  FAIL_REGULAR_EXPRESSION "Traceback|Segmentation fault")
 
 # A real client-server session: the script starts pvserver under mpiexec -np 2 on localhost
 # (its own process group, killed at the end), connects as a pvpython client, loads the plugin

@@ -1,0 +1,108 @@
+"""A filter updated again gives the image that a new filter gives.
+
+    pvbatch test_repeated_updates.py
+    mpirun -np 3 pvbatch --sym test_repeated_updates.py
+
+Between updates the filter keeps the ghost layers that field-space derivatives need, and
+reuses them while its input is unchanged. So the image of an update must not depend on
+what the filter imaged before: after a new view (the layers reused), after a changed input
+(the layers built anew), after a mode that needs no layers and back, after a new input
+object, and with an unstructured block beside the structured ones. Every image is compared bit for bit with the one a filter made afresh for
+the same settings gives; the changed input must change the image. On several ranks the
+reuse is agreed over the ranks (rank 0 holds the image).
+"""
+import numpy as np
+import paraview.simple as ps
+from paraview import servermanager as sm
+
+import flowimaging_testing as ft
+
+ft.load_plugin()
+pm = sm.vtkProcessModule.GetProcessModule()
+rank = pm.GetPartitionId()
+
+ARRAYS = ("LaplacianOPD", "Deflection", "OpticalPathDifference", "Intensity")
+
+
+def settings(view):
+    return dict(DensityArray=["POINTS", "Density"], ReferenceDensity=1.0,
+                Resolution=[48, 40], ViewDirection=view, ViewUp=[0, 0, 1]
+                if abs(view[2]) < 0.9 else [0, 1, 0])
+
+
+def arrays(proxy):
+    """The image's arrays on rank 0 (None elsewhere)."""
+    proxy.UpdatePipeline()
+    data = sm.Fetch(proxy)
+    if rank != 0:
+        return None
+    pd = data.GetPointData()
+    return {name: np.array(pd.GetArray(name)) for name in ARRAYS if pd.GetArray(name)}
+
+
+def fresh(source, mode, view):
+    f = ps.ComputationalFlowImaging(Input=source, OpticalMode=mode, **settings(view))
+    out = arrays(f)
+    ps.Delete(f)
+    return out
+
+
+def same(label, got, want):
+    if rank != 0:
+        return
+    ft.check(sorted(got) == sorted(want), "%s: the same arrays (%s)" % (label, sorted(got)))
+    for name in want:
+        if name in got:
+            equal = got[name].shape == want[name].shape and \
+                got[name].tobytes() == want[name].tobytes()
+            ft.check(equal, "%s: %s bit for bit as a new filter's" % (label, name))
+
+
+phantom = ps.FlowImagingPhantom(GridType="Curvilinear Multiblock", Dimensions=[20, 20, 20],
+                                BlockDivisions=[2, 2, 1], WarpAmplitude=0.08, Amplitude=0.5,
+                                Width=0.4, Center=[0.1, -0.05, 0.02])
+tets = ps.FlowImagingPhantom(GridType="Unstructured Tetrahedra", Dimensions=[8, 8, 8],
+                             Amplitude=0.2, Width=0.3)
+views = ([0.3, -0.2, -1.0], [1.0, 0.4, -0.3])
+for mode in ("Shadowgraph", "Schlieren"):
+    phantom.Amplitude = 0.5
+    image = ps.ComputationalFlowImaging(Input=phantom, OpticalMode=mode, **settings(views[0]))
+    first = arrays(image)
+    same("%s, first update" % mode, first, fresh(phantom, mode, views[0]))
+    # A new view of the same input: the ghost layers are reused.
+    ps.SetProperties(image, **settings(views[1]))
+    same("%s, new view" % mode, arrays(image), fresh(phantom, mode, views[1]))
+    # The same view again (the filter re-executes when modified).
+    image.GetClientSideObject().Modified()
+    same("%s, the same view again" % mode, arrays(image), fresh(phantom, mode, views[1]))
+    # A changed input: the layers are built anew, and the image changes.
+    phantom.Amplitude = 0.3
+    changed = arrays(image)
+    same("%s, changed input" % mode, changed, fresh(phantom, mode, views[1]))
+    if rank == 0:
+        key = "LaplacianOPD" if mode == "Shadowgraph" else "Deflection"
+        ft.check(np.abs(changed[key] - first[key]).max() > 0.0,
+                 "%s: the changed input changed the image" % mode)
+    # A mode without ghost layers, then back.
+    image.OpticalMode = "Optical Path Difference"
+    same("%s, then OPD" % mode, arrays(image), fresh(phantom, "Optical Path Difference",
+                                                      views[1]))
+    image.OpticalMode = mode
+    same("%s, OPD and back" % mode, arrays(image), fresh(phantom, mode, views[1]))
+    # Another input object with other blocks.
+    other = ps.FlowImagingPhantom(GridType="Curvilinear Multiblock", Dimensions=[16, 18, 20],
+                                  BlockDivisions=[1, 2, 2], Amplitude=0.4, Width=0.5)
+    image.Input = other
+    same("%s, new input object" % mode, arrays(image), fresh(other, mode, views[1]))
+    # Structured blocks (ghost layers) beside an unstructured one (none): the reused
+    # layers go with this update's unstructured block.
+    mixed = ps.GroupDatasets(Input=[other, tets])
+    image.Input = mixed
+    same("%s, mixed input" % mode, arrays(image), fresh(mixed, mode, views[1]))
+    ps.SetProperties(image, **settings(views[0]))
+    image.GetClientSideObject().Modified()
+    same("%s, mixed input again" % mode, arrays(image), fresh(mixed, mode, views[0]))
+    ps.Delete(image)
+    ps.Delete(mixed)
+    ps.Delete(other)
+ft.finish()
