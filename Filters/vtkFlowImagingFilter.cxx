@@ -920,6 +920,8 @@ void vtkFlowImagingFilter::AssembleOutput(const Run& run, vtkImageData* output) 
   this->AddSceneFieldData(run, output->GetFieldData());
   this->AddMethodFieldData(run, output->GetFieldData());
   this->AddCountFieldData(run, output->GetFieldData());
+  // The colour range to show the image with, the same on every rank (a collective).
+  flowimaging_vtk::AddDisplayRange(output, run.Par, run.Optics.Mode, run.Optics.Scale);
   // Pipeline time passes through.
   if (run.Input->GetInformation()->Has(vtkDataObject::DATA_TIME_STEP()))
     output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(),

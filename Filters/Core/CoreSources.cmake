@@ -6,4 +6,5 @@ set(flowimaging_core_sources
   RayIntegration.cxx
   OverlapResolution.cxx
   Derivatives.cxx
-  Optics.cxx)
+  Optics.cxx
+  DisplayRange.cxx)

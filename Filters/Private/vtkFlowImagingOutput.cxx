@@ -1,11 +1,17 @@
 #include "vtkFlowImagingOutput.h"
 
+#include "DisplayRange.h"
+#include "vtkFlowImagingParallel.h"
+
 #include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
 #include <vtkImageData.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkStringArray.h>
+
+#include <array>
+#include <limits>
 
 namespace flowimaging_vtk
 {
@@ -83,6 +89,20 @@ void AddDoubles(vtkFieldData* fd, const char* name, const double* values, int n)
 void AddDouble(vtkFieldData* fd, const char* name, double value)
 {
   AddDoubles(fd, name, &value, 1);
+}
+
+void AddDisplayRange(vtkImageData* output, const Parallel& par, flowimaging::OpticalMode mode,
+  flowimaging::IntensityScale scale)
+{
+  // -inf where there are no pixels: the max all-reduce then gives the image's range.
+  std::array<double, 2> range = { -std::numeric_limits<double>::infinity(),
+    -std::numeric_limits<double>::infinity() };
+  auto intensity = vtkDoubleArray::SafeDownCast(output->GetPointData()->GetArray("Intensity"));
+  if (intensity && intensity->GetNumberOfTuples() > 0)
+    range = flowimaging::DisplayRange(
+      std::size_t(intensity->GetNumberOfTuples()), intensity->GetPointer(0), mode, scale);
+  par.AllMax(range.data(), 2);
+  AddDoubles(output->GetFieldData(), "DisplayRange", range.data(), 2);
 }
 
 } // namespace flowimaging_vtk

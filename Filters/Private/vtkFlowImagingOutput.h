@@ -10,10 +10,12 @@
  *
  * Parallel: only the rank that holds the image (rank 0) gets pixels; the others get an
  * empty extent with the same arrays (no tuples) and the same field data, so that every
- * rank emits the same arrays. No communication.
+ * rank emits the same arrays. No communication, except in AddDisplayRange (a collective).
  */
 #ifndef vtkFlowImagingOutput_h
 #define vtkFlowImagingOutput_h
+
+#include "Optics.h"
 
 #include <initializer_list>
 #include <string>
@@ -51,6 +53,16 @@ void AddString(vtkFieldData* fd, const char* name, const std::string& value);
 void AddDoubles(vtkFieldData* fd, const char* name, const double* values, int n);
 void AddDouble(vtkFieldData* fd, const char* name, double value);
 ///@}
+
+class Parallel;
+
+/// The field data "DisplayRange" (2 components, [lo, hi]): flowimaging::DisplayRange of
+/// the output's point array "Intensity" in `mode` and `scale`. Computed where the image is
+/// (the ranks without pixels contribute nothing) and shared with a max all-reduce, so that
+/// every rank emits the same values. A collective: every rank calls it, after the
+/// Intensity array is added.
+void AddDisplayRange(vtkImageData* output, const Parallel& par, flowimaging::OpticalMode mode,
+  flowimaging::IntensityScale scale);
 
 } // namespace flowimaging_vtk
 #endif

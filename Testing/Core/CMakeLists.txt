@@ -7,6 +7,7 @@ set(flowimaging_core_tests
   TestOverlapResolution.cxx
   TestDerivatives.cxx
   TestOptics.cxx
+  TestDisplayRange.cxx
   TestScaleInvariance.cxx
   TestLongRays.cxx
   TestDegenerateCells.cxx
