@@ -7,15 +7,10 @@
 
 #include <QVariant>
 
-#include "vtkAlgorithm.h"
-#include "vtkDataArray.h"
 #include "vtkDataObject.h"
-#include "vtkDataSet.h"
-#include "vtkFlowImagingFilter.h"
 #include "vtkPVArrayInformation.h"
 #include "vtkPVDataInformation.h"
 #include "vtkPVRenderView.h"
-#include "vtkPointData.h"
 #include "vtkSMPVRepresentationProxy.h"
 #include "vtkSMProperty.h"
 #include "vtkSMPropertyHelper.h"
@@ -29,20 +24,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <vector>
 
 namespace
 {
-// The filter's output array shown, and the percentile of the symmetric range: the same as
-// flowimaging.show_image's defaults (Plugin/flowimaging.py).
+// The filter's output array shown, and the field data with the range to show it on.
 const char* const ImageArray = "Intensity";
-constexpr double SymmetricPercentile = 99.5;
-
-// Values of the filter's OpticalMode and IntensityScale: the filter's own enums.
-constexpr int Shadowgraph = vtkFlowImagingFilter::SHADOWGRAPH;
-constexpr int Schlieren = vtkFlowImagingFilter::SCHLIEREN;
-constexpr int Interferogram = vtkFlowImagingFilter::INTERFEROGRAM;
-constexpr int RelativeScale = vtkFlowImagingFilter::RELATIVE;
+const char* const DisplayRangeArray = "DisplayRange";
 
 // Dynamic Qt properties kept on each pqDataRepresentation.
 const char* const PendingKey = "FlowImagingDefaultsPending";
@@ -87,43 +74,21 @@ qulonglong PropertiesMTime(vtkSMProxy* filter)
   return static_cast<qulonglong>(latest);
 }
 
-// The v of the symmetric range [-v, v]: the value at sorted index floor(n * p / 100) of
-// |values| (non-finite values left out), 1 when that is 0 or there are no values. This is
-// show_image's rule.
-double SymmetricLimit(vtkDataArray* values)
+// The filter's "DisplayRange" field data ([lo, hi], one tuple; Filters/Core/DisplayRange.h
+// defines the rule) as the data information reports it: the range of component c of a
+// one-tuple array is [value c, value c]. Gathered from the server, so a builtin session
+// and a separate server give the same range. False when the output has no such array.
+bool DisplayRangeOf(vtkPVDataInformation* info, double range[2])
 {
-  std::vector<double> magnitudes;
-  magnitudes.reserve(static_cast<size_t>(values->GetNumberOfTuples()));
-  for (vtkIdType i = 0, n = values->GetNumberOfTuples(); i < n; ++i)
+  vtkPVArrayInformation* array =
+    info->GetArrayInformation(DisplayRangeArray, vtkDataObject::FIELD_ASSOCIATION_NONE);
+  if (!array || array->GetNumberOfComponents() != 2)
   {
-    const double v = values->GetComponent(i, 0);
-    if (std::isfinite(v))
-    {
-      magnitudes.push_back(std::abs(v));
-    }
+    return false;
   }
-  if (magnitudes.empty())
-  {
-    return 1.0;
-  }
-  const size_t n = magnitudes.size();
-  const size_t k =
-    std::min(n - 1, static_cast<size_t>(static_cast<double>(n) * SymmetricPercentile / 100.0));
-  std::nth_element(magnitudes.begin(), magnitudes.begin() + k, magnitudes.end());
-  return magnitudes[k] > 0.0 ? magnitudes[k] : 1.0;
-}
-
-// The image array of the filter's output in this process, when the client has it (a
-// builtin session); nullptr when the data are on a separate server.
-vtkDataArray* LocalImageArray(vtkSMSourceProxy* filter, unsigned int port)
-{
-  auto algorithm = vtkAlgorithm::SafeDownCast(filter->GetClientSideObject());
-  if (!algorithm || static_cast<int>(port) >= algorithm->GetNumberOfOutputPorts())
-  {
-    return nullptr;
-  }
-  auto data = vtkDataSet::SafeDownCast(algorithm->GetOutputDataObject(static_cast<int>(port)));
-  return data ? data->GetPointData()->GetArray(ImageArray) : nullptr;
+  range[0] = array->GetComponentRange(0)[0];
+  range[1] = array->GetComponentRange(1)[0];
+  return std::isfinite(range[0]) && std::isfinite(range[1]) && range[1] > range[0];
 }
 }
 
@@ -239,7 +204,8 @@ bool pqFlowImagingDisplayDefaults::applyDefaults(
   vtkPVDataInformation* info = filter ? filter->GetDataInformation(port) : nullptr;
   vtkPVArrayInformation* arrayInfo =
     info ? info->GetArrayInformation(ImageArray, vtkDataObject::FIELD_ASSOCIATION_POINTS) : nullptr;
-  if (!proxy || !arrayInfo)
+  double range[2];
+  if (!proxy || !arrayInfo || !DisplayRangeOf(info, range))
   {
     return false;
   }
@@ -252,39 +218,6 @@ bool pqFlowImagingDisplayDefaults::applyDefaults(
   if (!lut)
   {
     return false;
-  }
-
-  // The mode's range (flowimaging.show_image's rule).
-  const int mode = vtkSMPropertyHelper(filter, "OpticalMode").GetAsInt();
-  const int scale = vtkSMPropertyHelper(filter, "IntensityScale").GetAsInt();
-  double range[2];
-  if ((mode == Schlieren || mode == Shadowgraph) && scale == RelativeScale)
-  {
-    double limit;
-    if (vtkDataArray* values = LocalImageArray(filter, port))
-    {
-      limit = SymmetricLimit(values);
-    }
-    else
-    {
-      // Separate server: no copy of the image here; the largest |value| it reports.
-      const double* r = arrayInfo->GetComponentRange(0);
-      limit = std::max(std::abs(r[0]), std::abs(r[1]));
-      limit = (std::isfinite(limit) && limit > 0.0) ? limit : 1.0;
-    }
-    range[0] = -limit;
-    range[1] = limit;
-  }
-  else if (mode == Interferogram)
-  {
-    range[0] = 0.0;
-    range[1] = 1.0;
-  }
-  else
-  {
-    const double* r = arrayInfo->GetComponentRange(0);
-    range[0] = r[0];
-    range[1] = r[1] > r[0] ? r[1] : r[0] + 1.0;
   }
 
   // Never rescale automatically, then the grey preset, then our range.

@@ -18,14 +18,12 @@
  * - colouring by the point array "Intensity" (the image of the chosen Optical Mode),
  * - the "Grayscale" preset on that array's colour map, with AutomaticRescaleRangeMode
  *   "Never" so that ParaView keeps the range set here,
- * - the range, by the rule of flowimaging.show_image (Plugin/flowimaging.py), which this
- *   class implements in C++: Schlieren and Shadowgraph in the Relative Intensity Scale:
- *   symmetric about 0, [-v, v] with v the 99.5th percentile of |Intensity| (the value at
- *   sorted index floor(n * 99.5 / 100), 1 where that is 0); Interferogram: [0, 1]; anything
- *   else: the array's data range (lo, lo + 1 when it is flat). The percentile needs the
- *   image's values, read from the filter's output in the client's process (builtin
- *   session); connected to a separate server, where the client has no copy of the image,
- *   v is the largest |Intensity| of the range ParaView reports instead.
+ * - the range: the filter's field data "DisplayRange" (Filters/Core/DisplayRange.h, the
+ *   one definition of the rule, which flowimaging.show_image applies too): Schlieren and
+ *   Shadowgraph in the Relative Intensity Scale: symmetric about 0, [-v, v] with v the
+ *   99.5th percentile of |Intensity|; Interferogram: [0, 1]; anything else: the data
+ *   range. It is read from the output's data information, which the server gathers, so a
+ *   builtin session and a separate server give the same range.
  *
  * When the representation is new (the first Apply, or the filter shown in another render
  * view) it also sets the view's 2-D interaction mode and a camera facing the image (the
