@@ -74,7 +74,9 @@ class ToolError(Exception):
 # ranks and messages
 
 def _rank_and_size():
-    """(rank, number of ranks) of this process; (0, 1) outside pvbatch or before MPI."""
+    """(rank, number of ranks) of this process; (0, 1) outside pvbatch or before MPI.
+    Needed before the plugin is loaded (messages of the command line come from rank 0
+    only), so not flowimaging.rank_and_size: that module comes with the plugin."""
     try:
         from paraview import servermanager as sm
         pm = sm.vtkProcessModule.GetProcessModule()
@@ -401,11 +403,13 @@ output files (in --output-dir):
   opd; VIEW: +x ... -z, or the vector as a,b,c; INDEX: the time step's index among the
   input's time steps (zero-padded), only for inputs with more than one time step.
 
-PNG grey levels (8-bit), of the Intensity array: schlieren and shadowgraph (relative
+PNG grey levels (8-bit), of the Intensity array: its range as the GUI shows it (the
+image's DisplayRange field data) onto black..white: schlieren and shadowgraph (relative
 scale) symmetric, 0 = mid grey, +-(99.5th percentile of |value|) = white/black;
-physical scale I/I0 * mid grey (I/I0 = 1 mid grey, 0 black, >= 2 white); interferogram
-[0, 1]; opd [min, max]. 16-bit PNGs map [min, max] of the image linearly onto 0..65535;
-the .json gives offset and scale, so value = offset + scale * pixel to within scale / 2.
+interferogram [0, 1]; opd [min, max]. Schlieren and shadowgraph in the physical scale:
+I/I0 * mid grey (I/I0 = 1 mid grey, 0 black, >= 2 white). 16-bit PNGs map [min, max] of
+the image linearly onto 0..65535; the .json gives offset and scale, so
+value = offset + scale * pixel to within scale / 2.
 PNG rows run top (largest t) to bottom; vtkPNGReader returns them bottom-up, as in the
 .vti. Intensity units: schlieren rad, shadowgraph 1/m, interferogram 1, opd m; physical
 scale I/I0.
@@ -617,64 +621,24 @@ def select_times(times, spec, label):
 
 def _numpy():
     import numpy as np
-    from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
-    return np, numpy_to_vtk, vtk_to_numpy
-
-
-def field_data_dict(image):
-    out = {}
-    fd = image.GetFieldData()
-    for i in range(fd.GetNumberOfArrays()):
-        a = fd.GetAbstractArray(i)
-        if a is None or not a.GetName():
-            continue
-        vals = [a.GetVariantValue(j) for j in range(a.GetNumberOfValues())]
-        if a.IsA("vtkStringArray"):
-            vals = [v.ToString() for v in vals]
-        else:
-            vals = [v.ToDouble() for v in vals]
-        out[a.GetName()] = vals[0] if len(vals) == 1 else vals
-    return out
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    return np, vtk_to_numpy
 
 
 def intensity_of(image):
-    np, _, vtk_to_numpy = _numpy()
+    np, vtk_to_numpy = _numpy()
     nx, ny, _ = image.GetDimensions()
     return vtk_to_numpy(image.GetPointData().GetArray("Intensity")).astype(float).reshape(ny, nx)
 
 
-def grey8(values, mode, scale):
-    """Grey levels in [0, 1] of the 8-bit PNG (see the epilog)."""
-    np, _, _ = _numpy()
-    v = values
-    if mode in ("schlieren", "shadowgraph"):
-        if scale == "physical":
-            return np.clip(0.5 * v, 0.0, 1.0)
-        s = float(np.percentile(np.abs(v), 99.5)) or float(np.abs(v).max()) or 1.0
-        return 0.5 + 0.5 * np.clip(v / s, -1.0, 1.0)
-    if mode == "interferogram":
-        return np.clip(v, 0.0, 1.0)
-    lo, hi = float(v.min()), float(v.max())
-    return (v - lo) / (hi - lo) if hi > lo else np.zeros_like(v)
-
-
-def write_png(path, pixels):
-    """pixels: (ny, nx) uint8 or uint16, row 0 at the bottom (VTK order)."""
-    _, numpy_to_vtk, _ = _numpy()
-    from vtkmodules.vtkCommonDataModel import vtkImageData
-    from vtkmodules.vtkIOImage import vtkPNGWriter
-    ny, nx = pixels.shape
-    png = vtkImageData()
-    png.SetDimensions(nx, ny, 1)
-    scalars = numpy_to_vtk(pixels.ravel().copy(), deep=1)
-    scalars.SetName("grey")
-    png.GetPointData().SetScalars(scalars)
-    writer = vtkPNGWriter()
-    writer.SetFileName(path)
-    writer.SetInputData(png)
-    writer.Write()
-    if writer.GetErrorCode() or not os.path.isfile(path):
-        raise ToolError("could not write %s" % path)
+def grey8_range(mode, scale, shown):
+    """The values shown black and white in the 8-bit PNG (see the epilog): the image's
+    display range `shown` ([lo, hi], flowimaging.display_range: the range the GUI shows it
+    with); schlieren and shadowgraph in the physical scale instead the fixed [0, 2] of
+    I/I0, so that I/I0 = 1 is mid grey in every image."""
+    if scale == "physical" and mode in ("schlieren", "shadowgraph"):
+        return [0.0, 2.0]
+    return list(shown)
 
 
 def units_of(mode, scale):
@@ -686,14 +650,15 @@ def units_of(mode, scale):
 
 def write_outputs(image, base, out_dir, want, meta, time_value):
     """Write the chosen files of one image; returns the paths written."""
-    np, _, _ = _numpy()
+    import flowimaging  # the plugin's helpers (importable once the plugin is loaded)
+    np, _ = _numpy()
     written = []
     values = intensity_of(image)
     mode, scale = meta["mode"], meta["intensity_scale"]
     if want["png8"]:
         path = os.path.join(out_dir, base + ".png")
-        g = grey8(values, mode, scale)
-        write_png(path, (255.0 * g + 0.5).astype(np.uint8))
+        lo, hi = grey8_range(mode, scale, flowimaging.display_range(image))
+        flowimaging.write_grey_png(path, values, lo, hi)
         written.append(path)
     if want["png16"]:
         path = os.path.join(out_dir, base + "_16bit.png")
@@ -701,7 +666,7 @@ def write_outputs(image, base, out_dir, want, meta, time_value):
         step = (hi - lo) / 65535.0 if hi > lo else 0.0
         pixels = np.zeros(values.shape, np.uint16) if step == 0.0 else \
             np.clip(np.rint((values - lo) / step), 0, 65535).astype(np.uint16)
-        write_png(path, pixels)
+        flowimaging.write_png(path, pixels)
         written.append(path)
         nx, ny, _ = image.GetDimensions()
         sidecar = {
@@ -722,7 +687,7 @@ def write_outputs(image, base, out_dir, want, meta, time_value):
             "spacing": list(image.GetSpacing())[:2],
         }
         sidecar.update(meta)
-        sidecar["field_data"] = field_data_dict(image)
+        sidecar["field_data"] = flowimaging.field_data(image)
         jpath = os.path.join(out_dir, base + "_16bit.json")
         with open(jpath, "w") as f:
             json.dump(sidecar, f, indent=1, sort_keys=False)

@@ -71,7 +71,6 @@ def record_doubles(nq):
 # Worker: one mpirun job, every rank runs this.
 # ---------------------------------------------------------------------------------------
 def worker(args):
-    from paraview import servermanager
     import paraview.simple as ps
     from vtkmodules.vtkCommonCore import vtkDoubleArray, vtkSMPTools
     from vtkmodules.vtkParallelCore import vtkCommunicator, vtkMultiProcessController
@@ -79,8 +78,9 @@ def worker(args):
     sys.path.insert(0, os.path.join(HERE, "..", "Python"))
     import flowimaging_testing as ft
 
-    pm = servermanager.vtkProcessModule.GetProcessModule()
-    rank, size = pm.GetPartitionId(), pm.GetNumberOfLocalPartitions()
+    ft.load_plugin()
+    import flowimaging  # the plugin's module, importable once it is loaded
+    rank, size = flowimaging.rank_and_size()
     controller = vtkMultiProcessController.GetGlobalController()
 
     def reduce_max(value):
@@ -102,7 +102,6 @@ def worker(args):
             % (rank, wanted, threads))
         sys.exit(2)
 
-    ft.load_plugin()
     strategies = [s.strip() for s in args.strategies.split(",")] if args.strategies \
         else (ALL_STRATEGIES if size > 1 else ["Auto"])
     modes = [m.strip() for m in args.modes.split(",")] if args.modes else MODES
@@ -137,14 +136,7 @@ def worker(args):
                 times.append(reduce_max(elapsed))
                 cpu_times.append(reduce_max(cpu))
                 out = f.GetClientSideObject().GetOutputDataObject(0)
-                fd = out.GetFieldData()
-                field = {}
-                for i in range(fd.GetNumberOfArrays()):
-                    a = fd.GetAbstractArray(i)
-                    values = [a.GetVariantValue(j) for j in range(a.GetNumberOfValues())]
-                    values = [v.ToString() if a.IsA("vtkStringArray") else v.ToDouble()
-                              for v in values]
-                    field[a.GetName()] = values[0] if len(values) == 1 else values
+                field = flowimaging.field_data(out)
                 pixels_here = out.GetNumberOfPoints()
                 ps.Delete(f)
                 del f

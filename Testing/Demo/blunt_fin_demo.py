@@ -5,52 +5,30 @@ blunt fin (PLOT3D, Mach 2.95) bundled in Testing/Data.
         pvbatch Testing/Demo/blunt_fin_demo.py <output directory>
 
 (`cmake --build build --target demo` does exactly this into build/demo.)
-Writes one 8-bit grey PNG per image, plus the images as .vti (inline binary XML, which
-Debian's ParaView 5.11 can read back; its patched expat cannot read VTK's default
-"appended" XML).
+Writes one 8-bit grey PNG per image (Intensity on the image's DisplayRange, as the GUI
+shows it), plus the images as .vti (inline binary XML, which Debian's ParaView 5.11 can
+read back; its patched expat cannot read VTK's default "appended" XML).
 """
 import os
 import sys
 
-import numpy as np
 import paraview.simple
 from paraview.simple import LoadDistributedPlugin, PLOT3DReader, servermanager
-from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
-from vtkmodules.vtkCommonDataModel import vtkImageData
-from vtkmodules.vtkIOImage import vtkPNGWriter
+from vtkmodules.util.numpy_support import vtk_to_numpy
 from vtkmodules.vtkIOXML import vtkXMLImageDataWriter
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 DATA = os.path.join(HERE, "..", "Data")
 
 
-def to_png(image, array, path, symmetric):
-    """Grey-scale PNG of one array: symmetric ranges (schlieren, shadowgraph) map 0 to mid
-    grey and +-(99.5th percentile of |value|) to white/black; others map [min, max]."""
+def to_png(image, path):
+    """8-bit grey PNG of the image's Intensity on its display range, as the GUI shows it
+    (schlieren and shadowgraph: 0 mid grey, +-(99.5th percentile of |value|) white/black;
+    interferogram: [0, 1])."""
+    import flowimaging  # the plugin's module, importable once it is loaded
     nx, ny, _ = image.GetDimensions()
-    v = vtk_to_numpy(image.GetPointData().GetArray(array)).reshape(ny, nx)
-    if symmetric:
-        scale = np.percentile(np.abs(v), 99.5) or 1.0
-        g = 0.5 + 0.5 * np.clip(v / scale, -1.0, 1.0)
-    else:
-        lo, hi = float(v.min()), float(v.max())
-        g = (v - lo) / (hi - lo) if hi > lo else np.zeros_like(v)
-    write_grey_png(g, path)
-
-
-def write_grey_png(g, path):
-    """8-bit grey PNG of g (ny, nx), values in [0, 1] mapped to black..white."""
-    ny, nx = g.shape
-    grey = np.ascontiguousarray((255.0 * g + 0.5).astype(np.uint8).ravel())
-    png = vtkImageData()
-    png.SetDimensions(nx, ny, 1)
-    scalars = numpy_to_vtk(grey, deep=1)
-    scalars.SetName("grey")
-    png.GetPointData().SetScalars(scalars)
-    writer = vtkPNGWriter()
-    writer.SetFileName(path)
-    writer.SetInputData(png)
-    writer.Write()
+    values = vtk_to_numpy(image.GetPointData().GetArray("Intensity")).reshape(ny, nx)
+    flowimaging.write_grey_png(path, values, *flowimaging.display_range(image))
 
 
 def blunt_fin_reader():
@@ -60,8 +38,7 @@ def blunt_fin_reader():
 
 
 def shots(reader):
-    """The demo images: (name, ComputationalFlowImaging settings, array shown, symmetric
-    grey scale) for each."""
+    """The demo images: (name, ComputationalFlowImaging settings) for each."""
     # The solution is non-dimensional (free-stream density 1): read it as a 1 cm fin
     # (lengths in cm) in a stream of 0.1 kg/m^3, so that K * rho_inf * (m per unit) =
     # 2.26e-4 * 0.1 * 0.01 = 2.26e-7 per unit; then rays drift far less than a pixel.
@@ -70,14 +47,12 @@ def shots(reader):
                   ViewDirection=[0.0, 0.0, -1.0], ViewUp=[0.0, 1.0, 0.0],
                   Resolution=[880, 340])
     modes = [
-        ("shadowgraph", dict(OpticalMode="Shadowgraph"), "Intensity", True),
-        ("schlieren", dict(OpticalMode="Schlieren", KnifeEdgeAngle=0.0), "Intensity", True),
+        ("shadowgraph", dict(OpticalMode="Shadowgraph")),
+        ("schlieren", dict(OpticalMode="Schlieren", KnifeEdgeAngle=0.0)),
         # A plate angle of 4.3e-7 rad per unit gives about 30 reference fringes.
-        ("interferogram", dict(OpticalMode="Interferogram", FringeTilt=4.3e-7),
-         "Intensity", False),
+        ("interferogram", dict(OpticalMode="Interferogram", FringeTilt=4.3e-7)),
     ]
-    return [(name, dict(common, **settings), array, symmetric)
-            for name, settings, array, symmetric in modes]
+    return [(name, dict(common, **settings)) for name, settings in modes]
 
 
 def main(out_dir):
@@ -87,11 +62,11 @@ def main(out_dir):
         # that PV_PLUGIN_CONFIG_FILE points to.
         LoadDistributedPlugin("FlowImaging", remote=False, ns=globals())
     reader = blunt_fin_reader()
-    for name, settings, array, symmetric in shots(reader):
+    for name, settings in shots(reader):
         image_filter = paraview.simple.ComputationalFlowImaging(**settings)
         image = servermanager.Fetch(image_filter)
         png = os.path.join(out_dir, "blunt_fin_%s.png" % name)
-        to_png(image, array, png, symmetric)
+        to_png(image, png)
         writer = vtkXMLImageDataWriter()
         writer.SetDataModeToBinary()  # inline binary, readable by Debian's ParaView
         writer.SetFileName(os.path.join(out_dir, "blunt_fin_%s.vti" % name))

@@ -12,18 +12,17 @@ blanked variant, where only a fringe of coarse cells still overlaps the fine box
 import os
 import sys
 
-import numpy as np
 import paraview.simple
 from paraview.simple import LoadDistributedPlugin, servermanager
 from vtkmodules.util.numpy_support import vtk_to_numpy
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from blunt_fin_demo import write_grey_png  # noqa: E402
 
 
 def to_png(values, path, lo, hi):
-    """values (ny, nx) mapped linearly from [lo, hi] to black..white."""
-    write_grey_png(np.clip((values - lo) / (hi - lo), 0.0, 1.0), path)
+    """values (ny, nx) mapped linearly from [lo, hi] to black..white (one scale for the
+    images compared, not each image's own display range)."""
+    import flowimaging  # the plugin's module, importable once it is loaded
+    flowimaging.write_grey_png(path, values, lo, hi)
 
 
 def image(source, array, **properties):

@@ -30,4 +30,6 @@ add_test(NAME gui.BluntFinScreenshot
   WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
 set_tests_properties(gui.BluntFinScreenshot PROPERTIES
   TIMEOUT 180
+  # The checker loads the plugin by name too (flowimaging's PNG writer).
+  ENVIRONMENT "PV_PLUGIN_CONFIG_FILE=${CMAKE_BINARY_DIR}/lib/paraview-plugins/flowimaging.plugins.xml"
   FAIL_REGULAR_EXPRESSION "Traceback|Segmentation fault")

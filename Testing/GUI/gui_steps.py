@@ -179,7 +179,8 @@ def check_apply_defaults():
     """Right after the plain Apply, before anything else touches the display: what the
     plugin's GUI part (pqFlowImagingDisplayDefaults) made of it. Records the display's
     representation and colouring, the colour map's points, range and rescale mode, the
-    range show_image's rule gives for this image (99.5th percentile of |Intensity|), the
+    filter's DisplayRange field data for this image (fetched, and from the data
+    information the GUI part reads), the
     view's interaction mode and camera, and a screenshot of the view as Apply left it (the
     scalar bar and orientation axes hidden for it, nothing else changed)."""
     (image,) = _flow_imaging_filters()
@@ -201,11 +202,11 @@ def check_apply_defaults():
         facts["lut_rescale_mode"] = _text(lut, "AutomaticRescaleRangeMode")
         facts["lut_is_intensity_lut"] = (lut.SMProxy is
                                          ps.GetColorTransferFunction("Intensity").SMProxy)
-    data = servermanager.Fetch(image)
-    values = vtk_to_numpy(data.GetPointData().GetArray("Intensity"))
-    magnitudes = np.sort(np.abs(values))
-    top = float(magnitudes[min(len(magnitudes) - 1, int(len(magnitudes) * 99.5 / 100.0))]) or 1.0
-    facts["show_image_rule_range"] = [-top, top]
+    import flowimaging  # the plugin's module (loaded by now)
+    # The filter's DisplayRange: in the fetched output's field data, and as the GUI part
+    # reads it (the data information).
+    facts["display_range_field_data"] = flowimaging.display_range(servermanager.Fetch(image))
+    facts["display_range_information"] = flowimaging.display_range(image)
     camera_facts, rect = _camera_facts(view, list(image.GetDataInformation().GetBounds()))
     facts["view"] = camera_facts
     facts["image_rect"] = rect
@@ -253,13 +254,14 @@ def show_and_screenshot():
     nx, ny, _ = data.GetDimensions()
     values = vtk_to_numpy(data.GetPointData().GetArray("Intensity")).reshape(ny, nx)
     np.save(INTENSITY, values)  # for the checker: the screenshot must show this image
-    scale = float(np.percentile(np.abs(values), 99.5)) or 1.0  # as the README's demo images
+    import flowimaging  # the plugin's module (loaded by now)
+    lo, hi = flowimaging.display_range(data)  # as the README's demo images
     result["intensity_range"] = [float(values.min()), float(values.max())]
-    result["colour_range"] = [-scale, scale]
+    result["colour_range"] = [lo, hi]
     lut = ps.GetColorTransferFunction("Intensity")
     lut.ApplyPreset("Grayscale", True)
     lut.AutomaticRescaleRangeMode = "Never"
-    lut.RescaleTransferFunction(-scale, scale)
+    lut.RescaleTransferFunction(lo, hi)
     display.SetScalarBarVisibility(view, False)
     view.OrientationAxesVisibility = 0
     view.InteractionMode = "2D"
@@ -295,6 +297,7 @@ def before_interferogram():
 def check_reapply_defaults():
     """After the second Apply: the display's map and range are set again for the new mode,
     the camera is as the user (here show_and_screenshot) left it."""
+    import flowimaging  # the plugin's module (loaded by now)
     (image,) = _flow_imaging_filters()
     view = ps.GetActiveViewOrCreate("RenderView")
     display = servermanager.GetRepresentation(image, view)
@@ -309,6 +312,7 @@ def check_reapply_defaults():
         "lut_range": [points[0], points[-4]],
         "lut_rescale_mode": _text(lut, "AutomaticRescaleRangeMode"),
         "camera": [camera.GetParallelScale()] + list(camera.GetFocalPoint()),
+        "display_range_field_data": flowimaging.display_range(servermanager.Fetch(image)),
         "intensity_range": list(image.GetDataInformation().GetPointDataInformation()
                                 .GetArrayInformation("Intensity").GetComponentRange(0)),
     }

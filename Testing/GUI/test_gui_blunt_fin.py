@@ -1,6 +1,7 @@
 """gui.BluntFinScreenshot: the plugin in a real ParaView window under Xvfb.
 
-Run by pvpython (for numpy and VTK's PNG reader/writer, not for ParaView itself):
+Run by pvpython (for numpy, VTK's PNG reader and the plugin's Python module, not for
+ParaView's GUI itself):
 
     pvpython test_gui_blunt_fin.py --paraview paraview --xvfb-run xvfb-run --xwd xwd \
         --plugins-file <build>/lib/paraview-plugins/flowimaging.plugins.xml \
@@ -35,11 +36,12 @@ import tempfile
 import time
 
 import numpy as np
-from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
-from vtkmodules.vtkCommonDataModel import vtkImageData
-from vtkmodules.vtkIOImage import vtkPNGReader, vtkPNGWriter
+from vtkmodules.util.numpy_support import vtk_to_numpy
+from vtkmodules.vtkIOImage import vtkPNGReader
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "Python"))
+import flowimaging_testing as ft  # noqa: E402  (the display range computed independently)
 SCREEN = (1280, 1024)
 GUI_TIMEOUT = 150  # s; ctest's TIMEOUT is 180
 ARTEFACTS = ["bluntfin_schlieren_on_apply.png", "bluntfin_schlieren_screenshot.png", "screen.png",
@@ -70,19 +72,6 @@ def read_png(path):
     scalars = image.GetPointData().GetScalars()
     a = vtk_to_numpy(scalars).reshape(ny, nx, scalars.GetNumberOfComponents())
     return np.ascontiguousarray(a[::-1, :, :3])  # VTK's rows run bottom to top
-
-
-def write_png(rgb, path):
-    ny, nx, _ = rgb.shape
-    image = vtkImageData()
-    image.SetDimensions(nx, ny, 1)
-    scalars = numpy_to_vtk(np.ascontiguousarray(rgb[::-1]).reshape(-1, 3), deep=1)
-    scalars.SetName("rgb")
-    image.GetPointData().SetScalars(scalars)
-    writer = vtkPNGWriter()
-    writer.SetFileName(path)
-    writer.SetInputData(image)
-    writer.Write()
 
 
 def read_xwd(path):
@@ -171,8 +160,9 @@ def check_result(result):
           "the output is a 400 x 200 image: extent %s" % result.get("image_extent"))
 
 
-def check_apply_defaults(result):
-    """What the plain Apply showed (pqFlowImagingDisplayDefaults), before show_and_screenshot."""
+def check_apply_defaults(result, intensity):
+    """What the plain Apply showed (pqFlowImagingDisplayDefaults), before show_and_screenshot
+    (which saved the same image's Intensity, `intensity`, or None)."""
     facts = result.get("apply_defaults", {})
     check(facts.get("Representation") == "Slice",
           "on Apply: the image is shown as a Slice: %s" % facts.get("Representation"))
@@ -185,10 +175,18 @@ def check_apply_defaults(result):
           and points[:, 1].min() < 0.05 and points[:, 1].max() > 0.95,
           "on Apply: the colour map is grey, black to white (R = G = B): %s" % points.tolist())
     lo, hi = facts.get("lut_range") or [0.0, 0.0]
-    rule = facts.get("show_image_rule_range") or [1.0, -1.0]
-    check(hi > 0 and abs(lo + hi) <= 1e-9 * hi and np.allclose([lo, hi], rule, rtol=1e-9),
-          "on Apply: the schlieren range is symmetric, +- the 99.5th percentile of |Intensity| "
-          "(show_image's rule): %s, the rule gives %s" % ([lo, hi], rule))
+    shown = facts.get("display_range_field_data") or [1.0, -1.0]
+    check(hi > 0 and abs(lo + hi) <= 1e-9 * hi and np.allclose([lo, hi], shown, rtol=1e-9),
+          "on Apply: the schlieren range is symmetric, the filter's DisplayRange field data: "
+          "%s, DisplayRange %s" % ([lo, hi], shown))
+    check(facts.get("display_range_information") == shown,
+          "on Apply: the DisplayRange the GUI part reads (data information) %s = the field "
+          "data's %s" % (facts.get("display_range_information"), shown))
+    if intensity is not None:
+        expected = ft.expected_display_range(intensity, "Schlieren")
+        check(np.all(np.isfinite(intensity)) and shown == expected,
+              "on Apply: DisplayRange %s = +- the 99.5th percentile of |Intensity| computed "
+              "here %s" % (shown, expected))
     check(facts.get("lut_rescale_mode") == "Never",
           "on Apply: ParaView keeps that range (AutomaticRescaleRangeMode %s)"
           % facts.get("lut_rescale_mode"))
@@ -210,9 +208,11 @@ def check_reapply_defaults(result):
           % {k: facts.get(k) for k in ("OpticalMode", "Representation", "ColorArrayName")})
     check(len(points) >= 2 and np.allclose(points[:, 1], points[:, 2])
           and np.allclose(points[:, 2], points[:, 3])
-          and facts.get("lut_range") == [0.0, 1.0] and facts.get("lut_rescale_mode") == "Never",
-          "second Apply: grey map on [0, 1], the interferogram's range, kept: %s, %s"
-          % (facts.get("lut_range"), facts.get("lut_rescale_mode")))
+          and facts.get("lut_range") == [0.0, 1.0] and facts.get("lut_rescale_mode") == "Never"
+          and facts.get("display_range_field_data") == [0.0, 1.0],
+          "second Apply: grey map on [0, 1], the interferogram's range (DisplayRange %s), "
+          "kept: %s, %s" % (facts.get("display_range_field_data"), facts.get("lut_range"),
+                            facts.get("lut_rescale_mode")))
     lo, hi = facts.get("intensity_range") or [1.0, 0.0]
     check(0.0 <= lo < 0.1 and 0.9 < hi <= 1.0,
           "second Apply: the filter made the interferogram (Intensity in [0, 1]): %s" % [lo, hi])
@@ -359,6 +359,10 @@ def main():
     parser.add_argument("--output", required=True)
     parser.add_argument("--artefacts", required=True)
     args = parser.parse_args()
+    # The plugin here too (PV_PLUGIN_CONFIG_FILE), for its Python module's PNG writer.
+    ft.load_plugin()
+    global flowimaging
+    import flowimaging
 
     shutil.rmtree(args.output, ignore_errors=True)
     os.makedirs(args.output)
@@ -402,7 +406,9 @@ def main():
         with open(result_path) as f:
             result = json.load(f)
         check_result(result)
-        check_apply_defaults(result)
+        intensity_path = os.path.join(args.output, "intensity.npy")
+        check_apply_defaults(result, np.load(intensity_path)
+                             if os.path.exists(intensity_path) else None)
         check_reapply_defaults(result)
 
     apply_path = os.path.join(args.output, "bluntfin_schlieren_on_apply.png")
@@ -420,7 +426,7 @@ def main():
     xwd_path = os.path.join(args.output, "screen.xwd")
     if check(os.path.exists(xwd_path), "the GUI grabbed the whole screen (xwd)"):
         screen = read_xwd(xwd_path)
-        write_png(screen, os.path.join(args.output, "screen.png"))
+        flowimaging.write_png(os.path.join(args.output, "screen.png"), screen[::-1])
         os.remove(xwd_path)
         if shot is not None:
             check_screen(screen, shot)

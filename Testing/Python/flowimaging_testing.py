@@ -1,6 +1,8 @@
 """Shared helpers of the pvbatch tests: loading the plugin by name, fetching images as
-numpy arrays, and the closed-form answers of Documentation/physics.md section 8 (computed
-here, independently of the plugin)."""
+numpy arrays, and the closed-form answers of Documentation/physics.md section 8 and the
+display range of Filters/Core/DisplayRange.h (computed here, independently of the plugin).
+Field data, ranks and PNG writing come from the plugin's own module `flowimaging`
+(importable once load_plugin() has run)."""
 import math
 import os
 import sys
@@ -88,19 +90,31 @@ class Image:
             v = vtk_to_numpy(a)
             shape = (ny, nx) if a.GetNumberOfComponents() == 1 else (ny, nx, a.GetNumberOfComponents())
             self.arrays[a.GetName()] = v.reshape(shape)
-        self.field = {}
-        fd = data.GetFieldData()
-        for i in range(fd.GetNumberOfArrays()):
-            a = fd.GetAbstractArray(i)
-            values = [a.GetVariantValue(j) for j in range(a.GetNumberOfValues())]
-            if a.IsA("vtkStringArray"):
-                values = [v.ToString() for v in values]
-            else:
-                values = [v.ToDouble() for v in values]
-            self.field[a.GetName()] = values[0] if len(values) == 1 else values
+        import flowimaging  # the plugin is loaded: there is an image
+        self.field = flowimaging.field_data(data)
 
     def __getitem__(self, name):
         return self.arrays[name]
+
+
+def expected_display_range(values, mode, scale="Relative"):
+    """The colour range of an image by the definition of Filters/Core/DisplayRange.h,
+    computed here in numpy from the Intensity values (finite values assumed: the caller
+    checks): schlieren and shadowgraph in the Relative scale [-v, v], v the magnitude at
+    0-based index floor(199 m / 200) of the m sorted |values| (1 where that is 0);
+    interferograms [0, 1]; otherwise [min, max] (max = min + 1 when flat)."""
+    v = np.asarray(values, float).ravel()
+    if mode == "Interferogram":
+        return [0.0, 1.0]
+    if mode in ("Schlieren", "Shadowgraph") and scale == "Relative":
+        if v.size == 0:
+            return [-1.0, 1.0]
+        top = float(np.sort(np.abs(v))[(v.size * 199) // 200]) or 1.0
+        return [-top, top]
+    if v.size == 0:
+        return [0.0, 1.0]
+    lo, hi = float(v.min()), float(v.max())
+    return [lo, hi if hi > lo else lo + 1.0]
 
 
 def view_basis(direction, up):
@@ -160,12 +174,6 @@ def sphere_opd(image, K, excess, radius, center, image_center, direction, up):
 # Helpers for tests that run under `mpiexec ... pvbatch --sym` as well as serially, and
 # for expected values computed from structured or AMR data in numpy.
 # --------------------------------------------------------------------------------------
-def rank_and_size():
-    """This process's rank and the number of ranks (0, 1 without MPI)."""
-    pm = servermanager.vtkProcessModule.GetProcessModule()
-    return pm.GetPartitionId(), pm.GetNumberOfLocalPartitions()
-
-
 def render(source, density, **properties):
     """The image of `source` as an Image. `density` is [association, name], always given:
     paraview.simple takes array defaults from the active source, which after a first image

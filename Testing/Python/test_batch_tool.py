@@ -157,18 +157,6 @@ def arrays_of(img):
     return out
 
 
-def field_of(img):
-    out = {}
-    fd = img.GetFieldData()
-    for i in range(fd.GetNumberOfArrays()):
-        a = fd.GetAbstractArray(i)
-        vals = [a.GetVariantValue(j) for j in range(a.GetNumberOfValues())]
-        vals = [v.ToString() for v in vals] if a.IsA("vtkStringArray") else \
-            [v.ToDouble() for v in vals]
-        out[a.GetName()] = vals[0] if len(vals) == 1 else vals
-    return out
-
-
 def rel_max(a, b):
     scale = float(np.abs(b).max()) or 1.0
     return float(np.abs(a - b).max()) / scale
@@ -199,6 +187,8 @@ for word in ("m^3/kg", "rad", "degrees", "default", "16-bit", "value = offset + 
 no_traceback("--help", rc, out, err)
 
 ft.load_plugin()
+import flowimaging  # noqa: E402  (the plugin's module, importable once it is loaded)
+
 phantom = ps.FlowImagingPhantom()
 probe = ps.ComputationalFlowImaging(Input=phantom)
 wrong = {}
@@ -267,7 +257,7 @@ for mode, (optical, extra) in MODES.items():
         if absent:
             continue
         img = read_vti(base + ".vti")
-        arrays, field = arrays_of(img), field_of(img)
+        arrays, field = arrays_of(img), flowimaging.field_data(img)
         with open(base + ".vti", "rb") as f:
             head = f.read()
         ft.check(b"AppendedData" not in head and b'format="binary"' in head,
@@ -294,7 +284,11 @@ for mode, (optical, extra) in MODES.items():
         ft.check(grey.std() > 1.0 and len(np.unique(grey)) > 16,
                  "%s: 8-bit PNG not constant (%d levels, std %.1f)"
                  % (tag, len(np.unique(grey)), grey.std()))
-        s = np.percentile(np.abs(value), 99.5)
+        shown = ft.expected_display_range(value, optical)
+        ft.check(np.all(np.isfinite(value)) and field.get("DisplayRange") == shown,
+                 "%s: .vti DisplayRange %s = +- the 99.5th percentile of |Intensity| %s"
+                 % (tag, field.get("DisplayRange"), shown))
+        s = shown[1]
         expected = np.floor(255.0 * (0.5 + 0.5 * np.clip(value / s, -1, 1)) + 0.5)
         ft.check(np.abs(grey - expected).max() <= 1 and np.all(grey[value == 0.0] == 128),
                  "%s: 8-bit grey = mid grey + value / 99.5th pct of |value| (max diff %d, "
@@ -360,7 +354,7 @@ if opts.mpiexec:
         other = arrays_of(img)
         diff = max(rel_max(other[k], arrays[k]) for k in arrays) if \
             set(other) == set(arrays) else float("inf")
-        ft.check(diff <= 1e-12 and field_of(img).get("NumberOfRanks") == 2,
+        ft.check(diff <= 1e-12 and flowimaging.field_data(img).get("NumberOfRanks") == 2,
                  "MPI %s %s: .vti arrays = serial to %.2g (2 ranks)" % (mode, view, diff))
         g8 = read_png(base + ".png")[3].astype(int)
         g16 = read_png(base + "_16bit.png")[3].astype(int)
@@ -420,7 +414,7 @@ for i, (t, cx) in enumerate(zip(TIMES, CENTRES)):
         continue
     img = read_vti(path)
     opd = arrays_of(img)["Intensity"]
-    field = field_of(img)
+    field = flowimaging.field_data(img)
     ox, _, _ = img.GetOrigin()
     dx, _, _ = img.GetSpacing()
     s = ox + dx * np.arange(opd.shape[1])

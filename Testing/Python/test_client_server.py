@@ -97,23 +97,19 @@ def snapshot(data):
     """Everything compared, as plain Python/numpy (the vtk object dies with the session)."""
     img = {"class": data.GetClassName(), "dims": tuple(data.GetDimensions()),
            "origin": tuple(data.GetOrigin()), "spacing": tuple(data.GetSpacing()),
-           "arrays": {}, "field": {}}
+           "arrays": {}}
     pd = data.GetPointData()
     for i in range(pd.GetNumberOfArrays()):
         a = pd.GetArray(i)
         img["arrays"][a.GetName()] = vtk_to_numpy(a).astype(float).copy()
-    fd = data.GetFieldData()
-    for i in range(fd.GetNumberOfArrays()):
-        a = fd.GetAbstractArray(i)
-        vals = [a.GetVariantValue(j) for j in range(a.GetNumberOfValues())]
-        vals = [v.ToString() for v in vals] if a.IsA("vtkStringArray") else \
-            [v.ToDouble() for v in vals]
-        img["field"][a.GetName()] = vals[0] if len(vals) == 1 else vals
+    img["field"] = flowimaging.field_data(data)
     return img
 
 
 def images(label):
     """Read the blunt fin, image it for every case, fetch; delete the proxies."""
+    global flowimaging
+    import flowimaging  # the plugin's module: the plugin is loaded on the client too
     reader = ps.PLOT3DReader(FileName=ft.DATA + "/bluntfinxyz.bin",
                              QFileName=[ft.DATA + "/bluntfinq.bin"])
     reader.UpdatePipeline()
@@ -129,6 +125,8 @@ def images(label):
                                         DerivativeMethod=derivatives)
         f.UpdatePipeline()
         result[mode, strategy, derivatives] = snapshot(sm.Fetch(f))
+        # The range as the GUI reads it: from the data information the server gathers.
+        result[mode, strategy, derivatives]["shown"] = flowimaging.display_range(f)
         ft.say("     %s: %s, %s, %s: %.2f s"
                % (label, mode, strategy, derivatives, time.perf_counter() - t0))
         ps.Delete(f)
@@ -289,6 +287,14 @@ for (mode, strategy, derivatives), got in remote.items():
         diff = float(np.abs(a - b).max()) / scale if ok else float("inf")
         ft.check(ok and diff <= TOL, "%s: %s max |remote - builtin| / max |builtin| = %.2e"
                  " (<= %.0e; max |builtin| %.3e)" % (name, array, diff, TOL, scale))
+    intensity = got["arrays"].get("Intensity", np.zeros(0))
+    expected = ft.expected_display_range(intensity, mode)
+    ft.check(np.all(np.isfinite(intensity)) and fr.get("DisplayRange") == expected
+             and got["shown"] == expected and ref["shown"] == fb.get("DisplayRange"),
+             "%s: DisplayRange remote %s, from the server's data information %s, = %s from "
+             "the fetched Intensity; builtin %s, %s" % (name, fr.get("DisplayRange"),
+                                                         got["shown"], expected,
+                                                         fb.get("DisplayRange"), ref["shown"]))
     ft.check(fr.get("NumberOfRanks") == NPROCS and fb.get("NumberOfRanks") == 1,
              "%s: NumberOfRanks remote %s (== %d), builtin %s (== 1)"
              % (name, fr.get("NumberOfRanks"), NPROCS, fb.get("NumberOfRanks")))

@@ -52,7 +52,9 @@ import flowimaging_testing as ft
 
 T_START = time.perf_counter()
 ft.load_plugin()
-rank, size = ft.rank_and_size()
+import flowimaging  # noqa: E402  (the plugin's module, importable once it is loaded)
+
+rank, size = flowimaging.rank_and_size()
 root = rank == 0
 HIDDEN = vtkDataSetAttributes.HIDDENCELL          # 32
 REFINED = vtkDataSetAttributes.REFINEDCELL        # 8

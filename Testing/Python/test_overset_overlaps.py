@@ -29,7 +29,9 @@ import flowimaging_testing as ft
 
 T_START = time.perf_counter()
 ft.load_plugin()
-RANK, SIZE = ft.rank_and_size()
+import flowimaging  # noqa: E402  (the plugin's module, importable once it is loaded)
+
+RANK, SIZE = flowimaging.rank_and_size()
 ROOT = RANK == 0
 TAG = "[%d rank%s]" % (SIZE, "s" if SIZE > 1 else "")
 K = ft.K_AIR

@@ -20,7 +20,6 @@ import os
 
 import numpy as np
 import paraview.simple as ps
-from paraview import servermanager as sm
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 from vtkmodules.vtkCommonCore import vtkIdList
 from vtkmodules.vtkCommonDataModel import (vtkDataSetAttributes, vtkImageData,
@@ -40,8 +39,9 @@ group.add_argument("--compare", metavar="DIR")
 args = parser.parse_args()
 
 ft.load_plugin()
-pm = sm.vtkProcessModule.GetProcessModule()
-rank, size = pm.GetPartitionId(), pm.GetNumberOfLocalPartitions()
+import flowimaging  # noqa: E402  (the plugin's module, importable once it is loaded)
+
+rank, size = flowimaging.rank_and_size()
 tag = "[rank %d/%d] " % (rank, size)
 
 

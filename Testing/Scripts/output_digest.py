@@ -53,7 +53,9 @@ group.add_argument("--compare", metavar="FILE")
 args = parser.parse_args()
 
 ft.load_plugin()
-rank, size = ft.rank_and_size()
+import flowimaging  # noqa: E402  (the plugin's module, importable once it is loaded)
+
+rank, size = flowimaging.rank_and_size()
 
 MODES = {"shadowgraph": "Shadowgraph", "schlieren": "Schlieren",
          "interferogram": "Interferogram", "opd": "Optical Path Difference"}
@@ -169,7 +171,7 @@ def cases():
         out.append(case("phantom-curvilinear", mode, "oblique", "auto", "refused-" + label,
                         **settings))
     reader = GRIDS["blunt-fin"][0]
-    for name, settings, _, _ in blunt_fin_demo.shots(reader):
+    for name, settings in blunt_fin_demo.shots(reader):
         settings = dict(settings)
         settings.pop("Input")
         out.append(("demo/blunt_fin_" + name, reader, settings))
