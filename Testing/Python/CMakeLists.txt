@@ -117,3 +117,15 @@ set_tests_properties("python.OversetOverlaps.Ranks3" PROPERTIES
   PROCESSORS 2
   ENVIRONMENT "PV_PLUGIN_CONFIG_FILE=${flowimaging_plugins_file};PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR};FLOWIMAGING_DATA=${PROJECT_SOURCE_DIR}/Testing/Data"
   FAIL_REGULAR_EXPRESSION "Traceback|Segmentation fault")
+
+# The DisplayRange field data against the rule computed in numpy, serially and on 3 ranks.
+flowimaging_add_pvbatch_test(DisplayRange.Ranks1 test_display_range.py)
+add_test(NAME "python.DisplayRange.Ranks3"
+  COMMAND "${flowimaging_mpiexec}" --allow-run-as-root --oversubscribe -np 3
+    "${flowimaging_pvbatch}" --sym "${CMAKE_CURRENT_SOURCE_DIR}/test_display_range.py"
+  WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+set_tests_properties("python.DisplayRange.Ranks3" PROPERTIES
+  TIMEOUT 180
+  PROCESSORS 2
+  ENVIRONMENT "PV_PLUGIN_CONFIG_FILE=${flowimaging_plugins_file};PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR};FLOWIMAGING_DATA=${PROJECT_SOURCE_DIR}/Testing/Data"
+  FAIL_REGULAR_EXPRESSION "Traceback|Segmentation fault")

@@ -1,9 +1,14 @@
 """The plugin's Python helpers (`import flowimaging`): the view taken from the active
-camera, and the image shown as a grey 2-D picture with the mode's colour range."""
-import math
+camera; the image shown as a grey 2-D picture on its DisplayRange, held against the range
+computed here from the image's Intensity (Filters/Core/DisplayRange.h's definition); the
+field data as a dict; PNGs written with zlib, read back with VTK's reader."""
+import os
+import tempfile
 
 import numpy as np
 import paraview.simple as ps
+from vtkmodules.util.numpy_support import vtk_to_numpy
+from vtkmodules.vtkIOImage import vtkPNGReader
 
 import flowimaging_testing as ft
 
@@ -32,21 +37,81 @@ ft.check(np.allclose(picture.field["ViewDirection"], d, atol=1e-12) and
          np.allclose(picture.field["ViewUp"], v, atol=1e-12),
          "the image is made along the camera (field data view basis)")
 
-for mode, symmetric in (("Schlieren", True), ("Shadowgraph", True), ("Interferogram", False)):
+# (mode, scale): show_image's range is the DisplayRange, = the rule computed here.
+for mode, scale in (("Schlieren", "Relative"), ("Shadowgraph", "Relative"),
+                    ("Interferogram", "Relative"), ("Shadowgraph", "Physical"),
+                    ("Optical Path Difference", "Relative")):
     image.OpticalMode = mode
+    image.IntensityScale = scale
     display = flowimaging.show_image(image, view)
     lut = ps.GetColorTransferFunction("Intensity")
     points = list(lut.RGBPoints)
     lo, hi = points[0], points[-4]
-    if symmetric:
-        ft.check(hi > 0 and abs(lo + hi) <= 1e-12 * hi, "%s: symmetric grey range [%g, %g]"
-                 % (mode, lo, hi))
+    data = ps.servermanager.Fetch(image)
+    intensity = vtk_to_numpy(data.GetPointData().GetArray("Intensity")).astype(float)
+    expected = ft.expected_display_range(intensity, mode, scale)
+    shown = flowimaging.display_range(data)
+    tag = "%s, %s scale" % (mode, scale)
+    ft.check(np.all(np.isfinite(intensity)) and shown == expected
+             and flowimaging.display_range(image) == expected,
+             "%s: display_range of the output %s and of the filter %s = %s from Intensity"
+             % (tag, shown, flowimaging.display_range(image), expected))
+    ft.check([lo, hi] == expected, "%s: show_image's grey range [%r, %r] = %s"
+             % (tag, lo, hi, expected))
+    if mode in ("Schlieren", "Shadowgraph") and scale == "Relative":
+        ft.check(hi > 0 and lo == -hi, "%s: symmetric grey range" % tag)
+    elif mode == "Interferogram":
+        ft.check((lo, hi) == (0.0, 1.0), "%s: range [0, 1]" % tag)
     else:
-        ft.check((lo, hi) == (0.0, 1.0), "%s: range [0, 1]: [%g, %g]" % (mode, lo, hi))
+        ft.check((lo, hi) == (intensity.min(), intensity.max()), "%s: the data range" % tag)
     grey = all(abs(points[i + 1] - points[i + 2]) < 1e-12 and abs(points[i + 2] - points[i + 3])
                < 1e-12 for i in range(0, len(points), 4))
-    ft.check(grey, "%s: a grey colour map" % mode)
+    ft.check(grey, "%s: a grey colour map" % tag)
     ft.check(display.Representation == "Slice" and view.InteractionMode == "2D",
-             "%s: shown as a slice in a 2-D view (%s, %s)" % (mode, display.Representation,
+             "%s: shown as a slice in a 2-D view (%s, %s)" % (tag, display.Representation,
                                                               view.InteractionMode))
+
+# field_data: every field array, one value as a number or string, several as a list.
+fields = flowimaging.field_data(data)
+fd = data.GetFieldData()
+ft.check(len(fields) == fd.GetNumberOfArrays() and fields["OpticalMode"] == "Optical Path "
+         "Difference" and fields["NumberOfRays"] == 64 * 48
+         and fields["ViewDirection"] == list(fd.GetArray("ViewDirection").GetTuple(0))
+         and fields["DisplayRange"] == list(fd.GetArray("DisplayRange").GetTuple(0)),
+         "field_data: %d arrays, strings, numbers and tuples as VTK has them" % len(fields))
+rank, size = flowimaging.rank_and_size()
+ft.check((rank, size) == (0, 1), "rank_and_size: (0, 1) without MPI: %s" % ((rank, size),))
+
+
+def read_png(path):
+    """(rows bottom to top as VTK has them, columns[, components]), VTK's own reader."""
+    reader = vtkPNGReader()
+    reader.SetFileName(path)
+    reader.Update()
+    out = reader.GetOutput()
+    nx, ny, _ = out.GetDimensions()
+    scalars = out.GetPointData().GetScalars()
+    values = vtk_to_numpy(scalars)
+    shape = (ny, nx) if scalars.GetNumberOfComponents() == 1 else \
+        (ny, nx, scalars.GetNumberOfComponents())
+    return scalars.GetDataTypeAsString(), values.reshape(shape)
+
+
+folder = os.environ.get("FLOWIMAGING_TEST_OUTPUT") or tempfile.mkdtemp()
+rng = np.random.default_rng(5)
+for name, pixels, kind in (
+        ("grey8", rng.integers(0, 256, (7, 11)).astype(np.uint8), "unsigned char"),
+        ("grey16", rng.integers(0, 65536, (5, 13)).astype(np.uint16), "unsigned short"),
+        ("rgb", rng.integers(0, 256, (6, 9, 3)).astype(np.uint8), "unsigned char")):
+    path = os.path.join(folder, "helpers_%s.png" % name)
+    flowimaging.write_png(path, pixels)
+    got_kind, got = read_png(path)
+    ft.check(got_kind == kind and got.shape == pixels.shape and np.array_equal(got, pixels),
+             "write_png %s %s: read back by vtkPNGReader unchanged (%s %s)"
+             % (name, pixels.shape, got_kind, got.shape))
+values = np.array([[-3.0, -1.0, 0.0], [0.5, 1.0, 4.0]])
+path = os.path.join(folder, "helpers_mapped.png")
+flowimaging.write_grey_png(path, values, -1.0, 1.0)
+ft.check(np.array_equal(read_png(path)[1], [[0, 0, 128], [191, 255, 255]]),
+         "write_grey_png: [-1, 1] onto 0..255, rounded, clipped: %s" % read_png(path)[1].tolist())
 ft.finish()
