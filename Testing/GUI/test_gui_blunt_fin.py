@@ -36,8 +36,6 @@ import tempfile
 import time
 
 import numpy as np
-from vtkmodules.util.numpy_support import vtk_to_numpy
-from vtkmodules.vtkIOImage import vtkPNGReader
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "Python"))
@@ -64,14 +62,7 @@ def check(condition, message):
 
 def read_png(path):
     """(rows top to bottom, columns, RGB) uint8."""
-    reader = vtkPNGReader()
-    reader.SetFileName(path)
-    reader.Update()
-    image = reader.GetOutput()
-    nx, ny, _ = image.GetDimensions()
-    scalars = image.GetPointData().GetScalars()
-    a = vtk_to_numpy(scalars).reshape(ny, nx, scalars.GetNumberOfComponents())
-    return np.ascontiguousarray(a[::-1, :, :3])  # VTK's rows run bottom to top
+    return np.ascontiguousarray(ft.read_png(path)[1][::-1, :, :3])  # VTK's rows: bottom up
 
 
 def read_xwd(path):

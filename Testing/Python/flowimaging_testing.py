@@ -12,6 +12,7 @@ import paraview.simple as ps
 from paraview import servermanager
 from vtkmodules.util.numpy_support import vtk_to_numpy
 from vtkmodules.vtkCommonCore import vtkOutputWindow, vtkStringOutputWindow
+from vtkmodules.vtkIOImage import vtkPNGReader
 
 DATA = os.environ.get("FLOWIMAGING_DATA",
                       os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "Data"))
@@ -95,6 +96,21 @@ class Image:
 
     def __getitem__(self, name):
         return self.arrays[name]
+
+
+def read_png(path):
+    """A PNG read by VTK's reader (independent of flowimaging.write_png): (the scalars'
+    type, e.g. "unsigned char"; the pixels as (ny, nx) or (ny, nx, components), rows
+    bottom to top as VTK has them)."""
+    reader = vtkPNGReader()
+    reader.SetFileName(path)
+    reader.Update()
+    out = reader.GetOutput()
+    nx, ny, _ = out.GetDimensions()
+    scalars = out.GetPointData().GetScalars()
+    components = scalars.GetNumberOfComponents()
+    shape = (ny, nx) if components == 1 else (ny, nx, components)
+    return scalars.GetDataTypeAsString(), vtk_to_numpy(scalars).reshape(shape)
 
 
 def expected_display_range(values, mode, scale="Relative"):

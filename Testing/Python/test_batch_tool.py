@@ -40,7 +40,6 @@ import numpy as np
 import paraview.simple as ps
 from vtkmodules.util.numpy_support import numpy_to_vtk, vtk_to_numpy
 from vtkmodules.vtkCommonDataModel import vtkImageData
-from vtkmodules.vtkIOImage import vtkPNGReader
 from vtkmodules.vtkIOXML import vtkXMLImageDataReader, vtkXMLImageDataWriter
 
 import flowimaging_testing as ft
@@ -123,17 +122,6 @@ def last_line(text):
 def no_traceback(name, rc, out, err):
     ft.check("Traceback" not in out + err and "Segmentation" not in out + err,
              "%s: no traceback or crash (rc %d)" % (name, rc))
-
-
-def read_png(path):
-    r = vtkPNGReader()
-    r.SetFileName(path)
-    r.Update()
-    img = r.GetOutput()
-    nx, ny, _ = img.GetDimensions()
-    s = img.GetPointData().GetScalars()
-    return (nx, ny), s.GetDataTypeAsString(), s.GetNumberOfComponents(), \
-        vtk_to_numpy(s).reshape(ny, nx)
 
 
 def read_vti(path):
@@ -278,9 +266,9 @@ for mode, (optical, extra) in MODES.items():
         value = arrays["Intensity"]
 
         # the 8-bit PNG: size, type, not constant, the documented symmetric grey scale
-        size, kind, comps, grey = read_png(base + ".png")
-        ft.check(size == (NX, NY) and kind == "unsigned char" and comps == 1,
-                 "%s: 8-bit PNG %s %s x%d" % (tag, size, kind, comps))
+        kind, grey = ft.read_png(base + ".png")
+        ft.check(grey.shape == (NY, NX) and kind == "unsigned char",
+                 "%s: 8-bit grey PNG %s %s" % (tag, grey.shape, kind))
         ft.check(grey.std() > 1.0 and len(np.unique(grey)) > 16,
                  "%s: 8-bit PNG not constant (%d levels, std %.1f)"
                  % (tag, len(np.unique(grey)), grey.std()))
@@ -295,9 +283,9 @@ for mode, (optical, extra) in MODES.items():
                  "0 -> 128)" % (tag, np.abs(grey - expected).max()))
 
         # the 16-bit PNG and its sidecar
-        size, kind, comps, pixels = read_png(base + "_16bit.png")
-        ft.check(size == (NX, NY) and kind == "unsigned short" and comps == 1,
-                 "%s: 16-bit PNG %s %s x%d" % (tag, size, kind, comps))
+        kind, pixels = ft.read_png(base + "_16bit.png")
+        ft.check(pixels.shape == (NY, NX) and kind == "unsigned short",
+                 "%s: 16-bit grey PNG %s %s" % (tag, pixels.shape, kind))
         # (the range is [min, max]: a few strong pixels can leave few levels elsewhere)
         ft.check(len(np.unique(pixels)) > 16, "%s: 16-bit PNG not constant (%d levels)"
                  % (tag, len(np.unique(pixels))))
@@ -356,8 +344,8 @@ if opts.mpiexec:
             set(other) == set(arrays) else float("inf")
         ft.check(diff <= 1e-12 and flowimaging.field_data(img).get("NumberOfRanks") == 2,
                  "MPI %s %s: .vti arrays = serial to %.2g (2 ranks)" % (mode, view, diff))
-        g8 = read_png(base + ".png")[3].astype(int)
-        g16 = read_png(base + "_16bit.png")[3].astype(int)
+        g8 = ft.read_png(base + ".png")[1].astype(int)
+        g16 = ft.read_png(base + "_16bit.png")[1].astype(int)
         ft.check(np.abs(g8 - grey).max() <= 1 and np.abs(g16 - pixels).max() <= 1,
                  "MPI %s %s: PNG grey levels = serial (max diff 8-bit %d, 16-bit %d)"
                  % (mode, view, np.abs(g8 - grey).max(), np.abs(g16 - pixels).max()))
@@ -427,7 +415,7 @@ for i, (t, cx) in enumerate(zip(TIMES, CENTRES)):
 ft.check(len(images) == 3 and all(rel_max(images[a], images[b]) > 0.1
                                   for a, b in ((0, 1), (1, 2), (0, 2))),
          "the time steps' images differ")
-pngs = [read_png(os.path.join(series_dir, "blob_opd_-z_t%d.png" % i))[3]
+pngs = [ft.read_png(os.path.join(series_dir, "blob_opd_-z_t%d.png" % i))[1]
         for i in range(3) if os.path.isfile(os.path.join(series_dir, "blob_opd_-z_t%d.png" % i))]
 ft.check(len(pngs) == 3 and all(np.any(pngs[a] != pngs[b]) for a, b in ((0, 1), (1, 2))),
          "the time steps' PNGs differ")

@@ -8,7 +8,6 @@ import tempfile
 import numpy as np
 import paraview.simple as ps
 from vtkmodules.util.numpy_support import vtk_to_numpy
-from vtkmodules.vtkIOImage import vtkPNGReader
 
 import flowimaging_testing as ft
 
@@ -83,20 +82,6 @@ rank, size = flowimaging.rank_and_size()
 ft.check((rank, size) == (0, 1), "rank_and_size: (0, 1) without MPI: %s" % ((rank, size),))
 
 
-def read_png(path):
-    """(rows bottom to top as VTK has them, columns[, components]), VTK's own reader."""
-    reader = vtkPNGReader()
-    reader.SetFileName(path)
-    reader.Update()
-    out = reader.GetOutput()
-    nx, ny, _ = out.GetDimensions()
-    scalars = out.GetPointData().GetScalars()
-    values = vtk_to_numpy(scalars)
-    shape = (ny, nx) if scalars.GetNumberOfComponents() == 1 else \
-        (ny, nx, scalars.GetNumberOfComponents())
-    return scalars.GetDataTypeAsString(), values.reshape(shape)
-
-
 folder = os.environ.get("FLOWIMAGING_TEST_OUTPUT") or tempfile.mkdtemp()
 rng = np.random.default_rng(5)
 for name, pixels, kind in (
@@ -105,13 +90,13 @@ for name, pixels, kind in (
         ("rgb", rng.integers(0, 256, (6, 9, 3)).astype(np.uint8), "unsigned char")):
     path = os.path.join(folder, "helpers_%s.png" % name)
     flowimaging.write_png(path, pixels)
-    got_kind, got = read_png(path)
+    got_kind, got = ft.read_png(path)
     ft.check(got_kind == kind and got.shape == pixels.shape and np.array_equal(got, pixels),
              "write_png %s %s: read back by vtkPNGReader unchanged (%s %s)"
              % (name, pixels.shape, got_kind, got.shape))
 values = np.array([[-3.0, -1.0, 0.0], [0.5, 1.0, 4.0]])
 path = os.path.join(folder, "helpers_mapped.png")
 flowimaging.write_grey_png(path, values, -1.0, 1.0)
-ft.check(np.array_equal(read_png(path)[1], [[0, 0, 128], [191, 255, 255]]),
-         "write_grey_png: [-1, 1] onto 0..255, rounded, clipped: %s" % read_png(path)[1].tolist())
+ft.check(np.array_equal(ft.read_png(path)[1], [[0, 0, 128], [191, 255, 255]]),
+         "write_grey_png: [-1, 1] onto 0..255, rounded, clipped: %s" % ft.read_png(path)[1].tolist())
 ft.finish()
