@@ -1,4 +1,5 @@
-"""Image a phantom with the plugin found through PV_PLUGIN_PATH in an install tree."""
+"""Image a phantom with the plugin found through PV_PLUGIN_PATH in an install tree, and use
+the Python module that comes with it."""
 import sys
 
 import paraview.simple as ps
@@ -16,4 +17,12 @@ image = ps.ComputationalFlowImaging(Input=phantom, DensityArray=["POINTS", "Dens
 data = servermanager.Fetch(image)
 if data.GetDimensions() != (32, 24, 1) or not data.GetPointData().GetArray("LaplacianOPD"):
     sys.exit("unexpected image from the installed plugin: %s" % (data.GetDimensions(),))
+# The plugin's Python module comes with it: the helpers the batch tool and demos use.
+import flowimaging  # noqa: E402
+
+shown = flowimaging.display_range(image)
+if shown != list(data.GetFieldData().GetArray("DisplayRange").GetTuple(0)) or \
+        flowimaging.field_data(data).get("DisplayRange") != shown:
+    sys.exit("flowimaging from the installed plugin: display_range %s, field data %s"
+             % (shown, flowimaging.field_data(data).get("DisplayRange")))
 print("installed plugin works:", files[0])
