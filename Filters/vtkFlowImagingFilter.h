@@ -3,39 +3,48 @@
  * @brief   Computational flow imaging: synthetic shadowgraph, schlieren, interferogram
  *          and optical-path-difference images of a 3-D density field.
  *
- * The filter casts one straight ray per pixel (or k x k with Supersampling) through the
- * input along the view direction d and integrates the refractive-index excess
- * n - n0 = K rho - K0 rho0 (Gladstone-Dale, optionally K = sum_i K_i a_i over species)
- * exactly, cell by cell: every cell is split into tetrahedra on which the interpolant of
- * point data is linear (cell data: constant), and the chord integral is evaluated in
- * closed form. Shared faces, edges and vertices are counted once (see CellChords.h).
- * Following Wu, Le & He (2002), cells are binned by their footprint on the image plane
- * into regular regions of about equal work; the regions are integrated in parallel threads
- * (vtkSMPTools).
+ * vtkFlowImagingFilter is a filter that renders the image a wind tunnel's or ballistic
+ * range's optical system would photograph through a CFD solution. It casts one straight
+ * ray per pixel (or k x k with Supersampling) through the input along the view direction
+ * d and integrates the refractive-index excess n - n0 = K rho - K0 rho0 (Gladstone-Dale,
+ * optionally K = sum_i K_i a_i over species) exactly, cell by cell: every cell is split
+ * into tetrahedra on which the interpolant of point data is linear (cell data: constant),
+ * and the chord integral is evaluated in closed form. Shared faces, edges and vertices are
+ * counted once (see CellChords.h). Following Wu, Le & He (2002), cells are binned by their
+ * footprint on the image plane into regular regions of about equal work; the regions are
+ * integrated in parallel threads (vtkSMPTools).
  *
- * Input: any vtkDataSet or vtkCompositeDataSet (multiblock, partitioned, AMR) with 3-D
- * cells: image data, rectilinear and curvilinear (structured) grids, unstructured grids of
+ * @section FlowImagingInput Input
+ *
+ * Any vtkDataSet or vtkCompositeDataSet (multiblock, partitioned, AMR) with 3-D cells:
+ * image data, rectilinear and curvilinear (structured) grids, unstructured grids of
  * tetrahedra, hexahedra, voxels, wedges and pyramids; other 3-D cells (polyhedra,
  * higher-order cells, ...) through their VTK triangulation. Density as point or cell data
  * (input array 0, see SetInputArrayToProcess; when none is set, the first array named
  * Density, density, rho or RHO, else the active scalars, else the first one-component
  * numeric array). Cells marked in vtkGhostType as DUPLICATECELL (copies of other pieces),
  * HIDDENCELL (blanked, e.g. PLOT3D IBLANK holes) or REFINEDCELL (AMR cells covered by finer
- * levels) are skipped; field-space gradients use no data of blanked cells (one-sided stencils
- * next to a hole).
+ * levels) are skipped; field-space gradients use no data of blanked cells (one-sided
+ * stencils next to a hole). Bad input (no density, non-finite values, no 3-D cells, ...)
+ * is refused with an error naming the problem and an empty output.
  *
- * Output: vtkImageData of Resolution[0] x Resolution[1] x 1 points in image-plane
- * coordinates: origin (-W/2 + W/(2 nx), -H/2 + H/(2 ny), 0), spacing (W/nx, H/ny, 1);
- * point (i, j) is the ray of pixel (i, j). Point arrays: "Intensity" (the chosen mode),
+ * @section FlowImagingOutput Output
+ *
+ * vtkImageData of Resolution[0] x Resolution[1] x 1 points in image-plane coordinates:
+ * origin (-W/2 + W/(2 nx), -H/2 + H/(2 ny), 0), spacing (W/nx, H/ny, 1); point (i, j) is
+ * the ray of pixel (i, j). Point arrays: "Intensity" (the chosen mode),
  * "OpticalPathDifference" (m); "Deflection" (eps_s, eps_t in rad) for schlieren,
  * "FringeNumber" for interferograms, "LaplacianOPD" (1/m) for shadowgraphs. Field data
- * records the mode, view, optical constants, method settings and counts.
+ * records the mode, view, optical constants, method settings and counts, the validity of
+ * the straight-ray model, and "DisplayRange", the colour range the image is shown with.
  *
  * Units: lengths in the data's unit, taken as metres; K in m^3/kg with density in kg/m^3
  * (any consistent pair works: only K rho matters).
  *
- * Parallel: under MPI (pvbatch or pvserver with several ranks) the data arrive spread over
- * the ranks; the image does not depend on their number. Rank 0 holds the whole image, the
+ * @section FlowImagingParallel Parallel execution
+ *
+ * Under MPI (pvbatch or pvserver with several ranks) the data arrive spread over the
+ * ranks; the image does not depend on their number. Rank 0 holds the whole image, the
  * other ranks an empty image with the same arrays and field data. Two strategies
  * (ParallelStrategy): REGION_PARTITION, the paper's method (the image plane is cut into
  * one region of equal global work per rank, cells travel as compact view-frame records to
@@ -45,16 +54,25 @@
  * (vtkSMPTools) integrate sub-regions. Ranks agree on every failure before going on, so
  * bad data on one rank stops all of them with a message, never a hang. Cells marked
  * DUPLICATECELL (ghost layers of parallel readers, D3, RedistributeDataSet) are skipped,
- * so ghost layers never change the image. Field-space derivatives see across rank
- * boundaries and block interfaces through ghost layers the filter builds itself: structured
- * pieces lose the ghost cells they came with (a reader's lie only inside each block) and
- * get two layers from vtkGhostCellsGenerator, keeping their blanking; unstructured pieces
- * exchange two layers of boundary cells. It asks the input for no ghost levels.
+ * so ghost layers never change the image.
  *
- * Overlaps (Documentation/physics.md section 6). Cells marked HIDDENCELL (PLOT3D
- * IBLANK = 0 holes, which VTK's PLOT3D reader hides together with every cell touching
- * them) or REFINEDCELL (AMR cells covered by a finer level) are never integrated, like
- * DUPLICATECELL; negative
+ * @section FlowImagingGhosts Ghost layers for field-space derivatives
+ *
+ * Field-space derivatives see across rank boundaries and block interfaces through ghost
+ * layers the filter builds itself: structured pieces lose the ghost cells they came with
+ * (a reader's lie only inside each block) and get two layers from vtkGhostCellsGenerator,
+ * keeping their blanking; unstructured pieces exchange two layers of boundary cells. It
+ * asks the input for no ghost levels. The structured layers depend on the input alone, so
+ * the filter keeps them between updates (about the size of the structured input) and
+ * reuses them while the input's points and arrays are unchanged: a new view, resolution
+ * or optical setting of the same data does not build them again. An update that needs no
+ * derivatives releases them.
+ *
+ * @section FlowImagingOverlaps Overlapping blocks
+ *
+ * (Documentation/physics.md section 6.) Cells marked HIDDENCELL (PLOT3D IBLANK = 0 holes,
+ * which VTK's PLOT3D reader hides together with every cell touching them) or REFINEDCELL
+ * (AMR cells covered by a finer level) are never integrated, like DUPLICATECELL; negative
  * IBLANK (fringe and orphan points of overset grids) and IBLANK > 1 mark valid data, which
  * the reader does not hide. Where valid cells of different blocks (leaves of the
  * composite input, identified and ordered by their flat index) still cover the same
@@ -64,12 +82,11 @@
  * where blocks' bounding boxes overlap in volume, and only those not proven apart from
  * every nearby cell of another block (a separating-axis test on their tetrahedra): blocks
  * that share faces (conforming interfaces) and separate blocks cost nothing. Field data:
- * "OverlapRule",
- * "NumberOfOverlapStretches" (stretches of rays covered by more than one block),
- * "NumberOfOverlapCandidateCells"; with ComputeOverlapLength an "OverlapLength" point
- * array (the length of each pixel's ray covered by more than one block, averaged over
- * the pixel's rays). Under MPI, resolution needs all cells of a ray on one rank: AUTO
- * picks REGION_PARTITION when blocks on different ranks may overlap.
+ * "OverlapRule", "NumberOfOverlapStretches" (stretches of rays covered by more than one
+ * block), "NumberOfOverlapCandidateCells"; with ComputeOverlapLength an "OverlapLength"
+ * point array (the length of each pixel's ray covered by more than one block, averaged
+ * over the pixel's rays). Under MPI, resolution needs all cells of a ray on one rank:
+ * AUTO picks REGION_PARTITION when blocks on different ranks may overlap.
  *
  * @sa vtkFlowImagingPhantom
  */
@@ -136,6 +153,10 @@ public:
    */
   vtkSetClampMacro(OpticalMode, int, SHADOWGRAPH, OPTICAL_PATH_DIFFERENCE);
   vtkGetMacro(OpticalMode, int);
+  void SetOpticalModeToShadowgraph() { this->SetOpticalMode(SHADOWGRAPH); }
+  void SetOpticalModeToSchlieren() { this->SetOpticalMode(SCHLIEREN); }
+  void SetOpticalModeToInterferogram() { this->SetOpticalMode(INTERFEROGRAM); }
+  void SetOpticalModeToOpticalPathDifference() { this->SetOpticalMode(OPTICAL_PATH_DIFFERENCE); }
   ///@}
 
   ///@{
@@ -231,6 +252,8 @@ public:
   vtkGetMacro(FringeTilt, double);
   vtkSetClampMacro(FringeOrientation, int, VERTICAL, HORIZONTAL);
   vtkGetMacro(FringeOrientation, int);
+  void SetFringeOrientationToVertical() { this->SetFringeOrientation(VERTICAL); }
+  void SetFringeOrientationToHorizontal() { this->SetFringeOrientation(HORIZONTAL); }
   ///@}
 
   ///@{
@@ -251,6 +274,8 @@ public:
    */
   vtkSetClampMacro(IntensityScale, int, RELATIVE, PHYSICAL);
   vtkGetMacro(IntensityScale, int);
+  void SetIntensityScaleToRelative() { this->SetIntensityScale(RELATIVE); }
+  void SetIntensityScaleToPhysical() { this->SetIntensityScale(PHYSICAL); }
   ///@}
 
   ///@{
@@ -287,6 +312,8 @@ public:
    */
   vtkSetClampMacro(IntegrationMethod, int, EXACT, FIXED_STEP);
   vtkGetMacro(IntegrationMethod, int);
+  void SetIntegrationMethodToExact() { this->SetIntegrationMethod(EXACT); }
+  void SetIntegrationMethodToFixedStep() { this->SetIntegrationMethod(FIXED_STEP); }
   ///@}
 
   ///@{
@@ -328,6 +355,8 @@ public:
    */
   vtkSetClampMacro(DerivativeMethod, int, IMAGE_SPACE, FIELD_SPACE);
   vtkGetMacro(DerivativeMethod, int);
+  void SetDerivativeMethodToImageSpace() { this->SetDerivativeMethod(IMAGE_SPACE); }
+  void SetDerivativeMethodToFieldSpace() { this->SetDerivativeMethod(FIELD_SPACE); }
   ///@}
 
   ///@{
@@ -366,6 +395,9 @@ public:
    */
   vtkSetClampMacro(OverlapRule, int, FINEST_CELL, COUNT_ALL);
   vtkGetMacro(OverlapRule, int);
+  void SetOverlapRuleToFinestCell() { this->SetOverlapRule(FINEST_CELL); }
+  void SetOverlapRuleToBlockOrder() { this->SetOverlapRule(BLOCK_ORDER); }
+  void SetOverlapRuleToCountAll() { this->SetOverlapRule(COUNT_ALL); }
   ///@}
 
   ///@{
@@ -391,6 +423,9 @@ public:
    */
   vtkSetClampMacro(ParallelStrategy, int, AUTO_STRATEGY, SUM_COMPOSITE);
   vtkGetMacro(ParallelStrategy, int);
+  void SetParallelStrategyToAuto() { this->SetParallelStrategy(AUTO_STRATEGY); }
+  void SetParallelStrategyToRegionPartition() { this->SetParallelStrategy(REGION_PARTITION); }
+  void SetParallelStrategyToSumComposite() { this->SetParallelStrategy(SUM_COMPOSITE); }
   ///@}
 
   ///@{

@@ -2,7 +2,9 @@
 // and the phantom (Documentation/interface.md: "XML defaults equal the C++ defaults"). The
 // XML is parsed here; the C++ values come from fresh objects' getters. A property with a
 // default in the XML but no getter in the tables below fails the test, so new properties
-// cannot slip by.
+// cannot slip by. Then every XML enumeration entry must have its C++ convenience setter
+// (SetOpticalModeToShadowgraph, ...) setting the entry's value: the names users see in
+// the GUI and the C++ enums are one set.
 #include "vtkFlowImagingFilter.h"
 #include "vtkFlowImagingPhantom.h"
 
@@ -10,8 +12,10 @@
 #include <vtkXMLDataElement.h>
 #include <vtkXMLDataParser.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <map>
 #include <sstream>
@@ -108,6 +112,64 @@ int Compare(const char* file, const char* proxyName, const std::map<std::string,
   }
   return failures;
 }
+
+using Setters = std::map<std::string, std::function<void()>>;
+
+// Every entry of every enumeration of the proxy's properties has a C++ convenience setter,
+// Set<Property>To<Entry> with the entry's text in CamelCase, that sets the entry's value.
+int CompareEnumerations(const char* file, const char* proxyName,
+  const std::map<std::string, Getter>& getters, const Setters& setters)
+{
+  vtkNew<vtkXMLDataParser> parser;
+  parser->SetFileName(file);
+  vtkXMLDataElement* proxy = parser->Parse() ? FindProxy(parser->GetRootElement(), proxyName) : nullptr;
+  if (!proxy)
+  {
+    std::printf("FAIL no proxy %s in %s\n", proxyName, file);
+    return 1;
+  }
+  int failures = 0, entries = 0;
+  for (int i = 0; i < proxy->GetNumberOfNestedElements(); ++i)
+  {
+    vtkXMLDataElement* property = proxy->GetNestedElement(i);
+    vtkXMLDataElement* domain = property->FindNestedElementWithName("EnumerationDomain");
+    if (!domain)
+      continue;
+    const std::string name = property->GetAttribute("name");
+    for (int e = 0; e < domain->GetNumberOfNestedElements(); ++e)
+    {
+      vtkXMLDataElement* entry = domain->GetNestedElement(e);
+      std::string camel;
+      for (const char* c = entry->GetAttribute("text"); *c; ++c)
+        if (std::isalnum(static_cast<unsigned char>(*c)))
+          camel += *c;
+      const std::string setter = "Set" + name + "To" + camel;
+      const double value = std::atof(entry->GetAttribute("value"));
+      ++entries;
+      auto it = setters.find(setter);
+      auto get = getters.find(name);
+      if (it == setters.end() || get == getters.end())
+      {
+        std::printf("FAIL %s.%s = '%s': no %s in C++\n", proxyName, name.c_str(),
+          entry->GetAttribute("text"), setter.c_str());
+        ++failures;
+        continue;
+      }
+      it->second();
+      const double got = get->second()[0];
+      std::printf("%s %s() sets %g (XML %g)\n", got == value ? "ok  " : "FAIL", setter.c_str(),
+        got, value);
+      failures += got == value ? 0 : 1;
+    }
+  }
+  if (entries == 0 || int(setters.size()) != entries)
+  {
+    std::printf("FAIL %s: %d enumeration entries in the XML, %d setters in this test\n",
+      proxyName, entries, int(setters.size()));
+    ++failures;
+  }
+  return failures;
+}
 } // namespace
 
 int main(int argc, char* argv[])
@@ -154,6 +216,27 @@ int main(int argc, char* argv[])
   };
   int failures = 0;
   failures += Compare(argv[1], "ComputationalFlowImaging", filter, filterSkipped);
+  const Setters filterSetters = {
+    { "SetOpticalModeToShadowgraph", [F] { F->SetOpticalModeToShadowgraph(); } },
+    { "SetOpticalModeToSchlieren", [F] { F->SetOpticalModeToSchlieren(); } },
+    { "SetOpticalModeToInterferogram", [F] { F->SetOpticalModeToInterferogram(); } },
+    { "SetOpticalModeToOpticalPathDifference",
+      [F] { F->SetOpticalModeToOpticalPathDifference(); } },
+    { "SetIntensityScaleToRelative", [F] { F->SetIntensityScaleToRelative(); } },
+    { "SetIntensityScaleToPhysical", [F] { F->SetIntensityScaleToPhysical(); } },
+    { "SetFringeOrientationToVertical", [F] { F->SetFringeOrientationToVertical(); } },
+    { "SetFringeOrientationToHorizontal", [F] { F->SetFringeOrientationToHorizontal(); } },
+    { "SetIntegrationMethodToExact", [F] { F->SetIntegrationMethodToExact(); } },
+    { "SetIntegrationMethodToFixedStep", [F] { F->SetIntegrationMethodToFixedStep(); } },
+    { "SetDerivativeMethodToImageSpace", [F] { F->SetDerivativeMethodToImageSpace(); } },
+    { "SetDerivativeMethodToFieldSpace", [F] { F->SetDerivativeMethodToFieldSpace(); } },
+    { "SetParallelStrategyToAuto", [F] { F->SetParallelStrategyToAuto(); } },
+    { "SetParallelStrategyToRegionPartition", [F] { F->SetParallelStrategyToRegionPartition(); } },
+    { "SetParallelStrategyToSumComposite", [F] { F->SetParallelStrategyToSumComposite(); } },
+    { "SetOverlapRuleToFinestCell", [F] { F->SetOverlapRuleToFinestCell(); } },
+    { "SetOverlapRuleToBlockOrder", [F] { F->SetOverlapRuleToBlockOrder(); } },
+    { "SetOverlapRuleToCountAll", [F] { F->SetOverlapRuleToCountAll(); } },
+  };
   if (F->GetNumberOfSpecies() != 0)
   {
     std::printf("FAIL the filter starts with species\n");
@@ -181,6 +264,22 @@ int main(int argc, char* argv[])
     { "FlowDirection", [P] { return V(P->GetFlowDirection(), 3); } },
   };
   failures += Compare(argv[2], "FlowImagingPhantom", phantom, {});
+  // (After the defaults: the setters change the objects.)
+  failures += CompareEnumerations(argv[1], "ComputationalFlowImaging", filter, filterSetters);
+  const Setters phantomSetters = {
+    { "SetObjectTypeToGaussian", [P] { P->SetObjectTypeToGaussian(); } },
+    { "SetObjectTypeToAnisotropicGaussian", [P] { P->SetObjectTypeToAnisotropicGaussian(); } },
+    { "SetObjectTypeToUniformSphere", [P] { P->SetObjectTypeToUniformSphere(); } },
+    { "SetObjectTypeToHypersonicSphere", [P] { P->SetObjectTypeToHypersonicSphere(); } },
+    { "SetObjectTypeToSphericalShell", [P] { P->SetObjectTypeToSphericalShell(); } },
+    { "SetGridTypeToImageData", [P] { P->SetGridTypeToImageData(); } },
+    { "SetGridTypeToCurvilinearMultiblock", [P] { P->SetGridTypeToCurvilinearMultiblock(); } },
+    { "SetGridTypeToUnstructuredTetrahedra", [P] { P->SetGridTypeToUnstructuredTetrahedra(); } },
+    { "SetGridTypeToOversetBoxes", [P] { P->SetGridTypeToOversetBoxes(); } },
+    { "SetGridTypeToOversetBoxesBlanked", [P] { P->SetGridTypeToOversetBoxesBlanked(); } },
+    { "SetGridTypeToYinYangShell", [P] { P->SetGridTypeToYinYangShell(); } },
+  };
+  failures += CompareEnumerations(argv[2], "FlowImagingPhantom", phantom, phantomSetters);
   std::printf("%d failure(s)\n", failures);
   return failures == 0 ? 0 : 1;
 }
