@@ -1347,7 +1347,7 @@ void CellSweep::Sample(double s, double* __restrict integral) const
   }
 }
 
-// (One function of about 90 lines: the per-ray path, whose edge signs, face crossings and
+// (One function of about 100 lines: the per-ray path, whose edge signs, face crossings and
 // chords share the ray's arrays on the stack.)
 template <int NQ, bool AllFaces>
 void CellSweep::SampleQuantities(double s, double* __restrict integral) const

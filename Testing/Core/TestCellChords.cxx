@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <initializer_list>
 #include <map>
 #include <random>
 #include <vector>
@@ -755,23 +756,43 @@ std::vector<SweepCase> SweepCases(std::mt19937& rng)
   return cases;
 }
 
-// Decompose a sweep case with random values (nq per vertex, in [-0.3, 0.7)) in `store`,
-// pointed to by `vals`.
-bool DecomposeWithRandomValues(const SweepCase& cs, int nq, std::mt19937& rng,
-  std::vector<double>& store, std::vector<const double*>& vals, CellTets& cell)
+// A sweep case decomposed with random values (nq per vertex, in [-0.3, 0.7)), which it
+// holds.
+struct RandomValuedCell
 {
-  std::uniform_real_distribution<double> uni(0.0, 1.0);
-  store.resize(cs.Points.size() * nq);
-  for (double& v : store)
-    v = uni(rng) - 0.3;
-  std::vector<const double*> p(cs.Points.size());
-  vals.resize(cs.Points.size());
-  for (std::size_t k = 0; k < cs.Points.size(); ++k)
+  std::vector<double> Store;
+  std::vector<const double*> Values; // per vertex, into Store
+  CellTets Cell;
+
+  bool Decompose(const SweepCase& cs, int nq, std::mt19937& rng)
   {
-    p[k] = cs.Points[k].x;
-    vals[k] = &store[k * nq];
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    this->Store.resize(cs.Points.size() * nq);
+    for (double& v : this->Store)
+      v = uni(rng) - 0.3;
+    std::vector<const double*> p(cs.Points.size());
+    this->Values.resize(cs.Points.size());
+    for (std::size_t k = 0; k < cs.Points.size(); ++k)
+    {
+      p[k] = cs.Points[k].x;
+      this->Values[k] = &this->Store[k * nq];
+    }
+    return DecomposeCell(cs.Kind, p.data(), this->Values.data(), nq, this->Cell);
   }
-  return DecomposeCell(cs.Kind, p.data(), vals.data(), nq, cell);
+};
+
+// visit(cs, nq, cell) for every sweep case that decomposes, with random values of each of
+// `counts` quantities.
+template <typename Visit>
+void ForEachRandomValuedCell(std::mt19937& rng, std::initializer_list<int> counts, Visit&& visit)
+{
+  for (const SweepCase& cs : SweepCases(rng))
+    for (int nq : counts)
+    {
+      RandomValuedCell valued;
+      if (valued.Decompose(cs, nq, rng))
+        visit(cs, nq, valued.Cell);
+    }
 }
 
 // A cell's sweep adds what TetChord::Sample of its tets adds: the same hit tests (so the
@@ -790,11 +811,10 @@ TEST(CellChords, CellSweepAddsWhatItsTetsAdd)
   for (const SweepCase& cs : cases)
     for (int nq : { 1, 4, 8 })
     {
-      std::vector<double> store;
-      std::vector<const double*> vals;
-      CellTets cell;
-      if (!DecomposeWithRandomValues(cs, nq, rng, store, vals, cell))
+      RandomValuedCell valued;
+      if (!valued.Decompose(cs, nq, rng))
         continue;
+      const CellTets& cell = valued.Cell;
       // Rays: random ones, through every vertex, and along the rows of the vertices.
       std::vector<std::pair<double, double>> rays;
       for (int n = 0; n < 400; ++n)
@@ -817,7 +837,7 @@ TEST(CellChords, CellSweepAddsWhatItsTetsAdd)
           double expected[flowimaging::kMaxQuantities] = {};
           double got[flowimaging::kMaxQuantities] = {};
           bool met = false;
-          CellChord(cs.Kind, cs.Points, vals, nq, ray.first, ray.second, expected, nullptr, &met);
+          CellChord(cs.Kind, cs.Points, valued.Values, nq, ray.first, ray.second, expected, nullptr, &met);
           double sLo, sHi;
           const bool row = sweep.Row(ray.second, sLo, sHi);
           sweep.Sample(ray.first, got);
@@ -877,58 +897,50 @@ TEST(CellChords, CellSweepRowAddsWhatItsRaysAddBitForBit)
   using flowimaging::CellSweep;
   std::mt19937 rng(33);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
-  const std::vector<SweepCase> cases = SweepCases(rng);
   int rows = 0, hits = 0;
-  for (const SweepCase& cs : cases)
-    for (int nq : { 1, 3, 8 })
+  ForEachRandomValuedCell(rng, { 1, 3, 8 }, [&](const SweepCase& cs, int nq, const CellTets& cell) {
+    CellSweep sweep;
+    ASSERT_TRUE(sweep.Setup(cell, nq));
+    std::vector<double> ts;
+    for (int n = 0; n < 30; ++n)
+      ts.push_back(1.6 * uni(rng) - 0.3);
+    for (const Vec& a : cs.Points)
     {
-      std::vector<double> store;
-      std::vector<const double*> vals;
-      CellTets cell;
-      if (!DecomposeWithRandomValues(cs, nq, rng, store, vals, cell))
-        continue;
-      CellSweep sweep;
-      ASSERT_TRUE(sweep.Setup(cell, nq));
-      std::vector<double> ts;
-      for (int n = 0; n < 30; ++n)
-        ts.push_back(1.6 * uni(rng) - 0.3);
-      for (const Vec& a : cs.Points)
-      {
-        ts.push_back(a.x[1]);
-        for (const Vec& b : cs.Points)
-          ts.push_back(0.5 * (a.x[1] + b.x[1]));
-      }
-      // Rows of evenly spaced pixel centres (as ImagePlane::PixelS computes them): two that
-      // hold 0, 0.5 and 1 exactly, one of a random width and resolution.
-      std::vector<std::vector<double>> grids(3);
-      for (int i = 0; i <= 24; ++i)
-        grids[0].push_back(-0.25 + i / 16.0);
-      for (int i = 0; i < 96; ++i)
-        grids[1].push_back(-0.5 * 3.0 + (i + 0.5) * 3.0 / 96);
-      const double width = 1.5 + uni(rng);
-      const int columns = 20 + int(40 * uni(rng));
-      for (int i = 0; i < columns; ++i)
-        grids[2].push_back(0.5 - 0.5 * width + (i + 0.5) * width / columns);
-      for (const double t : ts)
-        for (const auto& grid : grids)
-        {
-          const int n = int(grid.size());
-          std::vector<double> expected(std::size_t(n) * nq, 0.0), got(expected.size(), 0.0);
-          double sLo, sHi;
-          sweep.Row(t, sLo, sHi);
-          for (int i = 0; i < n; ++i)
-            sweep.Sample(grid[i], &expected[std::size_t(i) * nq]);
-          sweep.AddRow(grid.data(), n, got.data());
-          for (std::size_t k = 0; k < got.size(); ++k)
-          {
-            hits += expected[k] != 0.0;
-            EXPECT_EQ(std::memcmp(&expected[k], &got[k], sizeof(double)), 0)
-              << expected[k] << " " << got[k] << " kind " << int(cs.Kind) << " row " << t
-              << " ray " << grid[k / nq] << " nq " << nq;
-          }
-          ++rows;
-        }
+      ts.push_back(a.x[1]);
+      for (const Vec& b : cs.Points)
+        ts.push_back(0.5 * (a.x[1] + b.x[1]));
     }
+    // Rows of evenly spaced pixel centres (as ImagePlane::PixelS computes them): two that
+    // hold 0, 0.5 and 1 exactly, one of a random width and resolution.
+    std::vector<std::vector<double>> grids(3);
+    for (int i = 0; i <= 24; ++i)
+      grids[0].push_back(-0.25 + i / 16.0);
+    for (int i = 0; i < 96; ++i)
+      grids[1].push_back(-0.5 * 3.0 + (i + 0.5) * 3.0 / 96);
+    const double width = 1.5 + uni(rng);
+    const int columns = 20 + int(40 * uni(rng));
+    for (int i = 0; i < columns; ++i)
+      grids[2].push_back(0.5 - 0.5 * width + (i + 0.5) * width / columns);
+    for (const double t : ts)
+      for (const auto& grid : grids)
+      {
+        const int n = int(grid.size());
+        std::vector<double> expected(std::size_t(n) * nq, 0.0), got(expected.size(), 0.0);
+        double sLo, sHi;
+        sweep.Row(t, sLo, sHi);
+        for (int i = 0; i < n; ++i)
+          sweep.Sample(grid[i], &expected[std::size_t(i) * nq]);
+        sweep.AddRow(grid.data(), n, got.data());
+        for (std::size_t k = 0; k < got.size(); ++k)
+        {
+          hits += expected[k] != 0.0;
+          EXPECT_EQ(std::memcmp(&expected[k], &got[k], sizeof(double)), 0)
+            << expected[k] << " " << got[k] << " kind " << int(cs.Kind) << " row " << t
+            << " ray " << grid[k / nq] << " nq " << nq;
+        }
+        ++rows;
+      }
+  });
   EXPECT_GT(rows, 5000);
   EXPECT_GT(hits, 20000);
 }
@@ -945,52 +957,45 @@ TEST(CellChords, CellSweepFacesSetUpOnFirstCrossingAddTheSameBits)
   std::mt19937 rng(47);
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   int rays = 0, hits = 0;
-  for (const SweepCase& cs : SweepCases(rng))
-    for (int nq : { 1, 3 })
-    {
-      std::vector<double> store;
-      std::vector<const double*> vals;
-      CellTets cell;
-      if (!DecomposeWithRandomValues(cs, nq, rng, store, vals, cell))
-        continue;
-      CellSweep eager;
-      ASSERT_TRUE(eager.Setup(cell, nq));
-      eager.SetupAllFaces();
-      // Rays through the vertices, through midpoints of vertex pairs, and at random.
-      std::vector<double> ss, ts;
-      for (const Vec& a : cs.Points)
-        for (const Vec& b : cs.Points)
-        {
-          ss.push_back(0.5 * (a.x[0] + b.x[0]));
-          ts.push_back(0.5 * (a.x[1] + b.x[1]));
-        }
-      for (int n = 0; n < 40; ++n)
+  ForEachRandomValuedCell(rng, { 1, 3 }, [&](const SweepCase& cs, int nq, const CellTets& cell) {
+    CellSweep eager;
+    ASSERT_TRUE(eager.Setup(cell, nq));
+    eager.SetupAllFaces();
+    // Rays through the vertices, through midpoints of vertex pairs, and at random.
+    std::vector<double> ss, ts;
+    for (const Vec& a : cs.Points)
+      for (const Vec& b : cs.Points)
       {
-        ss.push_back(1.6 * uni(rng) - 0.3);
-        ts.push_back(1.6 * uni(rng) - 0.3);
+        ss.push_back(0.5 * (a.x[0] + b.x[0]));
+        ts.push_back(0.5 * (a.x[1] + b.x[1]));
       }
-      for (const double t : ts)
+    for (int n = 0; n < 40; ++n)
+    {
+      ss.push_back(1.6 * uni(rng) - 0.3);
+      ts.push_back(1.6 * uni(rng) - 0.3);
+    }
+    for (const double t : ts)
+    {
+      eager.BeginRow(t);
+      for (const double s : ss)
       {
-        eager.BeginRow(t);
-        for (const double s : ss)
+        CellSweep lazy;
+        ASSERT_TRUE(lazy.Setup(cell, nq));
+        lazy.BeginRow(t);
+        std::vector<double> expected(std::size_t(nq), 0.0), got(std::size_t(nq), 0.0);
+        eager.Sample(s, expected.data());
+        lazy.Sample(s, got.data());
+        for (int q = 0; q < nq; ++q)
         {
-          CellSweep lazy;
-          ASSERT_TRUE(lazy.Setup(cell, nq));
-          lazy.BeginRow(t);
-          std::vector<double> expected(std::size_t(nq), 0.0), got(std::size_t(nq), 0.0);
-          eager.Sample(s, expected.data());
-          lazy.Sample(s, got.data());
-          for (int q = 0; q < nq; ++q)
-          {
-            hits += expected[std::size_t(q)] != 0.0;
-            EXPECT_EQ(std::memcmp(&expected[std::size_t(q)], &got[std::size_t(q)], sizeof(double)), 0)
-              << expected[std::size_t(q)] << " " << got[std::size_t(q)] << " kind "
-              << int(cs.Kind) << " ray " << s << " " << t;
-          }
-          ++rays;
+          hits += expected[std::size_t(q)] != 0.0;
+          EXPECT_EQ(std::memcmp(&expected[std::size_t(q)], &got[std::size_t(q)], sizeof(double)), 0)
+            << expected[std::size_t(q)] << " " << got[std::size_t(q)] << " kind "
+            << int(cs.Kind) << " ray " << s << " " << t;
         }
+        ++rays;
       }
     }
+  });
   EXPECT_GT(rays, 50000);
   EXPECT_GT(hits, 20000);
 }
@@ -1010,11 +1015,10 @@ TEST(CellChords, CellSweepPatternsReuseTheirTopology)
   for (int round = 0; round < 20; ++round)
     for (const SweepCase& cs : SweepCases(rng))
     {
-      std::vector<double> store;
-      std::vector<const double*> vals;
-      CellTets cell;
-      if (!DecomposeWithRandomValues(cs, 2, rng, store, vals, cell))
+      RandomValuedCell valued;
+      if (!valued.Decompose(cs, 2, rng))
         continue;
+      const CellTets& cell = valued.Cell;
       ASSERT_GE(cell.Pattern, 0);
       ASSERT_LT(cell.Pattern, flowimaging::kCellPatterns);
       std::vector<int> tets(&cell.Tets[0][0], &cell.Tets[0][0] + 4 * cell.NumberOfTets);
