@@ -150,7 +150,8 @@ bool DefaultDensity(const std::vector<Leaf>& leaves, std::string& name, bool& on
 struct vtkFlowImagingFilter::Internals
 {
   std::vector<std::pair<std::string, double>> Species;
-  flowimaging_vtk::GhostCache Ghosts; // the ghost layers of the last update
+  flowimaging_vtk::GhostCache Ghosts;       // the ghost layers of the last update
+  flowimaging_vtk::DiagonalCache Diagonals; // the quad diagonals of its blocks
 };
 
 vtkCxxSetObjectMacro(vtkFlowImagingFilter, Controller, vtkMultiProcessController);
@@ -654,6 +655,8 @@ void vtkFlowImagingFilter::BuildGhostLayers(Run& run)
 
 bool vtkFlowImagingFilter::ExtractRecords(Run& run) const
 {
+  // The quad diagonals of blocks whose geometry the last update saw come from its cache.
+  run.Settings.Diagonals = &this->Internal->Diagonals;
   run.Records.resize(run.Leaves.size());
   flowimaging_vtk::ExtractCounts& counts = run.Counts;
   std::string error;
@@ -666,6 +669,7 @@ bool vtkFlowImagingFilter::ExtractRecords(Run& run) const
     run.Meshes.push_back(run.Records[b].AsMesh());
     run.Meshes.back().Block = leaf.Order;
   }
+  this->Internal->Diagonals.Prune();
   // This rank's data may be bad while others' are fine: report here, agree, stop together.
   if (!extracted)
     vtkErrorMacro(<< error);

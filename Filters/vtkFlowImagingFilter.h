@@ -66,7 +66,9 @@
  * the filter keeps them between updates (about the size of the structured input) and
  * reuses them while the input's points and arrays are unchanged: a new view, resolution
  * or optical setting of the same data does not build them again. An update that needs no
- * derivatives releases them.
+ * derivatives releases them. The quad diagonals of every block's cells (chosen from world
+ * coordinates, so that the imaged field is the same for every view) are kept the same
+ * way, one byte per cell.
  *
  * @section FlowImagingOverlaps Overlapping blocks
  *

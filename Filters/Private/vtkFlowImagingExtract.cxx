@@ -15,10 +15,12 @@
 #include <vtkDataSet.h>
 #include <vtkDataSetAttributes.h>
 #include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
 #include <vtkGenericCell.h>
 #include <vtkIdList.h>
 #include <vtkImageData.h>
 #include <vtkInformation.h>
+#include <vtkMatrix3x3.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkPointSet.h>
@@ -30,6 +32,7 @@
 #include <vtkUnstructuredGrid.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <sstream>
 #include <unordered_map>
@@ -360,31 +363,50 @@ void ExtractExplicitCells(vtkDataSet* block, vtkIdType numCells, BlockRecords& o
 }
 
 // Points in view coordinates (on the filter's threads: VTK's GetPoint(id, x) is thread
-// safe once first called from one thread); the cells' quad diagonals from the world
-// coordinates, read in place where the block stores them as doubles, else from a copy.
+// safe once first called from one thread); the cells' quad diagonals from the cache, else
+// from the world coordinates, read in place where the block stores them as doubles, else
+// from a copy.
 void ExtractPoints(
   vtkDataSet* block, vtkIdType numPoints, const ExtractSettings& settings, BlockRecords& out)
 {
   out.Points.resize(std::size_t(3 * numPoints));
   double first[3];
   block->GetPoint(0, first);
+  std::vector<std::uint64_t> key;
+  const std::vector<std::uint8_t>* known = nullptr;
+  if (settings.Diagonals)
+  {
+    AppendGeometryKey(block, key);
+    std::uint64_t quantum;
+    std::memcpy(&quantum, &settings.DiagonalQuantum, sizeof(quantum));
+    key.push_back(quantum);
+    known = settings.Diagonals->Find(key);
+  }
   const double* world = nullptr;
   if (auto* pointSet = vtkPointSet::SafeDownCast(block))
     if (auto* stored = vtkDoubleArray::SafeDownCast(
           pointSet->GetPoints() ? pointSet->GetPoints()->GetData() : nullptr))
       world = stored->GetNumberOfTuples() == numPoints ? stored->GetPointer(0) : nullptr;
-  std::vector<double> copy(world ? 0 : std::size_t(3 * numPoints));
+  const bool copyWorld = !world && !known;
+  std::vector<double> copy(copyWorld ? std::size_t(3 * numPoints) : 0);
   ThreadedFor(0, numPoints, 16384, [&](vtkIdType begin, vtkIdType end) {
     for (vtkIdType p = begin; p < end; ++p)
     {
       double x[3];
       block->GetPoint(p, x);
       settings.Plane->ToView(x, &out.Points[std::size_t(3 * p)]);
-      if (!world)
+      if (copyWorld)
         std::copy(x, x + 3, &copy[std::size_t(3 * p)]);
     }
   });
-  out.Diagonals = WorldDiagonals(out, world ? world : copy.data(), settings.DiagonalQuantum);
+  if (known)
+    out.Diagonals = *known;
+  else
+  {
+    out.Diagonals = WorldDiagonals(out, world ? world : copy.data(), settings.DiagonalQuantum);
+    if (settings.Diagonals)
+      settings.Diagonals->Store(std::move(key), out.Diagonals);
+  }
 }
 
 // Cells to skip: ghosts from parallel readers and filters, blanked cells.
@@ -460,6 +482,97 @@ bool ExtractValues(vtkDataSet* block, const std::string& blockName, const Extrac
   return true;
 }
 } // namespace
+
+namespace
+{
+void AppendObjectKey(vtkObject* o, std::vector<std::uint64_t>& key)
+{
+  key.push_back(std::uint64_t(reinterpret_cast<std::uintptr_t>(o)));
+  key.push_back(o ? std::uint64_t(o->GetMTime()) : 0);
+}
+
+void AppendDoublesKey(const double* v, int n, std::vector<std::uint64_t>& key)
+{
+  for (int i = 0; i < n; ++i)
+  {
+    std::uint64_t bits;
+    std::memcpy(&bits, v + i, sizeof(bits));
+    key.push_back(bits);
+  }
+}
+}
+
+void AppendGeometryKey(vtkDataSet* ds, std::vector<std::uint64_t>& key)
+{
+  key.push_back(std::uint64_t(ds->GetDataObjectType()));
+  key.push_back(std::uint64_t(ds->GetNumberOfPoints()));
+  key.push_back(std::uint64_t(ds->GetNumberOfCells()));
+  int extent[6] = { 0, -1, 0, -1, 0, -1 };
+  StructuredExtent(ds, extent);
+  for (int e : extent)
+    key.push_back(std::uint64_t(std::int64_t(e)));
+  if (auto* grid = vtkUnstructuredGrid::SafeDownCast(ds))
+  {
+    AppendObjectKey(grid->GetCells(), key);
+    AppendObjectKey(grid->GetCellTypesArray(), key);
+  }
+  if (auto* points = vtkPointSet::SafeDownCast(ds))
+  {
+    AppendObjectKey(points->GetPoints(), key);
+    if (points->GetPoints())
+      AppendObjectKey(points->GetPoints()->GetData(), key);
+  }
+  else if (auto* grid = vtkRectilinearGrid::SafeDownCast(ds))
+  {
+    AppendObjectKey(grid->GetXCoordinates(), key);
+    AppendObjectKey(grid->GetYCoordinates(), key);
+    AppendObjectKey(grid->GetZCoordinates(), key);
+  }
+  else if (auto* image = vtkImageData::SafeDownCast(ds))
+  {
+    AppendDoublesKey(image->GetOrigin(), 3, key);
+    AppendDoublesKey(image->GetSpacing(), 3, key);
+    AppendDoublesKey(image->GetDirectionMatrix()->GetData(), 9, key);
+  }
+  else
+    AppendObjectKey(ds, key); // (other kinds: the object itself)
+}
+
+void AppendArraysKey(vtkDataSet* ds, std::vector<std::uint64_t>& key)
+{
+  for (vtkFieldData* arrays :
+    { static_cast<vtkFieldData*>(ds->GetPointData()), static_cast<vtkFieldData*>(ds->GetCellData()) })
+  {
+    key.push_back(std::uint64_t(arrays->GetNumberOfArrays()));
+    for (int a = 0; a < arrays->GetNumberOfArrays(); ++a)
+      AppendObjectKey(arrays->GetAbstractArray(a), key);
+  }
+}
+
+void DiagonalCache::Prune()
+{
+  this->Entries.erase(std::remove_if(this->Entries.begin(), this->Entries.end(),
+                        [](const Entry& e) { return !e.Used; }),
+    this->Entries.end());
+  for (Entry& e : this->Entries)
+    e.Used = false;
+}
+
+const std::vector<std::uint8_t>* DiagonalCache::Find(const std::vector<std::uint64_t>& key)
+{
+  for (Entry& e : this->Entries)
+    if (e.Key == key)
+    {
+      e.Used = true;
+      return &e.Diagonals;
+    }
+  return nullptr;
+}
+
+void DiagonalCache::Store(std::vector<std::uint64_t> key, const std::vector<std::uint8_t>& diagonals)
+{
+  this->Entries.push_back({ std::move(key), diagonals, true });
+}
 
 bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const ExtractSettings& settings,
   BlockRecords& out, ExtractCounts& counts, std::string& error)

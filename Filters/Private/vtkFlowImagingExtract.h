@@ -42,6 +42,42 @@ enum QuantityIndex : int
   QuantityLaplacianDn = 1 // d2(dn)/ds2 + d2(dn)/dt2 (Laplacian)
 };
 
+/// What a data set's geometry is made of, as a key for the caches the filter keeps between
+/// updates: its kind, sizes and extent, its points or coordinates (by object and
+/// modification time) or an image's origin, spacing and orientation, and an unstructured
+/// grid's cells (by object and modification time), appended to `key`. The data set itself
+/// may be a new object on every update (ParaView passes its sources' outputs on as shallow
+/// copies); the arrays it holds are not, unless the data changed.
+void AppendGeometryKey(vtkDataSet* ds, std::vector<std::uint64_t>& key);
+
+/// Every point and cell array of a data set (by object and modification time), appended to
+/// `key` (with AppendGeometryKey: all that a data set is made of).
+void AppendArraysKey(vtkDataSet* ds, std::vector<std::uint64_t>& key);
+
+/// The quad diagonals of the blocks of an update, which the filter keeps for the next one:
+/// they depend on a block's world geometry and cells alone (flowimaging::ChooseDiagonals
+/// from world coordinates), so a new view of the same data reuses them.
+class DiagonalCache
+{
+public:
+  /// Forget every block's diagonals.
+  void Clear() { this->Entries.clear(); }
+  /// Forget the blocks the last update did not image, and start the next update.
+  void Prune();
+  /// The diagonals stored for `key` (marked used), or null.
+  const std::vector<std::uint8_t>* Find(const std::vector<std::uint64_t>& key);
+  void Store(std::vector<std::uint64_t> key, const std::vector<std::uint8_t>& diagonals);
+
+private:
+  struct Entry
+  {
+    std::vector<std::uint64_t> Key;
+    std::vector<std::uint8_t> Diagonals;
+    bool Used;
+  };
+  std::vector<Entry> Entries;
+};
+
 struct ExtractSettings
 {
   const flowimaging::ImagePlane* Plane = nullptr;
@@ -55,6 +91,8 @@ struct ExtractSettings
   // (flowimaging::ChooseDiagonals), so that the imaged interpolant is the same for every
   // view: the input's size over 2^24, rounded down to a power of two.
   double DiagonalQuantum = 0.0;
+  // Where the diagonals of earlier updates are kept (may be null).
+  DiagonalCache* Diagonals = nullptr;
 
   int NumberOfQuantities() const
   {

@@ -5,23 +5,16 @@
 #include <vtkCellData.h>
 #include <vtkCompositeDataSet.h>
 #include <vtkDataSet.h>
-#include <vtkFieldData.h>
 #include <vtkGhostCellsGenerator.h>
-#include <vtkImageData.h>
 #include <vtkInformation.h>
-#include <vtkMatrix3x3.h>
 #include <vtkMultiBlockDataSet.h>
 #include <vtkMultiProcessController.h>
 #include <vtkNew.h>
 #include <vtkObject.h>
-#include <vtkPointData.h>
-#include <vtkPointSet.h>
-#include <vtkRectilinearGrid.h>
 #include <vtkUnsignedCharArray.h>
 
 #include <algorithm>
 #include <cstdint>
-#include <cstring>
 #include <utility>
 
 namespace flowimaging_vtk
@@ -261,52 +254,11 @@ void GhostCache::Clear()
 GhostCache::Key GhostCache::KeyOf(const std::vector<Leaf>& leaves)
 {
   Key key;
-  auto object = [&key](vtkObject* o) {
-    key.push_back(std::uint64_t(reinterpret_cast<std::uintptr_t>(o)));
-    key.push_back(o ? std::uint64_t(o->GetMTime()) : 0);
-  };
-  auto doubles = [&key](const double* v, int n) {
-    for (int i = 0; i < n; ++i)
-    {
-      std::uint64_t bits;
-      std::memcpy(&bits, v + i, sizeof(bits));
-      key.push_back(bits);
-    }
-  };
   for (const Leaf& leaf : leaves)
   {
-    vtkDataSet* ds = leaf.Data;
     key.push_back(std::uint64_t(leaf.Order));
-    key.push_back(std::uint64_t(ds->GetDataObjectType()));
-    key.push_back(std::uint64_t(ds->GetNumberOfPoints()));
-    key.push_back(std::uint64_t(ds->GetNumberOfCells()));
-    int extent[6] = { 0, -1, 0, -1, 0, -1 };
-    StructuredExtent(ds, extent);
-    for (int e : extent)
-      key.push_back(std::uint64_t(std::int64_t(e)));
-    if (auto* points = vtkPointSet::SafeDownCast(ds))
-      object(points->GetPoints());
-    else if (auto* grid = vtkRectilinearGrid::SafeDownCast(ds))
-    {
-      object(grid->GetXCoordinates());
-      object(grid->GetYCoordinates());
-      object(grid->GetZCoordinates());
-    }
-    else if (auto* image = vtkImageData::SafeDownCast(ds))
-    {
-      doubles(image->GetOrigin(), 3);
-      doubles(image->GetSpacing(), 3);
-      doubles(image->GetDirectionMatrix()->GetData(), 9);
-    }
-    else
-      object(ds); // (no other kind gets ghost layers; its identity will do)
-    for (vtkFieldData* arrays : { static_cast<vtkFieldData*>(ds->GetPointData()),
-           static_cast<vtkFieldData*>(ds->GetCellData()) })
-    {
-      key.push_back(std::uint64_t(arrays->GetNumberOfArrays()));
-      for (int a = 0; a < arrays->GetNumberOfArrays(); ++a)
-        object(arrays->GetAbstractArray(a));
-    }
+    AppendGeometryKey(leaf.Data, key);
+    AppendArraysKey(leaf.Data, key);
   }
   return key;
 }

@@ -61,11 +61,8 @@ constexpr int kDerivativeGhostLayers = 2;
 /// The ghosted leaves of an update, which the filter keeps for the next one: a new view
 /// of the same input (in the GUI: change the view, Apply) reuses them instead of building
 /// the ghost layers again. The key is what the layers are made of, leaf by leaf: its
-/// place, kind, extent and geometry (points or coordinates, by object and modification
-/// time; an image's origin, spacing and orientation) and every point and cell array (by
-/// object and modification time). The data sets themselves may be new objects on every
-/// update (ParaView passes its sources' outputs on as shallow copies), their arrays are
-/// not; any change of the data, or a new time step, builds the layers anew.
+/// place, geometry and arrays (AppendGeometryKey, AppendArraysKey); any change of the
+/// data, or a new time step, builds the layers anew.
 class GhostCache
 {
 public:

@@ -3,13 +3,15 @@
     pvbatch test_repeated_updates.py
     mpirun -np 3 pvbatch --sym test_repeated_updates.py
 
-Between updates the filter keeps the ghost layers that field-space derivatives need, and
-reuses them while its input is unchanged. So the image of an update must not depend on
-what the filter imaged before: after a new view (the layers reused), after a changed input
-(the layers built anew), after a mode that needs no layers and back, after a new input
-object, and with an unstructured block beside the structured ones. Every image is compared bit for bit with the one a filter made afresh for
-the same settings gives; the changed input must change the image. On several ranks the
-reuse is agreed over the ranks (rank 0 holds the image).
+Between updates the filter keeps the ghost layers that field-space derivatives need and
+the quad diagonals of every block, and reuses them while the data they come from are
+unchanged. So the image of an update must not depend on what the filter imaged before:
+after a new view (the layers reused), after a changed input (the layers built anew), after
+a changed geometry and after moved points with the same arrays, after a mode that needs
+no layers and back, after a new input object, and with an unstructured block beside the
+structured ones. Every image is compared bit for bit with the one a filter made afresh
+for the same settings gives; the changed input must change the image. On several ranks
+the reuse is agreed over the ranks (rank 0 holds the image).
 """
 import numpy as np
 import paraview.simple as ps
@@ -83,12 +85,24 @@ for mode in ("Shadowgraph", "Schlieren"):
         key = "LaplacianOPD" if mode == "Shadowgraph" else "Deflection"
         ft.check(np.abs(changed[key] - first[key]).max() > 0.0,
                  "%s: the changed input changed the image" % mode)
+    # A changed geometry of the same blocks (the quad diagonals are kept per geometry).
+    phantom.WarpAmplitude = 0.12
+    same("%s, changed geometry" % mode, arrays(image), fresh(phantom, mode, views[1]))
+    phantom.WarpAmplitude = 0.08
     # A mode without ghost layers, then back.
     image.OpticalMode = "Optical Path Difference"
     same("%s, then OPD" % mode, arrays(image), fresh(phantom, "Optical Path Difference",
                                                       views[1]))
     image.OpticalMode = mode
     same("%s, OPD and back" % mode, arrays(image), fresh(phantom, mode, views[1]))
+    # The same arrays on moved points (a transform passes the arrays on): the layers and
+    # diagonals of the old points must not serve.
+    moving = ps.Transform(Input=phantom)
+    moving.Transform.Rotate = [0.0, 0.0, 0.0]
+    image.Input = moving
+    same("%s, through a transform" % mode, arrays(image), fresh(moving, mode, views[1]))
+    moving.Transform.Rotate = [20.0, 0.0, 75.0]
+    same("%s, moved points" % mode, arrays(image), fresh(moving, mode, views[1]))
     # Another input object with other blocks.
     other = ps.FlowImagingPhantom(GridType="Curvilinear Multiblock", Dimensions=[16, 18, 20],
                                   BlockDivisions=[1, 2, 2], Amplitude=0.4, Width=0.5)
@@ -103,6 +117,7 @@ for mode in ("Shadowgraph", "Schlieren"):
     image.GetClientSideObject().Modified()
     same("%s, mixed input again" % mode, arrays(image), fresh(mixed, mode, views[0]))
     ps.Delete(image)
+    ps.Delete(moving)
     ps.Delete(mixed)
     ps.Delete(other)
 ft.finish()
