@@ -129,3 +129,28 @@ TEST(DisplayRange, LeavesTheValuesAsTheyAre)
   Of(v, OpticalMode::Schlieren);
   EXPECT_EQ(v, copy);
 }
+
+TEST(DisplayRange, SymmetricPercentileOverManyMagnitudes)
+{
+  // Values spread over many binades (subnormals, -0, tiny and huge ones, repeats) against
+  // the order statistic of a sorted copy, computed here.
+  std::mt19937 random(11);
+  std::uniform_real_distribution<double> mantissa(1.0, 2.0);
+  std::uniform_int_distribution<int> exponent(-1074, 1000);
+  for (int n : { 1, 7, 200, 201, 1000, 4099 })
+  {
+    std::vector<double> v;
+    for (int i = 0; i < n; ++i)
+    {
+      const double x = std::ldexp(mantissa(random), exponent(random)) * (i % 3 ? 1.0 : -1.0);
+      v.push_back(i % 17 == 5 ? -0.0 : i % 13 == 4 && !v.empty() ? -v.back() : x);
+    }
+    std::vector<double> sorted;
+    for (double x : v)
+      sorted.push_back(std::fabs(x));
+    std::sort(sorted.begin(), sorted.end());
+    const double expected = sorted[sorted.size() * 199 / 200];
+    const double want = expected > 0.0 ? expected : 1.0;
+    EXPECT_EQ(Of(v, OpticalMode::Schlieren), (Range{ -want, want })) << n;
+  }
+}
