@@ -376,15 +376,14 @@ def build_parser():
     g.add_argument("--output-dir", default=".", metavar="DIR",
                    help="directory for the files, created if missing (default: the current "
                         "directory)")
-    g.add_argument("--png8", action="store_true",
-                   help="8-bit grey PNG for viewing (the default when none of --png8, "
-                        "--png16, --vti is given)")
-    g.add_argument("--png16", action="store_true",
-                   help="16-bit grey PNG for quantitative use, with a .json sidecar giving "
-                        "value = offset + scale * pixel and the image's field data")
-    g.add_argument("--vti", action="store_true",
-                   help="the image as VTK XML image data (.vti, inline binary) with all its "
-                        "arrays and field data; a .pvd collection for a time series")
+    for flag, text in (
+            ("--png8", "8-bit grey PNG for viewing (the default when none of --png8, "
+                       "--png16, --vti is given)"),
+            ("--png16", "16-bit grey PNG for quantitative use, with a .json sidecar giving "
+                        "value = offset + scale * pixel and the image's field data"),
+            ("--vti", "the image as VTK XML image data (.vti, inline binary) with all its "
+                      "arrays and field data; a .pvd collection for a time series")):
+        g.add_argument(flag, action="store_true", help=text)
     g.add_argument("--plugin", metavar="PATH",
                    help="FlowImaging.so to load when the filter is not loaded already "
                         "(default: by name from PV_PLUGIN_CONFIG_FILE's plugin list, else "

@@ -68,6 +68,17 @@ bool Solve3(const double a[3][3], const double b[3], double x[3])
   x[2] = (c02 * b[0] + c12 * b[1] + c22 * b[2]) * inv;
   return true;
 }
+
+// A point's gradient, the solution of a x = b, written to out[0..2]; zero where the system
+// is singular. Returns 1 for a singular system, else 0 (the callers count them).
+int StoreGradient(const double a[3][3], const double b[3], double* out)
+{
+  double g[3];
+  const bool solved = Solve3(a, b, g);
+  for (int i = 0; i < 3; ++i)
+    out[i] = solved ? g[i] : 0.0;
+  return solved ? 0 : 1;
+}
 } // namespace
 
 std::int64_t StructuredGradient(const int dims[3], const double* points, const double* values,
@@ -100,16 +111,7 @@ std::int64_t StructuredGradient(const int dims[3], const double* points, const d
             [&](int m) { return values[(base + m * step[d]) * stride + offset]; }, usable,
             int(idx[d]), n);
         }
-        double g[3];
-        if (!Solve3(jt, rhs, g))
-        {
-          g[0] = g[1] = g[2] = 0.0;
-          ++singular;
-        }
-        double* out = grad + p * gradStride + gradOffset;
-        out[0] = g[0];
-        out[1] = g[1];
-        out[2] = g[2];
+        singular += StoreGradient(jt, rhs, grad + p * gradStride + gradOffset);
       }
   return singular;
 }
@@ -287,16 +289,7 @@ std::int64_t UnstructuredGradient(std::int64_t numberOfPoints, const double* poi
         b[i] += w * dx[i] * df;
       }
     }
-    double g[3];
-    if (!Solve3(a, b, g))
-    {
-      g[0] = g[1] = g[2] = 0.0;
-      ++singular;
-    }
-    double* out = grad + p * gradStride + gradOffset;
-    out[0] = g[0];
-    out[1] = g[1];
-    out[2] = g[2];
+    singular += StoreGradient(a, b, grad + p * gradStride + gradOffset);
   }
   return singular;
 }

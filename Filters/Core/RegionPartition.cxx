@@ -118,14 +118,6 @@ void RegionPartition::Bin(const std::vector<PixelRect>& footprints)
   this->Offsets.assign(std::size_t(nr) + 1, 0);
   this->Work.assign(std::size_t(nr), 0.0);
   // Two passes: count, then fill, region by region in increasing cell order.
-  auto overlap = [](const PixelRect& a, const PixelRect& b) {
-    PixelRect r;
-    r.I0 = std::max(a.I0, b.I0);
-    r.I1 = std::min(a.I1, b.I1);
-    r.J0 = std::max(a.J0, b.J0);
-    r.J1 = std::min(a.J1, b.J1);
-    return r;
-  };
   for (int pass = 0; pass < 2; ++pass)
   {
     std::vector<std::int64_t> fill;
@@ -143,7 +135,7 @@ void RegionPartition::Bin(const std::vector<PixelRect>& footprints)
         continue;
       for (int r = 0; r < nr; ++r)
       {
-        const PixelRect o = overlap(f, this->Regions[r]);
+        const PixelRect o = f.Intersect(this->Regions[r]);
         if (o.Empty())
           continue;
         if (pass == 0)

@@ -4,6 +4,7 @@
 #ifndef flowimaging_RegionPartition_h
 #define flowimaging_RegionPartition_h
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -18,6 +19,16 @@ struct PixelRect
   std::int64_t Area() const
   {
     return this->Empty() ? 0 : std::int64_t(this->I1 - this->I0) * (this->J1 - this->J0);
+  }
+  /// The pixels of both rectangles (empty when they share none).
+  PixelRect Intersect(const PixelRect& other) const
+  {
+    PixelRect r;
+    r.I0 = std::max(this->I0, other.I0);
+    r.I1 = std::min(this->I1, other.I1);
+    r.J0 = std::max(this->J0, other.J0);
+    r.J1 = std::min(this->J1, other.J1);
+    return r;
   }
 };
 

@@ -20,15 +20,6 @@ using flowimaging::RegionPartition;
 
 namespace
 {
-PixelRect Overlap(const PixelRect& a, const PixelRect& b)
-{
-  PixelRect r;
-  r.I0 = std::max(a.I0, b.I0);
-  r.I1 = std::min(a.I1, b.I1);
-  r.J0 = std::max(a.J0, b.J0);
-  r.J1 = std::min(a.J1, b.J1);
-  return r;
-}
 
 // All the properties of a partition of an nx x ny image with these footprints, checked
 // independently: the regions tile the image, each cell is listed (once, in increasing
@@ -62,7 +53,7 @@ void ExpectValidPartition(
     double work = 0.0;
     for (std::size_t c = 0; c < footprints.size(); ++c)
     {
-      const PixelRect o = Overlap(footprints[c], g);
+      const PixelRect o = footprints[c].Intersect(g);
       if (!footprints[c].Empty() && !o.Empty())
       {
         expected.push_back(std::int64_t(c));
@@ -92,7 +83,7 @@ double WorkOf(const PixelRect& g, const std::vector<PixelRect>& footprints)
   double work = 0;
   for (const PixelRect& f : footprints)
   {
-    const PixelRect o = Overlap(f, g);
+    const PixelRect o = f.Intersect(g);
     if (!f.Empty() && !o.Empty())
       work += double(o.Area()) + RegionPartition::kCellSetupCost;
   }
