@@ -1,5 +1,7 @@
 #include "CellChords.h"
 
+#include "Numerics.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -91,7 +93,6 @@ int EdgeIndex(int a, int b)
 // the symbolic perturbation then holds, and every ray meets a shared face from both sides.
 
 // Shewchuk's error bound of the filtered 2-D orientation: (3 + 16 eps) eps, eps = 2^-53.
-constexpr double kEps = 1.1102230246251565e-16;
 constexpr double kOrientErrorBound = (3.0 + 16.0 * kEps) * kEps;
 
 inline void TwoSum(double a, double b, double& x, double& y)
@@ -177,28 +178,6 @@ int OrientSign(const double* p, const double* q, double xs, double xt, double ds
   return ExactSign(a, b, c, d);
 }
 
-// Six times the signed volume of tet (a, b, c, d).
-double Det(const double* a, const double* b, const double* c, const double* d)
-{
-  const double u[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] };
-  const double v[3] = { c[0] - a[0], c[1] - a[1], c[2] - a[2] };
-  const double w[3] = { d[0] - a[0], d[1] - a[1], d[2] - a[2] };
-  return u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) +
-    u[2] * (v[0] * w[1] - v[1] * w[0]);
-}
-
-// Rounding bound of Det(a, b, c, d): a 3x3 determinant of differences has a relative
-// rounding error below ~ 16 eps (|row|^3), |row| the largest L1 extent from a.
-double DetBound(const double* a, const double* b, const double* c, const double* d)
-{
-  double scale = 0.0;
-  for (const double* q : { b, c, d })
-  {
-    const double extent = std::fabs(q[0] - a[0]) + std::fabs(q[1] - a[1]) + std::fabs(q[2] - a[2]);
-    scale = extent > scale ? extent : scale;
-  }
-  return 16.0 * kEps * scale * scale * scale;
-}
 
 // Boundary faces with outward orientation, VTK vertex order.
 const int kHexFaces[6][4] = { { 0, 4, 7, 3 }, { 1, 2, 6, 5 }, { 0, 1, 5, 4 }, { 3, 7, 6, 2 },

@@ -36,17 +36,13 @@
 #define flowimaging_OverlapResolution_h
 
 #include "CellChords.h"
+#include "Numerics.h"
 
 #include <cstdint>
 #include <vector>
 
 namespace flowimaging
 {
-
-/// std::fmin and std::fmax (a NaN argument is ignored) as inline comparisons: without
-/// -ffast-math they are library calls, which cost more than the box tests around them.
-inline double FMin(double a, double b) { return (a < b || b != b) ? a : b; }
-inline double FMax(double a, double b) { return (a > b || b != b) ? a : b; }
 
 /// Who contributes where valid cells of different blocks overlap (values as the filter's
 /// OverlapRule property).
