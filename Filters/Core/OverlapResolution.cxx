@@ -1,10 +1,15 @@
 #include "OverlapResolution.h"
 
 #include "CellChords.h"
+#include "RayIntegration.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <limits>
+#include <mutex>
+#include <numeric>
 
 namespace flowimaging
 {
@@ -522,6 +527,349 @@ void ResolveRay(OverlapRule rule, const RaySegment* const* segments, int count,
       AddWon(adder, *segments[k], scratch.First[std::size_t(k)], scratch.Last[std::size_t(k)],
         scratch);
   }
+}
+
+
+// ---- Candidate search: which cells may overlap a cell of another block ----------------
+namespace
+{
+// Axis-aligned bounding box (xmin, xmax, ymin, ymax, zmin, zmax) of n points.
+void CellBox(const double* const pts[], int n, double box[6])
+{
+  for (int a = 0; a < 3; ++a)
+  {
+    box[2 * a] = box[2 * a + 1] = pts[0][a];
+    for (int k = 1; k < n; ++k)
+    {
+      box[2 * a] = FMin(box[2 * a], pts[k][a]);
+      box[2 * a + 1] = FMax(box[2 * a + 1], pts[k][a]);
+    }
+  }
+}
+
+// Dense index of a block key among the sorted keys.
+int KeyIndex(const std::vector<std::int64_t>& keys, std::int64_t key)
+{
+  return int(std::lower_bound(keys.begin(), keys.end(), key) - keys.begin());
+}
+
+// nb empty boxes (+inf, -inf on each axis), 6 doubles each.
+std::vector<double> EmptyBoxes(std::size_t nb)
+{
+  std::vector<double> boxes(6 * nb);
+  for (std::size_t b = 0; b < nb; ++b)
+    for (int a = 0; a < 3; ++a)
+    {
+      boxes[6 * b + 2 * a] = std::numeric_limits<double>::infinity();
+      boxes[6 * b + 2 * a + 1] = -std::numeric_limits<double>::infinity();
+    }
+  return boxes;
+}
+
+// The scene: the union of the blocks' boxes (those with an imaged cell); zero if none.
+void SceneBox(const std::vector<double>& boxes, double scene[6])
+{
+  for (int i = 0; i < 6; ++i)
+    scene[i] = 0.0;
+  bool any = false;
+  for (std::size_t b = 0; b < boxes.size() / 6; ++b)
+  {
+    if (!(boxes[6 * b] <= boxes[6 * b + 1]))
+      continue; // no imaged cell
+    for (int a = 0; a < 3; ++a)
+    {
+      scene[2 * a] = any ? FMin(scene[2 * a], boxes[6 * b + 2 * a]) : boxes[6 * b + 2 * a];
+      scene[2 * a + 1] =
+        any ? FMax(scene[2 * a + 1], boxes[6 * b + 2 * a + 1]) : boxes[6 * b + 2 * a + 1];
+    }
+    any = true;
+  }
+}
+
+// into = box (first) or the bounding box of into and box.
+void Widen(double* into, const double* box, bool first)
+{
+  for (int i = 0; i < 3; ++i)
+  {
+    into[2 * i] = first ? box[2 * i] : std::fmin(into[2 * i], box[2 * i]);
+    into[2 * i + 1] = first ? box[2 * i + 1] : std::fmax(into[2 * i + 1], box[2 * i + 1]);
+  }
+}
+
+// Pairs of blocks whose boxes overlap in volume (beyond `tolerance`): cells may overlap
+// only inside their common boxes. Each block keeps the common boxes of its pairs in
+// common (6 per box; past kMaxCommonBoxes of them, their bounding box), and `region`
+// bounds them all. False when no pair overlaps.
+bool CommonBoxes(const std::vector<double>& boxes, double tolerance,
+  std::vector<std::vector<double>>& common, double region[6])
+{
+  constexpr std::size_t kMaxCommonBoxes = 16;
+  const std::size_t nb = boxes.size() / 6;
+  common.assign(nb, std::vector<double>());
+  bool overlapping = false;
+  for (std::size_t a = 0; a < nb; ++a)
+    for (std::size_t b = a + 1; b < nb; ++b)
+    {
+      double both[6];
+      if (!BoxesOverlap(&boxes[6 * a], &boxes[6 * b], tolerance, both))
+        continue;
+      for (const std::size_t x : { a, b })
+        common[x].insert(common[x].end(), both, both + 6);
+      Widen(region, both, !overlapping);
+      overlapping = true;
+    }
+  if (!overlapping)
+    return false;
+  for (std::vector<double>& list : common)
+    if (list.size() > 6 * kMaxCommonBoxes)
+    {
+      for (std::size_t k = 6; k < list.size(); k += 6)
+        Widen(list.data(), &list[k], false);
+      list.resize(6);
+    }
+  return true;
+}
+
+// The dense block index (in keys) and box of global cell g when it is imaged, else -1.
+int ImagedBox(const RayIntegrator& in, const std::vector<std::int64_t>& keys, std::int64_t g,
+  double box[6])
+{
+  if (!in.IsImaged(g))
+    return -1;
+  CellKind kind;
+  const double* pts[8];
+  const double* vals[8];
+  CellBox(pts, in.GetCell(g, kind, pts, vals), box);
+  return KeyIndex(keys, in.GetBlock(g));
+}
+
+// Bounding box of each block's imaged cells (6 per dense block index; empty boxes are
+// +inf, -inf).
+std::vector<double> BlockBoxes(const RayIntegrator& in, const std::vector<std::int64_t>& keys)
+{
+  std::vector<double> boxes = EmptyBoxes(keys.size());
+  std::mutex merge;
+  in.ForCellRanges([&](std::int64_t begin, std::int64_t end) {
+    std::vector<double> local = EmptyBoxes(keys.size());
+    double box[6];
+    for (std::int64_t g = begin; g < end; ++g)
+    {
+      const int b = ImagedBox(in, keys, g, box);
+      if (b < 0)
+        continue;
+      double* bb = local.data() + 6 * std::size_t(b);
+      for (int a = 0; a < 3; ++a)
+      {
+        bb[2 * a] = FMin(bb[2 * a], box[2 * a]);
+        bb[2 * a + 1] = FMax(bb[2 * a + 1], box[2 * a + 1]);
+      }
+    }
+    const std::lock_guard<std::mutex> lock(merge);
+    for (std::size_t i = 0; i < boxes.size(); i += 2)
+    {
+      boxes[i] = FMin(boxes[i], local[i]);
+      boxes[i + 1] = FMax(boxes[i + 1], local[i + 1]);
+    }
+  });
+  return boxes;
+}
+
+// The imaged cells that reach into a common box of their block (1 per global cell).
+std::vector<char> NearCells(const RayIntegrator& in, const std::vector<std::int64_t>& keys,
+  const std::vector<std::vector<double>>& common)
+{
+  std::vector<char> near(std::size_t(in.GetNumberOfCells()), 0);
+  in.ForCellRanges([&](std::int64_t begin, std::int64_t end) {
+    double box[6];
+    for (std::int64_t g = begin; g < end; ++g)
+    {
+      const int b = ImagedBox(in, keys, g, box);
+      if (b < 0)
+        continue;
+      const std::vector<double>& list = common[std::size_t(b)];
+      for (std::size_t k = 0; k < list.size() && !near[std::size_t(g)]; k += 6)
+      {
+        const double* c = &list[k];
+        near[std::size_t(g)] = !(box[1] < c[0] || box[0] > c[1] || box[3] < c[2] ||
+          box[2] > c[3] || box[5] < c[4] || box[4] > c[5]);
+      }
+    }
+  });
+  return near;
+}
+
+// The near cells, appended to `cells` with their boxes and dense block indices; returns
+// those whose bins over `region` a cell of another block shares (indices into `cells`).
+std::vector<std::size_t> SharedCells(const RayIntegrator& in, const std::vector<char>& near,
+  const std::vector<std::int64_t>& keys, const double region[6], std::vector<std::int64_t>& cells,
+  std::vector<double>& cellBoxes, std::vector<int>& cellBlock)
+{
+  CellKind kind;
+  const double* pts[8];
+  const double* vals[8];
+  double box[6];
+  for (std::int64_t g = 0; g < in.GetNumberOfCells(); ++g)
+  {
+    if (!near[std::size_t(g)])
+      continue;
+    CellBox(pts, in.GetCell(g, kind, pts, vals), box);
+    cells.push_back(g);
+    cellBoxes.insert(cellBoxes.end(), box, box + 6);
+    cellBlock.push_back(KeyIndex(keys, in.GetBlock(g)));
+  }
+  // About one bin per such cell: bins then resolve cells of the finer grids.
+  OverlapBins bins;
+  bins.Setup(region, std::int64_t(cells.size()));
+  for (std::size_t c = 0; c < cells.size(); ++c)
+    bins.Mark(&cellBoxes[6 * c], cellBlock[c]);
+  std::vector<std::size_t> marked;
+  for (std::size_t c = 0; c < cells.size(); ++c)
+    if (bins.Shared(&cellBoxes[6 * c], cellBlock[c]))
+      marked.push_back(c);
+  return marked;
+}
+
+// Lists of the marked cells (indices into `marked`) touching each of about marked.size()
+// bins of grid over the region: bin b's in members[first[b], first[b + 1]).
+void MarkedCellLists(const std::vector<double>& cellBoxes, const std::vector<std::size_t>& marked,
+  const double region[6], BinGrid& grid, std::vector<std::int64_t>& first,
+  std::vector<std::int32_t>& members)
+{
+  const std::size_t n = marked.size();
+  grid.Setup(region, std::int64_t(n));
+  first.assign(grid.NumberOfBins() + 1, 0);
+  for (std::size_t u = 0; u < n; ++u)
+    grid.ForEachBin(&cellBoxes[6 * marked[u]], [&](std::size_t b) { ++first[b + 1]; });
+  std::partial_sum(first.begin(), first.end(), first.begin());
+  members.resize(std::size_t(first.back()));
+  std::vector<std::int64_t> next(first.begin(), first.end() - 1);
+  for (std::size_t u = 0; u < n; ++u)
+    grid.ForEachBin(&cellBoxes[6 * marked[u]],
+      [&](std::size_t b) { members[std::size_t(next[b]++)] = std::int32_t(u); });
+}
+
+// Bins say which cells of different blocks come near each other, not which overlap:
+// across a conforming interface every cell next to it is marked, as warped cells' boxes
+// overlap there although the cells do not. Each marked cell's box-overlapping cells of
+// other blocks are found through a grid of cell lists (about one bin per marked cell),
+// and every such pair is tested once (CellsDisjoint); a cell stays a candidate only if
+// one of its pairs is not proven apart.
+// Tolerance: the overlap tolerance (overlaps shorter than it are rounding, see
+// ResolveRay), at least 32 eps of the coordinates' magnitude (rounding of
+// the separating-axis projections far from the origin).
+// Of the `marked` cells (indices into `cells`, with their boxes and dense block indices),
+// those not proven apart from every box-overlapping marked cell of another block (1).
+std::vector<char> ProveApart(const RayIntegrator& in, const std::vector<std::int64_t>& cells,
+  const std::vector<double>& cellBoxes, const std::vector<int>& cellBlock,
+  const std::vector<std::size_t>& marked, const double region[6], double magnitude,
+  double overlapTolerance)
+{
+  const double tolerance = std::fmax(overlapTolerance,
+    32.0 * std::numeric_limits<double>::epsilon() * magnitude);
+  const std::size_t n = marked.size();
+  if (n == 0)
+    return std::vector<char>();
+  BinGrid grid;
+  std::vector<std::int64_t> first;
+  std::vector<std::int32_t> members;
+  MarkedCellLists(cellBoxes, marked, region, grid, first, members);
+
+  // Every pair (u, v > u) of different blocks whose boxes overlap, once (`seen` stamps the
+  // v already met from u, as a pair shares several bins). Ranges of u run on several
+  // threads: a cell is a candidate when any of its pairs is not proven apart, so the flags
+  // only ever go from 0 to 1 and the result does not depend on the order (a pair is
+  // skipped only when both of its cells are already flagged).
+  std::vector<std::atomic<char>> flags(n);
+  for (auto& f : flags)
+    f.store(0, std::memory_order_relaxed);
+  auto prove = [&](std::int64_t begin, std::int64_t end) {
+    CellTets cu, cv;
+    SeparationTets su, sv;
+    std::vector<std::size_t> seen(n, n);
+    for (std::size_t u = std::size_t(begin); u < std::size_t(end); ++u)
+    {
+      const double* bu = &cellBoxes[6 * marked[u]];
+      bool decomposed = false, valid = false; // cu holds u (when valid)
+      grid.ForEachBin(bu, [&](std::size_t b) {
+        for (std::int64_t m = first[b]; m < first[b + 1]; ++m)
+        {
+          const std::size_t v = std::size_t(members[std::size_t(m)]);
+          if (v <= u || seen[v] == u || cellBlock[marked[v]] == cellBlock[marked[u]] ||
+            (flags[u].load(std::memory_order_relaxed) && flags[v].load(std::memory_order_relaxed)))
+            continue;
+          seen[v] = u;
+          double common[6];
+          if (!BoxesOverlap(bu, &cellBoxes[6 * marked[v]], tolerance, common))
+            continue;
+          if (!decomposed)
+          {
+            valid = in.Decompose(cells[marked[u]], cu);
+            if (valid)
+              PrepareSeparation(cu, su);
+            decomposed = true;
+          }
+          const bool other = valid && in.Decompose(cells[marked[v]], cv);
+          if (other)
+            PrepareSeparation(cv, sv);
+          if (!other || !CellsDisjoint(su, sv, tolerance))
+          {
+            flags[u].store(1, std::memory_order_relaxed);
+            flags[v].store(1, std::memory_order_relaxed);
+          }
+        }
+      });
+    }
+  };
+  // (Chunks of a few thousand cells: each allocates its own stamps, n of them.)
+  const std::int64_t grain = std::max<std::int64_t>(1024, std::int64_t(n) / 16);
+  in.RunRanges(0, std::int64_t(n), grain, prove);
+  std::vector<char> overlapping(n, 0);
+  for (std::size_t u = 0; u < n; ++u)
+    overlapping[u] = flags[u].load(std::memory_order_relaxed);
+  return overlapping;
+}
+} // namespace
+
+std::vector<std::uint8_t> OverlapCandidates(const RayIntegrator& in, double overlapTolerance)
+{
+  // The blocks present (dense indices of their keys), from the meshes.
+  const std::vector<std::int64_t> keys = in.BlockKeys();
+  if (keys.size() < 2)
+    return {};
+
+  // Bounding box of each block's cells that rays meet. (A cell whose footprint holds no
+  // pixel centre meets no ray, so no ray can see it overlap another: cropped and small
+  // images search only the cells they image.) The passes over cells either merge minima
+  // and maxima or write one flag per cell, so their results do not depend on how the
+  // ranges of cells are split or ordered.
+  const std::vector<double> boxes = BlockBoxes(in, keys);
+  double scene[6];
+  SceneBox(boxes, scene);
+  // Common boxes beyond rounding of the scene's size.
+  const double size = std::fmax(scene[1] - scene[0], std::fmax(scene[3] - scene[2], scene[5] - scene[4]));
+  const double tolerance = 1e-12 * size;
+  double region[6];
+  std::vector<std::vector<double>> common; // 6 per common box
+  if (!CommonBoxes(boxes, tolerance, common, region))
+    return {};
+
+  // The imaged cells that reach into a common box of their block, with their boxes; of
+  // them, those whose bins another block's cells share (indices into `cells`).
+  std::vector<std::int64_t> cells;
+  std::vector<double> cellBoxes;
+  std::vector<int> cellBlock;
+  const std::vector<std::size_t> marked =
+    SharedCells(in, NearCells(in, keys, common), keys, region, cells, cellBoxes, cellBlock);
+  double magnitude = 0.0;
+  for (const double x : scene)
+    magnitude = std::fmax(magnitude, std::fabs(x));
+  const std::vector<char> notApart =
+    ProveApart(in, cells, cellBoxes, cellBlock, marked, region, magnitude, overlapTolerance);
+  std::vector<std::uint8_t> candidate(std::size_t(in.GetNumberOfCells()), 0);
+  for (std::size_t u = 0; u < marked.size(); ++u)
+    if (notApart[u])
+      candidate[std::size_t(cells[marked[u]])] = 1;
+  return candidate;
 }
 
 } // namespace flowimaging

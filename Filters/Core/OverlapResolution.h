@@ -103,6 +103,18 @@ private:
   std::vector<std::int32_t> Owner; // -1 untouched, b one block, -2 several blocks
 };
 
+class RayIntegrator;
+
+/// The candidate search (RayIntegrator::FindOverlapCandidates): one flag per global cell
+/// of `integrator` (after its footprints), set for the imaged cells that may overlap an
+/// imaged cell of another block along some ray; empty when no two blocks' boxes of imaged
+/// cells overlap in volume. Blocks' boxes, then the cells reaching into a common box of
+/// two blocks, then those sharing bins with another block's, then separation proofs
+/// (CellsDisjoint) of their box-overlapping pairs, on the integrator's threads (RunRanges).
+/// Flags only ever go from 0 to 1, so the result does not depend on the threads.
+/// `overlapTolerance`: overlaps shorter than this (a length) are rounding.
+std::vector<std::uint8_t> OverlapCandidates(const RayIntegrator& integrator, double overlapTolerance);
+
 /// Whether two boxes intersect with positive volume beyond `tolerance` in each axis;
 /// `intersection` receives the common box.
 bool BoxesOverlap(const double a[6], const double b[6], double tolerance, double intersection[6]);

@@ -32,20 +32,6 @@ constexpr double kPixelSlack = 1.0 / 64.0;
 // 4-block reference phantom: 485 MB peak growth against 218 MB with 2^16.)
 constexpr double kCandidatePairsPerBand = double(1 << 16);
 
-// Axis-aligned bounding box (xmin, xmax, ymin, ymax, zmin, zmax) of n points.
-void CellBox(const double* const pts[], int n, double box[6])
-{
-  for (int a = 0; a < 3; ++a)
-  {
-    box[2 * a] = box[2 * a + 1] = pts[0][a];
-    for (int k = 1; k < n; ++k)
-    {
-      box[2 * a] = FMin(box[2 * a], pts[k][a]);
-      box[2 * a + 1] = FMax(box[2 * a + 1], pts[k][a]);
-    }
-  }
-}
-
 // Index range [lo, hi) of the pixel centres, out of `count`, whose continuous indices lie
 // in [a, b] (widened by kPixelSlack); empty for non-finite input.
 inline void IndexRange(double a, double b, int count, int& lo, int& hi)
@@ -276,91 +262,6 @@ std::int64_t RayIntegrator::GetBlock(std::int64_t g) const
   return m.CellBlocks ? m.CellBlocks[c] : m.Block;
 }
 
-namespace
-{
-// Dense index of a block key among the sorted keys.
-int KeyIndex(const std::vector<std::int64_t>& keys, std::int64_t key)
-{
-  return int(std::lower_bound(keys.begin(), keys.end(), key) - keys.begin());
-}
-
-// nb empty boxes (+inf, -inf on each axis), 6 doubles each.
-std::vector<double> EmptyBoxes(std::size_t nb)
-{
-  std::vector<double> boxes(6 * nb);
-  for (std::size_t b = 0; b < nb; ++b)
-    for (int a = 0; a < 3; ++a)
-    {
-      boxes[6 * b + 2 * a] = std::numeric_limits<double>::infinity();
-      boxes[6 * b + 2 * a + 1] = -std::numeric_limits<double>::infinity();
-    }
-  return boxes;
-}
-
-// The scene: the union of the blocks' boxes (those with an imaged cell); zero if none.
-void SceneBox(const std::vector<double>& boxes, double scene[6])
-{
-  for (int i = 0; i < 6; ++i)
-    scene[i] = 0.0;
-  bool any = false;
-  for (std::size_t b = 0; b < boxes.size() / 6; ++b)
-  {
-    if (!(boxes[6 * b] <= boxes[6 * b + 1]))
-      continue; // no imaged cell
-    for (int a = 0; a < 3; ++a)
-    {
-      scene[2 * a] = any ? FMin(scene[2 * a], boxes[6 * b + 2 * a]) : boxes[6 * b + 2 * a];
-      scene[2 * a + 1] =
-        any ? FMax(scene[2 * a + 1], boxes[6 * b + 2 * a + 1]) : boxes[6 * b + 2 * a + 1];
-    }
-    any = true;
-  }
-}
-
-// into = box (first) or the bounding box of into and box.
-void Widen(double* into, const double* box, bool first)
-{
-  for (int i = 0; i < 3; ++i)
-  {
-    into[2 * i] = first ? box[2 * i] : std::fmin(into[2 * i], box[2 * i]);
-    into[2 * i + 1] = first ? box[2 * i + 1] : std::fmax(into[2 * i + 1], box[2 * i + 1]);
-  }
-}
-
-// Pairs of blocks whose boxes overlap in volume (beyond `tolerance`): cells may overlap
-// only inside their common boxes. Each block keeps the common boxes of its pairs in
-// common (6 per box; past kMaxCommonBoxes of them, their bounding box), and `region`
-// bounds them all. False when no pair overlaps.
-bool CommonBoxes(const std::vector<double>& boxes, double tolerance,
-  std::vector<std::vector<double>>& common, double region[6])
-{
-  constexpr std::size_t kMaxCommonBoxes = 16;
-  const std::size_t nb = boxes.size() / 6;
-  common.assign(nb, std::vector<double>());
-  bool overlapping = false;
-  for (std::size_t a = 0; a < nb; ++a)
-    for (std::size_t b = a + 1; b < nb; ++b)
-    {
-      double both[6];
-      if (!BoxesOverlap(&boxes[6 * a], &boxes[6 * b], tolerance, both))
-        continue;
-      for (const std::size_t x : { a, b })
-        common[x].insert(common[x].end(), both, both + 6);
-      Widen(region, both, !overlapping);
-      overlapping = true;
-    }
-  if (!overlapping)
-    return false;
-  for (std::vector<double>& list : common)
-    if (list.size() > 6 * kMaxCommonBoxes)
-    {
-      for (std::size_t k = 6; k < list.size(); k += 6)
-        Widen(list.data(), &list[k], false);
-      list.resize(6);
-    }
-  return true;
-}
-} // namespace
 
 std::vector<std::int64_t> RayIntegrator::BlockKeys() const
 {
@@ -380,112 +281,20 @@ std::vector<std::int64_t> RayIntegrator::BlockKeys() const
   return keys;
 }
 
+void RayIntegrator::RunRanges(std::int64_t begin, std::int64_t end, std::int64_t grain,
+  const std::function<void(std::int64_t, std::int64_t)>& body) const
+{
+  if (this->Runner)
+    this->Runner(begin, end, grain, body);
+  else
+    body(begin, end);
+}
+
 void RayIntegrator::ForCellRanges(
   const std::function<void(std::int64_t, std::int64_t)>& body) const
 {
   constexpr std::int64_t kGrain = 16384; // cells per task
-  if (this->Runner)
-    this->Runner(0, this->TotalCells, kGrain, body);
-  else
-    body(0, this->TotalCells);
-}
-
-bool RayIntegrator::Imaged(std::int64_t g) const
-{
-  return this->Status[std::size_t(g)] == Used && !this->Footprints[std::size_t(g)].Empty();
-}
-
-int RayIntegrator::ImagedBox(
-  const std::vector<std::int64_t>& keys, std::int64_t g, double box[6]) const
-{
-  if (!this->Imaged(g))
-    return -1;
-  CellKind kind;
-  const double* pts[8];
-  const double* vals[8];
-  CellBox(pts, this->GetCell(g, kind, pts, vals), box);
-  return KeyIndex(keys, this->GetBlock(g));
-}
-
-std::vector<double> RayIntegrator::BlockBoxes(const std::vector<std::int64_t>& keys) const
-{
-  std::vector<double> boxes = EmptyBoxes(keys.size());
-  std::mutex merge;
-  this->ForCellRanges([&](std::int64_t begin, std::int64_t end) {
-    std::vector<double> local = EmptyBoxes(keys.size());
-    double box[6];
-    for (std::int64_t g = begin; g < end; ++g)
-    {
-      const int b = this->ImagedBox(keys, g, box);
-      if (b < 0)
-        continue;
-      double* bb = local.data() + 6 * std::size_t(b);
-      for (int a = 0; a < 3; ++a)
-      {
-        bb[2 * a] = FMin(bb[2 * a], box[2 * a]);
-        bb[2 * a + 1] = FMax(bb[2 * a + 1], box[2 * a + 1]);
-      }
-    }
-    const std::lock_guard<std::mutex> lock(merge);
-    for (std::size_t i = 0; i < boxes.size(); i += 2)
-    {
-      boxes[i] = FMin(boxes[i], local[i]);
-      boxes[i + 1] = FMax(boxes[i + 1], local[i + 1]);
-    }
-  });
-  return boxes;
-}
-
-std::vector<char> RayIntegrator::NearCells(
-  const std::vector<std::int64_t>& keys, const std::vector<std::vector<double>>& common) const
-{
-  std::vector<char> near(std::size_t(this->TotalCells), 0);
-  this->ForCellRanges([&](std::int64_t begin, std::int64_t end) {
-    double box[6];
-    for (std::int64_t g = begin; g < end; ++g)
-    {
-      const int b = this->ImagedBox(keys, g, box);
-      if (b < 0)
-        continue;
-      const std::vector<double>& list = common[std::size_t(b)];
-      for (std::size_t k = 0; k < list.size() && !near[std::size_t(g)]; k += 6)
-      {
-        const double* c = &list[k];
-        near[std::size_t(g)] = !(box[1] < c[0] || box[0] > c[1] || box[3] < c[2] ||
-          box[2] > c[3] || box[5] < c[4] || box[4] > c[5]);
-      }
-    }
-  });
-  return near;
-}
-
-std::vector<std::size_t> RayIntegrator::SharedCells(const std::vector<char>& near,
-  const std::vector<std::int64_t>& keys, const double region[6], std::vector<std::int64_t>& cells,
-  std::vector<double>& cellBoxes, std::vector<int>& cellBlock) const
-{
-  CellKind kind;
-  const double* pts[8];
-  const double* vals[8];
-  double box[6];
-  for (std::int64_t g = 0; g < this->TotalCells; ++g)
-  {
-    if (!near[std::size_t(g)])
-      continue;
-    CellBox(pts, this->GetCell(g, kind, pts, vals), box);
-    cells.push_back(g);
-    cellBoxes.insert(cellBoxes.end(), box, box + 6);
-    cellBlock.push_back(KeyIndex(keys, this->GetBlock(g)));
-  }
-  // About one bin per such cell: bins then resolve cells of the finer grids.
-  OverlapBins bins;
-  bins.Setup(region, std::int64_t(cells.size()));
-  for (std::size_t c = 0; c < cells.size(); ++c)
-    bins.Mark(&cellBoxes[6 * c], cellBlock[c]);
-  std::vector<std::size_t> marked;
-  for (std::size_t c = 0; c < cells.size(); ++c)
-    if (bins.Shared(&cellBoxes[6 * c], cellBlock[c]))
-      marked.push_back(c);
-  return marked;
+  this->RunRanges(0, this->TotalCells, kGrain, body);
 }
 
 void RayIntegrator::FindOverlapCandidates(bool summarise)
@@ -494,151 +303,11 @@ void RayIntegrator::FindOverlapCandidates(bool summarise)
   this->Candidates = 0;
   if (this->Rule == OverlapRule::CountAll && !summarise)
     return;
-  // The blocks present (dense indices of their keys), from the meshes.
-  const std::vector<std::int64_t> keys = this->BlockKeys();
-  if (keys.size() < 2)
-    return;
-
-  // Bounding box of each block's cells that rays meet. (A cell whose footprint holds no
-  // pixel centre meets no ray, so no ray can see it overlap another: cropped and small
-  // images search only the cells they image.) The passes over cells either merge minima
-  // and maxima or write one flag per cell, so their results do not depend on how the
-  // ranges of cells are split or ordered.
-  const std::vector<double> boxes = this->BlockBoxes(keys);
-  double scene[6];
-  SceneBox(boxes, scene);
-  // Common boxes beyond rounding of the scene's size.
-  const double size = std::fmax(scene[1] - scene[0], std::fmax(scene[3] - scene[2], scene[5] - scene[4]));
-  const double tolerance = 1e-12 * size;
-  double region[6];
-  std::vector<std::vector<double>> common; // 6 per common box
-  if (!CommonBoxes(boxes, tolerance, common, region))
-    return;
-
-  // The imaged cells that reach into a common box of their block, with their boxes; of
-  // them, those whose bins another block's cells share (indices into `cells`).
-  std::vector<std::int64_t> cells;
-  std::vector<double> cellBoxes;
-  std::vector<int> cellBlock;
-  const std::vector<std::size_t> marked =
-    this->SharedCells(this->NearCells(keys, common), keys, region, cells, cellBoxes, cellBlock);
-  double magnitude = 0.0;
-  for (const double x : scene)
-    magnitude = std::fmax(magnitude, std::fabs(x));
-  const std::vector<char> notApart =
-    this->ProveApart(cells, cellBoxes, cellBlock, marked, region, magnitude);
-  this->Candidate.assign(std::size_t(this->TotalCells), 0);
-  for (std::size_t u = 0; u < marked.size(); ++u)
-    if (notApart[u])
-    {
-      this->Candidate[std::size_t(cells[marked[u]])] = 1;
-      ++this->Candidates;
-    }
+  this->Candidate = OverlapCandidates(*this, this->OverlapTolerance);
+  for (const std::uint8_t c : this->Candidate)
+    this->Candidates += c;
   if (this->Candidates == 0)
     this->Candidate.clear();
-}
-
-namespace
-{
-// Lists of the marked cells (indices into `marked`) touching each of about marked.size()
-// bins of grid over the region: bin b's in members[first[b], first[b + 1]).
-void MarkedCellLists(const std::vector<double>& cellBoxes, const std::vector<std::size_t>& marked,
-  const double region[6], BinGrid& grid, std::vector<std::int64_t>& first,
-  std::vector<std::int32_t>& members)
-{
-  const std::size_t n = marked.size();
-  grid.Setup(region, std::int64_t(n));
-  first.assign(grid.NumberOfBins() + 1, 0);
-  for (std::size_t u = 0; u < n; ++u)
-    grid.ForEachBin(&cellBoxes[6 * marked[u]], [&](std::size_t b) { ++first[b + 1]; });
-  std::partial_sum(first.begin(), first.end(), first.begin());
-  members.resize(std::size_t(first.back()));
-  std::vector<std::int64_t> next(first.begin(), first.end() - 1);
-  for (std::size_t u = 0; u < n; ++u)
-    grid.ForEachBin(&cellBoxes[6 * marked[u]],
-      [&](std::size_t b) { members[std::size_t(next[b]++)] = std::int32_t(u); });
-}
-} // namespace
-
-// Bins say which cells of different blocks come near each other, not which overlap:
-// across a conforming interface every cell next to it is marked, as warped cells' boxes
-// overlap there although the cells do not. Each marked cell's box-overlapping cells of
-// other blocks are found through a grid of cell lists (about one bin per marked cell),
-// and every such pair is tested once (CellsDisjoint); a cell stays a candidate only if
-// one of its pairs is not proven apart.
-// Tolerance: the overlap tolerance (overlaps shorter than 1e-9 of the image size are
-// rounding, see ResolveRay), at least 32 eps of the coordinates' magnitude (rounding of
-// the separating-axis projections far from the origin).
-std::vector<char> RayIntegrator::ProveApart(const std::vector<std::int64_t>& cells,
-  const std::vector<double>& cellBoxes, const std::vector<int>& cellBlock,
-  const std::vector<std::size_t>& marked, const double region[6], double magnitude) const
-{
-  const double tolerance = std::fmax(this->OverlapTolerance,
-    32.0 * std::numeric_limits<double>::epsilon() * magnitude);
-  const std::size_t n = marked.size();
-  if (n == 0)
-    return std::vector<char>();
-  BinGrid grid;
-  std::vector<std::int64_t> first;
-  std::vector<std::int32_t> members;
-  MarkedCellLists(cellBoxes, marked, region, grid, first, members);
-
-  // Every pair (u, v > u) of different blocks whose boxes overlap, once (`seen` stamps the
-  // v already met from u, as a pair shares several bins). Ranges of u run on several
-  // threads: a cell is a candidate when any of its pairs is not proven apart, so the flags
-  // only ever go from 0 to 1 and the result does not depend on the order (a pair is
-  // skipped only when both of its cells are already flagged).
-  std::vector<std::atomic<char>> flags(n);
-  for (auto& f : flags)
-    f.store(0, std::memory_order_relaxed);
-  auto prove = [&](std::int64_t begin, std::int64_t end) {
-    CellTets cu, cv;
-    SeparationTets su, sv;
-    std::vector<std::size_t> seen(n, n);
-    for (std::size_t u = std::size_t(begin); u < std::size_t(end); ++u)
-    {
-      const double* bu = &cellBoxes[6 * marked[u]];
-      bool decomposed = false, valid = false; // cu holds u (when valid)
-      grid.ForEachBin(bu, [&](std::size_t b) {
-        for (std::int64_t m = first[b]; m < first[b + 1]; ++m)
-        {
-          const std::size_t v = std::size_t(members[std::size_t(m)]);
-          if (v <= u || seen[v] == u || cellBlock[marked[v]] == cellBlock[marked[u]] ||
-            (flags[u].load(std::memory_order_relaxed) && flags[v].load(std::memory_order_relaxed)))
-            continue;
-          seen[v] = u;
-          double common[6];
-          if (!BoxesOverlap(bu, &cellBoxes[6 * marked[v]], tolerance, common))
-            continue;
-          if (!decomposed)
-          {
-            valid = this->Decompose(cells[marked[u]], cu);
-            if (valid)
-              PrepareSeparation(cu, su);
-            decomposed = true;
-          }
-          const bool other = valid && this->Decompose(cells[marked[v]], cv);
-          if (other)
-            PrepareSeparation(cv, sv);
-          if (!other || !CellsDisjoint(su, sv, tolerance))
-          {
-            flags[u].store(1, std::memory_order_relaxed);
-            flags[v].store(1, std::memory_order_relaxed);
-          }
-        }
-      });
-    }
-  };
-  // (Chunks of a few thousand cells: each allocates its own stamps, n of them.)
-  const std::int64_t grain = std::max<std::int64_t>(1024, std::int64_t(n) / 16);
-  if (this->Runner)
-    this->Runner(0, std::int64_t(n), grain, prove);
-  else
-    prove(0, std::int64_t(n));
-  std::vector<char> overlapping(n, 0);
-  for (std::size_t u = 0; u < n; ++u)
-    overlapping[u] = flags[u].load(std::memory_order_relaxed);
-  return overlapping;
 }
 
 namespace

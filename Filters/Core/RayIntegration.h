@@ -115,9 +115,14 @@ public:
   using RangeRunner = std::function<void(std::int64_t begin, std::int64_t end,
     std::int64_t grain, const std::function<void(std::int64_t, std::int64_t)>& body)>;
   void SetRangeRunner(RangeRunner runner) { this->Runner = std::move(runner); }
+  /// `body` over [begin, end) through the range runner (serially without one).
+  void RunRanges(std::int64_t begin, std::int64_t end, std::int64_t grain,
+    const std::function<void(std::int64_t, std::int64_t)>& body) const;
+  /// `body` over ranges of all global cells, through the range runner.
+  void ForCellRanges(const std::function<void(std::int64_t, std::int64_t)>& body) const;
 
   /// Between phases 1 and 2: mark the used cells that may overlap a used cell of another
-  /// block along some ray (see OverlapBins; cells whose footprints hold no ray are left
+  /// block along some ray (OverlapCandidates; cells whose footprints hold no ray are left
   /// out). Nothing is marked for one block, for blocks whose bounding
   /// boxes do not overlap in volume, or (when `summarise` is false) under 'Count All'.
   /// With `summarise`, 'Count All' also marks them, so that the overlaps are measured.
@@ -139,6 +144,14 @@ public:
   const std::vector<PixelRect>& GetFootprints() const { return this->Footprints; }
   /// Whether global cell g is integrated (has a footprint).
   bool IsUsed(std::int64_t g) const { return this->Status[std::size_t(g)] == 0; }
+  /// Whether global cell g is integrated and its footprint holds a pixel centre (some ray
+  /// may meet it).
+  bool IsImaged(std::int64_t g) const
+  {
+    return this->IsUsed(g) && !this->Footprints[std::size_t(g)].Empty();
+  }
+  /// The sorted keys of the blocks present in the meshes.
+  std::vector<std::int64_t> BlockKeys() const;
   const RegionPartition& GetPartition() const { return this->Regions; }
 
   /// Phase 3: add the integrals of region r to `image` (Nx * Ny * NumberOfQuantities,
@@ -166,32 +179,6 @@ private:
   int GetMeshCell(int mi, std::int64_t c, CellKind& kind, const double* points[8],
     const double* values[8]) const;
   int MeshDiagonals(int mi, std::int64_t c) const;
-  // FindOverlapCandidates' steps. The sorted keys of the blocks present in the meshes.
-  std::vector<std::int64_t> BlockKeys() const;
-  // body over ranges of all global cells, on the runner's threads (or here).
-  void ForCellRanges(const std::function<void(std::int64_t, std::int64_t)>& body) const;
-  // Whether global cell g is used and its footprint holds a pixel centre.
-  bool Imaged(std::int64_t g) const;
-  // The dense block index (in keys) and box of global cell g when it is imaged, else -1.
-  int ImagedBox(const std::vector<std::int64_t>& keys, std::int64_t g, double box[6]) const;
-  // Bounding box of each block's imaged cells (6 per dense block index; empty boxes are
-  // +inf, -inf).
-  std::vector<double> BlockBoxes(const std::vector<std::int64_t>& keys) const;
-  // The imaged cells that reach into a common box of their block (1 per global cell).
-  std::vector<char> NearCells(const std::vector<std::int64_t>& keys,
-    const std::vector<std::vector<double>>& common) const;
-  // The near cells, appended to `cells` with their boxes and dense block indices; returns
-  // those whose bins over `region` a cell of another block shares (indices into `cells`).
-  std::vector<std::size_t> SharedCells(const std::vector<char>& near,
-    const std::vector<std::int64_t>& keys, const double region[6],
-    std::vector<std::int64_t>& cells, std::vector<double>& cellBoxes,
-    std::vector<int>& cellBlock) const;
-  // Of the `marked` cells (indices into `cells`, with their boxes and dense block indices),
-  // those not proven apart from every box-overlapping marked cell of another block (1).
-  std::vector<char> ProveApart(const std::vector<std::int64_t>& cells,
-    const std::vector<double>& cellBoxes, const std::vector<int>& cellBlock,
-    const std::vector<std::size_t>& marked, const double region[6], double magnitude) const;
-
   const ImagePlane& Plane;
   const std::vector<Mesh>& Meshes;
   int Nq;
