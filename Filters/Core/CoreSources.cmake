@@ -5,6 +5,7 @@ set(flowimaging_core_sources
   RegionPartition.cxx
   RayIntegration.cxx
   OverlapResolution.cxx
+  CellRecords.cxx
   Derivatives.cxx
   Optics.cxx
   DisplayRange.cxx)

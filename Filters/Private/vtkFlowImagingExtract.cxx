@@ -1,5 +1,6 @@
 #include "vtkFlowImagingExtract.h"
 
+#include "CellRecords.h"
 #include "Derivatives.h"
 #include "vtkFlowImagingGhosts.h"
 #include "vtkFlowImagingStrategy.h"
@@ -209,54 +210,20 @@ bool RefractiveExcess(vtkDataSetAttributes* attributes, vtkIdType n, const std::
 }
 } // namespace
 
-void AppendCellRecord(const flowimaging::RayIntegrator& integrator, std::int64_t g,
-  bool onPoints, int nq, std::vector<double>& out)
-{
-  CellKind kind;
-  const double* points[8];
-  const double* values[8];
-  const int n = integrator.GetCell(g, kind, points, values);
-  if (n == 0)
-    return;
-  out.push_back(double(static_cast<int>(kind)));
-  out.push_back(double(n));
-  out.push_back(double(integrator.GetBlock(g))); // flat index: exact in a double
-  out.push_back(double(integrator.GetDiagonals(g)));
-  for (int k = 0; k < n; ++k)
-    out.insert(out.end(), points[k], points[k] + 3);
-  for (int k = 0; k < (onPoints ? n : 1); ++k)
-    out.insert(out.end(), values[k], values[k] + nq);
-}
-
 void RecordsToBlock(const std::vector<double>& records, bool onPoints, int nq, BlockRecords& out)
 {
+  flowimaging::DecodedCells cells;
+  flowimaging::DecodeCellRecords(records, onPoints, nq, cells);
   out = BlockRecords();
   out.OnPoints = onPoints;
   out.NumberOfQuantities = nq;
-  out.Offsets.push_back(0);
-  std::size_t at = 0;
-  constexpr std::size_t header = 4; // kind, n, block, diagonals
-  while (at + header <= records.size())
-  {
-    const int kind = int(records[at]);
-    const int n = int(records[at + 1]);
-    const std::size_t size = header + std::size_t(3 * n) + std::size_t(nq) * (onPoints ? n : 1);
-    if (n <= 0 || n > 8 || at + size > records.size())
-      break; // malformed tail: cannot happen with AppendCellRecord's records
-    const std::int64_t first = std::int64_t(out.Points.size() / 3);
-    out.CellBlocks.push_back(std::int64_t(records[at + 2]));
-    const int diagonals = int(records[at + 3]);
-    out.Diagonals.push_back(diagonals < 0 ? flowimaging::kViewDiagonals : std::uint8_t(diagonals));
-    out.Points.insert(out.Points.end(), records.begin() + std::ptrdiff_t(at + header),
-      records.begin() + std::ptrdiff_t(at + header + 3 * n));
-    out.Values.insert(out.Values.end(), records.begin() + std::ptrdiff_t(at + header + 3 * n),
-      records.begin() + std::ptrdiff_t(at + size));
-    for (int k = 0; k < n; ++k)
-      out.Connectivity.push_back(first + k);
-    out.Offsets.push_back(std::int64_t(out.Connectivity.size()));
-    out.Kinds.push_back(std::uint8_t(kind));
-    at += size;
-  }
+  out.Points = std::move(cells.Points);
+  out.Values = std::move(cells.Values);
+  out.Offsets = std::move(cells.Offsets);
+  out.Connectivity = std::move(cells.Connectivity);
+  out.Kinds = std::move(cells.Kinds);
+  out.CellBlocks = std::move(cells.CellBlocks);
+  out.Diagonals = std::move(cells.Diagonals);
 }
 
 namespace

@@ -162,15 +162,8 @@ void AppendBoundaryLayers(const BlockRecords& block, std::vector<double>& out);
 void AddFieldDerivatives(BlockRecords& block, const ExtractSettings& settings,
   const std::vector<double>* halo, ExtractCounts& counts);
 
-/// Compact record of global cell g of `integrator` in view coordinates, appended to `out`:
-/// kind, vertex count n, its block key (GetBlock), its quad diagonals (GetDiagonals),
-/// n x 3 coordinates, then n x nq point values (point data) or nq cell values. This is
-/// what region partitioning sends between ranks (not data sets).
-void AppendCellRecord(const flowimaging::RayIntegrator& integrator, std::int64_t g,
-  bool onPoints, int nq, std::vector<double>& out);
-
-/// The block of cells held by a sequence of records (every cell with its own points and
-/// its block key in CellBlocks).
+/// The block of cells held by a sequence of cell records (flowimaging::DecodeCellRecords:
+/// every cell with its own points and its block key in CellBlocks).
 void RecordsToBlock(const std::vector<double>& records, bool onPoints, int nq, BlockRecords& out);
 
 /// Extract one leaf: view coordinates, dn, and its field-space derivatives for a

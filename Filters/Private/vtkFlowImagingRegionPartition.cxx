@@ -1,5 +1,6 @@
 #include "vtkFlowImagingRegionPartition.h"
 
+#include "CellRecords.h"
 #include "vtkFlowImagingExtract.h"
 #include "vtkFlowImagingParallel.h"
 
@@ -89,7 +90,7 @@ void RegionPartitionStrategy::SendCells(const flowimaging::RayIntegrator& prepar
       continue;
     for (int r = 0; r < plan.Ranks.GetNumberOfRegions(); ++r)
       if (r != plan.MyRegion && Overlap(f, plan.Ranks.GetRegion(r)))
-        AppendCellRecord(prepared, g, this->Job.OnPoints, this->Job.NumberOfQuantities,
+        flowimaging::AppendCellRecord(prepared, g, this->Job.OnPoints, this->Job.NumberOfQuantities,
           outgoing[std::size_t(plan.Owner[std::size_t(r)])]);
   }
   RecordsToBlock(this->Par.Exchange(outgoing, &bytesSent), this->Job.OnPoints,

@@ -7,7 +7,7 @@
  * VTK-side helper of vtkFlowImagingFilter; not wrapped. Each region is owned by the rank
  * that already holds most of its work (greedily, largest held work first), so that as few
  * cells as possible travel. Every cell goes, as a compact record in view coordinates
- * (AppendCellRecord), to the owners of the regions its footprint overlaps; each rank then
+ * (flowimaging::AppendCellRecord), to the owners of the regions its footprint overlaps; each rank then
  * integrates its region with its own cells and the ones it received, its threads on
  * sub-regions of equal work. All cells of a ray meet on one rank, so overlaps between
  * blocks held by different ranks are resolved as on one process.

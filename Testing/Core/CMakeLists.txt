@@ -4,6 +4,7 @@ set(flowimaging_core_tests
   TestCellChords.cxx
   TestRayIntegration.cxx
   TestRegionPartition.cxx
+  TestCellRecords.cxx
   TestOverlapResolution.cxx
   TestDerivatives.cxx
   TestOptics.cxx
