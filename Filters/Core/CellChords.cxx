@@ -808,7 +808,7 @@ inline void AddChord(int nq, double scale, const TetChord::Hit& hn, const TetCho
 }
 }
 
-double TetChord::Sample(double s, double t, double weight, double* integral) const
+double TetChord::Integrate(double s, double t, double weight, double* integral) const
 {
   Hit hn, hf;
   if (!this->Hits(s, t, hn, hf))
@@ -820,7 +820,7 @@ double TetChord::Sample(double s, double t, double weight, double* integral) con
   return chord;
 }
 
-double TetChord::SampleFixed(
+double TetChord::IntegrateFixedStep(
   double s, double t, double weight, double step, double* integral) const
 {
   double zNear, zFar, fNear[kMaxQuantities], fFar[kMaxQuantities];
@@ -1112,7 +1112,7 @@ bool CellSweep::HasEdgeOnFaces()
   return this->EdgeOnFaces > 0;
 }
 
-// What AddRow needs beyond Sample, made when a cell's first row is rasterised: each decided
+// What AddRow needs beyond AddRay, made when a cell's first row is rasterised: each decided
 // tet's (entry, exit) face pairs and each face's bounding edges.
 void CellSweep::SetupRows()
 {
@@ -1166,7 +1166,7 @@ void CellSweep::BeginRow(double t)
   }
 }
 
-bool CellSweep::Row(double t, double& sLo, double& sHi)
+bool CellSweep::BeginRow(double t, double& sLo, double& sHi)
 {
   this->RowT = t;
   // The row meets the projection (the union of the tets' projections, inside the hull of
@@ -1299,37 +1299,37 @@ inline std::uint32_t CellSweep::FacesHit(std::uint32_t positive) const
   return hit;
 }
 
-void CellSweep::Sample(double s, double* __restrict integral) const
+void CellSweep::AddRay(double s, double* __restrict integral) const
 {
   // Loops over the quantities unrolled for each count (the hot loop's innermost ones).
   const bool all = this->AllFacesReady;
   switch (this->Nq)
   {
     case 1:
-      return all ? this->SampleQuantities<1, true>(s, integral)
-                 : this->SampleQuantities<1, false>(s, integral);
+      return all ? this->AddRayQuantities<1, true>(s, integral)
+                 : this->AddRayQuantities<1, false>(s, integral);
     case 2:
-      return all ? this->SampleQuantities<2, true>(s, integral)
-                 : this->SampleQuantities<2, false>(s, integral);
+      return all ? this->AddRayQuantities<2, true>(s, integral)
+                 : this->AddRayQuantities<2, false>(s, integral);
     case 3:
-      return all ? this->SampleQuantities<3, true>(s, integral)
-                 : this->SampleQuantities<3, false>(s, integral);
+      return all ? this->AddRayQuantities<3, true>(s, integral)
+                 : this->AddRayQuantities<3, false>(s, integral);
     case 4:
-      return all ? this->SampleQuantities<4, true>(s, integral)
-                 : this->SampleQuantities<4, false>(s, integral);
+      return all ? this->AddRayQuantities<4, true>(s, integral)
+                 : this->AddRayQuantities<4, false>(s, integral);
     case 5:
-      return all ? this->SampleQuantities<5, true>(s, integral)
-                 : this->SampleQuantities<5, false>(s, integral);
+      return all ? this->AddRayQuantities<5, true>(s, integral)
+                 : this->AddRayQuantities<5, false>(s, integral);
     default:
-      return all ? this->SampleQuantities<0, true>(s, integral)
-                 : this->SampleQuantities<0, false>(s, integral);
+      return all ? this->AddRayQuantities<0, true>(s, integral)
+                 : this->AddRayQuantities<0, false>(s, integral);
   }
 }
 
 // (One function of about 100 lines: the per-ray path, whose edge signs, face crossings and
 // chords share the ray's arrays on the stack.)
 template <int NQ, bool AllFaces>
-void CellSweep::SampleQuantities(double s, double* __restrict integral) const
+void CellSweep::AddRayQuantities(double s, double* __restrict integral) const
 {
   const CellTets& cell = *this->Cell;
   double value[kEdgeSlots];
@@ -1513,7 +1513,7 @@ void CellSweep::AddRow(const double* s, int n, double* __restrict image)
   }
 }
 
-// The same rules and operations as SampleQuantities, reordered: edges, then faces, then tets
+// The same rules and operations as AddRayQuantities, reordered: edges, then faces, then tets
 // over the whole row instead of per ray. Each ray still receives its tets' chords in tet
 // order, so the sums are the same bits. (One function of four numbered phases, about 290
 // lines: the phases hand each other the row's splits, spans and crossings in local arrays;
@@ -1683,7 +1683,7 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
 
   // 4. Tets, in order: over the runs of rays in which the same of its faces are hit, the
   //    chord from the entry to the exit face (when the hit faces are not one entry and one
-  //    exit: from the nearer to the farther crossing, ray by ray, as SampleQuantities).
+  //    exit: from the nearer to the farther crossing, ray by ray, as AddRayQuantities).
   // The chords of a run [lo, hi) of rays from face fn to face ff.
   auto addRun = [&](int lo, int hi, int fn, int ff, double weight) {
     // (Each indexed from the run's first ray.)

@@ -164,7 +164,7 @@ public:
 
   /// Integrate along the ray (s, t). Returns the chord length (0 when the ray misses)
   /// and adds chord * (f_in + f_out)/2 * weight to integral[q] for every quantity.
-  double Sample(double s, double t, double weight, double* integral) const;
+  double Integrate(double s, double t, double weight, double* integral) const;
 
   /// The crossing of ray (s, t), with the same rules: depths where the chord starts and
   /// ends (zFar < zNear through slivers, so that chords telescope) and the interpolant's
@@ -175,7 +175,7 @@ public:
   /// weight * step * sum of f(z_k) over the lattice depths z_k = k step (k integer) that
   /// lie in the chord [z_near, z_far) (oriented; see LatticeSum), for every quantity.
   /// Returns the chord length (0 when the ray misses).
-  double SampleFixed(double s, double t, double weight, double step, double* integral) const;
+  double IntegrateFixedStep(double s, double t, double weight, double step, double* integral) const;
 
   /// Projected bounding box (smin, smax, tmin, tmax).
   const double* Bounds() const { return this->Box; }
@@ -209,8 +209,8 @@ private:
 /// S) + Vt (t - T), (S, T) its canonical first vertex; conditioned by the face's relative
 /// area, above 1e-2), thin faces cross by TetChord's edge-and-height rule; both depend only
 /// on the face and the ray, so every cell holding a face computes the same bits and chords
-/// telescope. A cell's sums equal those of TetChord::Sample of its tets to rounding. Rays
-/// one at a time (Row, Sample) or a row at once (AddRow) add the same bits.
+/// telescope. A cell's sums equal those of TetChord::Integrate of its tets to rounding. Rays
+/// one at a time (AddRay) or a row at once (AddRow) add the same bits.
 class CellSweep
 {
 public:
@@ -219,20 +219,20 @@ public:
   /// DecomposeCell's kinds).
   bool Setup(const CellTets& cell, int numberOfQuantities);
 
-  /// Start the row of rays at t: [sLo, sHi] receives where they may meet the cell's
-  /// projection (a superset: every edge crossing of the row lies in it); false when the
-  /// row misses the cell.
-  bool Row(double t, double& sLo, double& sHi);
+  /// Start the row of rays at t, with its span: [sLo, sHi] receives where they may meet
+  /// the cell's projection (a superset: every edge crossing of the row lies in it); false
+  /// when the row misses the cell.
+  bool BeginRow(double t, double& sLo, double& sHi);
 
   /// Add, for every tet in order, weight * chord * (f_in + f_out) / 2 along the ray (s, t)
-  /// of the current row to integral[q] (as TetChord::Sample does).
-  void Sample(double s, double* __restrict integral) const;
+  /// of the current row to integral[q] (as TetChord::Integrate does).
+  void AddRay(double s, double* __restrict integral) const;
 
   /// Start the row of rays at t without its span (for AddRow over a known range of rays).
   void BeginRow(double t);
 
   /// Set up every face of the cell now, for a cell that many rays cross. Otherwise the
-  /// per-ray path (Sample) sets up each face when a ray first crosses it, and AddRow all
+  /// per-ray path (AddRay) sets up each face when a ray first crosses it, and AddRow all
   /// of them on its first row; the sums are the same bits either way.
   void SetupAllFaces();
 
@@ -240,10 +240,10 @@ public:
   /// there meet exact ties often, which cost the per-ray tests far more than AddRow.
   bool HasEdgeOnFaces();
 
-  /// Rasterise the current row (after Row(t) or BeginRow(t)) over the rays (s[i], t), i in
+  /// Rasterise the current row (after either BeginRow) over the rays (s[i], t), i in
   /// [0, n): evenly spaced pixel centres (each within 1e-7 of the spacing of s[0] + i
   /// (s[n-1] - s[0]) / (n - 1), as ImagePlane::PixelS gives them for any resolution below
-  /// 1e8). Adds to image[i nq + q] what Sample(s[i]) adds, bit for bit. Along a row an edge
+  /// 1e8). Adds to image[i nq + q] what AddRay(s[i]) adds, bit for bit. Along a row an edge
   /// function is linear in s, so its exact sign changes at most once: each edge's change
   /// is found once per row (exact tests next to it only), each face's hit test becomes a
   /// span of rays, each tet's pair of entry and exit faces is constant over runs of rays,
@@ -339,7 +339,7 @@ private:
   template <bool AllFaces> // whether every face is set up (SetupAllFaces)
   std::uint32_t FacesHit(std::uint32_t positive) const;
   template <int NQ, bool AllFaces> // NQ quantities (0: NumberOfQuantities)
-  void SampleQuantities(double s, double* __restrict integral) const;
+  void AddRayQuantities(double s, double* __restrict integral) const;
   // Effective sign (+1 or -1, 0 only for a zero-length edge) of edge e at (s, RowT).
   int EdgeSignAt(int e, double s) const;
   template <int NQ>

@@ -459,7 +459,7 @@ void RayIntegrator::RegionPass::ForEachTetPixel(
   }
 }
 
-// (CellSweep meets the rays TetChord::Sample of each tet would, with the same sums to
+// (CellSweep meets the rays TetChord::Integrate of each tet would, with the same sums to
 // rounding.)
 void RayIntegrator::RegionPass::SweepCell(std::int64_t g)
 {
@@ -471,7 +471,7 @@ void RayIntegrator::RegionPass::SweepCell(std::int64_t g)
   if (!sweep.Setup(this->Cell, nq)) // (not for DecomposeCell's kinds): a tet at a time
   {
     this->ForEachTetPixel(g, region.J0, region.J1, [&](int t, int i, int j, double tt) {
-      this->Tet.Sample(this->PixelS(i), tt, this->Cell.Weights[t],
+      this->Tet.Integrate(this->PixelS(i), tt, this->Cell.Weights[t],
         this->Image + (std::size_t(j) * nx + i) * nq);
     });
     return;
@@ -506,7 +506,7 @@ void RayIntegrator::RegionPass::SweepCell(std::int64_t g)
       sweep.AddRow(&this->ColumnS[std::size_t(i0 - region.I0)], i1 - i0, row + std::size_t(i0) * nq);
     else
       for (int i = i0; i < i1; ++i)
-        sweep.Sample(this->PixelS(i), row + std::size_t(i) * nq);
+        sweep.AddRay(this->PixelS(i), row + std::size_t(i) * nq);
   }
 }
 
@@ -528,7 +528,7 @@ double RayIntegrator::RegionPass::IntegrateDirect()
     }
     if (in.FixedStep > 0.0)
       this->ForEachTetPixel(*it, region.J0, region.J1, [&](int t, int i, int j, double tt) {
-        this->Tet.SampleFixed(this->PixelS(i), tt, this->Cell.Weights[t], in.FixedStep,
+        this->Tet.IntegrateFixedStep(this->PixelS(i), tt, this->Cell.Weights[t], in.FixedStep,
           this->Image + (std::size_t(j) * nx + i) * nq);
       });
     else

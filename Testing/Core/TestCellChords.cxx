@@ -53,7 +53,7 @@ double CellChord(CellKind kind, const std::vector<Vec>& pts, const std::vector<c
     const double* tf[4] = { cell.Values[v[0]], cell.Values[v[1]], cell.Values[v[2]],
       cell.Values[v[3]] };
     tet.Setup(tp, tf, nq);
-    const double c = tet.Sample(s, t, cell.Weights[k], integral);
+    const double c = tet.Integrate(s, t, cell.Weights[k], integral);
     if (met && c != 0.0)
       *met = true; // (some tet holds a chord)
     chord += cell.Weights[k] * c;
@@ -188,14 +188,14 @@ TEST(CellChords, UnitRightTetChordAndLinearIntegral)
   EXPECT_EQ(tet.Bounds()[3], 1.0);
 
   double integral[2] = { 0, 0 };
-  const double chord = tet.Sample(0.2, 0.3, 1.0, integral);
+  const double chord = tet.Integrate(0.2, 0.3, 1.0, integral);
   EXPECT_NEAR(chord, 0.5, 1e-15);
   // int_0^{0.5} (a + b s + c t + d z) dz
   EXPECT_NEAR(integral[0], 0.5 * (a + b * 0.2 + c * 0.3) + d * 0.125, 1e-14);
   EXPECT_NEAR(integral[1], 0.5, 1e-15);
 
   // Weight scales the integral (not the returned chord) and integrals accumulate.
-  const double chord2 = tet.Sample(0.2, 0.3, -2.0, integral);
+  const double chord2 = tet.Integrate(0.2, 0.3, -2.0, integral);
   EXPECT_NEAR(chord2, 0.5, 1e-15);
   EXPECT_NEAR(integral[1], 0.5 - 1.0, 1e-15);
 
@@ -206,7 +206,7 @@ TEST(CellChords, UnitRightTetChordAndLinearIntegral)
   {
     const double s = 1.4 * uni(rng) - 0.2, t = 1.4 * uni(rng) - 0.2;
     double in[2] = { 0, 0 };
-    const double ch = tet.Sample(s, t, 1.0, in);
+    const double ch = tet.Integrate(s, t, 1.0, in);
     const double L = 1.0 - s - t;
     if (s > 1e-12 && t > 1e-12 && L > 1e-12)
     {
@@ -233,12 +233,12 @@ TEST(CellChords, TetTieRulesOnTheBoundary)
   TetChord tet;
   tet.Setup(pp, ff, 1);
   double in[1] = { 0 };
-  EXPECT_NEAR(tet.Sample(0.0, 0.25, 1.0, in), 0.75, 1e-15); // face s = 0: moved inside
-  EXPECT_NEAR(tet.Sample(0.25, 0.0, 1.0, in), 0.75, 1e-15); // edge t = 0: moved inside
-  EXPECT_NEAR(tet.Sample(0.0, 0.0, 1.0, in), 1.0, 1e-15);   // vertex: moved inside
-  EXPECT_EQ(tet.Sample(0.5, 0.5, 1.0, in), 0.0);            // s + t = 1: moved outside
-  EXPECT_EQ(tet.Sample(0.0, 1.0, 1.0, in), 0.0);            // vertex (0, 1): outside
-  EXPECT_EQ(tet.Sample(1.0, 0.0, 1.0, in), 0.0);            // vertex (1, 0): outside
+  EXPECT_NEAR(tet.Integrate(0.0, 0.25, 1.0, in), 0.75, 1e-15); // face s = 0: moved inside
+  EXPECT_NEAR(tet.Integrate(0.25, 0.0, 1.0, in), 0.75, 1e-15); // edge t = 0: moved inside
+  EXPECT_NEAR(tet.Integrate(0.0, 0.0, 1.0, in), 1.0, 1e-15);   // vertex: moved inside
+  EXPECT_EQ(tet.Integrate(0.5, 0.5, 1.0, in), 0.0);            // s + t = 1: moved outside
+  EXPECT_EQ(tet.Integrate(0.0, 1.0, 1.0, in), 0.0);            // vertex (0, 1): outside
+  EXPECT_EQ(tet.Integrate(1.0, 0.0, 1.0, in), 0.0);            // vertex (1, 0): outside
 }
 
 TEST(CellChords, TetChordIndependentOfVertexOrder)
@@ -255,7 +255,7 @@ TEST(CellChords, TetChordIndependentOfVertexOrder)
     TetChord tet;
     tet.Setup(pp, ff, 1);
     double in[1] = { 0 };
-    const double ch = tet.Sample(0.45, 0.5, 1.0, in);
+    const double ch = tet.Integrate(0.45, 0.5, 1.0, in);
     EXPECT_GT(ch, 0.0);
     if (reference < 0)
       reference = ch;
@@ -295,7 +295,7 @@ TEST(CellChords, ObliqueViewTetAgainstWorldClipping)
     {
       const double s = 1.2 * uni(rng), t = 1.2 * uni(rng);
       double in[1] = { 0 };
-      const double ch = tet.Sample(s, t, 1.0, in);
+      const double ch = tet.Integrate(s, t, 1.0, in);
       double o[3], z0, z1;
       for (int i = 0; i < 3; ++i)
         o[i] = c[i] + s * plane.Right()[i] + t * plane.Up()[i];
@@ -340,7 +340,7 @@ TEST(CellChords, KuhnCubeTetsCoverEveryRayOnce)
       const double s = i / 8.0, t = j / 8.0;
       double sum = 0.0, in[1] = { 0 };
       for (const TetChord& tet : tets)
-        sum += tet.Sample(s, t, 1.0, in);
+        sum += tet.Integrate(s, t, 1.0, in);
       const bool inside = s >= 0 && s < 1 && t >= 0 && t < 1;
       EXPECT_NEAR(sum, inside ? 1.0 : 0.0, 1e-15) << "s=" << s << " t=" << t;
       EXPECT_NEAR(in[0], sum, 1e-15);
@@ -691,7 +691,7 @@ TEST(CellChords, DegenerateCells)
         for (int j = 0; j <= 20; ++j)
         {
           double acc[1] = { 0 };
-          const double ch = tet.Sample(0.05 * i, 0.05 * j, 1.0, acc);
+          const double ch = tet.Integrate(0.05 * i, 0.05 * j, 1.0, acc);
           EXPECT_TRUE(std::isfinite(ch) && std::isfinite(acc[0]));
           EXPECT_NEAR(ch, 0.0, 1e-14);
         }
@@ -700,7 +700,7 @@ TEST(CellChords, DegenerateCells)
 }
 
 // CellSweep integrates all tets of a cell at once, sharing their edges and faces; it must
-// add to every ray exactly what TetChord::Sample of each tet adds (the same bits), with
+// add to every ray exactly what TetChord::Integrate of each tet adds (the same bits), with
 // the edge and face tests vectorised or not, and its row span must hold every ray that
 // meets a tet.
 // Cells for the sweep tests: a cube, a voxel, 12 warped hexahedra (4 far from convex), a
@@ -795,7 +795,7 @@ void ForEachRandomValuedCell(std::mt19937& rng, std::initializer_list<int> count
     }
 }
 
-// A cell's sweep adds what TetChord::Sample of its tets adds: the same hit tests (so the
+// A cell's sweep adds what TetChord::Integrate of its tets adds: the same hit tests (so the
 // same rays meet it) and sums equal to rounding (crossings from the faces' planes), and its
 // SSE2 and portable loops the same bits.
 TEST(CellChords, CellSweepAddsWhatItsTetsAdd)
@@ -839,8 +839,8 @@ TEST(CellChords, CellSweepAddsWhatItsTetsAdd)
           bool met = false;
           CellChord(cs.Kind, cs.Points, valued.Values, nq, ray.first, ray.second, expected, nullptr, &met);
           double sLo, sHi;
-          const bool row = sweep.Row(ray.second, sLo, sHi);
-          sweep.Sample(ray.first, got);
+          const bool row = sweep.BeginRow(ray.second, sLo, sHi);
+          sweep.AddRay(ray.first, got);
           if (met)
           {
             ++hitRays;
@@ -927,9 +927,9 @@ TEST(CellChords, CellSweepRowAddsWhatItsRaysAddBitForBit)
         const int n = int(grid.size());
         std::vector<double> expected(std::size_t(n) * nq, 0.0), got(expected.size(), 0.0);
         double sLo, sHi;
-        sweep.Row(t, sLo, sHi);
+        sweep.BeginRow(t, sLo, sHi);
         for (int i = 0; i < n; ++i)
-          sweep.Sample(grid[i], &expected[std::size_t(i) * nq]);
+          sweep.AddRay(grid[i], &expected[std::size_t(i) * nq]);
         sweep.AddRow(grid.data(), n, got.data());
         for (std::size_t k = 0; k < got.size(); ++k)
         {
@@ -983,8 +983,8 @@ TEST(CellChords, CellSweepFacesSetUpOnFirstCrossingAddTheSameBits)
         ASSERT_TRUE(lazy.Setup(cell, nq));
         lazy.BeginRow(t);
         std::vector<double> expected(std::size_t(nq), 0.0), got(std::size_t(nq), 0.0);
-        eager.Sample(s, expected.data());
-        lazy.Sample(s, got.data());
+        eager.AddRay(s, expected.data());
+        lazy.AddRay(s, got.data());
         for (int q = 0; q < nq; ++q)
         {
           hits += expected[std::size_t(q)] != 0.0;
@@ -1033,10 +1033,10 @@ TEST(CellChords, CellSweepPatternsReuseTheirTopology)
       {
         const double s = 1.6 * uni(rng) - 0.3, t = 1.6 * uni(rng) - 0.3;
         double a[2] = { 0, 0 }, b[2] = { 0, 0 }, sLo, sHi;
-        reused.Row(t, sLo, sHi);
-        alone.Row(t, sLo, sHi);
-        reused.Sample(s, a);
-        alone.Sample(s, b);
+        reused.BeginRow(t, sLo, sHi);
+        alone.BeginRow(t, sLo, sHi);
+        reused.AddRay(s, a);
+        alone.AddRay(s, b);
         hits += a[0] != 0.0;
         EXPECT_EQ(std::memcmp(a, b, sizeof(a)), 0) << "pattern " << cell.Pattern;
         ++compared;
@@ -1222,7 +1222,7 @@ TEST(CellChords, FixedStepSamplesEveryLatticeDepthOnce)
           tf[v] = cell.Values[cell.Tets[t][v]];
         }
         tet.Setup(tp, tf, 1);
-        tet.SampleFixed(ray.first, ray.second, cell.Weights[t], step, &sampled);
+        tet.IntegrateFixedStep(ray.first, ray.second, cell.Weights[t], step, &sampled);
       }
       // The chord is z in [0, 1]: lattice depths k step in [0, 1).
       double expected = 0.0;

@@ -79,7 +79,7 @@ double TetSample(const P3 p[4], double s, double t, double* integral)
   const double* ff[4] = { &one, &one, &one, &one };
   TetChord tet;
   tet.Setup(pp, ff, 1);
-  return tet.Sample(s, t, 1.0, integral);
+  return tet.Integrate(s, t, 1.0, integral);
 }
 
 // Rays for a cell: random positions in its projected box (widened by 10%), its projected
@@ -135,13 +135,13 @@ struct HexSampler
   }
   // Returns the signed chord; minTet receives the smallest tet chord, integral the
   // weighted integral of the constant 1.
-  double Sample(double s, double t, double& minTet, double& integral) const
+  double Integrate(double s, double t, double& minTet, double& integral) const
   {
     double chord = 0.0, in[1] = { 0.0 };
     minTet = 0.0;
     for (int k = 0; k < this->Cell.NumberOfTets; ++k)
     {
-      const double c = this->Tets[k].Sample(s, t, this->Cell.Weights[k], in);
+      const double c = this->Tets[k].Integrate(s, t, this->Cell.Weights[k], in);
       minTet = std::min(minTet, c);
       chord += this->Cell.Weights[k] * c;
     }
@@ -353,7 +353,7 @@ TEST(DegenerateCells, RandomJitteredHexahedraGiveBoundedFiniteChords)
     for (const auto& ray : CellRays(p, 8, rng, 8))
     {
       double minTet, in;
-      const double chord = hex.Sample(ray.first, ray.second, minTet, in);
+      const double chord = hex.Integrate(ray.first, ray.second, minTet, in);
       ++rays;
       finite.Add(std::isfinite(chord) && std::isfinite(in) ? 0.0 : 1.0, 0.0, what);
       negative.Add(std::min(chord, 0.0), 2 * roundoff, what);
@@ -426,7 +426,7 @@ TEST(DegenerateCells, NearlyFlatHexahedraHaveTinyNonNegativeChords)
     for (const auto& ray : CellRays(p, 8, rng, 8))
     {
       double minTet, in;
-      const double chord = hex.Sample(ray.first, ray.second, minTet, in);
+      const double chord = hex.Integrate(ray.first, ray.second, minTet, in);
       ++rays;
       finite.Add(std::isfinite(chord) && std::isfinite(in) ? 0.0 : 1.0, 0.0, what);
       negative.Add(std::min(chord, 0.0), 2 * roundoff, what);
