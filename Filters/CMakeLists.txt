@@ -18,6 +18,7 @@ set(private_sources
   Private/vtkFlowImagingOutput.cxx
   Private/vtkFlowImagingParallel.cxx
   Private/vtkFlowImagingRegionPartition.cxx
+  Private/vtkFlowImagingScene.cxx
   Private/vtkFlowImagingStrategy.cxx
   Private/vtkFlowImagingSumComposite.cxx)
 set(private_headers
@@ -26,6 +27,7 @@ set(private_headers
   Private/vtkFlowImagingOutput.h
   Private/vtkFlowImagingParallel.h
   Private/vtkFlowImagingRegionPartition.h
+  Private/vtkFlowImagingScene.h
   Private/vtkFlowImagingStrategy.h
   Private/vtkFlowImagingSumComposite.h)
 

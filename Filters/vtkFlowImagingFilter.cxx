@@ -21,6 +21,7 @@
 #include "vtkFlowImagingGhosts.h"
 #include "vtkFlowImagingOutput.h"
 #include "vtkFlowImagingParallel.h"
+#include "vtkFlowImagingScene.h"
 #include "vtkFlowImagingStrategy.h"
 
 #include <vtkCellData.h>
@@ -34,13 +35,16 @@
 #include <vtkInformationVector.h>
 #include <vtkMultiProcessController.h>
 #include <vtkObjectFactory.h>
+#include <vtkMath.h>
 #include <vtkPointData.h>
+#include <vtkSmartPointer.h>
 #include <vtkStreamingDemandDrivenPipeline.h>
 #include <vtkUniformGridAMR.h>
 #include <vtkUnsignedCharArray.h>
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -63,6 +67,22 @@ constexpr double kMaxRays = double(1 << 26);
 constexpr int kRegionsPerThread = 8;
 // |L lap OPD| above which the linear shadowgraph is reported invalid (it needs << 1).
 constexpr double kLinearShadowgraphLimit = 0.1;
+// A planar scene's points lie within this fraction of the input's size of their plane
+// (float coordinates round at about 1e-7 of their magnitude).
+constexpr double kPlanarTolerance = 1e-6;
+// ... and the view direction within this angle (rad, as |d x m|) of the plane's normal.
+constexpr double kSpanAlignment = 1e-5;
+
+// A vector as "(x, y, z)", components below 1e-12 written as 0.
+std::string VectorText(const double v[3])
+{
+  std::ostringstream text;
+  text << std::setprecision(6) << "(";
+  for (int a = 0; a < 3; ++a)
+    text << (a ? ", " : "") << (std::abs(v[a]) < 1e-12 ? 0.0 : v[a]);
+  text << ")";
+  return text.str();
+}
 
 const char* ModeName(int mode)
 {
@@ -339,6 +359,8 @@ struct vtkFlowImagingFilter::Run
   double Bounds[6] = { VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX, VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX,
     VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX };
   double OwnedCellCount = 1.0; // cells without ghost copies, over all ranks (at least 1)
+  double PlanarArea = 0.0;     // PLANAR: the input's bounding box seen along the span
+  std::vector<vtkSmartPointer<vtkDataSet>> Extruded; // PLANAR: the leaves' storage
   std::string DensityName;
   bool OnPoints = true;
   flowimaging::ImagePlane Plane;
@@ -380,9 +402,10 @@ int vtkFlowImagingFilter::RequestData(
     output->Initialize();
     return 0;
   };
-  // 1. The scene: settings, input, density array, image plane and integration step.
+  // 1. The scene: settings, input, density array, scene model (a planar input becomes the
+  //    3-D mesh of its span), image plane and integration step.
   if (!this->ValidateSettings(run) || !this->ResolveInput(run) || !this->ResolveDensity(run) ||
-    !this->ResolveImagePlane(run) || !this->ResolveStep(run))
+    !this->ResolveScene(run) || !this->ResolveImagePlane(run) || !this->ResolveStep(run))
     return stop();
   this->ResolveQuantities(run);
   // 2. Ghost layers for field-space derivatives across pieces.
@@ -442,6 +465,9 @@ bool vtkFlowImagingFilter::ValidateSettings(Run& run) const
   for (const auto& species : this->Internal->Species)
     if (species.first.empty() || !std::isfinite(species.second))
       return this->FailAll(run, "every species needs a mass-fraction array name and a finite K_i");
+  if (this->SceneModel == PLANAR && !(this->SpanLength > 0 && std::isfinite(this->SpanLength)))
+    return this->FailAll(run, "SpanLength must be positive and finite: it is the span L of the "
+                              "planar solution (data length unit)");
   return true;
 }
 
@@ -535,6 +561,72 @@ bool vtkFlowImagingFilter::ResolveDensity(Run& run)
   return true;
 }
 
+bool vtkFlowImagingFilter::ResolveScene(Run& run) const
+{
+  // VOLUME: the input is the 3-D field itself.
+  if (this->SceneModel != PLANAR)
+    return true;
+  // PLANAR (Documentation/physics.md section 9): 2-D cells in one plane, imaged along its
+  // normal m through the span L; checked on global values, so every rank agrees.
+  const flowimaging_vtk::PlaneFit fit = flowimaging_vtk::FitPlane(run.Par, run.Leaves, run.Bounds);
+  std::ostringstream msg;
+  if (fit.Cells3D > 0)
+  {
+    msg << "the Planar scene model images planar 2-D solutions, but the input has "
+        << fit.Cells3D << " 3-D cells: set SceneModel to Volume for a 3-D solution";
+    return this->FailAll(run, msg.str());
+  }
+  if (fit.Cells2D == 0)
+    return this->FailAll(run, "the input has no 2-D cells (only points or lines): the Planar "
+                              "scene model needs a 2-D mesh in one plane");
+  const double* b = run.Bounds;
+  const double size = std::sqrt((b[1] - b[0]) * (b[1] - b[0]) + (b[3] - b[2]) * (b[3] - b[2]) +
+    (b[5] - b[4]) * (b[5] - b[4]));
+  if (!(fit.MaxDistance <= kPlanarTolerance * size))
+  {
+    msg << "the input is not planar: its points lie up to " << fit.MaxDistance
+        << " from their best-fit plane (normal " << VectorText(fit.Normal) << "), more than "
+        << kPlanarTolerance << " of its size " << size
+        << "; the Planar scene model needs a 2-D solution in one plane";
+    return this->FailAll(run, msg.str());
+  }
+  // The view must run along the span: d parallel to m, either sign.
+  double d[3] = { this->ViewDirection[0], this->ViewDirection[1], this->ViewDirection[2] };
+  const double length = vtkMath::Norm(d);
+  if (!(length > 0) || !std::isfinite(length))
+    return this->FailAll(run, "view direction must be a non-zero finite vector");
+  for (double& c : d)
+    c /= length;
+  double across[3];
+  vtkMath::Cross(d, fit.Normal, across);
+  const double along = vtkMath::Dot(d, fit.Normal);
+  if (vtkMath::Norm(across) > kSpanAlignment || along == 0)
+  {
+    // Suggest the normal on the side the view looks to (the negative one when across).
+    const double sign = along > 0 ? 1.0 : -1.0;
+    const double suggested[3] = { sign * fit.Normal[0], sign * fit.Normal[1],
+      sign * fit.Normal[2] };
+    msg << "the Planar scene model images along the span: set ViewDirection to "
+        << VectorText(suggested) << ", the normal of the input's plane (the view direction "
+        << VectorText(d) << " is " << vtkMath::DegreesFromRadians(std::acos(std::abs(along)))
+        << " degrees off it; ViewUp must lie across it)";
+    return this->FailAll(run, msg.str());
+  }
+  // Extrude along the view direction itself, turned towards +m (the same mesh for both
+  // signs of d): the cells' side faces are then edge-on to every ray.
+  for (double& c : d)
+    c = along < 0 ? -c : c;
+  run.Extruded = flowimaging_vtk::ExtrudeLeaves(run.Leaves, d, this->SpanLength);
+  for (int a = 0; a < 3; ++a)
+  {
+    const double shift = this->SpanLength * d[a];
+    run.Bounds[2 * a] = std::min(run.Bounds[2 * a], run.Bounds[2 * a] + shift);
+    run.Bounds[2 * a + 1] = std::max(run.Bounds[2 * a + 1], run.Bounds[2 * a + 1] + shift);
+  }
+  run.PlanarArea = fit.ShadowArea;
+  return true;
+}
+
 bool vtkFlowImagingFilter::ResolveImagePlane(Run& run) const
 {
   const double* bounds = run.Bounds;
@@ -568,6 +660,10 @@ bool vtkFlowImagingFilter::ResolveImagePlane(Run& run) const
   run.Diagonal = std::sqrt(ex * ex + ey * ey + ez * ez);
   run.MeanCellEdge = ex * ey * ez > 0 ? std::cbrt(ex * ey * ez / run.OwnedCellCount)
                                       : run.Diagonal / std::cbrt(run.OwnedCellCount);
+  // A planar scene's cells are 2-D: the mean edge (A / N)^(1/2) over the area A of the
+  // input's bounding box seen along the span, whatever the span.
+  if (this->SceneModel == PLANAR && run.PlanarArea > 0)
+    run.MeanCellEdge = std::sqrt(run.PlanarArea / run.OwnedCellCount);
   return true;
 }
 
@@ -683,7 +779,8 @@ bool vtkFlowImagingFilter::ExtractRecords(Run& run) const
     &cells.SingularGradients });
   if (cells.Cells3D == 0)
     return this->FailAll(run, "the input has no 3-D cells (only points, lines or surfaces): a "
-                              "flow image needs a volume");
+                              "flow image needs a volume; for a planar 2-D solution set "
+                              "SceneModel to Planar");
   if (cells.SingularGradients > 0 && run.Par.Rank() == 0)
     vtkWarningMacro(<< cells.SingularGradients
                     << " points have degenerate neighbourhoods; their gradient is set to zero");
@@ -938,6 +1035,9 @@ void vtkFlowImagingFilter::AddSceneFieldData(const Run& run, vtkFieldData* fd) c
   AddString(fd, "OpticalMode", ModeName(this->OpticalMode));
   AddString(fd, "IntensityScale", this->IntensityScale == PHYSICAL ? "Physical" : "Relative");
   AddString(fd, "DensityArray", run.DensityName + (run.OnPoints ? " (points)" : " (cells)"));
+  AddString(fd, "SceneModel", this->SceneModel == PLANAR ? "Planar" : "Volume");
+  if (this->SceneModel == PLANAR)
+    AddDouble(fd, "SpanLength", this->SpanLength);
   AddDoubles(fd, "ViewDirection", run.Plane.Direction(), 3);
   AddDoubles(fd, "ViewUp", run.Plane.Up(), 3);
   AddDoubles(fd, "ViewRight", run.Plane.Right(), 3);
@@ -1050,5 +1150,7 @@ void vtkFlowImagingFilter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "OverlapRule: " << OverlapRuleName(this->OverlapRule) << "\n";
   os << indent << "ComputeOverlapLength: " << this->ComputeOverlapLength << "\n";
   os << indent << "ParallelStrategy: " << StrategyName(this->ParallelStrategy) << "\n";
+  os << indent << "SceneModel: " << (this->SceneModel == PLANAR ? "Planar" : "Volume") << "\n";
+  os << indent << "SpanLength: " << this->SpanLength << "\n";
   os << indent << "Controller: " << this->Controller << "\n";
 }

@@ -26,7 +26,36 @@
  * HIDDENCELL (blanked, e.g. PLOT3D IBLANK holes) or REFINEDCELL (AMR cells covered by finer
  * levels) are skipped; field-space gradients use no data of blanked cells (one-sided
  * stencils next to a hole). Bad input (no density, non-finite values, no 3-D cells, ...)
- * is refused with an error naming the problem and an empty output.
+ * is refused with an error naming the problem and an empty output. Planar 2-D solutions
+ * are imaged with SceneModel PLANAR (below).
+ *
+ * @section FlowImagingPlanar Planar 2-D solutions
+ *
+ * (Documentation/physics.md section 9.) With SceneModel PLANAR the input is a planar 2-D
+ * solution: any 2-D data set or composite of them (triangles, quads, pixels, polygons and
+ * other 2-D cells; structured 2-D grids with one point along an axis: image data,
+ * rectilinear and curvilinear grids), density as point or cell data, every point within
+ * 1e-6 of the input's size of one plane (fitted by least squares over all ranks). It
+ * stands for a flow uniform over the span L = SpanLength along the plane's normal m,
+ * imaged along m: ViewDirection must be parallel to m (either sign; the error message
+ * gives m otherwise). Each ray sees OPD = L (n - n0) at its point of the plane, deflections
+ * L grad(n) (the components along the image axes s, t) and the Laplacian L lap(n) (the
+ * plane's 2-D Laplacian). Before the ghost layers, the filter moves every 2-D cell
+ * through L along the view direction into a one-layer 3-D mesh (triangles -> wedges,
+ * quads and pixels -> hexahedra, other 2-D cells -> their triangulation's wedges;
+ * structured 2-D grids -> structured grids of two point layers), point and cell arrays
+ * (species and vtkGhostType included) copied to both layers, and images that mesh as in
+ * VOLUME: every optical mode and setting, both derivative methods (field space: point
+ * gradients of the 2-D field, with no component along m; image space: differences of the
+ * OPD image), blanking, ghost copies, OverlapRule between overlapping pieces, and the
+ * same image on any number of ranks. The imaged interpolant is that of the 3-D cells:
+ * L times the linear interpolant on triangles, and on a quad L times the interpolant of
+ * the quad split into 4 triangles about its centroid (centroid value: the mean of the
+ * 4 corners), as the hexahedron's 12 tetrahedra about its centroid give along the span:
+ * piecewise linear and conforming between neighbouring quads. Cell data is constant per
+ * cell. The mean cell edge of the automatic StepSize and ImageDerivativeScale is
+ * (A / N)^(1/2), A the area of the input's bounding box seen along m. The field data
+ * records "SceneModel" and "SpanLength".
  *
  * @section FlowImagingOutput Output
  *
@@ -143,6 +172,37 @@ public:
     REGION_PARTITION = 1,
     SUM_COMPOSITE = 2
   };
+  /// Values of SceneModel (2 is kept for an axisymmetric model).
+  enum SceneModels
+  {
+    VOLUME = 0,
+    PLANAR = 1
+  };
+
+  ///@{
+  /**
+   * What the input stands for (see the class description, section Planar 2-D solutions).
+   * VOLUME (default): a 3-D field, imaged as it is; input without 3-D cells is refused.
+   * PLANAR: a planar 2-D solution (2-D cells in one plane) standing for a flow uniform
+   * over SpanLength along the plane's normal, imaged along that normal; ViewDirection must
+   * be parallel to it (either sign), and 3-D cells, points off the plane and oblique views
+   * are refused with an error naming the problem.
+   */
+  vtkSetClampMacro(SceneModel, int, VOLUME, PLANAR);
+  vtkGetMacro(SceneModel, int);
+  void SetSceneModelToVolume() { this->SetSceneModel(VOLUME); }
+  void SetSceneModelToPlanar() { this->SetSceneModel(PLANAR); }
+  ///@}
+
+  ///@{
+  /**
+   * The span L of a PLANAR scene (data length unit): the depth of the flow along the
+   * plane's normal, so that OPD = L (n - n0). Default 1. Must be > 0 and finite (checked
+   * when SceneModel is PLANAR; ignored by VOLUME). The field data records it.
+   */
+  vtkSetMacro(SpanLength, double);
+  vtkGetMacro(SpanLength, double);
+  ///@}
 
   ///@{
   /**
@@ -474,6 +534,8 @@ protected:
   int ParallelStrategy = AUTO_STRATEGY;
   int OverlapRule = FINEST_CELL;
   bool ComputeOverlapLength = false;
+  int SceneModel = VOLUME;
+  double SpanLength = 1.0;
   vtkMultiProcessController* Controller = nullptr;
 
 private:
@@ -493,6 +555,7 @@ private:
   bool ValidateSettings(Run& run) const;
   bool ResolveInput(Run& run) const;
   bool ResolveDensity(Run& run);
+  bool ResolveScene(Run& run) const;
   bool ResolveImagePlane(Run& run) const;
   bool ResolveStep(Run& run) const;
   void ResolveQuantities(Run& run) const;

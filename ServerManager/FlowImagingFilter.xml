@@ -3,13 +3,14 @@
     <SourceProxy name="ComputationalFlowImaging" class="vtkFlowImagingFilter"
                  label="Computational Flow Imaging">
       <Documentation
-        short_help="Synthetic shadowgraph, schlieren and interferogram of a 3-D density field."
+        short_help="Synthetic shadowgraph, schlieren and interferogram of a 3-D density field or a planar 2-D solution."
         long_help="Casts parallel straight rays through the data along the view direction and integrates the refractive-index excess n - n0 = K rho - K0 rho0 exactly, cell by cell, to make the image a shadowgraph, schlieren system or interferometer would record (Wu, Le and He 2002).">
         Computational Flow Imaging renders the optical path difference (OPD) of every ray of a
         parallel beam through a 3-D CFD solution, and from it a shadowgraph (Laplacian of the
         OPD), a schlieren image (knife-edge component of the ray deflection) or an
         interferogram (cos^2 of the fringe number). Input: any 3-D data set or multiblock
-        (structured, rectilinear, image, unstructured) with density as point or cell data.
+        (structured, rectilinear, image, unstructured) with density as point or cell data;
+        with Scene Model Planar, a planar 2-D solution imaged along its span.
         Output: a 2-D image in image-plane coordinates (origin at the image centre), with
         the arrays Intensity and OpticalPathDifference (m), plus Deflection (rad) for
         schlieren, FringeNumber for interferograms and LaplacianOPD (1/m) for shadowgraphs.
@@ -26,7 +27,7 @@
           <DataType value="vtkCompositeDataSet" />
         </DataTypeDomain>
         <InputArrayDomain name="input_array" attribute_type="any" number_of_components="1" />
-        <Documentation>A 3-D data set or composite data set carrying density.</Documentation>
+        <Documentation>A 3-D data set or composite data set carrying density (2-D in one plane for Scene Model Planar).</Documentation>
       </InputProperty>
 
       <StringVectorProperty name="DensityArray" label="Density Array"
@@ -72,6 +73,35 @@
           Interferograms and OPD images are the same in both.
         </Documentation>
       </IntVectorProperty>
+
+      <IntVectorProperty name="SceneModel" label="Scene Model" command="SetSceneModel"
+                         number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Volume" />
+          <Entry value="1" text="Planar" />
+        </EnumerationDomain>
+        <Documentation>
+          What the input stands for. Volume (default): a 3-D field, imaged as it is.
+          Planar: a planar 2-D solution (triangles, quads, polygons or a structured 2-D
+          grid, all in one plane) standing for a flow uniform over Span Length along the
+          plane's normal; the rays run along that normal, so View Direction must be
+          parallel to it (either sign). Each ray sees OPD = L (n - n0) at its point of the
+          plane, deflection L grad n and Laplacian L lap n.
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="SpanLength" label="Span Length" command="SetSpanLength"
+                            number_of_elements="1" default_values="1.0">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>
+          Span L of the planar solution along its normal (data length unit), the depth of
+          the flow the light crosses: OPD = L (n - n0). Must be positive.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="SceneModel" value="1" />
+        </Hints>
+      </DoubleVectorProperty>
 
       <DoubleVectorProperty name="ViewDirection" label="View Direction" command="SetViewDirection"
                             number_of_elements="3" default_values="0 0 -1">
@@ -454,6 +484,8 @@
         <Property name="CutoffHeight" />
       </PropertyGroup>
       <PropertyGroup label="View">
+        <Property name="SceneModel" />
+        <Property name="SpanLength" />
         <Property name="ViewDirection" />
         <Property name="ViewUp" />
         <Property name="UseInputCenter" />

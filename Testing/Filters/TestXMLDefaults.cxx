@@ -209,6 +209,8 @@ int main(int argc, char* argv[])
     { "StepSize", [F] { return std::vector<double>{ F->GetStepSize() }; } },
     { "OverlapRule", [F] { return std::vector<double>{ double(F->GetOverlapRule()) }; } },
     { "ComputeOverlapLength", [F] { return std::vector<double>{ double(F->GetComputeOverlapLength()) }; } },
+    { "SceneModel", [F] { return std::vector<double>{ double(F->GetSceneModel()) }; } },
+    { "SpanLength", [F] { return std::vector<double>{ F->GetSpanLength() }; } },
   };
   const std::map<std::string, std::string> filterSkipped = {
     { "DensityArray",
@@ -236,6 +238,8 @@ int main(int argc, char* argv[])
     { "SetOverlapRuleToFinestCell", [F] { F->SetOverlapRuleToFinestCell(); } },
     { "SetOverlapRuleToBlockOrder", [F] { F->SetOverlapRuleToBlockOrder(); } },
     { "SetOverlapRuleToCountAll", [F] { F->SetOverlapRuleToCountAll(); } },
+    { "SetSceneModelToVolume", [F] { F->SetSceneModelToVolume(); } },
+    { "SetSceneModelToPlanar", [F] { F->SetSceneModelToPlanar(); } },
   };
   if (F->GetNumberOfSpecies() != 0)
   {

@@ -1,0 +1,63 @@
+/**
+ * @brief   the scene-model phase of vtkFlowImagingFilter: a planar 2-D solution turned
+ *          into the one-layer 3-D mesh of its span that the imaging phases integrate.
+ *
+ * VTK-side helper of vtkFlowImagingFilter; not wrapped, not part of the public API.
+ *
+ * A planar 2-D CFD solution stands for a flow that does not vary along the normal of its
+ * plane over a span L. Its image along the normal is that of the one-layer mesh made by
+ * moving every 2-D cell through L along the rays (Documentation/physics.md section 9):
+ * triangles become wedges, quads and pixels hexahedra, other 2-D cells (polygons, strips,
+ * higher-order cells) their VTK triangulation's triangles, then wedges; a structured
+ * 2-D grid (one point along an axis) becomes a structured grid of two point layers, so
+ * that the structured ghost layers and derivatives of the volume scene apply unchanged.
+ * Point arrays are copied to both layers, cell arrays (vtkGhostType included) to every
+ * cell made from a 2-D cell, so blanking, ghost copies and species come along. Along the
+ * span the two layers carry equal values: point gradients have no component along it.
+ * Points and lines are kept as they are (the extraction counts and ignores them).
+ *
+ * Parallel: FitPlane is a collective (every rank calls it, with or without data) and
+ * returns the same fit on every rank; ExtrudeLeaves works on this rank's leaves alone,
+ * moving every point by the same span vector on every rank, so points shared by pieces
+ * of different ranks stay bitwise equal.
+ */
+#ifndef vtkFlowImagingScene_h
+#define vtkFlowImagingScene_h
+
+#include "vtkFlowImagingExtract.h" // for Leaf
+
+#include <vtkSmartPointer.h>
+
+#include <vector>
+
+class vtkDataSet;
+
+namespace flowimaging_vtk
+{
+class Parallel;
+
+/// The plane of a planar input, fitted to the points of every rank.
+struct PlaneFit
+{
+  double Normal[3] = { 0.0, 0.0, 1.0 }; // unit; its component of largest magnitude > 0
+  double Origin[3] = { 0.0, 0.0, 0.0 }; // the points' mean
+  double MaxDistance = 0.0; // of any point from the plane
+  double Cells2D = 0.0;     // 2-D cells (polygons, quads, ...; structured 2-D grids)
+  double Cells3D = 0.0;     // 3-D cells
+  double ShadowArea = 0.0;  // area of the bounding box's shadow on the plane
+};
+
+/// The least-squares plane of every rank's points (the normal is the eigenvector of the
+/// smallest eigenvalue of their covariance, taken about the centre of the global
+/// `bounds`), the largest distance of a point from it and the cells by dimension, over
+/// all ranks (collective).
+PlaneFit FitPlane(const Parallel& par, const std::vector<Leaf>& leaves, const double bounds[6]);
+
+/// Replaces every leaf by its one-layer extrusion through `span` (> 0) along the unit
+/// vector `direction` (see the description above), keeping its name and order; the
+/// returned data sets are the new leaves' storage.
+std::vector<vtkSmartPointer<vtkDataSet>> ExtrudeLeaves(
+  std::vector<Leaf>& leaves, const double direction[3], double span);
+
+} // namespace flowimaging_vtk
+#endif
