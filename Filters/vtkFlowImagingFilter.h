@@ -49,10 +49,14 @@
  * gradients of the 2-D field, with no component along m; image space: differences of the
  * OPD image), blanking, ghost copies, OverlapRule between overlapping pieces, and the
  * same image on any number of ranks. The imaged interpolant is that of the 3-D cells:
- * L times the linear interpolant on triangles, and on a quad L times the interpolant of
- * the quad split into 4 triangles about its centroid (centroid value: the mean of the
- * 4 corners), as the hexahedron's 12 tetrahedra about its centroid give along the span:
- * piecewise linear and conforming between neighbouring quads. Cell data is constant per
+ * on a triangle L times its linear interpolant. On a quad, L times the mean along the
+ * span of the hexahedron's 12 tetrahedra coned from its centroid (value: the mean of the
+ * 4 corners): with q the ray's offset from the centroid c, rho(q) the quad's gauge about
+ * c (1 on its edges), F4 the interpolant of the 4 triangles about c and f_d that of the
+ * face split along its diagonal (chosen from world coordinates, see physics.md section
+ * 5), OPD / L = rho F4(q) + int_rho^1 [(1 - lam) n_c + lam f_d(c + q / lam)] dlam, a
+ * continuous interpolant equal to the edges' linear one on every edge (conforming
+ * between neighbouring quads), not piecewise linear inside. Cell data is constant per
  * cell. The mean cell edge of the automatic StepSize and ImageDerivativeScale is
  * (A / N)^(1/2), A the area of the input's bounding box seen along m. The field data
  * records "SceneModel" and "SpanLength".

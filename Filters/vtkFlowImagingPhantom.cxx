@@ -707,6 +707,27 @@ vtkSmartPointer<vtkCellArray> KuhnTetrahedra(const PointRange& r, const double* 
   return tets;
 }
 
+// Planar Triangles: every quad (i, j) of the planar lattice range r (points xyz, i
+// fastest, one point along z) split along its diagonal (i, j)-(i+1, j+1) into two
+// triangles, counter-clockwise seen from +z.
+vtkSmartPointer<vtkCellArray> PlanarTriangles(const PointRange& r)
+{
+  const vtkIdType ni = r.Size(0);
+  const vtkIdType numQuads = (ni - 1) * (r.Size(1) - 1);
+  vtkNew<vtkIdTypeArray> connectivity;
+  connectivity->SetNumberOfTuples(numQuads * 6);
+  vtkIdType* conn = connectivity->GetPointer(0);
+  for (vtkIdType q = 0; q < numQuads; ++q)
+  {
+    const vtkIdType v = q % (ni - 1) + ni * (q / (ni - 1));
+    const vtkIdType t[6] = { v, v + 1, v + ni + 1, v, v + ni + 1, v + ni };
+    std::copy(t, t + 6, conn + 6 * q);
+  }
+  auto triangles = vtkSmartPointer<vtkCellArray>::New();
+  triangles->SetData(3, connectivity);
+  return triangles;
+}
+
 // Unstructured Tetrahedra: the points of range r of the warped lattice (map) with
 // "Density", Kuhn-subdivided; no cells (and no points) when empty.
 vtkSmartPointer<vtkUnstructuredGrid> MakeTetrahedraBlock(
@@ -764,7 +785,8 @@ bool vtkFlowImagingPhantom::CheckLattice()
 {
   const char* axes = "xyz";
   double numPoints = 1.0;
-  for (int a = 0; a < 3; ++a)
+  const bool planar = this->GridType == PLANAR_QUADS || this->GridType == PLANAR_TRIANGLES;
+  for (int a = 0; a < (planar ? 2 : 3); ++a)
   {
     if (this->Dimensions[a] < 2)
     {
@@ -943,7 +965,8 @@ int vtkFlowImagingPhantom::RequestData(
   int piece, numPieces;
   RequestedPiece(outInfo, piece, numPieces);
 
-  if (this->GridType != IMAGE_DATA && this->GridType != YIN_YANG_SHELL &&
+  const bool planar = this->GridType == PLANAR_QUADS || this->GridType == PLANAR_TRIANGLES;
+  if (this->GridType != IMAGE_DATA && this->GridType != YIN_YANG_SHELL && !planar &&
     this->WarpAmplitude > 0.3)
   {
     vtkWarningMacro("WarpAmplitude " << this->WarpAmplitude
@@ -983,10 +1006,42 @@ int vtkFlowImagingPhantom::RequestData(
     return 1;
   }
 
-  // Image Data and Unstructured Tetrahedra: one block, cut into slabs of cells
-  // along the axis with the most cells when there are several pieces.
+  // Image Data, Unstructured Tetrahedra and the planar kinds: one block, cut into slabs
+  // of cells along the axis with the most cells when there are several pieces.
   output->SetNumberOfBlocks(1);
   output->GetMetaData(0u)->Set(vtkCompositeDataSet::NAME(), "Block 0");
+  if (planar)
+  {
+    // The unwarped lattice of Dimensions[0] x Dimensions[1] points over Bounds in z = 0.
+    const double plane[6] = { this->Bounds[0], this->Bounds[1], this->Bounds[2],
+      this->Bounds[3], 0.0, 0.0 };
+    const int dims[3] = { this->Dimensions[0], this->Dimensions[1], 1 };
+    const int lattice[3] = { dims[0], dims[1], 2 };
+    const LatticeMap flat = MakeLatticeMap(plane, lattice, 0.0);
+    const int slab = SlabAxis(dims);
+    vtkIdType cellBegin, cellEnd;
+    PieceShare(dims[slab] - 1, piece, numPieces, cellBegin, cellEnd);
+    PointRange r = FullRange(dims);
+    r.Lo[slab] = static_cast<int>(cellBegin);
+    r.Hi[slab] = static_cast<int>(cellEnd);
+    if (cellEnd <= cellBegin)
+    {
+      output->SetBlock(0, vtkSmartPointer<vtkUnstructuredGrid>::New());
+      return 1;
+    }
+    vtkSmartPointer<vtkStructuredGrid> quads = MakeStructuredBlock(flat, r, model);
+    if (this->GridType == PLANAR_QUADS)
+    {
+      output->SetBlock(0, quads);
+      return 1;
+    }
+    auto triangles = vtkSmartPointer<vtkUnstructuredGrid>::New();
+    triangles->SetPoints(quads->GetPoints());
+    triangles->GetPointData()->ShallowCopy(quads->GetPointData());
+    triangles->SetCells(VTK_TRIANGLE, PlanarTriangles(r));
+    output->SetBlock(0, triangles);
+    return 1;
+  }
   const int slab = SlabAxis(this->Dimensions);
   vtkIdType cellBegin, cellEnd;
   PieceShare(cells[slab], piece, numPieces, cellBegin, cellEnd);
@@ -1013,14 +1068,15 @@ void vtkFlowImagingPhantom::PrintSelf(ostream& os, vtkIndent indent)
   static const char* objectNames[] = { "Gaussian", "Anisotropic Gaussian", "Uniform Sphere",
     "Hypersonic Sphere", "Spherical Shell" };
   static const char* gridNames[] = { "Image Data", "Curvilinear Multiblock",
-    "Unstructured Tetrahedra", "Overset Boxes", "Overset Boxes (Blanked)", "Yin-Yang Shell" };
+    "Unstructured Tetrahedra", "Overset Boxes", "Overset Boxes (Blanked)", "Yin-Yang Shell",
+    "Planar Quads", "Planar Triangles" };
   os << indent << "ObjectType: " << this->ObjectType << " ("
      << objectNames[this->ObjectType < GAUSSIAN || this->ObjectType > SPHERICAL_SHELL
            ? 0
            : this->ObjectType]
      << ")\n";
   os << indent << "GridType: " << this->GridType << " ("
-     << gridNames[this->GridType < IMAGE_DATA || this->GridType > YIN_YANG_SHELL ? 0
+     << gridNames[this->GridType < IMAGE_DATA || this->GridType > PLANAR_TRIANGLES ? 0
                                                                                    : this->GridType]
      << ")\n";
   os << indent << "Bounds: (" << this->Bounds[0] << ", " << this->Bounds[1] << ", "

@@ -181,6 +181,19 @@
  *   FineBoxBounds are ignored; Dimensions[0], [1], [2] are the points along
  *   phi, theta and r of each patch.
  *
+ * - Planar Quads (6) and Planar Triangles (7): a planar 2-D mesh for the imaging
+ *   filter's SceneModel Planar, in the plane z = 0: the unwarped lattice of
+ *   Dimensions[0] x Dimensions[1] points over Bounds[0..3] (the last point exactly the
+ *   maximum), as one vtkStructuredGrid of Dimensions[0] x Dimensions[1] x 1 points
+ *   (quads), or one vtkUnstructuredGrid of VTK_TRIANGLE cells, every lattice quad split
+ *   along its diagonal (i, j)-(i+1, j+1), counter-clockwise seen from +z. The object is
+ *   evaluated at the points of the plane, so with Center[2] = 0 the Gaussian is the 2-D
+ *   Gaussian Amplitude exp(-|x - c|^2 / Width^2) and the Uniform Sphere the uniform
+ *   disc of radius Width; spanned over L along z, the Gaussian's optical path
+ *   difference is L K A exp(-r^2 / Width^2). Bounds[4..5], Dimensions[2],
+ *   WarpAmplitude and BlockDivisions are not used (Dimensions[2] and Bounds[4..5] are
+ *   not checked).
+ *
  * The warp. With normalised lattice coordinates xi, eta, zeta in [0, 1] and
  * edge lengths Lx, Ly, Lz of Bounds (of FineBoxBounds for the fine box of
  * the overset kinds), a lattice point is displaced by
@@ -214,8 +227,9 @@
  * the N blocks (N = 2 for the last three); the others are null on that rank
  * (the multiblock structure and block names are the same on all ranks; with
  * more ranks than blocks some ranks hold none). For Image
- * Data and Unstructured Tetrahedra, the single block is cut into P slabs of
- * cells along the axis with the most cells (ties: the later axis), rank p
+ * Data, Unstructured Tetrahedra and the planar kinds, the single block is cut
+ * into P slabs of cells along the axis with the most cells (ties: the later
+ * axis; x or y for the planar kinds), rank p
  * holding slab p (an empty dataset where there are more ranks than cells);
  * the image slabs keep global extents. No ghost cells (duplicate cells of a
  * neighbouring piece) are produced; the ghost array of the blanked overset
@@ -264,7 +278,9 @@ public:
     UNSTRUCTURED_TETRAHEDRA = 2,
     OVERSET_BOXES = 3,
     OVERSET_BOXES_BLANKED = 4,
-    YIN_YANG_SHELL = 5
+    YIN_YANG_SHELL = 5,
+    PLANAR_QUADS = 6,
+    PLANAR_TRIANGLES = 7
   };
 
   ///@{
@@ -287,10 +303,10 @@ public:
   /**
    * The grid kind: IMAGE_DATA (0), CURVILINEAR_MULTIBLOCK (1),
    * UNSTRUCTURED_TETRAHEDRA (2), OVERSET_BOXES (3), OVERSET_BOXES_BLANKED (4)
-   * or YIN_YANG_SHELL (5); see the class description.
-   * Default CURVILINEAR_MULTIBLOCK. Values outside [0, 5] are clamped.
+   * YIN_YANG_SHELL (5), PLANAR_QUADS (6) or PLANAR_TRIANGLES (7); see the class
+   * description. Default CURVILINEAR_MULTIBLOCK. Values outside [0, 7] are clamped.
    */
-  vtkSetClampMacro(GridType, int, IMAGE_DATA, YIN_YANG_SHELL);
+  vtkSetClampMacro(GridType, int, IMAGE_DATA, PLANAR_TRIANGLES);
   vtkGetMacro(GridType, int);
   void SetGridTypeToImageData() { this->SetGridType(IMAGE_DATA); }
   void SetGridTypeToCurvilinearMultiblock() { this->SetGridType(CURVILINEAR_MULTIBLOCK); }
@@ -298,6 +314,8 @@ public:
   void SetGridTypeToOversetBoxes() { this->SetGridType(OVERSET_BOXES); }
   void SetGridTypeToOversetBoxesBlanked() { this->SetGridType(OVERSET_BOXES_BLANKED); }
   void SetGridTypeToYinYangShell() { this->SetGridType(YIN_YANG_SHELL); }
+  void SetGridTypeToPlanarQuads() { this->SetGridType(PLANAR_QUADS); }
+  void SetGridTypeToPlanarTriangles() { this->SetGridType(PLANAR_TRIANGLES); }
   ///@}
 
   ///@{

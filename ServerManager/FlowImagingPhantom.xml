@@ -4,7 +4,7 @@
                  class="vtkFlowImagingPhantom"
                  label="Flow Imaging Phantom">
       <Documentation
-        short_help="Closed-form density test objects (Gaussian, anisotropic Gaussian, uniform sphere, sphere in a hypersonic stream with its bow shock, spherical shell) on image, curvilinear multiblock, tetrahedral, overset-box or Yin-Yang grids."
+        short_help="Closed-form density test objects (Gaussian, anisotropic Gaussian, uniform sphere, sphere in a hypersonic stream with its bow shock, spherical shell) on image, curvilinear multiblock, tetrahedral, overset-box or Yin-Yang grids, or planar 2-D grids."
         long_help="Produces a multiblock data set whose blocks carry the point array Density = BackgroundDensity + excess, for validating computational flow imaging against closed-form answers.">
         The excess is one of: Gaussian, Amplitude * exp(-|x - Center|^2 / Width^2);
         Anisotropic Gaussian, Amplitude * exp(-((x-cx)^2/Widths[0]^2 + (y-cy)^2/Widths[1]^2
@@ -76,6 +76,8 @@
           <Entry value="3" text="Overset Boxes" />
           <Entry value="4" text="Overset Boxes (Blanked)" />
           <Entry value="5" text="Yin-Yang Shell" />
+          <Entry value="6" text="Planar Quads" />
+          <Entry value="7" text="Planar Triangles" />
         </EnumerationDomain>
         <Documentation>
           The grid the density is sampled on. Image Data: one uniform image. Curvilinear
@@ -94,6 +96,13 @@
           and "Yang", Yin mapped by (x, y, z) to (-x, z, y); the 0.1 rad margin makes the
           patches overlap everywhere. Bounds, Warp Amplitude and Block Divisions are not used for
           the Yin-Yang Shell.
+          Planar Quads and Planar Triangles: a planar 2-D mesh in the plane z = 0 for the
+          imaging filter's Scene Model Planar: the unwarped lattice of Dimensions[0] x
+          Dimensions[1] points over the x and y Bounds, as one structured grid of quads or
+          one unstructured grid of triangles (each quad cut along its (i, j)-(i+1, j+1)
+          diagonal); the object is evaluated in that plane (with Center z = 0: the 2-D
+          Gaussian, or the uniform disc of the Uniform Sphere). The z Bounds, Dimensions[2],
+          Warp Amplitude and Block Divisions are not used.
         </Documentation>
       </IntVectorProperty>
 

@@ -282,6 +282,8 @@ int main(int argc, char* argv[])
     { "SetGridTypeToOversetBoxes", [P] { P->SetGridTypeToOversetBoxes(); } },
     { "SetGridTypeToOversetBoxesBlanked", [P] { P->SetGridTypeToOversetBoxesBlanked(); } },
     { "SetGridTypeToYinYangShell", [P] { P->SetGridTypeToYinYangShell(); } },
+    { "SetGridTypeToPlanarQuads", [P] { P->SetGridTypeToPlanarQuads(); } },
+    { "SetGridTypeToPlanarTriangles", [P] { P->SetGridTypeToPlanarTriangles(); } },
   };
   failures += CompareEnumerations(argv[2], "FlowImagingPhantom", phantom, phantomSetters);
   std::printf("%d failure(s)\n", failures);
