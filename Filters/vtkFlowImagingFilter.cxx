@@ -1,6 +1,8 @@
 // vtkFlowImagingFilter: RequestData drives the phases, each a method below or a helper
 // of Filters/Private:
-//   1. The scene: settings, input bounds and counts, density array, image plane, step.
+//   1. The scene: settings, input bounds and counts, density array, scene model (a
+//      planar 2-D input becomes the 3-D mesh of its span; vtkFlowImagingScene), image
+//      plane, step.
 //   2. Ghost layers for field-space derivatives across block interfaces and ranks
 //      (vtkFlowImagingGhosts), skipped when integrating since they are marked
 //      DUPLICATECELL.

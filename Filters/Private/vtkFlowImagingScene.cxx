@@ -66,28 +66,32 @@ void CountCells(vtkDataSet* ds, double& cells2D, double& cells3D)
   }
 }
 
-// A copy of `in`'s point arrays for the points of the extruded lattice: new point p of
-// `dims` (the flat axis `axis` now of 2 points) takes old point p with that index at 0.
+// Point p of the extruded lattice of `dims` (the flat axis `axis` now of 2 points): the
+// 2-D grid's point it copies, and its layer (0 or 1).
+vtkIdType LatticeSource(vtkIdType p, const int dims[3], int axis, int& layer)
+{
+  const vtkIdType ijk[3] = { p % dims[0], (p / dims[0]) % dims[1],
+    p / (vtkIdType(dims[0]) * dims[1]) };
+  vtkIdType old = 0, stride = 1;
+  for (int a = 0; a < 3; ++a)
+  {
+    old += (a == axis ? 0 : ijk[a]) * stride;
+    stride *= a == axis ? 1 : dims[a];
+  }
+  layer = int(ijk[axis]);
+  return old;
+}
+
+// A copy of `in`'s point arrays for the points of the extruded lattice.
 void CopyLatticePointData(vtkDataSet* in, vtkDataSet* out, const int dims[3], int axis)
 {
   vtkPointData* from = in->GetPointData();
   vtkPointData* to = out->GetPointData();
   const vtkIdType n = out->GetNumberOfPoints();
   to->CopyAllocate(from, n);
-  const vtkIdType stride[3] = { 1, dims[0], vtkIdType(dims[0]) * dims[1] };
-  int oldDims[3] = { dims[0], dims[1], dims[2] };
-  oldDims[axis] = 1;
+  int layer;
   for (vtkIdType p = 0; p < n; ++p)
-  {
-    const vtkIdType ijk[3] = { p % dims[0], (p / stride[1]) % dims[1], p / stride[2] };
-    vtkIdType old = 0, oldStride = 1;
-    for (int a = 0; a < 3; ++a)
-    {
-      old += (a == axis ? 0 : ijk[a]) * oldStride;
-      oldStride *= oldDims[a];
-    }
-    to->CopyData(from, old, p);
-  }
+    to->CopyData(from, LatticeSource(p, dims, axis, layer), p);
 }
 
 // Structured 2-D grids: the same kind with two point layers along the flat axis, the
@@ -146,23 +150,13 @@ vtkSmartPointer<vtkDataSet> ExtrudeStructured(
     points->SetDataTypeToDouble();
     const vtkIdType n = vtkIdType(dims[0]) * dims[1] * dims[2];
     points->SetNumberOfPoints(n);
-    const vtkIdType stride[3] = { 1, dims[0], vtkIdType(dims[0]) * dims[1] };
-    int oldDims[3] = { dims[0], dims[1], dims[2] };
-    oldDims[axis] = 1;
     for (vtkIdType p = 0; p < n; ++p)
     {
-      const vtkIdType ijk[3] = { p % dims[0], (p / stride[1]) % dims[1], p / stride[2] };
-      vtkIdType old = 0, oldStride = 1;
-      for (int a = 0; a < 3; ++a)
-      {
-        old += (a == axis ? 0 : ijk[a]) * oldStride;
-        oldStride *= oldDims[a];
-      }
+      int layer;
       double x[3];
-      grid->GetPoint(old, x);
-      const double layer = ijk[axis] == 0 ? 0.0 : span;
+      grid->GetPoint(LatticeSource(p, dims, axis, layer), x);
       for (int a = 0; a < 3; ++a)
-        x[a] += layer * direction[a];
+        x[a] += layer * span * direction[a];
       points->SetPoint(p, x);
     }
     extruded->SetPoints(points);

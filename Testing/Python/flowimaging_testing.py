@@ -28,6 +28,17 @@ def load_plugin():
     assert hasattr(ps, "ComputationalFlowImaging"), "plugin FlowImaging did not load"
 
 
+def reference_arguments():
+    """The options of the tests that compare ranks: --write DIR (one process writes the
+    reference images) or --compare DIR (the ranks compare with them)."""
+    import argparse
+    parser = argparse.ArgumentParser()
+    group = parser.add_mutually_exclusive_group(required=True)
+    group.add_argument("--write", metavar="DIR")
+    group.add_argument("--compare", metavar="DIR")
+    return parser.parse_args()
+
+
 def say(text):
     """Print to the process's real stdout (pvbatch routes sys.stdout through VTK's output
     window, which a test may replace to capture error messages)."""

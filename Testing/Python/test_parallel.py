@@ -15,7 +15,6 @@ the block interfaces too. Rank 0 must hold the whole image, equal
 to the reference to 1e-12 (max difference relative to the max); other ranks an empty
 image with the same arrays.
 """
-import argparse
 import os
 
 import numpy as np
@@ -32,11 +31,7 @@ from vtkmodules.vtkParallelCore import vtkMultiProcessController
 
 import flowimaging_testing as ft
 
-parser = argparse.ArgumentParser()
-group = parser.add_mutually_exclusive_group(required=True)
-group.add_argument("--write", metavar="DIR")
-group.add_argument("--compare", metavar="DIR")
-args = parser.parse_args()
+args = ft.reference_arguments()
 
 ft.load_plugin()
 import flowimaging  # noqa: E402  (the plugin's module, importable once it is loaded)

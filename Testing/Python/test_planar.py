@@ -48,10 +48,10 @@ def tol2(c, h=H):
 
 
 def planar(grid, n=N, **kw):
-    props = dict(ObjectType="Gaussian", GridType=grid, Dimensions=[n, n, 2], Amplitude=AMP,
-                 BackgroundDensity=1.0, Center=CENTER, Width=SIGMA)
-    props.update(kw)
-    src = ps.FlowImagingPhantom(**props)
+    """The phantom's planar grid of n x n points carrying the 2-D Gaussian (or kw's)."""
+    gaussian = dict(ObjectType="Gaussian", Amplitude=AMP, BackgroundDensity=1.0,
+                    Center=CENTER, Width=SIGMA)
+    src = ps.FlowImagingPhantom(GridType=grid, Dimensions=[n, n, 2], **dict(gaussian, **kw))
     src.UpdatePipeline()
     return src
 

@@ -8,7 +8,6 @@ slabs; triangles: unstructured boundary layers) in every mode that differentiate
 both derivative methods and every parallel strategy. Rank 0 must hold the image, equal to
 the one-process image to 1e-12 of its maximum.
 """
-import argparse
 import os
 
 import numpy as np
@@ -16,11 +15,7 @@ import paraview.simple as ps
 
 import flowimaging_testing as ft
 
-parser = argparse.ArgumentParser()
-group = parser.add_mutually_exclusive_group(required=True)
-group.add_argument("--write", metavar="DIR")
-group.add_argument("--compare", metavar="DIR")
-args = parser.parse_args()
+args = ft.reference_arguments()
 ft.load_plugin()
 import flowimaging  # noqa: E402  (importable once the plugin is loaded)
 
