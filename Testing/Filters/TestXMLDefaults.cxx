@@ -209,6 +209,8 @@ int main(int argc, char* argv[])
     { "StepSize", [F] { return std::vector<double>{ F->GetStepSize() }; } },
     { "OverlapRule", [F] { return std::vector<double>{ double(F->GetOverlapRule()) }; } },
     { "ComputeOverlapLength", [F] { return std::vector<double>{ double(F->GetComputeOverlapLength()) }; } },
+    { "SceneModel", [F] { return std::vector<double>{ double(F->GetSceneModel()) }; } },
+    { "SpanLength", [F] { return std::vector<double>{ F->GetSpanLength() }; } },
   };
   const std::map<std::string, std::string> filterSkipped = {
     { "DensityArray",
@@ -236,6 +238,8 @@ int main(int argc, char* argv[])
     { "SetOverlapRuleToFinestCell", [F] { F->SetOverlapRuleToFinestCell(); } },
     { "SetOverlapRuleToBlockOrder", [F] { F->SetOverlapRuleToBlockOrder(); } },
     { "SetOverlapRuleToCountAll", [F] { F->SetOverlapRuleToCountAll(); } },
+    { "SetSceneModelToVolume", [F] { F->SetSceneModelToVolume(); } },
+    { "SetSceneModelToPlanar", [F] { F->SetSceneModelToPlanar(); } },
   };
   if (F->GetNumberOfSpecies() != 0)
   {
@@ -278,6 +282,8 @@ int main(int argc, char* argv[])
     { "SetGridTypeToOversetBoxes", [P] { P->SetGridTypeToOversetBoxes(); } },
     { "SetGridTypeToOversetBoxesBlanked", [P] { P->SetGridTypeToOversetBoxesBlanked(); } },
     { "SetGridTypeToYinYangShell", [P] { P->SetGridTypeToYinYangShell(); } },
+    { "SetGridTypeToPlanarQuads", [P] { P->SetGridTypeToPlanarQuads(); } },
+    { "SetGridTypeToPlanarTriangles", [P] { P->SetGridTypeToPlanarTriangles(); } },
   };
   failures += CompareEnumerations(argv[2], "FlowImagingPhantom", phantom, phantomSetters);
   std::printf("%d failure(s)\n", failures);
