@@ -88,17 +88,7 @@ std::string VectorText(const double v[3])
 
 const char* ModeName(int mode)
 {
-  switch (mode)
-  {
-    case vtkFlowImagingFilter::SHADOWGRAPH:
-      return "Shadowgraph";
-    case vtkFlowImagingFilter::SCHLIEREN:
-      return "Schlieren";
-    case vtkFlowImagingFilter::INTERFEROGRAM:
-      return "Interferogram";
-    default:
-      return "Optical Path Difference";
-  }
+  return flowimaging::OpticalModeName(static_cast<flowimaging::OpticalMode>(mode));
 }
 
 const char* StrategyName(int strategy)
@@ -116,15 +106,7 @@ const char* StrategyName(int strategy)
 
 const char* OverlapRuleName(int rule)
 {
-  switch (rule)
-  {
-    case vtkFlowImagingFilter::BLOCK_ORDER:
-      return "Block Order";
-    case vtkFlowImagingFilter::COUNT_ALL:
-      return "Count All";
-    default:
-      return "Finest Cell";
-  }
+  return flowimaging::OverlapRuleName(static_cast<flowimaging::OverlapRule>(rule));
 }
 
 // The default density array: a density-like name, else the active scalars, else the first
@@ -1039,7 +1021,8 @@ void vtkFlowImagingFilter::AssembleOutput(const Run& run, vtkImageData* output) 
 void vtkFlowImagingFilter::AddSceneFieldData(const Run& run, vtkFieldData* fd) const
 {
   AddString(fd, "OpticalMode", ModeName(this->OpticalMode));
-  AddString(fd, "IntensityScale", this->IntensityScale == PHYSICAL ? "Physical" : "Relative");
+  AddString(fd, "IntensityScale",
+    flowimaging::IntensityScaleName(static_cast<flowimaging::IntensityScale>(this->IntensityScale)));
   AddString(fd, "DensityArray", run.DensityName + (run.OnPoints ? " (points)" : " (cells)"));
   AddString(fd, "SceneModel", this->SceneModel == PLANAR ? "Planar" : "Volume");
   if (this->SceneModel == PLANAR)

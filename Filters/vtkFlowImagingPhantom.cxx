@@ -748,6 +748,34 @@ vtkSmartPointer<vtkUnstructuredGrid> MakeTetrahedraBlock(
   ugrid->SetCells(VTK_TETRA, KuhnTetrahedra(r, xyz));
   return ugrid;
 }
+// This piece's slab of the planar kinds: the unwarped lattice of dimensions[0] x
+// dimensions[1] points over bounds in z = 0, as quads (a structured grid of one point
+// along z) or split into triangles; an empty grid for a piece without cells.
+vtkSmartPointer<vtkDataSet> PlanarBlock(const double bounds[6], const int dimensions[3],
+  bool triangulated, int piece, int numPieces, const DensityModel& model)
+{
+  const double plane[6] = { bounds[0], bounds[1], bounds[2], bounds[3], 0.0, 0.0 };
+  const int dims[3] = { dimensions[0], dimensions[1], 1 };
+  const int lattice[3] = { dims[0], dims[1], 2 };
+  const LatticeMap flat = MakeLatticeMap(plane, lattice, 0.0);
+  const int slab = SlabAxis(dims);
+  vtkIdType cellBegin, cellEnd;
+  PieceShare(dims[slab] - 1, piece, numPieces, cellBegin, cellEnd);
+  PointRange r = FullRange(dims);
+  r.Lo[slab] = static_cast<int>(cellBegin);
+  r.Hi[slab] = static_cast<int>(cellEnd);
+  if (cellEnd <= cellBegin)
+    return vtkSmartPointer<vtkUnstructuredGrid>::New();
+  vtkSmartPointer<vtkStructuredGrid> quads = MakeStructuredBlock(flat, r, model);
+  if (!triangulated)
+    return quads;
+  auto triangles = vtkSmartPointer<vtkUnstructuredGrid>::New();
+  triangles->SetPoints(quads->GetPoints());
+  triangles->GetPointData()->ShallowCopy(quads->GetPointData());
+  triangles->SetCells(VTK_TRIANGLE, PlanarTriangles(r));
+  return triangles;
+}
+
 } // namespace
 
 //------------------------------------------------------------------------------
@@ -1012,34 +1040,8 @@ int vtkFlowImagingPhantom::RequestData(
   output->GetMetaData(0u)->Set(vtkCompositeDataSet::NAME(), "Block 0");
   if (planar)
   {
-    // The unwarped lattice of Dimensions[0] x Dimensions[1] points over Bounds in z = 0.
-    const double plane[6] = { this->Bounds[0], this->Bounds[1], this->Bounds[2],
-      this->Bounds[3], 0.0, 0.0 };
-    const int dims[3] = { this->Dimensions[0], this->Dimensions[1], 1 };
-    const int lattice[3] = { dims[0], dims[1], 2 };
-    const LatticeMap flat = MakeLatticeMap(plane, lattice, 0.0);
-    const int slab = SlabAxis(dims);
-    vtkIdType cellBegin, cellEnd;
-    PieceShare(dims[slab] - 1, piece, numPieces, cellBegin, cellEnd);
-    PointRange r = FullRange(dims);
-    r.Lo[slab] = static_cast<int>(cellBegin);
-    r.Hi[slab] = static_cast<int>(cellEnd);
-    if (cellEnd <= cellBegin)
-    {
-      output->SetBlock(0, vtkSmartPointer<vtkUnstructuredGrid>::New());
-      return 1;
-    }
-    vtkSmartPointer<vtkStructuredGrid> quads = MakeStructuredBlock(flat, r, model);
-    if (this->GridType == PLANAR_QUADS)
-    {
-      output->SetBlock(0, quads);
-      return 1;
-    }
-    auto triangles = vtkSmartPointer<vtkUnstructuredGrid>::New();
-    triangles->SetPoints(quads->GetPoints());
-    triangles->GetPointData()->ShallowCopy(quads->GetPointData());
-    triangles->SetCells(VTK_TRIANGLE, PlanarTriangles(r));
-    output->SetBlock(0, triangles);
+    output->SetBlock(0, PlanarBlock(this->Bounds, this->Dimensions,
+                          this->GridType == PLANAR_TRIANGLES, piece, numPieces, model));
     return 1;
   }
   const int slab = SlabAxis(this->Dimensions);

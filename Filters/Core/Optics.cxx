@@ -5,6 +5,27 @@
 
 namespace flowimaging
 {
+
+const char* OpticalModeName(OpticalMode mode)
+{
+  switch (mode)
+  {
+    case OpticalMode::Shadowgraph:
+      return "Shadowgraph";
+    case OpticalMode::Schlieren:
+      return "Schlieren";
+    case OpticalMode::Interferogram:
+      return "Interferogram";
+    case OpticalMode::OpticalPathDifference:
+      break;
+  }
+  return "Optical Path Difference";
+}
+
+const char* IntensityScaleName(IntensityScale scale)
+{
+  return scale == IntensityScale::Physical ? "Physical" : "Relative";
+}
 namespace
 {
 constexpr double kPi = 3.14159265358979323846;

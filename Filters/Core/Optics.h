@@ -23,6 +23,11 @@ enum class IntensityScale : int
   Physical = 1  // the optical-system models
 };
 
+/// The names users see (the filter's enumeration entries and field data): "Shadowgraph",
+/// "Schlieren", "Interferogram", "Optical Path Difference"; "Relative", "Physical".
+const char* OpticalModeName(OpticalMode mode);
+const char* IntensityScaleName(IntensityScale scale);
+
 struct OpticsSettings
 {
   OpticalMode Mode = OpticalMode::Schlieren;

@@ -13,6 +13,21 @@
 
 namespace flowimaging
 {
+
+const char* OverlapRuleName(OverlapRule rule)
+{
+  switch (rule)
+  {
+    case OverlapRule::BlockOrder:
+      return "Block Order";
+    case OverlapRule::CountAll:
+      return "Count All";
+    case OverlapRule::FinestCell:
+      break;
+  }
+  return "Finest Cell";
+}
+
 namespace
 {
 // At most this many bins (4 bytes each): 64 MiB whatever the scene.

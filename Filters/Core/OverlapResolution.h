@@ -53,6 +53,9 @@ enum class OverlapRule : int
   CountAll = 2
 };
 
+/// The names users see: "Finest Cell", "Block Order", "Count All".
+const char* OverlapRuleName(OverlapRule rule);
+
 /// A uniform grid of bins over an axis-aligned box (xmin, xmax, ymin, ymax, zmin, zmax):
 /// which bins a cell's box touches.
 class BinGrid

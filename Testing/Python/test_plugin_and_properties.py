@@ -72,6 +72,15 @@ for mode, extra in extras.items():
              "%s: NumberOfCellsUsed %s" % (mode, field.get("NumberOfCellsUsed")))
     ps.Delete(f)
 
+# The field data names every enumerated setting as its property's entry reads.
+f = ps.ComputationalFlowImaging(Input=phantom, Resolution=[8, 8], ReferenceDensity=1.0)
+for prop in ("IntensityScale", "OverlapRule"):
+    for text in f.GetProperty(prop).Available:
+        ps.SetProperties(f, **{prop: text})
+        got = ft.Image(f).field.get(prop)
+        ft.check(got == text, "%s %r: field data %r" % (prop, text, got))
+ps.Delete(f)
+
 # Pipeline time passes through: a source with time steps t = 0, 1, 2 whose density excess
 # grows with t; the image's time steps are the source's and the OPD follows the time asked.
 source = ps.ProgrammableSource(OutputDataSetType="vtkImageData")
