@@ -156,6 +156,7 @@ struct vtkFlowImagingFilter::Internals
   std::vector<std::pair<std::string, double>> Species;
   flowimaging_vtk::GhostCache Ghosts;       // the ghost layers of the last update
   flowimaging_vtk::DiagonalCache Diagonals; // the quad diagonals of its blocks
+  flowimaging_vtk::ExtrusionCache Extrusion; // PLANAR: its extruded leaves
 };
 
 vtkCxxSetObjectMacro(vtkFlowImagingFilter, Controller, vtkMultiProcessController);
@@ -550,7 +551,10 @@ bool vtkFlowImagingFilter::ResolveScene(Run& run) const
 {
   // VOLUME: the input is the 3-D field itself.
   if (this->SceneModel != PLANAR)
+  {
+    this->Internal->Extrusion.Clear();
     return true;
+  }
   // PLANAR (Documentation/physics.md section 9): 2-D cells in one plane, imaged along its
   // normal m through the span L; checked on global values, so every rank agrees.
   const flowimaging_vtk::PlaneFit fit = flowimaging_vtk::FitPlane(run.Par, run.Leaves, run.Bounds);
@@ -601,7 +605,8 @@ bool vtkFlowImagingFilter::ResolveScene(Run& run) const
   // signs of d): the cells' side faces are then edge-on to every ray.
   for (double& c : d)
     c = along < 0 ? -c : c;
-  run.Extruded = flowimaging_vtk::ExtrudeLeaves(run.Leaves, d, this->SpanLength);
+  // (Kept between updates: a new view of the same data along the same span reuses them.)
+  run.Extruded = this->Internal->Extrusion.Extrude(run.Leaves, d, this->SpanLength);
   for (int a = 0; a < 3; ++a)
   {
     const double shift = this->SpanLength * d[a];

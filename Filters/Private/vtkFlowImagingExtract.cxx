@@ -516,6 +516,18 @@ void AppendArraysKey(vtkDataSet* ds, std::vector<std::uint64_t>& key)
   }
 }
 
+std::vector<std::uint64_t> LeavesKey(const std::vector<Leaf>& leaves)
+{
+  std::vector<std::uint64_t> key;
+  for (const Leaf& leaf : leaves)
+  {
+    key.push_back(std::uint64_t(leaf.Order));
+    AppendGeometryKey(leaf.Data, key);
+    AppendArraysKey(leaf.Data, key);
+  }
+  return key;
+}
+
 void DiagonalCache::Prune()
 {
   this->Entries.erase(std::remove_if(this->Entries.begin(), this->Entries.end(),

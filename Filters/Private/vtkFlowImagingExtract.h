@@ -111,6 +111,10 @@ struct Leaf
   std::int64_t Order; // flat index in the composite input: the block's identity and priority
 };
 
+/// All that a list of leaves is made of, leaf by leaf: its place (Leaf::Order), geometry
+/// and arrays (AppendGeometryKey, AppendArraysKey). Equal keys: the same data.
+std::vector<std::uint64_t> LeavesKey(const std::vector<Leaf>& leaves);
+
 /// The data-set leaves of a data set or composite data set (null nodes left out), in
 /// flat-index order; unnamed blocks are called "block <flat index>", a lone data set
 /// "input".

@@ -251,22 +251,10 @@ void GhostCache::Clear()
   this->Generated = nullptr;
 }
 
-GhostCache::Key GhostCache::KeyOf(const std::vector<Leaf>& leaves)
-{
-  Key key;
-  for (const Leaf& leaf : leaves)
-  {
-    key.push_back(std::uint64_t(leaf.Order));
-    AppendGeometryKey(leaf.Data, key);
-    AppendArraysKey(leaf.Data, key);
-  }
-  return key;
-}
-
 void Ghosts::AddStructuredLayers(std::vector<Leaf>& leaves, GhostCache* cache)
 {
   // The cached leaves serve when they do on every rank (the generator is a collective).
-  const GhostCache::Key key = GhostCache::KeyOf(leaves);
+  const std::vector<std::uint64_t> key = LeavesKey(leaves);
   const bool cached = cache && cache->Generated && cache->Input == key;
   if (this->Par.AllOk(cached))
   {

@@ -61,8 +61,8 @@ constexpr int kDerivativeGhostLayers = 2;
 /// The ghosted leaves of an update, which the filter keeps for the next one: a new view
 /// of the same input (in the GUI: change the view, Apply) reuses them instead of building
 /// the ghost layers again. The key is what the layers are made of, leaf by leaf: its
-/// place, geometry and arrays (AppendGeometryKey, AppendArraysKey); any change of the
-/// data, or a new time step, builds the layers anew.
+/// place, geometry and arrays (LeavesKey); any change of the data, or a new time step,
+/// builds the layers anew.
 class GhostCache
 {
 public:
@@ -71,9 +71,7 @@ public:
 
 private:
   friend class Ghosts;
-  using Key = std::vector<std::uint64_t>;
-  static Key KeyOf(const std::vector<Leaf>& leaves);
-  Key Input;                // what the cached leaves were made from
+  std::vector<std::uint64_t> Input; // what the cached leaves were made from (LeavesKey)
   std::vector<Leaf> Leaves;   // the structured leaves with ghost layers
   std::vector<bool> Replaced; // per input leaf: one of them (else it got no layers)
   vtkSmartPointer<vtkDataObject> Generated; // holds their data

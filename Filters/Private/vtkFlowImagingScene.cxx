@@ -23,6 +23,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace flowimaging_vtk
 {
@@ -350,6 +351,33 @@ std::vector<vtkSmartPointer<vtkDataSet>> ExtrudeLeaves(
     leaf.Data = made.back();
   }
   return made;
+}
+
+std::vector<vtkSmartPointer<vtkDataSet>> ExtrusionCache::Extrude(
+  std::vector<Leaf>& leaves, const double direction[3], double span)
+{
+  std::vector<std::uint64_t> key = LeavesKey(leaves);
+  for (const double x : { direction[0], direction[1], direction[2], span })
+  {
+    std::uint64_t bits;
+    std::memcpy(&bits, &x, sizeof(bits));
+    key.push_back(bits);
+  }
+  if (key != this->Input || this->Storage.empty())
+  {
+    this->Storage = ExtrudeLeaves(leaves, direction, span);
+    this->Leaves = leaves;
+    this->Input = std::move(key);
+  }
+  leaves = this->Leaves;
+  return this->Storage;
+}
+
+void ExtrusionCache::Clear()
+{
+  this->Input.clear();
+  this->Leaves.clear();
+  this->Storage.clear();
 }
 
 } // namespace flowimaging_vtk

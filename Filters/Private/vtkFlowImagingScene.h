@@ -28,6 +28,7 @@
 
 #include <vtkSmartPointer.h>
 
+#include <cstdint>
 #include <vector>
 
 class vtkDataSet;
@@ -58,6 +59,25 @@ PlaneFit FitPlane(const Parallel& par, const std::vector<Leaf>& leaves, const do
 /// returned data sets are the new leaves' storage.
 std::vector<vtkSmartPointer<vtkDataSet>> ExtrudeLeaves(
   std::vector<Leaf>& leaves, const double direction[3], double span);
+
+/// The extruded leaves of an update, which the filter keeps for the next one: a new view
+/// along the same span of the same data (another resolution or optical setting) reuses
+/// them, and with them the ghost layers and quad diagonals kept for them. The key is the
+/// input leaves (LeavesKey), the direction and the span.
+class ExtrusionCache
+{
+public:
+  /// ExtrudeLeaves, or the leaves and storage of the last call when its key is this one's.
+  std::vector<vtkSmartPointer<vtkDataSet>> Extrude(
+    std::vector<Leaf>& leaves, const double direction[3], double span);
+  /// Forget the extruded leaves and release their data.
+  void Clear();
+
+private:
+  std::vector<std::uint64_t> Input;
+  std::vector<Leaf> Leaves;
+  std::vector<vtkSmartPointer<vtkDataSet>> Storage;
+};
 
 } // namespace flowimaging_vtk
 #endif

@@ -3,15 +3,17 @@
     pvbatch test_repeated_updates.py
     mpirun -np 3 pvbatch --sym test_repeated_updates.py
 
-Between updates the filter keeps the ghost layers that field-space derivatives need and
-the quad diagonals of every block, and reuses them while the data they come from are
-unchanged. So the image of an update must not depend on what the filter imaged before:
-after a new view (the layers reused), after a changed input (the layers built anew), after
-a changed geometry and after moved points with the same arrays, after a mode that needs
-no layers and back, after a new input object, and with an unstructured block beside the
-structured ones. Every image is compared bit for bit with the one a filter made afresh
-for the same settings gives; the changed input must change the image. On several ranks
-the reuse is agreed over the ranks (rank 0 holds the image).
+Between updates the filter keeps the ghost layers that field-space derivatives need, the
+quad diagonals of every block and a planar solution's extrusion, and reuses them while the
+data they come from are unchanged. So the image of an update must not depend on what the
+filter imaged before: after a new view (the layers reused), after a changed input (the
+layers built anew), after a changed geometry and after moved points with the same arrays,
+after a mode that needs no layers and back, after a new input object, with an
+unstructured block beside the structured ones, and for a planar solution after a new
+resolution, a reversed view, a new span and a changed input. Every image is compared bit
+for bit with the one a filter made afresh for the same settings gives; the changed input
+must change the image. On several ranks the reuse is agreed over the ranks (rank 0 holds
+the image).
 """
 import numpy as np
 import paraview.simple as ps
@@ -120,4 +122,39 @@ for mode in ("Shadowgraph", "Schlieren"):
     ps.Delete(moving)
     ps.Delete(mixed)
     ps.Delete(other)
+# A planar solution: its extrusion (and the ghost layers and diagonals made for it) is kept
+# between updates along the same span; a new span, direction or input extrudes anew.
+planar = ps.FlowImagingPhantom(GridType="Planar Quads", Dimensions=[24, 20, 1],
+                               BlockDivisions=[1, 1, 1], Amplitude=0.5, Width=0.4)
+span = dict(SceneModel="Planar", SpanLength=0.7, ViewUp=[0, 1, 0],
+            DensityArray=["POINTS", "Density"], ReferenceDensity=1.0)
+
+
+def planar_fresh(mode, **extra):
+    f = ps.ComputationalFlowImaging(Input=planar, OpticalMode=mode, **dict(span, **extra))
+    out = arrays(f)
+    ps.Delete(f)
+    return out
+
+
+for mode in ("Shadowgraph", "Schlieren"):
+    planar.Amplitude = 0.5
+    image = ps.ComputationalFlowImaging(Input=planar, OpticalMode=mode, Resolution=[40, 36],
+                                        ViewDirection=[0, 0, -1], **span)
+    same("planar %s, first update" % mode, arrays(image),
+         planar_fresh(mode, Resolution=[40, 36], ViewDirection=[0, 0, -1]))
+    image.Resolution = [32, 30]
+    same("planar %s, new resolution" % mode, arrays(image),
+         planar_fresh(mode, Resolution=[32, 30], ViewDirection=[0, 0, -1]))
+    image.ViewDirection = [0, 0, 1]
+    same("planar %s, reversed view" % mode, arrays(image),
+         planar_fresh(mode, Resolution=[32, 30], ViewDirection=[0, 0, 1]))
+    image.SpanLength = 0.9
+    same("planar %s, new span" % mode, arrays(image),
+         planar_fresh(mode, Resolution=[32, 30], ViewDirection=[0, 0, 1], SpanLength=0.9))
+    image.SpanLength = 0.7
+    planar.Amplitude = 0.3
+    same("planar %s, changed input" % mode, arrays(image),
+         planar_fresh(mode, Resolution=[32, 30], ViewDirection=[0, 0, 1]))
+    ps.Delete(image)
 ft.finish()
