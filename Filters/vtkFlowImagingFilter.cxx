@@ -156,7 +156,17 @@ struct vtkFlowImagingFilter::Internals
   std::vector<std::pair<std::string, double>> Species;
   flowimaging_vtk::GhostCache Ghosts;       // the ghost layers of the last update
   flowimaging_vtk::DiagonalCache Diagonals; // the quad diagonals of its blocks
+  flowimaging_vtk::DerivativeCache WorldGradients; // its structured blocks' derivatives
   flowimaging_vtk::ExtrusionCache Extrusion; // PLANAR: its extruded leaves
+
+  // Forget all that is kept between updates (CacheBetweenUpdates off).
+  void Clear()
+  {
+    this->Ghosts.Clear();
+    this->Diagonals.Clear();
+    this->WorldGradients.Clear();
+    this->Extrusion.Clear();
+  }
 };
 
 vtkCxxSetObjectMacro(vtkFlowImagingFilter, Controller, vtkMultiProcessController);
@@ -383,6 +393,8 @@ int vtkFlowImagingFilter::RequestData(
   // Every rank takes every phase, with or without data. A phase fails on every rank or on
   // none: its rules are evaluated alike on global values, or this rank's verdict is agreed
   // with an all-reduce, so no rank leaves while others wait in a collective.
+  if (!this->CacheBetweenUpdates)
+    this->Internal->Clear();
   Run run(this->Controller, input, this);
   auto stop = [output]() {
     output->Initialize();
@@ -606,7 +618,10 @@ bool vtkFlowImagingFilter::ResolveScene(Run& run) const
   for (double& c : d)
     c = along < 0 ? -c : c;
   // (Kept between updates: a new view of the same data along the same span reuses them.)
-  run.Extruded = this->Internal->Extrusion.Extrude(run.Leaves, d, this->SpanLength);
+  if (this->CacheBetweenUpdates)
+    run.Extruded = this->Internal->Extrusion.Extrude(run.Leaves, d, this->SpanLength);
+  else
+    run.Extruded = flowimaging_vtk::ExtrudeLeaves(run.Leaves, d, this->SpanLength);
   for (int a = 0; a < 3; ++a)
   {
     const double shift = this->SpanLength * d[a];
@@ -733,15 +748,19 @@ void vtkFlowImagingFilter::BuildGhostLayers(Run& run)
   // input), and released when an update needs none.
   if (run.FieldSpace && run.Ghosts.SeveralPieces() && run.Ghosts.AnyStructured() &&
     !vtkUniformGridAMR::SafeDownCast(run.Input))
-    run.Ghosts.AddStructuredLayers(run.Leaves, &this->Internal->Ghosts);
+    run.Ghosts.AddStructuredLayers(
+      run.Leaves, this->CacheBetweenUpdates ? &this->Internal->Ghosts : nullptr);
   else
     this->Internal->Ghosts.Clear();
 }
 
 bool vtkFlowImagingFilter::ExtractRecords(Run& run) const
 {
-  // The quad diagonals of blocks whose geometry the last update saw come from its cache.
-  run.Settings.Diagonals = &this->Internal->Diagonals;
+  // What the last update computed for blocks it saw that does not depend on the view (quad
+  // diagonals, structured blocks' world derivatives) comes from its caches.
+  run.Settings.Diagonals = this->CacheBetweenUpdates ? &this->Internal->Diagonals : nullptr;
+  run.Settings.WorldGradients =
+    this->CacheBetweenUpdates ? &this->Internal->WorldGradients : nullptr;
   run.Records.resize(run.Leaves.size());
   flowimaging_vtk::ExtractCounts& counts = run.Counts;
   std::string error;
@@ -755,6 +774,7 @@ bool vtkFlowImagingFilter::ExtractRecords(Run& run) const
     run.Meshes.back().Block = leaf.Order;
   }
   this->Internal->Diagonals.Prune();
+  this->Internal->WorldGradients.Prune();
   // This rank's data may be bad while others' are fine: report here, agree, stop together.
   if (!extracted)
     vtkErrorMacro(<< error);
@@ -1144,6 +1164,7 @@ void vtkFlowImagingFilter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "OverlapRule: " << OverlapRuleName(this->OverlapRule) << "\n";
   os << indent << "ComputeOverlapLength: " << this->ComputeOverlapLength << "\n";
   os << indent << "ParallelStrategy: " << StrategyName(this->ParallelStrategy) << "\n";
+  os << indent << "CacheBetweenUpdates: " << this->CacheBetweenUpdates << "\n";
   os << indent << "SceneModel: " << (this->SceneModel == PLANAR ? "Planar" : "Volume") << "\n";
   os << indent << "SpanLength: " << this->SpanLength << "\n";
   os << indent << "Controller: " << this->Controller << "\n";

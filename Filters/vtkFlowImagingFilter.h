@@ -101,7 +101,9 @@
  * or optical setting of the same data does not build them again. An update that needs no
  * derivatives releases them. The quad diagonals of every block's cells (chosen from world
  * coordinates, so that the imaged field is the same for every view) are kept the same
- * way, one byte per cell.
+ * way, one byte per cell, and so are a structured block's derivatives of n in world
+ * coordinates (the gradient, 3 values per point, and for the shadowgraph the gradient of
+ * each of its components, 9 more), which each update takes along its image axes.
  *
  * @section FlowImagingOverlaps Overlapping blocks
  *
@@ -496,6 +498,23 @@ public:
 
   ///@{
   /**
+   * Keep what does not depend on the view between updates and reuse it while the input's
+   * points, cells and arrays (and the density settings) are unchanged: the ghost layers
+   * of field-space derivatives, the structured blocks' derivatives of n in world
+   * coordinates, the cells' quad diagonals and a planar solution's extrusion (see
+   * @ref FlowImagingGhosts). Default on. The images are the same either way; on, a new
+   * view, resolution or optical setting of the same data costs less, and the memory
+   * stays held between updates (about the size of the structured input, plus 3 doubles
+   * per point for schlieren or 6 for shadowgraphs, and a byte per cell). Off releases it
+   * at once and keeps nothing.
+   */
+  vtkSetMacro(CacheBetweenUpdates, bool);
+  vtkGetMacro(CacheBetweenUpdates, bool);
+  vtkBooleanMacro(CacheBetweenUpdates, bool);
+  ///@}
+
+  ///@{
+  /**
    * The controller of the ranks. Default: the global controller
    * (vtkMultiProcessController::GetGlobalController()); null or one process is the serial
    * case.
@@ -542,6 +561,7 @@ protected:
   bool ComputeOverlapLength = false;
   int SceneModel = VOLUME;
   double SpanLength = 1.0;
+  bool CacheBetweenUpdates = true;
   vtkMultiProcessController* Controller = nullptr;
 
 private:

@@ -467,6 +467,22 @@
         </Documentation>
       </IntVectorProperty>
 
+      <IntVectorProperty name="CacheBetweenUpdates" label="Cache Between Updates"
+                         command="SetCacheBetweenUpdates"
+                         number_of_elements="1" default_values="1"
+                         panel_visibility="advanced">
+        <BooleanDomain name="bool" />
+        <Documentation>
+          Keep what does not depend on the view between updates (the ghost layers of
+          field-space derivatives, the structured blocks' derivatives in world coordinates,
+          every cell's quad diagonals, a planar solution's extrusion) and reuse it while the
+          data are unchanged, so that a new view, resolution or optical setting costs less
+          than the first image. It holds memory between updates: about the size of the
+          structured input, plus 3 (schlieren) or 6 (shadowgraph) doubles per point and a
+          byte per cell. Off: nothing is kept; the images are the same.
+        </Documentation>
+      </IntVectorProperty>
+
       <PropertyGroup label="Optics">
         <Property name="DensityArray" />
         <Property name="OpticalMode" />
@@ -509,6 +525,7 @@
 
       <PropertyGroup label="Parallel">
         <Property name="ParallelStrategy" />
+        <Property name="CacheBetweenUpdates" />
       </PropertyGroup>
 
       <Hints>

@@ -409,6 +409,9 @@ void ExtractSkipFlags(vtkDataSet* block, bool structured, vtkIdType numCells,
       ++counts.CellsGhost;
 }
 
+void AddStructuredDerivatives(vtkDataSet* block, const ExtractSettings& settings,
+  BlockRecords& out, ExtractCounts& counts);
+
 // The refractive-index excess as the block's values, and for point data its field-space
 // derivatives (now for a structured block, later for an unstructured one).
 bool ExtractValues(vtkDataSet* block, const std::string& blockName, const ExtractSettings& settings,
@@ -443,9 +446,10 @@ bool ExtractValues(vtkDataSet* block, const std::string& blockName, const Extrac
     return true;
   // Structured blocks differentiate now (their ghost layers, if any, are in the block);
   // unstructured ones once the cells around their boundary are known (AddFieldDerivatives).
-  out.DerivativesPending = true;
   if (structured)
-    AddFieldDerivatives(out, settings, nullptr, counts);
+    AddStructuredDerivatives(block, settings, out, counts);
+  else
+    out.DerivativesPending = true;
   return true;
 }
 } // namespace
@@ -526,31 +530,6 @@ std::vector<std::uint64_t> LeavesKey(const std::vector<Leaf>& leaves)
     AppendArraysKey(leaf.Data, key);
   }
   return key;
-}
-
-void DiagonalCache::Prune()
-{
-  this->Entries.erase(std::remove_if(this->Entries.begin(), this->Entries.end(),
-                        [](const Entry& e) { return !e.Used; }),
-    this->Entries.end());
-  for (Entry& e : this->Entries)
-    e.Used = false;
-}
-
-const std::vector<std::uint8_t>* DiagonalCache::Find(const std::vector<std::uint64_t>& key)
-{
-  for (Entry& e : this->Entries)
-    if (e.Key == key)
-    {
-      e.Used = true;
-      return &e.Diagonals;
-    }
-  return nullptr;
-}
-
-void DiagonalCache::Store(std::vector<std::uint64_t> key, const std::vector<std::uint8_t>& diagonals)
-{
-  this->Entries.push_back({ std::move(key), diagonals, true });
 }
 
 bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const ExtractSettings& settings,
@@ -684,6 +663,137 @@ std::vector<std::uint8_t> UsablePoints(const BlockRecords& out, std::int64_t num
   return usable;
 }
 
+// The key of a structured block's world derivatives: its geometry and arrays, and what
+// makes dn of them (density, constants, species) and which derivatives.
+std::vector<std::uint64_t> DerivativeKey(vtkDataSet* block, const ExtractSettings& settings)
+{
+  std::vector<std::uint64_t> key;
+  AppendGeometryKey(block, key);
+  AppendArraysKey(block, key);
+  auto text = [&key](const std::string& t) {
+    key.push_back(t.size());
+    key.insert(key.end(), t.begin(), t.end());
+  };
+  auto number = [&key](double x) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &x, sizeof(bits));
+    key.push_back(bits);
+  };
+  text(settings.DensityName);
+  number(settings.GladstoneDale);
+  number(settings.ReferenceDensity);
+  for (const auto& species : settings.Species)
+  {
+    text(species.first);
+    number(species.second);
+  }
+  key.push_back(std::uint64_t(settings.Derivatives));
+  return key;
+}
+
+// The gradient of dn on a structured block, and for the Laplacian the gradient of each of
+// its components, in world coordinates (structured differences and the chain rule).
+WorldDerivatives StructuredWorldDerivatives(vtkDataSet* block, const ExtractSettings& settings,
+  const BlockRecords& out)
+{
+  const int nq = out.NumberOfQuantities;
+  const std::int64_t n = std::int64_t(out.Points.size() / 3);
+  const double* world = nullptr;
+  if (auto* pointSet = vtkPointSet::SafeDownCast(block))
+    if (auto* stored = vtkDoubleArray::SafeDownCast(
+          pointSet->GetPoints() ? pointSet->GetPoints()->GetData() : nullptr))
+      world = stored->GetNumberOfTuples() == n ? stored->GetPointer(0) : nullptr;
+  std::vector<double> copy(world ? 0 : std::size_t(3 * n));
+  if (!world)
+  {
+    ThreadedFor(0, vtkIdType(n), 16384, [&](vtkIdType begin, vtkIdType end) {
+      for (vtkIdType p = begin; p < end; ++p)
+        block->GetPoint(p, &copy[std::size_t(3 * p)]);
+    });
+    world = copy.data();
+  }
+  std::vector<std::uint8_t> usable;
+  if (!out.Blanked.empty())
+    usable = UsablePoints(out, n);
+  const std::uint8_t* pointUsable = usable.empty() ? nullptr : usable.data();
+  WorldDerivatives d;
+  // A point's Jacobian is singular in every pass or in none: the first pass counts them.
+  if (settings.Derivatives != FieldDerivatives::Laplacian)
+  {
+    d.PerPoint = 3; // grad(dn)
+    d.Values.resize(3 * std::size_t(n));
+    d.Singular = flowimaging::StructuredGradient(out.Dims, world, out.Values.data(), nq,
+      QuantityDn, d.Values.data(), 3, 0, pointUsable);
+    return d;
+  }
+  // The Laplacian across the rays needs only the symmetric part S of the second
+  // derivatives H_cj = d(g_c)/dx_j (g = grad(dn)), kept as S00, S01, S02, S11, S12, S22.
+  std::vector<double> g(3 * std::size_t(n)), h(3 * std::size_t(n));
+  d.Singular = flowimaging::StructuredGradient(out.Dims, world, out.Values.data(), nq,
+    QuantityDn, g.data(), 3, 0, pointUsable);
+  d.PerPoint = 6;
+  d.Values.assign(6 * std::size_t(n), 0.0);
+  constexpr int kSlot[3][3] = { { 0, 1, 2 }, { 1, 3, 4 }, { 2, 4, 5 } };
+  for (int c = 0; c < 3; ++c)
+  {
+    flowimaging::StructuredGradient(out.Dims, world, g.data(), 3, c, h.data(), 3, 0, pointUsable);
+    for (std::int64_t p = 0; p < n; ++p)
+      for (int j = 0; j < 3; ++j)
+        d.Values[6 * std::size_t(p) + std::size_t(kSlot[c][j])] +=
+          (c == j ? 1.0 : 0.5) * h[3 * std::size_t(p) + std::size_t(j)];
+  }
+  return d;
+}
+
+// A structured block's field-space derivatives along the image axes U (s) and V (t), from
+// its world derivatives (kept between updates in settings.WorldGradients):
+//   d(dn)/ds = U . g,  d2(dn)/ds2 + d2(dn)/dt2 = sum_cj (U_c U_j + V_c V_j) S_cj,
+// S the symmetric part of d(g_c)/dx_j (the weights are symmetric in c and j).
+void AddStructuredDerivatives(vtkDataSet* block, const ExtractSettings& settings,
+  BlockRecords& out, ExtractCounts& counts)
+{
+  std::vector<std::uint64_t> key;
+  const WorldDerivatives* known = nullptr;
+  if (settings.WorldGradients)
+  {
+    key = DerivativeKey(block, settings);
+    known = settings.WorldGradients->Find(key);
+  }
+  WorldDerivatives computed;
+  if (!known)
+  {
+    computed = StructuredWorldDerivatives(block, settings, out);
+    known = &computed;
+  }
+  counts.SingularGradients += known->Singular;
+  const double* u = settings.Plane->Right();
+  const double* v = settings.Plane->Up();
+  const int nq = out.NumberOfQuantities, m = known->PerPoint;
+  const std::int64_t n = std::int64_t(out.Points.size() / 3);
+  const double* w = known->Values.data();
+  double* values = out.Values.data();
+  const bool laplacian = settings.Derivatives == FieldDerivatives::Laplacian;
+  ThreadedFor(0, vtkIdType(n), 16384, [&](vtkIdType begin, vtkIdType end) {
+    for (vtkIdType p = begin; p < end; ++p)
+    {
+      const double* g = w + std::size_t(m) * std::size_t(p);
+      double* dst = values + std::size_t(nq) * std::size_t(p);
+      if (!laplacian)
+      {
+        dst[QuantityDnDs] = u[0] * g[0] + u[1] * g[1] + u[2] * g[2];
+        dst[QuantityDnDt] = v[0] * g[0] + v[1] * g[1] + v[2] * g[2];
+        continue;
+      }
+      // g holds S00, S01, S02, S11, S12, S22: sum_cj (U_c U_j + V_c V_j) S_cj.
+      auto w = [&](int a, int b) { return u[a] * u[b] + v[a] * v[b]; };
+      dst[QuantityLaplacianDn] = w(0, 0) * g[0] + w(1, 1) * g[3] + w(2, 2) * g[5] +
+        2.0 * (w(0, 1) * g[1] + w(0, 2) * g[2] + w(1, 2) * g[4]);
+    }
+  });
+  if (settings.WorldGradients && known == &computed)
+    settings.WorldGradients->Store(std::move(key), std::move(computed));
+}
+
 // Joins the halo cells that share points with the block (two layers), merged by exact
 // coordinates: new points go to points and dn, the cells to offsets and connectivity.
 // Records of halo: kind, n, n x 3 coordinates, n values of dn.
@@ -750,38 +860,29 @@ void AddFieldDerivatives(BlockRecords& out, const ExtractSettings& settings,
     return;
   out.DerivativesPending = false;
   const int nq = out.NumberOfQuantities;
-  const bool structured = out.Dims[0] > 0;
   const std::int64_t numPoints = std::int64_t(out.Points.size() / 3);
 
-  // The point set the gradient operator works on: the block's points, and for an
-  // unstructured block the halo cells of other blocks and ranks (two layers around their
-  // boundaries) that share points with it, merged by exact coordinates. Least squares
-  // then sees the same neighbours as if all the data were one block on one process.
+  // The point set the gradient operator works on: the block's points and the halo cells
+  // of other blocks and ranks (two layers around their boundaries) that share points with
+  // it, merged by exact coordinates. Least squares then sees the same neighbours as if all
+  // the data were one block on one process.
   std::vector<double> points(out.Points);
   std::vector<double> dn(static_cast<std::size_t>(numPoints));
   for (std::int64_t p = 0; p < numPoints; ++p)
     dn[std::size_t(p)] = out.Values[std::size_t(p) * nq + QuantityDn];
   std::vector<std::int64_t> offsets(1, 0), connectivity;
-  if (!structured)
-    GradientCells(out, offsets, connectivity);
-  std::vector<std::uint8_t> usable;
-  if (structured && !out.Blanked.empty())
-    usable = UsablePoints(out, numPoints);
-  if (!structured && halo && !halo->empty())
+  GradientCells(out, offsets, connectivity);
+  if (halo && !halo->empty())
     MergeHalo(out, *halo, points, dn, offsets, connectivity);
   const std::int64_t extended = std::int64_t(points.size() / 3);
 
-  // Gradient operator: structured differences or least squares.
+  // Gradient operator: least squares over the point neighbours.
   std::vector<std::int64_t> nbrOffsets, nbrs;
-  if (!structured)
-    flowimaging::BuildPointNeighbors(extended, std::int64_t(offsets.size()) - 1,
-      offsets.data(), connectivity.data(), nbrOffsets, nbrs);
+  flowimaging::BuildPointNeighbors(extended, std::int64_t(offsets.size()) - 1,
+    offsets.data(), connectivity.data(), nbrOffsets, nbrs);
   auto gradient = [&](const double* values, int stride, int offset, double* grad) {
-    counts.SingularGradients += structured
-      ? flowimaging::StructuredGradient(out.Dims, points.data(), values, stride, offset,
-          grad, 3, 0, usable.empty() ? nullptr : usable.data())
-      : flowimaging::UnstructuredGradient(extended, points.data(), values, stride, offset,
-          nbrOffsets.data(), nbrs.data(), grad, 3, 0);
+    counts.SingularGradients += flowimaging::UnstructuredGradient(extended, points.data(),
+      values, stride, offset, nbrOffsets.data(), nbrs.data(), grad, 3, 0);
   };
 
   // grad(dn) in view coordinates (s, t, z).

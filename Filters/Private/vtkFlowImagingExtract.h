@@ -54,29 +54,71 @@ void AppendGeometryKey(vtkDataSet* ds, std::vector<std::uint64_t>& key);
 /// `key` (with AppendGeometryKey: all that a data set is made of).
 void AppendArraysKey(vtkDataSet* ds, std::vector<std::uint64_t>& key);
 
-/// The quad diagonals of the blocks of an update, which the filter keeps for the next one:
-/// they depend on a block's world geometry and cells alone (flowimaging::ChooseDiagonals
-/// from world coordinates), so a new view of the same data reuses them.
-class DiagonalCache
+/// Per-block results that do not depend on the view, which the filter keeps from one
+/// update to the next under a key of what they are made of (AppendGeometryKey and more):
+/// a new view of the same data reuses them.
+template <typename T>
+class BlockCache
 {
 public:
-  /// Forget every block's diagonals.
+  /// Forget every block's result.
   void Clear() { this->Entries.clear(); }
-  /// Forget the blocks the last update did not image, and start the next update.
-  void Prune();
-  /// The diagonals stored for `key` (marked used), or null.
-  const std::vector<std::uint8_t>* Find(const std::vector<std::uint64_t>& key);
-  void Store(std::vector<std::uint64_t> key, const std::vector<std::uint8_t>& diagonals);
+  /// Forget the blocks the last update did not use, and start the next update.
+  void Prune()
+  {
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < this->Entries.size(); ++i)
+      if (this->Entries[i].Used)
+      {
+        this->Entries[i].Used = false;
+        if (kept != i)
+          this->Entries[kept] = std::move(this->Entries[i]);
+        ++kept;
+      }
+    this->Entries.resize(kept);
+  }
+  /// The result stored for `key` (marked used), or null.
+  const T* Find(const std::vector<std::uint64_t>& key)
+  {
+    for (Entry& e : this->Entries)
+      if (e.Key == key)
+      {
+        e.Used = true;
+        return &e.Value;
+      }
+    return nullptr;
+  }
+  void Store(std::vector<std::uint64_t> key, T value)
+  {
+    this->Entries.push_back({ std::move(key), std::move(value), true });
+  }
 
 private:
   struct Entry
   {
     std::vector<std::uint64_t> Key;
-    std::vector<std::uint8_t> Diagonals;
+    T Value;
     bool Used;
   };
   std::vector<Entry> Entries;
 };
+
+/// The quad diagonals of a block's cells (flowimaging::ChooseDiagonals from world
+/// coordinates): they depend on its world geometry and cells alone.
+using DiagonalCache = BlockCache<std::vector<std::uint8_t>>;
+
+/// Field-space derivatives of dn on a structured block in world coordinates, per point:
+/// the gradient g (3 values), or for the Laplacian the symmetric part of d(g_c)/dx_j (6
+/// values: xx, xy, xz, yy, yz, zz); and the points whose gradient could not be
+/// reconstructed. They depend on the block's geometry,
+/// arrays and density settings, not on the view; the view's axes are applied per update.
+struct WorldDerivatives
+{
+  std::vector<double> Values;
+  int PerPoint = 3;
+  std::int64_t Singular = 0;
+};
+using DerivativeCache = BlockCache<WorldDerivatives>;
 
 struct ExtractSettings
 {
@@ -91,8 +133,10 @@ struct ExtractSettings
   // (flowimaging::ChooseDiagonals), so that the imaged interpolant is the same for every
   // view: the input's size over 2^24, rounded down to a power of two.
   double DiagonalQuantum = 0.0;
-  // Where the diagonals of earlier updates are kept (may be null).
+  // Where the diagonals and the structured blocks' world derivatives of earlier updates
+  // are kept (may be null).
   DiagonalCache* Diagonals = nullptr;
+  DerivativeCache* WorldGradients = nullptr;
 
   int NumberOfQuantities() const
   {
@@ -160,9 +204,10 @@ struct BlockRecords
 /// Structured blocks add nothing (their ghost layers come from vtkGhostCellsGenerator).
 void AppendBoundaryLayers(const BlockRecords& block, std::vector<double>& out);
 
-/// Field-space derivatives of dn for a block that ExtractBlock left pending: structured
-/// differences, or least squares over the block's cells plus the `halo` records
-/// (AppendBoundaryLayers of every block and rank) that share points with it.
+/// Field-space derivatives of dn for a block that ExtractBlock left pending (an
+/// unstructured one; structured blocks differentiate in ExtractBlock): least squares over
+/// the block's cells plus the `halo` records (AppendBoundaryLayers of every block and
+/// rank) that share points with it, in view coordinates.
 void AddFieldDerivatives(BlockRecords& block, const ExtractSettings& settings,
   const std::vector<double>* halo, ExtractCounts& counts);
 

@@ -209,6 +209,7 @@ int main(int argc, char* argv[])
     { "StepSize", [F] { return std::vector<double>{ F->GetStepSize() }; } },
     { "OverlapRule", [F] { return std::vector<double>{ double(F->GetOverlapRule()) }; } },
     { "ComputeOverlapLength", [F] { return std::vector<double>{ double(F->GetComputeOverlapLength()) }; } },
+    { "CacheBetweenUpdates", [F] { return std::vector<double>{ double(F->GetCacheBetweenUpdates()) }; } },
     { "SceneModel", [F] { return std::vector<double>{ double(F->GetSceneModel()) }; } },
     { "SpanLength", [F] { return std::vector<double>{ F->GetSpanLength() }; } },
   };

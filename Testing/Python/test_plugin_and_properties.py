@@ -30,7 +30,7 @@ defaults = {
     "ReferenceDensity": 0.0, "Wavelength": 632.8e-9, "FringeTilt": 0.0,
     "FringeOrientation": "Vertical", "KnifeEdgeAngle": 0.0, "IntensityScale": "Relative",
     "ScreenDistance": 1.0, "IntegrationMethod": "Exact", "Supersampling": 1,
-    "SceneModel": "Volume", "SpanLength": 1.0,
+    "SceneModel": "Volume", "SpanLength": 1.0, "CacheBetweenUpdates": 1,
 }
 for name, value in defaults.items():
     got = getattr(f, name)

@@ -4,16 +4,17 @@
     mpirun -np 3 pvbatch --sym test_repeated_updates.py
 
 Between updates the filter keeps the ghost layers that field-space derivatives need, the
-quad diagonals of every block and a planar solution's extrusion, and reuses them while the
-data they come from are unchanged. So the image of an update must not depend on what the
-filter imaged before: after a new view (the layers reused), after a changed input (the
-layers built anew), after a changed geometry and after moved points with the same arrays,
-after a mode that needs no layers and back, after a new input object, with an
-unstructured block beside the structured ones, and for a planar solution after a new
-resolution, a reversed view, a new span and a changed input. Every image is compared bit
-for bit with the one a filter made afresh for the same settings gives; the changed input
-must change the image. On several ranks the reuse is agreed over the ranks (rank 0 holds
-the image).
+structured blocks' derivatives in world coordinates, the quad diagonals of every block and
+a planar solution's extrusion, and reuses them while the data they come from are
+unchanged. So the image of an update must not depend on what the filter imaged before:
+after a new view (the layers reused), after a new Gladstone-Dale constant, after a
+changed input (the layers built anew), after a changed geometry and after moved points
+with the same arrays, after a mode that needs no layers and back, after a new input
+object, with an unstructured block beside the structured ones, and for a planar solution
+after a new resolution, a reversed view, a new span and a changed input; and with
+CacheBetweenUpdates off. Every image is compared bit for bit with the one a filter made
+afresh for the same settings gives; the changed input must change the image. On several
+ranks the reuse is agreed over the ranks (rank 0 holds the image).
 """
 import numpy as np
 import paraview.simple as ps
@@ -44,8 +45,8 @@ def arrays(proxy):
     return {name: np.array(pd.GetArray(name)) for name in ARRAYS if pd.GetArray(name)}
 
 
-def fresh(source, mode, view):
-    f = ps.ComputationalFlowImaging(Input=source, OpticalMode=mode, **settings(view))
+def fresh(source, mode, view, **extra):
+    f = ps.ComputationalFlowImaging(Input=source, OpticalMode=mode, **dict(settings(view), **extra))
     out = arrays(f)
     ps.Delete(f)
     return out
@@ -79,6 +80,11 @@ for mode in ("Shadowgraph", "Schlieren"):
     # The same view again (the filter re-executes when modified).
     image.GetClientSideObject().Modified()
     same("%s, the same view again" % mode, arrays(image), fresh(phantom, mode, views[1]))
+    # Another Gladstone-Dale constant: the kept derivatives of the index must not serve.
+    image.GladstoneDaleConstant = 3.1e-4
+    same("%s, new Gladstone-Dale constant" % mode, arrays(image),
+         fresh(phantom, mode, views[1], GladstoneDaleConstant=3.1e-4))
+    image.GladstoneDaleConstant = 2.26e-4
     # A changed input: the layers are built anew, and the image changes.
     phantom.Amplitude = 0.3
     changed = arrays(image)
@@ -122,6 +128,16 @@ for mode in ("Shadowgraph", "Schlieren"):
     ps.Delete(moving)
     ps.Delete(mixed)
     ps.Delete(other)
+# With CacheBetweenUpdates off nothing is kept: the same images, update after update.
+image = ps.ComputationalFlowImaging(Input=phantom, OpticalMode="Shadowgraph",
+                                    CacheBetweenUpdates=0, **settings(views[0]))
+same("not cached, first update", arrays(image), fresh(phantom, "Shadowgraph", views[0]))
+ps.SetProperties(image, **settings(views[1]))
+same("not cached, new view", arrays(image), fresh(phantom, "Shadowgraph", views[1]))
+image.CacheBetweenUpdates = 1
+same("cached again", arrays(image), fresh(phantom, "Shadowgraph", views[1]))
+ps.Delete(image)
+
 # A planar solution: its extrusion (and the ghost layers and diagonals made for it) is kept
 # between updates along the same span; a new span, direction or input extrudes anew.
 planar = ps.FlowImagingPhantom(GridType="Planar Quads", Dimensions=[24, 20, 1],
