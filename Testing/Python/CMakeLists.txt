@@ -49,22 +49,24 @@ foreach (ranks 2 3 4)
     FAIL_REGULAR_EXPRESSION "Traceback|Segmentation fault")
 endforeach ()
 
-# SceneModel Planar: the same image on 1 and 3 ranks.
+# SceneModel Planar: the same image on 1 to 4 ranks.
 set(flowimaging_planar_reference "${CMAKE_CURRENT_BINARY_DIR}/planar-reference")
 flowimaging_add_pvbatch_test(Planar test_planar.py)
 flowimaging_add_pvbatch_test(PlanarParallel.Ranks1 test_planar_parallel.py
   ARGS --write "${flowimaging_planar_reference}")
 set_tests_properties(python.PlanarParallel.Ranks1 PROPERTIES FIXTURES_SETUP planar_reference)
-add_test(NAME "python.PlanarParallel.Ranks3"
-  COMMAND "${flowimaging_mpiexec}" --allow-run-as-root --oversubscribe -np 3
-    "${flowimaging_pvbatch}" --sym "${CMAKE_CURRENT_SOURCE_DIR}/test_planar_parallel.py"
-    --compare "${flowimaging_planar_reference}"
-  WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
-set_tests_properties("python.PlanarParallel.Ranks3" PROPERTIES
-  TIMEOUT 300
-  FIXTURES_REQUIRED planar_reference
-  ENVIRONMENT "PV_PLUGIN_CONFIG_FILE=${flowimaging_plugins_file};PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR};FLOWIMAGING_DATA=${PROJECT_SOURCE_DIR}/Testing/Data"
-  FAIL_REGULAR_EXPRESSION "Traceback|Segmentation fault")
+foreach (ranks 2 3 4)
+  add_test(NAME "python.PlanarParallel.Ranks${ranks}"
+    COMMAND "${flowimaging_mpiexec}" --allow-run-as-root --oversubscribe -np ${ranks}
+      "${flowimaging_pvbatch}" --sym "${CMAKE_CURRENT_SOURCE_DIR}/test_planar_parallel.py"
+      --compare "${flowimaging_planar_reference}"
+    WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+  set_tests_properties("python.PlanarParallel.Ranks${ranks}" PROPERTIES
+    TIMEOUT 300
+    FIXTURES_REQUIRED planar_reference
+    ENVIRONMENT "PV_PLUGIN_CONFIG_FILE=${flowimaging_plugins_file};PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR};FLOWIMAGING_DATA=${PROJECT_SOURCE_DIR}/Testing/Data"
+    FAIL_REGULAR_EXPRESSION "Traceback|Segmentation fault")
+endforeach ()
 
 # Updates that reuse the ghost layers of the last one agree on it over the ranks.
 add_test(NAME "python.RepeatedUpdates.Ranks3"

@@ -268,4 +268,40 @@ ft.check(valid.sum() > 3000 and close.mean() > 0.99 and ft.rel_l2(got, expected)
              slice_data.GetNumberOfCells(), valid.sum(), ft.rel_l2(got, expected),
              100 * close.mean()))
 
+# Blanked cells (HIDDENCELL) and ghost copies (DUPLICATECELL) of a planar solution are
+# skipped as in 3-D: the image equals, bit for bit, that of the mesh without those cells.
+from vtkmodules.vtkCommonDataModel import vtkDataSetAttributes  # noqa: E402
+from vtkmodules.vtkFiltersCore import vtkExtractCells  # noqa: E402
+from vtkmodules.vtkCommonCore import vtkIdList  # noqa: E402
+tri = servermanager.Fetch(planar("Planar Triangles", n=17)).GetBlock(0)
+ghost = np.zeros(tri.GetNumberOfCells(), dtype=np.uint8)
+ghost[::7] = vtkDataSetAttributes.HIDDENCELL
+ghost[3::11] = vtkDataSetAttributes.DUPLICATECELL
+flags = numpy_to_vtk(ghost, deep=1)
+flags.SetName(vtkDataSetAttributes.GhostArrayName())
+marked = vtkUnstructuredGrid()
+marked.DeepCopy(tri)
+marked.GetCellData().AddArray(flags)
+keep = vtkIdList()
+for c in np.nonzero(ghost == 0)[0]:
+    keep.InsertNextId(int(c))
+extract = vtkExtractCells()
+extract.SetInputData(tri)
+extract.SetCellList(keep)
+extract.Update()
+images = {}
+for label, data in (("marked", marked), ("without them", extract.GetOutput())):
+    producer = ps.TrivialProducer()
+    producer.GetClientSideObject().SetOutput(data)
+    # (Image-space derivatives over a given width: the automatic one follows the cell count.)
+    images[label] = image(producer, OpticalMode="Schlieren", DerivativeMethod="Image Space",
+                          ImageDerivativeScale=0.1)
+    ps.Delete(producer)
+for array in ("OpticalPathDifference", "Deflection"):
+    a, b = images["marked"][array], images["without them"][array]
+    ft.check(a.tobytes() == b.tobytes() and np.abs(a).max() > 0,
+             "planar triangles with %d blanked and %d duplicate cells: %s bit for bit as "
+             "without them" % ((ghost == vtkDataSetAttributes.HIDDENCELL).sum(),
+                               (ghost == vtkDataSetAttributes.DUPLICATECELL).sum(), array))
+
 ft.finish()
