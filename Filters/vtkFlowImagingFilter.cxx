@@ -315,6 +315,11 @@ struct CellTotals
   double Skipped = 0.0; // DUPLICATECELL, HIDDENCELL or REFINEDCELL
   double Generic = 0.0;
   double SingularGradients = 0.0;
+  // What came from the last update (CacheBetweenUpdates), summed over the ranks: ranks
+  // that took the ghost layers or the planar extrusion, blocks whose quad diagonals and
+  // structured blocks whose world derivatives were kept.
+  double ReusedGhostLayers = 0.0, ReusedExtrusion = 0.0;
+  double ReusedDiagonals = 0.0, ReusedDerivatives = 0.0;
 };
 
 // The images on the (super-sampled) ray grid, on the rank that holds the image; the
@@ -357,6 +362,7 @@ struct vtkFlowImagingFilter::Run
   double OwnedCellCount = 1.0; // cells without ghost copies, over all ranks (at least 1)
   double PlanarArea = 0.0;     // PLANAR: the input's bounding box seen along the span
   std::vector<vtkSmartPointer<vtkDataSet>> Extruded; // PLANAR: the leaves' storage
+  bool ReusedExtrusion = false;                      // ... kept from the last update
   std::string DensityName;
   bool OnPoints = true;
   flowimaging::ImagePlane Plane;
@@ -619,7 +625,10 @@ bool vtkFlowImagingFilter::ResolveScene(Run& run) const
     c = along < 0 ? -c : c;
   // (Kept between updates: a new view of the same data along the same span reuses them.)
   if (this->CacheBetweenUpdates)
+  {
     run.Extruded = this->Internal->Extrusion.Extrude(run.Leaves, d, this->SpanLength);
+    run.ReusedExtrusion = this->Internal->Extrusion.Reused();
+  }
   else
     run.Extruded = flowimaging_vtk::ExtrudeLeaves(run.Leaves, d, this->SpanLength);
   for (int a = 0; a < 3; ++a)
@@ -787,9 +796,12 @@ bool vtkFlowImagingFilter::ExtractRecords(Run& run) const
   this->AddUnstructuredDerivatives(run);
   CellTotals& cells = run.Cells;
   cells = { double(counts.Cells3D), double(counts.CellsLowerDimension), double(counts.CellsGhost),
-    double(counts.GenericCells), double(counts.SingularGradients) };
+    double(counts.GenericCells), double(counts.SingularGradients),
+    run.Ghosts.Reused() ? 1.0 : 0.0, run.ReusedExtrusion ? 1.0 : 0.0,
+    double(counts.ReusedDiagonals), double(counts.ReusedDerivatives) };
   run.Par.AllSum({ &cells.Cells3D, &cells.LowerDimension, &cells.Skipped, &cells.Generic,
-    &cells.SingularGradients });
+    &cells.SingularGradients, &cells.ReusedGhostLayers, &cells.ReusedExtrusion,
+    &cells.ReusedDiagonals, &cells.ReusedDerivatives });
   if (cells.Cells3D == 0)
     return this->FailAll(run, "the input has no 3-D cells (only points, lines or surfaces): a "
                               "flow image needs a volume; for a planar 2-D solution set "
@@ -1110,6 +1122,10 @@ void vtkFlowImagingFilter::AddCountFieldData(const Run& run, vtkFieldData* fd) c
   AddDouble(fd, "NumberOfCellsCollapsed", rays.Cells.CellsCollapsed);
   AddDouble(fd, "NumberOfCellsLowerDimension", run.Cells.LowerDimension);
   AddDouble(fd, "NumberOfCellsGeneric", run.Cells.Generic);
+  AddDouble(fd, "ReusedGhostLayers", run.Cells.ReusedGhostLayers);
+  AddDouble(fd, "ReusedExtrusion", run.Cells.ReusedExtrusion);
+  AddDouble(fd, "ReusedQuadDiagonals", run.Cells.ReusedDiagonals);
+  AddDouble(fd, "ReusedWorldDerivatives", run.Cells.ReusedDerivatives);
   AddString(fd, "OverlapRule", OverlapRuleName(this->OverlapRule));
   AddDouble(fd, "NumberOfOverlapStretches", rays.OverlapStretches);
   AddDouble(fd, "NumberOfOverlapCandidateCells", rays.OverlapCandidates);

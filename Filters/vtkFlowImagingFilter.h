@@ -102,8 +102,11 @@
  * derivatives releases them. The quad diagonals of every block's cells (chosen from world
  * coordinates, so that the imaged field is the same for every view) are kept the same
  * way, one byte per cell, and so are a structured block's derivatives of n in world
- * coordinates (the gradient, 3 values per point, and for the shadowgraph the gradient of
- * each of its components, 9 more), which each update takes along its image axes.
+ * coordinates (the gradient, 3 values per point, or for the shadowgraph the symmetric part
+ * of its derivatives, 6), which each update takes along its image axes. The field data say
+ * what an update took from the one before ("ReusedGhostLayers", "ReusedExtrusion": ranks;
+ * "ReusedQuadDiagonals", "ReusedWorldDerivatives": blocks). CacheBetweenUpdates off keeps
+ * nothing.
  *
  * @section FlowImagingOverlaps Overlapping blocks
  *

@@ -333,8 +333,8 @@ void ExtractExplicitCells(vtkDataSet* block, vtkIdType numCells, BlockRecords& o
 // safe once first called from one thread); the cells' quad diagonals from the cache, else
 // from the world coordinates, read in place where the block stores them as doubles, else
 // from a copy.
-void ExtractPoints(
-  vtkDataSet* block, vtkIdType numPoints, const ExtractSettings& settings, BlockRecords& out)
+void ExtractPoints(vtkDataSet* block, vtkIdType numPoints, const ExtractSettings& settings,
+  BlockRecords& out, ExtractCounts& counts)
 {
   out.Points.resize(std::size_t(3 * numPoints));
   double first[3];
@@ -367,7 +367,10 @@ void ExtractPoints(
     }
   });
   if (known)
+  {
     out.Diagonals = *known;
+    ++counts.ReusedDiagonals;
+  }
   else
   {
     out.Diagonals = WorldDiagonals(out, world ? world : copy.data(), settings.DiagonalQuantum);
@@ -564,7 +567,7 @@ bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const Extract
     if (out.Kinds.empty())
       return true;
   }
-  ExtractPoints(block, numPoints, settings, out);
+  ExtractPoints(block, numPoints, settings, out, counts);
   ExtractSkipFlags(block, structured, numCells, sourceCell, out, counts);
   return ExtractValues(block, blockName, settings, structured, sourceCell, out, counts, error);
 }
@@ -765,6 +768,8 @@ void AddStructuredDerivatives(vtkDataSet* block, const ExtractSettings& settings
     computed = StructuredWorldDerivatives(block, settings, out);
     known = &computed;
   }
+  else
+    ++counts.ReusedDerivatives;
   counts.SingularGradients += known->Singular;
   const double* u = settings.Plane->Right();
   const double* v = settings.Plane->Up();

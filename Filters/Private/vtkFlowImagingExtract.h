@@ -176,6 +176,8 @@ struct ExtractCounts
   std::int64_t CellsGhost = 0;       // cells of kSkippedCells (vtkFlowImagingGhosts.h)
   std::int64_t GenericCells = 0;     // 3-D cells integrated through their triangulation
   std::int64_t SingularGradients = 0; // points whose gradient could not be reconstructed
+  std::int64_t ReusedDiagonals = 0;   // blocks whose quad diagonals came from the cache
+  std::int64_t ReusedDerivatives = 0; // structured blocks whose world derivatives did
 };
 
 /// The core records of one block (owning storage; AsMesh() points into it).

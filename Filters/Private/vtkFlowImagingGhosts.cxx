@@ -266,6 +266,7 @@ void Ghosts::AddStructuredLayers(std::vector<Leaf>& leaves, GhostCache* cache)
         result.push_back(leaves[i]);
     leaves = std::move(result);
     this->Generated = cache->Generated;
+    this->ReusedLayers = true;
     return;
   }
   if (cache)

@@ -98,6 +98,8 @@ public:
   /// leaves are the ones they were made from; else replaced by this call's leaves (kept
   /// only when the layers were built without a warning).
   void AddStructuredLayers(std::vector<Leaf>& leaves, GhostCache* cache);
+  /// Whether the last AddStructuredLayers took the cached leaves (the same on every rank).
+  bool Reused() const { return this->ReusedLayers; }
 
 private:
   struct Split;
@@ -109,6 +111,7 @@ private:
   vtkObject* Reporter;
   double Pieces = 0.0;
   double StructuredPieces = 0.0;
+  bool ReusedLayers = false;
   vtkSmartPointer<vtkDataObject> Generated; // holds the data of the leaves it replaced
 };
 

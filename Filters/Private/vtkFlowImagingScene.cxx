@@ -363,7 +363,8 @@ std::vector<vtkSmartPointer<vtkDataSet>> ExtrusionCache::Extrude(
     std::memcpy(&bits, &x, sizeof(bits));
     key.push_back(bits);
   }
-  if (key != this->Input || this->Storage.empty())
+  this->ReusedLeaves = key == this->Input && !this->Storage.empty();
+  if (!this->ReusedLeaves)
   {
     this->Storage = ExtrudeLeaves(leaves, direction, span);
     this->Leaves = leaves;

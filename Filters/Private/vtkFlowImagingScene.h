@@ -72,11 +72,14 @@ public:
     std::vector<Leaf>& leaves, const double direction[3], double span);
   /// Forget the extruded leaves and release their data.
   void Clear();
+  /// Whether the last Extrude took the kept leaves.
+  bool Reused() const { return this->ReusedLeaves; }
 
 private:
   std::vector<std::uint64_t> Input;
   std::vector<Leaf> Leaves;
   std::vector<vtkSmartPointer<vtkDataSet>> Storage;
+  bool ReusedLeaves = false;
 };
 
 } // namespace flowimaging_vtk

@@ -14,7 +14,8 @@ object, with an unstructured block beside the structured ones, and for a planar 
 after a new resolution, a reversed view, a new span and a changed input; and with
 CacheBetweenUpdates off. Every image is compared bit for bit with the one a filter made
 afresh for the same settings gives; the changed input must change the image. On several
-ranks the reuse is agreed over the ranks (rank 0 holds the image).
+ranks the reuse is agreed over the ranks (rank 0 holds the image). The field data say what
+each update took from the one before.
 """
 import numpy as np
 import paraview.simple as ps
@@ -23,8 +24,10 @@ from paraview import servermanager as sm
 import flowimaging_testing as ft
 
 ft.load_plugin()
+import flowimaging  # noqa: E402  (importable once the plugin is loaded)
+
 pm = sm.vtkProcessModule.GetProcessModule()
-rank = pm.GetPartitionId()
+rank, size = pm.GetPartitionId(), pm.GetNumberOfLocalPartitions()
 
 ARRAYS = ("LaplacianOPD", "Deflection", "OpticalPathDifference", "Intensity")
 
@@ -35,14 +38,32 @@ def settings(view):
                 if abs(view[2]) < 0.9 else [0, 1, 0])
 
 
+REUSED = ("ReusedGhostLayers", "ReusedQuadDiagonals", "ReusedWorldDerivatives",
+          "ReusedExtrusion")
+last_reuse = {}
+
+
 def arrays(proxy):
-    """The image's arrays on rank 0 (None elsewhere)."""
+    """The image's arrays on rank 0 (None elsewhere); its Reused* field data go to
+    last_reuse."""
     proxy.UpdatePipeline()
     data = sm.Fetch(proxy)
     if rank != 0:
         return None
+    field = flowimaging.field_data(data)
+    last_reuse.clear()
+    last_reuse.update({name: field.get(name) for name in REUSED})
     pd = data.GetPointData()
     return {name: np.array(pd.GetArray(name)) for name in ARRAYS if pd.GetArray(name)}
+
+
+def reused(label, **expected):
+    """The field data say what the last update took from the one before (a count over the
+    ranks: ranks for the ghost layers and the extrusion, blocks for the others)."""
+    if rank != 0:
+        return
+    want = dict({name: 0.0 for name in REUSED}, **expected)
+    ft.check(last_reuse == want, "%s: reused %s (expected %s)" % (label, last_reuse, want))
 
 
 def fresh(source, mode, view, **extra):
@@ -73,21 +94,30 @@ for mode in ("Shadowgraph", "Schlieren"):
     phantom.Amplitude = 0.5
     image = ps.ComputationalFlowImaging(Input=phantom, OpticalMode=mode, **settings(views[0]))
     first = arrays(image)
+    reused("%s, first update" % mode)
     same("%s, first update" % mode, first, fresh(phantom, mode, views[0]))
-    # A new view of the same input: the ghost layers are reused.
+    # A new view of the same input: the ghost layers are reused, and the 4 blocks'
+    # diagonals and world derivatives.
     ps.SetProperties(image, **settings(views[1]))
-    same("%s, new view" % mode, arrays(image), fresh(phantom, mode, views[1]))
+    got = arrays(image)
+    reused("%s, new view" % mode, ReusedGhostLayers=float(size), ReusedQuadDiagonals=4.0,
+           ReusedWorldDerivatives=4.0)
+    same("%s, new view" % mode, got, fresh(phantom, mode, views[1]))
     # The same view again (the filter re-executes when modified).
     image.GetClientSideObject().Modified()
     same("%s, the same view again" % mode, arrays(image), fresh(phantom, mode, views[1]))
     # Another Gladstone-Dale constant: the kept derivatives of the index must not serve.
     image.GladstoneDaleConstant = 3.1e-4
-    same("%s, new Gladstone-Dale constant" % mode, arrays(image),
+    got = arrays(image)
+    reused("%s, new Gladstone-Dale constant" % mode, ReusedGhostLayers=float(size),
+           ReusedQuadDiagonals=4.0)
+    same("%s, new Gladstone-Dale constant" % mode, got,
          fresh(phantom, mode, views[1], GladstoneDaleConstant=3.1e-4))
     image.GladstoneDaleConstant = 2.26e-4
     # A changed input: the layers are built anew, and the image changes.
     phantom.Amplitude = 0.3
     changed = arrays(image)
+    reused("%s, changed input" % mode)
     same("%s, changed input" % mode, changed, fresh(phantom, mode, views[1]))
     if rank == 0:
         key = "LaplacianOPD" if mode == "Shadowgraph" else "Deflection"
@@ -133,7 +163,9 @@ image = ps.ComputationalFlowImaging(Input=phantom, OpticalMode="Shadowgraph",
                                     CacheBetweenUpdates=0, **settings(views[0]))
 same("not cached, first update", arrays(image), fresh(phantom, "Shadowgraph", views[0]))
 ps.SetProperties(image, **settings(views[1]))
-same("not cached, new view", arrays(image), fresh(phantom, "Shadowgraph", views[1]))
+got = arrays(image)
+reused("not cached, new view")
+same("not cached, new view", got, fresh(phantom, "Shadowgraph", views[1]))
 image.CacheBetweenUpdates = 1
 same("cached again", arrays(image), fresh(phantom, "Shadowgraph", views[1]))
 ps.Delete(image)
@@ -160,7 +192,12 @@ for mode in ("Shadowgraph", "Schlieren"):
     same("planar %s, first update" % mode, arrays(image),
          planar_fresh(mode, Resolution=[40, 36], ViewDirection=[0, 0, -1]))
     image.Resolution = [32, 30]
-    same("planar %s, new resolution" % mode, arrays(image),
+    got = arrays(image)
+    # (One piece per rank: ghost layers only between several.)
+    reused("planar %s, new resolution" % mode, ReusedExtrusion=float(size),
+           ReusedGhostLayers=float(size if size > 1 else 0), ReusedQuadDiagonals=float(size),
+           ReusedWorldDerivatives=float(size))
+    same("planar %s, new resolution" % mode, got,
          planar_fresh(mode, Resolution=[32, 30], ViewDirection=[0, 0, -1]))
     image.ViewDirection = [0, 0, 1]
     same("planar %s, reversed view" % mode, arrays(image),
