@@ -4,14 +4,25 @@
 # The plugin is found by name through the plugin list the build writes (not auto-loaded).
 set(flowimaging_plugins_file "${CMAKE_BINARY_DIR}/lib/paraview-plugins/flowimaging.plugins.xml")
 
+# MPI tests run pvbatch --sym under mpiexec (RANKS > 1); PROCESSORS tells ctest how many
+# cores the test keeps busy.
+find_program(flowimaging_mpiexec NAMES mpiexec mpirun REQUIRED)
+
 function (flowimaging_add_pvbatch_test name script)
-  cmake_parse_arguments(arg "" "TIMEOUT" "ARGS" ${ARGN})
+  cmake_parse_arguments(arg "" "TIMEOUT;RANKS;PROCESSORS" "ARGS" ${ARGN})
   if (NOT arg_TIMEOUT)
     set(arg_TIMEOUT 300)
   endif ()
-  add_test(NAME "python.${name}"
-    COMMAND "${flowimaging_pvbatch}" "${CMAKE_CURRENT_SOURCE_DIR}/${script}" ${arg_ARGS}
+  set(command "${flowimaging_pvbatch}" "${CMAKE_CURRENT_SOURCE_DIR}/${script}" ${arg_ARGS})
+  if (arg_RANKS)
+    set(command "${flowimaging_mpiexec}" --allow-run-as-root --oversubscribe -np ${arg_RANKS}
+      "${flowimaging_pvbatch}" --sym "${CMAKE_CURRENT_SOURCE_DIR}/${script}" ${arg_ARGS})
+  endif ()
+  add_test(NAME "python.${name}" COMMAND ${command}
     WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+  if (arg_PROCESSORS)
+    set_tests_properties("python.${name}" PROPERTIES PROCESSORS ${arg_PROCESSORS})
+  endif ()
   set_tests_properties("python.${name}" PROPERTIES
     TIMEOUT "${arg_TIMEOUT}"
     ENVIRONMENT "PV_PLUGIN_CONFIG_FILE=${flowimaging_plugins_file};PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR};FLOWIMAGING_DATA=${PROJECT_SOURCE_DIR}/Testing/Data;FLOWIMAGING_TEST_OUTPUT=${CMAKE_CURRENT_BINARY_DIR}"
@@ -31,22 +42,15 @@ flowimaging_add_pvbatch_test(RepeatedUpdates test_repeated_updates.py)
 
 # MPI: the same images on 1, 2, 3 and 4 ranks. The one-process run writes the
 # reference images that the MPI runs compare against (a ctest fixture).
-find_program(flowimaging_mpiexec NAMES mpiexec mpirun REQUIRED)
 set(flowimaging_parallel_reference "${CMAKE_CURRENT_BINARY_DIR}/parallel-reference")
 flowimaging_add_pvbatch_test(Parallel.Ranks1 test_parallel.py
   ARGS --write "${flowimaging_parallel_reference}")
 set_tests_properties(python.Parallel.Ranks1 PROPERTIES FIXTURES_SETUP parallel_reference)
 foreach (ranks 2 3 4)
-  add_test(NAME "python.Parallel.Ranks${ranks}"
-    COMMAND "${flowimaging_mpiexec}" --allow-run-as-root --oversubscribe -np ${ranks}
-      "${flowimaging_pvbatch}" --sym "${CMAKE_CURRENT_SOURCE_DIR}/test_parallel.py"
-      --compare "${flowimaging_parallel_reference}"
-    WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
-  set_tests_properties("python.Parallel.Ranks${ranks}" PROPERTIES
-    TIMEOUT 300
-    FIXTURES_REQUIRED parallel_reference
-    ENVIRONMENT "PV_PLUGIN_CONFIG_FILE=${flowimaging_plugins_file};PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR};FLOWIMAGING_DATA=${PROJECT_SOURCE_DIR}/Testing/Data"
-    FAIL_REGULAR_EXPRESSION "Traceback|Segmentation fault")
+  flowimaging_add_pvbatch_test(Parallel.Ranks${ranks} test_parallel.py RANKS ${ranks}
+    ARGS --compare "${flowimaging_parallel_reference}")
+  set_tests_properties(python.Parallel.Ranks${ranks} PROPERTIES
+    FIXTURES_REQUIRED parallel_reference)
 endforeach ()
 
 # SceneModel Planar: the same image on 1 to 4 ranks.
@@ -56,27 +60,14 @@ flowimaging_add_pvbatch_test(PlanarParallel.Ranks1 test_planar_parallel.py
   ARGS --write "${flowimaging_planar_reference}")
 set_tests_properties(python.PlanarParallel.Ranks1 PROPERTIES FIXTURES_SETUP planar_reference)
 foreach (ranks 2 3 4)
-  add_test(NAME "python.PlanarParallel.Ranks${ranks}"
-    COMMAND "${flowimaging_mpiexec}" --allow-run-as-root --oversubscribe -np ${ranks}
-      "${flowimaging_pvbatch}" --sym "${CMAKE_CURRENT_SOURCE_DIR}/test_planar_parallel.py"
-      --compare "${flowimaging_planar_reference}"
-    WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
-  set_tests_properties("python.PlanarParallel.Ranks${ranks}" PROPERTIES
-    TIMEOUT 300
-    FIXTURES_REQUIRED planar_reference
-    ENVIRONMENT "PV_PLUGIN_CONFIG_FILE=${flowimaging_plugins_file};PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR};FLOWIMAGING_DATA=${PROJECT_SOURCE_DIR}/Testing/Data"
-    FAIL_REGULAR_EXPRESSION "Traceback|Segmentation fault")
+  flowimaging_add_pvbatch_test(PlanarParallel.Ranks${ranks} test_planar_parallel.py
+    RANKS ${ranks} ARGS --compare "${flowimaging_planar_reference}")
+  set_tests_properties(python.PlanarParallel.Ranks${ranks} PROPERTIES
+    FIXTURES_REQUIRED planar_reference)
 endforeach ()
 
 # Updates that reuse the ghost layers of the last one agree on it over the ranks.
-add_test(NAME "python.RepeatedUpdates.Ranks3"
-  COMMAND "${flowimaging_mpiexec}" --allow-run-as-root --oversubscribe -np 3
-    "${flowimaging_pvbatch}" --sym "${CMAKE_CURRENT_SOURCE_DIR}/test_repeated_updates.py"
-  WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
-set_tests_properties("python.RepeatedUpdates.Ranks3" PROPERTIES
-  TIMEOUT 300
-  ENVIRONMENT "PV_PLUGIN_CONFIG_FILE=${flowimaging_plugins_file};PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR};FLOWIMAGING_DATA=${PROJECT_SOURCE_DIR}/Testing/Data"
-  FAIL_REGULAR_EXPRESSION "Traceback|Segmentation fault")
+flowimaging_add_pvbatch_test(RepeatedUpdates.Ranks3 test_repeated_updates.py RANKS 3)
 
 # A real client-server session: the script starts pvserver under mpiexec -np 2 on localhost
 # (its own process group, killed at the end), connects as a pvpython client, loads the plugin
@@ -125,37 +116,15 @@ flowimaging_add_pvbatch_test(OversetPhantoms test_overset_phantoms.py)
 # against the same grid as one block, PLOT3D with IBLANK, Enzo AMR with covered cells;
 # serially and on 3 ranks, both held against expected values computed serially on rank 0.
 flowimaging_add_pvbatch_test(OverlapData.Ranks1 test_overlap_data.py TIMEOUT 180)
-add_test(NAME "python.OverlapData.Ranks3"
-  COMMAND "${flowimaging_mpiexec}" --allow-run-as-root --oversubscribe -np 3
-    "${flowimaging_pvbatch}" --sym "${CMAKE_CURRENT_SOURCE_DIR}/test_overlap_data.py"
-  WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
-set_tests_properties("python.OverlapData.Ranks3" PROPERTIES
-  TIMEOUT 240
-  PROCESSORS 2
-  ENVIRONMENT "PV_PLUGIN_CONFIG_FILE=${flowimaging_plugins_file};PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR};FLOWIMAGING_DATA=${PROJECT_SOURCE_DIR}/Testing/Data;FLOWIMAGING_TEST_OUTPUT=${CMAKE_CURRENT_BINARY_DIR}"
-  FAIL_REGULAR_EXPRESSION "Traceback|Segmentation fault")
+flowimaging_add_pvbatch_test(OverlapData.Ranks3 test_overlap_data.py
+  RANKS 3 TIMEOUT 240 PROCESSORS 2)
 
 # Overset phantoms under every OverlapRule against closed forms, serially and on
 # 3 ranks (where Auto must pick Region Partition to resolve overlaps across ranks).
 flowimaging_add_pvbatch_test(OversetOverlaps.Ranks1 test_overset_overlaps.py TIMEOUT 240)
-add_test(NAME "python.OversetOverlaps.Ranks3"
-  COMMAND "${flowimaging_mpiexec}" --allow-run-as-root --oversubscribe -np 3
-    "${flowimaging_pvbatch}" --sym "${CMAKE_CURRENT_SOURCE_DIR}/test_overset_overlaps.py"
-  WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
-set_tests_properties("python.OversetOverlaps.Ranks3" PROPERTIES
-  TIMEOUT 300
-  PROCESSORS 2
-  ENVIRONMENT "PV_PLUGIN_CONFIG_FILE=${flowimaging_plugins_file};PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR};FLOWIMAGING_DATA=${PROJECT_SOURCE_DIR}/Testing/Data"
-  FAIL_REGULAR_EXPRESSION "Traceback|Segmentation fault")
+flowimaging_add_pvbatch_test(OversetOverlaps.Ranks3 test_overset_overlaps.py RANKS 3 PROCESSORS 2)
 
 # The DisplayRange field data against the rule computed in numpy, serially and on 3 ranks.
 flowimaging_add_pvbatch_test(DisplayRange.Ranks1 test_display_range.py)
-add_test(NAME "python.DisplayRange.Ranks3"
-  COMMAND "${flowimaging_mpiexec}" --allow-run-as-root --oversubscribe -np 3
-    "${flowimaging_pvbatch}" --sym "${CMAKE_CURRENT_SOURCE_DIR}/test_display_range.py"
-  WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
-set_tests_properties("python.DisplayRange.Ranks3" PROPERTIES
-  TIMEOUT 180
-  PROCESSORS 2
-  ENVIRONMENT "PV_PLUGIN_CONFIG_FILE=${flowimaging_plugins_file};PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR};FLOWIMAGING_DATA=${PROJECT_SOURCE_DIR}/Testing/Data"
-  FAIL_REGULAR_EXPRESSION "Traceback|Segmentation fault")
+flowimaging_add_pvbatch_test(DisplayRange.Ranks3 test_display_range.py
+  RANKS 3 TIMEOUT 180 PROCESSORS 2)
