@@ -152,6 +152,45 @@ struct HexSampler
 
 const double kCube[8][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 1, 1, 0 }, { 0, 1, 0 }, { 0, 0, 1 },
   { 1, 0, 1 }, { 1, 1, 1 }, { 0, 1, 1 } };
+
+// A random affine map x -> A x, A = 1.5 I + entries uniform in [-1, 1) (well conditioned).
+struct RandomAffine
+{
+  double A[3][3];
+  RandomAffine(std::mt19937& rng, std::uniform_real_distribution<double>& uni)
+  {
+    for (auto& row : this->A)
+      for (double& a : row)
+        a = uni(rng);
+    for (int i = 0; i < 3; ++i)
+      this->A[i][i] += 1.5;
+  }
+  void Apply(const double q[3], P3& p) const
+  {
+    for (int i = 0; i < 3; ++i)
+      p.x[i] = this->A[i][0] * q[0] + this->A[i][1] * q[1] + this->A[i][2] * q[2];
+  }
+};
+
+// The checks every hexahedron's rays get: a finite chord and integral, no signed chord
+// below -2 roundoff, no tet's own chord below -roundoff.
+struct HexRayChecks
+{
+  Violations Finite, Negative, NegativeTet;
+  long Rays = 0;
+  // The signed chord of the ray through `hex`; `integral` receives its integral of 1.
+  double Check(const HexSampler& hex, const std::pair<double, double>& ray, double roundoff,
+    const std::string& what, double& integral)
+  {
+    double minTet;
+    const double chord = hex.Integrate(ray.first, ray.second, minTet, integral);
+    ++this->Rays;
+    this->Finite.Add(std::isfinite(chord) && std::isfinite(integral) ? 0.0 : 1.0, 0.0, what);
+    this->Negative.Add(std::min(chord, 0.0), 2 * roundoff, what);
+    this->NegativeTet.Add(minTet, roundoff, what);
+    return chord;
+  }
+};
 } // namespace
 
 TEST(DegenerateCells, RandomTetsMatchClippingAndAreNonNegative)
@@ -314,25 +353,19 @@ TEST(DegenerateCells, RandomJitteredHexahedraGiveBoundedFiniteChords)
   // >= -roundoff.
   std::mt19937 rng(6100);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
-  Violations finite, negative, negativeTet, longer, integral;
-  long rays = 0;
+  HexRayChecks checks;
+  Violations longer, integral;
   int negativeWeights = 0;
   for (int n = 0; n < 2000; ++n)
   {
-    double A[3][3];
-    for (auto& row : A)
-      for (double& a : row)
-        a = uni(rng);
-    for (int i = 0; i < 3; ++i)
-      A[i][i] += 1.5;
+    const RandomAffine map(rng, uni);
     P3 p[8];
     for (int k = 0; k < 8; ++k)
     {
       double q[3];
       for (int c = 0; c < 3; ++c)
         q[c] = kCube[k][c] + 0.25 * uni(rng);
-      for (int i = 0; i < 3; ++i)
-        p[k].x[i] = A[i][0] * q[0] + A[i][1] * q[1] + A[i][2] * q[2];
+      map.Apply(q, p[k]);
     }
     double diameter;
     const double extent = Extent(p, 8, &diameter);
@@ -352,23 +385,19 @@ TEST(DegenerateCells, RandomJitteredHexahedraGiveBoundedFiniteChords)
     const std::string what = "hex " + std::to_string(n);
     for (const auto& ray : CellRays(p, 8, rng, 8))
     {
-      double minTet, in;
-      const double chord = hex.Integrate(ray.first, ray.second, minTet, in);
-      ++rays;
-      finite.Add(std::isfinite(chord) && std::isfinite(in) ? 0.0 : 1.0, 0.0, what);
-      negative.Add(std::min(chord, 0.0), 2 * roundoff, what);
-      negativeTet.Add(minTet, roundoff, what);
+      double in;
+      const double chord = checks.Check(hex, ray, roundoff, what, in);
       longer.Add(std::max(chord - diameter, 0.0), 2 * roundoff, what);
       integral.Add(in - chord, 16 * kEps * extent, what);
     }
   }
   EXPECT_GT(negativeWeights, 0); // the jitter reaches cells that are not star-shaped
-  EXPECT_EQ(finite.Count, 0) << finite.Example;
-  EXPECT_EQ(negative.Count, 0) << negative.Example;
-  EXPECT_EQ(negativeTet.Count, 0) << negativeTet.Example;
+  EXPECT_EQ(checks.Finite.Count, 0) << checks.Finite.Example;
+  EXPECT_EQ(checks.Negative.Count, 0) << checks.Negative.Example;
+  EXPECT_EQ(checks.NegativeTet.Count, 0) << checks.NegativeTet.Example;
   EXPECT_EQ(longer.Count, 0) << longer.Example;
   EXPECT_EQ(integral.Count, 0) << integral.Example;
-  std::cout << "[ measured ] " << rays << " rays through jittered hexahedra, " << negativeWeights
+  std::cout << "[ measured ] " << checks.Rays << " rays through jittered hexahedra, " << negativeWeights
             << " inverted cone tets" << std::endl;
 }
 
@@ -382,18 +411,14 @@ TEST(DegenerateCells, NearlyFlatHexahedraHaveTinyNonNegativeChords)
   // at |n_z| >= 0.05).
   std::mt19937 rng(6101);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
-  Violations finite, negative, negativeTet, bound;
-  long rays = 0;
+  HexRayChecks checks;
+  Violations bound;
   double worstChord = 0.0;
   int cases = 0;
   while (cases < 1000)
   {
-    double A[3][3];
-    for (auto& row : A)
-      for (double& a : row)
-        a = uni(rng);
-    for (int i = 0; i < 3; ++i)
-      A[i][i] += 1.5;
+    const RandomAffine map(rng, uni);
+    const double(&A)[3][3] = map.A;
     const double ex[3] = { A[0][0], A[1][0], A[2][0] }, ey[3] = { A[0][1], A[1][1], A[2][1] };
     double normal[3] = { ex[1] * ey[2] - ex[2] * ey[1], ex[2] * ey[0] - ex[0] * ey[2],
       ex[0] * ey[1] - ex[1] * ey[0] };
@@ -407,8 +432,7 @@ TEST(DegenerateCells, NearlyFlatHexahedraHaveTinyNonNegativeChords)
     {
       const double q[3] = { kCube[k][0], kCube[k][1],
         1e-12 * ((k >= 4 ? 1.0 : 0.0) + 0.25 * (1.0 + uni(rng))) };
-      for (int i = 0; i < 3; ++i)
-        p[k].x[i] = A[i][0] * q[0] + A[i][1] * q[1] + A[i][2] * q[2];
+      map.Apply(q, p[k]);
     }
     double lo = 1e300, hi = -1e300;
     for (const P3& q : p)
@@ -425,22 +449,21 @@ TEST(DegenerateCells, NearlyFlatHexahedraHaveTinyNonNegativeChords)
     const std::string what = "flat hex " + std::to_string(cases);
     for (const auto& ray : CellRays(p, 8, rng, 8))
     {
-      double minTet, in;
-      const double chord = hex.Integrate(ray.first, ray.second, minTet, in);
-      ++rays;
-      finite.Add(std::isfinite(chord) && std::isfinite(in) ? 0.0 : 1.0, 0.0, what);
-      negative.Add(std::min(chord, 0.0), 2 * roundoff, what);
-      negativeTet.Add(minTet, roundoff, what);
+      double in;
+      const double chord = checks.Check(hex, ray, roundoff, what, in);
       bound.Add(std::max(chord - delta / std::fabs(normal[2]), 0.0), 2 * roundoff, what);
       worstChord = std::max(worstChord, std::fabs(chord) / extent);
     }
     ++cases;
   }
-  EXPECT_EQ(finite.Count, 0) << finite.Example;
-  EXPECT_EQ(negative.Count, 0) << negative.Count << " of " << rays << " rays; worst "
-                               << negative.Worst << " x roundoff, " << negative.Example;
-  EXPECT_EQ(negativeTet.Count, 0) << negativeTet.Count << " of " << rays << " rays; worst "
-                                  << negativeTet.Worst << " x roundoff, " << negativeTet.Example;
+  const long rays = checks.Rays;
+  EXPECT_EQ(checks.Finite.Count, 0) << checks.Finite.Example;
+  EXPECT_EQ(checks.Negative.Count, 0) << checks.Negative.Count << " of " << rays
+                                      << " rays; worst " << checks.Negative.Worst
+                                      << " x roundoff, " << checks.Negative.Example;
+  EXPECT_EQ(checks.NegativeTet.Count, 0) << checks.NegativeTet.Count << " of " << rays
+                                         << " rays; worst " << checks.NegativeTet.Worst
+                                         << " x roundoff, " << checks.NegativeTet.Example;
   EXPECT_EQ(bound.Count, 0) << bound.Count << " of " << rays << " rays; worst " << bound.Worst
                             << " x roundoff, " << bound.Example;
   std::cout << "[ measured ] " << rays << " rays through 1.5e-12-flat hexahedra: max |chord| / "

@@ -97,6 +97,26 @@ double BoxRayTolerance(const ImagePlane& plane)
   return std::max(1e-12, 64 * kEps * (1.0 + 1.0 / std::max(dmin, 1e-9)));
 }
 
+// The images of the box (path length and linear-field integral per ray) by the closed form
+// (expected) and by the core over the n-point lattice `world` as a structured block and as
+// its tets (got[0], got[1]; with these numbers of regions).
+struct BoxImages
+{
+  std::vector<double> Expected;
+  std::vector<std::vector<double>> Got;
+};
+BoxImages ImageBox(const ImagePlane& plane, const Box& box, const double origin[3],
+  const int n[3], const std::vector<double>& world, const std::vector<double>& values,
+  const Explicit& tets, int structuredRegions, int tetRegions)
+{
+  BoxImages out;
+  const auto view = ToView(plane, world);
+  BoxImage(plane, box, origin, out.Expected);
+  out.Got = { Integrate(plane, { Structured(n, view, values, 2) }, 2, structuredRegions),
+    Integrate(plane, { tets.Make(view, values, 2) }, 2, tetRegions) };
+  return out;
+}
+
 bool Folded(const std::vector<double>& world, const Explicit& tets)
 {
   for (std::size_t c = 0; c < tets.Kinds.size(); ++c)
@@ -176,12 +196,9 @@ TEST(RandomMeshes, RandomConformingMeshesChordSumsEqualPathLength)
         ASSERT_TRUE(plane.SetView(d, up, c, nullptr));
         ASSERT_TRUE(plane.SetImage(1e-3 * size, 1e-3 * size, 1, 1, nullptr));
       }
-      const auto view = ToView(plane, world);
-      std::vector<double> expected;
-      BoxImage(plane, box, origin, expected);
-      const std::vector<std::vector<double>> images = {
-        Integrate(plane, { Structured(n, view, values, 2) }, 2, 3),
-        Integrate(plane, { tets.Make(view, values, 2) }, 2, 2) };
+      const BoxImages both = ImageBox(plane, box, origin, n, world, values, tets, 3, 2);
+      const std::vector<double>& expected = both.Expected;
+      const std::vector<std::vector<double>>& images = both.Got;
       for (int kind = 0; kind < 2; ++kind)
         for (std::size_t p = 0; p < expected.size(); p += 2)
         {
@@ -253,12 +270,9 @@ TEST(RandomMeshes, RaysAlongEdgesOfAThinLayerCountItOnce)
         ImagePlane plane;
         ASSERT_TRUE(plane.SetView(d, up, target.data(), nullptr));
         ASSERT_TRUE(plane.SetImage(1e-3, 1e-3, 1, 1, nullptr));
-        const auto view = ToView(plane, world);
-        std::vector<double> expected;
-        BoxImage(plane, box, origin, expected);
-        const std::vector<std::vector<double>> images = {
-          Integrate(plane, { Structured(n, view, values, 2) }, 2, 1),
-          Integrate(plane, { tets.Make(view, values, 2) }, 2, 1) };
+        const BoxImages both = ImageBox(plane, box, origin, n, world, values, tets, 1, 1);
+        const std::vector<double>& expected = both.Expected;
+        const std::vector<std::vector<double>>& images = both.Got;
         for (int kind = 0; kind < 2; ++kind)
         {
           const double e = images[kind][0] - expected[0];
