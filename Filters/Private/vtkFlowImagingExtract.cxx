@@ -329,6 +329,17 @@ void ExtractExplicitCells(vtkDataSet* block, vtkIdType numCells, BlockRecords& o
   }
 }
 
+// The block's world coordinates where it stores them as doubles (3 per point, in place),
+// else null.
+const double* StoredWorldPoints(vtkDataSet* block, vtkIdType numPoints)
+{
+  if (auto* pointSet = vtkPointSet::SafeDownCast(block))
+    if (auto* stored = vtkDoubleArray::SafeDownCast(
+          pointSet->GetPoints() ? pointSet->GetPoints()->GetData() : nullptr))
+      return stored->GetNumberOfTuples() == numPoints ? stored->GetPointer(0) : nullptr;
+  return nullptr;
+}
+
 // Points in view coordinates (on the filter's threads: VTK's GetPoint(id, x) is thread
 // safe once first called from one thread); the cells' quad diagonals from the cache, else
 // from the world coordinates, read in place where the block stores them as doubles, else
@@ -344,16 +355,10 @@ void ExtractPoints(vtkDataSet* block, vtkIdType numPoints, const ExtractSettings
   if (settings.Diagonals)
   {
     AppendGeometryKey(block, key);
-    std::uint64_t quantum;
-    std::memcpy(&quantum, &settings.DiagonalQuantum, sizeof(quantum));
-    key.push_back(quantum);
+    AppendNumbersKey(&settings.DiagonalQuantum, 1, key);
     known = settings.Diagonals->Find(key);
   }
-  const double* world = nullptr;
-  if (auto* pointSet = vtkPointSet::SafeDownCast(block))
-    if (auto* stored = vtkDoubleArray::SafeDownCast(
-          pointSet->GetPoints() ? pointSet->GetPoints()->GetData() : nullptr))
-      world = stored->GetNumberOfTuples() == numPoints ? stored->GetPointer(0) : nullptr;
+  const double* world = StoredWorldPoints(block, numPoints);
   const bool copyWorld = !world && !known;
   std::vector<double> copy(copyWorld ? std::size_t(3 * numPoints) : 0);
   ThreadedFor(0, numPoints, 16384, [&](vtkIdType begin, vtkIdType end) {
@@ -465,7 +470,9 @@ void AppendObjectKey(vtkObject* o, std::vector<std::uint64_t>& key)
   key.push_back(o ? std::uint64_t(o->GetMTime()) : 0);
 }
 
-void AppendDoublesKey(const double* v, int n, std::vector<std::uint64_t>& key)
+}
+
+void AppendNumbersKey(const double* v, int n, std::vector<std::uint64_t>& key)
 {
   for (int i = 0; i < n; ++i)
   {
@@ -473,7 +480,6 @@ void AppendDoublesKey(const double* v, int n, std::vector<std::uint64_t>& key)
     std::memcpy(&bits, v + i, sizeof(bits));
     key.push_back(bits);
   }
-}
 }
 
 void AppendGeometryKey(vtkDataSet* ds, std::vector<std::uint64_t>& key)
@@ -504,9 +510,9 @@ void AppendGeometryKey(vtkDataSet* ds, std::vector<std::uint64_t>& key)
   }
   else if (auto* image = vtkImageData::SafeDownCast(ds))
   {
-    AppendDoublesKey(image->GetOrigin(), 3, key);
-    AppendDoublesKey(image->GetSpacing(), 3, key);
-    AppendDoublesKey(image->GetDirectionMatrix()->GetData(), 9, key);
+    AppendNumbersKey(image->GetOrigin(), 3, key);
+    AppendNumbersKey(image->GetSpacing(), 3, key);
+    AppendNumbersKey(image->GetDirectionMatrix()->GetData(), 9, key);
   }
   else
     AppendObjectKey(ds, key); // (other kinds: the object itself)
@@ -677,18 +683,13 @@ std::vector<std::uint64_t> DerivativeKey(vtkDataSet* block, const ExtractSetting
     key.push_back(t.size());
     key.insert(key.end(), t.begin(), t.end());
   };
-  auto number = [&key](double x) {
-    std::uint64_t bits;
-    std::memcpy(&bits, &x, sizeof(bits));
-    key.push_back(bits);
-  };
   text(settings.DensityName);
-  number(settings.GladstoneDale);
-  number(settings.ReferenceDensity);
+  AppendNumbersKey(&settings.GladstoneDale, 1, key);
+  AppendNumbersKey(&settings.ReferenceDensity, 1, key);
   for (const auto& species : settings.Species)
   {
     text(species.first);
-    number(species.second);
+    AppendNumbersKey(&species.second, 1, key);
   }
   key.push_back(std::uint64_t(settings.Derivatives));
   return key;
@@ -701,11 +702,7 @@ WorldDerivatives StructuredWorldDerivatives(vtkDataSet* block, const ExtractSett
 {
   const int nq = out.NumberOfQuantities;
   const std::int64_t n = std::int64_t(out.Points.size() / 3);
-  const double* world = nullptr;
-  if (auto* pointSet = vtkPointSet::SafeDownCast(block))
-    if (auto* stored = vtkDoubleArray::SafeDownCast(
-          pointSet->GetPoints() ? pointSet->GetPoints()->GetData() : nullptr))
-      world = stored->GetNumberOfTuples() == n ? stored->GetPointer(0) : nullptr;
+  const double* world = StoredWorldPoints(block, vtkIdType(n));
   std::vector<double> copy(world ? 0 : std::size_t(3 * n));
   if (!world)
   {

@@ -50,6 +50,9 @@ enum QuantityIndex : int
 /// copies); the arrays it holds are not, unless the data changed.
 void AppendGeometryKey(vtkDataSet* ds, std::vector<std::uint64_t>& key);
 
+/// The bits of n doubles appended to `key` (settings that a kept result depends on).
+void AppendNumbersKey(const double* v, int n, std::vector<std::uint64_t>& key);
+
 /// Every point and cell array of a data set (by object and modification time), appended to
 /// `key` (with AppendGeometryKey: all that a data set is made of).
 void AppendArraysKey(vtkDataSet* ds, std::vector<std::uint64_t>& key);

@@ -23,7 +23,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 
 namespace flowimaging_vtk
 {
@@ -357,12 +356,8 @@ std::vector<vtkSmartPointer<vtkDataSet>> ExtrusionCache::Extrude(
   std::vector<Leaf>& leaves, const double direction[3], double span)
 {
   std::vector<std::uint64_t> key = LeavesKey(leaves);
-  for (const double x : { direction[0], direction[1], direction[2], span })
-  {
-    std::uint64_t bits;
-    std::memcpy(&bits, &x, sizeof(bits));
-    key.push_back(bits);
-  }
+  AppendNumbersKey(direction, 3, key);
+  AppendNumbersKey(&span, 1, key);
   this->ReusedLeaves = key == this->Input && !this->Storage.empty();
   if (!this->ReusedLeaves)
   {
