@@ -466,7 +466,93 @@ inline double FaceCrossing(const ChordFace& face, const double (*p)[3], const do
     BarycentricWeights(face, value, lam);
   return lam[0] * p[face.A][2] + lam[1] * p[face.B][2] + lam[2] * p[face.C][2];
 }
+
+// The quadratic interpolant's bubbles on a face at barycentric weights (la, lb, lc) of its
+// canonical vertices A, B, C: out[q] += lb lc dBC + la lc dAC + la lb dAB (dXY = 4 d of
+// the edge, per quantity; the face's own edges, so neighbours agree).
+inline void AddFaceBubbles(int nq, const double* __restrict dAB, const double* __restrict dBC,
+  const double* __restrict dAC, double la, double lb, double lc, double* __restrict out)
+{
+  const double bc = lb * lc, ac = la * lc, ab = la * lb;
+  for (int q = 0; q < nq; ++q)
+    out[q] += (bc * dBC[q] + ac * dAC[q]) + ab * dAB[q];
+}
+
+// The chord coefficient c of a tet (CellTets::Quadratic) for every quantity, and its bound
+// 4 sum |d|: c = sum_edges 4 d_ab (dlambda_a/dz)(dlambda_b/dz), the barycentrics' depth
+// derivatives from the tet's vertices: dlambda_k/dz = (z of (p_l - p_0) x (p_m - p_0)) /
+// det for (k, l, m) cyclic in (1, 2, 3), and dlambda_0/dz = -(the others' sum).
+// `dev(a, b)` gives the 4 d of edge (a, b) (local vertices, a < b) per quantity. Slivers
+// whose orientation is undecided keep the linear chord (c = 0).
+template <typename Dev>
+inline void TetCurvature(const double* const p[4], double det, bool undecided, int nq, Dev&& dev,
+  double* curv, double* bound)
+{
+  for (int q = 0; q < nq; ++q)
+    curv[q] = bound[q] = 0.0;
+  if (undecided || !(det != 0.0))
+    return;
+  const double u[2] = { p[1][0] - p[0][0], p[1][1] - p[0][1] };
+  const double v[2] = { p[2][0] - p[0][0], p[2][1] - p[0][1] };
+  const double w[2] = { p[3][0] - p[0][0], p[3][1] - p[0][1] };
+  const double inv = 1.0 / det;
+  double lz[4];
+  lz[1] = (v[0] * w[1] - v[1] * w[0]) * inv;
+  lz[2] = (w[0] * u[1] - w[1] * u[0]) * inv;
+  lz[3] = (u[0] * v[1] - u[1] * v[0]) * inv;
+  lz[0] = -(lz[1] + lz[2] + lz[3]);
+  for (int a = 0; a < 4; ++a)
+    for (int b = a + 1; b < 4; ++b)
+    {
+      const double* d = dev(a, b);
+      const double w2 = lz[a] * lz[b];
+      for (int q = 0; q < nq; ++q)
+      {
+        curv[q] += w2 * d[q];
+        bound[q] += std::fabs(d[q]);
+      }
+    }
+}
+
+// c L^2 limited to the bound (see TetCurvature), times L / 6: what the quadratic term
+// takes from the trapezoid L (f_in + f_out) / 2 over a chord of length L.
+inline double ChordCorrection(double curv, double bound, double chord)
+{
+  double cl2 = curv * chord * chord;
+  cl2 = cl2 > bound ? bound : (cl2 < -bound ? -bound : cl2);
+  return cl2 * chord * (1.0 / 6.0);
+}
 } // namespace
+
+namespace
+{
+// The Hermite midpoint correction d of edge a -> b (EdgeMidpointCorrection); true when the
+// limiter finds a jump there. Slopes along the edge e = xb - xa at both ends; the Hermite
+// midpoint of the two ends' values and slopes is (fa + fb) / 2 + (sa - sb) / 8. For a
+// smooth field the ends' data agree with one quadratic, fb - fa = (sa + sb) / 2 up to
+// O(h^3); a jump (a shock within the edge) breaks that by O(1). Rounding of the terms
+// (8 eps of their magnitudes) is no jump: a field linear along the edge has d = 0 and a
+// mismatch of rounding only.
+inline bool EdgeHermite(double fa, double fb, const double* ga, const double* gb,
+  const double* xa, const double* xb, double& d)
+{
+  const double e[3] = { xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2] };
+  const double sa = ga[0] * e[0] + ga[1] * e[1] + ga[2] * e[2];
+  const double sb = gb[0] * e[0] + gb[1] * e[1] + gb[2] * e[2];
+  d = (sa - sb) * 0.125;
+  const double mismatch = (fb - fa) - 0.5 * (sa + sb);
+  const double rounding =
+    8.0 * kEps * (std::fabs(fa) + std::fabs(fb) + std::fabs(sa) + std::fabs(sb));
+  return std::fabs(mismatch) > std::fabs(d) + rounding;
+}
+}
+
+double EdgeMidpointCorrection(
+  double fa, double fb, const double* ga, const double* gb, const double* xa, const double* xb)
+{
+  double d;
+  return EdgeHermite(fa, fb, ga, gb, xa, xb, d) ? 0.0 : d;
+}
 
 int NumberOfVertices(CellKind kind)
 {
@@ -515,9 +601,20 @@ int ChooseDiagonals(CellKind kind, const double* const points[], double quantum)
 
 namespace
 {
+// The cell edges of a wedge and a hexahedron (VTK order), for the centroid's limiter.
+constexpr int kWedgeEdges[9][2] = { { 0, 1 }, { 1, 2 }, { 2, 0 }, { 3, 4 }, { 4, 5 }, { 5, 3 },
+  { 0, 3 }, { 1, 4 }, { 2, 5 } };
+constexpr int kHexEdges[12][2] = { { 0, 1 }, { 1, 2 }, { 2, 3 }, { 3, 0 }, { 4, 5 }, { 5, 6 },
+  { 6, 7 }, { 7, 4 }, { 0, 4 }, { 1, 5 }, { 2, 6 }, { 3, 7 } };
+
 // The centroid of a cell's nv vertices as vertex nv, its values the vertices' mean.
+// Quadratic: its gradients the vertices' mean, and its values the Hermite estimate
+//   f_c = mean f_i + mean (grad f_i . (c - x_i)) / 2,
+// exact for quadratic fields (the mean alone errs by O(h^2) where the field curves), but
+// the mean where an edge of the cell holds a jump (EdgeMidpointCorrection's limiter).
 void AddCentroid(CellTets& out, int nv, int nq)
 {
+  const bool quadratic = out.Quadratic;
   double* c = out.Points[nv];
   c[0] = c[1] = c[2] = 0.0;
   for (int q = 0; q < nq; ++q)
@@ -535,6 +632,41 @@ void AddCentroid(CellTets& out, int nv, int nq)
     out.CentroidValues[q] /= nv;
   out.Values[nv] = out.CentroidValues;
   out.NumberOfPoints = nv + 1;
+  if (!quadratic)
+    return;
+  double* grad = out.CentroidValues + nq;
+  for (int i = 0; i < 3 * nq; ++i)
+    grad[i] = 0.0;
+  for (int k = 0; k < nv; ++k)
+    for (int i = 0; i < 3 * nq; ++i)
+      grad[i] += out.Values[k][nq + i];
+  for (int i = 0; i < 3 * nq; ++i)
+    grad[i] /= nv;
+  const int (*edges)[2] = nv == 8 ? kHexEdges : kWedgeEdges;
+  const int numberOfEdges = nv == 8 ? 12 : 9;
+  for (int q = 0; q < nq; ++q)
+  {
+    bool jump = false;
+    for (int e = 0; e < numberOfEdges && !jump; ++e)
+    {
+      const int a = edges[e][0], b = edges[e][1];
+      const double* ga = out.Values[a] + nq + 3 * q;
+      const double* gb = out.Values[b] + nq + 3 * q;
+      const double fa = out.Values[a][q], fb = out.Values[b][q];
+      double d;
+      jump = EdgeHermite(fa, fb, ga, gb, out.Points[a], out.Points[b], d);
+    }
+    if (jump)
+      continue;
+    double hermite = 0.0;
+    for (int k = 0; k < nv; ++k)
+    {
+      const double* g = out.Values[k] + nq + 3 * q;
+      hermite += g[0] * (c[0] - out.Points[k][0]) + g[1] * (c[1] - out.Points[k][1]) +
+        g[2] * (c[2] - out.Points[k][2]);
+    }
+    out.CentroidValues[q] += 0.5 * hermite / nv;
+  }
 }
 
 // Each tet's orientation relative to the whole cell (weights, undecided slivers) and the
@@ -571,8 +703,9 @@ bool OrientTets(CellTets& out)
 }
 
 bool DecomposeCell(CellKind kind, const double* const points[], const double* const values[],
-  int nq, CellTets& out, double quantum, int diagonals)
+  int nq, CellTets& out, double quantum, int diagonals, bool quadratic)
 {
+  out.Quadratic = quadratic;
   const int nv = NumberOfVertices(kind);
   if (nv == 0 || nq < 0 || nq > kMaxQuantities)
     return false;
@@ -640,9 +773,10 @@ bool DecomposeCell(CellKind kind, const double* const points[], const double* co
   return OrientTets(out);
 }
 
-void TetChord::Setup(const double* const p[4], const double* const f[4], int nq)
+void TetChord::Setup(const double* const p[4], const double* const f[4], int nq, bool quadratic)
 {
   this->Nq = nq;
+  this->Quadratic = quadratic;
   for (int k = 0; k < 4; ++k)
   {
     for (int i = 0; i < 3; ++i)
@@ -685,6 +819,23 @@ void TetChord::Setup(const double* const p[4], const double* const f[4], int nq)
     this->Entry[k] =
       FaceEntry(tetDet, tetUndecided, v[0], v[1], v[2], k, this->Faces[k].Orientation);
   }
+  if (!quadratic)
+    return;
+  // Each edge's 4 d in its canonical direction (as CellSweep evaluates it), then the
+  // chord coefficient.
+  for (int a = 0; a < 4; ++a)
+    for (int b = a + 1; b < 4; ++b)
+    {
+      const int e = EdgeIndex(a, b);
+      const int from = this->Edges[e].From, to = this->Edges[e].To;
+      for (int q = 0; q < nq; ++q)
+        this->Dev[e][q] = 4.0 *
+          EdgeMidpointCorrection(f[from][q], f[to][q], f[from] + nq + 3 * q, f[to] + nq + 3 * q,
+            this->P[from], this->P[to]);
+    }
+  const double* pts[4] = { this->P[0], this->P[1], this->P[2], this->P[3] };
+  TetCurvature(pts, tetDet, tetUndecided, nq,
+    [this](int a, int b) { return this->Dev[EdgeIndex(a, b)]; }, this->Curv, this->CurvBound);
 }
 
 namespace
@@ -760,6 +911,8 @@ bool TetChord::Hits(double s, double t, Hit& nearHit, Hit& farHit) const
     nearHit.Lam[i] = lamHit[near][i];
     farHit.Lam[i] = lamHit[far][i];
   }
+  nearHit.Face = faceHit[near];
+  farHit.Face = faceHit[far];
   const ChordFace& fn = this->Faces[faceHit[near]];
   const ChordFace& ff = this->Faces[faceHit[far]];
   nearHit.F[0] = this->F[fn.A];
@@ -771,16 +924,38 @@ bool TetChord::Hits(double s, double t, Hit& nearHit, Hit& farHit) const
   return true;
 }
 
-bool TetChord::Cross(
-  double s, double t, double& zNear, double& zFar, double* fNearOut, double* fFarOut) const
+// The interpolant at a hit, with the quadratic's bubbles of the hit face.
+void TetChord::Values(const Hit& h, double* out) const
+{
+  Interpolate(this->Nq, h, out);
+  if (!this->Quadratic)
+    return;
+  const ChordFace& face = this->Faces[h.Face];
+  AddFaceBubbles(this->Nq, this->Dev[face.EdgeAB], this->Dev[face.EdgeBC],
+    this->Dev[face.EdgeAC], h.Lam[0], h.Lam[1], h.Lam[2], out);
+}
+
+// c of f(z) = linear + c (z - z_near)(z - z_far) along a chord, limited (ChordCorrection).
+double TetChord::ChordCurvature(int q, double chord) const
+{
+  if (!(chord != 0.0))
+    return 0.0;
+  return ChordCorrection(this->Curv[q], this->CurvBound[q], chord) * 6.0 / (chord * chord * chord);
+}
+
+bool TetChord::Cross(double s, double t, double& zNear, double& zFar, double* fNearOut,
+  double* fFarOut, double* curvature) const
 {
   Hit hn, hf;
   if (!this->Hits(s, t, hn, hf))
     return false;
   zNear = hn.Z;
   zFar = hf.Z;
-  Interpolate(this->Nq, hn, fNearOut);
-  Interpolate(this->Nq, hf, fFarOut);
+  this->Values(hn, fNearOut);
+  this->Values(hf, fFarOut);
+  if (curvature)
+    for (int q = 0; q < this->Nq; ++q)
+      curvature[q] = this->Quadratic ? this->ChordCurvature(q, zFar - zNear) : 0.0;
   return true;
 }
 
@@ -816,15 +991,26 @@ double TetChord::Integrate(double s, double t, double weight, double* integral) 
   // Linear interpolant along the chord: int f dz = chord * (f_near + f_far) / 2, with
   // f_near and f_far as Cross gives them (the same operations, so the same bits).
   const double chord = hf.Z - hn.Z;
-  AddChord(this->Nq, 0.5 * chord * weight, hn, hf, integral);
+  if (!this->Quadratic)
+  {
+    AddChord(this->Nq, 0.5 * chord * weight, hn, hf, integral);
+    return chord;
+  }
+  // Quadratic: int f dz = chord (f_near + f_far) / 2 - c chord^3 / 6.
+  double fn[kMaxQuantities], ff[kMaxQuantities];
+  this->Values(hn, fn);
+  this->Values(hf, ff);
+  for (int q = 0; q < this->Nq; ++q)
+    integral[q] += weight *
+      (0.5 * chord * (fn[q] + ff[q]) - ChordCorrection(this->Curv[q], this->CurvBound[q], chord));
   return chord;
 }
 
 double TetChord::IntegrateFixedStep(
   double s, double t, double weight, double step, double* integral) const
 {
-  double zNear, zFar, fNear[kMaxQuantities], fFar[kMaxQuantities];
-  if (!this->Cross(s, t, zNear, zFar, fNear, fFar))
+  double zNear, zFar, fNear[kMaxQuantities], fFar[kMaxQuantities], curv[kMaxQuantities];
+  if (!this->Cross(s, t, zNear, zFar, fNear, fFar, this->Quadratic ? curv : nullptr))
     return 0.0;
   // Oriented from the nearer depth: a reversed chord (a sliver) samples with the opposite
   // sign, so that lattice points telescope like the exact chords do.
@@ -838,8 +1024,10 @@ double TetChord::IntegrateFixedStep(
   {
     const double scale = (forward ? weight : -weight) * step;
     const double slope = offset / (hi - lo);
+    const double squares = this->Quadratic ? LatticeQuadraticSum(lo, hi, lo, hi, step) : 0.0;
     for (int q = 0; q < this->Nq; ++q)
-      integral[q] += scale * (m * fLo[q] + (fHi[q] - fLo[q]) * slope);
+      integral[q] += scale *
+        (m * fLo[q] + (fHi[q] - fLo[q]) * slope + (this->Quadratic ? curv[q] * squares : 0.0));
   }
   return zFar - zNear;
 }
@@ -938,6 +1126,10 @@ void CellSweep::BuildTopology(const CellTets& cell, Topology& topology)
           if (v[m] == topology.Face[id][i])
             topology.TetLocal[t][k][i] = std::uint8_t(m);
     }
+    // (Every edge of the tet lies on one of its faces: found, not added.)
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b)
+        topology.TetEdge[t][EdgeIndex(a, b)] = std::uint8_t(edge(v[a], v[b]));
   }
   for (int f = topology.NumberOfFaces; f < kFaceSlots; ++f)
   {
@@ -1020,7 +1212,47 @@ bool CellSweep::Setup(const CellTets& cell, int nq)
     this->Left[e] = 1.0;
     this->AbsLeft[e] = 0.0;
   }
+  this->Quadratic = cell.Quadratic;
+  if (this->Quadratic)
+    this->SetupQuadratic();
   return true;
+}
+
+// The quadratic interpolant's edge corrections (each edge in its canonical direction, as
+// TetChord evaluates it: the same bits in every cell holding the edge) and the tets' chord
+// coefficients.
+void CellSweep::SetupQuadratic()
+{
+  const CellTets& cell = *this->Cell;
+  const int nq = this->Nq;
+  for (int n = 0; n < this->NumberOfEdges; ++n)
+  {
+    const int from = this->Edges[n].From, to = this->Edges[n].To;
+    const double* a = cell.Values[from];
+    const double* b = cell.Values[to];
+    for (int q = 0; q < nq; ++q)
+      this->Dev[n][q] = 4.0 *
+        EdgeMidpointCorrection(a[q], b[q], a + nq + 3 * q, b + nq + 3 * q, cell.Points[from],
+          cell.Points[to]);
+  }
+  for (int t = 0; t < cell.NumberOfTets; ++t)
+  {
+    const int* v = cell.Tets[t];
+    const double* p[4] = { cell.Points[v[0]], cell.Points[v[1]], cell.Points[v[2]],
+      cell.Points[v[3]] };
+    const std::uint8_t* edges = this->Topo->TetEdge[t];
+    TetCurvature(p, cell.Dets[t], cell.Undecided[t], nq,
+      [&](int a, int b) { return this->Dev[edges[EdgeIndex(a, b)]]; }, this->Curv[t],
+      this->CurvBound[t]);
+  }
+}
+
+inline void CellSweep::AddBubbles(
+  int f, double la, double lb, double lc, double* __restrict out) const
+{
+  const ChordFace& face = this->Faces[f];
+  AddFaceBubbles(this->Nq, this->Dev[face.EdgeAB], this->Dev[face.EdgeBC],
+    this->Dev[face.EdgeAC], la, lb, lc, out);
 }
 
 // Face f: its vertices in canonical order (positions 0, 1, 2 of Face[f] sorted by rank;
@@ -1301,34 +1533,37 @@ inline std::uint32_t CellSweep::FacesHit(std::uint32_t positive) const
 
 void CellSweep::AddRay(double s, double* __restrict integral) const
 {
+  if (this->AllFacesReady)
+    return this->Quadratic ? this->AddRayDispatch<true, true>(s, integral)
+                           : this->AddRayDispatch<true, false>(s, integral);
+  return this->Quadratic ? this->AddRayDispatch<false, true>(s, integral)
+                         : this->AddRayDispatch<false, false>(s, integral);
+}
+
+template <bool AllFaces, bool Quad>
+void CellSweep::AddRayDispatch(double s, double* __restrict integral) const
+{
   // Loops over the quantities unrolled for each count (the hot loop's innermost ones).
-  const bool all = this->AllFacesReady;
   switch (this->Nq)
   {
     case 1:
-      return all ? this->AddRayQuantities<1, true>(s, integral)
-                 : this->AddRayQuantities<1, false>(s, integral);
+      return this->AddRayQuantities<1, AllFaces, Quad>(s, integral);
     case 2:
-      return all ? this->AddRayQuantities<2, true>(s, integral)
-                 : this->AddRayQuantities<2, false>(s, integral);
+      return this->AddRayQuantities<2, AllFaces, Quad>(s, integral);
     case 3:
-      return all ? this->AddRayQuantities<3, true>(s, integral)
-                 : this->AddRayQuantities<3, false>(s, integral);
+      return this->AddRayQuantities<3, AllFaces, Quad>(s, integral);
     case 4:
-      return all ? this->AddRayQuantities<4, true>(s, integral)
-                 : this->AddRayQuantities<4, false>(s, integral);
+      return this->AddRayQuantities<4, AllFaces, Quad>(s, integral);
     case 5:
-      return all ? this->AddRayQuantities<5, true>(s, integral)
-                 : this->AddRayQuantities<5, false>(s, integral);
+      return this->AddRayQuantities<5, AllFaces, Quad>(s, integral);
     default:
-      return all ? this->AddRayQuantities<0, true>(s, integral)
-                 : this->AddRayQuantities<0, false>(s, integral);
+      return this->AddRayQuantities<0, AllFaces, Quad>(s, integral);
   }
 }
 
 // (One function of about 100 lines: the per-ray path, whose edge signs, face crossings and
 // chords share the ray's arrays on the stack.)
-template <int NQ, bool AllFaces>
+template <int NQ, bool AllFaces, bool Quad>
 void CellSweep::AddRayQuantities(double s, double* __restrict integral) const
 {
   const CellTets& cell = *this->Cell;
@@ -1372,6 +1607,8 @@ void CellSweep::AddRayQuantities(double s, double* __restrict integral) const
       const double* __restrict c = cell.Values[face.C];
       for (int q = 0; q < nq; ++q)
         out[q] = lam[0] * a[q] + lam[1] * b[q] + lam[2] * c[q];
+      if (Quad)
+        this->AddBubbles(f, lam[0], lam[1], lam[2], out);
     }
     else
     {
@@ -1381,6 +1618,11 @@ void CellSweep::AddRayQuantities(double s, double* __restrict integral) const
       z[f] = (plane.Z + plane.Zt * dtA) + plane.Zs * ds;
       for (int q = 0; q < nq; ++q)
         out[q] = (plane.F[q] + plane.Ft[q] * dtA) + plane.Fs[q] * ds;
+      if (Quad)
+      {
+        const double lb = plane.Bt * dtA + plane.Bs * ds, lc = plane.Ct * dtA + plane.Cs * ds;
+        this->AddBubbles(f, 1.0 - lb - lc, lb, lc, out);
+      }
     }
     twice |= once & this->Topo->FaceTets[f];
     once |= this->Topo->FaceTets[f];
@@ -1425,8 +1667,13 @@ void CellSweep::AddRayQuantities(double s, double* __restrict integral) const
     const double scale = 0.5 * chord * tet.Weight;
     const double* __restrict vn = fv[fn];
     const double* __restrict vf = fv[ff];
-    for (int q = 0; q < nq; ++q)
-      integral[q] += scale * (vn[q] + vf[q]);
+    if (Quad)
+      for (int q = 0; q < nq; ++q)
+        integral[q] += scale * (vn[q] + vf[q]) -
+          tet.Weight * ChordCorrection(this->Curv[t][q], this->CurvBound[t][q], chord);
+    else
+      for (int q = 0; q < nq; ++q)
+        integral[q] += scale * (vn[q] + vf[q]);
   }
 }
 
@@ -1492,24 +1739,36 @@ void CellSweep::SetupPlane(int f) const
     plane.F[q] = a[q];
     gradient(a[q], b[q], c[q], plane.Fs[q], plane.Ft[q]);
   }
+  if (this->Quadratic)
+  {
+    gradient(0.0, 1.0, 0.0, plane.Bs, plane.Bt);
+    gradient(0.0, 0.0, 1.0, plane.Cs, plane.Ct);
+  }
 }
 
 void CellSweep::AddRow(const double* s, int n, double* __restrict image)
 {
+  return this->Quadratic ? this->AddRowDispatch<true>(s, n, image)
+                         : this->AddRowDispatch<false>(s, n, image);
+}
+
+template <bool Quad>
+void CellSweep::AddRowDispatch(const double* s, int n, double* __restrict image)
+{
   switch (this->Nq)
   {
     case 1:
-      return this->AddRowQuantities<1>(s, n, image);
+      return this->AddRowQuantities<1, Quad>(s, n, image);
     case 2:
-      return this->AddRowQuantities<2>(s, n, image);
+      return this->AddRowQuantities<2, Quad>(s, n, image);
     case 3:
-      return this->AddRowQuantities<3>(s, n, image);
+      return this->AddRowQuantities<3, Quad>(s, n, image);
     case 4:
-      return this->AddRowQuantities<4>(s, n, image);
+      return this->AddRowQuantities<4, Quad>(s, n, image);
     case 5:
-      return this->AddRowQuantities<5>(s, n, image);
+      return this->AddRowQuantities<5, Quad>(s, n, image);
     default:
-      return this->AddRowQuantities<0>(s, n, image);
+      return this->AddRowQuantities<0, Quad>(s, n, image);
   }
 }
 
@@ -1518,7 +1777,7 @@ void CellSweep::AddRow(const double* s, int n, double* __restrict image)
 // order, so the sums are the same bits. (One function of four numbered phases, about 290
 // lines: the phases hand each other the row's splits, spans and crossings in local arrays;
 // it is the kernel's hot loop, measured in Documentation/raster-kernel.md.)
-template <int NQ>
+template <int NQ, bool Quad>
 void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict image)
 {
   if (n <= 0)
@@ -1653,6 +1912,8 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
         z[i] = FaceCrossing(face, cell.Points, nullptr, s[lo + i], t, lam);
         for (int q = 0; q < nq; ++q)
           fv[std::size_t(i) * nq + q] = lam[0] * a[q] + lam[1] * b[q] + lam[2] * c[q];
+        if (Quad)
+          this->AddBubbles(f, lam[0], lam[1], lam[2], fv + std::size_t(i) * nq);
       }
       continue;
     }
@@ -1671,6 +1932,7 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
       vRow[q] = plane.F[q] + plane.Ft[q] * dtA;
       vs[q] = plane.Fs[q];
     }
+    const double bRow = plane.Bt * dtA, cRow = plane.Ct * dtA;
     for (int i = 0; i < hi - lo; ++i)
     {
       const double ds = sr[i] - plane.S;
@@ -1678,6 +1940,12 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
       double* __restrict out = fv + std::size_t(i) * nq;
       for (int q = 0; q < nq; ++q)
         out[q] = vRow[q] + vs[q] * ds;
+      if (Quad)
+      {
+        // (As AddRayQuantities: the same operations.)
+        const double lb = bRow + plane.Bs * ds, lc = cRow + plane.Cs * ds;
+        this->AddBubbles(f, 1.0 - lb - lc, lb, lc, out);
+      }
     }
   }
 
@@ -1685,7 +1953,7 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
   //    chord from the entry to the exit face (when the hit faces are not one entry and one
   //    exit: from the nearer to the farther crossing, ray by ray, as AddRayQuantities).
   // The chords of a run [lo, hi) of rays from face fn to face ff.
-  auto addRun = [&](int lo, int hi, int fn, int ff, double weight) {
+  auto addRun = [&](int lo, int hi, int fn, int ff, double weight, int tet) {
     // (Each indexed from the run's first ray.)
     const int on = this->SpanAt[fn] + lo - this->SpanLo[fn];
     const int of = this->SpanAt[ff] + lo - this->SpanLo[ff];
@@ -1696,12 +1964,18 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
     double* __restrict run = image + std::size_t(lo) * nq;
     for (int i = 0; i < hi - lo; ++i)
     {
-      const double scale = 0.5 * (zf[i] - zn[i]) * weight;
+      const double chord = zf[i] - zn[i];
+      const double scale = 0.5 * chord * weight;
       double* __restrict out = run + std::size_t(i) * nq;
       const double* __restrict an = vn + std::size_t(i) * nq;
       const double* __restrict af = vf + std::size_t(i) * nq;
-      for (int q = 0; q < nq; ++q)
-        out[q] += scale * (an[q] + af[q]);
+      if (Quad)
+        for (int q = 0; q < nq; ++q)
+          out[q] += scale * (an[q] + af[q]) -
+            weight * ChordCorrection(this->Curv[tet][q], this->CurvBound[tet][q], chord);
+      else
+        for (int q = 0; q < nq; ++q)
+          out[q] += scale * (an[q] + af[q]);
     }
   };
   for (int tt = 0; tt < this->NumberOfTets; ++tt)
@@ -1724,7 +1998,7 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
         const int lo = this->SpanLo[fn] > this->SpanLo[ff] ? this->SpanLo[fn] : this->SpanLo[ff];
         const int hi = this->SpanHi[fn] < this->SpanHi[ff] ? this->SpanHi[fn] : this->SpanHi[ff];
         if (lo < hi)
-          addRun(lo, hi, fn, ff, tet.Weight);
+          addRun(lo, hi, fn, ff, tet.Weight, tt);
       }
       continue;
     }
@@ -1771,7 +2045,7 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
       if (entry && exit && (entry & (entry - 1)) == 0 && (exit & (exit - 1)) == 0 &&
         hit == (entry | exit))
       {
-        addRun(lo, hi, LowestBit(entry), LowestBit(exit), weight);
+        addRun(lo, hi, LowestBit(entry), LowestBit(exit), weight, tt);
         continue;
       }
       for (int i = lo; i < hi; ++i)
@@ -1795,14 +2069,20 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
             zfar = zk;
           }
         }
-        const double scale = 0.5 * (zfar - znear) * weight;
+        const double chord = zfar - znear;
+        const double scale = 0.5 * chord * weight;
         const double* __restrict an =
           faceF + std::size_t(this->SpanAt[fn] + i - this->SpanLo[fn]) * nq;
         const double* __restrict af =
           faceF + std::size_t(this->SpanAt[ff] + i - this->SpanLo[ff]) * nq;
         double* __restrict out = image + std::size_t(i) * nq;
-        for (int q = 0; q < nq; ++q)
-          out[q] += scale * (an[q] + af[q]);
+        if (Quad)
+          for (int q = 0; q < nq; ++q)
+            out[q] += scale * (an[q] + af[q]) -
+              weight * ChordCorrection(this->Curv[tt][q], this->CurvBound[tt][q], chord);
+        else
+          for (int q = 0; q < nq; ++q)
+            out[q] += scale * (an[q] + af[q]);
       }
     }
   }
@@ -1819,6 +2099,33 @@ double LatticeSum(double lo, double hi, double a, double b, double step, double*
     return 0.0;
   *sumOffset = step * (k0 * m + 0.5 * m * (m - 1.0)) - m * lo;
   return m;
+}
+
+double LatticeQuadraticSum(double lo, double hi, double a, double b, double step)
+{
+  if (!(step > 0.0) || !(b > a) || !(hi > lo))
+    return 0.0;
+  const double k0 = std::ceil(a / step), k1 = std::ceil(b / step);
+  const double m = k1 - k0;
+  if (!(m > 0.0))
+    return 0.0;
+  // (z_k - lo)(z_k - hi) = u_k (u_k - L), u_k = u0 + i step, L = hi - lo:
+  //   sum u_k = m u0 + step S1,  sum u_k^2 = m u0^2 + 2 u0 step S1 + step^2 S2,
+  //   S1 = m (m - 1) / 2,  S2 = (m - 1) m (2 m - 1) / 6.
+  const double u0 = k0 * step - lo, length = hi - lo;
+  const double s1 = 0.5 * m * (m - 1.0), s2 = (m - 1.0) * m * (2.0 * m - 1.0) / 6.0;
+  const double sumU = m * u0 + step * s1;
+  const double sumU2 = m * u0 * u0 + 2.0 * u0 * step * s1 + step * step * s2;
+  return sumU2 - length * sumU;
+}
+
+double QuadraticPieceIntegral(double lo, double hi, double a, double b)
+{
+  // int (z - lo)(z - hi) dz over [a, b], in u = z - lo: [u^3 / 3 - L u^2 / 2] from
+  // alpha = a - lo to beta = b - lo, L = hi - lo.
+  const double alpha = a - lo, beta = b - lo, length = hi - lo;
+  return (beta * beta * beta - alpha * alpha * alpha) / 3.0 -
+    0.5 * length * (beta * beta - alpha * alpha);
 }
 
 } // namespace flowimaging

@@ -29,6 +29,23 @@
 // error (a sliver of a cell collapsed to a sheet or a rod) has no decidable orientation:
 // it counts with +1 and its chord unsigned (nearer to farther crossing).
 //
+// Quadratic interpolant (optional). With point gradients, every tet carries the conforming
+// piecewise-quadratic field of its vertex values and edge midpoints, each midpoint from
+// the Hermite data of its edge's two ends (exact for quadratic fields):
+//   f = sum_i f_i lambda_i + sum_edges 4 d_ab lambda_a lambda_b,
+//   d_ab = (grad f_a - grad f_b) . (x_b - x_a) / 8,
+// and a centroid value f_c = mean f_i + mean (grad f_i . (c - x_i)) / 2 (also exact for
+// quadratics; the mean alone errs by O(h^2)). A face's values depend on its own vertices
+// and edges, so neighbours agree on shared faces. Along a chord of length L the field is
+// quadratic, so with the end values and its second-derivative coefficient c (constant per
+// tet: c = sum_edges 4 d_ab (d lambda_a/dz)(d lambda_b/dz))
+//   int f dz = L (f_in + f_out) / 2 - c L^3 / 6,
+// with |c L^2| <= 4 sum |d_ab| (the bubbles vary by at most that along a chord) enforced,
+// so that slivers cannot amplify rounding. Limiter: an edge whose end values and slopes
+// disagree more than its own midpoint correction (|f_b - f_a - (s_a + s_b)/2| > |d_ab|,
+// s the slopes along the edge: a jump, not a smooth arc) keeps the linear midpoint, and a
+// cell with such an edge its mean centroid value, so that shocks add no overshoot.
+//
 // Two implementations of these rules: TetChord, one tet at a time (fixed-step sampling,
 // overlap segments, tests), and CellSweep, all tets of a cell at once (the exact path),
 // whose shared edges and faces are evaluated once per ray, or once per row of rays when
@@ -84,8 +101,11 @@ int NumberOfVertices(CellKind kind);
 struct CellTets
 {
   double Points[kMaxCellVertices][3];
-  const double* Values[kMaxCellVertices]; // NumberOfQuantities values per vertex
-  double CentroidValues[kMaxQuantities];
+  // NumberOfQuantities values per vertex; when Quadratic, followed by their gradients in
+  // view coordinates (3 per quantity: value q's at 3 q + 0..2 past the values).
+  const double* Values[kMaxCellVertices];
+  bool Quadratic = false;
+  double CentroidValues[4 * kMaxQuantities];
   int Tets[kMaxTetsPerCell][4];
   double Weights[kMaxTetsPerCell]; // +1 or -1 (orientation relative to the cell)
   int NumberOfTets = 0;
@@ -105,8 +125,17 @@ struct CellTets
 /// collapsed cell, which holds no chord). Quad diagonals: `diagonals` as ChooseDiagonals
 /// gives them (from the cell's world coordinates: the same tets for every view), or, when
 /// negative, chosen here from `points` quantised to `quantum` (length, 0 = exact).
+/// `quadratic`: each `values[k]` holds the quantities' gradients after them (CellTets::
+/// Values), and the cell is integrated with the quadratic interpolant (header comment).
 bool DecomposeCell(CellKind kind, const double* const points[], const double* const values[],
-  int numberOfQuantities, CellTets& out, double quantum = 0.0, int diagonals = -1);
+  int numberOfQuantities, CellTets& out, double quantum = 0.0, int diagonals = -1,
+  bool quadratic = false);
+
+/// The quadratic interpolant's midpoint correction d_ab of edge a -> b for one quantity:
+/// value fa, fb, gradients ga, gb (3 each) and positions xa, xb; 0 where the limiter
+/// (header comment) finds a jump. d(a, b) = d(b, a) bit for bit.
+double EdgeMidpointCorrection(
+  double fa, double fb, const double* ga, const double* gb, const double* xa, const double* xb);
 
 /// The quad diagonals DecomposeCell takes for a cell of `kind` with vertices `points` (any
 /// coordinates, in VTK order): bit q set when quad q is split from its second vertex, each
@@ -126,6 +155,15 @@ int ChooseDiagonals(CellKind kind, const double* const points[], double quantum)
 ///   sum f(z_k) = m fLo + (fHi - fLo) (sum z_k - m lo) / (hi - lo).
 /// Returns m; *sumZ receives sum (z_k - lo).
 double LatticeSum(double lo, double hi, double a, double b, double step, double* sumOffset);
+
+/// sum (z_k - lo)(z_k - hi) over the lattice depths z_k = k step in [a, b) (the fixed-step
+/// sum of the quadratic term of a chord, see CellTets::Quadratic), without cancellation:
+/// u_k = z_k - lo = u0 + i step, i = 0 .. m - 1.
+double LatticeQuadraticSum(double lo, double hi, double a, double b, double step);
+
+/// int_a^b (z - lo)(z - hi) dz: the exact integral of a chord's quadratic term over the
+/// piece [a, b] of [lo, hi] (-(hi - lo)^3 / 6 over the whole chord).
+double QuadraticPieceIntegral(double lo, double hi, double a, double b);
 
 /// An edge of a projected tet, evaluated in its canonical direction (From before To in
 /// the canonical order). Shared by TetChord and CellSweep.
@@ -159,8 +197,11 @@ struct ChordFace
 class TetChord
 {
 public:
-  /// Prepare tet (p[0..3], view coordinates) with vertex values f[k][0..nq).
-  void Setup(const double* const p[4], const double* const f[4], int numberOfQuantities);
+  /// Prepare tet (p[0..3], view coordinates) with vertex values f[k][0..nq) (when
+  /// `quadratic`, followed by their gradients, as CellTets::Values: the quadratic
+  /// interpolant).
+  void Setup(const double* const p[4], const double* const f[4], int numberOfQuantities,
+    bool quadratic = false);
 
   /// Integrate along the ray (s, t). Returns the chord length (0 when the ray misses)
   /// and adds chord * (f_in + f_out)/2 * weight to integral[q] for every quantity.
@@ -168,8 +209,11 @@ public:
 
   /// The crossing of ray (s, t), with the same rules: depths where the chord starts and
   /// ends (zFar < zNear through slivers, so that chords telescope) and the interpolant's
-  /// values there (NumberOfQuantities each). Returns false when the ray misses.
-  bool Cross(double s, double t, double& zNear, double& zFar, double* fNear, double* fFar) const;
+  /// values there (NumberOfQuantities each). `curvature` (optional, NumberOfQuantities)
+  /// receives c of f(z) = linear + c (z - zNear)(z - zFar) along the chord (0 for the
+  /// linear interpolant). Returns false when the ray misses.
+  bool Cross(double s, double t, double& zNear, double& zFar, double* fNear, double* fFar,
+    double* curvature = nullptr) const;
 
   /// The paper's fixed-step quadrature instead of the exact integral: adds
   /// weight * step * sum of f(z_k) over the lattice depths z_k = k step (k integer) that
@@ -187,12 +231,20 @@ public:
     double Z;
     double Lam[3];
     const double* F[3];
+    int Face; // which of the tet's faces (opposite vertex Face)
   };
 
 private:
   double P[4][3];
   const double* F[4];
   int Nq = 0;
+  bool Quadratic = false;
+  // Quadratic: 4 d of each edge (EdgeIndex order) per quantity, and per quantity the
+  // chord coefficient c and its bound 4 sum |d|.
+  double Dev[6][kMaxQuantities];
+  double Curv[kMaxQuantities], CurvBound[kMaxQuantities];
+  void Values(const Hit& h, double* out) const;
+  double ChordCurvature(int q, double chord) const;
   double Box[4];
   ChordEdge Edges[6]; // local vertex pair (a < b) -> EdgeIndex(a, b)
   ChordFace Faces[4]; // face k is opposite vertex k
@@ -328,6 +380,7 @@ private:
     std::uint8_t TetFace[kMaxTetsPerCell][4]; // the face opposite local vertex k
     std::uint8_t TetLocal[kMaxTetsPerCell][4][3]; // the local index of Face[...][i] in tet
     std::uint32_t TetBits[kMaxTetsPerCell];   // 1 << face id of its faces
+    std::uint8_t TetEdge[kMaxTetsPerCell][6]; // its edges (local pairs as TetChord's)
   };
   std::vector<Topology> Topologies; // by pattern, made on first use
   Topology Scratch;                 // for tets without a pattern
@@ -338,11 +391,23 @@ private:
   void EdgeSigns(double s, double* value, std::uint32_t& positive, std::uint32_t& unsure) const;
   template <bool AllFaces> // whether every face is set up (SetupAllFaces)
   std::uint32_t FacesHit(std::uint32_t positive) const;
-  template <int NQ, bool AllFaces> // NQ quantities (0: NumberOfQuantities)
+  template <int NQ, bool AllFaces, bool Quad> // NQ quantities (0: NumberOfQuantities)
   void AddRayQuantities(double s, double* __restrict integral) const;
+  template <bool AllFaces, bool Quad>
+  void AddRayDispatch(double s, double* __restrict integral) const;
+  template <bool Quad>
+  void AddRowDispatch(const double* s, int n, double* __restrict image);
+  // The quadratic interpolant (CellTets::Quadratic): per edge (canonical direction) and
+  // quantity its 4 d, per tet and quantity the chord coefficient c and its bound.
+  bool Quadratic = false;
+  double Dev[kMaxCellEdges][kMaxQuantities];
+  double Curv[kMaxTetsPerCell][kMaxQuantities], CurvBound[kMaxTetsPerCell][kMaxQuantities];
+  void SetupQuadratic();
+  // The bubbles of face f at barycentric weights (la, lb, lc) added to out.
+  void AddBubbles(int f, double la, double lb, double lc, double* __restrict out) const;
   // Effective sign (+1 or -1, 0 only for a zero-length edge) of edge e at (s, RowT).
   int EdgeSignAt(int e, double s) const;
-  template <int NQ>
+  template <int NQ, bool Quad>
   void AddRowQuantities(const double* s, int n, double* __restrict image);
   // AddRow's scratch: per face the span of rays it holds in the current row and the
   // offset of its crossings in FaceZ (one depth per ray) and FaceF (nq values per ray).
@@ -354,6 +419,7 @@ private:
   {
     double S, T, Z, Zs, Zt;
     double F[kMaxQuantities], Fs[kMaxQuantities], Ft[kMaxQuantities];
+    double Bs, Bt, Cs, Ct; // the barycentric weights of B and C (0 at A; quadratic only)
   };
   mutable FacePlane Planes[kMaxCellFaces];
   // The edges that bound a face's span of rays along a row: the span runs from the

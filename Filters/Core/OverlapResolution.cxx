@@ -311,6 +311,7 @@ struct SegmentAdder
   int Nq;
   double Step;
   double* Integral;
+  const double* Curvatures; // nq per segment, or null (linear)
 
   // Piece [a, b) of segment s (oriented lo -> hi), exactly or by the fixed-step lattice.
   void AddPiece(const RaySegment& s, double a, double b) const
@@ -328,20 +329,34 @@ struct SegmentAdder
       double offset = 0.0;
       const double m = LatticeSum(lo, hi, a, b, step, &offset);
       if (m > 0.0)
+      {
+        const double squares =
+          this->Curvatures ? LatticeQuadraticSum(lo, hi, a, b, step) : 0.0;
         for (int q = 0; q < nq; ++q)
-          this->Integral[q] +=
-            weight * step * (m * fLo[q] + (fHi[q] - fLo[q]) * offset / (hi - lo));
+          this->Integral[q] += weight * step *
+            (m * fLo[q] + (fHi[q] - fLo[q]) * offset / (hi - lo) +
+              (this->Curvatures ? this->Curvature(s, q) * squares : 0.0));
+      }
       return;
     }
     const double inverse = 1.0 / (hi - lo);
     const double ua = (a - lo) * inverse, ub = (b - lo) * inverse;
     const double scale = 0.5 * (b - a) * weight;
+    const double piece = this->Curvatures ? QuadraticPieceIntegral(lo, hi, a, b) : 0.0;
     for (int q = 0; q < nq; ++q)
     {
       const double fa = fLo[q] + (fHi[q] - fLo[q]) * ua;
       const double fb = fLo[q] + (fHi[q] - fLo[q]) * ub;
       this->Integral[q] += scale * (fa + fb);
+      if (this->Curvatures)
+        this->Integral[q] += weight * this->Curvature(s, q) * piece;
     }
+  }
+
+  // c of segment s (symmetric in its ends: the same for either orientation).
+  double Curvature(const RaySegment& s, int q) const
+  {
+    return this->Curvatures[std::size_t(s.Value) * std::size_t(this->Nq) + std::size_t(q)];
   }
 
   // The whole segment, as the direct path adds it: chord (f0 + f1) / 2 (signed chord).
@@ -354,9 +369,13 @@ struct SegmentAdder
     }
     const int nq = this->Nq;
     const double* f = this->Values + std::size_t(s.Value) * 2 * nq;
-    const double scale = 0.5 * (s.Z1 - s.Z0) * s.Weight;
+    const double chord = s.Z1 - s.Z0;
+    const double scale = 0.5 * chord * s.Weight;
     for (int q = 0; q < nq; ++q)
       this->Integral[q] += scale * (f[q] + f[nq + q]);
+    if (this->Curvatures) // int c (z - Z0)(z - Z1) dz over the chord = -c chord^3 / 6
+      for (int q = 0; q < nq; ++q)
+        this->Integral[q] -= s.Weight * this->Curvature(s, q) * chord * chord * chord / 6.0;
   }
 };
 
@@ -522,9 +541,9 @@ void AddWon(const SegmentAdder& adder, const RaySegment& s, int first, int last,
 
 void ResolveRay(OverlapRule rule, const RaySegment* const* segments, int count,
   const double* values, int nq, double tolerance, double* integral, OverlapSummary& summary,
-  ResolveScratch& scratch, double step)
+  ResolveScratch& scratch, double step, const double* curvatures)
 {
-  const SegmentAdder adder{ values, nq, step, integral };
+  const SegmentAdder adder{ values, nq, step, integral, curvatures };
   if (OneBlock(segments, count))
   {
     for (int k = 0; k < count; ++k)

@@ -190,10 +190,13 @@ struct ResolveScratch
 /// Stretches covered by several blocks that are shorter than `tolerance` (rounding where
 /// non-matching faces of two blocks touch) are resolved but not reported in `summary`.
 /// `step` > 0: pieces are integrated by the fixed-step lattice sum (LatticeSum) instead of
-/// exactly.
+/// exactly. `curvatures` (optional, nq per segment at segment.Value * nq): the quadratic
+/// interpolant's c of f(z) = linear + c (z - Z0)(z - Z1) along each segment
+/// (TetChord::Cross), integrated with the linear part (QuadraticPieceIntegral,
+/// LatticeQuadraticSum).
 void ResolveRay(OverlapRule rule, const RaySegment* const* segments, int count,
   const double* values, int nq, double tolerance, double* integral, OverlapSummary& summary,
-  ResolveScratch& scratch, double step = 0.0);
+  ResolveScratch& scratch, double step = 0.0, const double* curvatures = nullptr);
 
 } // namespace flowimaging
 #endif

@@ -78,6 +78,7 @@ RayIntegrator::RayIntegrator(
         std::max(m.Dims[2] - 1, 0)
       : m.NumberOfCells;
     this->MeshOffsets.push_back(this->MeshOffsets.back() + n);
+    this->Quadratic = this->Quadratic || (m.Quadratic && m.PointValues);
   }
   this->TotalCells = this->MeshOffsets.back();
   // Quad diagonals from coordinates quantised to 2^-24 of the image size (a power of two,
@@ -134,7 +135,7 @@ int RayIntegrator::GetMeshCell(int mi, std::int64_t c, CellKind& kind, const dou
     if (ids[k] < 0 || ids[k] >= m.NumberOfPoints)
       return 0;
     points[k] = m.Points + 3 * ids[k];
-    values[k] = m.PointValues ? m.PointValues + std::size_t(this->Nq) * ids[k]
+    values[k] = m.PointValues ? m.PointValues + std::size_t(m.ValuesPerPoint()) * ids[k]
                               : m.CellValues + std::size_t(this->Nq) * c;
   }
   return n;
@@ -162,8 +163,10 @@ bool RayIntegrator::Decompose(std::int64_t g, CellTets& out) const
   CellKind kind;
   const double* pts[8];
   const double* vals[8];
+  const Mesh& m = this->Meshes[std::size_t(mi)];
   return this->GetMeshCell(mi, c, kind, pts, vals) != 0 &&
-    DecomposeCell(kind, pts, vals, this->Nq, out, this->DiagonalQuantum, this->MeshDiagonals(mi, c));
+    DecomposeCell(kind, pts, vals, this->Nq, out, this->DiagonalQuantum, this->MeshDiagonals(mi, c),
+      m.Quadratic && m.PointValues);
 }
 
 void RayIntegrator::ComputeFootprints(std::int64_t begin, std::int64_t end)
@@ -182,16 +185,18 @@ void RayIntegrator::ComputeFootprints(std::int64_t begin, std::int64_t end)
     CellKind kind;
     const double* pts[8];
     const double* vals[8];
-    const int n = this->GetCell(g, kind, pts, vals);
+    const int n = this->GetMeshCell(mi, c, kind, pts, vals);
     if (n == 0)
     {
       this->Status[g] = Collapsed;
       continue;
     }
-    // Empty-space skipping: where n = n0 at every vertex the cell adds nothing.
+    // Empty-space skipping: where n = n0 at every vertex the cell adds nothing (and, for
+    // the quadratic interpolant, where the gradients vanish too).
     bool allZero = true;
+    const int checked = m.PointValues ? m.ValuesPerPoint() : this->Nq;
     for (int k = 0; k < n && allZero; ++k)
-      for (int q = 0; q < this->Nq; ++q)
+      for (int q = 0; q < checked; ++q)
         if (vals[k][q] != 0.0)
         {
           allZero = false;
@@ -399,6 +404,7 @@ private:
   CellSweep Sweep;
   std::vector<RaySegment> Segments;
   std::vector<double> Values;
+  std::vector<double> Curvatures; // quadratic meshes: c per segment and quantity
   std::vector<std::int64_t> Start;
   std::vector<const RaySegment*> Order;
   ResolveScratch Scratch;
@@ -443,7 +449,7 @@ void RayIntegrator::RegionPass::ForEachTetPixel(
       continue;
     const double* fv[4] = { cell.Values[v[0]], cell.Values[v[1]], cell.Values[v[2]],
       cell.Values[v[3]] };
-    this->Tet.Setup(p, fv, this->Nq);
+    this->Tet.Setup(p, fv, this->Nq, cell.Quadratic);
     for (int j = tj0; j < tj1; ++j)
     {
       const double tt = plane.PixelT(j);
@@ -541,9 +547,11 @@ void RayIntegrator::RegionPass::CollectSegments(int rowBegin, int rowEnd)
 {
   const RayIntegrator& in = this->In;
   const int width = this->Region.I1 - this->Region.I0;
-  std::vector<double> fNear(std::size_t(this->Nq)), fFar(std::size_t(this->Nq));
+  std::vector<double> fNear(std::size_t(this->Nq)), fFar(std::size_t(this->Nq)),
+    curvature(std::size_t(this->Nq));
   this->Segments.clear();
   this->Values.clear();
+  this->Curvatures.clear();
   for (const std::int64_t* it = in.Regions.CellsBegin(this->R); it != in.Regions.CellsEnd(this->R);
        ++it)
   {
@@ -552,7 +560,8 @@ void RayIntegrator::RegionPass::CollectSegments(int rowBegin, int rowEnd)
     const std::int64_t block = in.GetBlock(*it);
     this->ForEachTetPixel(*it, rowBegin, rowEnd, [&](int t, int i, int j, double tt) {
       RaySegment seg;
-      if (!this->Tet.Cross(this->PixelS(i), tt, seg.Z0, seg.Z1, fNear.data(), fFar.data()))
+      if (!this->Tet.Cross(this->PixelS(i), tt, seg.Z0, seg.Z1, fNear.data(), fFar.data(),
+            curvature.data()))
         return;
       seg.Weight = this->Cell.Weights[t];
       seg.CellVolume = this->Cell.Volume;
@@ -562,6 +571,8 @@ void RayIntegrator::RegionPass::CollectSegments(int rowBegin, int rowEnd)
       this->Segments.push_back(seg);
       this->Values.insert(this->Values.end(), fNear.begin(), fNear.end());
       this->Values.insert(this->Values.end(), fFar.begin(), fFar.end());
+      if (in.Quadratic)
+        this->Curvatures.insert(this->Curvatures.end(), curvature.begin(), curvature.end());
     });
   }
   // Counting sort by ray, stable.
@@ -601,7 +612,7 @@ OverlapSummary RayIntegrator::RegionPass::IntegrateCandidates(
       OverlapSummary ray;
       ResolveRay(in.Rule, this->Order.data() + this->Start[p], count, this->Values.data(),
         this->Nq, in.OverlapTolerance, this->Image + pixel * this->Nq, ray, this->Scratch,
-        in.FixedStep);
+        in.FixedStep, in.Quadratic ? this->Curvatures.data() : nullptr);
       summary.Length += ray.Length;
       summary.Stretches += ray.Stretches;
       if (overlapLength)

@@ -65,6 +65,12 @@ struct Mesh
   int NumberOfQuantities = 0;
   const double* PointValues = nullptr;
   const double* CellValues = nullptr;
+  /// The quadratic interpolant (CellTets::Quadratic; point data only): each point's
+  /// NumberOfQuantities values are followed by their gradients in view coordinates (3
+  /// per quantity), 4 NumberOfQuantities values per point in PointValues.
+  bool Quadratic = false;
+  /// Values stored per point or cell: NumberOfQuantities, 4 times that when Quadratic.
+  int ValuesPerPoint() const { return (this->Quadratic ? 4 : 1) * this->NumberOfQuantities; }
   const std::uint8_t* CellSkip = nullptr; // non-zero: never integrated (blanked, duplicate)
   /// The block's order key: which block a cell belongs to for overlap resolution, and
   /// its priority under 'Block Order' (smaller first). Cells of one key never compete.
@@ -190,6 +196,7 @@ private:
   RegionPartition Regions;
   OverlapRule Rule = OverlapRule::FinestCell;
   double FixedStep = 0.0;
+  bool Quadratic = false; // some mesh is (Mesh::Quadratic)
   std::vector<std::uint8_t> Candidate; // empty: no candidates
   std::int64_t Candidates = 0;
   double OverlapTolerance = 0.0; // shorter overlaps are rounding (see ResolveRay)

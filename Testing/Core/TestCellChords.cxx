@@ -29,14 +29,16 @@ struct Vec
 
 // Chord and integrals of one cell along the ray (s, t) of view coordinates, through the
 // public API: DecomposeCell then TetChord for every tet, with the tets' weights.
+// `quadratic`: vals hold the gradients after the values (CellTets::Quadratic).
 double CellChord(CellKind kind, const std::vector<Vec>& pts, const std::vector<const double*>& vals,
-  int nq, double s, double t, double* integral, bool* decomposed = nullptr, bool* met = nullptr)
+  int nq, double s, double t, double* integral, bool* decomposed = nullptr, bool* met = nullptr,
+  bool quadratic = false)
 {
   std::vector<const double*> p(pts.size());
   for (std::size_t k = 0; k < pts.size(); ++k)
     p[k] = pts[k].x;
   CellTets cell;
-  const bool ok = DecomposeCell(kind, p.data(), vals.data(), nq, cell);
+  const bool ok = DecomposeCell(kind, p.data(), vals.data(), nq, cell, 0.0, -1, quadratic);
   if (decomposed)
     *decomposed = ok;
   for (int q = 0; q < nq; ++q)
@@ -52,7 +54,7 @@ double CellChord(CellKind kind, const std::vector<Vec>& pts, const std::vector<c
       cell.Points[v[3]] };
     const double* tf[4] = { cell.Values[v[0]], cell.Values[v[1]], cell.Values[v[2]],
       cell.Values[v[3]] };
-    tet.Setup(tp, tf, nq);
+    tet.Setup(tp, tf, nq, quadratic);
     const double c = tet.Integrate(s, t, cell.Weights[k], integral);
     if (met && c != 0.0)
       *met = true; // (some tet holds a chord)
@@ -758,41 +760,50 @@ std::vector<SweepCase> SweepCases(std::mt19937& rng)
 
 // A sweep case decomposed with random values (nq per vertex, in [-0.3, 0.7)), which it
 // holds.
+// `quadratic`: random gradients after the values too (the quadratic interpolant), half of
+// the cells with one vertex's value jumped by 1 (so that the limiter acts on some edges).
 struct RandomValuedCell
 {
   std::vector<double> Store;
   std::vector<const double*> Values; // per vertex, into Store
   CellTets Cell;
 
-  bool Decompose(const SweepCase& cs, int nq, std::mt19937& rng)
+  bool Decompose(const SweepCase& cs, int nq, std::mt19937& rng, bool quadratic = false)
   {
     std::uniform_real_distribution<double> uni(0.0, 1.0);
-    this->Store.resize(cs.Points.size() * nq);
+    const std::size_t per = std::size_t(quadratic ? 4 * nq : nq);
+    this->Store.resize(cs.Points.size() * per);
     for (double& v : this->Store)
       v = uni(rng) - 0.3;
+    if (quadratic && uni(rng) < 0.5)
+      this->Store[0] += 1.0;
     std::vector<const double*> p(cs.Points.size());
     this->Values.resize(cs.Points.size());
     for (std::size_t k = 0; k < cs.Points.size(); ++k)
     {
       p[k] = cs.Points[k].x;
-      this->Values[k] = &this->Store[k * nq];
+      this->Values[k] = &this->Store[k * per];
     }
-    return DecomposeCell(cs.Kind, p.data(), this->Values.data(), nq, this->Cell);
+    return DecomposeCell(cs.Kind, p.data(), this->Values.data(), nq, this->Cell, 0.0, -1, quadratic);
   }
 };
 
 // visit(cs, nq, cell) for every sweep case that decomposes, with random values of each of
-// `counts` quantities.
+// `counts` quantities, for the linear and (`quadratic`) the quadratic interpolant.
 template <typename Visit>
-void ForEachRandomValuedCell(std::mt19937& rng, std::initializer_list<int> counts, Visit&& visit)
+void ForEachRandomValuedCell(
+  std::mt19937& rng, std::initializer_list<int> counts, Visit&& visit, bool quadratic = true)
 {
   for (const SweepCase& cs : SweepCases(rng))
     for (int nq : counts)
-    {
-      RandomValuedCell valued;
-      if (valued.Decompose(cs, nq, rng))
-        visit(cs, nq, valued.Cell);
-    }
+      for (const bool quad : { false, true })
+      {
+        if (quad && !quadratic)
+          continue;
+        RandomValuedCell valued;
+        if (valued.Decompose(cs, nq, rng, quad))
+          visit(cs, nq, valued.Cell);
+      }
 }
 
 // A cell's sweep adds what TetChord::Integrate of its tets adds: the same hit tests (so the
@@ -810,9 +821,10 @@ TEST(CellChords, CellSweepAddsWhatItsTetsAdd)
   double worst = 0.0;
   for (const SweepCase& cs : cases)
     for (int nq : { 1, 4, 8 })
+      for (const bool quadratic : { false, true })
     {
       RandomValuedCell valued;
-      if (!valued.Decompose(cs, nq, rng))
+      if (!valued.Decompose(cs, nq, rng, quadratic))
         continue;
       const CellTets& cell = valued.Cell;
       // Rays: random ones, through every vertex, and along the rows of the vertices.
@@ -837,7 +849,8 @@ TEST(CellChords, CellSweepAddsWhatItsTetsAdd)
           double expected[flowimaging::kMaxQuantities] = {};
           double got[flowimaging::kMaxQuantities] = {};
           bool met = false;
-          CellChord(cs.Kind, cs.Points, valued.Values, nq, ray.first, ray.second, expected, nullptr, &met);
+          CellChord(cs.Kind, cs.Points, valued.Values, nq, ray.first, ray.second, expected, nullptr,
+            &met, quadratic);
           double sLo, sHi;
           const bool row = sweep.BeginRow(ray.second, sLo, sHi);
           sweep.AddRay(ray.first, got);
@@ -854,7 +867,7 @@ TEST(CellChords, CellSweepAddsWhatItsTetsAdd)
             worst = std::max(worst, std::fabs(got[q] - expected[q]));
             EXPECT_NEAR(got[q], expected[q], 1e-14)
               << " kind " << int(cs.Kind) << " ray " << ray.first << " " << ray.second
-              << " nq " << nq << " vec " << vectorised;
+              << " nq " << nq << " vec " << vectorised << " quadratic " << quadratic;
           }
           // The SSE2 and the portable loop: the same bits.
           if (vectorised)
@@ -1190,6 +1203,88 @@ TEST(CellChords, LatticeSumEqualsBruteForce)
   EXPECT_EQ(flowimaging::LatticeSum(0.0, 1.0, 0.0, 1.0, 0.0, &offset), 0.0); // no step
   EXPECT_EQ(offset, 0.0);
   EXPECT_EQ(flowimaging::LatticeSum(0.0, 1.0, 0.5, 0.5, 0.1, &offset), 0.0); // empty piece
+}
+
+// The quadratic term of a chord, (z - lo)(z - hi): its fixed-step lattice sum and its exact
+// integral over pieces, against brute force and Simpson's rule (exact for a quadratic).
+TEST(CellChords, QuadraticTermSumsEqualBruteForce)
+{
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> uni(-3.0, 3.0);
+  for (int n = 0; n < 2000; ++n)
+  {
+    const double step = 0.01 + 0.3 * (uni(rng) + 3.0) / 6.0;
+    double lo = uni(rng), hi = uni(rng);
+    if (lo > hi)
+      std::swap(lo, hi);
+    const double a = lo + 0.3 * (hi - lo), b = lo + 0.8 * (hi - lo);
+    auto term = [&](double z) { return (z - lo) * (z - hi); };
+    for (const auto& piece : { std::make_pair(lo, hi), std::make_pair(a, b) })
+    {
+      double sum = 0.0;
+      for (double k = std::ceil(piece.first / step); k * step < piece.second; ++k)
+        if (k * step >= piece.first)
+          sum += term(k * step);
+      EXPECT_NEAR(flowimaging::LatticeQuadraticSum(lo, hi, piece.first, piece.second, step), sum,
+        1e-10 * (1.0 + std::fabs(sum)));
+      const double x = piece.first, y = piece.second;
+      const double simpson = (y - x) / 6.0 * (term(x) + 4.0 * term(0.5 * (x + y)) + term(y));
+      EXPECT_NEAR(flowimaging::QuadraticPieceIntegral(lo, hi, x, y), simpson,
+        1e-12 * (1.0 + std::fabs(simpson)));
+    }
+  }
+  EXPECT_EQ(flowimaging::LatticeQuadraticSum(0.0, 1.0, 0.0, 1.0, 0.0), 0.0); // no step
+  EXPECT_NEAR(flowimaging::QuadraticPieceIntegral(1.0, 3.0, 1.0, 3.0), -8.0 / 6.0, 1e-15);
+}
+
+// The quadratic interpolant's edge midpoints: the Hermite midpoint of the ends' values and
+// gradients, exact for a quadratic along the edge, the same bits from either end; the
+// limiter keeps the linear midpoint across a jump (a step whose ends' slopes are a
+// difference stencil's) and next to one (equal ends, slopes of one sign).
+TEST(CellChords, EdgeMidpointCorrectionIsHermiteWithAJumpLimiter)
+{
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  for (int n = 0; n < 500; ++n)
+  {
+    double xa[3], xb[3], b[3], c[3][3];
+    for (int i = 0; i < 3; ++i)
+    {
+      xa[i] = uni(rng);
+      xb[i] = uni(rng);
+      b[i] = uni(rng);
+      for (int j = 0; j <= i; ++j)
+        c[i][j] = c[j][i] = uni(rng);
+    }
+    auto field = [&](const double* x, double* g) {
+      double f = 0.3;
+      for (int i = 0; i < 3; ++i)
+      {
+        double cx = 0.0;
+        for (int j = 0; j < 3; ++j)
+          cx += c[i][j] * x[j];
+        f += b[i] * x[i] + x[i] * cx;
+        g[i] = b[i] + 2.0 * cx;
+      }
+      return f;
+    };
+    double ga[3], gb[3], gm[3], xm[3];
+    for (int i = 0; i < 3; ++i)
+      xm[i] = 0.5 * (xa[i] + xb[i]);
+    const double fa = field(xa, ga), fb = field(xb, gb), fm = field(xm, gm);
+    const double d = flowimaging::EdgeMidpointCorrection(fa, fb, ga, gb, xa, xb);
+    EXPECT_NEAR(d, fm - 0.5 * (fa + fb), 1e-14);
+    EXPECT_EQ(d, flowimaging::EdgeMidpointCorrection(fb, fa, gb, ga, xb, xa));
+  }
+  const double xa[3] = { 0, 0, 0 }, xb[3] = { 0.1, 0, 0 };
+  const double zero[3] = { 0, 0, 0 }, half[3] = { 5.0, 0, 0 }; // slope 0.5 over the edge
+  EXPECT_EQ(flowimaging::EdgeMidpointCorrection(0.0, 1.0, half, half, xa, xb), 0.0);
+  EXPECT_EQ(flowimaging::EdgeMidpointCorrection(1.0, 1.0, zero, half, xa, xb), 0.0);
+  const double quarter[3] = { 2.5, 0, 0 };
+  EXPECT_EQ(flowimaging::EdgeMidpointCorrection(1.0, 1.0, half, quarter, xa, xb), 0.0);
+  // A smooth arc (values from the gradients' quadratic) is kept.
+  const double up[3] = { 10.0, 0, 0 }, down[3] = { -10.0, 0, 0 };
+  EXPECT_NEAR(flowimaging::EdgeMidpointCorrection(1.0, 1.0, up, down, xa, xb), 0.25, 1e-15);
 }
 
 // Fixed step through a unit cube hex with a linear field: step * (sum of f at the lattice

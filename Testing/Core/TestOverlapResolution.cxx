@@ -573,3 +573,53 @@ TEST(OverlapResolution, CellsDisjointSeparatesTetrahedra)
   EXPECT_TRUE(flowimaging::CellsDisjoint(tet(base), tet(pushed), 1e-5));
   EXPECT_FALSE(flowimaging::CellsDisjoint(tet(base), tet(pushed), 1e-7));
 }
+
+// The same scene with a quadratic field and the quadratic interpolant, which both grids
+// represent exactly: every rule but 'Count All' gives the closed form to rounding, so the
+// partly won chords were clipped with their quadratic term (QuadraticPieceIntegral).
+TEST(OverlapResolution, FineCubeInCoarseCubeQuadraticFieldIsExact)
+{
+  OversetScene scene;
+  // q = 1 + 0.3 s - 0.2 t + 0.5 z + 0.4 s^2 - 0.3 t z + 0.2 z^2 (view coordinates), and 1,
+  // each followed by its gradient.
+  auto quadratic = [](const std::vector<double>& view) {
+    std::vector<double> v;
+    for (std::size_t p = 0; p < view.size() / 3; ++p)
+    {
+      const double s = view[3 * p], t = view[3 * p + 1], z = view[3 * p + 2];
+      v.insert(v.end(), { 1 + 0.3 * s - 0.2 * t + 0.5 * z + 0.4 * s * s - 0.3 * t * z + 0.2 * z * z,
+        1.0, 0.3 + 0.8 * s, -0.2 - 0.3 * z, 0.5 - 0.3 * t + 0.4 * z, 0.0, 0.0, 0.0 });
+    }
+    return v;
+  };
+  scene.CoarseValues = quadratic(scene.CoarseView);
+  scene.FineValues = quadratic(scene.FineView);
+  auto meshes = [&](std::int64_t fineBlock, std::int64_t coarseBlock) {
+    std::vector<Mesh> m = scene.Meshes(fineBlock, coarseBlock);
+    for (Mesh& mesh : m)
+      mesh.Quadratic = true;
+    return m;
+  };
+  const ImagePlane& plane = scene.Plane;
+  const Result finest = IntegrateScene(plane, meshes(0, 1), OverlapRule::FinestCell);
+  const Result order = IntegrateScene(plane, meshes(1, 0), OverlapRule::BlockOrder);
+  EXPECT_GT(finest.Summary.Stretches, 100);
+  double worst = 0.0;
+  int inside = 0;
+  for (int j = 0; j < plane.GetNy(); ++j)
+    for (int i = 0; i < plane.GetNx(); ++i)
+    {
+      const double s = plane.PixelS(i), t = plane.PixelT(j);
+      const std::size_t p = std::size_t(j) * plane.GetNx() + i;
+      const bool hit = std::fabs(s + plane.Center()[0]) < 1 && std::fabs(t + plane.Center()[1]) < 1;
+      // int q dz over z in [zc - 1, zc + 1]: the odd powers of (z - zc) drop out.
+      const double zc = scene.CentreZ;
+      const double q0 = 1 + 0.3 * s - 0.2 * t + 0.5 * zc + 0.4 * s * s - 0.3 * t * zc + 0.2 * zc * zc;
+      const double exact = hit ? 2.0 * q0 + 0.2 * 2.0 / 3.0 : 0.0;
+      worst = std::fmax(worst, std::fabs(finest.Image[2 * p] - exact));
+      worst = std::fmax(worst, std::fabs(order.Image[2 * p] - exact));
+      inside += finest.Overlap[p] > 0;
+    }
+  EXPECT_GT(inside, 100);
+  EXPECT_LT(worst, 1e-12);
+}

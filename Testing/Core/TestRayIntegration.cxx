@@ -880,3 +880,146 @@ TEST(RayIntegration, InvertedCellOrientationGivesTheSameImage)
       "mirrored wedges, trial " + std::to_string(trial));
   }
 }
+
+namespace
+{
+// A quadratic field in world coordinates, q(x) = a + b.x + x^T C x (C symmetric), and its
+// exact integral along o + z d over [z0, z1]: q(z) = q(o) + beta z + gamma z^2 with
+// beta = (b + 2 C o).d and gamma = d^T C d.
+constexpr double kQa = 0.4;
+constexpr double kQb[3] = { 0.3, -0.7, 0.45 };
+constexpr double kQc[3][3] = { { 0.8, -0.3, 0.25 }, { -0.3, -0.5, 0.6 }, { 0.25, 0.6, 0.35 } };
+double Quadratic(const double* x, double* gradient = nullptr)
+{
+  double q = kQa;
+  for (int i = 0; i < 3; ++i)
+  {
+    q += kQb[i] * x[i];
+    double cx = 0.0;
+    for (int j = 0; j < 3; ++j)
+      cx += kQc[i][j] * x[j];
+    q += x[i] * cx;
+    if (gradient)
+      gradient[i] = kQb[i] + 2.0 * cx;
+  }
+  return q;
+}
+double QuadraticAlong(const double* o, const double* d, double z0, double z1)
+{
+  double g[3];
+  const double q0 = Quadratic(o, g);
+  double beta = 0.0, gamma = 0.0;
+  for (int i = 0; i < 3; ++i)
+  {
+    beta += g[i] * d[i];
+    for (int j = 0; j < 3; ++j)
+      gamma += d[i] * kQc[i][j] * d[j];
+  }
+  return q0 * (z1 - z0) + beta * (z1 * z1 - z0 * z0) / 2 + gamma * (z1 * z1 * z1 - z0 * z0 * z0) / 3;
+}
+// Per point, for Mesh::Quadratic with two quantities (1 and q): the values, then their
+// gradients in the view's coordinates (s, t, z).
+std::vector<double> OneAndQuadratic(const ImagePlane& plane, const std::vector<double>& world)
+{
+  std::vector<double> v;
+  for (std::size_t p = 0; p < world.size() / 3; ++p)
+  {
+    double g[3];
+    const double q = Quadratic(&world[3 * p], g);
+    const double* axes[3] = { plane.Right(), plane.Up(), plane.Direction() };
+    v.insert(v.end(), { 1.0, q, 0.0, 0.0, 0.0 });
+    for (const double* a : axes)
+      v.push_back(g[0] * a[0] + g[1] * a[1] + g[2] * a[2]);
+  }
+  return v;
+}
+
+// Every pixel: quantity 0 the path length through the box, quantity 1 the exact integral of
+// the quadratic field (step 0), or its fixed-step sum over the lattice depths k step in the
+// chord.
+void ExpectQuadraticBoxImage(const ImagePlane& plane, const Box& box,
+  const std::vector<double>& image, double tol, const std::string& what, double step = 0.0)
+{
+  int hits = 0;
+  for (int j = 0; j < plane.GetNy(); ++j)
+    for (int i = 0; i < plane.GetNx(); ++i)
+    {
+      double o[3];
+      for (int c = 0; c < 3; ++c)
+        o[c] = plane.Center()[c] + plane.PixelS(i) * plane.Right()[c] + plane.PixelT(j) * plane.Up()[c];
+      double z0 = 0, z1 = 0, L = 0, F = 0;
+      if (Slab(box, o, plane.Direction(), z0, z1))
+      {
+        ++hits;
+        if (step == 0.0)
+        {
+          L = z1 - z0;
+          F = QuadraticAlong(o, plane.Direction(), z0, z1);
+        }
+        else
+          for (double k = std::ceil(z0 / step); k * step < z1; ++k)
+          {
+            double x[3];
+            for (int c = 0; c < 3; ++c)
+              x[c] = o[c] + k * step * plane.Direction()[c];
+            L += step;
+            F += step * Quadratic(x);
+          }
+      }
+      const double* px = &image[2 * (std::size_t(j) * plane.GetNx() + i)];
+      EXPECT_NEAR(px[0], L, tol) << what << " pixel " << i << "," << j;
+      EXPECT_NEAR(px[1], F, 10 * tol) << what << " pixel " << i << "," << j;
+    }
+  EXPECT_GT(hits, plane.GetNx() * plane.GetNy() / 4) << what;
+}
+} // namespace
+
+// The quadratic interpolant reproduces quadratic fields: every tet's edge midpoints from
+// the Hermite data of its ends, and the centroid's estimate, are exact for them, so the
+// image is the exact line integral to rounding, through warped structured and explicit
+// meshes of every cell kind, from oblique views, on rows of rays (wide images) and ray by
+// ray (narrow ones), exactly and at fixed steps.
+TEST(RayIntegration, QuadraticInterpolantReproducesQuadraticFields)
+{
+  const int n[3] = { 7, 6, 5 };
+  const std::vector<double> lattice = WarpedLattice(n, kBox, 0.05);
+  std::mt19937 rng(2718);
+  const Split splits[] = { Split::Kuhn, Split::HexVoxel, Split::Wedges, Split::Pyramids,
+    Split::HexPyramid };
+  for (int trial = 0; trial < 6; ++trial)
+  {
+    ImagePlane plane;
+    if (trial > 0)
+      RandomView(plane, rng);
+    const int pixels = trial % 2 == 0 ? 53 : 9; // rows of rays, or ray by ray
+    GenericImage(plane, kBox, rng, pixels, pixels + 2);
+    const std::string what = "trial " + std::to_string(trial);
+    {
+      const std::vector<double> view = ToView(plane, lattice);
+      const std::vector<double> values = OneAndQuadratic(plane, lattice);
+      Mesh mesh = Structured(n, view, values, 2);
+      mesh.Quadratic = true;
+      ExpectQuadraticBoxImage(plane, kBox, Integrate(plane, { mesh }, 2, 3), 1e-12, what + " structured");
+      const std::vector<Mesh> meshes = { mesh };
+      RayIntegrator integrator(plane, meshes, 2);
+      const double step = 0.037;
+      integrator.SetFixedStep(step);
+      integrator.ComputeFootprints(0, integrator.GetNumberOfCells());
+      integrator.Partition(2);
+      std::vector<double> image(std::size_t(plane.GetNx()) * plane.GetNy() * 2, 0.0);
+      for (int r = 0; r < integrator.GetPartition().GetNumberOfRegions(); ++r)
+        integrator.IntegrateRegion(r, image.data());
+      ExpectQuadraticBoxImage(plane, kBox, image, 1e-12, what + " fixed step", step);
+    }
+    for (const Split split : splits)
+    {
+      const Unstructured u = Explicit(n, lattice, split);
+      const std::vector<double> view = ToView(plane, u.World);
+      const std::vector<double> values = OneAndQuadratic(plane, u.World);
+      Mesh mesh = u.Make(view, values, 2);
+      mesh.Quadratic = true;
+      ExpectQuadraticBoxImage(plane, kBox, Integrate(plane, { mesh }, 2, 2), 1e-12,
+        what + " split " + std::to_string(int(split)));
+    }
+  }
+}
