@@ -726,7 +726,12 @@ void vtkFlowImagingFilter::ResolveQuantities(Run& run) const
     derivativeMethod = IMAGE_SPACE;
   }
   run.FieldSpace = run.NeedsDerivatives && derivativeMethod == FIELD_SPACE;
+  if (this->Interpolation == QUADRATIC && !run.OnPoints && run.Par.Rank() == 0)
+    vtkWarningMacro("density '" << run.DensityName
+                                << "' is cell data, constant per cell: Interpolation "
+                                   "'Quadratic' changes nothing (it needs point data)");
   flowimaging_vtk::ExtractSettings& settings = run.Settings;
+  settings.Quadratic = this->Interpolation == QUADRATIC && run.OnPoints;
   settings.Plane = &run.Plane;
   settings.DensityName = run.DensityName;
   settings.DensityOnPoints = run.OnPoints;
@@ -755,7 +760,9 @@ void vtkFlowImagingFilter::BuildGhostLayers(Run& run)
   // AMR levels overlap instead of meeting at faces: no interface ghosts for them.
   // The layers of the last update are kept for the next one (a new view of the same
   // input), and released when an update needs none.
-  if (run.FieldSpace && run.Ghosts.SeveralPieces() && run.Ghosts.AnyStructured() &&
+  // (The quadratic interpolant differentiates every quantity: it needs them too.)
+  if ((run.FieldSpace || run.Settings.Quadratic) && run.Ghosts.SeveralPieces() &&
+    run.Ghosts.AnyStructured() &&
     !vtkUniformGridAMR::SafeDownCast(run.Input))
     run.Ghosts.AddStructuredLayers(
       run.Leaves, this->CacheBetweenUpdates ? &this->Internal->Ghosts : nullptr);
@@ -862,6 +869,7 @@ bool vtkFlowImagingFilter::IntegrateRays(Run& run)
   job.Step = run.Step;
   job.MeasureOverlaps = this->ComputeOverlapLength;
   job.OnPoints = run.OnPoints;
+  job.Quadratic = run.Settings.Quadratic;
   job.ThreadRegions = this->NumberOfRegions > 0
     ? this->NumberOfRegions
     : kRegionsPerThread * flowimaging_vtk::NumberOfThreads();
@@ -1109,6 +1117,7 @@ void vtkFlowImagingFilter::AddMethodFieldData(const Run& run, vtkFieldData* fd) 
     AddDoubles(fd, "ImageDerivativeStride", strides, 2);
   }
   AddDouble(fd, "Supersampling", run.K);
+  AddString(fd, "Interpolation", run.Settings.Quadratic ? "Quadratic" : "Linear");
 }
 
 void vtkFlowImagingFilter::AddCountFieldData(const Run& run, vtkFieldData* fd) const
@@ -1175,6 +1184,8 @@ void vtkFlowImagingFilter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "StepSize: " << this->StepSize << "\n";
   os << indent << "ImageDerivativeScale: " << this->ImageDerivativeScale << "\n";
   os << indent << "DerivativeMethod: " << this->DerivativeMethod << "\n";
+  os << indent << "Interpolation: " << (this->Interpolation == QUADRATIC ? "Quadratic" : "Linear")
+     << "\n";
   os << indent << "Supersampling: " << this->Supersampling << "\n";
   os << indent << "NumberOfRegions: " << this->NumberOfRegions << "\n";
   os << indent << "OverlapRule: " << OverlapRuleName(this->OverlapRule) << "\n";

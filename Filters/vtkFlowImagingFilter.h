@@ -177,6 +177,11 @@ public:
     IMAGE_SPACE = 0,
     FIELD_SPACE = 1
   };
+  enum Interpolations
+  {
+    LINEAR = 0,
+    QUADRATIC = 1
+  };
   enum ParallelStrategies
   {
     AUTO_STRATEGY = 0,
@@ -432,6 +437,25 @@ public:
 
   ///@{
   /**
+   * The field integrated inside each cell (physics.md section 5). LINEAR (default): the
+   * point values interpolated linearly on the tetrahedra of each cell. QUADRATIC: the
+   * conforming piecewise-quadratic field of the point values and their gradients (each
+   * tetrahedron's edge midpoints from the Hermite data of the edge's two ends), integrated
+   * exactly along every chord; it reproduces quadratic fields exactly, so smooth flows
+   * converge faster with the grid, at the cost of the point gradients (for every quantity
+   * of the mode: of n, of its derivatives) and about 4x the point values' memory. A
+   * limiter keeps the linear field across jumps (shocks), so that they gain no overshoot.
+   * Cell data is constant per cell: QUADRATIC then changes nothing (a warning says so).
+   * The field data records the interpolation used as "Interpolation".
+   */
+  vtkSetClampMacro(Interpolation, int, LINEAR, QUADRATIC);
+  vtkGetMacro(Interpolation, int);
+  void SetInterpolationToLinear() { this->SetInterpolation(LINEAR); }
+  void SetInterpolationToQuadratic() { this->SetInterpolation(QUADRATIC); }
+  ///@}
+
+  ///@{
+  /**
    * k: k x k rays per pixel, spread over its area; every output array is their average
    * (the detector averages intensity). Default 1, range [1, 16].
    */
@@ -557,6 +581,7 @@ protected:
   double StepSize = 0.0;
   double ImageDerivativeScale = 0.0;
   int DerivativeMethod = FIELD_SPACE;
+  int Interpolation = LINEAR;
   int Supersampling = 1;
   int NumberOfRegions = 0;
   int ParallelStrategy = AUTO_STRATEGY;

@@ -368,6 +368,24 @@
         </Hints>
       </DoubleVectorProperty>
 
+      <IntVectorProperty name="Interpolation" label="Interpolation"
+                         command="SetInterpolation"
+                         number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Linear" />
+          <Entry value="1" text="Quadratic" />
+        </EnumerationDomain>
+        <Documentation>
+          The field integrated inside each cell. Linear (default): the point values
+          interpolated linearly on the cell's tetrahedra. Quadratic: a conforming
+          piecewise-quadratic field built from the point values and their gradients,
+          integrated exactly along every ray; it reproduces quadratic fields exactly, so
+          smooth flows are imaged several times more accurately on the same grid, at the
+          cost of the gradients and about four times the point values' memory. Shocks keep
+          the linear field (no overshoot). Cell data is constant per cell and unaffected.
+        </Documentation>
+      </IntVectorProperty>
+
       <IntVectorProperty name="DerivativeMethod" label="Derivative Method"
                          command="SetDerivativeMethod"
                          number_of_elements="1" default_values="1"
@@ -510,6 +528,7 @@
         <Property name="Resolution" />
       </PropertyGroup>
       <PropertyGroup label="Accuracy">
+        <Property name="Interpolation" />
         <Property name="IntegrationMethod" />
         <Property name="StepSize" />
         <Property name="ImageDerivativeScale" />

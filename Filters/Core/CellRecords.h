@@ -22,7 +22,8 @@ namespace flowimaging
 constexpr std::size_t kCellRecordHeader = 4;
 
 /// Append the record of global cell g of `integrator` (nq values per point, or per cell
-/// when not `onPoints`) to `out`; nothing for a cell that cannot be integrated.
+/// when not `onPoints`; for the quadratic interpolant nq = Mesh::ValuesPerPoint, the
+/// gradients with the values) to `out`; nothing for a cell that cannot be integrated.
 void AppendCellRecord(const RayIntegrator& integrator, std::int64_t g, bool onPoints, int nq,
   std::vector<double>& out);
 

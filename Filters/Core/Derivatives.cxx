@@ -35,6 +35,30 @@ double IndexDerivative(F at, int k, int n)
   return IndexDerivative(at, [](int) { return true; }, k, n);
 }
 
+// Fourth order: the derivative at k of the quartic through five consecutive samples
+// [w, w + 4] holding k, the window as central as the ends allow (w = k - 2 inside), all of
+// them usable; else IndexDerivative's second-order stencils. Weights (times 12) for k at
+// offset 0 .. 4 of the window:
+//   (-25, 48, -36, 16, -3), (-3, -10, 18, -6, 1), (1, -8, 0, 8, -1),
+//   (-1, 6, -18, 10, 3), (3, -16, 36, -48, 25).
+template <typename F, typename V>
+double IndexDerivative4(F at, V ok, int k, int n)
+{
+  static constexpr double kWeights[5][5] = { { -25, 48, -36, 16, -3 }, { -3, -10, 18, -6, 1 },
+    { 1, -8, 0, 8, -1 }, { -1, 6, -18, 10, 3 }, { 3, -16, 36, -48, 25 } };
+  if (n < 5)
+    return IndexDerivative(at, ok, k, n);
+  const int w = std::min(std::max(k - 2, 0), n - 5);
+  for (int m = w; m < w + 5; ++m)
+    if (!ok(m))
+      return IndexDerivative(at, ok, k, n);
+  const double* c = kWeights[k - w];
+  double sum = 0.0;
+  for (int m = 0; m < 5; ++m)
+    sum += c[m] * at(w + m);
+  return sum / 12.0;
+}
+
 // Solve the symmetric or general 3x3 system A x = b by Cramer's rule; false if singular
 // relative to the scale of A.
 bool Solve3(const double a[3][3], const double b[3], double x[3])
@@ -83,8 +107,11 @@ int StoreGradient(const double a[3][3], const double b[3], double* out)
 
 std::int64_t StructuredGradient(const int dims[3], const double* points, const double* values,
   int stride, int offset, double* grad, int gradStride, int gradOffset,
-  const std::uint8_t* pointUsable)
+  const std::uint8_t* pointUsable, int order)
 {
+  auto derivative = [order](auto at, auto ok, int k, int n) {
+    return order >= 4 ? IndexDerivative4(at, ok, k, n) : IndexDerivative(at, ok, k, n);
+  };
   const std::int64_t nx = dims[0], ny = dims[1], nz = dims[2];
   const std::int64_t step[3] = { 1, nx, nx * ny };
   std::int64_t singular = 0;
@@ -105,9 +132,9 @@ std::int64_t StructuredGradient(const int dims[3], const double* points, const d
             return !pointUsable || pointUsable[base + m * step[d]] != 0;
           };
           for (int c = 0; c < 3; ++c)
-            jt[d][c] = IndexDerivative(
+            jt[d][c] = derivative(
               [&](int m) { return points[3 * (base + m * step[d]) + c]; }, usable, int(idx[d]), n);
-          rhs[d] = IndexDerivative(
+          rhs[d] = derivative(
             [&](int m) { return values[(base + m * step[d]) * stride + offset]; }, usable,
             int(idx[d]), n);
         }

@@ -77,6 +77,7 @@ flowimaging::Mesh BlockRecords::AsMesh() const
   m.Points = this->Points.data();
   m.NumberOfPoints = std::int64_t(this->Points.size() / 3);
   m.NumberOfQuantities = this->NumberOfQuantities;
+  m.Quadratic = this->Quadratic && this->OnPoints;
   if (this->Dims[0] > 0)
   {
     for (int k = 0; k < 3; ++k)
@@ -210,13 +211,16 @@ bool RefractiveExcess(vtkDataSetAttributes* attributes, vtkIdType n, const std::
 }
 } // namespace
 
-void RecordsToBlock(const std::vector<double>& records, bool onPoints, int nq, BlockRecords& out)
+void RecordsToBlock(const std::vector<double>& records, bool onPoints, int nq, bool quadratic,
+  BlockRecords& out)
 {
   flowimaging::DecodedCells cells;
-  flowimaging::DecodeCellRecords(records, onPoints, nq, cells);
+  quadratic = quadratic && onPoints;
+  flowimaging::DecodeCellRecords(records, onPoints, quadratic ? 4 * nq : nq, cells);
   out = BlockRecords();
   out.OnPoints = onPoints;
   out.NumberOfQuantities = nq;
+  out.Quadratic = quadratic;
   out.Points = std::move(cells.Points);
   out.Values = std::move(cells.Values);
   out.Offsets = std::move(cells.Offsets);
@@ -450,7 +454,7 @@ bool ExtractValues(vtkDataSet* block, const std::string& blockName, const Extrac
   out.Values.assign(std::size_t(numPoints) * nq, 0.0);
   for (vtkIdType p = 0; p < numPoints; ++p)
     out.Values[std::size_t(p) * nq + QuantityDn] = dn[std::size_t(p)];
-  if (settings.Derivatives == FieldDerivatives::None)
+  if (settings.Derivatives == FieldDerivatives::None && !settings.Quadratic)
     return true;
   // Structured blocks differentiate now (their ghost layers, if any, are in the block);
   // unstructured ones once the cells around their boundary are known (AddFieldDerivatives).
@@ -692,6 +696,7 @@ std::vector<std::uint64_t> DerivativeKey(vtkDataSet* block, const ExtractSetting
     AppendNumbersKey(&species.second, 1, key);
   }
   key.push_back(std::uint64_t(settings.Derivatives));
+  key.push_back(std::uint64_t(settings.Quadratic));
   return key;
 }
 
@@ -718,31 +723,69 @@ WorldDerivatives StructuredWorldDerivatives(vtkDataSet* block, const ExtractSett
   const std::uint8_t* pointUsable = usable.empty() ? nullptr : usable.data();
   WorldDerivatives d;
   // A point's Jacobian is singular in every pass or in none: the first pass counts them.
-  if (settings.Derivatives != FieldDerivatives::Laplacian)
+  // What is kept: g = grad(dn) for the deflection (its gradient too for the quadratic
+  // interpolant) and for the quadratic OPD; the symmetric part S of the second derivatives
+  // H_cj = d(g_c)/dx_j for the Laplacian across the rays (and g with it, quadratic).
+  const bool laplacian = settings.Derivatives == FieldDerivatives::Laplacian;
+  const bool keepG = !laplacian || settings.Quadratic;
+  // The quadratic interpolant's data come from fourth-order differences: its midpoints and
+  // centroids are only as good as the gradients they are built from.
+  const int order = settings.Quadratic ? 4 : 2;
+  const bool keepS = laplacian ||
+    (settings.Quadratic && settings.Derivatives == FieldDerivatives::Deflection);
+  if (keepG && !keepS)
   {
     d.PerPoint = 3; // grad(dn)
     d.Values.resize(3 * std::size_t(n));
     d.Singular = flowimaging::StructuredGradient(out.Dims, world, out.Values.data(), nq,
-      QuantityDn, d.Values.data(), 3, 0, pointUsable);
+      QuantityDn, d.Values.data(), 3, 0, pointUsable, order);
     return d;
   }
-  // The Laplacian across the rays needs only the symmetric part S of the second
-  // derivatives H_cj = d(g_c)/dx_j (g = grad(dn)), kept as S00, S01, S02, S11, S12, S22.
+  // S kept as S00, S01, S02, S11, S12, S22 (after g when both are kept).
   std::vector<double> g(3 * std::size_t(n)), h(3 * std::size_t(n));
   d.Singular = flowimaging::StructuredGradient(out.Dims, world, out.Values.data(), nq,
-    QuantityDn, g.data(), 3, 0, pointUsable);
-  d.PerPoint = 6;
-  d.Values.assign(6 * std::size_t(n), 0.0);
+    QuantityDn, g.data(), 3, 0, pointUsable, order);
+  d.PerPoint = keepG ? 9 : 6;
+  const std::size_t at = keepG ? 3 : 0, per = std::size_t(d.PerPoint);
+  d.Values.assign(per * std::size_t(n), 0.0);
+  if (keepG)
+    for (std::int64_t p = 0; p < n; ++p)
+      for (int c = 0; c < 3; ++c)
+        d.Values[per * std::size_t(p) + std::size_t(c)] = g[3 * std::size_t(p) + std::size_t(c)];
   constexpr int kSlot[3][3] = { { 0, 1, 2 }, { 1, 3, 4 }, { 2, 4, 5 } };
   for (int c = 0; c < 3; ++c)
   {
-    flowimaging::StructuredGradient(out.Dims, world, g.data(), 3, c, h.data(), 3, 0, pointUsable);
+    flowimaging::StructuredGradient(
+      out.Dims, world, g.data(), 3, c, h.data(), 3, 0, pointUsable, order);
     for (std::int64_t p = 0; p < n; ++p)
       for (int j = 0; j < 3; ++j)
-        d.Values[6 * std::size_t(p) + std::size_t(kSlot[c][j])] +=
+        d.Values[per * std::size_t(p) + at + std::size_t(kSlot[c][j])] +=
           (c == j ? 1.0 : 0.5) * h[3 * std::size_t(p) + std::size_t(j)];
   }
   return d;
+}
+
+// The quadratic interpolant's data of a block whose quantities are in place (nq per point):
+// each point's quantities followed by their gradients in view coordinates (s, t, z), from
+// `gradient(p, q, out)`, which writes quantity q's gradient at point p.
+template <typename Gradient>
+void ExpandForQuadratic(BlockRecords& out, Gradient&& gradient)
+{
+  const int nq = out.NumberOfQuantities;
+  const std::int64_t n = std::int64_t(out.Points.size() / 3);
+  std::vector<double> values(std::size_t(n) * std::size_t(4 * nq));
+  ThreadedFor(0, vtkIdType(n), 16384, [&](vtkIdType begin, vtkIdType end) {
+    for (vtkIdType p = begin; p < end; ++p)
+    {
+      double* dst = values.data() + std::size_t(p) * std::size_t(4 * nq);
+      const double* src = out.Values.data() + std::size_t(p) * std::size_t(nq);
+      std::copy(src, src + nq, dst);
+      for (int q = 0; q < nq; ++q)
+        gradient(std::int64_t(p), q, dst + nq + 3 * q);
+    }
+  });
+  out.Values = std::move(values);
+  out.Quadratic = true;
 }
 
 // A structured block's field-space derivatives along the image axes U (s) and V (t), from
@@ -770,28 +813,84 @@ void AddStructuredDerivatives(vtkDataSet* block, const ExtractSettings& settings
   counts.SingularGradients += known->Singular;
   const double* u = settings.Plane->Right();
   const double* v = settings.Plane->Up();
+  const double* dir = settings.Plane->Direction();
   const int nq = out.NumberOfQuantities, m = known->PerPoint;
   const std::int64_t n = std::int64_t(out.Points.size() / 3);
   const double* w = known->Values.data();
   double* values = out.Values.data();
   const bool laplacian = settings.Derivatives == FieldDerivatives::Laplacian;
+  const bool deflection = settings.Derivatives == FieldDerivatives::Deflection;
+  // Where g and S sit among a point's kept values (StructuredWorldDerivatives).
+  const int gAt = 0, sAt = m == 9 ? 3 : 0;
+  auto dot = [](const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
   ThreadedFor(0, vtkIdType(n), 16384, [&](vtkIdType begin, vtkIdType end) {
     for (vtkIdType p = begin; p < end; ++p)
     {
       const double* g = w + std::size_t(m) * std::size_t(p);
       double* dst = values + std::size_t(nq) * std::size_t(p);
-      if (!laplacian)
+      if (deflection)
       {
-        dst[QuantityDnDs] = u[0] * g[0] + u[1] * g[1] + u[2] * g[2];
-        dst[QuantityDnDt] = v[0] * g[0] + v[1] * g[1] + v[2] * g[2];
-        continue;
+        dst[QuantityDnDs] = dot(u, g + gAt);
+        dst[QuantityDnDt] = dot(v, g + gAt);
       }
-      // g holds S00, S01, S02, S11, S12, S22: sum_cj (U_c U_j + V_c V_j) S_cj.
-      auto w = [&](int a, int b) { return u[a] * u[b] + v[a] * v[b]; };
-      dst[QuantityLaplacianDn] = w(0, 0) * g[0] + w(1, 1) * g[3] + w(2, 2) * g[5] +
-        2.0 * (w(0, 1) * g[1] + w(0, 2) * g[2] + w(1, 2) * g[4]);
+      else if (laplacian)
+      {
+        // S00, S01, S02, S11, S12, S22: sum_cj (U_c U_j + V_c V_j) S_cj.
+        const double* S = g + sAt;
+        auto w = [&](int a, int b) { return u[a] * u[b] + v[a] * v[b]; };
+        dst[QuantityLaplacianDn] = w(0, 0) * S[0] + w(1, 1) * S[3] + w(2, 2) * S[5] +
+          2.0 * (w(0, 1) * S[1] + w(0, 2) * S[2] + w(1, 2) * S[4]);
+      }
     }
   });
+  if (settings.Quadratic)
+  {
+    // Gradients in view coordinates: grad(dn) = (U.g, V.g, D.g); of the deflections
+    // d(dn)/ds = U.g and d(dn)/dt = V.g, the Hessian's (U.S.A) for A = U, V, D; of the
+    // Laplacian across the rays (which depends on the view), the structured gradient of
+    // its point values.
+    const double* axes[3] = { u, v, dir };
+    std::vector<double> lapGradient;
+    if (laplacian)
+    {
+      const double* world = StoredWorldPoints(block, vtkIdType(n));
+      std::vector<double> copy(world ? 0 : std::size_t(3 * n));
+      if (!world)
+      {
+        for (vtkIdType p = 0; p < vtkIdType(n); ++p)
+          block->GetPoint(p, &copy[std::size_t(3 * p)]);
+        world = copy.data();
+      }
+      std::vector<std::uint8_t> usable;
+      if (!out.Blanked.empty())
+        usable = UsablePoints(out, n);
+      lapGradient.resize(3 * std::size_t(n));
+      flowimaging::StructuredGradient(out.Dims, world, out.Values.data(), nq, QuantityLaplacianDn,
+        lapGradient.data(), 3, 0, usable.empty() ? nullptr : usable.data(), 4);
+    }
+    ExpandForQuadratic(out, [&](std::int64_t p, int q, double* grad) {
+      const double* kept = w + std::size_t(m) * std::size_t(p);
+      if (q == QuantityDn)
+      {
+        for (int a = 0; a < 3; ++a)
+          grad[a] = dot(axes[a], kept + gAt);
+        return;
+      }
+      if (laplacian)
+      {
+        for (int a = 0; a < 3; ++a)
+          grad[a] = dot(axes[a], &lapGradient[3 * std::size_t(p)]);
+        return;
+      }
+      // Deflection q = 1 (along U) or 2 (along V): S times that axis, on every axis.
+      const double* S = kept + sAt;
+      const double* e = q == QuantityDnDs ? u : v;
+      const double se[3] = { S[0] * e[0] + S[1] * e[1] + S[2] * e[2],
+        S[1] * e[0] + S[3] * e[1] + S[4] * e[2], S[2] * e[0] + S[4] * e[1] + S[5] * e[2] };
+      for (int a = 0; a < 3; ++a)
+        grad[a] = dot(axes[a], se);
+    });
+  }
   if (settings.WorldGradients && known == &computed)
     settings.WorldGradients->Store(std::move(key), std::move(computed));
 }
@@ -890,6 +989,25 @@ void AddFieldDerivatives(BlockRecords& out, const ExtractSettings& settings,
   // grad(dn) in view coordinates (s, t, z).
   std::vector<double> g(std::size_t(3 * extended));
   gradient(dn.data(), 1, 0, g.data());
+  auto copy3 = [](const std::vector<double>& from, std::int64_t p, double* to) {
+    std::copy(from.begin() + 3 * p, from.begin() + 3 * p + 3, to);
+  };
+  if (settings.Derivatives == FieldDerivatives::None)
+  {
+    // The quadratic OPD: grad(dn) only.
+    ExpandForQuadratic(out, [&](std::int64_t p, int, double* grad) { copy3(g, p, grad); });
+    return;
+  }
+  // The gradients of d(dn)/ds and d(dn)/dt (the Laplacian's second derivatives, and the
+  // deflections' gradients for the quadratic interpolant).
+  std::vector<double> hs, ht;
+  if (settings.Derivatives == FieldDerivatives::Laplacian || settings.Quadratic)
+  {
+    hs.resize(std::size_t(3 * extended));
+    ht.resize(std::size_t(3 * extended));
+    gradient(g.data(), 3, 0, hs.data());
+    gradient(g.data(), 3, 1, ht.data());
+  }
   if (settings.Derivatives == FieldDerivatives::Deflection)
   {
     // eqs. (2.2)-(2.3): integrands d(dn)/ds and d(dn)/dt.
@@ -898,15 +1016,26 @@ void AddFieldDerivatives(BlockRecords& out, const ExtractSettings& settings,
       out.Values[std::size_t(p) * nq + QuantityDnDs] = g[std::size_t(3 * p)];
       out.Values[std::size_t(p) * nq + QuantityDnDt] = g[std::size_t(3 * p + 1)];
     }
+    if (settings.Quadratic)
+      ExpandForQuadratic(out, [&](std::int64_t p, int q, double* grad) {
+        copy3(q == QuantityDn ? g : q == QuantityDnDs ? hs : ht, p, grad);
+      });
     return;
   }
-  // eq. (2.1): integrand d2(dn)/ds2 + d2(dn)/dt2, the gradient applied twice.
-  std::vector<double> hs(std::size_t(3 * extended)), ht(std::size_t(3 * extended));
-  gradient(g.data(), 3, 0, hs.data());
-  gradient(g.data(), 3, 1, ht.data());
+  // eq. (2.1): integrand d2(dn)/ds2 + d2(dn)/dt2, the gradient applied twice (on the
+  // extended points too: the quadratic interpolant differentiates it once more).
+  std::vector<double> laplacian(static_cast<std::size_t>(extended));
+  for (std::int64_t p = 0; p < extended; ++p)
+    laplacian[std::size_t(p)] = hs[std::size_t(3 * p)] + ht[std::size_t(3 * p + 1)];
   for (std::int64_t p = 0; p < numPoints; ++p)
-    out.Values[std::size_t(p) * nq + QuantityLaplacianDn] =
-      hs[std::size_t(3 * p)] + ht[std::size_t(3 * p + 1)];
+    out.Values[std::size_t(p) * nq + QuantityLaplacianDn] = laplacian[std::size_t(p)];
+  if (!settings.Quadratic)
+    return;
+  std::vector<double> gl(std::size_t(3 * extended));
+  gradient(laplacian.data(), 1, 0, gl.data());
+  ExpandForQuadratic(out, [&](std::int64_t p, int q, double* grad) {
+    copy3(q == QuantityDn ? g : gl, p, grad);
+  });
 }
 
 } // namespace flowimaging_vtk

@@ -112,7 +112,8 @@ using DiagonalCache = BlockCache<std::vector<std::uint8_t>>;
 
 /// Field-space derivatives of dn on a structured block in world coordinates, per point:
 /// the gradient g (3 values), or for the Laplacian the symmetric part of d(g_c)/dx_j (6
-/// values: xx, xy, xz, yy, yz, zz); and the points whose gradient could not be
+/// values: xx, xy, xz, yy, yz, zz), or for the quadratic interpolant with derivatives both
+/// (9 values: g, then the 6); and the points whose gradient could not be
 /// reconstructed. They depend on the block's geometry,
 /// arrays and density settings, not on the view; the view's axes are applied per update.
 struct WorldDerivatives
@@ -132,6 +133,9 @@ struct ExtractSettings
   double ReferenceDensity = 0.0;  // rho0
   std::vector<std::pair<std::string, double>> Species; // (mass-fraction array, K_i)
   FieldDerivatives Derivatives = FieldDerivatives::None;
+  // The quadratic interpolant (point data): every quantity's gradient in view coordinates
+  // follows the quantities of each point (flowimaging::Mesh::Quadratic).
+  bool Quadratic = false;
   // Quad diagonals are chosen from world coordinates quantised to this length
   // (flowimaging::ChooseDiagonals), so that the imaged interpolant is the same for every
   // view: the input's size over 2^24, rounded down to a power of two.
@@ -198,6 +202,7 @@ struct BlockRecords
   int Dims[3] = { 0, 0, 0 };
   bool OnPoints = true;
   int NumberOfQuantities = 1;
+  bool Quadratic = false; // Values hold each quantity's gradient after the quantities
   bool DerivativesPending = false; // field-space derivatives still to compute
 
   flowimaging::Mesh AsMesh() const;
@@ -218,7 +223,8 @@ void AddFieldDerivatives(BlockRecords& block, const ExtractSettings& settings,
 
 /// The block of cells held by a sequence of cell records (flowimaging::DecodeCellRecords:
 /// every cell with its own points and its block key in CellBlocks).
-void RecordsToBlock(const std::vector<double>& records, bool onPoints, int nq, BlockRecords& out);
+void RecordsToBlock(const std::vector<double>& records, bool onPoints, int nq, bool quadratic,
+  BlockRecords& out);
 
 /// Extract one leaf: view coordinates, dn, and its field-space derivatives for a
 /// structured block (unstructured blocks are left DerivativesPending for

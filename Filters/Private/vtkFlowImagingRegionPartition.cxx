@@ -83,6 +83,8 @@ void RegionPartitionStrategy::SendCells(const flowimaging::RayIntegrator& prepar
 {
   std::vector<std::vector<double>> outgoing(std::size_t(this->Par.Size()));
   const std::vector<flowimaging::PixelRect>& footprints = prepared.GetFootprints();
+  const bool quadratic = this->Job.Quadratic && this->Job.OnPoints;
+  const int valuesPerPoint = (quadratic ? 4 : 1) * this->Job.NumberOfQuantities;
   for (std::int64_t g = 0; g < prepared.GetNumberOfCells(); ++g)
   {
     const flowimaging::PixelRect& f = footprints[std::size_t(g)];
@@ -90,11 +92,11 @@ void RegionPartitionStrategy::SendCells(const flowimaging::RayIntegrator& prepar
       continue;
     for (int r = 0; r < plan.Ranks.GetNumberOfRegions(); ++r)
       if (r != plan.MyRegion && Overlap(f, plan.Ranks.GetRegion(r)))
-        flowimaging::AppendCellRecord(prepared, g, this->Job.OnPoints, this->Job.NumberOfQuantities,
+        flowimaging::AppendCellRecord(prepared, g, this->Job.OnPoints, valuesPerPoint,
           outgoing[std::size_t(plan.Owner[std::size_t(r)])]);
   }
   RecordsToBlock(this->Par.Exchange(outgoing, &bytesSent), this->Job.OnPoints,
-    this->Job.NumberOfQuantities, received);
+    this->Job.NumberOfQuantities, quadratic, received);
 }
 
 void RegionPartitionStrategy::Integrate(

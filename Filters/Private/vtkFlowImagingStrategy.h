@@ -63,6 +63,7 @@ struct IntegrationJob
   double Step = 0.0;            // fixed step; 0: exact integration
   bool MeasureOverlaps = false; // also the length of each ray covered by several blocks
   bool OnPoints = true;         // point data (else cell data)
+  bool Quadratic = false;       // the meshes' point values carry gradients (Mesh::Quadratic)
   int ThreadRegions = 1;        // regions a rank's threads share
   /// Called on the main thread after batch `done` of `batches`; returns true to abort.
   std::function<bool(int done, int batches)> Progress;
