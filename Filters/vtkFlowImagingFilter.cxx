@@ -801,6 +801,13 @@ bool vtkFlowImagingFilter::ExtractRecords(Run& run) const
     return false;
   }
   this->AddUnstructuredDerivatives(run);
+  // (The quadratic interpolant's gradients replace a block's values: its mesh again.)
+  for (std::size_t b = 0; b < run.Records.size(); ++b)
+  {
+    const std::int64_t order = run.Meshes[b].Block;
+    run.Meshes[b] = run.Records[b].AsMesh();
+    run.Meshes[b].Block = order;
+  }
   CellTotals& cells = run.Cells;
   cells = { double(counts.Cells3D), double(counts.CellsLowerDimension), double(counts.CellsGhost),
     double(counts.GenericCells), double(counts.SingularGradients),

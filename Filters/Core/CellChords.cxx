@@ -524,34 +524,16 @@ inline double ChordCorrection(double curv, double bound, double chord)
 }
 } // namespace
 
-namespace
+double EdgeMidpointCorrection(
+  const double* ga, const double* gb, const double* xa, const double* xb)
 {
-// The Hermite midpoint correction d of edge a -> b (EdgeMidpointCorrection); true when the
-// limiter finds a jump there. Slopes along the edge e = xb - xa at both ends; the Hermite
-// midpoint of the two ends' values and slopes is (fa + fb) / 2 + (sa - sb) / 8. For a
-// smooth field the ends' data agree with one quadratic, fb - fa = (sa + sb) / 2 up to
-// O(h^3); a jump (a shock within the edge) breaks that by O(1). Rounding of the terms
-// (8 eps of their magnitudes) is no jump: a field linear along the edge has d = 0 and a
-// mismatch of rounding only.
-inline bool EdgeHermite(double fa, double fb, const double* ga, const double* gb,
-  const double* xa, const double* xb, double& d)
-{
+  // Slopes along the edge e = xb - xa at both ends; the Hermite midpoint of the two ends'
+  // values and slopes is (fa + fb) / 2 + (sa - sb) / 8. (Swapping the ends negates e and
+  // swaps the slopes' roles: the same operations on negated terms, the same bits.)
   const double e[3] = { xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2] };
   const double sa = ga[0] * e[0] + ga[1] * e[1] + ga[2] * e[2];
   const double sb = gb[0] * e[0] + gb[1] * e[1] + gb[2] * e[2];
-  d = (sa - sb) * 0.125;
-  const double mismatch = (fb - fa) - 0.5 * (sa + sb);
-  const double rounding =
-    8.0 * kEps * (std::fabs(fa) + std::fabs(fb) + std::fabs(sa) + std::fabs(sb));
-  return std::fabs(mismatch) > std::fabs(d) + rounding;
-}
-}
-
-double EdgeMidpointCorrection(
-  double fa, double fb, const double* ga, const double* gb, const double* xa, const double* xb)
-{
-  double d;
-  return EdgeHermite(fa, fb, ga, gb, xa, xb, d) ? 0.0 : d;
+  return (sa - sb) * 0.125;
 }
 
 int NumberOfVertices(CellKind kind)
@@ -601,17 +583,11 @@ int ChooseDiagonals(CellKind kind, const double* const points[], double quantum)
 
 namespace
 {
-// The cell edges of a wedge and a hexahedron (VTK order), for the centroid's limiter.
-constexpr int kWedgeEdges[9][2] = { { 0, 1 }, { 1, 2 }, { 2, 0 }, { 3, 4 }, { 4, 5 }, { 5, 3 },
-  { 0, 3 }, { 1, 4 }, { 2, 5 } };
-constexpr int kHexEdges[12][2] = { { 0, 1 }, { 1, 2 }, { 2, 3 }, { 3, 0 }, { 4, 5 }, { 5, 6 },
-  { 6, 7 }, { 7, 4 }, { 0, 4 }, { 1, 5 }, { 2, 6 }, { 3, 7 } };
-
 // The centroid of a cell's nv vertices as vertex nv, its values the vertices' mean.
 // Quadratic: its gradients the vertices' mean, and its values the Hermite estimate
 //   f_c = mean f_i + mean (grad f_i . (c - x_i)) / 2,
 // exact for quadratic fields (the mean alone errs by O(h^2) where the field curves), but
-// the mean where an edge of the cell holds a jump (EdgeMidpointCorrection's limiter).
+// the mean, and the centroid shock-flagged (so its spokes are linear), where a vertex is.
 void AddCentroid(CellTets& out, int nv, int nq)
 {
   const bool quadratic = out.Quadratic;
@@ -642,22 +618,14 @@ void AddCentroid(CellTets& out, int nv, int nq)
       grad[i] += out.Values[k][nq + i];
   for (int i = 0; i < 3 * nq; ++i)
     grad[i] /= nv;
-  const int (*edges)[2] = nv == 8 ? kHexEdges : kWedgeEdges;
-  const int numberOfEdges = nv == 8 ? 12 : 9;
+  bool flagged = false;
+  for (int k = 0; k < nv; ++k)
+    flagged = flagged || ShockFlagged(out.Values[k], nq);
+  out.CentroidValues[4 * nq] = flagged ? 1.0 : 0.0;
+  if (flagged)
+    return;
   for (int q = 0; q < nq; ++q)
   {
-    bool jump = false;
-    for (int e = 0; e < numberOfEdges && !jump; ++e)
-    {
-      const int a = edges[e][0], b = edges[e][1];
-      const double* ga = out.Values[a] + nq + 3 * q;
-      const double* gb = out.Values[b] + nq + 3 * q;
-      const double fa = out.Values[a][q], fb = out.Values[b][q];
-      double d;
-      jump = EdgeHermite(fa, fb, ga, gb, out.Points[a], out.Points[b], d);
-    }
-    if (jump)
-      continue;
     double hermite = 0.0;
     for (int k = 0; k < nv; ++k)
     {
@@ -828,10 +796,12 @@ void TetChord::Setup(const double* const p[4], const double* const f[4], int nq,
     {
       const int e = EdgeIndex(a, b);
       const int from = this->Edges[e].From, to = this->Edges[e].To;
+      const bool flagged = ShockFlagged(f[from], nq) || ShockFlagged(f[to], nq);
       for (int q = 0; q < nq; ++q)
-        this->Dev[e][q] = 4.0 *
-          EdgeMidpointCorrection(f[from][q], f[to][q], f[from] + nq + 3 * q, f[to] + nq + 3 * q,
-            this->P[from], this->P[to]);
+        this->Dev[e][q] = flagged ? 0.0
+                                  : 4.0 *
+            EdgeMidpointCorrection(f[from] + nq + 3 * q, f[to] + nq + 3 * q, this->P[from],
+              this->P[to]);
     }
   const double* pts[4] = { this->P[0], this->P[1], this->P[2], this->P[3] };
   TetCurvature(pts, tetDet, tetUndecided, nq,
@@ -1230,10 +1200,11 @@ void CellSweep::SetupQuadratic()
     const int from = this->Edges[n].From, to = this->Edges[n].To;
     const double* a = cell.Values[from];
     const double* b = cell.Values[to];
+    const bool flagged = ShockFlagged(a, nq) || ShockFlagged(b, nq);
     for (int q = 0; q < nq; ++q)
-      this->Dev[n][q] = 4.0 *
-        EdgeMidpointCorrection(a[q], b[q], a + nq + 3 * q, b + nq + 3 * q, cell.Points[from],
-          cell.Points[to]);
+      this->Dev[n][q] = flagged ? 0.0
+                                : 4.0 *
+          EdgeMidpointCorrection(a + nq + 3 * q, b + nq + 3 * q, cell.Points[from], cell.Points[to]);
   }
   for (int t = 0; t < cell.NumberOfTets; ++t)
   {

@@ -41,10 +41,10 @@
 // tet: c = sum_edges 4 d_ab (d lambda_a/dz)(d lambda_b/dz))
 //   int f dz = L (f_in + f_out) / 2 - c L^3 / 6,
 // with |c L^2| <= 4 sum |d_ab| (the bubbles vary by at most that along a chord) enforced,
-// so that slivers cannot amplify rounding. Limiter: an edge whose end values and slopes
-// disagree more than its own midpoint correction (|f_b - f_a - (s_a + s_b)/2| > |d_ab|,
-// s the slopes along the edge: a jump, not a smooth arc) keeps the linear midpoint, and a
-// cell with such an edge its mean centroid value, so that shocks add no overshoot.
+// so that slivers cannot amplify rounding. Limiter: a point next to a shock carries a flag
+// (QuadraticValuesPerPoint: high-order gradients there are no Hermite data of the field);
+// every edge with a flagged end keeps the linear midpoint, and every cell with a flagged
+// vertex its mean centroid value and linear spokes, so that shocks add no overshoot.
 //
 // Two implementations of these rules: TetChord, one tet at a time (fixed-step sampling,
 // overlap segments, tests), and CellSweep, all tets of a cell at once (the exact path),
@@ -102,10 +102,11 @@ struct CellTets
 {
   double Points[kMaxCellVertices][3];
   // NumberOfQuantities values per vertex; when Quadratic, followed by their gradients in
-  // view coordinates (3 per quantity: value q's at 3 q + 0..2 past the values).
+  // view coordinates (3 per quantity: value q's at 3 q + 0..2 past the values) and a
+  // shock flag (QuadraticValuesPerPoint).
   const double* Values[kMaxCellVertices];
   bool Quadratic = false;
-  double CentroidValues[4 * kMaxQuantities];
+  double CentroidValues[4 * kMaxQuantities + 1];
   int Tets[kMaxTetsPerCell][4];
   double Weights[kMaxTetsPerCell]; // +1 or -1 (orientation relative to the cell)
   int NumberOfTets = 0;
@@ -131,11 +132,17 @@ bool DecomposeCell(CellKind kind, const double* const points[], const double* co
   int numberOfQuantities, CellTets& out, double quantum = 0.0, int diagonals = -1,
   bool quadratic = false);
 
-/// The quadratic interpolant's midpoint correction d_ab of edge a -> b for one quantity:
-/// value fa, fb, gradients ga, gb (3 each) and positions xa, xb; 0 where the limiter
-/// (header comment) finds a jump. d(a, b) = d(b, a) bit for bit.
-double EdgeMidpointCorrection(
-  double fa, double fb, const double* ga, const double* gb, const double* xa, const double* xb);
+/// Values per point of the quadratic interpolant with nq quantities: the quantities, their
+/// gradients (3 each), and a shock flag, non-zero where a shock sensor found a jump next to
+/// the point (its gradients are then no Hermite data: every edge holding it keeps the
+/// linear midpoint, every cell holding it its mean centroid value and linear spokes).
+constexpr int QuadraticValuesPerPoint(int nq) { return 4 * nq + 1; }
+inline bool ShockFlagged(const double* values, int nq) { return values[4 * nq] != 0.0; }
+
+/// The quadratic interpolant's midpoint correction d_ab of edge a -> b for one quantity,
+/// from its ends' gradients ga, gb (3 each) and positions xa, xb (header comment; the
+/// limiter is the callers'). d(a, b) = d(b, a) bit for bit.
+double EdgeMidpointCorrection(const double* ga, const double* gb, const double* xa, const double* xb);
 
 /// The quad diagonals DecomposeCell takes for a cell of `kind` with vertices `points` (any
 /// coordinates, in VTK order): bit q set when quad q is split from its second vertex, each

@@ -107,10 +107,10 @@ int StoreGradient(const double a[3][3], const double b[3], double* out)
 
 std::int64_t StructuredGradient(const int dims[3], const double* points, const double* values,
   int stride, int offset, double* grad, int gradStride, int gradOffset,
-  const std::uint8_t* pointUsable, int order)
+  const std::uint8_t* pointUsable, int order, const std::uint8_t* secondOrder)
 {
-  auto derivative = [order](auto at, auto ok, int k, int n) {
-    return order >= 4 ? IndexDerivative4(at, ok, k, n) : IndexDerivative(at, ok, k, n);
+  auto derivative = [](bool fourth, auto at, auto ok, int k, int n) {
+    return fourth ? IndexDerivative4(at, ok, k, n) : IndexDerivative(at, ok, k, n);
   };
   const std::int64_t nx = dims[0], ny = dims[1], nz = dims[2];
   const std::int64_t step[3] = { 1, nx, nx * ny };
@@ -121,6 +121,7 @@ std::int64_t StructuredGradient(const int dims[3], const double* points, const d
       {
         const std::int64_t p = i + nx * (j + ny * k);
         const std::int64_t idx[3] = { i, j, k };
+        const bool fourth = order >= 4 && !(secondOrder && secondOrder[p]);
         // Rows of J^T: (x_xi), (x_eta), (x_zeta); right-hand side (f_xi, f_eta, f_zeta).
         double jt[3][3], rhs[3];
         for (int d = 0; d < 3; ++d)
@@ -132,9 +133,9 @@ std::int64_t StructuredGradient(const int dims[3], const double* points, const d
             return !pointUsable || pointUsable[base + m * step[d]] != 0;
           };
           for (int c = 0; c < 3; ++c)
-            jt[d][c] = derivative(
+            jt[d][c] = derivative(fourth,
               [&](int m) { return points[3 * (base + m * step[d]) + c]; }, usable, int(idx[d]), n);
-          rhs[d] = derivative(
+          rhs[d] = derivative(fourth,
             [&](int m) { return values[(base + m * step[d]) * stride + offset]; }, usable,
             int(idx[d]), n);
         }

@@ -27,11 +27,14 @@ namespace flowimaging
 /// (points of blanked cells only hold no data), going one-sided next to a hole.
 /// `order` 4: fourth-order differences instead (five-point stencils, central inside,
 /// one-sided at the block faces; the second-order ones where fewer than five consecutive
-/// usable points hold the point), exact for quartic fields on affine grids.
+/// usable points hold the point, and at the points flagged in `secondOrder` (optional, one
+/// per point: next to a jump, where high-order stencils overshoot)), exact for quartic
+/// fields on affine grids.
 /// Returns the number of points with a singular Jacobian. Requires every dims[k] >= 2.
 std::int64_t StructuredGradient(const int dims[3], const double* points, const double* values,
   int stride, int offset, double* grad, int gradStride, int gradOffset,
-  const std::uint8_t* pointUsable = nullptr, int order = 2);
+  const std::uint8_t* pointUsable = nullptr, int order = 2,
+  const std::uint8_t* secondOrder = nullptr);
 
 /// Point neighbours (points sharing a cell), as CSR lists, for UnstructuredGradient.
 /// Cells are given by offsets (numberOfCells + 1) into connectivity.

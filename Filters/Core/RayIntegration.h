@@ -67,10 +67,14 @@ struct Mesh
   const double* CellValues = nullptr;
   /// The quadratic interpolant (CellTets::Quadratic; point data only): each point's
   /// NumberOfQuantities values are followed by their gradients in view coordinates (3
-  /// per quantity), 4 NumberOfQuantities values per point in PointValues.
+  /// per quantity) and a shock flag, QuadraticValuesPerPoint values per point.
   bool Quadratic = false;
-  /// Values stored per point or cell: NumberOfQuantities, 4 times that when Quadratic.
-  int ValuesPerPoint() const { return (this->Quadratic ? 4 : 1) * this->NumberOfQuantities; }
+  /// Values stored per point or cell: NumberOfQuantities, or QuadraticValuesPerPoint.
+  int ValuesPerPoint() const
+  {
+    return this->Quadratic ? QuadraticValuesPerPoint(this->NumberOfQuantities)
+                           : this->NumberOfQuantities;
+  }
   const std::uint8_t* CellSkip = nullptr; // non-zero: never integrated (blanked, duplicate)
   /// The block's order key: which block a cell belongs to for overlap resolution, and
   /// its priority under 'Block Order' (smaller first). Cells of one key never compete.

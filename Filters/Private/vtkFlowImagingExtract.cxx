@@ -216,7 +216,8 @@ void RecordsToBlock(const std::vector<double>& records, bool onPoints, int nq, b
 {
   flowimaging::DecodedCells cells;
   quadratic = quadratic && onPoints;
-  flowimaging::DecodeCellRecords(records, onPoints, quadratic ? 4 * nq : nq, cells);
+  flowimaging::DecodeCellRecords(
+    records, onPoints, quadratic ? flowimaging::QuadraticValuesPerPoint(nq) : nq, cells);
   out = BlockRecords();
   out.OnPoints = onPoints;
   out.NumberOfQuantities = nq;
@@ -700,6 +701,101 @@ std::vector<std::uint64_t> DerivativeKey(vtkDataSet* block, const ExtractSetting
   return key;
 }
 
+// The shock sensor of the quadratic interpolant's limiter (Jameson's, on the refractive
+// index n - 1 = dn + K0 rho0 = K rho, positive wherever the density is):
+//   nu = |v_+ - 2 v + v_-| / (|v_+| + 2 |v| + |v_-|),
+// O(h^2 v''/v) where the field is smooth (at most 1.4e-2 for the Gaussian phantom at 24
+// points per axis, 1.2e-3 at 80), of the order of the density jump's relative size at a
+// shock (0.25 for a ratio of 3). Points whose gradients' stencils see nu above kShockSensor
+// are flagged.
+constexpr double kShockSensor = 0.02;
+
+// Structured blocks: a point is flagged when a second difference along any index
+// direction over its fourth-order stencil's points exceeds the sensor.
+std::vector<std::uint8_t> StructuredShockFlags(
+  const BlockRecords& out, const ExtractSettings& settings, const std::uint8_t* usable)
+{
+  const int nq = out.NumberOfQuantities;
+  const std::int64_t nx = out.Dims[0], ny = out.Dims[1], nz = out.Dims[2];
+  const std::int64_t n = nx * ny * nz, step[3] = { 1, nx, nx * ny };
+  const double shift = settings.GladstoneDale * settings.ReferenceDensity;
+  auto v = [&](std::int64_t p) { return out.Values[std::size_t(p) * std::size_t(nq)] + shift; };
+  // Second differences centred at each point, along each direction.
+  std::vector<std::uint8_t> rough(std::size_t(n), 0), flags(std::size_t(n), 0);
+  const std::int64_t dims[3] = { nx, ny, nz };
+  ThreadedFor(0, vtkIdType(n), 16384, [&](vtkIdType begin, vtkIdType end) {
+    for (vtkIdType p = begin; p < end; ++p)
+    {
+      const std::int64_t idx[3] = { p % nx, (p / nx) % ny, p / (nx * ny) };
+      for (int d = 0; d < 3 && !rough[std::size_t(p)]; ++d)
+      {
+        if (idx[d] == 0 || idx[d] + 1 >= dims[d])
+          continue;
+        const std::int64_t a = p - step[d], b = p + step[d];
+        if (usable && (!usable[a] || !usable[p] || !usable[b]))
+          continue;
+        const double num = std::fabs(v(b) - 2.0 * v(p) + v(a));
+        const double den = std::fabs(v(b)) + 2.0 * std::fabs(v(p)) + std::fabs(v(a));
+        rough[std::size_t(p)] = num > kShockSensor * den;
+      }
+    }
+  });
+  ThreadedFor(0, vtkIdType(n), 16384, [&](vtkIdType begin, vtkIdType end) {
+    for (vtkIdType p = begin; p < end; ++p)
+    {
+      // The centres of the second differences over the point's stencil: the five points
+      // [w, w + 4] of StructuredGradient's fourth-order window (w = i - 2 inside, shifted
+      // to fit at the faces), on blocks of fewer than five points the whole line.
+      const std::int64_t idx[3] = { p % nx, (p / nx) % ny, p / (nx * ny) };
+      bool any = false;
+      for (int d = 0; d < 3 && !any; ++d)
+      {
+        const std::int64_t w = dims[d] < 5 ? 0 : std::min(std::max(idx[d] - 2, std::int64_t(0)), dims[d] - 5);
+        const std::int64_t last = dims[d] < 5 ? dims[d] - 1 : w + 4;
+        for (std::int64_t c = w + 1; c < last && !any; ++c)
+          any = rough[std::size_t(p + (c - idx[d]) * step[d])] != 0;
+      }
+      flags[std::size_t(p)] = any;
+    }
+  });
+  return flags;
+}
+
+// Flags spread by `points` points along every index direction of a structured block: the
+// reach of stencils applied to derivatives (the Hessian: two more, the Laplacian's
+// gradient: four more than grad(dn)).
+std::vector<std::uint8_t> SpreadFlags(std::vector<std::uint8_t> flags, const int dims3[3], int points)
+{
+  const std::int64_t dims[3] = { dims3[0], dims3[1], dims3[2] };
+  const std::int64_t n = dims[0] * dims[1] * dims[2], step[3] = { 1, dims[0], dims[0] * dims[1] };
+  for (int pass = 0; pass < points; ++pass)
+    for (int d = 0; d < 3; ++d)
+    {
+      std::vector<std::uint8_t> next(flags);
+      ThreadedFor(0, vtkIdType(n), 16384, [&](vtkIdType begin, vtkIdType end) {
+        for (vtkIdType p = begin; p < end; ++p)
+        {
+          const std::int64_t i = (p / step[d]) % dims[d];
+          next[std::size_t(p)] = flags[std::size_t(p)] ||
+            (i > 0 && flags[std::size_t(p - step[d])]) ||
+            (i + 1 < dims[d] && flags[std::size_t(p + step[d])]);
+        }
+      });
+      flags.swap(next);
+    }
+  return flags;
+}
+
+// How far the shock flags reach for the quantities of `settings`: the quadratic
+// interpolant's Hermite data of a deflection are the Hessian, of the Laplacian its gradient.
+int ShockSpread(const ExtractSettings& settings)
+{
+  return settings.Derivatives == FieldDerivatives::None ? 0
+    : settings.Derivatives == FieldDerivatives::Deflection ? 2
+                                                            : 4;
+}
+
+
 // The gradient of dn on a structured block, and for the Laplacian the gradient of each of
 // its components, in world coordinates (structured differences and the chain rule).
 WorldDerivatives StructuredWorldDerivatives(vtkDataSet* block, const ExtractSettings& settings,
@@ -733,18 +829,24 @@ WorldDerivatives StructuredWorldDerivatives(vtkDataSet* block, const ExtractSett
   const int order = settings.Quadratic ? 4 : 2;
   const bool keepS = laplacian ||
     (settings.Quadratic && settings.Derivatives == FieldDerivatives::Deflection);
+  // Next to a jump, second-order differences (as the linear interpolant's data).
+  if (settings.Quadratic)
+    d.Shock = StructuredShockFlags(out, settings, pointUsable);
+  const std::uint8_t* shock = d.Shock.empty() ? nullptr : d.Shock.data();
   if (keepG && !keepS)
   {
     d.PerPoint = 3; // grad(dn)
     d.Values.resize(3 * std::size_t(n));
     d.Singular = flowimaging::StructuredGradient(out.Dims, world, out.Values.data(), nq,
-      QuantityDn, d.Values.data(), 3, 0, pointUsable, order);
+      QuantityDn, d.Values.data(), 3, 0, pointUsable, order, shock);
     return d;
   }
   // S kept as S00, S01, S02, S11, S12, S22 (after g when both are kept).
   std::vector<double> g(3 * std::size_t(n)), h(3 * std::size_t(n));
   d.Singular = flowimaging::StructuredGradient(out.Dims, world, out.Values.data(), nq,
-    QuantityDn, g.data(), 3, 0, pointUsable, order);
+    QuantityDn, g.data(), 3, 0, pointUsable, order, shock);
+  const std::vector<std::uint8_t> shock2 =
+    d.Shock.empty() ? std::vector<std::uint8_t>() : SpreadFlags(d.Shock, out.Dims, 2);
   d.PerPoint = keepG ? 9 : 6;
   const std::size_t at = keepG ? 3 : 0, per = std::size_t(d.PerPoint);
   d.Values.assign(per * std::size_t(n), 0.0);
@@ -755,8 +857,8 @@ WorldDerivatives StructuredWorldDerivatives(vtkDataSet* block, const ExtractSett
   constexpr int kSlot[3][3] = { { 0, 1, 2 }, { 1, 3, 4 }, { 2, 4, 5 } };
   for (int c = 0; c < 3; ++c)
   {
-    flowimaging::StructuredGradient(
-      out.Dims, world, g.data(), 3, c, h.data(), 3, 0, pointUsable, order);
+    flowimaging::StructuredGradient(out.Dims, world, g.data(), 3, c, h.data(), 3, 0, pointUsable,
+      order, shock2.empty() ? nullptr : shock2.data());
     for (std::int64_t p = 0; p < n; ++p)
       for (int j = 0; j < 3; ++j)
         d.Values[per * std::size_t(p) + at + std::size_t(kSlot[c][j])] +=
@@ -767,26 +869,30 @@ WorldDerivatives StructuredWorldDerivatives(vtkDataSet* block, const ExtractSett
 
 // The quadratic interpolant's data of a block whose quantities are in place (nq per point):
 // each point's quantities followed by their gradients in view coordinates (s, t, z), from
-// `gradient(p, q, out)`, which writes quantity q's gradient at point p.
+// `gradient(p, q, out)`, which writes quantity q's gradient at point p, and the shock flag
+// (flowimaging::QuadraticValuesPerPoint) of `shock` (one per point; empty: none).
 template <typename Gradient>
-void ExpandForQuadratic(BlockRecords& out, Gradient&& gradient)
+void ExpandForQuadratic(BlockRecords& out, const std::vector<std::uint8_t>& shock, Gradient&& gradient)
 {
-  const int nq = out.NumberOfQuantities;
+  const int nq = out.NumberOfQuantities, per = flowimaging::QuadraticValuesPerPoint(nq);
   const std::int64_t n = std::int64_t(out.Points.size() / 3);
-  std::vector<double> values(std::size_t(n) * std::size_t(4 * nq));
+  std::vector<double> values(std::size_t(n) * std::size_t(per));
   ThreadedFor(0, vtkIdType(n), 16384, [&](vtkIdType begin, vtkIdType end) {
     for (vtkIdType p = begin; p < end; ++p)
     {
-      double* dst = values.data() + std::size_t(p) * std::size_t(4 * nq);
+      double* dst = values.data() + std::size_t(p) * std::size_t(per);
       const double* src = out.Values.data() + std::size_t(p) * std::size_t(nq);
       std::copy(src, src + nq, dst);
       for (int q = 0; q < nq; ++q)
         gradient(std::int64_t(p), q, dst + nq + 3 * q);
+      dst[4 * nq] = !shock.empty() && shock[std::size_t(p)] ? 1.0 : 0.0;
     }
   });
   out.Values = std::move(values);
   out.Quadratic = true;
 }
+
+
 
 // A structured block's field-space derivatives along the image axes U (s) and V (t), from
 // its world derivatives (kept between updates in settings.WorldGradients):
@@ -865,10 +971,13 @@ void AddStructuredDerivatives(vtkDataSet* block, const ExtractSettings& settings
       if (!out.Blanked.empty())
         usable = UsablePoints(out, n);
       lapGradient.resize(3 * std::size_t(n));
+      const std::vector<std::uint8_t> shock4 = SpreadFlags(known->Shock, out.Dims, 4);
       flowimaging::StructuredGradient(out.Dims, world, out.Values.data(), nq, QuantityLaplacianDn,
-        lapGradient.data(), 3, 0, usable.empty() ? nullptr : usable.data(), 4);
+        lapGradient.data(), 3, 0, usable.empty() ? nullptr : usable.data(), 4, shock4.data());
     }
-    ExpandForQuadratic(out, [&](std::int64_t p, int q, double* grad) {
+    const std::vector<std::uint8_t> shock =
+      SpreadFlags(known->Shock, out.Dims, ShockSpread(settings));
+    ExpandForQuadratic(out, shock, [&](std::int64_t p, int q, double* grad) {
       const double* kept = w + std::size_t(m) * std::size_t(p);
       if (q == QuantityDn)
       {
@@ -992,10 +1101,50 @@ void AddFieldDerivatives(BlockRecords& out, const ExtractSettings& settings,
   auto copy3 = [](const std::vector<double>& from, std::int64_t p, double* to) {
     std::copy(from.begin() + 3 * p, from.begin() + 3 * p + 3, to);
   };
+  // The quadratic interpolant's shock flags: the sensor (kShockSensor) on the deviation of
+  // each neighbour from the point's linear extrapolation, |v_n - v - g.(x_n - x)| /
+  // (|v_n| + |v|), v = dn + K0 rho0 (O(h^2 v''/v) where smooth), spread over the rings of
+  // neighbours that the quantities' gradients reach (one for grad(dn), two for the
+  // Hessian, three for the Laplacian's gradient).
+  std::vector<std::uint8_t> shock;
+  if (settings.Quadratic)
+  {
+    const double shift = settings.GladstoneDale * settings.ReferenceDensity;
+    std::vector<std::uint8_t> ring(std::size_t(extended), 0);
+    for (std::int64_t p = 0; p < extended; ++p)
+      for (std::int64_t k = nbrOffsets[std::size_t(p)]; k < nbrOffsets[std::size_t(p) + 1]; ++k)
+      {
+        const std::int64_t q = nbrs[std::size_t(k)];
+        const double* x = &points[std::size_t(3 * p)];
+        const double* y = &points[std::size_t(3 * q)];
+        const double* gp = &g[std::size_t(3 * p)];
+        const double vp = dn[std::size_t(p)] + shift, vq = dn[std::size_t(q)] + shift;
+        const double linear =
+          vp + gp[0] * (y[0] - x[0]) + gp[1] * (y[1] - x[1]) + gp[2] * (y[2] - x[2]);
+        if (std::fabs(vq - linear) > kShockSensor * (std::fabs(vq) + std::fabs(vp)))
+        {
+          ring[std::size_t(p)] = 1;
+          break;
+        }
+      }
+    const int rings = settings.Derivatives == FieldDerivatives::None ? 1
+      : settings.Derivatives == FieldDerivatives::Deflection         ? 2
+                                                                      : 3;
+    for (int pass = 0; pass < rings; ++pass)
+    {
+      std::vector<std::uint8_t> next(ring);
+      for (std::int64_t p = 0; p < extended; ++p)
+        for (std::int64_t k = nbrOffsets[std::size_t(p)];
+             k < nbrOffsets[std::size_t(p) + 1] && !next[std::size_t(p)]; ++k)
+          next[std::size_t(p)] = ring[std::size_t(nbrs[std::size_t(k)])];
+      ring.swap(next);
+    }
+    shock.assign(ring.begin(), ring.begin() + numPoints);
+  }
   if (settings.Derivatives == FieldDerivatives::None)
   {
     // The quadratic OPD: grad(dn) only.
-    ExpandForQuadratic(out, [&](std::int64_t p, int, double* grad) { copy3(g, p, grad); });
+    ExpandForQuadratic(out, shock, [&](std::int64_t p, int, double* grad) { copy3(g, p, grad); });
     return;
   }
   // The gradients of d(dn)/ds and d(dn)/dt (the Laplacian's second derivatives, and the
@@ -1017,7 +1166,7 @@ void AddFieldDerivatives(BlockRecords& out, const ExtractSettings& settings,
       out.Values[std::size_t(p) * nq + QuantityDnDt] = g[std::size_t(3 * p + 1)];
     }
     if (settings.Quadratic)
-      ExpandForQuadratic(out, [&](std::int64_t p, int q, double* grad) {
+      ExpandForQuadratic(out, shock, [&](std::int64_t p, int q, double* grad) {
         copy3(q == QuantityDn ? g : q == QuantityDnDs ? hs : ht, p, grad);
       });
     return;
@@ -1033,7 +1182,7 @@ void AddFieldDerivatives(BlockRecords& out, const ExtractSettings& settings,
     return;
   std::vector<double> gl(std::size_t(3 * extended));
   gradient(laplacian.data(), 1, 0, gl.data());
-  ExpandForQuadratic(out, [&](std::int64_t p, int q, double* grad) {
+  ExpandForQuadratic(out, shock, [&](std::int64_t p, int q, double* grad) {
     copy3(q == QuantityDn ? g : gl, p, grad);
   });
 }

@@ -84,7 +84,9 @@ void RegionPartitionStrategy::SendCells(const flowimaging::RayIntegrator& prepar
   std::vector<std::vector<double>> outgoing(std::size_t(this->Par.Size()));
   const std::vector<flowimaging::PixelRect>& footprints = prepared.GetFootprints();
   const bool quadratic = this->Job.Quadratic && this->Job.OnPoints;
-  const int valuesPerPoint = (quadratic ? 4 : 1) * this->Job.NumberOfQuantities;
+  const int valuesPerPoint = quadratic
+    ? flowimaging::QuadraticValuesPerPoint(this->Job.NumberOfQuantities)
+    : this->Job.NumberOfQuantities;
   for (std::int64_t g = 0; g < prepared.GetNumberOfCells(); ++g)
   {
     const flowimaging::PixelRect& f = footprints[std::size_t(g)];

@@ -761,7 +761,8 @@ std::vector<SweepCase> SweepCases(std::mt19937& rng)
 // A sweep case decomposed with random values (nq per vertex, in [-0.3, 0.7)), which it
 // holds.
 // `quadratic`: random gradients after the values too (the quadratic interpolant), half of
-// the cells with one vertex's value jumped by 1 (so that the limiter acts on some edges).
+// the cells with one vertex's value jumped by 1 (so that the limiter acts on some edges),
+// a quarter with a shock-flagged vertex.
 struct RandomValuedCell
 {
   std::vector<double> Store;
@@ -771,12 +772,19 @@ struct RandomValuedCell
   bool Decompose(const SweepCase& cs, int nq, std::mt19937& rng, bool quadratic = false)
   {
     std::uniform_real_distribution<double> uni(0.0, 1.0);
-    const std::size_t per = std::size_t(quadratic ? 4 * nq : nq);
+    const std::size_t per = std::size_t(quadratic ? flowimaging::QuadraticValuesPerPoint(nq) : nq);
     this->Store.resize(cs.Points.size() * per);
     for (double& v : this->Store)
       v = uni(rng) - 0.3;
-    if (quadratic && uni(rng) < 0.5)
-      this->Store[0] += 1.0;
+    if (quadratic)
+    {
+      for (std::size_t k = 0; k < cs.Points.size(); ++k)
+        this->Store[k * per + 4 * std::size_t(nq)] = 0.0;
+      if (uni(rng) < 0.5)
+        this->Store[0] += 1.0;
+      if (uni(rng) < 0.25)
+        this->Store[per + 4 * std::size_t(nq)] = 1.0;
+    }
     std::vector<const double*> p(cs.Points.size());
     this->Values.resize(cs.Points.size());
     for (std::size_t k = 0; k < cs.Points.size(); ++k)
@@ -1238,10 +1246,8 @@ TEST(CellChords, QuadraticTermSumsEqualBruteForce)
 }
 
 // The quadratic interpolant's edge midpoints: the Hermite midpoint of the ends' values and
-// gradients, exact for a quadratic along the edge, the same bits from either end; the
-// limiter keeps the linear midpoint across a jump (a step whose ends' slopes are a
-// difference stencil's) and next to one (equal ends, slopes of one sign).
-TEST(CellChords, EdgeMidpointCorrectionIsHermiteWithAJumpLimiter)
+// gradients, exact for a quadratic along the edge, the same bits from either end.
+TEST(CellChords, EdgeMidpointCorrectionIsHermite)
 {
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
@@ -1272,19 +1278,66 @@ TEST(CellChords, EdgeMidpointCorrectionIsHermiteWithAJumpLimiter)
     for (int i = 0; i < 3; ++i)
       xm[i] = 0.5 * (xa[i] + xb[i]);
     const double fa = field(xa, ga), fb = field(xb, gb), fm = field(xm, gm);
-    const double d = flowimaging::EdgeMidpointCorrection(fa, fb, ga, gb, xa, xb);
+    const double d = flowimaging::EdgeMidpointCorrection(ga, gb, xa, xb);
     EXPECT_NEAR(d, fm - 0.5 * (fa + fb), 1e-14);
-    EXPECT_EQ(d, flowimaging::EdgeMidpointCorrection(fb, fa, gb, ga, xb, xa));
+    EXPECT_EQ(d, flowimaging::EdgeMidpointCorrection(gb, ga, xb, xa));
   }
-  const double xa[3] = { 0, 0, 0 }, xb[3] = { 0.1, 0, 0 };
-  const double zero[3] = { 0, 0, 0 }, half[3] = { 5.0, 0, 0 }; // slope 0.5 over the edge
-  EXPECT_EQ(flowimaging::EdgeMidpointCorrection(0.0, 1.0, half, half, xa, xb), 0.0);
-  EXPECT_EQ(flowimaging::EdgeMidpointCorrection(1.0, 1.0, zero, half, xa, xb), 0.0);
-  const double quarter[3] = { 2.5, 0, 0 };
-  EXPECT_EQ(flowimaging::EdgeMidpointCorrection(1.0, 1.0, half, quarter, xa, xb), 0.0);
-  // A smooth arc (values from the gradients' quadratic) is kept.
-  const double up[3] = { 10.0, 0, 0 }, down[3] = { -10.0, 0, 0 };
-  EXPECT_NEAR(flowimaging::EdgeMidpointCorrection(1.0, 1.0, up, down, xa, xb), 0.25, 1e-15);
+}
+
+// The limiter: a cell whose vertices are all shock-flagged integrates its linear
+// interpolant, bit for bit, whatever its gradients; one flagged vertex changes the sums.
+TEST(CellChords, ShockFlaggedCellsAreLinear)
+{
+  using flowimaging::CellSweep;
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  int compared = 0, changed = 0;
+  for (const SweepCase& cs : SweepCases(rng))
+  {
+    const int nq = 2, per = flowimaging::QuadraticValuesPerPoint(nq);
+    std::vector<double> store(cs.Points.size() * std::size_t(per));
+    for (double& v : store)
+      v = uni(rng) - 0.3;
+    std::vector<double> linearStore;
+    std::vector<const double*> p, quad, lin, one;
+    std::vector<double> oneStore(store);
+    for (std::size_t k = 0; k < cs.Points.size(); ++k)
+    {
+      store[k * per + 4 * nq] = 1.0;
+      oneStore[k * per + 4 * nq] = k == 0 ? 1.0 : 0.0;
+      linearStore.insert(linearStore.end(), store.begin() + k * per, store.begin() + k * per + nq);
+    }
+    for (std::size_t k = 0; k < cs.Points.size(); ++k)
+    {
+      p.push_back(cs.Points[k].x);
+      quad.push_back(&store[k * per]);
+      one.push_back(&oneStore[k * per]);
+      lin.push_back(&linearStore[k * nq]);
+    }
+    CellTets qc, lc, oc;
+    if (!DecomposeCell(cs.Kind, p.data(), quad.data(), nq, qc, 0.0, -1, true))
+      continue;
+    ASSERT_TRUE(DecomposeCell(cs.Kind, p.data(), lin.data(), nq, lc));
+    ASSERT_TRUE(DecomposeCell(cs.Kind, p.data(), one.data(), nq, oc, 0.0, -1, true));
+    CellSweep qs, ls, os;
+    ASSERT_TRUE(qs.Setup(qc, nq) && ls.Setup(lc, nq) && os.Setup(oc, nq));
+    for (int r = 0; r < 200; ++r)
+    {
+      const double s = 1.6 * uni(rng) - 0.3, t = 1.6 * uni(rng) - 0.3;
+      double a[2] = { 0, 0 }, b[2] = { 0, 0 }, c[2] = { 0, 0 };
+      qs.BeginRow(t);
+      ls.BeginRow(t);
+      os.BeginRow(t);
+      qs.AddRay(s, a);
+      ls.AddRay(s, b);
+      os.AddRay(s, c);
+      EXPECT_EQ(std::memcmp(a, b, sizeof(a)), 0) << "kind " << int(cs.Kind);
+      ++compared;
+      changed += c[0] != b[0] || c[1] != b[1];
+    }
+  }
+  EXPECT_GT(compared, 1000);
+  EXPECT_GT(changed, 100);
 }
 
 // Fixed step through a unit cube hex with a linear field: step * (sum of f at the lattice

@@ -580,15 +580,15 @@ TEST(OverlapResolution, CellsDisjointSeparatesTetrahedra)
 TEST(OverlapResolution, FineCubeInCoarseCubeQuadraticFieldIsExact)
 {
   OversetScene scene;
-  // q = 1 + 0.3 s - 0.2 t + 0.5 z + 0.4 s^2 - 0.3 t z + 0.2 z^2 (view coordinates), and 1,
-  // each followed by its gradient.
+  // q = 1 + 0.3 s - 0.2 t + 0.5 z + 0.4 s^2 - 0.3 t z + 0.2 z^2 (view coordinates) and 1,
+  // their gradients, no shock flag.
   auto quadratic = [](const std::vector<double>& view) {
     std::vector<double> v;
     for (std::size_t p = 0; p < view.size() / 3; ++p)
     {
       const double s = view[3 * p], t = view[3 * p + 1], z = view[3 * p + 2];
       v.insert(v.end(), { 1 + 0.3 * s - 0.2 * t + 0.5 * z + 0.4 * s * s - 0.3 * t * z + 0.2 * z * z,
-        1.0, 0.3 + 0.8 * s, -0.2 - 0.3 * z, 0.5 - 0.3 * t + 0.4 * z, 0.0, 0.0, 0.0 });
+        1.0, 0.3 + 0.8 * s, -0.2 - 0.3 * z, 0.5 - 0.3 * t + 0.4 * z, 0.0, 0.0, 0.0, 0.0 });
     }
     return v;
   };

@@ -918,7 +918,7 @@ double QuadraticAlong(const double* o, const double* d, double z0, double z1)
   return q0 * (z1 - z0) + beta * (z1 * z1 - z0 * z0) / 2 + gamma * (z1 * z1 * z1 - z0 * z0 * z0) / 3;
 }
 // Per point, for Mesh::Quadratic with two quantities (1 and q): the values, then their
-// gradients in the view's coordinates (s, t, z).
+// gradients in the view's coordinates (s, t, z), then the shock flag (none).
 std::vector<double> OneAndQuadratic(const ImagePlane& plane, const std::vector<double>& world)
 {
   std::vector<double> v;
@@ -930,6 +930,7 @@ std::vector<double> OneAndQuadratic(const ImagePlane& plane, const std::vector<d
     v.insert(v.end(), { 1.0, q, 0.0, 0.0, 0.0 });
     for (const double* a : axes)
       v.push_back(g[0] * a[0] + g[1] * a[1] + g[2] * a[2]);
+    v.push_back(0.0); // no shock
   }
   return v;
 }

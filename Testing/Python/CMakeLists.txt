@@ -56,6 +56,7 @@ endforeach ()
 # SceneModel Planar: the same image on 1 to 4 ranks.
 set(flowimaging_planar_reference "${CMAKE_CURRENT_BINARY_DIR}/planar-reference")
 flowimaging_add_pvbatch_test(Planar test_planar.py)
+flowimaging_add_pvbatch_test(QuadraticInterpolant test_quadratic.py)
 flowimaging_add_pvbatch_test(PlanarParallel.Ranks1 test_planar_parallel.py
   ARGS --write "${flowimaging_planar_reference}")
 set_tests_properties(python.PlanarParallel.Ranks1 PROPERTIES FIXTURES_SETUP planar_reference)

@@ -7,11 +7,13 @@ Cases: the phantom's blocks spread over the ranks (curvilinear multiblock, unstr
 tetrahedra), all data on rank 0 (others empty), 90% of the cells on rank 0, and the
 blocks with two ghost layers from GhostCellsGenerator (DUPLICATECELL, skipped); each
 for every parallel strategy and for OPD, schlieren and shadowgraph (field-space
-derivatives need ghosts across rank boundaries). Then structured blocks sharing a face,
+derivatives need ghosts across rank boundaries), and schlieren and shadowgraph with the
+quadratic interpolant (gradients of every quantity, sent with the cells). Then structured
+blocks sharing a face,
 each cut into one slab per rank with ghost cells inside the block only, as parallel
 readers cut them (PLOT3D multi-bin through the reader, rectilinear blocks, the blanked
-overset phantom, the wavelet's image pieces): schlieren and shadowgraph must see across
-the block interfaces too. Rank 0 must hold the whole image, equal
+overset phantom, the wavelet's image pieces): schlieren and shadowgraph (and the
+quadratic shadowgraph) must see across the block interfaces too. Rank 0 must hold the whole image, equal
 to the reference to 1e-12 (max difference relative to the max); other ranks an empty
 image with the same arrays.
 """
@@ -112,7 +114,10 @@ modes = {"Optical Path Difference": ("Optical Path Difference", [], {}),
          "Shadowgraph, Image Space": ("Shadowgraph", ["LaplacianOPD"],
                                       dict(DerivativeMethod="Image Space")),
          "Optical Path Difference, Fixed Step": ("Optical Path Difference", [],
-                                                 dict(IntegrationMethod="Fixed Step"))}
+                                                 dict(IntegrationMethod="Fixed Step")),
+         "Schlieren, Quadratic": ("Schlieren", ["Deflection"], dict(Interpolation="Quadratic")),
+         "Shadowgraph, Quadratic": ("Shadowgraph", ["LaplacianOPD"],
+                                    dict(Interpolation="Quadratic"))}
 strategies = ["Auto", "Region Partition", "Sum Composite"]
 for name, source in sources.items():
     for variant, (mode, extra, settings) in modes.items():
@@ -284,15 +289,19 @@ slab_sources = {
 }
 slab_density = {"wavelet-pieces": ["POINTS", "RTData"]}
 for name, source in slab_sources.items():
-    for mode, array in (("Schlieren", "Deflection"), ("Shadowgraph", "LaplacianOPD")):
+    for mode, array, interpolation in (("Schlieren", "Deflection", "Linear"),
+                                       ("Shadowgraph", "LaplacianOPD", "Linear"),
+                                       ("Shadowgraph", "LaplacianOPD", "Quadratic")):
         img = ft.render(source, slab_density.get(name, ["POINTS", "Density"]),
                         OpticalMode=mode, Resolution=[64, 64], ViewDirection=[1, -2, 0.5],
-                        ViewUp=[0, 0, 1], ReferenceDensity=1.0, GladstoneDaleConstant=2.26e-7)
+                        ViewUp=[0, 0, 1], ReferenceDensity=1.0, GladstoneDaleConstant=2.26e-7,
+                        Interpolation=interpolation)
         if rank != 0:
             continue
-        label = "%s%s / %s" % (tag, name, mode)
+        label = "%s%s / %s, %s" % (tag, name, mode, interpolation)
         used = np.array([img.field["NumberOfCellsUsed"]], dtype=float)
-        key = os.path.join(args.write or args.compare, "slabs__%s__%s" % (name, mode))
+        key = os.path.join(args.write or args.compare, "slabs__%s__%s__%s"
+                           % (name, mode, interpolation))
         if args.write:
             os.makedirs(args.write, exist_ok=True)
             np.save(key + ".npy", img[array])
