@@ -74,6 +74,12 @@ constexpr double kLinearShadowgraphLimit = 0.1;
 constexpr double kPlanarTolerance = 1e-6;
 // ... and the view direction within this angle (rad, as |d x m|) of the plane's normal.
 constexpr double kSpanAlignment = 1e-5;
+// Points within this fraction of the input's size of a symmetry plane lie on it and map
+// to themselves exactly (float coordinates round at about 6e-8 of their magnitude).
+constexpr double kSymmetryPlaneTolerance = 1e-7;
+// The most symmetry planes (an eighth model) and periodic copies a scene may have.
+constexpr int kMaxSymmetryPlanes = 3;
+constexpr int kMaxPeriodicCopies = 1024;
 
 // A vector as "(x, y, z)", components below 1e-12 written as 0.
 std::string VectorText(const double v[3])
@@ -154,7 +160,9 @@ bool DefaultDensity(const std::vector<Leaf>& leaves, std::string& name, bool& on
 struct vtkFlowImagingFilter::Internals
 {
   std::vector<std::pair<std::string, double>> Species;
+  std::vector<double> SymmetryPlanes;       // 6 numbers each, as given
   flowimaging_vtk::GhostCache Ghosts;       // the ghost layers of the last update
+  flowimaging_vtk::MirrorLayerCache MirrorLayers; // its mirror layers at symmetry planes
   flowimaging_vtk::DiagonalCache Diagonals; // the quad diagonals of its blocks
   flowimaging_vtk::DerivativeCache WorldGradients; // its structured blocks' derivatives
   flowimaging_vtk::ExtrusionCache Extrusion; // PLANAR: its extruded leaves
@@ -163,6 +171,7 @@ struct vtkFlowImagingFilter::Internals
   void Clear()
   {
     this->Ghosts.Clear();
+    this->MirrorLayers.Clear();
     this->Diagonals.Clear();
     this->WorldGradients.Clear();
     this->Extrusion.Clear();
@@ -216,6 +225,37 @@ void vtkFlowImagingFilter::RemoveAllSpecies()
 int vtkFlowImagingFilter::GetNumberOfSpecies() const
 {
   return static_cast<int>(this->Internal->Species.size());
+}
+
+void vtkFlowImagingFilter::AddSymmetryPlane(
+  double ox, double oy, double oz, double nx, double ny, double nz)
+{
+  // Checked when the filter runs (a zero normal, more than 3 planes), with a message.
+  this->Internal->SymmetryPlanes.insert(
+    this->Internal->SymmetryPlanes.end(), { ox, oy, oz, nx, ny, nz });
+  this->Modified();
+}
+
+void vtkFlowImagingFilter::RemoveAllSymmetryPlanes()
+{
+  if (!this->Internal->SymmetryPlanes.empty())
+  {
+    this->Internal->SymmetryPlanes.clear();
+    this->Modified();
+  }
+}
+
+int vtkFlowImagingFilter::GetNumberOfSymmetryPlanes() const
+{
+  return static_cast<int>(this->Internal->SymmetryPlanes.size() / 6);
+}
+
+bool vtkFlowImagingFilter::GetSymmetryPlane(int i, double plane[6]) const
+{
+  if (i < 0 || i >= this->GetNumberOfSymmetryPlanes())
+    return false;
+  std::copy_n(&this->Internal->SymmetryPlanes[6 * std::size_t(i)], 6, plane);
+  return true;
 }
 
 bool vtkFlowImagingFilter::ValidResolution(std::string* error) const
@@ -363,6 +403,13 @@ struct vtkFlowImagingFilter::Run
   double PlanarArea = 0.0;     // PLANAR: the input's bounding box seen along the span
   std::vector<vtkSmartPointer<vtkDataSet>> Extruded; // PLANAR: the leaves' storage
   bool ReusedExtrusion = false;                      // ... kept from the last update
+  // VOLUME: the scene's instances (the first: the data as they are), the unit symmetry
+  // planes (6 numbers each) and their tolerance, and the storage of the structured
+  // leaves given mirror layers for derivatives.
+  std::vector<flowimaging_vtk::SceneInstance> Instances;
+  std::vector<double> UnitPlanes;
+  double PlaneTolerance = 0.0;
+  std::vector<vtkSmartPointer<vtkDataSet>> MirrorLayered;
   std::string DensityName;
   bool OnPoints = true;
   flowimaging::ImagePlane Plane;
@@ -472,6 +519,65 @@ bool vtkFlowImagingFilter::ValidateSettings(Run& run) const
   if (this->SceneModel == PLANAR && !(this->SpanLength > 0 && std::isfinite(this->SpanLength)))
     return this->FailAll(run, "SpanLength must be positive and finite: it is the span L of the "
                               "planar solution (data length unit)");
+  return this->ValidateInstances(run);
+}
+
+bool vtkFlowImagingFilter::ValidateInstances(Run& run) const
+{
+  // Symmetry planes and periodic copies: settings, the same on every rank.
+  const std::vector<double>& planes = this->Internal->SymmetryPlanes;
+  const int count = int(planes.size() / 6);
+  std::ostringstream msg;
+  if (count > kMaxSymmetryPlanes)
+  {
+    msg << count << " symmetry planes were given; at most " << kMaxSymmetryPlanes
+        << " (a half, quarter or eighth model) are allowed";
+    return this->FailAll(run, msg.str());
+  }
+  for (int p = 0; p < count; ++p)
+  {
+    const double* o = &planes[6 * std::size_t(p)];
+    const double* n = o + 3;
+    bool finite = true;
+    for (int a = 0; a < 6; ++a)
+      finite = finite && std::isfinite(o[a]);
+    if (!finite || !(vtkMath::Norm(n) > 0))
+    {
+      msg << "symmetry plane " << p << " (origin " << VectorText(o) << ", normal "
+          << VectorText(n) << ") needs a finite origin and a non-zero finite normal";
+      return this->FailAll(run, msg.str());
+    }
+    for (int q = 0; q < p; ++q)
+    {
+      double cross[3];
+      vtkMath::Cross(n, &planes[6 * std::size_t(q) + 3], cross);
+      if (vtkMath::Norm(cross) <= 1e-9 * vtkMath::Norm(n) * vtkMath::Norm(&planes[6 * std::size_t(q) + 3]))
+      {
+        msg << "symmetry planes " << q << " and " << p << " are parallel (normal "
+            << VectorText(n) << "): a model cut at two parallel planes has no finite mirror "
+            << "images; give each symmetry plane once";
+        return this->FailAll(run, msg.str());
+      }
+    }
+  }
+  if (this->PeriodicCopies < 1 || this->PeriodicCopies > kMaxPeriodicCopies)
+  {
+    msg << "PeriodicCopies " << this->PeriodicCopies << " is out of range: it is the number "
+        << "of sectors of the whole annulus, in [1, " << kMaxPeriodicCopies << "] (1: off)";
+    return this->FailAll(run, msg.str());
+  }
+  if (this->PeriodicCopies > 1)
+  {
+    const double length = vtkMath::Norm(this->AxisDirection);
+    if (!(length > 0) || !std::isfinite(length) || !std::isfinite(this->AxisOrigin[0]) ||
+      !std::isfinite(this->AxisOrigin[1]) || !std::isfinite(this->AxisOrigin[2]))
+      return this->FailAll(run, "the axis of PeriodicCopies needs a finite AxisOrigin and a "
+                                "non-zero finite AxisDirection");
+  }
+  if (this->SceneModel == PLANAR && (count > 0 || this->PeriodicCopies > 1))
+    return this->FailAll(run, "SymmetryPlanes and PeriodicCopies apply to the Volume scene "
+                              "model: mirror or copy a planar solution's plane itself instead "
+                              "(remove the planes and set PeriodicCopies to 1)");
   return true;
 }
 
@@ -567,11 +673,11 @@ bool vtkFlowImagingFilter::ResolveDensity(Run& run)
 
 bool vtkFlowImagingFilter::ResolveScene(Run& run) const
 {
-  // VOLUME: the input is the 3-D field itself.
+  // VOLUME: the input is the 3-D field itself, with its instances.
   if (this->SceneModel != PLANAR)
   {
     this->Internal->Extrusion.Clear();
-    return true;
+    return this->ResolveInstances(run);
   }
   // PLANAR (Documentation/physics.md section 9): 2-D cells in one plane, imaged along its
   // normal m through the span L; checked on global values, so every rank agrees.
@@ -638,6 +744,64 @@ bool vtkFlowImagingFilter::ResolveScene(Run& run) const
     run.Bounds[2 * a + 1] = std::max(run.Bounds[2 * a + 1], run.Bounds[2 * a + 1] + shift);
   }
   run.PlanarArea = fit.ShadowArea;
+  return true;
+}
+
+bool vtkFlowImagingFilter::ResolveInstances(Run& run) const
+{
+  // (Documentation/physics.md section 10.) The data with their mirror images across every
+  // combination of the symmetry planes, each turned by 2 pi k / N about the axis.
+  const double* b = run.Bounds;
+  const double size = std::sqrt((b[1] - b[0]) * (b[1] - b[0]) + (b[3] - b[2]) * (b[3] - b[2]) +
+    (b[5] - b[4]) * (b[5] - b[4]));
+  run.PlaneTolerance = kSymmetryPlaneTolerance * size;
+  run.UnitPlanes = this->Internal->SymmetryPlanes;
+  for (std::size_t p = 0; p + 6 <= run.UnitPlanes.size(); p += 6)
+  {
+    const double length = vtkMath::Norm(&run.UnitPlanes[p + 3]);
+    for (int a = 3; a < 6; ++a)
+      run.UnitPlanes[p + a] /= length;
+  }
+  double axis[3] = { this->AxisDirection[0], this->AxisDirection[1], this->AxisDirection[2] };
+  if (this->PeriodicCopies > 1)
+    vtkMath::Normalize(axis);
+  run.Instances = flowimaging_vtk::MakeSceneInstances(
+    run.UnitPlanes, this->PeriodicCopies, this->AxisOrigin, axis, run.PlaneTolerance);
+  if (run.Instances.size() <= 1)
+    return true;
+  // The scene's bounds are those of every instance's points (over all ranks), so that the
+  // fitted image, its centre and the depth are the whole object's; its cells count once
+  // per instance in the mean cell edge.
+  double mins[3] = { VTK_DOUBLE_MAX, VTK_DOUBLE_MAX, VTK_DOUBLE_MAX };
+  double maxs[3] = { -VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX, -VTK_DOUBLE_MAX };
+  for (const Leaf& leaf : run.Leaves)
+  {
+    if (leaf.Data->GetNumberOfCells() == 0)
+      continue;
+    for (vtkIdType p = 0; p < leaf.Data->GetNumberOfPoints(); ++p)
+    {
+      double x[3];
+      leaf.Data->GetPoint(p, x);
+      for (const flowimaging_vtk::SceneInstance& instance : run.Instances)
+      {
+        double y[3];
+        instance.Map(x, y);
+        for (int a = 0; a < 3; ++a)
+        {
+          mins[a] = std::min(mins[a], y[a]);
+          maxs[a] = std::max(maxs[a], y[a]);
+        }
+      }
+    }
+  }
+  run.Par.AllMin(mins, 3);
+  run.Par.AllMax(maxs, 3);
+  for (int a = 0; a < 3; ++a)
+  {
+    run.Bounds[2 * a] = mins[a];
+    run.Bounds[2 * a + 1] = maxs[a];
+  }
+  run.OwnedCellCount *= double(run.Instances.size());
   return true;
 }
 
@@ -761,26 +925,58 @@ void vtkFlowImagingFilter::BuildGhostLayers(Run& run)
       run.Leaves, this->CacheBetweenUpdates ? &this->Internal->Ghosts : nullptr);
   else
     this->Internal->Ghosts.Clear();
+  // Structured faces on a symmetry plane get the mirror images of the two cell layers next
+  // to them, as across a block interface (physics.md section 10); unstructured blocks
+  // take their mirror instances' boundary cells as neighbours after extraction.
+  if (run.FieldSpace && !run.UnitPlanes.empty() && run.Ghosts.AnyStructured())
+  {
+    if (this->CacheBetweenUpdates)
+      run.MirrorLayered =
+        this->Internal->MirrorLayers.Add(run.Leaves, run.UnitPlanes, run.PlaneTolerance);
+    else
+      run.MirrorLayered =
+        flowimaging_vtk::AddMirrorLayers(run.Leaves, run.UnitPlanes, run.PlaneTolerance);
+  }
+  else
+    this->Internal->MirrorLayers.Clear();
 }
 
 bool vtkFlowImagingFilter::ExtractRecords(Run& run) const
 {
   // What the last update computed for blocks it saw that does not depend on the view (quad
   // diagonals, structured blocks' world derivatives) comes from its caches.
+  // The instances of a block take its world derivatives within the update (kept here
+  // when nothing is kept between updates).
+  flowimaging_vtk::DerivativeCache thisUpdate;
   run.Settings.Diagonals = this->CacheBetweenUpdates ? &this->Internal->Diagonals : nullptr;
   run.Settings.WorldGradients =
-    this->CacheBetweenUpdates ? &this->Internal->WorldGradients : nullptr;
-  run.Records.resize(run.Leaves.size());
+    this->CacheBetweenUpdates ? &this->Internal->WorldGradients : &thisUpdate;
+  // Every leaf once per instance: instance j of leaf b is record b * instances + j, whose
+  // cells and values are those of record b * instances (the data seen as they are).
+  const std::size_t instances = std::max<std::size_t>(1, run.Instances.size());
+  run.Records.resize(run.Leaves.size() * instances);
   flowimaging_vtk::ExtractCounts& counts = run.Counts;
   std::string error;
   bool extracted = true;
   for (std::size_t b = 0; b < run.Leaves.size() && extracted; ++b)
   {
     const Leaf& leaf = run.Leaves[b];
-    extracted =
-      flowimaging_vtk::ExtractBlock(leaf.Data, leaf.Name, run.Settings, run.Records[b], counts, error);
-    run.Meshes.push_back(run.Records[b].AsMesh());
-    run.Meshes.back().Block = leaf.Order;
+    flowimaging_vtk::BlockRecords* original = &run.Records[b * instances];
+    for (std::size_t j = 0; j < instances && extracted; ++j)
+    {
+      run.Settings.Instance = j == 0 ? nullptr : &run.Instances[j];
+      extracted = flowimaging_vtk::ExtractBlock(leaf.Data, leaf.Name, run.Settings,
+        run.Records[b * instances + j], counts, error, j == 0 ? nullptr : original);
+    }
+  }
+  run.Settings.Instance = nullptr;
+  // The block keys of overlap resolution: instance j of the leaf of flat index i is
+  // i * instances + j, so the data come before their instances under 'Block Order'.
+  for (std::size_t r = 0; r < run.Records.size() && extracted; ++r)
+  {
+    run.Meshes.push_back(run.Records[r].AsMesh());
+    run.Meshes.back().Block = run.Leaves[r / instances].Order * std::int64_t(instances) +
+      std::int64_t(r % instances);
   }
   this->Internal->Diagonals.Prune();
   this->Internal->WorldGradients.Prune();
@@ -822,8 +1018,10 @@ void vtkFlowImagingFilter::AddUnstructuredDerivatives(Run& run) const
   run.Par.AllSum({ &pending });
   if (pending == 0)
     return;
+  // With instances, every instance's boundary cells in its own view coordinates: a
+  // mirror's cells next to the plane share the plane's points with the data's.
   std::vector<double> halo;
-  if (run.Ghosts.SeveralPieces())
+  if (run.Ghosts.SeveralPieces() || run.Instances.size() > 1)
   {
     for (const auto& block : run.Records)
       flowimaging_vtk::AppendBoundaryLayers(block, halo);
@@ -841,7 +1039,7 @@ int vtkFlowImagingFilter::ChooseStrategy(const Run& run) const
   // unless overlaps must be resolved (or measured) between blocks on different ranks:
   // then a ray's cells must meet on one rank, and Auto picks region partitioning.
   const bool crossRankOverlaps = (this->OverlapRule != COUNT_ALL || this->ComputeOverlapLength) &&
-    flowimaging_vtk::BlocksMayOverlapAcrossRanks(run.Par, run.Leaves);
+    flowimaging_vtk::BlocksMayOverlapAcrossRanks(run.Par, run.Leaves, run.Instances);
   const int strategy = this->ParallelStrategy != AUTO_STRATEGY ? this->ParallelStrategy
     : crossRankOverlaps                                         ? REGION_PARTITION
                                                                 : SUM_COMPOSITE;
@@ -1064,6 +1262,16 @@ void vtkFlowImagingFilter::AddSceneFieldData(const Run& run, vtkFieldData* fd) c
   AddString(fd, "SceneModel", this->SceneModel == PLANAR ? "Planar" : "Volume");
   if (this->SceneModel == PLANAR)
     AddDouble(fd, "SpanLength", this->SpanLength);
+  // The instances the scene is made of (the data themselves first): their number and
+  // their maps x' = A x + b, 12 numbers each (A by rows, then b).
+  const std::size_t instances = std::max<std::size_t>(1, run.Instances.size());
+  AddDouble(fd, "SceneInstances", double(instances));
+  std::vector<double> maps(12 * instances, 0.0);
+  for (std::size_t j = 0; j < run.Instances.size(); ++j)
+    run.Instances[j].Matrix(&maps[12 * j]);
+  if (run.Instances.empty())
+    maps[0] = maps[4] = maps[8] = 1.0;
+  AddDoubles(fd, "SceneInstanceTransforms", maps.data(), int(maps.size()));
   AddDoubles(fd, "ViewDirection", run.Plane.Direction(), 3);
   AddDoubles(fd, "ViewUp", run.Plane.Up(), 3);
   AddDoubles(fd, "ViewRight", run.Plane.Right(), 3);
@@ -1183,5 +1391,11 @@ void vtkFlowImagingFilter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "CacheBetweenUpdates: " << this->CacheBetweenUpdates << "\n";
   os << indent << "SceneModel: " << (this->SceneModel == PLANAR ? "Planar" : "Volume") << "\n";
   os << indent << "SpanLength: " << this->SpanLength << "\n";
+  os << indent << "SymmetryPlanes: " << this->GetNumberOfSymmetryPlanes() << "\n";
+  os << indent << "PeriodicCopies: " << this->PeriodicCopies << "\n";
+  os << indent << "AxisOrigin: " << this->AxisOrigin[0] << " " << this->AxisOrigin[1] << " "
+     << this->AxisOrigin[2] << "\n";
+  os << indent << "AxisDirection: " << this->AxisDirection[0] << " " << this->AxisDirection[1]
+     << " " << this->AxisDirection[2] << "\n";
   os << indent << "Controller: " << this->Controller << "\n";
 }

@@ -61,6 +61,36 @@
  * (A / N)^(1/2), A the area of the input's bounding box seen along m. The field data
  * records "SceneModel" and "SpanLength".
  *
+ * @section FlowImagingSymmetry Symmetry planes and periodic sectors
+ *
+ * (Documentation/physics.md section 10.) A half or quarter model cut at symmetry planes,
+ * or one periodic sector of an annulus, is imaged as the whole object it stands for:
+ * with SymmetryPlanes (up to 3, all 2^k combinations of mirror images) and
+ * PeriodicCopies N (the data turned by 2 pi k / N about the axis AxisOrigin,
+ * AxisDirection), the scene is the data together with those instances. The data are not
+ * copied: every cell is integrated once per instance in the same pass, the instances
+ * sharing its connectivity and values; what is per view anyway (points in view
+ * coordinates, derivatives along the image axes) and the quad diagonals (chosen from the
+ * instance's world coordinates, so that every instance splits its cells as a grid of the
+ * whole object would) exist per instance. Points within 1e-7 of the input's size of a
+ * symmetry plane map to themselves exactly, so the original and its mirror share the
+ * plane's faces bit for bit: a ray through the plane, or lying in it, is counted once.
+ * An instance that overlaps the data (a plane inside the data, a sector wider than 1/N)
+ * is another block for OverlapRule (instance j of a leaf of flat index i has the order
+ * key i * instances + j: the data come first), so cells straddling a plane are not
+ * counted twice; instances that only touch cost nothing. Field-space derivatives see
+ * across a symmetry plane: a structured block with a face on a plane gets the mirror
+ * images of its two cell layers next to it as ghost layers, unstructured blocks take the
+ * mirrored instances' boundary cells as neighbours, so a half model gives the full
+ * model's image to rounding; each instance integrates the mapped gradient A grad(n)
+ * along the image axes. Periodic seams are neighbours only where the copies' points
+ * coincide bit for bit (gradients next to a seam are otherwise one-sided). The image
+ * size, centre, mean cell edge and depth are those of the whole scene; every optical
+ * mode and setting, blanking, Fixed Step and MPI apply unchanged (the same image on any
+ * number of ranks; AUTO picks REGION_PARTITION when instances of blocks on different
+ * ranks may overlap). The field data record "SceneInstances" (their number) and
+ * "SceneInstanceTransforms" (12 numbers each: A by rows, then b).
+ *
  * @section FlowImagingOutput Output
  *
  * vtkImageData of Resolution[0] x Resolution[1] x 1 points in image-plane coordinates:
@@ -213,6 +243,50 @@ public:
    */
   vtkSetMacro(SpanLength, double);
   vtkGetMacro(SpanLength, double);
+  ///@}
+
+  ///@{
+  /**
+   * Symmetry planes of a VOLUME scene (see @ref FlowImagingSymmetry): 0 to 3 planes, each
+   * through the point (ox, oy, oz) with normal (nx, ny, nz), world coordinates (data
+   * length unit; the normal need not be normalised, either sign). With k planes the scene
+   * is the data together with its mirror images across every combination of them: 2^k
+   * instances (a half model with one plane: 2; a quarter model with two perpendicular
+   * planes: 4). Default: none. A zero or non-finite normal, more than 3 planes, two
+   * parallel planes or planes with SceneModel PLANAR are refused with an error when the
+   * filter runs. The same on every rank: the planes are settings, not data.
+   */
+  void AddSymmetryPlane(double ox, double oy, double oz, double nx, double ny, double nz);
+  void RemoveAllSymmetryPlanes();
+  int GetNumberOfSymmetryPlanes() const;
+  /// Plane i as (ox, oy, oz, nx, ny, nz) as it was given; false when there is none.
+  bool GetSymmetryPlane(int i, double plane[6]) const;
+  ///@}
+
+  ///@{
+  /**
+   * Periodic copies N of a VOLUME scene (see @ref FlowImagingSymmetry): the data stand for
+   * one sector of N about the axis through AxisOrigin along AxisDirection, and the scene
+   * is the data with its N - 1 copies turned by 2 pi k / N (k = 1 .. N - 1, right-handed
+   * about the axis). Default 1 (off). Valid range [1, 1024]; other values, and N > 1 with
+   * SceneModel PLANAR, are refused with an error when the filter runs. With symmetry
+   * planes, every mirror image is turned as well (2^k N instances).
+   */
+  vtkSetMacro(PeriodicCopies, int);
+  vtkGetMacro(PeriodicCopies, int);
+  ///@}
+
+  ///@{
+  /**
+   * The axis of PeriodicCopies (and of a future axisymmetric scene model): a point on it,
+   * default (0, 0, 0), and its direction, default (1, 0, 0), normalised by the filter (a
+   * zero or non-finite direction is refused with an error when PeriodicCopies > 1).
+   * World coordinates, data length unit.
+   */
+  vtkSetVector3Macro(AxisOrigin, double);
+  vtkGetVector3Macro(AxisOrigin, double);
+  vtkSetVector3Macro(AxisDirection, double);
+  vtkGetVector3Macro(AxisDirection, double);
   ///@}
 
   ///@{
@@ -564,6 +638,9 @@ protected:
   bool ComputeOverlapLength = false;
   int SceneModel = VOLUME;
   double SpanLength = 1.0;
+  int PeriodicCopies = 1;
+  double AxisOrigin[3] = { 0.0, 0.0, 0.0 };
+  double AxisDirection[3] = { 1.0, 0.0, 0.0 };
   bool CacheBetweenUpdates = true;
   vtkMultiProcessController* Controller = nullptr;
 
@@ -582,9 +659,11 @@ private:
   struct Run;
   bool FailAll(const Run& run, const std::string& message) const;
   bool ValidateSettings(Run& run) const;
+  bool ValidateInstances(Run& run) const;
   bool ResolveInput(Run& run) const;
   bool ResolveDensity(Run& run);
   bool ResolveScene(Run& run) const;
+  bool ResolveInstances(Run& run) const;
   bool ResolveImagePlane(Run& run) const;
   bool ResolveStep(Run& run) const;
   void ResolveQuantities(Run& run) const;

@@ -103,6 +103,61 @@
         </Hints>
       </DoubleVectorProperty>
 
+      <DoubleVectorProperty name="SymmetryPlanes" label="Symmetry Planes"
+                            command="AddSymmetryPlane" clean_command="RemoveAllSymmetryPlanes"
+                            repeat_command="1" number_of_elements_per_command="6"
+                            number_of_elements="0">
+        <DoubleRangeDomain name="range" />
+        <Documentation>
+          Symmetry planes of a half or quarter model (Volume scene model only): 0 to 3
+          planes, each an origin (ox, oy, oz) and a normal (nx, ny, nz), world coordinates.
+          The image is that of the data together with their mirror images across every
+          combination of the planes (2^k instances), as if the whole object had been
+          computed; the data are not copied. Points on a plane (within 1e-7 of the data's
+          size) stay on it exactly, so the plane is never seen; derivatives see across it.
+          Empty: no mirror images.
+        </Documentation>
+      </DoubleVectorProperty>
+
+      <IntVectorProperty name="PeriodicCopies" label="Periodic Copies" command="SetPeriodicCopies"
+                         number_of_elements="1" default_values="1"
+                         panel_visibility="advanced">
+        <IntRangeDomain name="range" min="1" max="1024" />
+        <Documentation>
+          Number N of periodic sectors of the whole annulus the data are one of (Volume
+          scene model only): the image is that of the data and their N - 1 copies turned by
+          2 pi k / N about the axis (Axis Origin, Axis Direction), without copying the data.
+          1 (default): off. Range 1 to 1024.
+        </Documentation>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="AxisOrigin" label="Axis Origin" command="SetAxisOrigin"
+                            number_of_elements="3" default_values="0 0 0"
+                            panel_visibility="advanced">
+        <DoubleRangeDomain name="range" />
+        <Documentation>
+          A point of the axis of Periodic Copies (world coordinates).
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="PeriodicCopies" value="1" inverse="1" />
+        </Hints>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="AxisDirection" label="Axis Direction" command="SetAxisDirection"
+                            number_of_elements="3" default_values="1 0 0"
+                            panel_visibility="advanced">
+        <DoubleRangeDomain name="range" />
+        <Documentation>
+          Direction of the axis of Periodic Copies (normalised by the filter; must not be
+          zero). The copies turn right-handed about it.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="PeriodicCopies" value="1" inverse="1" />
+        </Hints>
+      </DoubleVectorProperty>
+
       <DoubleVectorProperty name="ViewDirection" label="View Direction" command="SetViewDirection"
                             number_of_elements="3" default_values="0 0 -1">
         <DoubleRangeDomain name="range" />
@@ -508,6 +563,12 @@
         <Property name="ImageCenter" />
         <Property name="ImageSize" />
         <Property name="Resolution" />
+      </PropertyGroup>
+      <PropertyGroup label="Symmetry">
+        <Property name="SymmetryPlanes" />
+        <Property name="PeriodicCopies" />
+        <Property name="AxisOrigin" />
+        <Property name="AxisDirection" />
       </PropertyGroup>
       <PropertyGroup label="Accuracy">
         <Property name="IntegrationMethod" />

@@ -3,6 +3,7 @@
 #include "CellRecords.h"
 #include "Derivatives.h"
 #include "vtkFlowImagingGhosts.h"
+#include "vtkFlowImagingScene.h"
 #include "vtkFlowImagingStrategy.h"
 
 #include <algorithm>
@@ -74,24 +75,26 @@ std::vector<Leaf> CollectLeaves(vtkDataObject* input)
 flowimaging::Mesh BlockRecords::AsMesh() const
 {
   flowimaging::Mesh m;
+  const BlockRecords& cells = this->Cells(); // an instance shares its original's cells
   m.Points = this->Points.data();
   m.NumberOfPoints = std::int64_t(this->Points.size() / 3);
   m.NumberOfQuantities = this->NumberOfQuantities;
-  if (this->Dims[0] > 0)
+  if (cells.Dims[0] > 0)
   {
     for (int k = 0; k < 3; ++k)
-      m.Dims[k] = this->Dims[k];
+      m.Dims[k] = cells.Dims[k];
   }
   else
   {
-    m.Offsets = this->Offsets.data();
-    m.Connectivity = this->Connectivity.data();
-    m.Kinds = this->Kinds.data();
-    m.NumberOfCells = std::int64_t(this->Kinds.size());
+    m.Offsets = cells.Offsets.data();
+    m.Connectivity = cells.Connectivity.data();
+    m.Kinds = cells.Kinds.data();
+    m.NumberOfCells = std::int64_t(cells.Kinds.size());
   }
-  (this->OnPoints ? m.PointValues : m.CellValues) = this->Values.data();
-  m.CellSkip = this->Skip.empty() ? nullptr : this->Skip.data();
-  m.CellBlocks = this->CellBlocks.empty() ? nullptr : this->CellBlocks.data();
+  const std::vector<double>& values = this->Values.empty() ? cells.Values : this->Values;
+  (this->OnPoints ? m.PointValues : m.CellValues) = values.data();
+  m.CellSkip = cells.Skip.empty() ? nullptr : cells.Skip.data();
+  m.CellBlocks = cells.CellBlocks.empty() ? nullptr : cells.CellBlocks.data();
   m.CellDiagonals = this->Diagonals.empty() ? nullptr : this->Diagonals.data();
   return m;
 }
@@ -232,8 +235,9 @@ namespace
 // coordinates `world` (3 doubles per point), the cells as the core will read them: the
 // implicit hexahedra of a structured block (StructuredHexPoints), else its explicit cells.
 std::vector<std::uint8_t> WorldDiagonals(
-  const BlockRecords& block, const double* world, double quantum)
+  const BlockRecords& records, const double* world, double quantum)
 {
+  const BlockRecords& block = records.Cells();
   const bool structured = block.Dims[0] > 0;
   const std::int64_t cells = structured
     ? std::int64_t(block.Dims[0] - 1) * (block.Dims[1] - 1) * (block.Dims[2] - 1)
@@ -352,13 +356,18 @@ void ExtractPoints(vtkDataSet* block, vtkIdType numPoints, const ExtractSettings
   block->GetPoint(0, first);
   std::vector<std::uint64_t> key;
   const std::vector<std::uint8_t>* known = nullptr;
+  const SceneInstance* instance = settings.Instance;
   if (settings.Diagonals)
   {
     AppendGeometryKey(block, key);
     AppendNumbersKey(&settings.DiagonalQuantum, 1, key);
+    if (instance) // an instance's diagonals are those of its mapped world coordinates
+      instance->AppendKey(key);
     known = settings.Diagonals->Find(key);
   }
-  const double* world = StoredWorldPoints(block, numPoints);
+  // The points of an instance are the block's mapped ones: x' = A x + b (Map, which keeps
+  // points on a symmetry plane exactly), then to view coordinates.
+  const double* world = instance ? nullptr : StoredWorldPoints(block, numPoints);
   const bool copyWorld = !world && !known;
   std::vector<double> copy(copyWorld ? std::size_t(3 * numPoints) : 0);
   ThreadedFor(0, numPoints, 16384, [&](vtkIdType begin, vtkIdType end) {
@@ -366,6 +375,8 @@ void ExtractPoints(vtkDataSet* block, vtkIdType numPoints, const ExtractSettings
     {
       double x[3];
       block->GetPoint(p, x);
+      if (instance)
+        instance->Map(x, x);
       settings.Plane->ToView(x, &out.Points[std::size_t(3 * p)]);
       if (copyWorld)
         std::copy(x, x + 3, &copy[std::size_t(3 * p)]);
@@ -542,13 +553,31 @@ std::vector<std::uint64_t> LeavesKey(const std::vector<Leaf>& leaves)
 }
 
 bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const ExtractSettings& settings,
-  BlockRecords& out, ExtractCounts& counts, std::string& error)
+  BlockRecords& out, ExtractCounts& counts, std::string& error, const BlockRecords* original)
 {
   const vtkIdType numPoints = block->GetNumberOfPoints();
   const vtkIdType numCells = block->GetNumberOfCells();
   out = BlockRecords();
   out.OnPoints = settings.DensityOnPoints;
   out.NumberOfQuantities = settings.NumberOfQuantities();
+  if (original)
+  {
+    // An instance: the original's cells and values seen through the map; its own points,
+    // diagonals and (point data with derivatives) values, whose derivatives are those of
+    // the mapped field: grad' = A grad, taken along the image axes.
+    out.Original = original;
+    if (original->Points.empty())
+      return true;
+    ExtractPoints(block, numPoints, settings, out, counts);
+    if (!settings.DensityOnPoints || settings.Derivatives == FieldDerivatives::None)
+      return true;
+    out.Values = original->Values;
+    if (original->Dims[0] > 0)
+      AddStructuredDerivatives(block, settings, out, counts);
+    else
+      out.DerivativesPending = true;
+    return true;
+  }
   if (numPoints == 0 || numCells == 0)
     return true;
 
@@ -578,11 +607,15 @@ bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const Extract
   return ExtractValues(block, blockName, settings, structured, sourceCell, out, counts, error);
 }
 
-void AppendBoundaryLayers(const BlockRecords& block, std::vector<double>& out)
+void AppendBoundaryLayers(const BlockRecords& records, std::vector<double>& out)
 {
+  // An instance: its own points and values on its original's cells.
+  const BlockRecords& block = records.Cells();
   if (block.Dims[0] > 0 || !block.OnPoints || block.Kinds.empty())
     return;
-  const std::int64_t numPoints = std::int64_t(block.Points.size() / 3);
+  const std::vector<double>& points = records.Points;
+  const std::vector<double>& values = records.Values.empty() ? block.Values : records.Values;
+  const std::int64_t numPoints = std::int64_t(points.size() / 3);
   const int nq = block.NumberOfQuantities;
   for (std::int64_t c : flowimaging::BoundaryLayerCells(numPoints, std::int64_t(block.Kinds.size()),
          block.Offsets.data(), block.Connectivity.data(), block.Kinds.data(),
@@ -596,12 +629,12 @@ void AppendBoundaryLayers(const BlockRecords& block, std::vector<double>& out)
     out.push_back(double(n));
     for (std::int64_t k = 0; k < n; ++k)
     {
-      const double* x = &block.Points[std::size_t(3 * block.Connectivity[std::size_t(first + k)])];
+      const double* x = &points[std::size_t(3 * block.Connectivity[std::size_t(first + k)])];
       out.insert(out.end(), x, x + 3);
     }
     for (std::int64_t k = 0; k < n; ++k)
       out.push_back(
-        block.Values[std::size_t(block.Connectivity[std::size_t(first + k)]) * nq + QuantityDn]);
+        values[std::size_t(block.Connectivity[std::size_t(first + k)]) * nq + QuantityDn]);
   }
 }
 
@@ -641,9 +674,10 @@ namespace
 {
 // Cells that hold data for the gradients of an unstructured block: all but the blanked
 // ones, appended to offsets (which starts with its leading 0) and connectivity.
-void GradientCells(const BlockRecords& out, std::vector<std::int64_t>& offsets,
+void GradientCells(const BlockRecords& records, std::vector<std::int64_t>& offsets,
   std::vector<std::int64_t>& connectivity)
 {
+  const BlockRecords& out = records.Cells();
   for (std::size_t c = 0; c + 1 < out.Offsets.size(); ++c)
   {
     if (!out.Blanked.empty() && out.Blanked[c])
@@ -698,8 +732,9 @@ std::vector<std::uint64_t> DerivativeKey(vtkDataSet* block, const ExtractSetting
 // The gradient of dn on a structured block, and for the Laplacian the gradient of each of
 // its components, in world coordinates (structured differences and the chain rule).
 WorldDerivatives StructuredWorldDerivatives(vtkDataSet* block, const ExtractSettings& settings,
-  const BlockRecords& out)
+  const BlockRecords& records)
 {
+  const BlockRecords& out = records.Cells(); // an instance: its original's grid and values
   const int nq = out.NumberOfQuantities;
   const std::int64_t n = std::int64_t(out.Points.size() / 3);
   const double* world = StoredWorldPoints(block, vtkIdType(n));
@@ -765,11 +800,20 @@ void AddStructuredDerivatives(vtkDataSet* block, const ExtractSettings& settings
     computed = StructuredWorldDerivatives(block, settings, out);
     known = &computed;
   }
-  else
+  else if (!out.Original)
     ++counts.ReusedDerivatives;
-  counts.SingularGradients += known->Singular;
-  const double* u = settings.Plane->Right();
-  const double* v = settings.Plane->Up();
+  if (!out.Original)
+    counts.SingularGradients += known->Singular;
+  // An instance's gradient is A g (A the map's linear part): U . (A g) = (A^T U) . g, and
+  // its Hessian A H A^T, whose weights sum_cj (U_c U_j + V_c V_j) take A^T U, A^T V.
+  double u[3], v[3];
+  std::copy(settings.Plane->Right(), settings.Plane->Right() + 3, u);
+  std::copy(settings.Plane->Up(), settings.Plane->Up() + 3, v);
+  if (settings.Instance)
+  {
+    settings.Instance->UnmapVector(u, u);
+    settings.Instance->UnmapVector(v, v);
+  }
   const int nq = out.NumberOfQuantities, m = known->PerPoint;
   const std::int64_t n = std::int64_t(out.Points.size() / 3);
   const double* w = known->Values.data();

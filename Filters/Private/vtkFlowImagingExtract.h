@@ -23,6 +23,7 @@ class vtkDataSet;
 
 namespace flowimaging_vtk
 {
+class SceneInstance;
 
 /// Which derivatives of dn to integrate in the field, after dn itself.
 enum class FieldDerivatives
@@ -140,6 +141,9 @@ struct ExtractSettings
   // are kept (may be null).
   DiagonalCache* Diagonals = nullptr;
   DerivativeCache* WorldGradients = nullptr;
+  // The scene instance the block is seen through (vtkFlowImagingScene.h; null: the data
+  // as they are): points, quad diagonals and derivatives are those of the mapped block.
+  const SceneInstance* Instance = nullptr;
 
   int NumberOfQuantities() const
   {
@@ -199,7 +203,13 @@ struct BlockRecords
   bool OnPoints = true;
   int NumberOfQuantities = 1;
   bool DerivativesPending = false; // field-space derivatives still to compute
+  // An instance of another block (ExtractSettings::Instance): its cells, skip flags and
+  // dimensions are those of `Original`, and so are its values when Values is empty (no
+  // derivatives); Points, Diagonals and derivatives along the image axes are its own.
+  const BlockRecords* Original = nullptr;
 
+  /// The records that hold the cells: Original, or this block.
+  const BlockRecords& Cells() const { return this->Original ? *this->Original : *this; }
   flowimaging::Mesh AsMesh() const;
 };
 
@@ -222,12 +232,16 @@ void RecordsToBlock(const std::vector<double>& records, bool onPoints, int nq, B
 
 /// Extract one leaf: view coordinates, dn, and its field-space derivatives for a
 /// structured block (unstructured blocks are left DerivativesPending for
-/// AddFieldDerivatives, which needs the cells around their boundary). Returns false with
+/// AddFieldDerivatives, which needs the cells around their boundary). With `original`
+/// (the same leaf extracted as it is, settings.Instance set): the leaf's instance, which
+/// shares the original's cells and values and holds only what the map changes (points,
+/// quad diagonals from the mapped world coordinates, derivatives). Returns false with
 /// `error` set for a block the filter must refuse
 /// (density missing, not numeric or not one component; non-finite density or species
 /// values; species array missing). A block without 3-D cells returns true with no cells.
 bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const ExtractSettings& settings,
-  BlockRecords& out, ExtractCounts& counts, std::string& error);
+  BlockRecords& out, ExtractCounts& counts, std::string& error,
+  const BlockRecords* original = nullptr);
 
 } // namespace flowimaging_vtk
 #endif

@@ -1,6 +1,7 @@
 #include "vtkFlowImagingGhosts.h"
 
 #include "vtkFlowImagingParallel.h"
+#include "vtkFlowImagingScene.h"
 
 #include <vtkCellData.h>
 #include <vtkCompositeDataSet.h>
@@ -11,6 +12,9 @@
 #include <vtkMultiProcessController.h>
 #include <vtkNew.h>
 #include <vtkObject.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkStructuredGrid.h>
 #include <vtkUnsignedCharArray.h>
 
 #include <algorithm>
@@ -322,6 +326,179 @@ void Ghosts::AddStructuredLayers(std::vector<Leaf>& leaves, GhostCache* cache)
         << after.Owned << " own cells (" << after.Blanked << " blanked) for "
         << split.Before.Owned << " (" << split.Before.Blanked
         << "); using the pieces as they came, with one-sided gradients at block interfaces");
+}
+
+namespace
+{
+// Whether every point of the face (axis a, side 0: low, 1: high) of a structured data
+// set of point dimensions `dims` lies within `tolerance` of the plane (origin, normal).
+bool FaceOnPlane(vtkDataSet* ds, const int dims[3], int a, int side, const double* plane,
+  double tolerance)
+{
+  const int b = (a + 1) % 3, c = (a + 2) % 3;
+  for (int q = 0; q < dims[c]; ++q)
+    for (int r = 0; r < dims[b]; ++r)
+    {
+      int ijk[3];
+      ijk[a] = side ? dims[a] - 1 : 0;
+      ijk[b] = r;
+      ijk[c] = q;
+      double x[3];
+      ds->GetPoint(ijk[0] + vtkIdType(dims[0]) * (ijk[1] + vtkIdType(dims[1]) * ijk[2]), x);
+      const double h = (x[0] - plane[0]) * plane[3] + (x[1] - plane[1]) * plane[4] +
+        (x[2] - plane[2]) * plane[5];
+      if (!(std::abs(h) <= tolerance))
+        return false;
+    }
+  return true;
+}
+
+// The data set extended through face (a, side) by `layers` mirror-image layers: new
+// index q along a takes the data of index Source(q), mirrored where it lies beyond the
+// face. Points: the face is index f (0 or n - 1), and q beyond it mirrors 2 f - q; cells:
+// the face is between cells f - 1 and f (in cell indices of the same side), so cell q
+// beyond it mirrors 2 f - 1 - q.
+vtkSmartPointer<vtkStructuredGrid> Extend(
+  vtkDataSet* ds, const int dims[3], int a, int side, int layers, const SceneInstance& mirror)
+{
+  int out[3] = { dims[0], dims[1], dims[2] };
+  out[a] += layers;
+  const int shift = side ? 0 : layers; // old index = new index - shift inside the data
+  const int n = dims[a];
+  auto sourcePoint = [&](int q, bool& mirrored) {
+    const int old = q - shift;
+    mirrored = old < 0 || old > n - 1;
+    return old < 0 ? -old : (old > n - 1 ? 2 * (n - 1) - old : old);
+  };
+  auto sourceCell = [&](int q, bool& mirrored) {
+    const int old = q - shift;
+    mirrored = old < 0 || old > n - 2;
+    return old < 0 ? -old - 1 : (old > n - 2 ? 2 * (n - 1) - 1 - old : old);
+  };
+  auto grid = vtkSmartPointer<vtkStructuredGrid>::New();
+  grid->SetDimensions(out);
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  const vtkIdType np = vtkIdType(out[0]) * out[1] * out[2];
+  points->SetNumberOfPoints(np);
+  vtkPointData* pdIn = ds->GetPointData();
+  vtkPointData* pdOut = grid->GetPointData();
+  pdOut->CopyAllocate(pdIn, np);
+  for (int k = 0; k < out[2]; ++k)
+    for (int j = 0; j < out[1]; ++j)
+      for (int i = 0; i < out[0]; ++i)
+      {
+        int ijk[3] = { i, j, k };
+        bool mirrored;
+        ijk[a] = sourcePoint(ijk[a], mirrored);
+        const vtkIdType from = ijk[0] + vtkIdType(dims[0]) * (ijk[1] + vtkIdType(dims[1]) * ijk[2]);
+        const vtkIdType to = i + vtkIdType(out[0]) * (j + vtkIdType(out[1]) * k);
+        double x[3];
+        ds->GetPoint(from, x);
+        if (mirrored)
+          mirror.Map(x, x);
+        points->SetPoint(to, x);
+        pdOut->CopyData(pdIn, from, to);
+      }
+  grid->SetPoints(points);
+  const int cin[3] = { dims[0] - 1, dims[1] - 1, dims[2] - 1 };
+  const int cout[3] = { out[0] - 1, out[1] - 1, out[2] - 1 };
+  const vtkIdType nc = vtkIdType(cout[0]) * cout[1] * cout[2];
+  vtkCellData* cdIn = ds->GetCellData();
+  vtkCellData* cdOut = grid->GetCellData();
+  cdOut->CopyAllocate(cdIn, nc);
+  std::vector<unsigned char> added(std::size_t(nc), 0);
+  for (int k = 0; k < cout[2]; ++k)
+    for (int j = 0; j < cout[1]; ++j)
+      for (int i = 0; i < cout[0]; ++i)
+      {
+        int ijk[3] = { i, j, k };
+        bool mirrored;
+        ijk[a] = sourceCell(ijk[a], mirrored);
+        const vtkIdType from = ijk[0] + vtkIdType(cin[0]) * (ijk[1] + vtkIdType(cin[1]) * ijk[2]);
+        const vtkIdType to = i + vtkIdType(cout[0]) * (j + vtkIdType(cout[1]) * k);
+        cdOut->CopyData(cdIn, from, to);
+        added[std::size_t(to)] = mirrored ? 1 : 0;
+      }
+  // The mirror layers are ghost copies: never integrated (kSkippedCells).
+  vtkUnsignedCharArray* ghosts = grid->GetCellGhostArray();
+  if (!ghosts)
+    ghosts = grid->AllocateCellGhostArray();
+  for (vtkIdType c = 0; c < nc; ++c)
+    if (added[std::size_t(c)])
+      ghosts->SetValue(c, ghosts->GetValue(c) | vtkDataSetAttributes::DUPLICATECELL);
+  return grid;
+}
+} // namespace
+
+std::vector<vtkSmartPointer<vtkDataSet>> AddMirrorLayers(
+  std::vector<Leaf>& leaves, const std::vector<double>& planes, double tolerance)
+{
+  std::vector<vtkSmartPointer<vtkDataSet>> storage;
+  for (Leaf& leaf : leaves)
+  {
+    int extent[6];
+    if (!IsStructured3D(leaf.Data, extent))
+      continue;
+    vtkSmartPointer<vtkDataSet> current = leaf.Data;
+    // Every face on a plane in turn (two perpendicular planes: the corner gets the image
+    // mirrored across both).
+    for (int a = 0; a < 3; ++a)
+      for (int side = 0; side < 2; ++side)
+        for (std::size_t p = 0; p + 6 <= planes.size(); p += 6)
+        {
+          int dims[3];
+          int e[6];
+          StructuredExtent(current, e);
+          for (int k = 0; k < 3; ++k)
+            dims[k] = e[2 * k + 1] - e[2 * k] + 1;
+          if (!FaceOnPlane(current, dims, a, side, &planes[p], tolerance))
+            continue;
+          SceneInstance mirror;
+          mirror.AddMirror(&planes[p], &planes[p + 3], tolerance);
+          const int layers = std::min(kDerivativeGhostLayers, dims[a] - 1);
+          current = Extend(current, dims, a, side, layers, mirror);
+          break;
+        }
+    if (current.GetPointer() != leaf.Data)
+    {
+      leaf.Data = current;
+      storage.push_back(current);
+    }
+  }
+  return storage;
+}
+
+std::vector<vtkSmartPointer<vtkDataSet>> MirrorLayerCache::Add(
+  std::vector<Leaf>& leaves, const std::vector<double>& planes, double tolerance)
+{
+  std::vector<std::uint64_t> key = LeavesKey(leaves);
+  AppendNumbersKey(planes.data(), int(planes.size()), key);
+  AppendNumbersKey(&tolerance, 1, key);
+  this->ReusedLeaves = key == this->Input && this->Extended.size() == leaves.size();
+  if (!this->ReusedLeaves)
+  {
+    // Per leaf, its extension or null (a leaf without a face on a plane stays the input's
+    // own data set, which may be a new object on every update).
+    const std::vector<Leaf> before = leaves;
+    this->Storage = AddMirrorLayers(leaves, planes, tolerance);
+    this->Extended.assign(leaves.size(), nullptr);
+    for (std::size_t i = 0; i < leaves.size(); ++i)
+      if (leaves[i].Data != before[i].Data)
+        this->Extended[i] = leaves[i].Data;
+    this->Input = std::move(key);
+  }
+  for (std::size_t i = 0; i < leaves.size(); ++i)
+    if (this->Extended[i])
+      leaves[i].Data = this->Extended[i];
+  return this->Storage;
+}
+
+void MirrorLayerCache::Clear()
+{
+  this->Input.clear();
+  this->Extended.clear();
+  this->Storage.clear();
 }
 
 } // namespace flowimaging_vtk

@@ -77,6 +77,40 @@ private:
   vtkSmartPointer<vtkDataObject> Generated; // holds their data
 };
 
+/// The structured leaves of an update with their mirror layers (AddMirrorLayers), which
+/// the filter keeps for the next one; the key is the leaves they were made from
+/// (LeavesKey), the planes and the tolerance.
+class MirrorLayerCache
+{
+public:
+  /// AddMirrorLayers, or the leaves and storage of the last call when its key is this one's.
+  std::vector<vtkSmartPointer<vtkDataSet>> Add(
+    std::vector<Leaf>& leaves, const std::vector<double>& planes, double tolerance);
+  /// Forget the leaves and release their data.
+  void Clear();
+  /// Whether the last Add took the kept leaves.
+  bool Reused() const { return this->ReusedLeaves; }
+
+private:
+  std::vector<std::uint64_t> Input;
+  std::vector<vtkDataSet*> Extended; // per input leaf: its extension (in Storage) or null
+  std::vector<vtkSmartPointer<vtkDataSet>> Storage;
+  bool ReusedLeaves = false;
+};
+
+/// Mirror layers for field-space derivatives at symmetry planes (Documentation/physics.md
+/// section 10): every 3-D structured leaf with a face on one of the `planes` (origin and
+/// unit normal, 6 numbers each; every point of the face within `tolerance` of the plane)
+/// is replaced by a curvilinear copy extended through that face by kDerivativeGhostLayers
+/// layers of the mirror images of the cells next to it (points mirrored, point and cell
+/// arrays copied from the cells they mirror), marked DUPLICATECELL so that they are never
+/// integrated. Structured differences at the plane then see the neighbours the whole
+/// object would have, as across a block interface. Leaves keep their names and order;
+/// the returned data sets are the new leaves' storage. Not a collective: every rank
+/// extends its own leaves.
+std::vector<vtkSmartPointer<vtkDataSet>> AddMirrorLayers(
+  std::vector<Leaf>& leaves, const std::vector<double>& planes, double tolerance);
+
 class Ghosts
 {
 public:

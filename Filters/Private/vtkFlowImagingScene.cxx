@@ -376,4 +376,148 @@ void ExtrusionCache::Clear()
   this->Storage.clear();
 }
 
+void SceneInstance::AddMirror(const double origin[3], const double normal[3], double tolerance)
+{
+  Mirror m;
+  for (int a = 0; a < 3; ++a)
+  {
+    m.Origin[a] = origin[a];
+    m.Normal[a] = normal[a];
+  }
+  m.Tolerance = tolerance;
+  this->Mirrors.push_back(m);
+}
+
+void SceneInstance::SetRotation(const double origin[3], const double axis[3], double angle)
+{
+  // Rodrigues: R = cos(a) I + sin(a) [k]x + (1 - cos(a)) k k^T, k the unit axis.
+  const double c = std::cos(angle), s = std::sin(angle);
+  const double cross[3][3] = { { 0.0, -axis[2], axis[1] }, { axis[2], 0.0, -axis[0] },
+    { -axis[1], axis[0], 0.0 } };
+  for (int i = 0; i < 3; ++i)
+  {
+    this->AxisOrigin[i] = origin[i];
+    for (int j = 0; j < 3; ++j)
+      this->Rotation[i][j] = (i == j ? c : 0.0) + s * cross[i][j] + (1.0 - c) * axis[i] * axis[j];
+  }
+  this->Rotated = angle != 0.0;
+}
+
+void SceneInstance::Map(const double x[3], double y[3]) const
+{
+  double p[3] = { x[0], x[1], x[2] };
+  for (const Mirror& m : this->Mirrors)
+  {
+    // p' = p - 2 ((p - o) . n) n; a point on the plane (to its tolerance) stays exactly.
+    const double h = (p[0] - m.Origin[0]) * m.Normal[0] + (p[1] - m.Origin[1]) * m.Normal[1] +
+      (p[2] - m.Origin[2]) * m.Normal[2];
+    if (std::abs(h) <= m.Tolerance)
+      continue;
+    for (int a = 0; a < 3; ++a)
+      p[a] -= 2.0 * h * m.Normal[a];
+  }
+  if (this->Rotated)
+  {
+    // p' = o + R (p - o)
+    const double r[3] = { p[0] - this->AxisOrigin[0], p[1] - this->AxisOrigin[1],
+      p[2] - this->AxisOrigin[2] };
+    for (int a = 0; a < 3; ++a)
+      p[a] = this->AxisOrigin[a] +
+        (this->Rotation[a][0] * r[0] + this->Rotation[a][1] * r[1] + this->Rotation[a][2] * r[2]);
+  }
+  y[0] = p[0];
+  y[1] = p[1];
+  y[2] = p[2];
+}
+
+void SceneInstance::MapVector(const double v[3], double y[3]) const
+{
+  double p[3] = { v[0], v[1], v[2] };
+  for (const Mirror& m : this->Mirrors)
+  {
+    // (I - 2 n n^T) v
+    const double h = p[0] * m.Normal[0] + p[1] * m.Normal[1] + p[2] * m.Normal[2];
+    for (int a = 0; a < 3; ++a)
+      p[a] -= 2.0 * h * m.Normal[a];
+  }
+  for (int a = 0; a < 3; ++a)
+    y[a] = this->Rotated
+      ? this->Rotation[a][0] * p[0] + this->Rotation[a][1] * p[1] + this->Rotation[a][2] * p[2]
+      : p[a];
+}
+
+void SceneInstance::UnmapVector(const double v[3], double y[3]) const
+{
+  // A = R M_k ... M_1 with symmetric mirrors M_i: A^T = M_1 ... M_k R^T.
+  double p[3] = { v[0], v[1], v[2] };
+  if (this->Rotated)
+    for (int a = 0; a < 3; ++a)
+      p[a] = this->Rotation[0][a] * v[0] + this->Rotation[1][a] * v[1] + this->Rotation[2][a] * v[2];
+  for (auto m = this->Mirrors.rbegin(); m != this->Mirrors.rend(); ++m)
+  {
+    const double h = p[0] * m->Normal[0] + p[1] * m->Normal[1] + p[2] * m->Normal[2];
+    for (int a = 0; a < 3; ++a)
+      p[a] -= 2.0 * h * m->Normal[a];
+  }
+  y[0] = p[0];
+  y[1] = p[1];
+  y[2] = p[2];
+}
+
+void SceneInstance::Matrix(double m[12]) const
+{
+  // Columns of A are the images of the unit vectors; b is the image of the origin, taken
+  // without the planes' tolerance (the map of points far from every plane).
+  for (int j = 0; j < 3; ++j)
+  {
+    double e[3] = { 0.0, 0.0, 0.0 }, col[3];
+    e[j] = 1.0;
+    this->MapVector(e, col);
+    for (int i = 0; i < 3; ++i)
+      m[3 * i + j] = col[i];
+  }
+  SceneInstance exact = *this;
+  for (Mirror& mirror : exact.Mirrors)
+    mirror.Tolerance = -1.0;
+  const double zero[3] = { 0.0, 0.0, 0.0 };
+  exact.Map(zero, m + 9);
+}
+
+void SceneInstance::AppendKey(std::vector<std::uint64_t>& key) const
+{
+  key.push_back(std::uint64_t(this->Mirrors.size()));
+  for (const Mirror& m : this->Mirrors)
+  {
+    AppendNumbersKey(m.Origin, 3, key);
+    AppendNumbersKey(m.Normal, 3, key);
+    AppendNumbersKey(&m.Tolerance, 1, key);
+  }
+  key.push_back(this->Rotated ? 1 : 0);
+  if (this->Rotated)
+  {
+    AppendNumbersKey(this->AxisOrigin, 3, key);
+    AppendNumbersKey(&this->Rotation[0][0], 9, key);
+  }
+}
+
+std::vector<SceneInstance> MakeSceneInstances(const std::vector<double>& planes, int copies,
+  const double axisOrigin[3], const double axisDirection[3], double tolerance)
+{
+  const int k = int(planes.size() / 6);
+  std::vector<SceneInstance> instances;
+  for (int copy = 0; copy < std::max(copies, 1); ++copy)
+    for (int subset = 0; subset < (1 << k); ++subset)
+    {
+      SceneInstance instance;
+      for (int p = 0; p < k; ++p)
+        if (subset & (1 << p))
+          instance.AddMirror(&planes[6 * std::size_t(p)], &planes[6 * std::size_t(p) + 3], tolerance);
+      // 2 pi k / N about the axis
+      if (copy > 0)
+        instance.SetRotation(axisOrigin, axisDirection, 2.0 * vtkMath::Pi() * copy / copies);
+      instances.push_back(instance);
+    }
+  return instances;
+}
+
 } // namespace flowimaging_vtk

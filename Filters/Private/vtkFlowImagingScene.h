@@ -1,8 +1,19 @@
 /**
  * @brief   the scene-model phase of vtkFlowImagingFilter: a planar 2-D solution turned
- *          into the one-layer 3-D mesh of its span that the imaging phases integrate.
+ *          into the one-layer 3-D mesh of its span that the imaging phases integrate, and
+ *          the instances of a volume scene (symmetry planes, periodic copies).
  *
  * VTK-side helper of vtkFlowImagingFilter; not wrapped, not part of the public API.
+ *
+ * Instances (Documentation/physics.md section 10). A half, quarter or sector model stands
+ * for the whole object: the data together with its mirror images across up to three
+ * symmetry planes (all 2^k combinations) and its rotated copies about an axis. Nothing is
+ * copied: a SceneInstance is an affine map x' = A x + b of world coordinates (A
+ * orthogonal) through which Extract sees the same leaf once more. A mirror across the
+ * plane (o, n) maps p to p - 2 ((p - o) . n) n, and a point within the plane's tolerance
+ * (rounding of the data's size) to itself, bit for bit, so that the original and its
+ * mirror share the plane's faces exactly (a ray through the plane, or in it, is counted
+ * once). An instance applies its mirrors in order, then its rotation.
  *
  * A planar 2-D CFD solution stands for a flow that does not vary along the normal of its
  * plane over a span L. Its image along the normal is that of the one-layer mesh made by
@@ -36,6 +47,51 @@ class vtkDataSet;
 namespace flowimaging_vtk
 {
 class Parallel;
+
+/// One instance of a volume scene: the data seen through mirrors, then a rotation.
+class SceneInstance
+{
+public:
+  /// Appends a mirror across the plane through `origin` with unit `normal`; points within
+  /// `tolerance` (length) of the plane stay where they are, exactly.
+  void AddMirror(const double origin[3], const double normal[3], double tolerance);
+  /// Sets the rotation by `angle` (rad) about the axis through `origin` along the unit
+  /// `axis` (right-handed), applied after the mirrors.
+  void SetRotation(const double origin[3], const double axis[3], double angle);
+  /// The image x' of the world point x.
+  void Map(const double x[3], double y[3]) const;
+  /// The image of a vector (a gradient): A v.
+  void MapVector(const double v[3], double y[3]) const;
+  /// A^T v: the axis whose projection of a world gradient g equals that of A g on v.
+  void UnmapVector(const double v[3], double y[3]) const;
+  bool IsIdentity() const { return this->Mirrors.empty() && !this->Rotated; }
+  bool HasRotation() const { return this->Rotated; }
+  int NumberOfMirrors() const { return int(this->Mirrors.size()); }
+  /// The affine map as 12 numbers: A by rows, then b.
+  void Matrix(double m[12]) const;
+  /// The map's numbers (mirrors, tolerances, rotation), appended to a cache key.
+  void AppendKey(std::vector<std::uint64_t>& key) const;
+
+private:
+  struct Mirror
+  {
+    double Origin[3];
+    double Normal[3];
+    double Tolerance;
+  };
+  std::vector<Mirror> Mirrors;
+  bool Rotated = false;
+  double AxisOrigin[3] = { 0.0, 0.0, 0.0 };
+  double Rotation[3][3] = { { 1.0, 0.0, 0.0 }, { 0.0, 1.0, 0.0 }, { 0.0, 0.0, 1.0 } };
+};
+
+/// The instances of a volume scene: for every subset of the `planes` (origin and unit
+/// normal, 6 numbers each; subsets in binary order, the empty one first: the data
+/// itself) and every k in [0, copies), the data mirrored across the subset's planes, then
+/// turned by 2 pi k / copies about the axis through `axisOrigin` along the unit
+/// `axisDirection`. Points within `tolerance` of a plane stay on it exactly.
+std::vector<SceneInstance> MakeSceneInstances(const std::vector<double>& planes, int copies,
+  const double axisOrigin[3], const double axisDirection[3], double tolerance);
 
 /// The plane of a planar input, fitted to the points of every rank.
 struct PlaneFit

@@ -3,6 +3,7 @@
 #include "OverlapResolution.h"
 #include "vtkFlowImagingGhosts.h"
 #include "vtkFlowImagingParallel.h"
+#include "vtkFlowImagingScene.h"
 #include "vtkFlowImagingRegionPartition.h"
 #include "vtkFlowImagingSumComposite.h"
 
@@ -174,18 +175,37 @@ void IntegrationStrategy::Reduce(
     &result.Cells.CellsEmpty, &result.Cells.CellsCollapsed, &result.BytesSent });
 }
 
-bool BlocksMayOverlapAcrossRanks(const Parallel& par, const std::vector<Leaf>& leaves)
+bool BlocksMayOverlapAcrossRanks(const Parallel& par, const std::vector<Leaf>& leaves,
+  const std::vector<SceneInstance>& instances)
 {
   if (!par.IsParallel())
     return false;
   std::vector<double> mine;
+  const std::size_t count = std::max<std::size_t>(1, instances.size());
   for (const Leaf& leaf : leaves)
   {
     double b[6];
     if (!leaf.Data || leaf.Data->GetNumberOfCells() == 0 || !IntegratedBounds(leaf.Data, b))
       continue;
-    mine.push_back(double(leaf.Order));
-    mine.insert(mine.end(), b, b + 6);
+    for (std::size_t j = 0; j < count; ++j)
+    {
+      double box[6] = { b[0], b[1], b[2], b[3], b[4], b[5] };
+      if (j > 0) // the instance's box: around the images of the corners
+        for (int corner = 0; corner < 8; ++corner)
+        {
+          const double x[3] = { b[corner & 1], b[2 + ((corner >> 1) & 1)],
+            b[4 + ((corner >> 2) & 1)] };
+          double y[3];
+          instances[j].Map(x, y);
+          for (int a = 0; a < 3; ++a)
+          {
+            box[2 * a] = corner ? std::min(box[2 * a], y[a]) : y[a];
+            box[2 * a + 1] = corner ? std::max(box[2 * a + 1], y[a]) : y[a];
+          }
+        }
+      mine.push_back(double(leaf.Order) * double(count) + double(j));
+      mine.insert(mine.end(), box, box + 6);
+    }
   }
   const std::vector<std::vector<double>> outgoing(std::size_t(par.Size()), mine);
   const std::vector<double> others = par.Exchange(outgoing, nullptr);

@@ -36,6 +36,7 @@
 namespace flowimaging_vtk
 {
 class Parallel;
+class SceneInstance;
 
 ///@{
 /// The filter's threads. Debian's ParaView 5.11 builds vtkSMPTools with its Sequential
@@ -123,8 +124,12 @@ protected:
 
 /// Whether a block held by one rank may overlap, in volume, a block of another key held by
 /// another rank (collective; every rank gets the same answer): then only region
-/// partitioning brings a ray's cells together to resolve overlaps.
-bool BlocksMayOverlapAcrossRanks(const Parallel& par, const std::vector<Leaf>& leaves);
+/// partitioning brings a ray's cells together to resolve overlaps. With `instances` (the
+/// scene's, vtkFlowImagingScene.h; empty: the data alone), every instance of a leaf is a
+/// block of its own (key: flat index * instances + instance), boxed by the images of its
+/// box's corners.
+bool BlocksMayOverlapAcrossRanks(const Parallel& par, const std::vector<Leaf>& leaves,
+  const std::vector<SceneInstance>& instances = {});
 
 } // namespace flowimaging_vtk
 #endif

@@ -212,6 +212,9 @@ int main(int argc, char* argv[])
     { "CacheBetweenUpdates", [F] { return std::vector<double>{ double(F->GetCacheBetweenUpdates()) }; } },
     { "SceneModel", [F] { return std::vector<double>{ double(F->GetSceneModel()) }; } },
     { "SpanLength", [F] { return std::vector<double>{ F->GetSpanLength() }; } },
+    { "PeriodicCopies", [F] { return std::vector<double>{ double(F->GetPeriodicCopies()) }; } },
+    { "AxisOrigin", [F] { return V(F->GetAxisOrigin(), 3); } },
+    { "AxisDirection", [F] { return V(F->GetAxisDirection(), 3); } },
   };
   const std::map<std::string, std::string> filterSkipped = {
     { "DensityArray",
@@ -245,6 +248,13 @@ int main(int argc, char* argv[])
   if (F->GetNumberOfSpecies() != 0)
   {
     std::printf("FAIL the filter starts with species\n");
+    ++failures;
+  }
+  // Repeatable properties have no default_values: the XML starts them empty
+  // (number_of_elements 0), and so must the C++.
+  if (F->GetNumberOfSymmetryPlanes() != 0)
+  {
+    std::printf("FAIL the filter starts with symmetry planes\n");
     ++failures;
   }
 
