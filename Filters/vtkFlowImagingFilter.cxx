@@ -80,6 +80,9 @@ constexpr double kSymmetryPlaneTolerance = 1e-7;
 // The most symmetry planes (an eighth model) and periodic copies a scene may have.
 constexpr int kMaxSymmetryPlanes = 3;
 constexpr int kMaxPeriodicCopies = 1024;
+// Periodic copies round their points to 2^-30 of the input's size: coarser than the
+// rounding of a rotation (about 1e-16 of it), far finer than any cell.
+constexpr int kPeriodicLatticeBits = 30;
 
 // A vector as "(x, y, z)", components below 1e-12 written as 0.
 std::string VectorText(const double v[3])
@@ -162,7 +165,7 @@ struct vtkFlowImagingFilter::Internals
   std::vector<std::pair<std::string, double>> Species;
   std::vector<double> SymmetryPlanes;       // 6 numbers each, as given
   flowimaging_vtk::GhostCache Ghosts;       // the ghost layers of the last update
-  flowimaging_vtk::MirrorLayerCache MirrorLayers; // its mirror layers at symmetry planes
+  flowimaging_vtk::SymmetryLayerCache SymmetryLayers; // its layers at planes and seams
   flowimaging_vtk::DiagonalCache Diagonals; // the quad diagonals of its blocks
   flowimaging_vtk::DerivativeCache WorldGradients; // its structured blocks' derivatives
   flowimaging_vtk::ExtrusionCache Extrusion; // PLANAR: its extruded leaves
@@ -171,7 +174,7 @@ struct vtkFlowImagingFilter::Internals
   void Clear()
   {
     this->Ghosts.Clear();
-    this->MirrorLayers.Clear();
+    this->SymmetryLayers.Clear();
     this->Diagonals.Clear();
     this->WorldGradients.Clear();
     this->Extrusion.Clear();
@@ -405,11 +408,11 @@ struct vtkFlowImagingFilter::Run
   bool ReusedExtrusion = false;                      // ... kept from the last update
   // VOLUME: the scene's instances (the first: the data as they are), the unit symmetry
   // planes (6 numbers each) and their tolerance, and the storage of the structured
-  // leaves given mirror layers for derivatives.
+  // leaves given ghost layers at planes and periodic seams for derivatives.
   std::vector<flowimaging_vtk::SceneInstance> Instances;
   std::vector<double> UnitPlanes;
   double PlaneTolerance = 0.0;
-  std::vector<vtkSmartPointer<vtkDataSet>> MirrorLayered;
+  std::vector<vtkSmartPointer<vtkDataSet>> SymmetryLayered;
   std::string DensityName;
   bool OnPoints = true;
   flowimaging::ImagePlane Plane;
@@ -765,8 +768,12 @@ bool vtkFlowImagingFilter::ResolveInstances(Run& run) const
   double axis[3] = { this->AxisDirection[0], this->AxisDirection[1], this->AxisDirection[2] };
   if (this->PeriodicCopies > 1)
     vtkMath::Normalize(axis);
+  // Periodic copies round their points to 2^-30 of the input's size (a power of two, the
+  // same on every rank): the copies' shared side faces then match bit for bit.
+  const double lattice =
+    size > 0 && std::isfinite(size) ? std::ldexp(1.0, std::ilogb(size) - kPeriodicLatticeBits) : 0.0;
   run.Instances = flowimaging_vtk::MakeSceneInstances(
-    run.UnitPlanes, this->PeriodicCopies, this->AxisOrigin, axis, run.PlaneTolerance);
+    run.UnitPlanes, this->PeriodicCopies, this->AxisOrigin, axis, run.PlaneTolerance, lattice);
   if (run.Instances.size() <= 1)
     return true;
   // The scene's bounds are those of every instance's points (over all ranks), so that the
@@ -926,19 +933,29 @@ void vtkFlowImagingFilter::BuildGhostLayers(Run& run)
   else
     this->Internal->Ghosts.Clear();
   // Structured faces on a symmetry plane get the mirror images of the two cell layers next
-  // to them, as across a block interface (physics.md section 10); unstructured blocks
-  // take their mirror instances' boundary cells as neighbours after extraction.
-  if (run.FieldSpace && !run.UnitPlanes.empty() && run.Ghosts.AnyStructured())
+  // to them, and a periodic sector's side faces the layers next to the other side turned
+  // onto them, as across a block interface (physics.md section 10); unstructured blocks
+  // take their instances' boundary cells as neighbours after extraction.
+  flowimaging_vtk::SceneInstance turn;
+  const bool periodic = this->PeriodicCopies > 1 && run.Instances.size() > 1;
+  if (periodic)
   {
+    double axis[3] = { this->AxisDirection[0], this->AxisDirection[1], this->AxisDirection[2] };
+    vtkMath::Normalize(axis);
+    turn.SetRotation(this->AxisOrigin, axis, 2.0 * vtkMath::Pi() / this->PeriodicCopies);
+  }
+  if (run.FieldSpace && (!run.UnitPlanes.empty() || periodic) && run.Ghosts.AnyStructured())
+  {
+    const flowimaging_vtk::SceneInstance* seams = periodic ? &turn : nullptr;
     if (this->CacheBetweenUpdates)
-      run.MirrorLayered =
-        this->Internal->MirrorLayers.Add(run.Leaves, run.UnitPlanes, run.PlaneTolerance);
+      run.SymmetryLayered = this->Internal->SymmetryLayers.Add(
+        run.Leaves, run.UnitPlanes, seams, run.PlaneTolerance);
     else
-      run.MirrorLayered =
-        flowimaging_vtk::AddMirrorLayers(run.Leaves, run.UnitPlanes, run.PlaneTolerance);
+      run.SymmetryLayered =
+        flowimaging_vtk::AddSymmetryLayers(run.Leaves, run.UnitPlanes, seams, run.PlaneTolerance);
   }
   else
-    this->Internal->MirrorLayers.Clear();
+    this->Internal->SymmetryLayers.Clear();
 }
 
 bool vtkFlowImagingFilter::ExtractRecords(Run& run) const
@@ -964,7 +981,9 @@ bool vtkFlowImagingFilter::ExtractRecords(Run& run) const
     flowimaging_vtk::BlockRecords* original = &run.Records[b * instances];
     for (std::size_t j = 0; j < instances && extracted; ++j)
     {
-      run.Settings.Instance = j == 0 ? nullptr : &run.Instances[j];
+      // (The data's own instance maps too when periodic copies round their points.)
+      run.Settings.Instance =
+        run.Instances.empty() || run.Instances[j].IsIdentity() ? nullptr : &run.Instances[j];
       extracted = flowimaging_vtk::ExtractBlock(leaf.Data, leaf.Name, run.Settings,
         run.Records[b * instances + j], counts, error, j == 0 ? nullptr : original);
     }

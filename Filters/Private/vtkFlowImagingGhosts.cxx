@@ -8,6 +8,7 @@
 #include <vtkDataSet.h>
 #include <vtkGhostCellsGenerator.h>
 #include <vtkInformation.h>
+#include <vtkMath.h>
 #include <vtkMultiBlockDataSet.h>
 #include <vtkMultiProcessController.h>
 #include <vtkNew.h>
@@ -330,6 +331,12 @@ void Ghosts::AddStructuredLayers(std::vector<Leaf>& leaves, GhostCache* cache)
 
 namespace
 {
+// Point id of (i, j, k) in a structured data set of point dimensions `dims`.
+vtkIdType PointId(const int dims[3], const int ijk[3])
+{
+  return ijk[0] + vtkIdType(dims[0]) * (ijk[1] + vtkIdType(dims[1]) * ijk[2]);
+}
+
 // Whether every point of the face (axis a, side 0: low, 1: high) of a structured data
 // set of point dimensions `dims` lies within `tolerance` of the plane (origin, normal).
 bool FaceOnPlane(vtkDataSet* ds, const int dims[3], int a, int side, const double* plane,
@@ -344,7 +351,7 @@ bool FaceOnPlane(vtkDataSet* ds, const int dims[3], int a, int side, const doubl
       ijk[b] = r;
       ijk[c] = q;
       double x[3];
-      ds->GetPoint(ijk[0] + vtkIdType(dims[0]) * (ijk[1] + vtkIdType(dims[1]) * ijk[2]), x);
+      ds->GetPoint(PointId(dims, ijk), x);
       const double h = (x[0] - plane[0]) * plane[3] + (x[1] - plane[1]) * plane[4] +
         (x[2] - plane[2]) * plane[5];
       if (!(std::abs(h) <= tolerance))
@@ -353,27 +360,72 @@ bool FaceOnPlane(vtkDataSet* ds, const int dims[3], int a, int side, const doubl
   return true;
 }
 
-// The data set extended through face (a, side) by `layers` mirror-image layers: new
-// index q along a takes the data of index Source(q), mirrored where it lies beyond the
-// face. Points: the face is index f (0 or n - 1), and q beyond it mirrors 2 f - q; cells:
-// the face is between cells f - 1 and f (in cell indices of the same side), so cell q
-// beyond it mirrors 2 f - 1 - q.
+// Whether `turn` takes every point of the low face along axis a onto the point of the
+// high face with the same other indices, to within `tolerance`: the block is a periodic
+// sector whose copy turned by `turn` continues it through its high face.
+bool FacesPeriodic(vtkDataSet* ds, const int dims[3], int a, const SceneInstance& turn,
+  double tolerance)
+{
+  const int b = (a + 1) % 3, c = (a + 2) % 3;
+  for (int q = 0; q < dims[c]; ++q)
+    for (int r = 0; r < dims[b]; ++r)
+    {
+      int lo[3], hi[3];
+      lo[a] = 0;
+      hi[a] = dims[a] - 1;
+      lo[b] = hi[b] = r;
+      lo[c] = hi[c] = q;
+      double x[3], y[3], z[3];
+      ds->GetPoint(PointId(dims, lo), x);
+      ds->GetPoint(PointId(dims, hi), z);
+      turn.Map(x, y);
+      if (!(vtkMath::Distance2BetweenPoints(y, z) <= tolerance * tolerance))
+        return false;
+    }
+  return true;
+}
+
+// What lies beyond one face of a block: nothing, its mirror image across a plane, or
+// (periodic) the cells next to the opposite face, turned onto this one.
+struct Beyond
+{
+  enum Kind
+  {
+    None,
+    Mirror,
+    Periodic
+  } What = None;
+  int Layers = 0;
+  SceneInstance Map; // the mirror, or the turn taking the opposite face onto this one
+};
+
+// The data set extended along axis a by the layers beyond its low and high faces. Old
+// index o along a (o < 0 below the low face, o > n - 1 above the high one) takes the data
+// of index Source(o): mirrored, a point 2 f - o about the face f (0 or n - 1), a cell
+// 2 f - 1 - o in cell indices; periodic, the point o + (n - 1) (low) or o - (n - 1)
+// (high) and the cell likewise, its points through the face's map.
 vtkSmartPointer<vtkStructuredGrid> Extend(
-  vtkDataSet* ds, const int dims[3], int a, int side, int layers, const SceneInstance& mirror)
+  vtkDataSet* ds, const int dims[3], int a, const Beyond& low, const Beyond& high)
 {
   int out[3] = { dims[0], dims[1], dims[2] };
-  out[a] += layers;
-  const int shift = side ? 0 : layers; // old index = new index - shift inside the data
+  out[a] += low.Layers + high.Layers;
   const int n = dims[a];
-  auto sourcePoint = [&](int q, bool& mirrored) {
-    const int old = q - shift;
-    mirrored = old < 0 || old > n - 1;
-    return old < 0 ? -old : (old > n - 1 ? 2 * (n - 1) - old : old);
-  };
-  auto sourceCell = [&](int q, bool& mirrored) {
-    const int old = q - shift;
-    mirrored = old < 0 || old > n - 2;
-    return old < 0 ? -old - 1 : (old > n - 2 ? 2 * (n - 1) - 1 - old : old);
+  // Source index along a of old point (cell) index o, and the map its points go through.
+  auto source = [&](int o, bool cell, const SceneInstance*& map) {
+    const int last = cell ? n - 2 : n - 1;
+    map = nullptr;
+    if (o < 0)
+    {
+      map = &low.Map;
+      return low.What == Beyond::Mirror ? (cell ? -o - 1 : -o) : o + (n - 1);
+    }
+    if (o > last)
+    {
+      map = &high.Map;
+      return high.What == Beyond::Mirror ? (cell ? 2 * (n - 1) - 1 - o : 2 * (n - 1) - o)
+                                         : o - (n - 1);
+    }
+    return o;
   };
   auto grid = vtkSmartPointer<vtkStructuredGrid>::New();
   grid->SetDimensions(out);
@@ -389,14 +441,15 @@ vtkSmartPointer<vtkStructuredGrid> Extend(
       for (int i = 0; i < out[0]; ++i)
       {
         int ijk[3] = { i, j, k };
-        bool mirrored;
-        ijk[a] = sourcePoint(ijk[a], mirrored);
-        const vtkIdType from = ijk[0] + vtkIdType(dims[0]) * (ijk[1] + vtkIdType(dims[1]) * ijk[2]);
-        const vtkIdType to = i + vtkIdType(out[0]) * (j + vtkIdType(out[1]) * k);
+        const SceneInstance* map;
+        ijk[a] = source(ijk[a] - low.Layers, false, map);
+        const vtkIdType from = PointId(dims, ijk);
+        const int to3[3] = { i, j, k };
+        const vtkIdType to = PointId(out, to3);
         double x[3];
         ds->GetPoint(from, x);
-        if (mirrored)
-          mirror.Map(x, x);
+        if (map)
+          map->Map(x, x);
         points->SetPoint(to, x);
         pdOut->CopyData(pdIn, from, to);
       }
@@ -413,14 +466,15 @@ vtkSmartPointer<vtkStructuredGrid> Extend(
       for (int i = 0; i < cout[0]; ++i)
       {
         int ijk[3] = { i, j, k };
-        bool mirrored;
-        ijk[a] = sourceCell(ijk[a], mirrored);
-        const vtkIdType from = ijk[0] + vtkIdType(cin[0]) * (ijk[1] + vtkIdType(cin[1]) * ijk[2]);
-        const vtkIdType to = i + vtkIdType(cout[0]) * (j + vtkIdType(cout[1]) * k);
+        const SceneInstance* map;
+        ijk[a] = source(ijk[a] - low.Layers, true, map);
+        const vtkIdType from = PointId(cin, ijk);
+        const int to3[3] = { i, j, k };
+        const vtkIdType to = PointId(cout, to3);
         cdOut->CopyData(cdIn, from, to);
-        added[std::size_t(to)] = mirrored ? 1 : 0;
+        added[std::size_t(to)] = map ? 1 : 0;
       }
-  // The mirror layers are ghost copies: never integrated (kSkippedCells).
+  // The layers are ghost copies: never integrated (kSkippedCells).
   vtkUnsignedCharArray* ghosts = grid->GetCellGhostArray();
   if (!ghosts)
     ghosts = grid->AllocateCellGhostArray();
@@ -431,8 +485,8 @@ vtkSmartPointer<vtkStructuredGrid> Extend(
 }
 } // namespace
 
-std::vector<vtkSmartPointer<vtkDataSet>> AddMirrorLayers(
-  std::vector<Leaf>& leaves, const std::vector<double>& planes, double tolerance)
+std::vector<vtkSmartPointer<vtkDataSet>> AddSymmetryLayers(std::vector<Leaf>& leaves,
+  const std::vector<double>& planes, const SceneInstance* turn, double tolerance)
 {
   std::vector<vtkSmartPointer<vtkDataSet>> storage;
   for (Leaf& leaf : leaves)
@@ -441,25 +495,38 @@ std::vector<vtkSmartPointer<vtkDataSet>> AddMirrorLayers(
     if (!IsStructured3D(leaf.Data, extent))
       continue;
     vtkSmartPointer<vtkDataSet> current = leaf.Data;
-    // Every face on a plane in turn (two perpendicular planes: the corner gets the image
-    // mirrored across both).
+    // Axis by axis: a periodic pair of faces, else each face on a plane (two
+    // perpendicular planes: the corner gets the image mirrored across both).
     for (int a = 0; a < 3; ++a)
-      for (int side = 0; side < 2; ++side)
-        for (std::size_t p = 0; p + 6 <= planes.size(); p += 6)
-        {
-          int dims[3];
-          int e[6];
-          StructuredExtent(current, e);
-          for (int k = 0; k < 3; ++k)
-            dims[k] = e[2 * k + 1] - e[2 * k] + 1;
-          if (!FaceOnPlane(current, dims, a, side, &planes[p], tolerance))
-            continue;
-          SceneInstance mirror;
-          mirror.AddMirror(&planes[p], &planes[p + 3], tolerance);
-          const int layers = std::min(kDerivativeGhostLayers, dims[a] - 1);
-          current = Extend(current, dims, a, side, layers, mirror);
-          break;
-        }
+    {
+      int e[6], dims[3];
+      StructuredExtent(current, e);
+      for (int k = 0; k < 3; ++k)
+        dims[k] = e[2 * k + 1] - e[2 * k] + 1;
+      const int layers = std::min(kDerivativeGhostLayers, dims[a] - 1);
+      Beyond side[2];
+      if (turn && FacesPeriodic(current, dims, a, *turn, tolerance))
+      {
+        // Beyond the high face: the copy turned by +2 pi / N, whose low face it is;
+        // beyond the low face: the copy turned by -2 pi / N.
+        side[1].What = side[0].What = Beyond::Periodic;
+        side[1].Layers = side[0].Layers = layers;
+        side[1].Map = *turn;
+        side[0].Map = turn->Inverse();
+      }
+      else
+        for (int f = 0; f < 2; ++f)
+          for (std::size_t p = 0; p + 6 <= planes.size(); p += 6)
+            if (FaceOnPlane(current, dims, a, f, &planes[p], tolerance))
+            {
+              side[f].What = Beyond::Mirror;
+              side[f].Layers = layers;
+              side[f].Map.AddMirror(&planes[p], &planes[p + 3], tolerance);
+              break;
+            }
+      if (side[0].What != Beyond::None || side[1].What != Beyond::None)
+        current = Extend(current, dims, a, side[0], side[1]);
+    }
     if (current.GetPointer() != leaf.Data)
     {
       leaf.Data = current;
@@ -469,19 +536,22 @@ std::vector<vtkSmartPointer<vtkDataSet>> AddMirrorLayers(
   return storage;
 }
 
-std::vector<vtkSmartPointer<vtkDataSet>> MirrorLayerCache::Add(
-  std::vector<Leaf>& leaves, const std::vector<double>& planes, double tolerance)
+std::vector<vtkSmartPointer<vtkDataSet>> SymmetryLayerCache::Add(std::vector<Leaf>& leaves,
+  const std::vector<double>& planes, const SceneInstance* turn, double tolerance)
 {
   std::vector<std::uint64_t> key = LeavesKey(leaves);
   AppendNumbersKey(planes.data(), int(planes.size()), key);
   AppendNumbersKey(&tolerance, 1, key);
+  key.push_back(turn ? 1 : 0);
+  if (turn)
+    turn->AppendKey(key);
   this->ReusedLeaves = key == this->Input && this->Extended.size() == leaves.size();
   if (!this->ReusedLeaves)
   {
     // Per leaf, its extension or null (a leaf without a face on a plane stays the input's
     // own data set, which may be a new object on every update).
     const std::vector<Leaf> before = leaves;
-    this->Storage = AddMirrorLayers(leaves, planes, tolerance);
+    this->Storage = AddSymmetryLayers(leaves, planes, turn, tolerance);
     this->Extended.assign(leaves.size(), nullptr);
     for (std::size_t i = 0; i < leaves.size(); ++i)
       if (leaves[i].Data != before[i].Data)
@@ -494,7 +564,7 @@ std::vector<vtkSmartPointer<vtkDataSet>> MirrorLayerCache::Add(
   return this->Storage;
 }
 
-void MirrorLayerCache::Clear()
+void SymmetryLayerCache::Clear()
 {
   this->Input.clear();
   this->Extended.clear();

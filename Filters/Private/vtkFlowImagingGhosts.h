@@ -45,6 +45,7 @@ class vtkObject;
 namespace flowimaging_vtk
 {
 class Parallel;
+class SceneInstance;
 
 /// Cells never integrated: copies of other pieces' cells (DUPLICATECELL), cells blanked by
 /// a reader (HIDDENCELL, e.g. PLOT3D IBLANK holes) and AMR cells covered by finer levels
@@ -77,15 +78,16 @@ private:
   vtkSmartPointer<vtkDataObject> Generated; // holds their data
 };
 
-/// The structured leaves of an update with their mirror layers (AddMirrorLayers), which
-/// the filter keeps for the next one; the key is the leaves they were made from
-/// (LeavesKey), the planes and the tolerance.
-class MirrorLayerCache
+/// The structured leaves of an update with their symmetry layers (AddSymmetryLayers),
+/// which the filter keeps for the next one; the key is the leaves they were made from
+/// (LeavesKey), the planes, the turn and the tolerance.
+class SymmetryLayerCache
 {
 public:
-  /// AddMirrorLayers, or the leaves and storage of the last call when its key is this one's.
-  std::vector<vtkSmartPointer<vtkDataSet>> Add(
-    std::vector<Leaf>& leaves, const std::vector<double>& planes, double tolerance);
+  /// AddSymmetryLayers, or the leaves and storage of the last call when its key is this
+  /// one's.
+  std::vector<vtkSmartPointer<vtkDataSet>> Add(std::vector<Leaf>& leaves,
+    const std::vector<double>& planes, const SceneInstance* turn, double tolerance);
   /// Forget the leaves and release their data.
   void Clear();
   /// Whether the last Add took the kept leaves.
@@ -98,18 +100,22 @@ private:
   bool ReusedLeaves = false;
 };
 
-/// Mirror layers for field-space derivatives at symmetry planes (Documentation/physics.md
-/// section 10): every 3-D structured leaf with a face on one of the `planes` (origin and
-/// unit normal, 6 numbers each; every point of the face within `tolerance` of the plane)
-/// is replaced by a curvilinear copy extended through that face by kDerivativeGhostLayers
-/// layers of the mirror images of the cells next to it (points mirrored, point and cell
-/// arrays copied from the cells they mirror), marked DUPLICATECELL so that they are never
-/// integrated. Structured differences at the plane then see the neighbours the whole
-/// object would have, as across a block interface. Leaves keep their names and order;
-/// the returned data sets are the new leaves' storage. Not a collective: every rank
-/// extends its own leaves.
-std::vector<vtkSmartPointer<vtkDataSet>> AddMirrorLayers(
-  std::vector<Leaf>& leaves, const std::vector<double>& planes, double tolerance);
+/// Ghost layers for field-space derivatives where a structured block meets its own
+/// instances (Documentation/physics.md section 10), as across a block interface: every
+/// 3-D structured leaf with a face on one of the symmetry `planes` (origin and unit
+/// normal, 6 numbers each; every point of the face within `tolerance` of the plane), or
+/// a pair of opposite faces that `turn` (the periodic copy by +2 pi / N; may be null)
+/// takes one onto the other point by point (to `tolerance`), is replaced by a
+/// curvilinear copy extended through those faces by kDerivativeGhostLayers layers: the
+/// mirror images of the cells next to a face on a plane, or the cells next to the
+/// opposite face turned onto it (point and cell arrays copied from the cells they
+/// repeat), marked DUPLICATECELL so that they are never integrated. Structured
+/// differences there then see the neighbours the whole object would have. Leaves keep
+/// their names and order; the returned data sets are the new leaves' storage. Not a
+/// collective: every rank extends its own leaves (a sector or half model split over
+/// ranks gets its layers where its own pieces touch the plane or hold both faces).
+std::vector<vtkSmartPointer<vtkDataSet>> AddSymmetryLayers(std::vector<Leaf>& leaves,
+  const std::vector<double>& planes, const SceneInstance* turn, double tolerance);
 
 class Ghosts
 {

@@ -425,6 +425,9 @@ void SceneInstance::Map(const double x[3], double y[3]) const
       p[a] = this->AxisOrigin[a] +
         (this->Rotation[a][0] * r[0] + this->Rotation[a][1] * r[1] + this->Rotation[a][2] * r[2]);
   }
+  if (this->Lattice > 0)
+    for (double& c : p) // exact: the quantum is a power of two
+      c = std::nearbyint(c / this->Lattice) * this->Lattice;
   y[0] = p[0];
   y[1] = p[1];
   y[2] = p[2];
@@ -464,6 +467,20 @@ void SceneInstance::UnmapVector(const double v[3], double y[3]) const
   y[2] = p[2];
 }
 
+SceneInstance SceneInstance::Inverse() const
+{
+  // R^-1 = R^T about the same axis point.
+  SceneInstance back;
+  back.Rotated = this->Rotated;
+  for (int i = 0; i < 3; ++i)
+  {
+    back.AxisOrigin[i] = this->AxisOrigin[i];
+    for (int j = 0; j < 3; ++j)
+      back.Rotation[i][j] = this->Rotation[j][i];
+  }
+  return back;
+}
+
 void SceneInstance::Matrix(double m[12]) const
 {
   // Columns of A are the images of the unit vectors; b is the image of the origin, taken
@@ -477,6 +494,7 @@ void SceneInstance::Matrix(double m[12]) const
       m[3 * i + j] = col[i];
   }
   SceneInstance exact = *this;
+  exact.Lattice = 0.0;
   for (Mirror& mirror : exact.Mirrors)
     mirror.Tolerance = -1.0;
   const double zero[3] = { 0.0, 0.0, 0.0 };
@@ -492,6 +510,7 @@ void SceneInstance::AppendKey(std::vector<std::uint64_t>& key) const
     AppendNumbersKey(m.Normal, 3, key);
     AppendNumbersKey(&m.Tolerance, 1, key);
   }
+  AppendNumbersKey(&this->Lattice, 1, key);
   key.push_back(this->Rotated ? 1 : 0);
   if (this->Rotated)
   {
@@ -501,7 +520,7 @@ void SceneInstance::AppendKey(std::vector<std::uint64_t>& key) const
 }
 
 std::vector<SceneInstance> MakeSceneInstances(const std::vector<double>& planes, int copies,
-  const double axisOrigin[3], const double axisDirection[3], double tolerance)
+  const double axisOrigin[3], const double axisDirection[3], double tolerance, double lattice)
 {
   const int k = int(planes.size() / 6);
   std::vector<SceneInstance> instances;
@@ -515,6 +534,8 @@ std::vector<SceneInstance> MakeSceneInstances(const std::vector<double>& planes,
       // 2 pi k / N about the axis
       if (copy > 0)
         instance.SetRotation(axisOrigin, axisDirection, 2.0 * vtkMath::Pi() * copy / copies);
+      if (copies > 1)
+        instance.SetLattice(lattice);
       instances.push_back(instance);
     }
   return instances;

@@ -13,7 +13,11 @@
  * plane (o, n) maps p to p - 2 ((p - o) . n) n, and a point within the plane's tolerance
  * (rounding of the data's size) to itself, bit for bit, so that the original and its
  * mirror share the plane's faces exactly (a ray through the plane, or in it, is counted
- * once). An instance applies its mirrors in order, then its rotation.
+ * once). An instance applies its mirrors in order, then its rotation. Rotated copies
+ * cannot map a sector's side face onto its neighbour's exactly (cos and sin round), so
+ * with periodic copies every instance, the data's own included, rounds its points to a
+ * lattice far coarser than that rounding (2^-30 of the input's size) and far finer than
+ * the cells: the faces the copies share become the same points, bit for bit.
  *
  * A planar 2-D CFD solution stands for a flow that does not vary along the normal of its
  * plane over a span L. Its image along the normal is that of the one-layer mesh made by
@@ -58,15 +62,21 @@ public:
   /// Sets the rotation by `angle` (rad) about the axis through `origin` along the unit
   /// `axis` (right-handed), applied after the mirrors.
   void SetRotation(const double origin[3], const double axis[3], double angle);
+  /// Rounds the images of points to multiples of `quantum` (a power of two; 0: off), so
+  /// that points two instances map to the same place up to rounding (a periodic copy's
+  /// side face and its neighbour's) become the same point, bit for bit.
+  void SetLattice(double quantum) { this->Lattice = quantum; }
   /// The image x' of the world point x.
   void Map(const double x[3], double y[3]) const;
   /// The image of a vector (a gradient): A v.
   void MapVector(const double v[3], double y[3]) const;
   /// A^T v: the axis whose projection of a world gradient g equals that of A g on v.
   void UnmapVector(const double v[3], double y[3]) const;
-  bool IsIdentity() const { return this->Mirrors.empty() && !this->Rotated; }
+  bool IsIdentity() const { return this->Mirrors.empty() && !this->Rotated && this->Lattice == 0; }
   bool HasRotation() const { return this->Rotated; }
   int NumberOfMirrors() const { return int(this->Mirrors.size()); }
+  /// The inverse of a rotation without mirrors or lattice (the turn back).
+  SceneInstance Inverse() const;
   /// The affine map as 12 numbers: A by rows, then b.
   void Matrix(double m[12]) const;
   /// The map's numbers (mirrors, tolerances, rotation), appended to a cache key.
@@ -81,6 +91,7 @@ private:
   };
   std::vector<Mirror> Mirrors;
   bool Rotated = false;
+  double Lattice = 0.0;
   double AxisOrigin[3] = { 0.0, 0.0, 0.0 };
   double Rotation[3][3] = { { 1.0, 0.0, 0.0 }, { 0.0, 1.0, 0.0 }, { 0.0, 0.0, 1.0 } };
 };
@@ -89,9 +100,10 @@ private:
 /// normal, 6 numbers each; subsets in binary order, the empty one first: the data
 /// itself) and every k in [0, copies), the data mirrored across the subset's planes, then
 /// turned by 2 pi k / copies about the axis through `axisOrigin` along the unit
-/// `axisDirection`. Points within `tolerance` of a plane stay on it exactly.
+/// `axisDirection`. Points within `tolerance` of a plane stay on it exactly. With copies,
+/// every instance (the data's own too) rounds its points to multiples of `lattice`.
 std::vector<SceneInstance> MakeSceneInstances(const std::vector<double>& planes, int copies,
-  const double axisOrigin[3], const double axisDirection[3], double tolerance);
+  const double axisOrigin[3], const double axisDirection[3], double tolerance, double lattice);
 
 /// The plane of a planar input, fitted to the points of every rank.
 struct PlaneFit

@@ -66,6 +66,21 @@ foreach (ranks 2 3 4)
     FIXTURES_REQUIRED planar_reference)
 endforeach ()
 
+# Symmetry planes and periodic copies: the whole object's image, and the same image on
+# 1 to 3 ranks.
+set(flowimaging_symmetry_reference "${CMAKE_CURRENT_BINARY_DIR}/symmetry-reference")
+flowimaging_add_pvbatch_test(Symmetry test_symmetry.py)
+flowimaging_add_pvbatch_test(SymmetryParallel.Ranks1 test_symmetry_parallel.py
+  ARGS --write "${flowimaging_symmetry_reference}")
+set_tests_properties(python.SymmetryParallel.Ranks1 PROPERTIES
+  FIXTURES_SETUP symmetry_reference)
+foreach (ranks 2 3)
+  flowimaging_add_pvbatch_test(SymmetryParallel.Ranks${ranks} test_symmetry_parallel.py
+    RANKS ${ranks} ARGS --compare "${flowimaging_symmetry_reference}")
+  set_tests_properties(python.SymmetryParallel.Ranks${ranks} PROPERTIES
+    FIXTURES_REQUIRED symmetry_reference)
+endforeach ()
+
 # Updates that reuse the ghost layers of the last one agree on it over the ranks.
 flowimaging_add_pvbatch_test(RepeatedUpdates.Ranks3 test_repeated_updates.py RANKS 3)
 
