@@ -75,16 +75,23 @@
  * whole object would) exist per instance. Points within 1e-7 of the input's size of a
  * symmetry plane map to themselves exactly, so the original and its mirror share the
  * plane's faces bit for bit: a ray through the plane, or lying in it, is counted once.
+ * With PeriodicCopies every instance (the data's own too) rounds its points to
+ * multiples of 2^-30 of the input's size (float32 coordinates lie on that lattice
+ * already; double ones move by at most 2^-31 of the size), so that the copies' shared
+ * side faces, which turns by cos and sin cannot map exactly, are the same points too.
  * An instance that overlaps the data (a plane inside the data, a sector wider than 1/N)
  * is another block for OverlapRule (instance j of a leaf of flat index i has the order
  * key i * instances + j: the data come first), so cells straddling a plane are not
  * counted twice; instances that only touch cost nothing. Field-space derivatives see
  * across a symmetry plane: a structured block with a face on a plane gets the mirror
- * images of its two cell layers next to it as ghost layers, unstructured blocks take the
- * mirrored instances' boundary cells as neighbours, so a half model gives the full
- * model's image to rounding; each instance integrates the mapped gradient A grad(n)
- * along the image axes. Periodic seams are neighbours only where the copies' points
- * coincide bit for bit (gradients next to a seam are otherwise one-sided). The image
+ * images of its two cell layers next to it as ghost layers, a structured sector whose
+ * side faces one turn maps onto each other the cells next to the other side turned onto
+ * it, and unstructured blocks take every instance's boundary cells as neighbours
+ * (merged by exact coordinates), so a half model gives the full model's image to
+ * rounding; each instance integrates the mapped gradient A grad(n) along the image axes.
+ * These layers depend on the data and the planes alone and are kept between updates
+ * like the other ghost layers (CacheBetweenUpdates); quad diagonals are kept per
+ * instance, keyed by its map. The image
  * size, centre, mean cell edge and depth are those of the whole scene; every optical
  * mode and setting, blanking, Fixed Step and MPI apply unchanged (the same image on any
  * number of ranks; AUTO picks REGION_PARTITION when instances of blocks on different

@@ -1,5 +1,7 @@
 """Render the demo images of the README: shadowgraph, schlieren and interferogram of the
-blunt fin (PLOT3D, Mach 2.95) bundled in Testing/Data.
+blunt fin (PLOT3D, Mach 2.95) bundled in Testing/Data, and the shadowgraph of the whole
+fin: the grid (one side of the fin's mid-plane y = 0) with its mirror image
+(SymmetryPlanes).
 
     PV_PLUGIN_CONFIG_FILE=<build>/lib/paraview-plugins/flowimaging.plugins.xml \
         pvbatch Testing/Demo/blunt_fin_demo.py <output directory>
@@ -55,6 +57,15 @@ def shots(reader):
     return [(name, dict(common, **settings)) for name, settings in modes]
 
 
+def mirrored_shot(reader):
+    """The whole fin: the half model with its mirror image across the symmetry plane
+    y = 0, seen along -z (the plane runs through the middle of the image)."""
+    name, settings = shots(reader)[0]  # the shadowgraph's settings
+    return ("shadowgraph_mirrored",
+            dict(settings, SymmetryPlanes=[0.0, 0.0, 0.0, 0.0, 1.0, 0.0],
+                 Resolution=[880, 680]))
+
+
 def main(out_dir):
     os.makedirs(out_dir, exist_ok=True)
     if not hasattr(paraview.simple, "ComputationalFlowImaging"):
@@ -62,7 +73,7 @@ def main(out_dir):
         # that PV_PLUGIN_CONFIG_FILE points to.
         LoadDistributedPlugin("FlowImaging", remote=False, ns=globals())
     reader = blunt_fin_reader()
-    for name, settings in shots(reader):
+    for name, settings in shots(reader) + [mirrored_shot(reader)]:
         image_filter = paraview.simple.ComputationalFlowImaging(**settings)
         image = servermanager.Fetch(image_filter)
         png = os.path.join(out_dir, "blunt_fin_%s.png" % name)

@@ -31,6 +31,8 @@ defaults = {
     "FringeOrientation": "Vertical", "KnifeEdgeAngle": 0.0, "IntensityScale": "Relative",
     "ScreenDistance": 1.0, "IntegrationMethod": "Exact", "Supersampling": 1,
     "SceneModel": "Volume", "SpanLength": 1.0, "CacheBetweenUpdates": 1,
+    "SymmetryPlanes": [], "PeriodicCopies": 1, "AxisOrigin": [0.0, 0.0, 0.0],
+    "AxisDirection": [1.0, 0.0, 0.0],
 }
 for name, value in defaults.items():
     got = getattr(f, name)
