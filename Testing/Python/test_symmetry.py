@@ -40,7 +40,10 @@ whole object, which the test builds itself and images without them.
    interpolant's integral); along -z, with a row of rays in the plane, the two halves of
    the image hold the same sum (to 2e-3) and mirror each other up to those splits.
 7. Refusals with a message, all settings restored afterwards; field data; a changed
-   plane on the same filter (kept quad diagonals and derivatives keyed by the instance).
+   plane on the same filter (kept quad diagonals and derivatives keyed by the instance)
+   and a new view of the same scene (the kept diagonals of both instances reused).
+Also in section 1: fixed step, supersampling, species, cell data and the physical scale
+in every instance; in section 2: blanked cells (HIDDENCELL) mirrored with the data.
 """
 import math
 
@@ -50,7 +53,7 @@ from vtkmodules.util.numpy_support import numpy_to_vtk
 from vtkmodules.vtkCommonCore import vtkPoints
 from vtkmodules.vtkCommonDataModel import VTK_HEXAHEDRON, vtkUnstructuredGrid
 from vtkmodules.vtkCommonCore import vtkIdTypeArray
-from vtkmodules.vtkCommonDataModel import vtkCellArray
+from vtkmodules.vtkCommonDataModel import vtkCellArray, vtkDataSetAttributes
 
 import flowimaging_testing as ft
 
@@ -140,6 +143,30 @@ ft.check(b.field["NumberOfOverlapCandidateCells"] == 0 and
          b.field["NumberOfOverlapStretches"] == 0,
          "instances that touch at the plane are never overlap candidates")
 
+# Other settings in every instance: fixed-step sampling (the automatic step is the whole
+# object's: its bounds and cells), supersampling, a species mixture, cell data (constant
+# per cell, image-space derivatives), the physical scale.
+frac = ps.Calculator(Input=full, ResultArrayName="Y1", Function="0.25+0.5*coordsX*coordsX")
+half_frac = subset(frac, [N // 2, N - 1, 0, N - 1, 0, N - 1])
+cells = ps.PointDatatoCellData(Input=full)
+half_cells = subset(cells, [N // 2, N - 1, 0, N - 1, 0, N - 1])
+VARIANTS = [("fixed step", full, half, DENSITY, dict(IntegrationMethod="Fixed Step")),
+            ("supersampling 3", full, half, DENSITY, dict(Supersampling=3)),
+            ("species", frac, half_frac, DENSITY, dict(Species=["Y1", "4e-4"])),
+            ("cell data", cells, half_cells, ["CELLS", "Density"], dict()),
+            ("physical scale", full, half, DENSITY, dict(IntensityScale="Physical",
+                                                         ScreenDistance=0.2))]
+for label, whole_model, half_model, density, extra in VARIANTS:
+    for mode, array in (("Optical Path Difference", "OpticalPathDifference"),
+                        ("Schlieren", "Deflection"), ("Shadowgraph", "Intensity")):
+        props = dict(OpticalMode=mode, ViewDirection=[1, -0.6, -1.3], ViewUp=[0.2, 1, 0],
+                     Resolution=[33, 31], ReferenceDensity=1.0, **extra)
+        a = ft.render(whole_model, density, **props)
+        b = ft.render(half_model, density, SymmetryPlanes=[0, 0, 0, 1, 0, 0], **props)
+        ft.check(max_rel(b[array], a[array]) <= EXACT,
+                 "half image data, %s, %s: %s equals the full model's (%.1e)"
+                 % (label, mode, array, max_rel(b[array], a[array])))
+
 # Against the closed form: the half model's error is the full model's.
 t = {"OpticalPathDifference": C_OPD, "Deflection": C_DEFL, "LaplacianOPD": C_LAP}
 for mode, array, index in (("Optical Path Difference", "OpticalPathDifference", 0),
@@ -161,9 +188,10 @@ for mode, array, index in (("Optical Path Difference", "OpticalPathDifference", 
 
 
 # --- 2. Unstructured hexahedra, and cells of negative volume ---------------------------
-def hex_grid(xs, ys, zs, inverted=False):
+def hex_grid(xs, ys, zs, inverted=False, blank=False):
     """An unstructured grid of hexahedra on the tensor grid xs x ys x zs, with the
-    Gaussian's density; `inverted`: every cell's two quads swapped (negative volume)."""
+    Gaussian's density; `inverted`: every cell's two quads swapped (negative volume);
+    `blank`: the cells whose centre has |x| < 0.3 and y > 0.2 marked HIDDENCELL."""
     X, Y, Z = np.meshgrid(xs, ys, zs, indexing="ij")
     nx, ny, nz = len(xs), len(ys), len(zs)
     pts = np.stack([X, Y, Z], -1).transpose(2, 1, 0, 3).reshape(-1, 3)  # i fastest
@@ -190,6 +218,12 @@ def hex_grid(xs, ys, zs, inverted=False):
     a = numpy_to_vtk(rho, deep=1)
     a.SetName("Density")
     grid.GetPointData().AddArray(a)
+    if blank:
+        centre = pts[hexes].mean(axis=1)
+        hidden = (np.abs(centre[:, 0]) < 0.3) & (centre[:, 1] > 0.2)
+        g = numpy_to_vtk((hidden * vtkDataSetAttributes.HIDDENCELL).astype(np.uint8), deep=1)
+        g.SetName(vtkDataSetAttributes.GhostArrayName())
+        grid.GetCellData().AddArray(g)
     return grid
 
 
@@ -206,10 +240,17 @@ xs = hu * (np.arange(NU) - NU // 2)  # symmetric to the bit: x_{-i} = -x_i
 full_u = source_of(hex_grid(xs, xs, xs))
 half_u = source_of(hex_grid(xs[NU // 2:], xs, xs))
 inv_u = source_of(hex_grid(xs, xs, xs, inverted=True))
+blank_full = source_of(hex_grid(xs, xs, xs, blank=True))
+blank_half = source_of(hex_grid(xs[NU // 2:], xs, xs, blank=True))
 UMODES = [m for m in MODES if m[1] == "Field Space"]
 worst = compare_models("half unstructured", full_u, half_u, [0, 0, 0, 1, 0, 0],
                        views=VIEWS[::3] + VIEWS[2:3], modes=UMODES)
 ft.say("     half model (unstructured): max rel. diff %.1e" % worst)
+worst = compare_models("half unstructured, blanked", blank_full, blank_half, [0, 0, 0, 1, 0, 0],
+                       views=VIEWS[3:], modes=UMODES[:3])
+img = ft.render(blank_half, DENSITY, SymmetryPlanes=[0, 0, 0, 1, 0, 0], Resolution=RES)
+ft.check(img.field["NumberOfCellsSkipped"] > 0, "(%d blanked cells in the half model)"
+         % img.field["NumberOfCellsSkipped"])
 for mode, method, array in UMODES[:1] + UMODES[2:3]:
     props = dict(OpticalMode=mode, ViewDirection=[1, -0.6, -1.3], ViewUp=[0.2, 1, 0],
                  Resolution=RES, ReferenceDensity=1.0)
@@ -283,7 +324,9 @@ for vname, d, up in (("-z", [0, 0, -1], [0, 1, 0]), ("oblique", [0.3, -0.5, -1],
         ft.check(diff <= PERIODIC, "sector x %d, %s, %s (%s): the annulus (max rel. diff %.1e)"
                  % (COPIES, vname, mode, method, diff))
 ft.check(b.field["SceneInstances"] == COPIES, "PeriodicCopies 6: 6 instances")
-ft.check(b.field["NumberOfOverlapStretches"] == 0, "sectors that share faces do not overlap")
+ft.check(b.field["NumberOfOverlapStretches"] == 0 and b.field["NumberOfOverlapCandidateCells"] == 0,
+         "sectors that share faces do not overlap, and no cell is an overlap candidate (%d)"
+         % b.field["NumberOfOverlapCandidateCells"])
 # Field-space derivatives across the seams. Structured: the annulus block has a seam of
 # its own at angle 0 (one-sided differences there), so pixels within 0.35 rad of it are
 # left out; the sector's seams at k pi / 3 elsewhere must be central (periodic ghost
@@ -403,5 +446,16 @@ for plane in ([0, 0, 0, 1, 0, 0], [1, 0, 0, -1, 0, 0], [0, 0, 0, 1, 0, 0]):
     ft.check(np.array_equal(kept["LaplacianOPD"], fresh["LaplacianOPD"]),
              "plane %s on a kept filter: the fresh filter's image (reused diagonals %s)"
              % (plane, kept.field["ReusedQuadDiagonals"]))
+# A new view of the same scene reuses the kept quad diagonals of every instance (the data
+# and the mirror) and the world derivatives of the data, and gives a fresh filter's image.
+f.ViewDirection = [0.3, -1, -0.4]
+kept = ft.Image(f)
+fresh = ft.render(half, DENSITY, SymmetryPlanes=[0, 0, 0, 1, 0, 0], CacheBetweenUpdates=0,
+                  Resolution=[16, 16], OpticalMode="Shadowgraph", ReferenceDensity=1.0,
+                  ViewDirection=[0.3, -1, -0.4])
+ft.check(kept.field["ReusedQuadDiagonals"] == 2 and kept.field["ReusedWorldDerivatives"] == 1 and
+         np.array_equal(kept["LaplacianOPD"], fresh["LaplacianOPD"]),
+         "a new view reuses the diagonals of 2 instances (%s) and 1 block's derivatives (%s)"
+         % (kept.field["ReusedQuadDiagonals"], kept.field["ReusedWorldDerivatives"]))
 ps.Delete(f)
 ft.finish()
