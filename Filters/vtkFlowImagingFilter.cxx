@@ -552,9 +552,10 @@ bool vtkFlowImagingFilter::ValidateInstances(Run& run) const
     }
     for (int q = 0; q < p; ++q)
     {
+      const double* m = &planes[6 * std::size_t(q) + 3];
       double cross[3];
-      vtkMath::Cross(n, &planes[6 * std::size_t(q) + 3], cross);
-      if (vtkMath::Norm(cross) <= 1e-9 * vtkMath::Norm(n) * vtkMath::Norm(&planes[6 * std::size_t(q) + 3]))
+      vtkMath::Cross(n, m, cross);
+      if (vtkMath::Norm(cross) <= 1e-9 * vtkMath::Norm(n) * vtkMath::Norm(m))
       {
         msg << "symmetry planes " << q << " and " << p << " are parallel (normal "
             << VectorText(n) << "): a model cut at two parallel planes has no finite mirror "
@@ -770,8 +771,9 @@ bool vtkFlowImagingFilter::ResolveInstances(Run& run) const
     vtkMath::Normalize(axis);
   // Periodic copies round their points to 2^-30 of the input's size (a power of two, the
   // same on every rank): the copies' shared side faces then match bit for bit.
-  const double lattice =
-    size > 0 && std::isfinite(size) ? std::ldexp(1.0, std::ilogb(size) - kPeriodicLatticeBits) : 0.0;
+  const double lattice = size > 0 && std::isfinite(size)
+    ? std::ldexp(1.0, std::ilogb(size) - kPeriodicLatticeBits)
+    : 0.0;
   run.Instances = flowimaging_vtk::MakeSceneInstances(
     run.UnitPlanes, this->PeriodicCopies, this->AxisOrigin, axis, run.PlaneTolerance, lattice);
   if (run.Instances.size() <= 1)

@@ -76,9 +76,10 @@
  * symmetry plane map to themselves exactly, so the original and its mirror share the
  * plane's faces bit for bit: a ray through the plane, or lying in it, is counted once.
  * With PeriodicCopies every instance (the data's own too) rounds its points to
- * multiples of 2^-30 of the input's size (float32 coordinates lie on that lattice
- * already; double ones move by at most 2^-31 of the size), so that the copies' shared
- * side faces, which turns by cos and sin cannot map exactly, are the same points too.
+ * multiples of 2^-30 of the input's size (moving them by at most 2^-31 of it; float32
+ * coordinates above 1/128 of the size lie on that lattice already), so that the copies'
+ * shared side faces, which turns by cos and sin cannot map exactly, are the same points
+ * too.
  * An instance that overlaps the data (a plane inside the data, a sector wider than 1/N)
  * is another block for OverlapRule (instance j of a leaf of flat index i has the order
  * key i * instances + j: the data come first), so cells straddling a plane are not
@@ -89,6 +90,9 @@
  * it, and unstructured blocks take every instance's boundary cells as neighbours
  * (merged by exact coordinates), so a half model gives the full model's image to
  * rounding; each instance integrates the mapped gradient A grad(n) along the image axes.
+ * (A structured sector gets its seam layers where one piece holds both side faces, as
+ * readers' pieces cut across the other axes do; pieces cut along the periodic direction,
+ * and side faces in different blocks, keep one-sided differences at the seams.)
  * These layers depend on the data and the planes alone and are kept between updates
  * like the other ghost layers (CacheBetweenUpdates); quad diagonals are kept per
  * instance, keyed by its map. The image

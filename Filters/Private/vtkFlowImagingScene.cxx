@@ -455,7 +455,8 @@ void SceneInstance::UnmapVector(const double v[3], double y[3]) const
   double p[3] = { v[0], v[1], v[2] };
   if (this->Rotated)
     for (int a = 0; a < 3; ++a)
-      p[a] = this->Rotation[0][a] * v[0] + this->Rotation[1][a] * v[1] + this->Rotation[2][a] * v[2];
+      p[a] =
+        this->Rotation[0][a] * v[0] + this->Rotation[1][a] * v[1] + this->Rotation[2][a] * v[2];
   for (auto m = this->Mirrors.rbegin(); m != this->Mirrors.rend(); ++m)
   {
     const double h = p[0] * m->Normal[0] + p[1] * m->Normal[1] + p[2] * m->Normal[2];
@@ -530,7 +531,10 @@ std::vector<SceneInstance> MakeSceneInstances(const std::vector<double>& planes,
       SceneInstance instance;
       for (int p = 0; p < k; ++p)
         if (subset & (1 << p))
-          instance.AddMirror(&planes[6 * std::size_t(p)], &planes[6 * std::size_t(p) + 3], tolerance);
+        {
+          const double* plane = &planes[6 * std::size_t(p)];
+          instance.AddMirror(plane, plane + 3, tolerance);
+        }
       // 2 pi k / N about the axis
       if (copy > 0)
         instance.SetRotation(axisOrigin, axisDirection, 2.0 * vtkMath::Pi() * copy / copies);
