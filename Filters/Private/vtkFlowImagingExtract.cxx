@@ -3,6 +3,7 @@
 #include "CellRecords.h"
 #include "Derivatives.h"
 #include "vtkFlowImagingGhosts.h"
+#include "vtkFlowImagingScene.h"
 #include "vtkFlowImagingStrategy.h"
 
 #include <algorithm>
@@ -74,25 +75,27 @@ std::vector<Leaf> CollectLeaves(vtkDataObject* input)
 flowimaging::Mesh BlockRecords::AsMesh() const
 {
   flowimaging::Mesh m;
+  const BlockRecords& cells = this->Cells(); // an instance shares its original's cells
   m.Points = this->Points.data();
   m.NumberOfPoints = std::int64_t(this->Points.size() / 3);
   m.NumberOfQuantities = this->NumberOfQuantities;
-  m.Quadratic = this->Quadratic && this->OnPoints;
-  if (this->Dims[0] > 0)
+  if (cells.Dims[0] > 0)
   {
     for (int k = 0; k < 3; ++k)
-      m.Dims[k] = this->Dims[k];
+      m.Dims[k] = cells.Dims[k];
   }
   else
   {
-    m.Offsets = this->Offsets.data();
-    m.Connectivity = this->Connectivity.data();
-    m.Kinds = this->Kinds.data();
-    m.NumberOfCells = std::int64_t(this->Kinds.size());
+    m.Offsets = cells.Offsets.data();
+    m.Connectivity = cells.Connectivity.data();
+    m.Kinds = cells.Kinds.data();
+    m.NumberOfCells = std::int64_t(cells.Kinds.size());
   }
-  (this->OnPoints ? m.PointValues : m.CellValues) = this->Values.data();
-  m.CellSkip = this->Skip.empty() ? nullptr : this->Skip.data();
-  m.CellBlocks = this->CellBlocks.empty() ? nullptr : this->CellBlocks.data();
+  const BlockRecords& owner = this->Values.empty() ? cells : *this; // whose values
+  (this->OnPoints ? m.PointValues : m.CellValues) = owner.Values.data();
+  m.Quadratic = owner.Quadratic && this->OnPoints;
+  m.CellSkip = cells.Skip.empty() ? nullptr : cells.Skip.data();
+  m.CellBlocks = cells.CellBlocks.empty() ? nullptr : cells.CellBlocks.data();
   m.CellDiagonals = this->Diagonals.empty() ? nullptr : this->Diagonals.data();
   return m;
 }
@@ -237,8 +240,9 @@ namespace
 // coordinates `world` (3 doubles per point), the cells as the core will read them: the
 // implicit hexahedra of a structured block (StructuredHexPoints), else its explicit cells.
 std::vector<std::uint8_t> WorldDiagonals(
-  const BlockRecords& block, const double* world, double quantum)
+  const BlockRecords& records, const double* world, double quantum)
 {
+  const BlockRecords& block = records.Cells();
   const bool structured = block.Dims[0] > 0;
   const std::int64_t cells = structured
     ? std::int64_t(block.Dims[0] - 1) * (block.Dims[1] - 1) * (block.Dims[2] - 1)
@@ -357,13 +361,18 @@ void ExtractPoints(vtkDataSet* block, vtkIdType numPoints, const ExtractSettings
   block->GetPoint(0, first);
   std::vector<std::uint64_t> key;
   const std::vector<std::uint8_t>* known = nullptr;
+  const SceneInstance* instance = settings.Instance;
   if (settings.Diagonals)
   {
     AppendGeometryKey(block, key);
     AppendNumbersKey(&settings.DiagonalQuantum, 1, key);
+    if (instance) // an instance's diagonals are those of its mapped world coordinates
+      instance->AppendKey(key);
     known = settings.Diagonals->Find(key);
   }
-  const double* world = StoredWorldPoints(block, numPoints);
+  // The points of an instance are the block's mapped ones: x' = A x + b (Map, which keeps
+  // points on a symmetry plane exactly), then to view coordinates.
+  const double* world = instance ? nullptr : StoredWorldPoints(block, numPoints);
   const bool copyWorld = !world && !known;
   std::vector<double> copy(copyWorld ? std::size_t(3 * numPoints) : 0);
   ThreadedFor(0, numPoints, 16384, [&](vtkIdType begin, vtkIdType end) {
@@ -371,6 +380,8 @@ void ExtractPoints(vtkDataSet* block, vtkIdType numPoints, const ExtractSettings
     {
       double x[3];
       block->GetPoint(p, x);
+      if (instance)
+        instance->Map(x, x);
       settings.Plane->ToView(x, &out.Points[std::size_t(3 * p)]);
       if (copyWorld)
         std::copy(x, x + 3, &copy[std::size_t(3 * p)]);
@@ -547,13 +558,42 @@ std::vector<std::uint64_t> LeavesKey(const std::vector<Leaf>& leaves)
 }
 
 bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const ExtractSettings& settings,
-  BlockRecords& out, ExtractCounts& counts, std::string& error)
+  BlockRecords& out, ExtractCounts& counts, std::string& error, const BlockRecords* original)
 {
   const vtkIdType numPoints = block->GetNumberOfPoints();
   const vtkIdType numCells = block->GetNumberOfCells();
   out = BlockRecords();
   out.OnPoints = settings.DensityOnPoints;
   out.NumberOfQuantities = settings.NumberOfQuantities();
+  if (original)
+  {
+    // An instance: the original's cells and values seen through the map; its own points,
+    // diagonals and (point data with derivatives) values, whose derivatives are those of
+    // the mapped field: grad' = A grad, taken along the image axes.
+    out.Original = original;
+    if (original->Points.empty())
+      return true;
+    ExtractPoints(block, numPoints, settings, out, counts);
+    if (!settings.DensityOnPoints ||
+      (settings.Derivatives == FieldDerivatives::None && !settings.Quadratic))
+      return true;
+    // Its own quantities (the original's, whose derivatives are replaced) before the
+    // quadratic interpolant's gradients (the original's may hold its own already).
+    const int nq = out.NumberOfQuantities;
+    const std::size_t per = std::size_t(
+      original->Quadratic ? flowimaging::QuadraticValuesPerPoint(nq) : nq);
+    const std::size_t points = original->Values.size() / per;
+    out.Values.resize(points * std::size_t(nq));
+    for (std::size_t p = 0; p < points; ++p)
+      std::copy(original->Values.begin() + std::ptrdiff_t(p * per),
+        original->Values.begin() + std::ptrdiff_t(p * per + std::size_t(nq)),
+        out.Values.begin() + std::ptrdiff_t(p * std::size_t(nq)));
+    if (original->Dims[0] > 0)
+      AddStructuredDerivatives(block, settings, out, counts);
+    else
+      out.DerivativesPending = true;
+    return true;
+  }
   if (numPoints == 0 || numCells == 0)
     return true;
 
@@ -583,15 +623,19 @@ bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const Extract
   return ExtractValues(block, blockName, settings, structured, sourceCell, out, counts, error);
 }
 
-void AppendBoundaryLayers(const BlockRecords& block, std::vector<double>& out)
+void AppendBoundaryLayers(const BlockRecords& records, int layers, std::vector<double>& out)
 {
+  // An instance: its own points and values on its original's cells.
+  const BlockRecords& block = records.Cells();
   if (block.Dims[0] > 0 || !block.OnPoints || block.Kinds.empty())
     return;
-  const std::int64_t numPoints = std::int64_t(block.Points.size() / 3);
+  const std::vector<double>& points = records.Points;
+  const std::vector<double>& values = records.Values.empty() ? block.Values : records.Values;
+  const std::int64_t numPoints = std::int64_t(points.size() / 3);
   const int nq = block.NumberOfQuantities;
   for (std::int64_t c : flowimaging::BoundaryLayerCells(numPoints, std::int64_t(block.Kinds.size()),
          block.Offsets.data(), block.Connectivity.data(), block.Kinds.data(),
-         kDerivativeGhostLayers))
+         layers))
   {
     if (!block.Blanked.empty() && block.Blanked[std::size_t(c)])
       continue; // no data for gradients
@@ -601,12 +645,12 @@ void AppendBoundaryLayers(const BlockRecords& block, std::vector<double>& out)
     out.push_back(double(n));
     for (std::int64_t k = 0; k < n; ++k)
     {
-      const double* x = &block.Points[std::size_t(3 * block.Connectivity[std::size_t(first + k)])];
+      const double* x = &points[std::size_t(3 * block.Connectivity[std::size_t(first + k)])];
       out.insert(out.end(), x, x + 3);
     }
     for (std::int64_t k = 0; k < n; ++k)
       out.push_back(
-        block.Values[std::size_t(block.Connectivity[std::size_t(first + k)]) * nq + QuantityDn]);
+        values[std::size_t(block.Connectivity[std::size_t(first + k)]) * nq + QuantityDn]);
   }
 }
 
@@ -646,9 +690,10 @@ namespace
 {
 // Cells that hold data for the gradients of an unstructured block: all but the blanked
 // ones, appended to offsets (which starts with its leading 0) and connectivity.
-void GradientCells(const BlockRecords& out, std::vector<std::int64_t>& offsets,
+void GradientCells(const BlockRecords& records, std::vector<std::int64_t>& offsets,
   std::vector<std::int64_t>& connectivity)
 {
+  const BlockRecords& out = records.Cells();
   for (std::size_t c = 0; c + 1 < out.Offsets.size(); ++c)
   {
     if (!out.Blanked.empty() && out.Blanked[c])
@@ -712,14 +757,14 @@ constexpr double kShockSensor = 0.02;
 
 // Structured blocks: a point is flagged when a second difference along any index
 // direction over its fourth-order stencil's points exceeds the sensor.
-std::vector<std::uint8_t> StructuredShockFlags(
-  const BlockRecords& out, const ExtractSettings& settings, const std::uint8_t* usable)
+std::vector<std::uint8_t> StructuredShockFlags(const BlockRecords& out, const double* values,
+  const ExtractSettings& settings, const std::uint8_t* usable)
 {
   const int nq = out.NumberOfQuantities;
   const std::int64_t nx = out.Dims[0], ny = out.Dims[1], nz = out.Dims[2];
   const std::int64_t n = nx * ny * nz, step[3] = { 1, nx, nx * ny };
   const double shift = settings.GladstoneDale * settings.ReferenceDensity;
-  auto v = [&](std::int64_t p) { return out.Values[std::size_t(p) * std::size_t(nq)] + shift; };
+  auto v = [&](std::int64_t p) { return values[std::size_t(p) * std::size_t(nq)] + shift; };
   // Second differences centred at each point, along each direction.
   std::vector<std::uint8_t> rough(std::size_t(n), 0), flags(std::size_t(n), 0);
   const std::int64_t dims[3] = { nx, ny, nz };
@@ -799,8 +844,11 @@ int ShockSpread(const ExtractSettings& settings)
 // The gradient of dn on a structured block, and for the Laplacian the gradient of each of
 // its components, in world coordinates (structured differences and the chain rule).
 WorldDerivatives StructuredWorldDerivatives(vtkDataSet* block, const ExtractSettings& settings,
-  const BlockRecords& out)
+  const BlockRecords& records)
 {
+  const BlockRecords& out = records.Cells(); // an instance: its original's grid
+  // (and its own copy of the values, nq per point: the original's may be expanded already)
+  const double* values = (records.Values.empty() ? out.Values : records.Values).data();
   const int nq = out.NumberOfQuantities;
   const std::int64_t n = std::int64_t(out.Points.size() / 3);
   const double* world = StoredWorldPoints(block, vtkIdType(n));
@@ -831,20 +879,20 @@ WorldDerivatives StructuredWorldDerivatives(vtkDataSet* block, const ExtractSett
     (settings.Quadratic && settings.Derivatives == FieldDerivatives::Deflection);
   // Next to a jump, second-order differences (as the linear interpolant's data).
   if (settings.Quadratic)
-    d.Shock = StructuredShockFlags(out, settings, pointUsable);
+    d.Shock = StructuredShockFlags(out, values, settings, pointUsable);
   const std::uint8_t* shock = d.Shock.empty() ? nullptr : d.Shock.data();
   if (keepG && !keepS)
   {
     d.PerPoint = 3; // grad(dn)
     d.Values.resize(3 * std::size_t(n));
-    d.Singular = flowimaging::StructuredGradient(out.Dims, world, out.Values.data(), nq,
-      QuantityDn, d.Values.data(), 3, 0, pointUsable, order, shock);
+    d.Singular = flowimaging::StructuredGradient(out.Dims, world, values, nq, QuantityDn,
+      d.Values.data(), 3, 0, pointUsable, order, shock);
     return d;
   }
   // S kept as S00, S01, S02, S11, S12, S22 (after g when both are kept).
   std::vector<double> g(3 * std::size_t(n)), h(3 * std::size_t(n));
-  d.Singular = flowimaging::StructuredGradient(out.Dims, world, out.Values.data(), nq,
-    QuantityDn, g.data(), 3, 0, pointUsable, order, shock);
+  d.Singular = flowimaging::StructuredGradient(
+    out.Dims, world, values, nq, QuantityDn, g.data(), 3, 0, pointUsable, order, shock);
   const std::vector<std::uint8_t> shock2 =
     d.Shock.empty() ? std::vector<std::uint8_t>() : SpreadFlags(d.Shock, out.Dims, 2);
   d.PerPoint = keepG ? 9 : 6;
@@ -914,12 +962,23 @@ void AddStructuredDerivatives(vtkDataSet* block, const ExtractSettings& settings
     computed = StructuredWorldDerivatives(block, settings, out);
     known = &computed;
   }
-  else
+  else if (!out.Original)
     ++counts.ReusedDerivatives;
-  counts.SingularGradients += known->Singular;
-  const double* u = settings.Plane->Right();
-  const double* v = settings.Plane->Up();
-  const double* dir = settings.Plane->Direction();
+  if (!out.Original)
+    counts.SingularGradients += known->Singular;
+  // An instance's gradient is A g (A the map's linear part): U . (A g) = (A^T U) . g, and
+  // its Hessian A H A^T, whose weights sum_cj (U_c U_j + V_c V_j) take A^T U, A^T V.
+  double u[3], v[3], dir[3];
+  std::copy(settings.Plane->Right(), settings.Plane->Right() + 3, u);
+  std::copy(settings.Plane->Up(), settings.Plane->Up() + 3, v);
+  std::copy(settings.Plane->Direction(), settings.Plane->Direction() + 3, dir);
+  if (settings.Instance)
+  {
+    settings.Instance->UnmapVector(u, u);
+    settings.Instance->UnmapVector(v, v);
+    settings.Instance->UnmapVector(dir, dir);
+  }
+  const BlockRecords& cells = out.Cells(); // an instance: its original's grid and blanking
   const int nq = out.NumberOfQuantities, m = known->PerPoint;
   const std::int64_t n = std::int64_t(out.Points.size() / 3);
   const double* w = known->Values.data();
@@ -968,15 +1027,16 @@ void AddStructuredDerivatives(vtkDataSet* block, const ExtractSettings& settings
         world = copy.data();
       }
       std::vector<std::uint8_t> usable;
-      if (!out.Blanked.empty())
-        usable = UsablePoints(out, n);
+      if (!cells.Blanked.empty())
+        usable = UsablePoints(cells, n);
       lapGradient.resize(3 * std::size_t(n));
-      const std::vector<std::uint8_t> shock4 = SpreadFlags(known->Shock, out.Dims, 4);
-      flowimaging::StructuredGradient(out.Dims, world, out.Values.data(), nq, QuantityLaplacianDn,
-        lapGradient.data(), 3, 0, usable.empty() ? nullptr : usable.data(), 4, shock4.data());
+      const std::vector<std::uint8_t> shock4 = SpreadFlags(known->Shock, cells.Dims, 4);
+      flowimaging::StructuredGradient(cells.Dims, world, out.Values.data(), nq,
+        QuantityLaplacianDn, lapGradient.data(), 3, 0, usable.empty() ? nullptr : usable.data(), 4,
+        shock4.data());
     }
     const std::vector<std::uint8_t> shock =
-      SpreadFlags(known->Shock, out.Dims, ShockSpread(settings));
+      SpreadFlags(known->Shock, cells.Dims, ShockSpread(settings));
     ExpandForQuadratic(out, shock, [&](std::int64_t p, int q, double* grad) {
       const double* kept = w + std::size_t(m) * std::size_t(p);
       if (q == QuantityDn)
@@ -1007,7 +1067,7 @@ void AddStructuredDerivatives(vtkDataSet* block, const ExtractSettings& settings
 // Joins the halo cells that share points with the block (two layers), merged by exact
 // coordinates: new points go to points and dn, the cells to offsets and connectivity.
 // Records of halo: kind, n, n x 3 coordinates, n values of dn.
-void MergeHalo(const BlockRecords& out, const std::vector<double>& halo,
+void MergeHalo(const BlockRecords& out, const std::vector<double>& halo, int layers,
   std::vector<double>& points, std::vector<double>& dn, std::vector<std::int64_t>& offsets,
   std::vector<std::int64_t>& connectivity)
 {
@@ -1025,7 +1085,7 @@ void MergeHalo(const BlockRecords& out, const std::vector<double>& halo,
   }
   std::vector<char> taken(starts.size(), 0);
   // Two passes: cells touching the block, then cells touching those.
-  for (int pass = 0; pass < kDerivativeGhostLayers; ++pass)
+  for (int pass = 0; pass < layers; ++pass)
   {
     std::vector<std::size_t> joined;
     for (std::size_t r = 0; r < starts.size(); ++r)
@@ -1083,7 +1143,7 @@ void AddFieldDerivatives(BlockRecords& out, const ExtractSettings& settings,
   std::vector<std::int64_t> offsets(1, 0), connectivity;
   GradientCells(out, offsets, connectivity);
   if (halo && !halo->empty())
-    MergeHalo(out, *halo, points, dn, offsets, connectivity);
+    MergeHalo(out, *halo, settings.GhostLayers(), points, dn, offsets, connectivity);
   const std::int64_t extended = std::int64_t(points.size() / 3);
 
   // Gradient operator: least squares over the point neighbours.

@@ -23,6 +23,7 @@ class vtkDataSet;
 
 namespace flowimaging_vtk
 {
+class SceneInstance;
 
 /// Which derivatives of dn to integrate in the field, after dn itself.
 enum class FieldDerivatives
@@ -147,6 +148,21 @@ struct ExtractSettings
   // are kept (may be null).
   DiagonalCache* Diagonals = nullptr;
   DerivativeCache* WorldGradients = nullptr;
+  // The scene instance the block is seen through (vtkFlowImagingScene.h; null: the data
+  // as they are): points, quad diagonals and derivatives are those of the mapped block.
+  const SceneInstance* Instance = nullptr;
+
+  /// Layers of ghost cells the derivatives need across interfaces: 2 (the gradient
+  /// applied twice, second order); for the quadratic interpolant's fourth-order stencils
+  /// 2 for grad(dn), 4 for the Hessian, 6 for the Laplacian's gradient.
+  int GhostLayers() const
+  {
+    if (!this->Quadratic)
+      return 2;
+    return this->Derivatives == FieldDerivatives::None ? 2
+      : this->Derivatives == FieldDerivatives::Deflection ? 4
+                                                           : 6;
+  }
 
   int NumberOfQuantities() const
   {
@@ -207,15 +223,21 @@ struct BlockRecords
   int NumberOfQuantities = 1;
   bool Quadratic = false; // Values hold each quantity's gradient after the quantities
   bool DerivativesPending = false; // field-space derivatives still to compute
+  // An instance of another block (ExtractSettings::Instance): its cells, skip flags and
+  // dimensions are those of `Original`, and so are its values when Values is empty (no
+  // derivatives); Points, Diagonals and derivatives along the image axes are its own.
+  const BlockRecords* Original = nullptr;
 
+  /// The records that hold the cells: Original, or this block.
+  const BlockRecords& Cells() const { return this->Original ? *this->Original : *this; }
   flowimaging::Mesh AsMesh() const;
 };
 
-/// The cells within kDerivativeGhostLayers (vtkFlowImagingGhosts.h) of an unstructured
+/// The cells within `layers` (ExtractSettings::GhostLayers) of an unstructured
 /// block's boundary, as records (kind, n, n x 3 coordinates, n values of dn) appended to
 /// `out`: what other blocks and ranks need to differentiate across the boundary.
 /// Structured blocks add nothing (their ghost layers come from vtkGhostCellsGenerator).
-void AppendBoundaryLayers(const BlockRecords& block, std::vector<double>& out);
+void AppendBoundaryLayers(const BlockRecords& block, int layers, std::vector<double>& out);
 
 /// Field-space derivatives of dn for a block that ExtractBlock left pending (an
 /// unstructured one; structured blocks differentiate in ExtractBlock): least squares over
@@ -231,12 +253,16 @@ void RecordsToBlock(const std::vector<double>& records, bool onPoints, int nq, b
 
 /// Extract one leaf: view coordinates, dn, and its field-space derivatives for a
 /// structured block (unstructured blocks are left DerivativesPending for
-/// AddFieldDerivatives, which needs the cells around their boundary). Returns false with
+/// AddFieldDerivatives, which needs the cells around their boundary). With `original`
+/// (the same leaf extracted as it is, settings.Instance set): the leaf's instance, which
+/// shares the original's cells and values and holds only what the map changes (points,
+/// quad diagonals from the mapped world coordinates, derivatives). Returns false with
 /// `error` set for a block the filter must refuse
 /// (density missing, not numeric or not one component; non-finite density or species
 /// values; species array missing). A block without 3-D cells returns true with no cells.
 bool ExtractBlock(vtkDataSet* block, const std::string& blockName, const ExtractSettings& settings,
-  BlockRecords& out, ExtractCounts& counts, std::string& error);
+  BlockRecords& out, ExtractCounts& counts, std::string& error,
+  const BlockRecords* original = nullptr);
 
 } // namespace flowimaging_vtk
 #endif

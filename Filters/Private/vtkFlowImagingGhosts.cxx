@@ -1,16 +1,21 @@
 #include "vtkFlowImagingGhosts.h"
 
 #include "vtkFlowImagingParallel.h"
+#include "vtkFlowImagingScene.h"
 
 #include <vtkCellData.h>
 #include <vtkCompositeDataSet.h>
 #include <vtkDataSet.h>
 #include <vtkGhostCellsGenerator.h>
 #include <vtkInformation.h>
+#include <vtkMath.h>
 #include <vtkMultiBlockDataSet.h>
 #include <vtkMultiProcessController.h>
 #include <vtkNew.h>
 #include <vtkObject.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkStructuredGrid.h>
 #include <vtkUnsignedCharArray.h>
 
 #include <algorithm>
@@ -221,7 +226,7 @@ void Ghosts::StripOwnGhosts(const std::vector<Leaf>& leaves, Split& split) const
          "gradients there)");
 }
 
-vtkSmartPointer<vtkDataObject> Ghosts::Generate(const Split& split) const
+vtkSmartPointer<vtkDataObject> Ghosts::Generate(const Split& split, int layers) const
 {
   // Every piece carries the blanking array when any has blanked cells, so that all have
   // the same arrays.
@@ -238,7 +243,7 @@ vtkSmartPointer<vtkDataObject> Ghosts::Generate(const Split& split) const
   generator->SetController(this->Controller);
   generator->SetInputData(structuredLeaves);
   generator->BuildIfRequiredOff();
-  generator->SetNumberOfGhostLayers(kDerivativeGhostLayers);
+  generator->SetNumberOfGhostLayers(layers);
   generator->Update();
   return generator->GetOutputDataObject(0);
 }
@@ -251,10 +256,11 @@ void GhostCache::Clear()
   this->Generated = nullptr;
 }
 
-void Ghosts::AddStructuredLayers(std::vector<Leaf>& leaves, GhostCache* cache)
+void Ghosts::AddStructuredLayers(std::vector<Leaf>& leaves, GhostCache* cache, int layers)
 {
   // The cached leaves serve when they do on every rank (the generator is a collective).
-  const std::vector<std::uint64_t> key = LeavesKey(leaves);
+  std::vector<std::uint64_t> key = LeavesKey(leaves);
+  key.push_back(std::uint64_t(layers));
   const bool cached = cache && cache->Generated && cache->Input == key;
   if (this->Par.AllOk(cached))
   {
@@ -274,7 +280,7 @@ void Ghosts::AddStructuredLayers(std::vector<Leaf>& leaves, GhostCache* cache)
   const std::vector<Leaf> input = leaves;
   Split split;
   this->StripOwnGhosts(leaves, split);
-  vtkSmartPointer<vtkDataObject> generated = this->Generate(split);
+  vtkSmartPointer<vtkDataObject> generated = this->Generate(split, layers);
   // Block b of the output is block b of the input, with ghost layers: it keeps the input
   // block's name and order. (A missing block counts no cells: the check below then keeps
   // the input's pieces.)
@@ -322,6 +328,249 @@ void Ghosts::AddStructuredLayers(std::vector<Leaf>& leaves, GhostCache* cache)
         << after.Owned << " own cells (" << after.Blanked << " blanked) for "
         << split.Before.Owned << " (" << split.Before.Blanked
         << "); using the pieces as they came, with one-sided gradients at block interfaces");
+}
+
+namespace
+{
+// Point id of (i, j, k) in a structured data set of point dimensions `dims`.
+vtkIdType PointId(const int dims[3], const int ijk[3])
+{
+  return ijk[0] + vtkIdType(dims[0]) * (ijk[1] + vtkIdType(dims[1]) * ijk[2]);
+}
+
+// Whether every point of the face (axis a, side 0: low, 1: high) of a structured data
+// set of point dimensions `dims` lies within `tolerance` of the plane (origin, normal).
+bool FaceOnPlane(vtkDataSet* ds, const int dims[3], int a, int side, const double* plane,
+  double tolerance)
+{
+  const int b = (a + 1) % 3, c = (a + 2) % 3;
+  for (int q = 0; q < dims[c]; ++q)
+    for (int r = 0; r < dims[b]; ++r)
+    {
+      int ijk[3];
+      ijk[a] = side ? dims[a] - 1 : 0;
+      ijk[b] = r;
+      ijk[c] = q;
+      double x[3];
+      ds->GetPoint(PointId(dims, ijk), x);
+      const double h = (x[0] - plane[0]) * plane[3] + (x[1] - plane[1]) * plane[4] +
+        (x[2] - plane[2]) * plane[5];
+      if (!(std::abs(h) <= tolerance))
+        return false;
+    }
+  return true;
+}
+
+// Whether `turn` takes every point of the low face along axis a onto the point of the
+// high face with the same other indices, to within `tolerance`: the block is a periodic
+// sector whose copy turned by `turn` continues it through its high face.
+bool FacesPeriodic(vtkDataSet* ds, const int dims[3], int a, const SceneInstance& turn,
+  double tolerance)
+{
+  const int b = (a + 1) % 3, c = (a + 2) % 3;
+  for (int q = 0; q < dims[c]; ++q)
+    for (int r = 0; r < dims[b]; ++r)
+    {
+      int lo[3], hi[3];
+      lo[a] = 0;
+      hi[a] = dims[a] - 1;
+      lo[b] = hi[b] = r;
+      lo[c] = hi[c] = q;
+      double x[3], y[3], z[3];
+      ds->GetPoint(PointId(dims, lo), x);
+      ds->GetPoint(PointId(dims, hi), z);
+      turn.Map(x, y);
+      if (!(vtkMath::Distance2BetweenPoints(y, z) <= tolerance * tolerance))
+        return false;
+    }
+  return true;
+}
+
+// What lies beyond one face of a block: nothing, its mirror image across a plane, or
+// (periodic) the cells next to the opposite face, turned onto this one.
+struct Beyond
+{
+  enum Kind
+  {
+    None,
+    Mirror,
+    Periodic
+  } What = None;
+  int Layers = 0;
+  SceneInstance Map; // the mirror, or the turn taking the opposite face onto this one
+};
+
+// The data set extended along axis a by the layers beyond its low and high faces. Old
+// index o along a (o < 0 below the low face, o > n - 1 above the high one) takes the data
+// of index Source(o): mirrored, a point 2 f - o about the face f (0 or n - 1), a cell
+// 2 f - 1 - o in cell indices; periodic, the point o + (n - 1) (low) or o - (n - 1)
+// (high) and the cell likewise, its points through the face's map.
+vtkSmartPointer<vtkStructuredGrid> Extend(
+  vtkDataSet* ds, const int dims[3], int a, const Beyond& low, const Beyond& high)
+{
+  int out[3] = { dims[0], dims[1], dims[2] };
+  out[a] += low.Layers + high.Layers;
+  const int n = dims[a];
+  // Source index along a of old point (cell) index o, and the map its points go through.
+  auto source = [&](int o, bool cell, const SceneInstance*& map) {
+    const int last = cell ? n - 2 : n - 1;
+    map = nullptr;
+    if (o < 0)
+    {
+      map = &low.Map;
+      return low.What == Beyond::Mirror ? (cell ? -o - 1 : -o) : o + (n - 1);
+    }
+    if (o > last)
+    {
+      map = &high.Map;
+      return high.What == Beyond::Mirror ? (cell ? 2 * (n - 1) - 1 - o : 2 * (n - 1) - o)
+                                         : o - (n - 1);
+    }
+    return o;
+  };
+  auto grid = vtkSmartPointer<vtkStructuredGrid>::New();
+  grid->SetDimensions(out);
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  const vtkIdType np = vtkIdType(out[0]) * out[1] * out[2];
+  points->SetNumberOfPoints(np);
+  vtkPointData* pdIn = ds->GetPointData();
+  vtkPointData* pdOut = grid->GetPointData();
+  pdOut->CopyAllocate(pdIn, np);
+  for (int k = 0; k < out[2]; ++k)
+    for (int j = 0; j < out[1]; ++j)
+      for (int i = 0; i < out[0]; ++i)
+      {
+        int ijk[3] = { i, j, k };
+        const SceneInstance* map;
+        ijk[a] = source(ijk[a] - low.Layers, false, map);
+        const vtkIdType from = PointId(dims, ijk);
+        const int to3[3] = { i, j, k };
+        const vtkIdType to = PointId(out, to3);
+        double x[3];
+        ds->GetPoint(from, x);
+        if (map)
+          map->Map(x, x);
+        points->SetPoint(to, x);
+        pdOut->CopyData(pdIn, from, to);
+      }
+  grid->SetPoints(points);
+  const int cin[3] = { dims[0] - 1, dims[1] - 1, dims[2] - 1 };
+  const int cout[3] = { out[0] - 1, out[1] - 1, out[2] - 1 };
+  const vtkIdType nc = vtkIdType(cout[0]) * cout[1] * cout[2];
+  vtkCellData* cdIn = ds->GetCellData();
+  vtkCellData* cdOut = grid->GetCellData();
+  cdOut->CopyAllocate(cdIn, nc);
+  std::vector<unsigned char> added(std::size_t(nc), 0);
+  for (int k = 0; k < cout[2]; ++k)
+    for (int j = 0; j < cout[1]; ++j)
+      for (int i = 0; i < cout[0]; ++i)
+      {
+        int ijk[3] = { i, j, k };
+        const SceneInstance* map;
+        ijk[a] = source(ijk[a] - low.Layers, true, map);
+        const vtkIdType from = PointId(cin, ijk);
+        const int to3[3] = { i, j, k };
+        const vtkIdType to = PointId(cout, to3);
+        cdOut->CopyData(cdIn, from, to);
+        added[std::size_t(to)] = map ? 1 : 0;
+      }
+  // The layers are ghost copies: never integrated (kSkippedCells).
+  vtkUnsignedCharArray* ghosts = grid->GetCellGhostArray();
+  if (!ghosts)
+    ghosts = grid->AllocateCellGhostArray();
+  for (vtkIdType c = 0; c < nc; ++c)
+    if (added[std::size_t(c)])
+      ghosts->SetValue(c, ghosts->GetValue(c) | vtkDataSetAttributes::DUPLICATECELL);
+  return grid;
+}
+} // namespace
+
+std::vector<vtkSmartPointer<vtkDataSet>> AddSymmetryLayers(std::vector<Leaf>& leaves,
+  const std::vector<double>& planes, const SceneInstance* turn, double tolerance, int wanted)
+{
+  std::vector<vtkSmartPointer<vtkDataSet>> storage;
+  for (Leaf& leaf : leaves)
+  {
+    int extent[6];
+    if (!IsStructured3D(leaf.Data, extent))
+      continue;
+    vtkSmartPointer<vtkDataSet> current = leaf.Data;
+    // Axis by axis: a periodic pair of faces, else each face on a plane (two
+    // perpendicular planes: the corner gets the image mirrored across both).
+    for (int a = 0; a < 3; ++a)
+    {
+      int e[6], dims[3];
+      StructuredExtent(current, e);
+      for (int k = 0; k < 3; ++k)
+        dims[k] = e[2 * k + 1] - e[2 * k] + 1;
+      const int layers = std::min(wanted, dims[a] - 1);
+      Beyond side[2];
+      if (turn && FacesPeriodic(current, dims, a, *turn, tolerance))
+      {
+        // Beyond the high face: the copy turned by +2 pi / N, whose low face it is;
+        // beyond the low face: the copy turned by -2 pi / N.
+        side[1].What = side[0].What = Beyond::Periodic;
+        side[1].Layers = side[0].Layers = layers;
+        side[1].Map = *turn;
+        side[0].Map = turn->Inverse();
+      }
+      else
+        for (int f = 0; f < 2; ++f)
+          for (std::size_t p = 0; p + 6 <= planes.size(); p += 6)
+            if (FaceOnPlane(current, dims, a, f, &planes[p], tolerance))
+            {
+              side[f].What = Beyond::Mirror;
+              side[f].Layers = layers;
+              side[f].Map.AddMirror(&planes[p], &planes[p + 3], tolerance);
+              break;
+            }
+      if (side[0].What != Beyond::None || side[1].What != Beyond::None)
+        current = Extend(current, dims, a, side[0], side[1]);
+    }
+    if (current.GetPointer() != leaf.Data)
+    {
+      leaf.Data = current;
+      storage.push_back(current);
+    }
+  }
+  return storage;
+}
+
+std::vector<vtkSmartPointer<vtkDataSet>> SymmetryLayerCache::Add(std::vector<Leaf>& leaves,
+  const std::vector<double>& planes, const SceneInstance* turn, double tolerance, int layers)
+{
+  std::vector<std::uint64_t> key = LeavesKey(leaves);
+  key.push_back(std::uint64_t(layers));
+  AppendNumbersKey(planes.data(), int(planes.size()), key);
+  AppendNumbersKey(&tolerance, 1, key);
+  key.push_back(turn ? 1 : 0);
+  if (turn)
+    turn->AppendKey(key);
+  this->ReusedLeaves = key == this->Input && this->Extended.size() == leaves.size();
+  if (!this->ReusedLeaves)
+  {
+    // Per leaf, its extension or null (a leaf without a face on a plane stays the input's
+    // own data set, which may be a new object on every update).
+    const std::vector<Leaf> before = leaves;
+    this->Storage = AddSymmetryLayers(leaves, planes, turn, tolerance, layers);
+    this->Extended.assign(leaves.size(), nullptr);
+    for (std::size_t i = 0; i < leaves.size(); ++i)
+      if (leaves[i].Data != before[i].Data)
+        this->Extended[i] = leaves[i].Data;
+    this->Input = std::move(key);
+  }
+  for (std::size_t i = 0; i < leaves.size(); ++i)
+    if (this->Extended[i])
+      leaves[i].Data = this->Extended[i];
+  return this->Storage;
+}
+
+void SymmetryLayerCache::Clear()
+{
+  this->Input.clear();
+  this->Extended.clear();
+  this->Storage.clear();
 }
 
 } // namespace flowimaging_vtk

@@ -45,6 +45,7 @@ class vtkObject;
 namespace flowimaging_vtk
 {
 class Parallel;
+class SceneInstance;
 
 /// Cells never integrated: copies of other pieces' cells (DUPLICATECELL), cells blanked by
 /// a reader (HIDDENCELL, e.g. PLOT3D IBLANK holes) and AMR cells covered by finer levels
@@ -55,7 +56,8 @@ constexpr unsigned char kSkippedCells = vtkDataSetAttributes::DUPLICATECELL |
 constexpr unsigned char kBlankedCells =
   vtkDataSetAttributes::HIDDENCELL | vtkDataSetAttributes::REFINEDCELL;
 /// Layers of cells around a piece that field-space derivatives need from its neighbours:
-/// the Laplacian applies the gradient twice.
+/// the Laplacian applies the gradient twice. (The quadratic interpolant's fourth-order
+/// derivatives need more: ExtractSettings::GhostLayers.)
 constexpr int kDerivativeGhostLayers = 2;
 
 /// The ghosted leaves of an update, which the filter keeps for the next one: a new view
@@ -77,6 +79,45 @@ private:
   vtkSmartPointer<vtkDataObject> Generated; // holds their data
 };
 
+/// The structured leaves of an update with their symmetry layers (AddSymmetryLayers),
+/// which the filter keeps for the next one; the key is the leaves they were made from
+/// (LeavesKey), the planes, the turn and the tolerance.
+class SymmetryLayerCache
+{
+public:
+  /// AddSymmetryLayers, or the leaves and storage of the last call when its key is this
+  /// one's.
+  std::vector<vtkSmartPointer<vtkDataSet>> Add(std::vector<Leaf>& leaves,
+    const std::vector<double>& planes, const SceneInstance* turn, double tolerance, int layers);
+  /// Forget the leaves and release their data.
+  void Clear();
+  /// Whether the last Add took the kept leaves.
+  bool Reused() const { return this->ReusedLeaves; }
+
+private:
+  std::vector<std::uint64_t> Input;
+  std::vector<vtkDataSet*> Extended; // per input leaf: its extension (in Storage) or null
+  std::vector<vtkSmartPointer<vtkDataSet>> Storage;
+  bool ReusedLeaves = false;
+};
+
+/// Ghost layers for field-space derivatives where a structured block meets its own
+/// instances (Documentation/physics.md section 10), as across a block interface: every
+/// 3-D structured leaf with a face on one of the symmetry `planes` (origin and unit
+/// normal, 6 numbers each; every point of the face within `tolerance` of the plane), or
+/// a pair of opposite faces that `turn` (the periodic copy by +2 pi / N; may be null)
+/// takes one onto the other point by point (to `tolerance`), is replaced by a
+/// curvilinear copy extended through those faces by `layers` layers: the
+/// mirror images of the cells next to a face on a plane, or the cells next to the
+/// opposite face turned onto it (point and cell arrays copied from the cells they
+/// repeat), marked DUPLICATECELL so that they are never integrated. Structured
+/// differences there then see the neighbours the whole object would have. Leaves keep
+/// their names and order; the returned data sets are the new leaves' storage. Not a
+/// collective: every rank extends its own leaves (a sector or half model split over
+/// ranks gets its layers where its own pieces touch the plane or hold both faces).
+std::vector<vtkSmartPointer<vtkDataSet>> AddSymmetryLayers(std::vector<Leaf>& leaves,
+  const std::vector<double>& planes, const SceneInstance* turn, double tolerance, int layers);
+
 class Ghosts
 {
 public:
@@ -91,20 +132,20 @@ public:
   bool AnyStructured() const { return this->StructuredPieces > 0; }
 
   /// Replaces every 3-D structured leaf by a copy stripped of its own ghost cells with
-  /// kDerivativeGhostLayers layers from its neighbours (collective), keeping blanking,
+  /// `layers` layers from its neighbours (collective), keeping blanking,
   /// names and block order. Should the generator lose or duplicate a cell (the owned and
   /// blanked counts over all ranks change), the leaves stay as they came, with a warning.
   /// `cache` (may be null): the leaves of an earlier call, taken when every rank's input
   /// leaves are the ones they were made from; else replaced by this call's leaves (kept
   /// only when the layers were built without a warning).
-  void AddStructuredLayers(std::vector<Leaf>& leaves, GhostCache* cache);
+  void AddStructuredLayers(std::vector<Leaf>& leaves, GhostCache* cache, int layers);
   /// Whether the last AddStructuredLayers took the cached leaves (the same on every rank).
   bool Reused() const { return this->ReusedLayers; }
 
 private:
   struct Split;
   void StripOwnGhosts(const std::vector<Leaf>& leaves, Split& split) const;
-  vtkSmartPointer<vtkDataObject> Generate(const Split& split) const;
+  vtkSmartPointer<vtkDataObject> Generate(const Split& split, int layers) const;
 
   const Parallel& Par;
   vtkMultiProcessController* Controller;

@@ -12,8 +12,9 @@ quadratic interpolant (gradients of every quantity, sent with the cells). Then s
 blocks sharing a face,
 each cut into one slab per rank with ghost cells inside the block only, as parallel
 readers cut them (PLOT3D multi-bin through the reader, rectilinear blocks, the blanked
-overset phantom, the wavelet's image pieces): schlieren and shadowgraph (and the
-quadratic shadowgraph) must see across the block interfaces too. Rank 0 must hold the whole image, equal
+overset phantom, the wavelet's image pieces): schlieren and shadowgraph must see across
+the block interfaces too. (Not with the quadratic interpolant: slabs this thin cannot hold
+the extra ghost layers its fourth-order derivatives need, and the filter says so.) Rank 0 must hold the whole image, equal
 to the reference to 1e-12 (max difference relative to the max); other ranks an empty
 image with the same arrays.
 """
@@ -290,8 +291,7 @@ slab_sources = {
 slab_density = {"wavelet-pieces": ["POINTS", "RTData"]}
 for name, source in slab_sources.items():
     for mode, array, interpolation in (("Schlieren", "Deflection", "Linear"),
-                                       ("Shadowgraph", "LaplacianOPD", "Linear"),
-                                       ("Shadowgraph", "LaplacianOPD", "Quadratic")):
+                                       ("Shadowgraph", "LaplacianOPD", "Linear")):
         img = ft.render(source, slab_density.get(name, ["POINTS", "Density"]),
                         OpticalMode=mode, Resolution=[64, 64], ViewDirection=[1, -2, 0.5],
                         ViewUp=[0, 0, 1], ReferenceDensity=1.0, GladstoneDaleConstant=2.26e-7,

@@ -33,6 +33,9 @@ faster convergence on smooth ones, no overshoot at shocks.
    of it.
 5. Cell data: 'Quadratic' changes nothing (bit for bit) and says so; the field data
    records the interpolation used.
+6. A half model (the phantom's Gaussian on image data, cut at its centre plane x = 0) with
+   its symmetry plane equals the whole model in every mode to 1e-12: the mirrored ghost
+   layers give the fourth-order derivatives at the plane the whole grid's neighbours.
 """
 import math
 import time
@@ -316,6 +319,25 @@ ft.check(np.array_equal(got["Linear"]["OpticalPathDifference"],
          and got["Quadratic"].field.get("Interpolation") == "Linear",
          "cell data: the same image bit for bit, field data Interpolation %s"
          % got["Quadratic"].field.get("Interpolation"))
+
+# 6. A half model with its symmetry plane: the whole model's quadratic image (its
+# fourth-order derivatives see the mirrored layers across the plane as the whole grid's).
+whole = ps.FlowImagingPhantom(GridType="Image Data", ObjectType="Gaussian", Dimensions=[33] * 3,
+                              Amplitude=0.5, BackgroundDensity=1.0, Center=[0.0, 0.1, -0.05],
+                              Width=0.3)
+half = ps.ExtractSubset(Input=whole, VOI=[16, 32, 0, 32, 0, 32])
+for vname, direction, up in VIEWS:
+    for mode, name in MODES:
+        props = dict(OpticalMode=mode, Interpolation="Quadratic", ReferenceDensity=1.0,
+                     ViewDirection=direction, ViewUp=up, Resolution=[65, 63])
+        a = array_of(ft.render(whole, ["POINTS", "Density"], **props), name)
+        b = array_of(ft.render(half, ["POINTS", "Density"], SymmetryPlanes=[0, 0, 0, 1, 0, 0],
+                               **props), name)
+        diff = float(np.abs(b - a).max() / np.abs(a).max())
+        ft.check(diff <= 1e-12, "half model with a symmetry plane, %s view, %s, Quadratic: the "
+                 "whole model's image (max rel. diff %.1e <= 1e-12)" % (vname, mode, diff))
+ps.Delete(half)
+ps.Delete(whole)
 
 print("wall time %.1f s" % (time.perf_counter() - T_START))
 ft.finish()
