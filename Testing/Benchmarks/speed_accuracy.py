@@ -13,7 +13,8 @@ plots from the JSON; --resume keeps the rows the JSON already has (an interrupte
 on where it stopped), and with --retry-loaded X measures again the rows whose best run
 shared the machine with more than X cores of other load, keeping the quieter measurement
 (or, as quiet within 0.1 core, the faster: best of the runs);
---only SUBSTRING measures only the cases whose key contains it.
+--only SUBSTRING measures only the cases whose key contains it, --group NAME only the cases
+of that group (with --resume --retry-loaded -1: all of them again, in one run).
 
 Every case runs in a fresh pvbatch process (this script with --worker), so that its peak
 memory is its own: the peak resident set growth of the process (VmHWM, reset through
@@ -35,7 +36,7 @@ closed forms of Documentation/physics.md section 8 (Testing/Python/flowimaging_t
 OPD, deflection eps_s (schlieren, vertical knife edge) and Laplacian (shadowgraph
 LaplacianOPD). K = 2.26e-4, rho0 = 1, density 1 + excess on [-1, 1]^3.
 
-Cases (full, 112 cases: about 40 minutes on the 2-core machine; --quick, 32 cases: 3 to 4
+Cases (full, 125 cases: about 45 minutes on the 2-core machine; --quick, 40 cases: 4 to 5
 minutes, points per axis up to 80, images up to 512^2 but for the 1024^2 headline row,
 fewer repeats):
 - cells: the isotropic Gaussian (A 0.5, sigma 0.3, centre (0.1, -0.05, 0.02)) on the
@@ -56,6 +57,9 @@ fewer repeats):
   48, 80, 128 points, 256^2 and 1024^2, Supersampling 1 and 2 (and Fixed Step); the
   anisotropic Gaussian (widths 0.3, 0.2, 0.15) at an oblique view (d ~ (1, -0.6, -1.3),
   up (0.2, 1, 0)), 1.2 x 1.2 image, both derivative methods;
+- interpolation: Interpolation 'Linear' and 'Quadratic' on the curvilinear Gaussian at
+  48, 80 and 128 points per axis (the fitted convergence orders), on the sphere and on the
+  anisotropic Gaussian (oblique), 256^2, each mode; a table of their error and time ratios;
 - peer: on the reference data, ResampleToImage (SamplingDimensions L^3 over the data
   bounds, L = 64, 128, 256, 384), then numpy: OPD = K sum over z of (rho - rho0) dz
   (trapezoid; points the probe did not find count as rho0), deflection and Laplacian by
@@ -91,6 +95,7 @@ _n = math.sqrt(sum(x * x for x in _d))
 OBLIQUE = dict(direction=[x / _n for x in _d], up=[0.2, 1.0, 0.0])
 DOWN = dict(direction=[0.0, 0.0, -1.0], up=[0.0, 1.0, 0.0])
 CURV, IMG = "Curvilinear Multiblock", "Image Data"
+LINEAR, QUADRATIC = "Linear", "Quadratic"  # Interpolation
 OPD, SCH, SHA = "Optical Path Difference", "Schlieren", "Shadowgraph"
 FS, IS = "Field Space", "Image Space"
 QUANTITY_OF_MODE = {OPD: "opd", SCH: "eps_s", SHA: "lap"}
@@ -114,14 +119,15 @@ def say(text=""):
 # ---------------------------------------------------------------------------------------
 def filter_case(groups, obj="gauss", grid=CURV, points=80, pixels=256, mode=SHA,
                 derivative=FS, ss=1, integration="Exact", step=None, dscale=None, blocks=None,
-                rule=None):
+                rule=None, interp=LINEAR):
     if mode == OPD:
         derivative = FS  # the OPD does not depend on it
     if derivative != IS:
         dscale = None
     return dict(kind="filter", groups=groups, object=obj, grid=grid, points=points,
                 pixels=pixels, mode=mode, derivative=derivative, ss=ss,
-                integration=integration, step=step, dscale=dscale, blocks=blocks, rule=rule)
+                integration=integration, step=step, dscale=dscale, blocks=blocks, rule=rule,
+                interp=interp)
 
 
 def peer_case(groups, lattice, backend="STDThread"):
@@ -140,6 +146,8 @@ def case_key(c):
         step += "|blocks=%s" % "x".join(str(b) for b in c["blocks"])
     if c.get("rule"):
         step += "|rule=%s" % c["rule"]
+    if c.get("interp", LINEAR) != LINEAR:
+        step += "|quadratic"
     return "filter|%s|%s|%d|%d|%s|%s|ss%d|%s%s" % (
         c["object"], GRID_LABEL[c["grid"]], c["points"], c["pixels"], MODE_LABEL[c["mode"]],
         "FS" if c["derivative"] == FS else "IS", c["ss"], c["integration"], step)
@@ -225,6 +233,16 @@ def design(quick, fixed_step, dscale=False):
             add(filter_case(["objects"], obj="aniso", pixels=256, mode=m, derivative=der))
     if not quick:
         add(filter_case(["objects"], obj="aniso", pixels=1024, mode=SHA))
+    # The interpolant: Linear and Quadratic on three grids (the convergence order), and
+    # on the other objects (the sphere's sharp rim: the limiter).
+    for n in ([48, 80] if quick else [48, 80, 128]):
+        for m in modes:
+            for interp in (LINEAR, QUADRATIC):
+                add(filter_case(["interpolation"], points=n, pixels=256, mode=m, interp=interp))
+    for interp in (LINEAR, QUADRATIC):
+        add(filter_case(["interpolation"], obj="sphere", pixels=256, mode=OPD, interp=interp))
+        for m in ([OPD] if quick else modes):
+            add(filter_case(["interpolation"], obj="aniso", pixels=256, mode=m, interp=interp))
     # The peer.
     for L in ([64, 128] if quick else [64, 128, 256, 384]):
         add(peer_case(["peer"], L))
@@ -382,7 +400,8 @@ def worker_filter(args, case, ps, ft):
                  ReferenceDensity=1.0, GladstoneDaleConstant=K, ImageSize=[size, size],
                  UseInputCenter=0, ImageCenter=center, Resolution=[case["pixels"]] * 2,
                  ViewDirection=view["direction"], ViewUp=view["up"],
-                 DerivativeMethod=case["derivative"], Supersampling=case["ss"])
+                 DerivativeMethod=case["derivative"], Supersampling=case["ss"],
+                 Interpolation=case.get("interp", LINEAR))
     if case.get("rule"):
         props.update(OverlapRule=case["rule"])
     step_size = None
@@ -665,7 +684,8 @@ def driver(args):
         options=" ".join(a for a in sys.argv[1:] if not a.startswith("/"))))
     for i, case in enumerate(cases):
         key = case_key(case)
-        if args.only and not any(s in key for s in args.only.split(",")):
+        if (args.only and not any(s in key for s in args.only.split(","))) or (
+                args.group and args.group not in case["groups"]):
             if key in old:  # not measured this time: keep what the JSON had
                 old[key]["groups"] = case["groups"]
                 store["rows"].append(old[key])
@@ -745,6 +765,8 @@ def setting_label(r):
         parts.append("exact")
     else:
         parts.append("step %s" % ("auto" if r["step"] == "auto" else "%gh" % r["step"]))
+    if r.get("interp", LINEAR) != LINEAR:
+        parts.append("quadratic")
     return " ".join(parts)
 
 
@@ -760,6 +782,8 @@ def short_label(r):
         parts.append("ss%d" % r["ss"])
     if r["integration"] != "Exact":
         parts.append("step %s" % ("auto" if r["step"] == "auto" else "%gh" % r["step"]))
+    if r.get("interp", LINEAR) != LINEAR:
+        parts.append("quadratic")
     return " ".join(parts) or "default"
 
 
@@ -821,9 +845,11 @@ def step_rank(r):
 
 
 def select(rows, **kw):
+    """The rows with these values (the linear interpolant's unless `interp` is given)."""
+    kw.setdefault("interp", LINEAR)
     out = []
     for r in rows:
-        if all(r.get(k) == v for k, v in kw.items()):
+        if all(r.get(k, LINEAR if k == "interp" else None) == v for k, v in kw.items()):
             out.append(r)
     return out
 
@@ -930,6 +956,9 @@ def report(args, store, md_path):
         filter_table(objs, "## 4. Sharp rim and oblique view (80³ points unless stated)",
                      lines)
 
+    # 4b. The interpolant.
+    interp_section(lines, filt)
+
     # 5. Peer.
     if peers:
         peer_section(lines, peers, filt)
@@ -961,6 +990,49 @@ def report(args, store, md_path):
         f.write(text)
     say(text)
     say("# wrote %s" % md_path)
+
+
+def interp_section(lines, filt):
+    """Linear against Quadratic: the rows, the error ratios and time ratios, and the orders
+    fitted over the grid sizes."""
+    rows = [r for r in filt if "interpolation" in r["groups"]]
+    if not rows:
+        return
+    rows.sort(key=lambda r: (r["object"], [OPD, SCH, SHA].index(r["mode"]), r["points"],
+                             r.get("interp", LINEAR)))
+    filter_table(rows, "## 4b. The interpolant: Linear and Quadratic (256², view along −z; "
+                 "the anisotropic Gaussian oblique)", lines)
+    lines.append("")
+    lines.append("Quadratic against Linear on the same data (error and time ratios; the "
+                 "error order p fitted over the grid sizes, error ∝ h^p):")
+    lines.append("")
+    lines.append("| object | points | mode | Linear rel. L2 | Quadratic rel. L2 | error / "
+                 "Linear's | Linear time (s) | Quadratic time (s) | time / Linear's |")
+    lines.append("|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        if r.get("interp", LINEAR) != QUADRATIC:
+            continue
+        twin = [t for t in rows if t.get("interp", LINEAR) == LINEAR and case_key(
+            dict(t, interp=QUADRATIC)) == case_key(r)]
+        if not twin:
+            continue
+        t = twin[0]
+        lines.append("| %s | %d | %s | %.2e | %.2e | %.3f | %.3f%s | %.3f%s | %.2f |" % (
+            OBJECT_LABEL[r["object"]], r["points"], MODE_LABEL[r["mode"]], err_of(t), err_of(r),
+            err_of(r) / err_of(t), t["seconds"], flag(t), r["seconds"], flag(r),
+            r["seconds"] / t["seconds"]))
+    lines.append("")
+    lines.append("| mode | interpolation | points | order p |")
+    lines.append("|---|---|---|---|")
+    for m in (OPD, SCH, SHA):
+        for interp in (LINEAR, QUADRATIC):
+            rs = sorted([r for r in rows if r["object"] == "gauss" and r["mode"] == m
+                         and r.get("interp", LINEAR) == interp], key=lambda r: r["points"])
+            if len(rs) < 2:
+                continue
+            p = fit([1.0 / (r["points"] - 1) for r in rs], [err_of(r) for r in rs])
+            lines.append("| %s | %s | %s | %.2f |" % (MODE_LABEL[m], interp,
+                                                      ", ".join(str(r["points"]) for r in rs), p))
 
 
 def reference_settings(filt, pixels=256):
@@ -1366,6 +1438,11 @@ def pareto_plots(args, store, filt, peers):
             ("filter 512²–2048², fixed step", lambda r: r["pixels"] > 256 and
              r["integration"] != "Exact", "d", "C6"),
         ]
+        # (The linear interpolant's rows above; the quadratic one's apart.)
+        styles = [(label, lambda r, keep=keep: keep(r) and r.get("interp", LINEAR) == LINEAR,
+                   marker, colour) for label, keep, marker, colour in styles]
+        styles.append(("filter 256², exact, FS, Interpolation 'Quadratic'", lambda r:
+                       r.get("interp", LINEAR) == QUADRATIC, "h", "C9"))
         any_points = False
         for label, keep, marker, colour in styles:
             rs = [r for r in ref if keep(r) and quantity_of(r) == q and err_of(r, q)]
@@ -1438,6 +1515,9 @@ def main():
                         help="with --resume: measure again the rows whose best run had more "
                              "than this many cores of other load, keeping the quieter one (as "
                              "quiet: the faster)")
+    parser.add_argument("--group", default=None,
+                        help="measure only the cases of this group (cells, pixels, methods, "
+                             "blocks, objects, interpolation, peer)")
     parser.add_argument("--only", default=None,
                         help="measure only the cases whose key contains one of these "
                              "comma-separated substrings")
