@@ -524,7 +524,10 @@ inline double ChordCorrection(double curv, double bound, double chord)
 }
 } // namespace
 
-double EdgeMidpointCorrection(
+namespace
+{
+// EdgeMidpointCorrection, inlined into the sweeps.
+inline double HermiteCorrection(
   const double* ga, const double* gb, const double* xa, const double* xb)
 {
   // Slopes along the edge e = xb - xa at both ends; the Hermite midpoint of the two ends'
@@ -534,6 +537,13 @@ double EdgeMidpointCorrection(
   const double sa = ga[0] * e[0] + ga[1] * e[1] + ga[2] * e[2];
   const double sb = gb[0] * e[0] + gb[1] * e[1] + gb[2] * e[2];
   return (sa - sb) * 0.125;
+}
+}
+
+double EdgeMidpointCorrection(
+  const double* ga, const double* gb, const double* xa, const double* xb)
+{
+  return HermiteCorrection(ga, gb, xa, xb);
 }
 
 int NumberOfVertices(CellKind kind)
@@ -800,7 +810,7 @@ void TetChord::Setup(const double* const p[4], const double* const f[4], int nq,
       for (int q = 0; q < nq; ++q)
         this->Dev[e][q] = flagged ? 0.0
                                   : 4.0 *
-            EdgeMidpointCorrection(f[from] + nq + 3 * q, f[to] + nq + 3 * q, this->P[from],
+            HermiteCorrection(f[from] + nq + 3 * q, f[to] + nq + 3 * q, this->P[from],
               this->P[to]);
     }
   const double* pts[4] = { this->P[0], this->P[1], this->P[2], this->P[3] };
@@ -1183,47 +1193,53 @@ bool CellSweep::Setup(const CellTets& cell, int nq)
     this->AbsLeft[e] = 0.0;
   }
   this->Quadratic = cell.Quadratic;
-  if (this->Quadratic)
-    this->SetupQuadratic();
+  this->DevReady = this->CurvReady = 0;
   return true;
 }
 
-// The quadratic interpolant's edge corrections (each edge in its canonical direction, as
-// TetChord evaluates it: the same bits in every cell holding the edge) and the tets' chord
-// coefficients.
-void CellSweep::SetupQuadratic()
+// The quadratic interpolant's edge correction of edge n (in its canonical direction, as
+// TetChord evaluates it: the same bits in every cell holding the edge), made when a face or
+// tet holding it first needs it: a cell that few rays cross needs few of its 26 edges.
+inline const double* CellSweep::DevOf(int n) const
 {
+  if (this->DevReady >> n & 1u)
+    return this->Dev[n];
+  this->DevReady |= std::uint32_t(1) << n;
   const CellTets& cell = *this->Cell;
   const int nq = this->Nq;
-  for (int n = 0; n < this->NumberOfEdges; ++n)
-  {
-    const int from = this->Edges[n].From, to = this->Edges[n].To;
-    const double* a = cell.Values[from];
-    const double* b = cell.Values[to];
-    const bool flagged = ShockFlagged(a, nq) || ShockFlagged(b, nq);
-    for (int q = 0; q < nq; ++q)
-      this->Dev[n][q] = flagged ? 0.0
-                                : 4.0 *
-          EdgeMidpointCorrection(a + nq + 3 * q, b + nq + 3 * q, cell.Points[from], cell.Points[to]);
-  }
-  for (int t = 0; t < cell.NumberOfTets; ++t)
-  {
-    const int* v = cell.Tets[t];
-    const double* p[4] = { cell.Points[v[0]], cell.Points[v[1]], cell.Points[v[2]],
-      cell.Points[v[3]] };
-    const std::uint8_t* edges = this->Topo->TetEdge[t];
-    TetCurvature(p, cell.Dets[t], cell.Undecided[t], nq,
-      [&](int a, int b) { return this->Dev[edges[EdgeIndex(a, b)]]; }, this->Curv[t],
-      this->CurvBound[t]);
-  }
+  const int from = this->Edges[n].From, to = this->Edges[n].To;
+  const double* a = cell.Values[from];
+  const double* b = cell.Values[to];
+  const bool flagged = ShockFlagged(a, nq) || ShockFlagged(b, nq);
+  for (int q = 0; q < nq; ++q)
+    this->Dev[n][q] = flagged ? 0.0
+                              : 4.0 *
+        HermiteCorrection(a + nq + 3 * q, b + nq + 3 * q, cell.Points[from], cell.Points[to]);
+  return this->Dev[n];
+}
+
+// Tet t's chord coefficients (TetCurvature), made when it first holds a chord.
+inline void CellSweep::SetupCurvature(int t) const
+{
+  if (this->CurvReady >> t & 1u)
+    return;
+  this->CurvReady |= std::uint32_t(1) << t;
+  const CellTets& cell = *this->Cell;
+  const int* v = cell.Tets[t];
+  const double* p[4] = { cell.Points[v[0]], cell.Points[v[1]], cell.Points[v[2]],
+    cell.Points[v[3]] };
+  const std::uint8_t* edges = this->Topo->TetEdge[t];
+  TetCurvature(p, cell.Dets[t], cell.Undecided[t], this->Nq,
+    [&](int a, int b) { return this->DevOf(edges[EdgeIndex(a, b)]); }, this->Curv[t],
+    this->CurvBound[t]);
 }
 
 inline void CellSweep::AddBubbles(
   int f, double la, double lb, double lc, double* __restrict out) const
 {
   const ChordFace& face = this->Faces[f];
-  AddFaceBubbles(this->Nq, this->Dev[face.EdgeAB], this->Dev[face.EdgeBC],
-    this->Dev[face.EdgeAC], la, lb, lc, out);
+  AddFaceBubbles(this->Nq, this->DevOf(face.EdgeAB), this->DevOf(face.EdgeBC),
+    this->DevOf(face.EdgeAC), la, lb, lc, out);
 }
 
 // Face f: its vertices in canonical order (positions 0, 1, 2 of Face[f] sorted by rank;
@@ -1639,9 +1655,12 @@ void CellSweep::AddRayQuantities(double s, double* __restrict integral) const
     const double* __restrict vn = fv[fn];
     const double* __restrict vf = fv[ff];
     if (Quad)
+    {
+      this->SetupCurvature(t);
       for (int q = 0; q < nq; ++q)
         integral[q] += scale * (vn[q] + vf[q]) -
           tet.Weight * ChordCorrection(this->Curv[t][q], this->CurvBound[t][q], chord);
+    }
     else
       for (int q = 0; q < nq; ++q)
         integral[q] += scale * (vn[q] + vf[q]);
@@ -1933,6 +1952,8 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
     const double* __restrict vn = faceF + std::size_t(on) * nq;
     const double* __restrict vf = faceF + std::size_t(of) * nq;
     double* __restrict run = image + std::size_t(lo) * nq;
+    if (Quad)
+      this->SetupCurvature(tet);
     for (int i = 0; i < hi - lo; ++i)
     {
       const double chord = zf[i] - zn[i];
@@ -2048,9 +2069,12 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
           faceF + std::size_t(this->SpanAt[ff] + i - this->SpanLo[ff]) * nq;
         double* __restrict out = image + std::size_t(i) * nq;
         if (Quad)
+        {
+          this->SetupCurvature(tt);
           for (int q = 0; q < nq; ++q)
             out[q] += scale * (an[q] + af[q]) -
               weight * ChordCorrection(this->Curv[tt][q], this->CurvBound[tt][q], chord);
+        }
         else
           for (int q = 0; q < nq; ++q)
             out[q] += scale * (an[q] + af[q]);

@@ -407,9 +407,12 @@ private:
   // The quadratic interpolant (CellTets::Quadratic): per edge (canonical direction) and
   // quantity its 4 d, per tet and quantity the chord coefficient c and its bound.
   bool Quadratic = false;
-  double Dev[kMaxCellEdges][kMaxQuantities];
-  double Curv[kMaxTetsPerCell][kMaxQuantities], CurvBound[kMaxTetsPerCell][kMaxQuantities];
-  void SetupQuadratic();
+  mutable double Dev[kMaxCellEdges][kMaxQuantities];
+  mutable double Curv[kMaxTetsPerCell][kMaxQuantities];
+  mutable double CurvBound[kMaxTetsPerCell][kMaxQuantities];
+  mutable std::uint32_t DevReady = 0, CurvReady = 0; // bit e, t: Dev[e], Curv[t] made
+  const double* DevOf(int edge) const;
+  void SetupCurvature(int tet) const;
   // The bubbles of face f at barycentric weights (la, lb, lc) added to out.
   void AddBubbles(int f, double la, double lb, double lc, double* __restrict out) const;
   // Effective sign (+1 or -1, 0 only for a zero-length edge) of edge e at (s, RowT).

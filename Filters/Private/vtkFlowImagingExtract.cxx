@@ -895,6 +895,8 @@ WorldDerivatives StructuredWorldDerivatives(vtkDataSet* block, const ExtractSett
     out.Dims, world, values, nq, QuantityDn, g.data(), 3, 0, pointUsable, order, shock);
   const std::vector<std::uint8_t> shock2 =
     d.Shock.empty() ? std::vector<std::uint8_t>() : SpreadFlags(d.Shock, out.Dims, 2);
+  if (settings.Quadratic) // the flags of the Laplacian's gradient and of the interpolant
+    d.Shock = SpreadFlags(std::move(d.Shock), out.Dims, ShockSpread(settings));
   d.PerPoint = keepG ? 9 : 6;
   const std::size_t at = keepG ? 3 : 0, per = std::size_t(d.PerPoint);
   d.Values.assign(per * std::size_t(n), 0.0);
@@ -1030,13 +1032,11 @@ void AddStructuredDerivatives(vtkDataSet* block, const ExtractSettings& settings
       if (!cells.Blanked.empty())
         usable = UsablePoints(cells, n);
       lapGradient.resize(3 * std::size_t(n));
-      const std::vector<std::uint8_t> shock4 = SpreadFlags(known->Shock, cells.Dims, 4);
       flowimaging::StructuredGradient(cells.Dims, world, out.Values.data(), nq,
         QuantityLaplacianDn, lapGradient.data(), 3, 0, usable.empty() ? nullptr : usable.data(), 4,
-        shock4.data());
+        known->Shock.data());
     }
-    const std::vector<std::uint8_t> shock =
-      SpreadFlags(known->Shock, cells.Dims, ShockSpread(settings));
+    const std::vector<std::uint8_t>& shock = known->Shock;
     ExpandForQuadratic(out, shock, [&](std::int64_t p, int q, double* grad) {
       const double* kept = w + std::size_t(m) * std::size_t(p);
       if (q == QuantityDn)

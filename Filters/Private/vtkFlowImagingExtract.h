@@ -122,8 +122,9 @@ struct WorldDerivatives
   std::vector<double> Values;
   int PerPoint = 3;
   std::int64_t Singular = 0;
-  // Quadratic interpolant: per point, whether the shock sensor found a jump within its
-  // gradient's stencil (second-order differences there; see vtkFlowImagingExtract.cxx).
+  // Quadratic interpolant: per point, whether the shock sensor found a jump within the
+  // reach of its quantities' gradients' stencils (second-order differences there, and
+  // the interpolant's shock flag; see vtkFlowImagingExtract.cxx).
   std::vector<std::uint8_t> Shock;
 };
 using DerivativeCache = BlockCache<WorldDerivatives>;
