@@ -11,14 +11,18 @@ oblique view, fitted image (ImageSize 0), 600 x 600 pixels.
 
 Two interpolants are involved. IntegrateVariables integrates VTK's own representation of a
 hexahedron; the filter splits every hexahedron into 12 tetrahedra coned to the centroid,
-with the face diagonals chosen from the view coordinates (CellChords.h), so its integral of
-rho differs from VTK's by ~1e-4 relative and depends slightly on the view. That is well
+with the face diagonals chosen from world coordinates (CellChords.h), so its integral of
+rho differs from VTK's by ~1e-4 relative, the same for every view. That is well
 inside 0.2% for rho0 = 0. With rho0 = 1 (free stream) the integral of rho - rho0 is 28
 times smaller than that of rho (a cancellation), which amplifies the same difference to
 0.4 - 0.9 %: that comparison is printed as "info", and the rho0 = 1 case is checked instead
 (a) by its volume term (sum of the rho0 = 0 and rho0 = 1 images' difference = K rho0 V)
 and (b) on the tetrahedralised reader output (ParaView's Tetrahedralize), where the filter
 and IntegrateVariables integrate the same linear interpolant.
+
+Then both interpolants ('Linear', 'Quadratic') from the six axis directions and the oblique
+view: sum OPD dA / K within 3e-4 of IntegrateVariables' mass, and opposite views (the same
+rays from the two sides) equal to 1e-12.
 
 Pixel size. The fin (y < 0.501, x > 0, the full height) is a hole in the grid whose flat
 side is parallel to the image axes in the +x and -z views, where the chord length jumps by
@@ -134,6 +138,38 @@ spread = (max(hex_rho_per_view) - min(hex_rho_per_view)) / INT["reader"][0]
 print("info the filter's int rho dV on the reader output over the 4 views: %s (spread %.1e"
       " relative; IntegrateVariables %.6f)"
       % (", ".join("%.4f" % x for x in hex_rho_per_view), spread, INT["reader"][0]))
+
+# Both interpolants, seven views (the six axis directions and the oblique one), rho0 = 0:
+# sum OPD dA / K within 3e-4 of IntegrateVariables' mass (their interpolants differ by
+# ~1e-4, the pixel quadrature by ~3e-5 at 600^2). Opposite views image the same rays from
+# the two sides (the same pixel centres, mirrored), so their sums agree to rounding: the
+# imaged field does not depend on the side it is seen from.
+SIX = [("+x", [1, 0, 0], [0, 0, 1]), ("-x", [-1, 0, 0], [0, 0, 1]), ("-y", [0, -1, 0], [0, 0, 1]),
+       ("+y", [0, 1, 0], [0, 0, 1]), ("-z", [0, 0, -1], [0, 1, 0]), ("+z", [0, 0, 1], [0, 1, 0]),
+       ("oblique", [1, -0.6, -1.3], [0.2, 1, 0])]
+irho = INT["reader"][0]
+for interpolation in ("Linear", "Quadratic"):
+    sums = {}
+    for vname, direction, up in SIX:
+        f = ps.ComputationalFlowImaging(Input=reader, OpticalMode="Optical Path Difference",
+                                        DensityArray=["POINTS", "Density"], ReferenceDensity=0.0,
+                                        GladstoneDaleConstant=K, ViewDirection=direction,
+                                        ViewUp=up, ImageSize=[0, 0], Resolution=[PIXELS, PIXELS],
+                                        Interpolation=interpolation)
+        f.UpdatePipeline()
+        img = ft.Image(f)
+        ps.Delete(f)
+        sums[vname] = float(img["OpticalPathDifference"].sum() * img.pixel_area) / K
+        rel = (sums[vname] - irho) / irho
+        ft.check(abs(rel) <= 3e-4, "%s, %s: sum OPD dA / K = %.6f vs IntegrateVariables %.6f, "
+                 "rel diff %+.2e (|.| <= 3e-4)" % (interpolation, vname, sums[vname], irho, rel))
+    for axis in "xyz":
+        a, b = sums["+" + axis], sums["-" + axis]
+        ft.check(abs(a - b) <= 1e-12 * abs(a), "%s, +%s and -%s views: the same rays, the same "
+                 "sum (rel diff %.1e <= 1e-12)" % (interpolation, axis, axis, abs(a - b) / abs(a)))
+    values = np.array(list(sums.values()))
+    print("info %s: the views' sums spread by %.1e of the mass (the pixel quadrature)"
+          % (interpolation, (values.max() - values.min()) / irho))
 
 print("wall time %.1f s" % (time.perf_counter() - T_START))
 ft.finish()
