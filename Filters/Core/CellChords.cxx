@@ -522,6 +522,22 @@ inline double ChordCorrection(double curv, double bound, double chord)
   cl2 = cl2 > bound ? bound : (cl2 < -bound ? -bound : cl2);
   return cl2 * chord * (1.0 / 6.0);
 }
+
+// One chord of a CellSweep, added to out[0..nq): scale (f_in + f_out), scale = chord
+// weight / 2, less weight c chord^3 / 6 for the quadratic interpolant (curv, bound: the
+// tet's). The per-ray and the row paths add the same bits through it.
+template <bool Quad>
+inline void AddSweepChord(int nq, double scale, double weight, double chord,
+  const double* __restrict fin, const double* __restrict fout, const double* curv,
+  const double* bound, double* __restrict out)
+{
+  if (Quad)
+    for (int q = 0; q < nq; ++q)
+      out[q] += scale * (fin[q] + fout[q]) - weight * ChordCorrection(curv[q], bound[q], chord);
+  else
+    for (int q = 0; q < nq; ++q)
+      out[q] += scale * (fin[q] + fout[q]);
+}
 } // namespace
 
 namespace
@@ -1652,18 +1668,10 @@ void CellSweep::AddRayQuantities(double s, double* __restrict integral) const
     }
     const double chord = z[ff] - z[fn];
     const double scale = 0.5 * chord * tet.Weight;
-    const double* __restrict vn = fv[fn];
-    const double* __restrict vf = fv[ff];
     if (Quad)
-    {
       this->SetupCurvature(t);
-      for (int q = 0; q < nq; ++q)
-        integral[q] += scale * (vn[q] + vf[q]) -
-          tet.Weight * ChordCorrection(this->Curv[t][q], this->CurvBound[t][q], chord);
-    }
-    else
-      for (int q = 0; q < nq; ++q)
-        integral[q] += scale * (vn[q] + vf[q]);
+    AddSweepChord<Quad>(
+      nq, scale, tet.Weight, chord, fv[fn], fv[ff], this->Curv[t], this->CurvBound[t], integral);
   }
 }
 
@@ -1958,16 +1966,9 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
     {
       const double chord = zf[i] - zn[i];
       const double scale = 0.5 * chord * weight;
-      double* __restrict out = run + std::size_t(i) * nq;
-      const double* __restrict an = vn + std::size_t(i) * nq;
-      const double* __restrict af = vf + std::size_t(i) * nq;
-      if (Quad)
-        for (int q = 0; q < nq; ++q)
-          out[q] += scale * (an[q] + af[q]) -
-            weight * ChordCorrection(this->Curv[tet][q], this->CurvBound[tet][q], chord);
-      else
-        for (int q = 0; q < nq; ++q)
-          out[q] += scale * (an[q] + af[q]);
+      AddSweepChord<Quad>(nq, scale, weight, chord, vn + std::size_t(i) * nq,
+        vf + std::size_t(i) * nq, this->Curv[tet], this->CurvBound[tet],
+        run + std::size_t(i) * nq);
     }
   };
   for (int tt = 0; tt < this->NumberOfTets; ++tt)
@@ -2067,17 +2068,10 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
           faceF + std::size_t(this->SpanAt[fn] + i - this->SpanLo[fn]) * nq;
         const double* __restrict af =
           faceF + std::size_t(this->SpanAt[ff] + i - this->SpanLo[ff]) * nq;
-        double* __restrict out = image + std::size_t(i) * nq;
         if (Quad)
-        {
           this->SetupCurvature(tt);
-          for (int q = 0; q < nq; ++q)
-            out[q] += scale * (an[q] + af[q]) -
-              weight * ChordCorrection(this->Curv[tt][q], this->CurvBound[tt][q], chord);
-        }
-        else
-          for (int q = 0; q < nq; ++q)
-            out[q] += scale * (an[q] + af[q]);
+        AddSweepChord<Quad>(nq, scale, weight, chord, an, af, this->Curv[tt], this->CurvBound[tt],
+          image + std::size_t(i) * nq);
       }
     }
   }

@@ -213,6 +213,36 @@ def render(source, density, **properties):
     return image
 
 
+def producer(data):
+    """A pipeline source (TrivialProducer) holding `data` (this rank's, under MPI), updated."""
+    source = ps.TrivialProducer()
+    source.GetClientSideObject().SetOutput(data)
+    source.UpdatePipeline()
+    return source
+
+
+def compare_with_reference(args, image, array, name, label, strategy, tolerance=1e-12):
+    """For the tests that compare ranks (reference_arguments): rank 0's `array` of `image`
+    saved as the reference (--write, 1 process, strategy 'Auto') or checked against it
+    (--compare) to `tolerance` of its maximum; other ranks' images must be empty."""
+    import flowimaging
+    rank, size = flowimaging.rank_and_size()
+    if rank != 0:
+        check(image.data.GetNumberOfPoints() == 0, label + ": empty off rank 0")
+        return
+    path = os.path.join(args.write or args.compare, name.replace(" ", "_") + ".npy")
+    if args.write:
+        os.makedirs(args.write, exist_ok=True)
+        if strategy == "Auto":
+            np.save(path, image[array])
+        return
+    reference = np.load(path)
+    top = float(np.abs(reference).max())
+    diff = float(np.abs(image[array] - reference).max()) / top if top > 0 else np.inf
+    check(diff <= tolerance, "%s: %s equals the 1-process image (max rel. diff %.1e)"
+          % (label, array, diff))
+
+
 def pixel_sum(image, array="OpticalPathDifference"):
     """sum over pixels of array x pixel area (for the OPD: K x integral of rho - rho0 over
     the counted cells, up to the midpoint rule of the pixel sum)."""

@@ -55,13 +55,6 @@ def run(source, density="Density", **kw):
     return result
 
 
-def producer(grid):
-    source = ps.TrivialProducer()
-    source.GetClientSideObject().SetOutput(grid)
-    source.UpdatePipeline()
-    return source
-
-
 def max_rel(got, expected):
     scale = float(np.abs(expected).max())
     return float(np.abs(got - expected).max()) / scale if scale > 0 else float(np.abs(got).max())
@@ -269,7 +262,7 @@ def rays(img, center, direction, up):
 
 for kind in ("rectilinear", "sheared structured"):
     sheared = kind != "rectilinear"
-    source = producer(stretched(kind))
+    source = ft.producer(stretched(kind))
     tag = "[stretched %s, cells 1e-6 .. %.3f]" % (kind, HZ.max())
 
     # 3a. Across the layers (view -z): rays along z through all 110 layers.
@@ -459,7 +452,7 @@ def hexahedra(P, order, values):
 
 
 def images_of(grid, modes=("Optical Path Difference", "Schlieren", "Shadowgraph"), **kw):
-    source = producer(grid)
+    source = ft.producer(grid)
     props = dict(ReferenceDensity=1.0, ImageSize=[1.6, 1.6], Resolution=[64, 64])
     props.update(kw)
     out = {m: run(source, OpticalMode=m, **props) for m in modes}
@@ -521,7 +514,7 @@ against_closed(uh_right, "unstructured hexahedra (least-squares gradients)")
 P = lattice_points(jitter=0.25, seed=5)
 g = np.array([0.4, -0.3, 0.25])
 grid = hexahedra(P, [0, 1, 2, 3, 4, 5, 6, 7], 1.0 + P @ g)
-source = producer(grid)
+source = ft.producer(grid)
 for vname, direction, up in (("along -z", [0, 0, -1], [0, 1, 0]),
                              ("oblique", [0.4, -0.3, -1.0], [0.2, 1.0, 0.1])):
     img = run(source, OpticalMode="Schlieren", ImageSize=[1.8, 1.8], Resolution=[64, 64],
@@ -659,7 +652,7 @@ worst = {}
 for part, rho in (("5a linear", 1.0 + G5[0] * X5 + G5[1] * Y5 + G5[2] * Z5),
                   ("5b Gaussian", 1.0 + AMP * np.exp(-((X5 - CENTER[0]) ** 2 + (Y5 - CENTER[1]) ** 2
                                                        + (Z5 - CENTER[2]) ** 2) / SIGMA ** 2))):
-    source = producer(image_data(rho))
+    source = ft.producer(image_data(rho))
     worst[part] = 0.0
     for vname, d0, d1, up in VIEWS5:
         fields = integrands(rho, (d0, up)) if part.startswith("5b") else None

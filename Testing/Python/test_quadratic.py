@@ -68,13 +68,6 @@ VIEWS = [("-z", [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]),
          ("oblique", [1.0, -0.6, -1.3], [0.2, 1.0, 0.0])]
 
 
-def producer(data):
-    p = ps.TrivialProducer()
-    p.GetClientSideObject().SetOutput(data)
-    p.UpdatePipeline()
-    return p
-
-
 def q_of(x, cubic=False):
     q = QA + x @ QB + np.einsum("...i,ij,...j->...", x, QC, x)
     return q + PG * (x @ PW) ** 3 if cubic else q
@@ -156,8 +149,8 @@ def array_of(img, name):
 # 1. Polynomial fields.
 sources = {}
 for cubic in (False, True):
-    sources["image data", cubic] = (producer(image_data(cubic)), np.eye(3))
-    sources["rotated two-block grid", cubic] = (producer(rotated_blocks(cubic)), ROT)
+    sources["image data", cubic] = (ft.producer(image_data(cubic)), np.eye(3))
+    sources["rotated two-block grid", cubic] = (ft.producer(rotated_blocks(cubic)), ROT)
 for (label, cubic), (source, rotation) in sources.items():
     for vname, direction, up in VIEWS:
         for mode, name in MODES:
@@ -242,7 +235,7 @@ rho_shock = np.where(xs @ NORMAL < C_SHOCK, 1.0, 3.0).transpose(2, 1, 0)  # (k, 
 arr = numpy_to_vtk(np.ascontiguousarray(rho_shock.ravel()), deep=1)
 arr.SetName("Density")
 shock.GetPointData().AddArray(arr)
-shock_source = producer(shock)
+shock_source = ft.producer(shock)
 JUMP = K * 2.0 * 0.4  # K (3 - 1) Lz
 for interpolation in ("Linear", "Quadratic"):
     img = ft.render(shock_source, ["POINTS", "Density"], OpticalMode="Optical Path Difference",

@@ -227,21 +227,14 @@ def hex_grid(xs, ys, zs, inverted=False, blank=False):
     return grid
 
 
-def source_of(data):
-    s = ps.TrivialProducer()
-    s.GetClientSideObject().SetOutput(data)
-    s.UpdatePipeline()
-    return s
-
-
 NU = 17
 hu = 2.0 / (NU - 1)
 xs = hu * (np.arange(NU) - NU // 2)  # symmetric to the bit: x_{-i} = -x_i
-full_u = source_of(hex_grid(xs, xs, xs))
-half_u = source_of(hex_grid(xs[NU // 2:], xs, xs))
-inv_u = source_of(hex_grid(xs, xs, xs, inverted=True))
-blank_full = source_of(hex_grid(xs, xs, xs, blank=True))
-blank_half = source_of(hex_grid(xs[NU // 2:], xs, xs, blank=True))
+full_u = ft.producer(hex_grid(xs, xs, xs))
+half_u = ft.producer(hex_grid(xs[NU // 2:], xs, xs))
+inv_u = ft.producer(hex_grid(xs, xs, xs, inverted=True))
+blank_full = ft.producer(hex_grid(xs, xs, xs, blank=True))
+blank_half = ft.producer(hex_grid(xs[NU // 2:], xs, xs, blank=True))
 UMODES = [m for m in MODES if m[1] == "Field Space"]
 worst = compare_models("half unstructured", full_u, half_u, [0, 0, 0, 1, 0, 0],
                        views=VIEWS[::3] + VIEWS[2:3], modes=UMODES)
@@ -306,7 +299,7 @@ def annulus(copies, sectors, cells_per_sector=8, nr=9, nz=9):
         pts[:, -1] = pts[:, 0]
     rho = 1.0 + 0.4 * np.exp(-((R - 0.75) ** 2 + Z ** 2) / 0.15 ** 2) * \
         (1.0 + 0.5 * np.cos(copies * T) + 0.3 * np.sin(copies * T))
-    return source_of(ft.structured_grid(pts, {"Density": rho}))
+    return ft.producer(ft.structured_grid(pts, {"Density": rho}))
 
 
 COPIES = 6
@@ -367,7 +360,7 @@ fp, fa = ft.structured_arrays(fin, ["Density"])
 fp = fp.astype(float)
 mirror = fp[:, :, :0:-1].copy()
 mirror[..., 1] = -mirror[..., 1]
-whole = source_of(ft.structured_grid(np.concatenate([mirror, fp], axis=2),
+whole = ft.producer(ft.structured_grid(np.concatenate([mirror, fp], axis=2),
                                      {"Density": np.concatenate(
                                          [fa["Density"][:, :, :0:-1], fa["Density"]],
                                          axis=2).astype(float)}))

@@ -11,9 +11,7 @@ slabs) mirrored across y = 0, and a periodic sector made unstructured; OPD and t
 field-space derivative modes, every parallel strategy. Rank 0 must hold the image, equal
 to the one-process image to 1e-12 of its maximum.
 """
-import os
 
-import numpy as np
 import paraview.simple as ps
 
 import flowimaging_testing as ft
@@ -54,18 +52,5 @@ for scene, src, settings in scenes:
                             Resolution=[40, 36], **settings)
             name = "%s__%s" % (scene, mode)
             label = "[rank %d/%d] %s / %s / %s" % (rank, size, scene, mode, strategy)
-            if rank != 0:
-                ft.check(img.data.GetNumberOfPoints() == 0, label + ": empty off rank 0")
-                continue
-            path = os.path.join(args.write or args.compare, name.replace(" ", "_") + ".npy")
-            if args.write:
-                os.makedirs(args.write, exist_ok=True)
-                if strategy == "Auto":
-                    np.save(path, img[array])
-                continue
-            reference = np.load(path)
-            top = float(np.abs(reference).max())
-            diff = float(np.abs(img[array] - reference).max()) / top if top > 0 else np.inf
-            ft.check(diff <= 1e-12, "%s: %s equals the 1-process image (max rel. diff %.1e)"
-                     % (label, array, diff))
+            ft.compare_with_reference(args, img, array, name, label, strategy)
 ft.finish()
