@@ -2077,14 +2077,26 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
   }
 }
 
+namespace
+{
+// The lattice depths k step in [a, b) of the chord [lo, hi]: the first k0 and their number
+// m; false for none.
+inline bool LatticeDepths(double lo, double hi, double a, double b, double step, double& k0,
+  double& m)
+{
+  if (!(step > 0.0) || !(b > a) || !(hi > lo))
+    return false;
+  k0 = std::ceil(a / step);
+  m = std::ceil(b / step) - k0;
+  return m > 0.0;
+}
+}
+
 double LatticeSum(double lo, double hi, double a, double b, double step, double* sumOffset)
 {
   *sumOffset = 0.0;
-  if (!(step > 0.0) || !(b > a) || !(hi > lo))
-    return 0.0;
-  const double k0 = std::ceil(a / step), k1 = std::ceil(b / step);
-  const double m = k1 - k0;
-  if (!(m > 0.0))
+  double k0, m;
+  if (!LatticeDepths(lo, hi, a, b, step, k0, m))
     return 0.0;
   *sumOffset = step * (k0 * m + 0.5 * m * (m - 1.0)) - m * lo;
   return m;
@@ -2092,11 +2104,8 @@ double LatticeSum(double lo, double hi, double a, double b, double step, double*
 
 double LatticeQuadraticSum(double lo, double hi, double a, double b, double step)
 {
-  if (!(step > 0.0) || !(b > a) || !(hi > lo))
-    return 0.0;
-  const double k0 = std::ceil(a / step), k1 = std::ceil(b / step);
-  const double m = k1 - k0;
-  if (!(m > 0.0))
+  double k0, m;
+  if (!LatticeDepths(lo, hi, a, b, step, k0, m))
     return 0.0;
   // (z_k - lo)(z_k - hi) = u_k (u_k - L), u_k = u0 + i step, L = hi - lo:
   //   sum u_k = m u0 + step S1,  sum u_k^2 = m u0^2 + 2 u0 step S1 + step^2 S2,

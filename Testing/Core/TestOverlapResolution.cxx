@@ -236,6 +236,20 @@ struct Result
   std::int64_t Candidates = 0;
 };
 
+// visit(s, t, p, hit) for every pixel of the scene's image: its ray (s, t), its index p, and
+// whether the ray crosses the coarse cube [-1, 1]^3 (2 long along it).
+template <typename Visit>
+void ForEachPixel(const ImagePlane& plane, Visit&& visit)
+{
+  for (int j = 0; j < plane.GetNy(); ++j)
+    for (int i = 0; i < plane.GetNx(); ++i)
+    {
+      const double s = plane.PixelS(i), t = plane.PixelT(j);
+      const std::size_t p = std::size_t(j) * plane.GetNx() + i;
+      visit(s, t, p, std::fabs(s + plane.Center()[0]) < 1 && std::fabs(t + plane.Center()[1]) < 1);
+    }
+}
+
 Result IntegrateScene(const ImagePlane& plane, const std::vector<Mesh>& meshes, OverlapRule rule,
   int regions = 1, bool summarise = true, double step = 0.0)
 {
@@ -279,21 +293,16 @@ TEST(OverlapResolution, FineCubeInCoarseCubeLinearFieldIsExact)
   EXPECT_GT(finest.Summary.Stretches, 100);
   double worst = 0.0, worstAll = 0.0, worstLength = 0.0, maxExtra = 0.0;
   int inside = 0;
-  for (int j = 0; j < plane.GetNy(); ++j)
-    for (int i = 0; i < plane.GetNx(); ++i)
-    {
-      const double s = plane.PixelS(i), t = plane.PixelT(j);
-      const std::size_t p = std::size_t(j) * plane.GetNx() + i;
-      const bool hit = std::fabs(s + plane.Center()[0]) < 1 && std::fabs(t + plane.Center()[1]) < 1;
-      const double exact = hit ? 2.0 * (1 + 0.3 * s - 0.2 * t + 0.5 * scene.CentreZ) : 0.0;
-      worst = std::fmax(worst, std::fabs(finest.Image[2 * p] - exact));
-      worst = std::fmax(worst, std::fabs(order.Image[2 * p] - exact));
-      worst = std::fmax(worst, std::fabs(coarseFirst.Image[2 * p] - exact));
-      worstAll = std::fmax(worstAll, std::fabs(all.Image[2 * p] - exact - fineOnly[2 * p]));
-      worstLength = std::fmax(worstLength, std::fabs(finest.Overlap[p] - fineOnly[2 * p + 1]));
-      maxExtra = std::fmax(maxExtra, fineOnly[2 * p]);
-      inside += fineOnly[2 * p + 1] > 0;
-    }
+  ForEachPixel(plane, [&](double s, double t, std::size_t p, bool hit) {
+    const double exact = hit ? 2.0 * (1 + 0.3 * s - 0.2 * t + 0.5 * scene.CentreZ) : 0.0;
+    worst = std::fmax(worst, std::fabs(finest.Image[2 * p] - exact));
+    worst = std::fmax(worst, std::fabs(order.Image[2 * p] - exact));
+    worst = std::fmax(worst, std::fabs(coarseFirst.Image[2 * p] - exact));
+    worstAll = std::fmax(worstAll, std::fabs(all.Image[2 * p] - exact - fineOnly[2 * p]));
+    worstLength = std::fmax(worstLength, std::fabs(finest.Overlap[p] - fineOnly[2 * p + 1]));
+    maxExtra = std::fmax(maxExtra, fineOnly[2 * p]);
+    inside += fineOnly[2 * p + 1] > 0;
+  });
   EXPECT_GT(inside, 100);
   EXPECT_LT(worst, 1e-12);
   EXPECT_LT(worstAll, 1e-12);
@@ -606,20 +615,15 @@ TEST(OverlapResolution, FineCubeInCoarseCubeQuadraticFieldIsExact)
   EXPECT_GT(finest.Summary.Stretches, 100);
   double worst = 0.0;
   int inside = 0;
-  for (int j = 0; j < plane.GetNy(); ++j)
-    for (int i = 0; i < plane.GetNx(); ++i)
-    {
-      const double s = plane.PixelS(i), t = plane.PixelT(j);
-      const std::size_t p = std::size_t(j) * plane.GetNx() + i;
-      const bool hit = std::fabs(s + plane.Center()[0]) < 1 && std::fabs(t + plane.Center()[1]) < 1;
-      // int q dz over z in [zc - 1, zc + 1]: the odd powers of (z - zc) drop out.
-      const double zc = scene.CentreZ;
-      const double q0 = 1 + 0.3 * s - 0.2 * t + 0.5 * zc + 0.4 * s * s - 0.3 * t * zc + 0.2 * zc * zc;
-      const double exact = hit ? 2.0 * q0 + 0.2 * 2.0 / 3.0 : 0.0;
-      worst = std::fmax(worst, std::fabs(finest.Image[2 * p] - exact));
-      worst = std::fmax(worst, std::fabs(order.Image[2 * p] - exact));
-      inside += finest.Overlap[p] > 0;
-    }
+  ForEachPixel(plane, [&](double s, double t, std::size_t p, bool hit) {
+    // int q dz over z in [zc - 1, zc + 1]: the odd powers of (z - zc) drop out.
+    const double zc = scene.CentreZ;
+    const double q0 = 1 + 0.3 * s - 0.2 * t + 0.5 * zc + 0.4 * s * s - 0.3 * t * zc + 0.2 * zc * zc;
+    const double exact = hit ? 2.0 * q0 + 0.2 * 2.0 / 3.0 : 0.0;
+    worst = std::fmax(worst, std::fabs(finest.Image[2 * p] - exact));
+    worst = std::fmax(worst, std::fabs(order.Image[2 * p] - exact));
+    inside += finest.Overlap[p] > 0;
+  });
   EXPECT_GT(inside, 100);
   EXPECT_LT(worst, 1e-12);
 }
