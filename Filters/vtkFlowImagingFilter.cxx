@@ -169,6 +169,7 @@ struct vtkFlowImagingFilter::Internals
   flowimaging_vtk::DiagonalCache Diagonals; // the quad diagonals of its blocks
   flowimaging_vtk::DerivativeCache WorldGradients; // its structured blocks' derivatives
   flowimaging_vtk::ExtrusionCache Extrusion; // PLANAR: its extruded leaves
+  flowimaging_vtk::ValueBuffers Buffers;     // its point-value arrays, to be filled again
 
   // Forget all that is kept between updates (CacheBetweenUpdates off).
   void Clear()
@@ -178,6 +179,7 @@ struct vtkFlowImagingFilter::Internals
     this->Diagonals.Clear();
     this->WorldGradients.Clear();
     this->Extrusion.Clear();
+    this->Buffers.Clear();
   }
 };
 
@@ -479,6 +481,14 @@ int vtkFlowImagingFilter::RequestData(
   this->CheckValidity(run);
   // 6. The output image.
   this->AssembleOutput(run, output);
+  // The point values' arrays serve the next update (a new view of the same data); those
+  // of earlier ones that this one did not take are released.
+  if (this->CacheBetweenUpdates)
+  {
+    this->Internal->Buffers.Clear();
+    for (auto& block : run.Records)
+      this->Internal->Buffers.Give(std::move(block.Values));
+  }
   this->UpdateProgress(1.0);
   return 1;
 }
@@ -1004,6 +1014,7 @@ bool vtkFlowImagingFilter::ExtractRecords(Run& run) const
   // when nothing is kept between updates).
   flowimaging_vtk::DerivativeCache thisUpdate;
   run.Settings.Diagonals = this->CacheBetweenUpdates ? &this->Internal->Diagonals : nullptr;
+  run.Settings.Buffers = this->CacheBetweenUpdates ? &this->Internal->Buffers : nullptr;
   run.Settings.WorldGradients =
     this->CacheBetweenUpdates ? &this->Internal->WorldGradients : &thisUpdate;
   // Every leaf once per instance: instance j of leaf b is record b * instances + j, whose

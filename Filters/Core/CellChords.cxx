@@ -542,24 +542,40 @@ inline void AddSweepChord(int nq, double scale, double weight, double chord,
 
 namespace
 {
-// EdgeMidpointCorrection, inlined into the sweeps.
-inline double HermiteCorrection(
-  const double* ga, const double* gb, const double* xa, const double* xb)
+// EdgeMidpointCorrection of every quantity of edge a -> b: out[q] = 4 d_ab, or 0 where an
+// end is shock-flagged (fa, fb: the ends' values, each followed by its gradients), inlined
+// into the sweeps. Slopes along the edge e = xb - xa at both ends; the Hermite midpoint of
+// the two ends' values and slopes is (fa + fb) / 2 + (sa - sb) / 8. (Swapping the ends
+// negates e and swaps the slopes' roles: the same operations on negated terms, the same
+// bits.)
+inline void HermiteCorrections(int nq, const double* fa, const double* fb, const double* xa,
+  const double* xb, double* out)
 {
-  // Slopes along the edge e = xb - xa at both ends; the Hermite midpoint of the two ends'
-  // values and slopes is (fa + fb) / 2 + (sa - sb) / 8. (Swapping the ends negates e and
-  // swaps the slopes' roles: the same operations on negated terms, the same bits.)
+  if (ShockFlagged(fa, nq) || ShockFlagged(fb, nq))
+  {
+    for (int q = 0; q < nq; ++q)
+      out[q] = 0.0;
+    return;
+  }
   const double e[3] = { xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2] };
-  const double sa = ga[0] * e[0] + ga[1] * e[1] + ga[2] * e[2];
-  const double sb = gb[0] * e[0] + gb[1] * e[1] + gb[2] * e[2];
-  return (sa - sb) * 0.125;
+  for (int q = 0; q < nq; ++q)
+  {
+    const double* ga = fa + nq + 3 * q;
+    const double* gb = fb + nq + 3 * q;
+    const double sa = ga[0] * e[0] + ga[1] * e[1] + ga[2] * e[2];
+    const double sb = gb[0] * e[0] + gb[1] * e[1] + gb[2] * e[2];
+    out[q] = 4.0 * ((sa - sb) * 0.125);
+  }
 }
 }
 
 double EdgeMidpointCorrection(
   const double* ga, const double* gb, const double* xa, const double* xb)
 {
-  return HermiteCorrection(ga, gb, xa, xb);
+  const double e[3] = { xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2] };
+  const double sa = ga[0] * e[0] + ga[1] * e[1] + ga[2] * e[2];
+  const double sb = gb[0] * e[0] + gb[1] * e[1] + gb[2] * e[2];
+  return (sa - sb) * 0.125;
 }
 
 int NumberOfVertices(CellKind kind)
@@ -822,12 +838,7 @@ void TetChord::Setup(const double* const p[4], const double* const f[4], int nq,
     {
       const int e = EdgeIndex(a, b);
       const int from = this->Edges[e].From, to = this->Edges[e].To;
-      const bool flagged = ShockFlagged(f[from], nq) || ShockFlagged(f[to], nq);
-      for (int q = 0; q < nq; ++q)
-        this->Dev[e][q] = flagged ? 0.0
-                                  : 4.0 *
-            HermiteCorrection(f[from] + nq + 3 * q, f[to] + nq + 3 * q, this->P[from],
-              this->P[to]);
+      HermiteCorrections(nq, f[from], f[to], this->P[from], this->P[to], this->Dev[e]);
     }
   const double* pts[4] = { this->P[0], this->P[1], this->P[2], this->P[3] };
   TetCurvature(pts, tetDet, tetUndecided, nq,
@@ -1222,15 +1233,9 @@ inline const double* CellSweep::DevOf(int n) const
     return this->Dev[n];
   this->DevReady |= std::uint32_t(1) << n;
   const CellTets& cell = *this->Cell;
-  const int nq = this->Nq;
   const int from = this->Edges[n].From, to = this->Edges[n].To;
-  const double* a = cell.Values[from];
-  const double* b = cell.Values[to];
-  const bool flagged = ShockFlagged(a, nq) || ShockFlagged(b, nq);
-  for (int q = 0; q < nq; ++q)
-    this->Dev[n][q] = flagged ? 0.0
-                              : 4.0 *
-        HermiteCorrection(a + nq + 3 * q, b + nq + 3 * q, cell.Points[from], cell.Points[to]);
+  HermiteCorrections(this->Nq, cell.Values[from], cell.Values[to], cell.Points[from],
+    cell.Points[to], this->Dev[n]);
   return this->Dev[n];
 }
 

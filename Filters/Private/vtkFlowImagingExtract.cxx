@@ -72,6 +72,29 @@ std::vector<Leaf> CollectLeaves(vtkDataObject* input)
   return leaves;
 }
 
+std::vector<double> ValueBuffers::Take(std::size_t size)
+{
+  std::size_t best = this->Kept.size();
+  for (std::size_t i = 0; i < this->Kept.size(); ++i)
+    if (this->Kept[i].capacity() >= size &&
+      (best == this->Kept.size() || this->Kept[i].capacity() < this->Kept[best].capacity()))
+      best = i;
+  std::vector<double> buffer;
+  if (best < this->Kept.size())
+  {
+    buffer.swap(this->Kept[best]);
+    this->Kept.erase(this->Kept.begin() + std::ptrdiff_t(best));
+  }
+  buffer.resize(size);
+  return buffer;
+}
+
+void ValueBuffers::Give(std::vector<double>&& buffer)
+{
+  if (buffer.capacity() > 0)
+    this->Kept.push_back(std::move(buffer));
+}
+
 flowimaging::Mesh BlockRecords::AsMesh() const
 {
   flowimaging::Mesh m;
@@ -463,7 +486,14 @@ bool ExtractValues(vtkDataSet* block, const std::string& blockName, const Extrac
     return true;
   }
 
-  out.Values.assign(std::size_t(numPoints) * nq, 0.0);
+  const std::size_t size = std::size_t(numPoints) * std::size_t(nq);
+  if (settings.Buffers)
+  {
+    out.Values = settings.Buffers->Take(size);
+    std::fill(out.Values.begin(), out.Values.end(), 0.0);
+  }
+  else
+    out.Values.assign(size, 0.0);
   for (vtkIdType p = 0; p < numPoints; ++p)
     out.Values[std::size_t(p) * nq + QuantityDn] = dn[std::size_t(p)];
   if (settings.Derivatives == FieldDerivatives::None && !settings.Quadratic)
@@ -922,11 +952,14 @@ WorldDerivatives StructuredWorldDerivatives(vtkDataSet* block, const ExtractSett
 // `gradient(p, q, out)`, which writes quantity q's gradient at point p, and the shock flag
 // (flowimaging::QuadraticValuesPerPoint) of `shock` (one per point; empty: none).
 template <typename Gradient>
-void ExpandForQuadratic(BlockRecords& out, const std::vector<std::uint8_t>& shock, Gradient&& gradient)
+void ExpandForQuadratic(BlockRecords& out, const ExtractSettings& settings,
+  const std::vector<std::uint8_t>& shock, Gradient&& gradient)
 {
   const int nq = out.NumberOfQuantities, per = flowimaging::QuadraticValuesPerPoint(nq);
   const std::int64_t n = std::int64_t(out.Points.size() / 3);
-  std::vector<double> values(std::size_t(n) * std::size_t(per));
+  const std::size_t size = std::size_t(n) * std::size_t(per);
+  std::vector<double> values = settings.Buffers ? settings.Buffers->Take(size)
+                                                : std::vector<double>(size);
   ThreadedFor(0, vtkIdType(n), 16384, [&](vtkIdType begin, vtkIdType end) {
     for (vtkIdType p = begin; p < end; ++p)
     {
@@ -938,6 +971,8 @@ void ExpandForQuadratic(BlockRecords& out, const std::vector<std::uint8_t>& shoc
       dst[4 * nq] = !shock.empty() && shock[std::size_t(p)] ? 1.0 : 0.0;
     }
   });
+  if (settings.Buffers)
+    settings.Buffers->Give(std::move(out.Values));
   out.Values = std::move(values);
   out.Quadratic = true;
 }
@@ -1037,7 +1072,7 @@ void AddStructuredDerivatives(vtkDataSet* block, const ExtractSettings& settings
         known->Shock.data());
     }
     const std::vector<std::uint8_t>& shock = known->Shock;
-    ExpandForQuadratic(out, shock, [&](std::int64_t p, int q, double* grad) {
+    ExpandForQuadratic(out, settings, shock, [&](std::int64_t p, int q, double* grad) {
       const double* kept = w + std::size_t(m) * std::size_t(p);
       if (q == QuantityDn)
       {
@@ -1204,7 +1239,8 @@ void AddFieldDerivatives(BlockRecords& out, const ExtractSettings& settings,
   if (settings.Derivatives == FieldDerivatives::None)
   {
     // The quadratic OPD: grad(dn) only.
-    ExpandForQuadratic(out, shock, [&](std::int64_t p, int, double* grad) { copy3(g, p, grad); });
+    ExpandForQuadratic(
+      out, settings, shock, [&](std::int64_t p, int, double* grad) { copy3(g, p, grad); });
     return;
   }
   // The gradients of d(dn)/ds and d(dn)/dt (the Laplacian's second derivatives, and the
@@ -1226,7 +1262,7 @@ void AddFieldDerivatives(BlockRecords& out, const ExtractSettings& settings,
       out.Values[std::size_t(p) * nq + QuantityDnDt] = g[std::size_t(3 * p + 1)];
     }
     if (settings.Quadratic)
-      ExpandForQuadratic(out, shock, [&](std::int64_t p, int q, double* grad) {
+      ExpandForQuadratic(out, settings, shock, [&](std::int64_t p, int q, double* grad) {
         copy3(q == QuantityDn ? g : q == QuantityDnDs ? hs : ht, p, grad);
       });
     return;
@@ -1242,7 +1278,7 @@ void AddFieldDerivatives(BlockRecords& out, const ExtractSettings& settings,
     return;
   std::vector<double> gl(std::size_t(3 * extended));
   gradient(laplacian.data(), 1, 0, gl.data());
-  ExpandForQuadratic(out, shock, [&](std::int64_t p, int q, double* grad) {
+  ExpandForQuadratic(out, settings, shock, [&](std::int64_t p, int q, double* grad) {
     copy3(q == QuantityDn ? g : gl, p, grad);
   });
 }

@@ -129,6 +129,23 @@ struct WorldDerivatives
 };
 using DerivativeCache = BlockCache<WorldDerivatives>;
 
+/// Arrays of point values of an earlier update, for the next one to fill again: a new view
+/// of the same data writes into memory it already holds (no fresh pages to fault in, no
+/// zeroing of arrays that are written whole).
+class ValueBuffers
+{
+public:
+  /// A buffer of `size` values (contents unspecified): the smallest kept one that holds
+  /// them, else a new one.
+  std::vector<double> Take(std::size_t size);
+  /// Keep `buffer` for a later Take.
+  void Give(std::vector<double>&& buffer);
+  void Clear() { this->Kept.clear(); }
+
+private:
+  std::vector<std::vector<double>> Kept;
+};
+
 struct ExtractSettings
 {
   const flowimaging::ImagePlane* Plane = nullptr;
@@ -149,6 +166,8 @@ struct ExtractSettings
   // are kept (may be null).
   DiagonalCache* Diagonals = nullptr;
   DerivativeCache* WorldGradients = nullptr;
+  // Where the point-value arrays come from (may be null: new ones).
+  ValueBuffers* Buffers = nullptr;
   // The scene instance the block is seen through (vtkFlowImagingScene.h; null: the data
   // as they are): points, quad diagonals and derivatives are those of the mapped block.
   const SceneInstance* Instance = nullptr;
