@@ -135,7 +135,10 @@
  * Field-space derivatives see across rank boundaries and block interfaces through ghost
  * layers the filter builds itself: structured pieces lose the ghost cells they came with
  * (a reader's lie only inside each block) and get two layers from vtkGhostCellsGenerator,
- * keeping their blanking; unstructured pieces exchange two layers of boundary cells. It
+ * keeping their blanking; unstructured pieces exchange two layers of boundary cells. With
+ * Interpolation QUADRATIC the fourth-order derivatives take 2 (OPD), 4 (schlieren) or 6
+ * (shadowgraph) layers; where a structured piece is thinner than twice that, two, with a
+ * warning that the image may then depend on how the data are split. It
  * asks the input for no ghost levels. The structured layers depend on the input alone, so
  * the filter keeps them between updates (about the size of the structured input) and
  * reuses them while the input's points and arrays are unchanged: a new view, resolution
