@@ -2,7 +2,8 @@
 
 1. The phantom far from the origin (translated by 1e6 along each axis) and at tiny and
    huge scales (x 1e-6, x 1e6): the same images (OPD scales with length, deflections do
-   not, Laplacians scale with 1/length), on every phantom grid kind and in every mode.
+   not, Laplacians scale with 1/length), on every phantom grid kind, in every mode, with
+   the linear and the quadratic interpolant.
 2. Density ratio 1e6 along one ray: a dense core (1) in a near-vacuum background (1e-6),
    and a 1e-6 excess over a dense background (cancellation in n - n0).
 3. Cells over six decades of size: a boundary-layer grid whose z spacing grows
@@ -95,29 +96,30 @@ def phantom(grid, offset=np.zeros(3), scale=1.0, n=N1, **kw):
     return src
 
 
-def phantom_images(grid, offset=np.zeros(3), scale=1.0):
+def phantom_images(grid, offset=np.zeros(3), scale=1.0, interpolation="Linear"):
     src = phantom(grid, offset, scale)
     out = {}
     for mode in MODES:
         out[mode] = run(src, OpticalMode=mode, ReferenceDensity=1.0,
                         ImageSize=[1.6 * scale, 1.6 * scale], ImageCenter=list(offset),
-                        Resolution=[64, 64])
+                        Resolution=[64, 64], Interpolation=interpolation)
     ps.Delete(src)
     return out
 
 
 worst_shift, worst_scale = 0.0, 0.0
-for grid in ["Image Data", "Curvilinear Multiblock", "Unstructured Tetrahedra"]:
-    base = phantom_images(grid)
+for grid, interpolation in [(g, i) for i in ("Linear", "Quadratic") for g in
+                            ["Image Data", "Curvilinear Multiblock", "Unstructured Tetrahedra"]]:
+    base = phantom_images(grid, interpolation=interpolation)
     opd = ft.gaussian_fields(base["Optical Path Difference"], K, AMP, [SIGMA] * 3, CENTER,
                              [0, 0, 0], [0, 0, -1], [0, 1, 0])[0]
     e = ft.rel_l2(base["Optical Path Difference"]["OpticalPathDifference"], opd)
     ft.check(e <= C_OPD * (2.0 / (N1 - 1) / SIGMA) ** 2,
-             "[%s] baseline OPD vs closed form: rel L2 %.2e" % (grid, e))
+             "[%s, %s] baseline OPD vs closed form: rel L2 %.2e" % (grid, interpolation, e))
     variants = [("translated by 1e6", SHIFT, 1.0, 1e-6)]
     variants += [("scaled by %g" % a, np.zeros(3), a, 1e-9) for a in (1e-6, 1e6)]
     for name, offset, a, tol in variants:
-        other = phantom_images(grid, offset, a)
+        other = phantom_images(grid, offset, a, interpolation)
         for mode, arrays in MODES.items():
             for array in arrays:
                 # OPD ~ length; deflection dimensionless; Laplacian ~ 1/length.
@@ -133,9 +135,9 @@ for grid in ["Image Data", "Curvilinear Multiblock", "Unstructured Tetrahedra"]:
                 diff = diff.reshape(diff.shape[0], diff.shape[1], -1).max(axis=2)
                 j, i = np.unravel_index(diff.argmax(), diff.shape)
                 bad = int((diff > tol * np.abs(base[mode][array]).max()).sum())
-                message = ("[%s] %s, %s %s: max |diff| / max %.2e <= %.0e (%d pixels over;"
-                           " worst at pixel (%d, %d), s - t = %.4f)"
-                           % (grid, name, mode, array, e, tol, bad, i, j,
+                message = ("[%s, %s] %s, %s %s: max |diff| / max %.2e <= %.0e (%d pixels "
+                           "over; worst at pixel (%d, %d), s - t = %.4f)"
+                           % (grid, interpolation, name, mode, array, e, tol, bad, i, j,
                               base[mode].S[j, i] - base[mode].T[j, i]))
                 ft.check(ok and e <= tol, message)
 ft.say("     (measured: translation %.2e, scaling %.2e)" % (worst_shift, worst_scale))
