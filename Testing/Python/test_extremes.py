@@ -12,7 +12,8 @@
    deflections and Laplacian), with views across the layers, along them (rows of pixels
    inside the 1e-6 cells) and oblique.
 4. Degenerate cells through the filter: a whole left-handed (mirrored) block, structured
-   and unstructured; hexahedra with strongly non-planar faces; a collapsed layer.
+   and unstructured; hexahedra with strongly non-planar faces; a collapsed layer (the
+   mirrored blocks and the collapsed layer also with the quadratic interpolant).
 5. Rays exactly along grid lines, faces, edges and vertices (pixel centres on the grid
    lines and cell mid-lines of image data) against the view rotated by 1e-9 rad.
 
@@ -507,6 +508,16 @@ uh_right = images_of(hexahedra(P, [0, 1, 2, 3, 4, 5, 6, 7], rho))
 uh_left = images_of(hexahedra(P, [4, 5, 6, 7, 0, 1, 2, 3], rho))
 compare(uh_left, uh_right, "inverted unstructured hexahedra == VTK-ordered ones", 1e-12)
 against_closed(uh_right, "unstructured hexahedra (least-squares gradients)")
+# The same with the quadratic interpolant (its gradients and Hermite data, too, are the
+# same sets of numbers for mirrored point orders).
+q_right = images_of(structured(P, (N4, N4, N4)), Interpolation="Quadratic")
+q_left = images_of(structured(mirrored, (N4, N4, N4)), Interpolation="Quadratic")
+compare(q_left, q_right, "quadratic: left-handed structured block == right-handed", 1e-12)
+against_closed(q_right, "quadratic: right-handed jittered structured block")
+q_uh_right = images_of(hexahedra(P, [0, 1, 2, 3, 4, 5, 6, 7], rho), Interpolation="Quadratic")
+q_uh_left = images_of(hexahedra(P, [4, 5, 6, 7, 0, 1, 2, 3], rho), Interpolation="Quadratic")
+compare(q_uh_left, q_uh_right, "quadratic: inverted unstructured hexahedra == VTK-ordered",
+        1e-12)
 
 # 4b. Strongly non-planar faces: interior points jittered by up to 0.25 of the spacing (a
 #     face's corners off its mean plane by up to ~0.25 h), linear density rho = 1 + g.x. The
@@ -561,6 +572,13 @@ for mode, array in (("Schlieren", "Deflection"), ("Shadowgraph", "LaplacianOPD")
     ft.say("     (collapsed layer: %s %s differs from the plain block by %.2e of its max)"
            % (mode, array, e))
 against_closed(collapsed, "collapsed layer")
+# With the quadratic interpolant: the doubled plane's points have a singular Jacobian (zero
+# gradient, counted and warned about), so its Hermite data differ from the plain block's;
+# the images must stay finite and within the closed-form tolerances.
+q_collapsed = images_of(structured(doubled, (N4, N4, N4 + 1)), Interpolation="Quadratic")
+for mode, arrays in MODES.items():
+    ft.check(all_finite(q_collapsed[mode]), "quadratic, collapsed layer, %s: finite" % mode)
+against_closed(q_collapsed, "quadratic, collapsed layer")
 
 # ---------------------------------------------------------------------------------------
 # 5. Rays exactly along grid lines, faces, edges and vertices: image data on [-1, 1]^3
