@@ -542,12 +542,19 @@ inline void AddSweepChord(int nq, double scale, double weight, double chord,
 
 namespace
 {
-// EdgeMidpointCorrection of every quantity of edge a -> b: out[q] = 4 d_ab, or 0 where an
-// end is shock-flagged (fa, fb: the ends' values, each followed by its gradients), inlined
-// into the sweeps. Slopes along the edge e = xb - xa at both ends; the Hermite midpoint of
-// the two ends' values and slopes is (fa + fb) / 2 + (sa - sb) / 8. (Swapping the ends
-// negates e and swaps the slopes' roles: the same operations on negated terms, the same
-// bits.)
+// The Hermite midpoint correction of an edge e = xb - xa from its ends' gradients: the
+// slopes along the edge at both ends; the Hermite midpoint of the two ends' values and
+// slopes is (fa + fb) / 2 + (sa - sb) / 8. (Swapping the ends negates e and swaps the
+// slopes' roles: the same operations on negated terms, the same bits.)
+inline double HermiteCorrection(const double* ga, const double* gb, const double* e)
+{
+  const double sa = ga[0] * e[0] + ga[1] * e[1] + ga[2] * e[2];
+  const double sb = gb[0] * e[0] + gb[1] * e[1] + gb[2] * e[2];
+  return (sa - sb) * 0.125;
+}
+
+// 4 d_ab of every quantity of edge a -> b, or 0 where an end is shock-flagged (fa, fb: the
+// ends' values, each followed by its gradients), inlined into the sweeps.
 inline void HermiteCorrections(int nq, const double* fa, const double* fb, const double* xa,
   const double* xb, double* out)
 {
@@ -559,13 +566,7 @@ inline void HermiteCorrections(int nq, const double* fa, const double* fb, const
   }
   const double e[3] = { xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2] };
   for (int q = 0; q < nq; ++q)
-  {
-    const double* ga = fa + nq + 3 * q;
-    const double* gb = fb + nq + 3 * q;
-    const double sa = ga[0] * e[0] + ga[1] * e[1] + ga[2] * e[2];
-    const double sb = gb[0] * e[0] + gb[1] * e[1] + gb[2] * e[2];
-    out[q] = 4.0 * ((sa - sb) * 0.125);
-  }
+    out[q] = 4.0 * HermiteCorrection(fa + nq + 3 * q, fb + nq + 3 * q, e);
 }
 }
 
@@ -573,9 +574,7 @@ double EdgeMidpointCorrection(
   const double* ga, const double* gb, const double* xa, const double* xb)
 {
   const double e[3] = { xb[0] - xa[0], xb[1] - xa[1], xb[2] - xa[2] };
-  const double sa = ga[0] * e[0] + ga[1] * e[1] + ga[2] * e[2];
-  const double sb = gb[0] * e[0] + gb[1] * e[1] + gb[2] * e[2];
-  return (sa - sb) * 0.125;
+  return HermiteCorrection(ga, gb, e);
 }
 
 int NumberOfVertices(CellKind kind)

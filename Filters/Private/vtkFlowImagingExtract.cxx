@@ -861,13 +861,25 @@ std::vector<std::uint8_t> SpreadFlags(std::vector<std::uint8_t> flags, const int
   return flags;
 }
 
-// How far the shock flags reach for the quantities of `settings`: the quadratic
-// interpolant's Hermite data of a deflection are the Hessian, of the Laplacian its gradient.
+// How far (points) the shock flags of grad(dn)'s stencils spread for the quantities of
+// `settings`: two per further level of differences (ExtractSettings::DerivativeLevels).
 int ShockSpread(const ExtractSettings& settings)
 {
-  return settings.Derivatives == FieldDerivatives::None ? 0
-    : settings.Derivatives == FieldDerivatives::Deflection ? 2
-                                                            : 4;
+  return 2 * (settings.DerivativeLevels() - 1);
+}
+
+// A structured block's world coordinates (3 per point): its stored points where they are
+// doubles, else a copy in `copy`.
+const double* WorldPoints(vtkDataSet* block, vtkIdType numPoints, std::vector<double>& copy)
+{
+  if (const double* world = StoredWorldPoints(block, numPoints))
+    return world;
+  copy.resize(std::size_t(3 * numPoints));
+  ThreadedFor(0, numPoints, 16384, [&](vtkIdType begin, vtkIdType end) {
+    for (vtkIdType p = begin; p < end; ++p)
+      block->GetPoint(p, &copy[std::size_t(3 * p)]);
+  });
+  return copy.data();
 }
 
 
@@ -881,16 +893,8 @@ WorldDerivatives StructuredWorldDerivatives(vtkDataSet* block, const ExtractSett
   const double* values = (records.Values.empty() ? out.Values : records.Values).data();
   const int nq = out.NumberOfQuantities;
   const std::int64_t n = std::int64_t(out.Points.size() / 3);
-  const double* world = StoredWorldPoints(block, vtkIdType(n));
-  std::vector<double> copy(world ? 0 : std::size_t(3 * n));
-  if (!world)
-  {
-    ThreadedFor(0, vtkIdType(n), 16384, [&](vtkIdType begin, vtkIdType end) {
-      for (vtkIdType p = begin; p < end; ++p)
-        block->GetPoint(p, &copy[std::size_t(3 * p)]);
-    });
-    world = copy.data();
-  }
+  std::vector<double> copy;
+  const double* world = WorldPoints(block, vtkIdType(n), copy);
   std::vector<std::uint8_t> usable;
   if (!out.Blanked.empty())
     usable = UsablePoints(out, n);
@@ -907,26 +911,33 @@ WorldDerivatives StructuredWorldDerivatives(vtkDataSet* block, const ExtractSett
   const int order = settings.Quadratic ? 4 : 2;
   const bool keepS = laplacian ||
     (settings.Quadratic && settings.Derivatives == FieldDerivatives::Deflection);
-  // Next to a jump, second-order differences (as the linear interpolant's data).
+  // Next to a jump, second-order differences (as the linear interpolant's data): where
+  // grad(dn)'s stencils see one, and two points further for the Hessian's; kept spread
+  // for the interpolant's flags and the Laplacian's gradient (ShockSpread).
+  std::vector<std::uint8_t> shock, shock2;
   if (settings.Quadratic)
-    d.Shock = StructuredShockFlags(out, values, settings, pointUsable);
-  const std::uint8_t* shock = d.Shock.empty() ? nullptr : d.Shock.data();
+  {
+    shock = StructuredShockFlags(out, values, settings, pointUsable);
+    d.Shock = shock;
+    if (ShockSpread(settings) >= 2)
+    {
+      shock2 = SpreadFlags(shock, out.Dims, 2);
+      d.Shock = SpreadFlags(shock2, out.Dims, ShockSpread(settings) - 2);
+    }
+  }
+  const std::uint8_t* shock0 = shock.empty() ? nullptr : shock.data();
   if (keepG && !keepS)
   {
     d.PerPoint = 3; // grad(dn)
     d.Values.resize(3 * std::size_t(n));
     d.Singular = flowimaging::StructuredGradient(out.Dims, world, values, nq, QuantityDn,
-      d.Values.data(), 3, 0, pointUsable, order, shock);
+      d.Values.data(), 3, 0, pointUsable, order, shock0);
     return d;
   }
   // S kept as S00, S01, S02, S11, S12, S22 (after g when both are kept).
   std::vector<double> g(3 * std::size_t(n)), h(3 * std::size_t(n));
   d.Singular = flowimaging::StructuredGradient(
-    out.Dims, world, values, nq, QuantityDn, g.data(), 3, 0, pointUsable, order, shock);
-  const std::vector<std::uint8_t> shock2 =
-    d.Shock.empty() ? std::vector<std::uint8_t>() : SpreadFlags(d.Shock, out.Dims, 2);
-  if (settings.Quadratic) // the flags of the Laplacian's gradient and of the interpolant
-    d.Shock = SpreadFlags(std::move(d.Shock), out.Dims, ShockSpread(settings));
+    out.Dims, world, values, nq, QuantityDn, g.data(), 3, 0, pointUsable, order, shock0);
   d.PerPoint = keepG ? 9 : 6;
   const std::size_t at = keepG ? 3 : 0, per = std::size_t(d.PerPoint);
   d.Values.assign(per * std::size_t(n), 0.0);
@@ -1055,14 +1066,8 @@ void AddStructuredDerivatives(vtkDataSet* block, const ExtractSettings& settings
     std::vector<double> lapGradient;
     if (laplacian)
     {
-      const double* world = StoredWorldPoints(block, vtkIdType(n));
-      std::vector<double> copy(world ? 0 : std::size_t(3 * n));
-      if (!world)
-      {
-        for (vtkIdType p = 0; p < vtkIdType(n); ++p)
-          block->GetPoint(p, &copy[std::size_t(3 * p)]);
-        world = copy.data();
-      }
+      std::vector<double> copy;
+      const double* world = WorldPoints(block, vtkIdType(n), copy);
       std::vector<std::uint8_t> usable;
       if (!cells.Blanked.empty())
         usable = UsablePoints(cells, n);
@@ -1222,10 +1227,7 @@ void AddFieldDerivatives(BlockRecords& out, const ExtractSettings& settings,
           break;
         }
       }
-    const int rings = settings.Derivatives == FieldDerivatives::None ? 1
-      : settings.Derivatives == FieldDerivatives::Deflection         ? 2
-                                                                      : 3;
-    for (int pass = 0; pass < rings; ++pass)
+    for (int pass = 0; pass < settings.DerivativeLevels(); ++pass)
     {
       std::vector<std::uint8_t> next(ring);
       for (std::int64_t p = 0; p < extended; ++p)

@@ -172,17 +172,20 @@ struct ExtractSettings
   // as they are): points, quad diagonals and derivatives are those of the mapped block.
   const SceneInstance* Instance = nullptr;
 
-  /// Layers of ghost cells the derivatives need across interfaces: 2 (the gradient
-  /// applied twice, second order); for the quadratic interpolant's fourth-order stencils
-  /// 2 for grad(dn), 4 for the Hessian, 6 for the Laplacian's gradient.
-  int GhostLayers() const
+  /// How many times the quadratic interpolant's data differentiate n: its gradients are
+  /// those of every quantity, so grad(dn) (1), the Hessian for the deflections (2), the
+  /// Laplacian's gradient (3).
+  int DerivativeLevels() const
   {
-    if (!this->Quadratic)
-      return 2;
-    return this->Derivatives == FieldDerivatives::None ? 2
-      : this->Derivatives == FieldDerivatives::Deflection ? 4
-                                                           : 6;
+    return this->Derivatives == FieldDerivatives::None ? 1
+      : this->Derivatives == FieldDerivatives::Deflection ? 2
+                                                           : 3;
   }
+
+  /// Layers of ghost cells the derivatives need across interfaces: 2 (the gradient
+  /// applied twice, second order); for the quadratic interpolant two per level of its
+  /// fourth-order (five-point) stencils: 2, 4 or 6.
+  int GhostLayers() const { return this->Quadratic ? 2 * this->DerivativeLevels() : 2; }
 
   int NumberOfQuantities() const
   {
