@@ -485,9 +485,9 @@ int vtkFlowImagingFilter::RequestData(
   // of earlier ones that this one did not take are released.
   if (this->CacheBetweenUpdates)
   {
-    this->Internal->Buffers.Clear();
     for (auto& block : run.Records)
       this->Internal->Buffers.Give(std::move(block.Values));
+    this->Internal->Buffers.Retire();
   }
   this->UpdateProgress(1.0);
   return 1;

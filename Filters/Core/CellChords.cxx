@@ -484,10 +484,11 @@ inline void AddFaceBubbles(int nq, const double* __restrict dAB, const double* _
 // det for (k, l, m) cyclic in (1, 2, 3), and dlambda_0/dz = -(the others' sum).
 // `dev(a, b)` gives the 4 d of edge (a, b) (local vertices, a < b) per quantity. Slivers
 // whose orientation is undecided keep the linear chord (c = 0).
-template <typename Dev>
-inline void TetCurvature(const double* const p[4], double det, bool undecided, int nq, Dev&& dev,
-  double* curv, double* bound)
+template <int NQ = 0, typename Dev> // NQ quantities (0: nq)
+inline void TetCurvature(const double* const p[4], double det, bool undecided, int nqGiven,
+  Dev&& dev, double* curv, double* bound)
 {
+  const int nq = NQ > 0 ? NQ : nqGiven;
   for (int q = 0; q < nq; ++q)
     curv[q] = bound[q] = 0.0;
   if (undecided || !(det != 0.0))
@@ -518,8 +519,8 @@ inline void TetCurvature(const double* const p[4], double det, bool undecided, i
 // takes from the trapezoid L (f_in + f_out) / 2 over a chord of length L.
 inline double ChordCorrection(double curv, double bound, double chord)
 {
-  double cl2 = curv * chord * chord;
-  cl2 = cl2 > bound ? bound : (cl2 < -bound ? -bound : cl2);
+  // (As min and max: whether a chord is clamped is not predictable.)
+  const double cl2 = std::min(std::max(curv * chord * chord, -bound), bound);
   return cl2 * chord * (1.0 / 6.0);
 }
 
@@ -1239,6 +1240,7 @@ inline const double* CellSweep::DevOf(int n) const
 }
 
 // Tet t's chord coefficients (TetCurvature), made when it first holds a chord.
+template <int NQ>
 inline void CellSweep::SetupCurvature(int t) const
 {
   if (this->CurvReady >> t & 1u)
@@ -1249,7 +1251,7 @@ inline void CellSweep::SetupCurvature(int t) const
   const double* p[4] = { cell.Points[v[0]], cell.Points[v[1]], cell.Points[v[2]],
     cell.Points[v[3]] };
   const std::uint8_t* edges = this->Topo->TetEdge[t];
-  TetCurvature(p, cell.Dets[t], cell.Undecided[t], this->Nq,
+  TetCurvature<NQ>(p, cell.Dets[t], cell.Undecided[t], this->Nq,
     [&](int a, int b) { return this->DevOf(edges[EdgeIndex(a, b)]); }, this->Curv[t],
     this->CurvBound[t]);
 }
@@ -1257,9 +1259,8 @@ inline void CellSweep::SetupCurvature(int t) const
 inline void CellSweep::AddBubbles(
   int f, double la, double lb, double lc, double* __restrict out) const
 {
-  const ChordFace& face = this->Faces[f];
-  AddFaceBubbles(this->Nq, this->DevOf(face.EdgeAB), this->DevOf(face.EdgeBC),
-    this->DevOf(face.EdgeAC), la, lb, lc, out);
+  const double* const* dev = this->FaceDev[f];
+  AddFaceBubbles(this->Nq, dev[0], dev[1], dev[2], la, lb, lc, out);
 }
 
 // Face f: its vertices in canonical order (positions 0, 1, 2 of Face[f] sorted by rank;
@@ -1673,7 +1674,7 @@ void CellSweep::AddRayQuantities(double s, double* __restrict integral) const
     const double chord = z[ff] - z[fn];
     const double scale = 0.5 * chord * tet.Weight;
     if (Quad)
-      this->SetupCurvature(t);
+      this->SetupCurvature<NQ>(t);
     AddSweepChord<Quad>(
       nq, scale, tet.Weight, chord, fv[fn], fv[ff], this->Curv[t], this->CurvBound[t], integral);
   }
@@ -1715,6 +1716,13 @@ void CellSweep::SetupPlane(int f) const
   ChordFace& face = this->Faces[f];
   this->PlaneReady |= std::uint32_t(1) << f;
   SetupFaceShape(cell.Points, face);
+  if (this->Quadratic)
+  {
+    // (Each edge's corrections made once per cell, the face's pointers once per face.)
+    this->FaceDev[f][0] = this->DevOf(face.EdgeAB);
+    this->FaceDev[f][1] = this->DevOf(face.EdgeBC);
+    this->FaceDev[f][2] = this->DevOf(face.EdgeAC);
+  }
   if (face.Thin)
     return; // crossed by the edge-and-height rule, no planes
   FacePlane& plane = this->Planes[f];
@@ -1965,7 +1973,7 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
     const double* __restrict vf = faceF + std::size_t(of) * nq;
     double* __restrict run = image + std::size_t(lo) * nq;
     if (Quad)
-      this->SetupCurvature(tet);
+      this->SetupCurvature<NQ>(tet);
     for (int i = 0; i < hi - lo; ++i)
     {
       const double chord = zf[i] - zn[i];
@@ -2073,7 +2081,7 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
         const double* __restrict af =
           faceF + std::size_t(this->SpanAt[ff] + i - this->SpanLo[ff]) * nq;
         if (Quad)
-          this->SetupCurvature(tt);
+          this->SetupCurvature<NQ>(tt);
         AddSweepChord<Quad>(nq, scale, weight, chord, an, af, this->Curv[tt], this->CurvBound[tt],
           image + std::size_t(i) * nq);
       }

@@ -412,9 +412,12 @@ private:
   mutable double CurvBound[kMaxTetsPerCell][kMaxQuantities];
   mutable std::uint32_t DevReady = 0, CurvReady = 0; // bit e, t: Dev[e], Curv[t] made
   const double* DevOf(int edge) const;
+  template <int NQ> // NQ quantities (0: Nq)
   void SetupCurvature(int tet) const;
-  // The bubbles of face f at barycentric weights (la, lb, lc) added to out.
+  // The bubbles of face f at barycentric weights (la, lb, lc) added to out, from the
+  // corrections of its edges AB, BC, AC (FaceDev, resolved by SetupPlane).
   void AddBubbles(int f, double la, double lb, double lc, double* __restrict out) const;
+  mutable const double* FaceDev[kMaxCellFaces][3];
   // Effective sign (+1 or -1, 0 only for a zero-length edge) of edge e at (s, RowT).
   int EdgeSignAt(int e, double s) const;
   template <int NQ, bool Quad>

@@ -74,16 +74,22 @@ std::vector<Leaf> CollectLeaves(vtkDataObject* input)
 
 std::vector<double> ValueBuffers::Take(std::size_t size)
 {
-  std::size_t best = this->Kept.size();
-  for (std::size_t i = 0; i < this->Kept.size(); ++i)
-    if (this->Kept[i].capacity() >= size &&
-      (best == this->Kept.size() || this->Kept[i].capacity() < this->Kept[best].capacity()))
-      best = i;
+  // The smallest buffer that holds `size`, of either list.
+  std::vector<std::vector<double>>* from = nullptr;
+  std::size_t best = 0;
+  for (auto* list : { &this->Kept, &this->Given })
+    for (std::size_t i = 0; i < list->size(); ++i)
+      if ((*list)[i].capacity() >= size &&
+        (!from || (*list)[i].capacity() < (*from)[best].capacity()))
+      {
+        from = list;
+        best = i;
+      }
   std::vector<double> buffer;
-  if (best < this->Kept.size())
+  if (from)
   {
-    buffer.swap(this->Kept[best]);
-    this->Kept.erase(this->Kept.begin() + std::ptrdiff_t(best));
+    buffer.swap((*from)[best]);
+    from->erase(from->begin() + std::ptrdiff_t(best));
   }
   buffer.resize(size);
   return buffer;
@@ -92,7 +98,7 @@ std::vector<double> ValueBuffers::Take(std::size_t size)
 void ValueBuffers::Give(std::vector<double>&& buffer)
 {
   if (buffer.capacity() > 0)
-    this->Kept.push_back(std::move(buffer));
+    this->Given.push_back(std::move(buffer));
 }
 
 flowimaging::Mesh BlockRecords::AsMesh() const
@@ -1071,7 +1077,8 @@ void AddStructuredDerivatives(vtkDataSet* block, const ExtractSettings& settings
       std::vector<std::uint8_t> usable;
       if (!cells.Blanked.empty())
         usable = UsablePoints(cells, n);
-      lapGradient.resize(3 * std::size_t(n));
+      lapGradient = settings.Buffers ? settings.Buffers->Take(3 * std::size_t(n))
+                                     : std::vector<double>(3 * std::size_t(n));
       flowimaging::StructuredGradient(cells.Dims, world, out.Values.data(), nq,
         QuantityLaplacianDn, lapGradient.data(), 3, 0, usable.empty() ? nullptr : usable.data(), 4,
         known->Shock.data());
@@ -1099,6 +1106,8 @@ void AddStructuredDerivatives(vtkDataSet* block, const ExtractSettings& settings
       for (int a = 0; a < 3; ++a)
         grad[a] = dot(axes[a], se);
     });
+    if (settings.Buffers)
+      settings.Buffers->Give(std::move(lapGradient));
   }
   if (settings.WorldGradients && known == &computed)
     settings.WorldGradients->Store(std::move(key), std::move(computed));

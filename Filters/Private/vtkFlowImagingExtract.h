@@ -140,10 +140,21 @@ public:
   std::vector<double> Take(std::size_t size);
   /// Keep `buffer` for a later Take.
   void Give(std::vector<double>&& buffer);
-  void Clear() { this->Kept.clear(); }
+  /// At the end of an update: release the buffers of earlier updates that this one did
+  /// not take; those given during it serve the next.
+  void Retire()
+  {
+    this->Kept = std::move(this->Given);
+    this->Given.clear();
+  }
+  void Clear()
+  {
+    this->Kept.clear();
+    this->Given.clear();
+  }
 
 private:
-  std::vector<std::vector<double>> Kept;
+  std::vector<std::vector<double>> Kept, Given;
 };
 
 struct ExtractSettings

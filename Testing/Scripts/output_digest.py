@@ -128,6 +128,15 @@ VARIANTS = [
     ("plot3d-multi", "shadowgraph", {}, ""),
     ("enzo-amr", "opd", {}, ""),
     ("enzo-amr", "schlieren", {}, ""),
+    ("phantom-curvilinear", "opd", dict(Interpolation="Quadratic"), "quadratic"),
+    ("phantom-curvilinear", "schlieren", dict(Interpolation="Quadratic"), "quadratic"),
+    ("phantom-curvilinear", "shadowgraph", dict(Interpolation="Quadratic"), "quadratic"),
+    ("phantom-tets", "shadowgraph", dict(Interpolation="Quadratic"), "quadratic"),
+    ("phantom-image", "schlieren", dict(Interpolation="Quadratic"), "quadratic"),
+    ("phantom-overset", "opd", dict(Interpolation="Quadratic"), "quadratic"),
+    ("phantom-curvilinear", "shadowgraph", dict(Interpolation="Quadratic",
+                                                IntegrationMethod="Fixed Step"),
+     "quadratic-fixed-step"),
 ]
 
 # (label, mode, settings) the filter refuses: every rank must stop alike, with the same
