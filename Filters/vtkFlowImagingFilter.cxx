@@ -15,6 +15,7 @@
 //   6. The output: pixel averages and field data (vtkFlowImagingOutput).
 #include "vtkFlowImagingFilter.h"
 
+
 #include "Derivatives.h"
 #include "ImagePlane.h"
 #include "Optics.h"
@@ -1267,22 +1268,9 @@ void vtkFlowImagingFilter::MeasureValidity(Run& run) const
 {
   const RayImages& images = run.Images;
   const int nxs = run.Plane.GetNx(), nys = run.Plane.GetNy();
-  const std::size_t rays = images.Opd.size();
   Validity& v = run.Valid;
   if (!images.Fringe.empty())
     v.AliasedFraction = flowimaging::AliasedPixelFraction(nxs, nys, run.K, images.Fringe.data());
-  // Deflections for the drift: the schlieren's own, else differences of the OPD.
-  std::vector<double> differences;
-  const double* es = images.EpsS.data();
-  const double* et = images.EpsT.data();
-  if (images.EpsS.empty())
-  {
-    differences.resize(2 * rays);
-    flowimaging::ImageDerivatives(nxs, nys, run.Plane.PixelWidth(), run.Plane.PixelHeight(),
-      images.Opd.data(), differences.data(), differences.data() + rays, nullptr);
-    es = differences.data();
-    et = differences.data() + rays;
-  }
   // Depth of the data along the view: the extent of the bounds' corners along d.
   double zmin = VTK_DOUBLE_MAX, zmax = -VTK_DOUBLE_MAX;
   for (int corner = 0; corner < 8; ++corner)
@@ -1294,12 +1282,40 @@ void vtkFlowImagingFilter::MeasureValidity(Run& run) const
     zmin = std::min(zmin, stz[2]);
     zmax = std::max(zmax, stz[2]);
   }
-  const flowimaging::ModelValidity m = flowimaging::MeasureValidity(rays, es, et,
-    images.Laplacian.empty() ? nullptr : images.Laplacian.data(), zmax - zmin,
-    this->ScreenDistance);
-  v.MaxDeflection = m.MaxDeflection;
-  v.MaxDisplacement = m.MaxDisplacement;
-  v.MaxShadowgraphContrast = m.MaxShadowgraphContrast;
+  // Deflections for the drift: the schlieren's own, else differences of the OPD, made a
+  // band of rows at a time (a buffer of the band's size, not of the image's) on the
+  // filter's threads; the maxima of the bands combine to the same bits in any order.
+  constexpr int kBandRows = 16;
+  const int bands = (nys + kBandRows - 1) / kBandRows;
+  std::vector<flowimaging::ModelValidity> perBand(std::size_t(std::max(bands, 0)));
+  const double* lap = images.Laplacian.empty() ? nullptr : images.Laplacian.data();
+  flowimaging_vtk::ThreadedFor(0, bands, 1, [&](vtkIdType first, vtkIdType last) {
+    std::vector<double> differences;
+    for (vtkIdType b = first; b < last; ++b)
+    {
+      const int j0 = int(b) * kBandRows, j1 = std::min(nys, j0 + kBandRows);
+      const std::size_t offset = std::size_t(j0) * nxs, n = std::size_t(j1 - j0) * nxs;
+      const double* es = images.EpsS.empty() ? nullptr : images.EpsS.data() + offset;
+      const double* et = images.EpsT.empty() ? nullptr : images.EpsT.data() + offset;
+      if (!es)
+      {
+        differences.resize(2 * n);
+        flowimaging::ImageDerivativeRows(nxs, nys, run.Plane.PixelWidth(),
+          run.Plane.PixelHeight(), images.Opd.data(), j0, j1, differences.data(),
+          differences.data() + n, nullptr);
+        es = differences.data();
+        et = differences.data() + n;
+      }
+      perBand[std::size_t(b)] = flowimaging::MeasureValidity(
+        n, es, et, lap ? lap + offset : nullptr, zmax - zmin, this->ScreenDistance);
+    }
+  });
+  for (const flowimaging::ModelValidity& m : perBand)
+  {
+    v.MaxDeflection = std::max(v.MaxDeflection, m.MaxDeflection);
+    v.MaxDisplacement = std::max(v.MaxDisplacement, m.MaxDisplacement);
+    v.MaxShadowgraphContrast = std::max(v.MaxShadowgraphContrast, m.MaxShadowgraphContrast);
+  }
 }
 
 void vtkFlowImagingFilter::AssembleOutput(const Run& run, vtkImageData* output) const

@@ -325,6 +325,14 @@ std::int64_t UnstructuredGradient(std::int64_t numberOfPoints, const double* poi
 void ImageDerivatives(int nx, int ny, double ds, double dt, const double* image,
   double* dImageDs, double* dImageDt, double* laplacian, int strideS, int strideT)
 {
+  ImageDerivativeRows(
+    nx, ny, ds, dt, image, 0, ny, dImageDs, dImageDt, laplacian, strideS, strideT);
+}
+
+void ImageDerivativeRows(int nx, int ny, double ds, double dt, const double* image,
+  int rowBegin, int rowEnd, double* dImageDs, double* dImageDt, double* laplacian,
+  int strideS, int strideT)
+{
   strideS = strideS < 1 ? 1 : strideS;
   strideT = strideT < 1 ? 1 : strideT;
   // Second derivative of samples at(k), k in [0, n), spacing 1: central in the interior,
@@ -340,10 +348,10 @@ void ImageDerivatives(int nx, int ny, double ds, double dt, const double* image,
       return 2.0 * at(n - 1) - 5.0 * at(n - 2) + 4.0 * at(n - 3) - at(n - 4);
     return at(k - 1) - 2.0 * at(k) + at(k + 1);
   };
-  for (int j = 0; j < ny; ++j)
+  for (int j = rowBegin; j < rowEnd; ++j)
     for (int i = 0; i < nx; ++i)
     {
-      const std::size_t p = std::size_t(j) * nx + i;
+      const std::size_t p = std::size_t(j - rowBegin) * nx + i;
       auto row = [&](int m) { return image[std::size_t(j) * nx + m]; };
       auto col = [&](int m) { return image[std::size_t(m) * nx + i]; };
       // Central differences over the stride where it fits:

@@ -72,5 +72,12 @@ std::int64_t UnstructuredGradient(std::int64_t numberOfPoints, const double* poi
 void ImageDerivatives(int nx, int ny, double ds, double dt, const double* image,
   double* dImageDs, double* dImageDt, double* laplacian, int strideS = 1, int strideT = 1);
 
+/// ImageDerivatives on the rows [rowBegin, rowEnd) of the image only, 0 <= rowBegin <=
+/// rowEnd <= ny (the same values): output row j at (j - rowBegin) nx, so a band of rows
+/// needs a buffer of its own size only.
+void ImageDerivativeRows(int nx, int ny, double ds, double dt, const double* image,
+  int rowBegin, int rowEnd, double* dImageDs, double* dImageDt, double* laplacian,
+  int strideS = 1, int strideT = 1);
+
 } // namespace flowimaging
 #endif

@@ -12,6 +12,7 @@
 
 using flowimaging::BuildPointNeighbors;
 using flowimaging::ImageDerivatives;
+using flowimaging::ImageDerivativeRows;
 using flowimaging::StructuredGradient;
 using flowimaging::UnstructuredGradient;
 
@@ -308,6 +309,48 @@ TEST(Derivatives, ImageDerivativesExactForQuadratics)
         EXPECT_NEAR(ft[p], c + 2 * e * t + g * s, 1e-12) << nx << "x" << ny << " " << i << "," << j;
         EXPECT_NEAR(lap[p], 2 * d + 2 * e, 1e-11) << nx << "x" << ny << " " << i << "," << j;
       }
+  }
+}
+
+TEST(Derivatives, ImageDerivativeRowsInBandsAreTheImagesDerivatives)
+{
+  // A quadratic image made a band of rows at a time (bands at the image's edges, of one
+  // row, and across the stencils' reach, stride 1 and 2): each band's rows carry the
+  // closed-form derivatives and the very values of the whole image's call.
+  const double b = -1.0, c = 2.0, d = 1.5, e = -0.75, g = 0.25;
+  const int nx = 9, ny = 7;
+  const double ds = 0.5, dt = 0.25;
+  std::vector<double> image(nx * ny);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i)
+    {
+      const double s = i * ds, t = j * dt;
+      image[j * nx + i] = 0.5 + b * s + c * t + d * s * s + e * t * t + g * s * t;
+    }
+  for (int stride : { 1, 2 })
+  {
+    std::vector<double> fs(nx * ny), ft(nx * ny), lap(nx * ny);
+    ImageDerivatives(nx, ny, ds, dt, image.data(), fs.data(), ft.data(), lap.data(), stride, stride);
+    const int cuts[] = { 0, 2, 3, 7 };
+    for (int band = 0; band < 3; ++band)
+    {
+      const int j0 = cuts[band], j1 = cuts[band + 1];
+      std::vector<double> bs((j1 - j0) * nx), bt(bs.size()), bl(bs.size());
+      ImageDerivativeRows(nx, ny, ds, dt, image.data(), j0, j1, bs.data(), bt.data(), bl.data(),
+        stride, stride);
+      for (int j = j0; j < j1; ++j)
+        for (int i = 0; i < nx; ++i)
+        {
+          const int p = j * nx + i, q = (j - j0) * nx + i;
+          const double s = i * ds, t = j * dt;
+          EXPECT_NEAR(bs[q], b + 2 * d * s + g * t, 1e-12) << stride << " " << i << "," << j;
+          EXPECT_NEAR(bt[q], c + 2 * e * t + g * s, 1e-12) << stride << " " << i << "," << j;
+          EXPECT_NEAR(bl[q], 2 * d + 2 * e, 1e-11) << stride << " " << i << "," << j;
+          EXPECT_EQ(bs[q], fs[p]);
+          EXPECT_EQ(bt[q], ft[p]);
+          EXPECT_EQ(bl[q], lap[p]);
+        }
+    }
   }
 }
 
