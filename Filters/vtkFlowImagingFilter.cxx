@@ -17,6 +17,7 @@
 
 
 #include "Derivatives.h"
+#include "HugePages.h"
 #include "ImagePlane.h"
 #include "Optics.h"
 #include "RayIntegration.h"
@@ -372,7 +373,7 @@ struct CellTotals
 // mode's arrays only (others empty).
 struct RayImages
 {
-  std::vector<double> Opd, EpsS, EpsT, Laplacian, Fringe, Intensity;
+  flowimaging::HugeVector<double> Opd, EpsS, EpsT, Laplacian, Fringe, Intensity;
   int StrideS = 1, StrideT = 1; // image-space derivative stencils, rays per axis
 };
 
@@ -1175,7 +1176,7 @@ void vtkFlowImagingFilter::ComputeRayQuantities(Run& run) const
   const int nxs = run.Plane.GetNx(), nys = run.Plane.GetNy();
   const double ds = run.Plane.PixelWidth(), dt = run.Plane.PixelHeight();
   const std::size_t nq = std::size_t(run.Settings.NumberOfQuantities());
-  const std::vector<double>& sums = run.Rays.Sums;
+  const flowimaging::HugeVector<double>& sums = run.Rays.Sums;
   RayImages& images = run.Images;
   // Image-space derivative scale: ImageDerivativeScale, or the mean cell edge, as a stencil
   // stride in rays per axis (at least 1): differences over about one cell, not over the
@@ -1215,7 +1216,7 @@ void vtkFlowImagingFilter::ComputeRayQuantities(Run& run) const
       flowimaging::ImageDerivatives(nxs, nys, ds, dt, opd, nullptr, nullptr,
         images.Laplacian.data(), images.StrideS, images.StrideT);
   }
-  run.Rays.Sums = std::vector<double>(); // the sums are spent: free them
+  run.Rays.Sums = flowimaging::HugeVector<double>(); // the sums are spent: free them
 }
 
 void vtkFlowImagingFilter::ApplyOptics(Run& run) const

@@ -8,4 +8,5 @@ set(flowimaging_core_sources
   CellRecords.cxx
   Derivatives.cxx
   Optics.cxx
-  DisplayRange.cxx)
+  DisplayRange.cxx
+  HugePages.cxx)

@@ -11,9 +11,9 @@ namespace
 struct WorkTable
 {
   int Nx, Ny;
-  std::vector<double> Sum; // (Nx + 1) x (Ny + 1)
+  HugeVector<double> Sum; // (Nx + 1) x (Ny + 1)
 
-  WorkTable(int nx, int ny, const std::vector<double>& work)
+  WorkTable(int nx, int ny, const double* work)
     : Nx(nx)
     , Ny(ny)
     , Sum(std::size_t(nx + 1) * (ny + 1), 0.0)
@@ -71,10 +71,10 @@ void Split(const WorkTable& table, const PixelRect& rect, int count, std::vector
 }
 } // namespace
 
-std::vector<double> RegionPartition::SplatWork(
+HugeVector<double> RegionPartition::SplatWork(
   int nx, int ny, const std::vector<PixelRect>& footprints)
 {
-  std::vector<double> work(std::size_t(nx) * ny, 0.0);
+  HugeVector<double> work(std::size_t(nx) * ny, 0.0);
   for (const PixelRect& f : footprints)
   {
     if (f.Empty())
@@ -85,7 +85,7 @@ std::vector<double> RegionPartition::SplatWork(
   return work;
 }
 
-double RegionPartition::WorkOf(int nx, const std::vector<double>& work, const PixelRect& rect)
+double RegionPartition::WorkOf(int nx, const double* work, const PixelRect& rect)
 {
   double sum = 0.0;
   for (int j = rect.J0; j < rect.J1; ++j)
@@ -95,7 +95,7 @@ double RegionPartition::WorkOf(int nx, const std::vector<double>& work, const Pi
 }
 
 void RegionPartition::BalanceWork(
-  int nx, int ny, const std::vector<double>& work, const PixelRect& within, int count)
+  int nx, int ny, const double* work, const PixelRect& within, int count)
 {
   this->Regions.clear();
   if (within.Empty())
@@ -109,7 +109,7 @@ void RegionPartition::Balance(int nx, int ny, const std::vector<PixelRect>& foot
   PixelRect whole;
   whole.I1 = nx;
   whole.J1 = ny;
-  this->BalanceWork(nx, ny, SplatWork(nx, ny, footprints), whole, count);
+  this->BalanceWork(nx, ny, SplatWork(nx, ny, footprints).data(), whole, count);
 }
 
 void RegionPartition::Bin(const std::vector<PixelRect>& footprints)

@@ -4,6 +4,8 @@
 #ifndef flowimaging_RegionPartition_h
 #define flowimaging_RegionPartition_h
 
+#include "HugePages.h"
+
 #include <algorithm>
 #include <cstdint>
 #include <vector>
@@ -51,18 +53,17 @@ public:
   /// Work of each pixel of an nx x ny image (j nx + i): every cell's work (footprint pixel
   /// count plus kCellSetupCost) at its footprint's centre pixel. Work maps of several
   /// processes add up to the map of all their cells.
-  static std::vector<double> SplatWork(int nx, int ny, const std::vector<PixelRect>& footprints);
+  static HugeVector<double> SplatWork(int nx, int ny, const std::vector<PixelRect>& footprints);
 
   /// Balance as above, from a work map (SplatWork), inside the rectangle `within`.
-  void BalanceWork(int nx, int ny, const std::vector<double>& work, const PixelRect& within,
-    int count);
+  void BalanceWork(int nx, int ny, const double* work, const PixelRect& within, int count);
 
   /// Use the given regions (for instance one rank's share of a global partition).
   void SetRegions(const std::vector<PixelRect>& regions) { this->Regions = regions; }
   const std::vector<PixelRect>& GetRegions() const { return this->Regions; }
 
   /// Work of a rectangle in a work map (the sum over its pixels).
-  static double WorkOf(int nx, const std::vector<double>& work, const PixelRect& rect);
+  static double WorkOf(int nx, const double* work, const PixelRect& rect);
 
   /// Bin every cell into each region its footprint overlaps (CSR lists, cell indices in
   /// increasing order within each region, so per-pixel sums run in the same order

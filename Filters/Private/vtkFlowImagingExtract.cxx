@@ -2,6 +2,7 @@
 
 #include "CellRecords.h"
 #include "Derivatives.h"
+#include "HugePages.h"
 #include "vtkFlowImagingGhosts.h"
 #include "vtkFlowImagingScene.h"
 #include "vtkFlowImagingStrategy.h"
@@ -72,10 +73,10 @@ std::vector<Leaf> CollectLeaves(vtkDataObject* input)
   return leaves;
 }
 
-std::vector<double> ValueBuffers::Take(std::size_t size)
+flowimaging::HugeVector<double> ValueBuffers::Take(std::size_t size)
 {
   // The smallest buffer that holds `size`, of either list.
-  std::vector<std::vector<double>>* from = nullptr;
+  std::vector<flowimaging::HugeVector<double>>* from = nullptr;
   std::size_t best = 0;
   for (auto* list : { &this->Kept, &this->Given })
     for (std::size_t i = 0; i < list->size(); ++i)
@@ -85,7 +86,7 @@ std::vector<double> ValueBuffers::Take(std::size_t size)
         from = list;
         best = i;
       }
-  std::vector<double> buffer;
+  flowimaging::HugeVector<double> buffer;
   if (from)
   {
     buffer.swap((*from)[best]);
@@ -95,7 +96,7 @@ std::vector<double> ValueBuffers::Take(std::size_t size)
   return buffer;
 }
 
-void ValueBuffers::Give(std::vector<double>&& buffer)
+void ValueBuffers::Give(flowimaging::HugeVector<double>&& buffer)
 {
   if (buffer.capacity() > 0)
     this->Given.push_back(std::move(buffer));
@@ -254,8 +255,8 @@ void RecordsToBlock(const std::vector<double>& records, bool onPoints, int nq, b
   out.OnPoints = onPoints;
   out.NumberOfQuantities = nq;
   out.Quadratic = quadratic;
-  out.Points = std::move(cells.Points);
-  out.Values = std::move(cells.Values);
+  out.Points.assign(cells.Points.begin(), cells.Points.end());
+  out.Values.assign(cells.Values.begin(), cells.Values.end());
   out.Offsets = std::move(cells.Offsets);
   out.Connectivity = std::move(cells.Connectivity);
   out.Kinds = std::move(cells.Kinds);
@@ -665,8 +666,9 @@ void AppendBoundaryLayers(const BlockRecords& records, int layers, std::vector<d
   const BlockRecords& block = records.Cells();
   if (block.Dims[0] > 0 || !block.OnPoints || block.Kinds.empty())
     return;
-  const std::vector<double>& points = records.Points;
-  const std::vector<double>& values = records.Values.empty() ? block.Values : records.Values;
+  const flowimaging::HugeVector<double>& points = records.Points;
+  const flowimaging::HugeVector<double>& values =
+    records.Values.empty() ? block.Values : records.Values;
   const std::int64_t numPoints = std::int64_t(points.size() / 3);
   const int nq = block.NumberOfQuantities;
   for (std::int64_t c : flowimaging::BoundaryLayerCells(numPoints, std::int64_t(block.Kinds.size()),
@@ -975,8 +977,8 @@ void ExpandForQuadratic(BlockRecords& out, const ExtractSettings& settings,
   const int nq = out.NumberOfQuantities, per = flowimaging::QuadraticValuesPerPoint(nq);
   const std::int64_t n = std::int64_t(out.Points.size() / 3);
   const std::size_t size = std::size_t(n) * std::size_t(per);
-  std::vector<double> values = settings.Buffers ? settings.Buffers->Take(size)
-                                                : std::vector<double>(size);
+  flowimaging::HugeVector<double> values =
+    settings.Buffers ? settings.Buffers->Take(size) : flowimaging::HugeVector<double>(size);
   ThreadedFor(0, vtkIdType(n), 16384, [&](vtkIdType begin, vtkIdType end) {
     for (vtkIdType p = begin; p < end; ++p)
     {
@@ -1069,7 +1071,7 @@ void AddStructuredDerivatives(vtkDataSet* block, const ExtractSettings& settings
     // Laplacian across the rays (which depends on the view), the structured gradient of
     // its point values.
     const double* axes[3] = { u, v, dir };
-    std::vector<double> lapGradient;
+    flowimaging::HugeVector<double> lapGradient;
     if (laplacian)
     {
       std::vector<double> copy;
@@ -1078,7 +1080,7 @@ void AddStructuredDerivatives(vtkDataSet* block, const ExtractSettings& settings
       if (!cells.Blanked.empty())
         usable = UsablePoints(cells, n);
       lapGradient = settings.Buffers ? settings.Buffers->Take(3 * std::size_t(n))
-                                     : std::vector<double>(3 * std::size_t(n));
+                                     : flowimaging::HugeVector<double>(3 * std::size_t(n));
       flowimaging::StructuredGradient(cells.Dims, world, out.Values.data(), nq,
         QuantityLaplacianDn, lapGradient.data(), 3, 0, usable.empty() ? nullptr : usable.data(), 4,
         known->Shock.data());
@@ -1185,7 +1187,7 @@ void AddFieldDerivatives(BlockRecords& out, const ExtractSettings& settings,
   // of other blocks and ranks (two layers around their boundaries) that share points with
   // it, merged by exact coordinates. Least squares then sees the same neighbours as if all
   // the data were one block on one process.
-  std::vector<double> points(out.Points);
+  std::vector<double> points(out.Points.begin(), out.Points.end());
   std::vector<double> dn(static_cast<std::size_t>(numPoints));
   for (std::int64_t p = 0; p < numPoints; ++p)
     dn[std::size_t(p)] = out.Values[std::size_t(p) * nq + QuantityDn];

@@ -10,6 +10,7 @@
 #ifndef vtkFlowImagingExtract_h
 #define vtkFlowImagingExtract_h
 
+#include "HugePages.h"
 #include "ImagePlane.h"
 #include "RayIntegration.h"
 
@@ -137,9 +138,9 @@ class ValueBuffers
 public:
   /// A buffer of `size` values (contents unspecified): the smallest kept one that holds
   /// them, else a new one.
-  std::vector<double> Take(std::size_t size);
+  flowimaging::HugeVector<double> Take(std::size_t size);
   /// Keep `buffer` for a later Take.
-  void Give(std::vector<double>&& buffer);
+  void Give(flowimaging::HugeVector<double>&& buffer);
   /// At the end of an update: release the buffers of earlier updates that this one did
   /// not take; those given during it serve the next.
   void Retire()
@@ -154,7 +155,7 @@ public:
   }
 
 private:
-  std::vector<std::vector<double>> Kept, Given;
+  std::vector<flowimaging::HugeVector<double>> Kept, Given;
 };
 
 struct ExtractSettings
@@ -243,8 +244,8 @@ struct ExtractCounts
 /// The core records of one block (owning storage; AsMesh() points into it).
 struct BlockRecords
 {
-  std::vector<double> Points; // view coordinates
-  std::vector<double> Values; // NumberOfQuantities per point or cell
+  flowimaging::HugeVector<double> Points; // view coordinates
+  flowimaging::HugeVector<double> Values; // NumberOfQuantities per point or cell
   std::vector<std::int64_t> Offsets;
   std::vector<std::int64_t> Connectivity;
   std::vector<std::uint8_t> Kinds;

@@ -37,20 +37,30 @@ void OutputImage::SetGeometry(double width, double height) const
 }
 
 void OutputImage::AddPointArray(const char* name,
-  std::initializer_list<const std::vector<double>*> components, bool scalars) const
+  std::initializer_list<const flowimaging::HugeVector<double>*> components, bool scalars) const
 {
   const int nx = this->Nx, k = this->K, nxs = nx * k;
   vtkNew<vtkDoubleArray> array;
   array->SetName(name);
   array->SetNumberOfComponents(int(components.size()));
-  array->SetNumberOfTuples(this->HoldsImage ? vtkIdType(nx) * this->Ny : 0);
+  // (Its memory from HugeAlloc, freed by the array: huge pages where the system gives
+  // them, like the ray images it is made from.)
+  const vtkIdType values = (this->HoldsImage ? vtkIdType(nx) * this->Ny : 0) * vtkIdType(components.size());
+  if (values > 0)
+  {
+    array->SetArray(static_cast<double*>(flowimaging::HugeAlloc(std::size_t(values) * sizeof(double))),
+      values, 0, vtkAbstractArray::VTK_DATA_ARRAY_USER_DEFINED);
+    array->SetArrayFreeFunction(&flowimaging::HugeFree);
+  }
+  else
+    array->SetNumberOfTuples(0);
   const double norm = 1.0 / (double(k) * k);
   // (Written through the array's own pointer: SetComponent, a virtual call per value,
   // cost more than the averages.)
-  double* values = array->GetPointer(0);
+  double* out = array->GetPointer(0);
   const int nc = int(components.size());
   int component = 0;
-  for (const std::vector<double>* fine : components)
+  for (const flowimaging::HugeVector<double>* fine : components)
   {
     for (int j = 0; j < (this->HoldsImage ? this->Ny : 0); ++j)
       for (int i = 0; i < nx; ++i)
@@ -59,7 +69,7 @@ void OutputImage::AddPointArray(const char* name,
         for (int b = 0; b < k; ++b)
           for (int a = 0; a < k; ++a)
             sum += (*fine)[std::size_t(j * k + b) * nxs + std::size_t(i * k + a)];
-        values[(std::size_t(j) * nx + i) * nc + component] = sum * norm;
+        out[(std::size_t(j) * nx + i) * nc + component] = sum * norm;
       }
     ++component;
   }

@@ -15,6 +15,7 @@
 #ifndef vtkFlowImagingOutput_h
 #define vtkFlowImagingOutput_h
 
+#include "HugePages.h"
 #include "Optics.h"
 
 #include <initializer_list>
@@ -38,7 +39,7 @@ public:
 
   /// A point array of the pixel averages of `components` (ray-grid arrays, one per
   /// component); the active scalars when `scalars`.
-  void AddPointArray(const char* name, std::initializer_list<const std::vector<double>*> components,
+  void AddPointArray(const char* name, std::initializer_list<const flowimaging::HugeVector<double>*> components,
     bool scalars = false) const;
 
 private:

@@ -81,13 +81,12 @@ void Parallel::AllMax(std::initializer_list<double*> values) const
   ReduceNamed(values, [this](std::vector<double>& v) { this->AllMax(v.data(), int(v.size())); });
 }
 
-void Parallel::SumToRoot(std::vector<double>& values) const
+void Parallel::SumToRoot(double* values, std::size_t n) const
 {
-  if (!this->Controller || values.empty())
+  if (!this->Controller || !this->IsParallel() || n == 0)
     return;
-  std::vector<double> in(values);
-  this->Controller->Reduce(
-    in.data(), values.data(), vtkIdType(values.size()), vtkCommunicator::SUM_OP, 0);
+  std::vector<double> in(values, values + n);
+  this->Controller->Reduce(in.data(), values, vtkIdType(n), vtkCommunicator::SUM_OP, 0);
 }
 
 void Parallel::Broadcast(std::string& text, int& number, int source) const

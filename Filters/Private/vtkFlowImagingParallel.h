@@ -5,6 +5,7 @@
 #ifndef vtkFlowImagingParallel_h
 #define vtkFlowImagingParallel_h
 
+#include <cstddef>
 #include <cstdint>
 #include <initializer_list>
 #include <string>
@@ -37,8 +38,9 @@ public:
   void AllSum(std::initializer_list<double*> values) const;
   void AllMax(std::initializer_list<double*> values) const;
 
-  /// Sum of `values` over ranks, onto rank 0 (other ranks' vectors are left unspecified).
-  void SumToRoot(std::vector<double>& values) const;
+  /// Sum of values[0 .. n) over ranks, onto rank 0 (other ranks' values are left
+  /// unspecified; one rank: nothing to do). n must be the same on every rank.
+  void SumToRoot(double* values, std::size_t n) const;
 
   /// The string and number of rank `source` (a rank id agreed by all), on every rank.
   void Broadcast(std::string& text, int& number, int source) const;

@@ -43,10 +43,10 @@ bool Overlap(const flowimaging::PixelRect& a, const flowimaging::PixelRect& b)
 // The global partition of the image among the ranks.
 struct RegionPartitionStrategy::Plan
 {
-  std::vector<double> Work;           // global work per ray
-  flowimaging::RegionPartition Ranks; // one region per rank
-  std::vector<int> Owner;             // owner rank of each region
-  int MyRegion = -1;                  // this rank's region, or -1
+  flowimaging::HugeVector<double> Work; // global work per ray
+  flowimaging::RegionPartition Ranks;   // one region per rank
+  std::vector<int> Owner;               // owner rank of each region
+  int MyRegion = -1;                    // this rank's region, or -1
 };
 
 RegionPartitionStrategy::RegionPartitionStrategy(const Parallel& par, const IntegrationJob& job)
@@ -58,19 +58,19 @@ void RegionPartitionStrategy::PartitionImage(
   const flowimaging::RayIntegrator& prepared, Plan& plan) const
 {
   const int nxs = this->Job.Plane->GetNx(), nys = this->Job.Plane->GetNy();
-  const std::vector<double> localWork =
+  const flowimaging::HugeVector<double> localWork =
     flowimaging::RegionPartition::SplatWork(nxs, nys, prepared.GetFootprints());
   plan.Work = localWork;
-  this->Par.AllSum(plan.Work);
+  this->Par.AllSum(plan.Work.data(), plan.Work.size());
   flowimaging::PixelRect whole;
   whole.I1 = nxs;
   whole.J1 = nys;
-  plan.Ranks.BalanceWork(nxs, nys, plan.Work, whole, this->Par.Size());
+  plan.Ranks.BalanceWork(nxs, nys, plan.Work.data(), whole, this->Par.Size());
   const int regions = plan.Ranks.GetNumberOfRegions();
   std::vector<double> held(std::size_t(this->Par.Size()) * std::size_t(regions), 0.0);
   for (int r = 0; r < regions; ++r)
     held[std::size_t(this->Par.Rank()) * regions + r] =
-      flowimaging::RegionPartition::WorkOf(nxs, localWork, plan.Ranks.GetRegion(r));
+      flowimaging::RegionPartition::WorkOf(nxs, localWork.data(), plan.Ranks.GetRegion(r));
   this->Par.AllSum(held);
   plan.Owner = AssignOwners(held, this->Par.Size(), regions);
   for (int r = 0; r < regions; ++r)
@@ -120,9 +120,9 @@ void RegionPartitionStrategy::Integrate(
   {
     const flowimaging::PixelRect& region = plan.Ranks.GetRegion(plan.MyRegion);
     const int nxs = this->Job.Plane->GetNx(), nys = this->Job.Plane->GetNy();
-    threads.BalanceWork(nxs, nys, plan.Work, region, this->Job.ThreadRegions);
+    threads.BalanceWork(nxs, nys, plan.Work.data(), region, this->Job.ThreadRegions);
     result.RankWork[std::size_t(this->Par.Rank())] =
-      flowimaging::RegionPartition::WorkOf(nxs, plan.Work, region);
+      flowimaging::RegionPartition::WorkOf(nxs, plan.Work.data(), region);
   }
   local.Partition(threads.GetRegions());
   this->IntegrateRegions(local, result);

@@ -166,9 +166,9 @@ void IntegrationStrategy::Reduce(
   // partitioning) add up alike.
   if (this->Par.IsParallel() && this->Par.Rank() != 0)
     result.BytesSent += double(result.Sums.size()) * sizeof(double);
-  this->Par.SumToRoot(result.Sums);
+  this->Par.SumToRoot(result.Sums.data(), result.Sums.size());
   if (this->Job.MeasureOverlaps)
-    this->Par.SumToRoot(result.OverlapLength);
+    this->Par.SumToRoot(result.OverlapLength.data(), result.OverlapLength.size());
   this->Par.AllSum(result.RankWork);
   result.Cells = { double(cells.CellsUsed), double(cells.CellsEmpty), double(cells.CellsCollapsed) };
   this->Par.AllSum({ &result.OverlapStretches, &result.OverlapCandidates, &result.Cells.CellsUsed,

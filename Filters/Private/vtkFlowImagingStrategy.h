@@ -82,10 +82,10 @@ struct IntegrationTotals
 /// on rank 0 (other ranks' are left unspecified), every count over all ranks.
 struct IntegrationResult
 {
-  std::vector<double> Sums;          // per ray (j nx + i): NumberOfQuantities sums
-  std::vector<double> OverlapLength; // per ray, when measured (else empty)
-  double OverlapStretches = 0.0;     // stretches of rays covered by several blocks
-  double OverlapCandidates = 0.0;    // cells that went through overlap resolution
+  flowimaging::HugeVector<double> Sums;          // per ray (j nx + i): NumberOfQuantities sums
+  flowimaging::HugeVector<double> OverlapLength; // per ray, when measured (else empty)
+  double OverlapStretches = 0.0;  // stretches of rays covered by several blocks
+  double OverlapCandidates = 0.0; // cells that went through overlap resolution
   IntegrationTotals Cells;
   std::vector<double> RankWork;      // integration work per rank
   double BytesSent = 0.0;            // bytes this rank sent (after Reduce: all ranks)
