@@ -151,7 +151,7 @@ public:
   /// binned into them; pixels outside every region are not integrated.
   void Partition(const std::vector<PixelRect>& regions);
   /// Footprints from phase 1 (empty rectangles for cells not integrated).
-  const std::vector<PixelRect>& GetFootprints() const { return this->Footprints; }
+  const HugeVector<PixelRect>& GetFootprints() const { return this->Footprints; }
   /// Whether global cell g is integrated (has a footprint).
   bool IsUsed(std::int64_t g) const { return this->Status[std::size_t(g)] == 0; }
   /// Whether global cell g is integrated and its footprint holds a pixel centre (some ray
@@ -195,8 +195,8 @@ private:
   std::vector<std::int64_t> MeshOffsets; // first global cell of each mesh
   std::int64_t TotalCells = 0;
   double DiagonalQuantum = 0.0; // see DecomposeCell
-  std::vector<PixelRect> Footprints;
-  std::vector<std::uint8_t> Status; // 0 used, 1 skipped, 2 empty, 3 collapsed
+  HugeVector<PixelRect> Footprints;
+  HugeVector<std::uint8_t> Status; // 0 used, 1 skipped, 2 empty, 3 collapsed
   RegionPartition Regions;
   OverlapRule Rule = OverlapRule::FinestCell;
   double FixedStep = 0.0;

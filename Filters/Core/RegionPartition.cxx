@@ -71,8 +71,7 @@ void Split(const WorkTable& table, const PixelRect& rect, int count, std::vector
 }
 } // namespace
 
-HugeVector<double> RegionPartition::SplatWork(
-  int nx, int ny, const std::vector<PixelRect>& footprints)
+HugeVector<double> RegionPartition::SplatWork(int nx, int ny, PixelRects footprints)
 {
   HugeVector<double> work(std::size_t(nx) * ny, 0.0);
   for (const PixelRect& f : footprints)
@@ -104,7 +103,7 @@ void RegionPartition::BalanceWork(
   Split(table, within, std::max(1, count), this->Regions);
 }
 
-void RegionPartition::Balance(int nx, int ny, const std::vector<PixelRect>& footprints, int count)
+void RegionPartition::Balance(int nx, int ny, PixelRects footprints, int count)
 {
   PixelRect whole;
   whole.I1 = nx;
@@ -112,7 +111,7 @@ void RegionPartition::Balance(int nx, int ny, const std::vector<PixelRect>& foot
   this->BalanceWork(nx, ny, SplatWork(nx, ny, footprints).data(), whole, count);
 }
 
-void RegionPartition::Bin(const std::vector<PixelRect>& footprints)
+void RegionPartition::Bin(PixelRects footprints)
 {
   const int nr = this->GetNumberOfRegions();
   this->Offsets.assign(std::size_t(nr) + 1, 0);

@@ -7,6 +7,7 @@
 #include "HugePages.h"
 
 #include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -34,6 +35,23 @@ struct PixelRect
   }
 };
 
+/// The cells' footprints as the partition reads them: a view of any vector of them.
+struct PixelRects
+{
+  const PixelRect* Data = nullptr;
+  std::size_t Count = 0;
+  template <typename Allocator>
+  PixelRects(const std::vector<PixelRect, Allocator>& rects) // (implicit: a view)
+    : Data(rects.data())
+    , Count(rects.size())
+  {
+  }
+  std::size_t size() const { return this->Count; }
+  const PixelRect& operator[](std::size_t c) const { return this->Data[c]; }
+  const PixelRect* begin() const { return this->Data; }
+  const PixelRect* end() const { return this->Data + this->Count; }
+};
+
 /// Balanced regions and the cells binned into them.
 class RegionPartition
 {
@@ -48,12 +66,12 @@ public:
   /// regions each side receives. A rectangle one pixel thick is not split further, so
   /// fewer regions result when the image has fewer pixels than regions asked for.
   /// `footprints[c]` is cell c's pixel rectangle (empty for cells not integrated).
-  void Balance(int nx, int ny, const std::vector<PixelRect>& footprints, int count);
+  void Balance(int nx, int ny, PixelRects footprints, int count);
 
   /// Work of each pixel of an nx x ny image (j nx + i): every cell's work (footprint pixel
   /// count plus kCellSetupCost) at its footprint's centre pixel. Work maps of several
   /// processes add up to the map of all their cells.
-  static HugeVector<double> SplatWork(int nx, int ny, const std::vector<PixelRect>& footprints);
+  static HugeVector<double> SplatWork(int nx, int ny, PixelRects footprints);
 
   /// Balance as above, from a work map (SplatWork), inside the rectangle `within`.
   void BalanceWork(int nx, int ny, const double* work, const PixelRect& within, int count);
@@ -68,7 +86,7 @@ public:
   /// Bin every cell into each region its footprint overlaps (CSR lists, cell indices in
   /// increasing order within each region, so per-pixel sums run in the same order
   /// whatever the number of regions).
-  void Bin(const std::vector<PixelRect>& footprints);
+  void Bin(PixelRects footprints);
 
   int GetNumberOfRegions() const { return static_cast<int>(this->Regions.size()); }
   const PixelRect& GetRegion(int r) const { return this->Regions[r]; }

@@ -82,7 +82,7 @@ void RegionPartitionStrategy::SendCells(const flowimaging::RayIntegrator& prepar
   const Plan& plan, BlockRecords& received, double& bytesSent) const
 {
   std::vector<std::vector<double>> outgoing(std::size_t(this->Par.Size()));
-  const std::vector<flowimaging::PixelRect>& footprints = prepared.GetFootprints();
+  const flowimaging::HugeVector<flowimaging::PixelRect>& footprints = prepared.GetFootprints();
   const bool quadratic = this->Job.Quadratic && this->Job.OnPoints;
   const int valuesPerPoint = quadratic
     ? flowimaging::QuadraticValuesPerPoint(this->Job.NumberOfQuantities)
