@@ -1,5 +1,7 @@
 #include "Optics.h"
 
+#include "Numerics.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -140,14 +142,29 @@ ModelValidity MeasureValidity(std::size_t rays, const double* epsS, const double
   const double* laplacian, double depth, double screenDistance)
 {
   ModelValidity v;
-  for (std::size_t p = 0; p < rays; ++p)
+  if (epsS && epsT)
   {
-    if (epsS && epsT)
-      v.MaxDeflection = std::fmax(v.MaxDeflection, std::hypot(epsS[p], epsT[p]));
-    if (laplacian)
+    // max hypot(s, t), with hypot (a library call) only where s^2 + t^2 lies within its
+    // rounding (a few eps) of the largest sum of squares: no other ray can hold the
+    // maximum, so it is the very value of hypot over every ray. Where a value is not
+    // finite, hypot over every ray (its rules for infinities and NaN).
+    double largest = 0.0;
+    bool finite = true;
+    for (std::size_t p = 0; p < rays; ++p)
+    {
+      const double q = epsS[p] * epsS[p] + epsT[p] * epsT[p];
+      largest = q > largest ? q : largest;
+      finite = finite && std::isfinite(epsS[p]) && std::isfinite(epsT[p]);
+    }
+    const double floor = finite ? largest * (1.0 - 16.0 * kEps) : 0.0;
+    for (std::size_t p = 0; p < rays; ++p)
+      if (!finite || epsS[p] * epsS[p] + epsT[p] * epsT[p] >= floor)
+        v.MaxDeflection = std::fmax(v.MaxDeflection, std::hypot(epsS[p], epsT[p]));
+  }
+  if (laplacian)
+    for (std::size_t p = 0; p < rays; ++p)
       v.MaxShadowgraphContrast =
         std::fmax(v.MaxShadowgraphContrast, std::fabs(screenDistance * laplacian[p]));
-  }
   v.MaxDisplacement = v.MaxDeflection * depth;
   return v;
 }

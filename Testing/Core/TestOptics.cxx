@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
+#include <vector>
 
 using flowimaging::FringeNumber;
 using flowimaging::Intensity;
@@ -213,5 +215,57 @@ TEST(Optics, ValidateDefaultsAndRejections)
     rejects(o, "screen distance");
     o.Scale = IntensityScale::Relative; // not used by the relative image
     EXPECT_TRUE(o.Validate(nullptr));
+  }
+}
+
+TEST(Optics, MeasureValidityIsTheLargestHypotOfEveryRay)
+{
+  // Deflections spread over magnitudes, with near-ties of the largest (equal up to an ulp
+  // or two in s^2 + t^2, but not in hypot), and the non-finite cases: the measure equals
+  // hypot's maximum over every ray, bit for bit, and the contrast the largest |L lap|.
+  std::vector<double> s, t, lap;
+  std::uint64_t state = 12345;
+  auto uniform = [&state]() {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return double(state >> 11) * 0x1.0p-53;
+  };
+  for (int i = 0; i < 5000; ++i)
+  {
+    const double m = std::ldexp(uniform(), -int(40 * uniform()));
+    const double a = 6.283185307179586 * uniform();
+    s.push_back(m * std::cos(a));
+    t.push_back(m * std::sin(a));
+    lap.push_back((uniform() - 0.5) * 1e3);
+  }
+  const double big = 0.75;
+  for (int k = 0; k < 8; ++k) // near-ties of the largest
+  {
+    s.push_back(std::nextafter(big, k % 2 ? 1.0 : 0.0) * std::cos(0.1 * k));
+    t.push_back(big * std::sin(0.1 * k));
+    lap.push_back(0.0);
+  }
+  auto brute = [](const std::vector<double>& s, const std::vector<double>& t) {
+    double m = 0.0;
+    for (std::size_t p = 0; p < s.size(); ++p)
+      m = std::fmax(m, std::hypot(s[p], t[p]));
+    return m;
+  };
+  double largestLap = 0.0;
+  for (double l : lap)
+    largestLap = std::fmax(largestLap, std::fabs(2.0 * l));
+  const flowimaging::ModelValidity v =
+    flowimaging::MeasureValidity(s.size(), s.data(), t.data(), lap.data(), 3.0, 2.0);
+  EXPECT_EQ(v.MaxDeflection, brute(s, t));
+  EXPECT_EQ(v.MaxDisplacement, brute(s, t) * 3.0);
+  EXPECT_EQ(v.MaxShadowgraphContrast, largestLap);
+  // An infinite or NaN deflection: hypot's own rules (hypot(NaN, inf) = inf).
+  for (double bad : { std::numeric_limits<double>::infinity(), std::nan("") })
+  {
+    std::vector<double> s2 = s, t2 = t;
+    s2[17] = bad;
+    t2[17] = std::numeric_limits<double>::infinity();
+    const flowimaging::ModelValidity w =
+      flowimaging::MeasureValidity(s2.size(), s2.data(), t2.data(), nullptr, 1.0, 0.0);
+    EXPECT_EQ(w.MaxDeflection, brute(s2, t2)) << bad;
   }
 }
