@@ -19,6 +19,7 @@
 #include "Derivatives.h"
 #include "HugePages.h"
 #include "ImagePlane.h"
+#include "LatticeColumns.h"
 #include "Optics.h"
 #include "RayIntegration.h"
 #include "vtkFlowImagingExtract.h"
@@ -422,6 +423,7 @@ struct vtkFlowImagingFilter::Run
   flowimaging::ImagePlane Plane;
   double Width = 0.0, Height = 0.0; // the image's size
   double Diagonal = 0.0, MeanCellEdge = 0.0;
+  double FoldedLayers = 1.0; // > 1: the one block folded into a layer of column sums
   double Step = 0.0; // FIXED_STEP's step, else 0
   bool NeedsDerivatives = false, FieldSpace = false;
   flowimaging_vtk::ExtractSettings Settings;
@@ -1067,6 +1069,7 @@ bool vtkFlowImagingFilter::ExtractRecords(Run& run) const
     run.Meshes[b] = run.Records[b].AsMesh();
     run.Meshes[b].Block = order;
   }
+  this->FoldLatticeColumns(run);
   CellTotals& cells = run.Cells;
   cells = { double(counts.Cells3D), double(counts.CellsLowerDimension), double(counts.CellsGhost),
     double(counts.GenericCells), double(counts.SingularGradients),
@@ -1127,6 +1130,54 @@ int vtkFlowImagingFilter::ChooseStrategy(const Run& run) const
   return strategy;
 }
 
+// A scene of one structured block seen along one of its lattice axes (an image data set
+// viewed along x, y or z, the common case): each column of cells is a stack of translates
+// along the rays, so its integral is that of its first cell with the column's sums at the
+// corners (Filters/Core/LatticeColumns.h). The block is replaced by that one layer, and the
+// exact kernel integrates (n - 1) times fewer cells. Only where nothing but the linear
+// values' sums matter: exact chords, the linear interpolant, one block in the whole scene
+// (nothing to overlap), no cell skipped, no overlap lengths asked for. The same on every
+// rank: one all-reduce of the blocks with cells.
+void vtkFlowImagingFilter::FoldLatticeColumns(Run& run) const
+{
+  double held[2] = { 0.0, 0.0 }; // blocks with cells, and this rank's foldable one's layers
+  std::size_t which = run.Meshes.size();
+  for (std::size_t b = 0; b < run.Meshes.size(); ++b)
+    if (run.Meshes[b].NumberOfCells > 0 || run.Meshes[b].Dims[0] > 1)
+    {
+      held[0] += 1.0;
+      which = b;
+    }
+  flowimaging_vtk::BlockRecords* block =
+    held[0] == 1.0 && run.Records.size() == run.Meshes.size() ? &run.Records[which] : nullptr;
+  const bool eligible = block && this->IntegrationMethod == EXACT &&
+    this->Interpolation == LINEAR && !this->ComputeOverlapLength && run.Instances.size() <= 1 &&
+    !block->Original && !block->Quadratic && block->Dims[0] > 1 && block->Dims[1] > 1 &&
+    block->Dims[2] > 1 && block->Blanked.empty() &&
+    std::none_of(block->Skip.begin(), block->Skip.end(), [](std::uint8_t s) { return s != 0; });
+  flowimaging::FoldedLattice folded;
+  if (eligible &&
+    flowimaging::FoldLatticeColumns(block->Dims, block->Points.data(), block->Values.data(),
+      block->NumberOfQuantities, block->OnPoints,
+      block->Diagonals.empty() ? nullptr : block->Diagonals.data(), folded))
+    held[1] = double(folded.Layers);
+  run.Par.AllSum(held, 2);
+  if (held[0] != 1.0 || held[1] < 2.0)
+    return;
+  run.FoldedLayers = held[1];
+  if (!(folded.Layers > 1)) // (another rank holds the block)
+    return;
+  block->Points = std::move(folded.Points);
+  block->Values = std::move(folded.Values);
+  block->Diagonals = std::move(folded.Diagonals);
+  std::copy(folded.Dims, folded.Dims + 3, block->Dims);
+  block->Skip.assign(block->Skip.empty() ? 0 : std::size_t(folded.Dims[0] - 1) *
+      (folded.Dims[1] - 1) * (folded.Dims[2] - 1), 0);
+  const std::int64_t order = run.Meshes[which].Block;
+  run.Meshes[which] = block->AsMesh();
+  run.Meshes[which].Block = order;
+}
+
 bool vtkFlowImagingFilter::IntegrateRays(Run& run)
 {
   flowimaging_vtk::IntegrationJob job;
@@ -1164,6 +1215,10 @@ bool vtkFlowImagingFilter::IntegrateRays(Run& run)
     return false;
   }
   strategy->Reduce(cells, run.Rays);
+  // A folded block's columns count as their cells.
+  for (double* count :
+    { &run.Rays.Cells.CellsUsed, &run.Rays.Cells.CellsEmpty, &run.Rays.Cells.CellsCollapsed })
+    *count *= run.FoldedLayers;
   return true;
 }
 

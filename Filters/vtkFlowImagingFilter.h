@@ -709,6 +709,7 @@ private:
   void BuildGhostLayers(Run& run);
   bool ExtractRecords(Run& run) const;
   void AddUnstructuredDerivatives(Run& run) const;
+  void FoldLatticeColumns(Run& run) const;
   int ChooseStrategy(const Run& run) const;
   bool IntegrateRays(Run& run);
   void ComputeRayQuantities(Run& run) const;

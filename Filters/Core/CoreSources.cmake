@@ -9,4 +9,5 @@ set(flowimaging_core_sources
   Derivatives.cxx
   Optics.cxx
   DisplayRange.cxx
-  HugePages.cxx)
+  HugePages.cxx
+  LatticeColumns.cxx)

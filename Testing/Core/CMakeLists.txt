@@ -13,7 +13,8 @@ set(flowimaging_core_tests
   TestLongRays.cxx
   TestDegenerateCells.cxx
   TestRandomMeshes.cxx
-  TestHugePages.cxx)
+  TestHugePages.cxx
+  TestLatticeColumns.cxx)
 add_executable(FlowImagingCoreTests ${flowimaging_core_tests})
 target_link_libraries(FlowImagingCoreTests PRIVATE FlowImagingCore GTest::gtest_main)
 
