@@ -15,7 +15,6 @@
 //   6. The output: pixel averages and field data (vtkFlowImagingOutput).
 #include "vtkFlowImagingFilter.h"
 
-
 #include "Derivatives.h"
 #include "HugePages.h"
 #include "ImagePlane.h"
