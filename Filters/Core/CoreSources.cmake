@@ -8,4 +8,6 @@ set(flowimaging_core_sources
   CellRecords.cxx
   Derivatives.cxx
   Optics.cxx
-  DisplayRange.cxx)
+  DisplayRange.cxx
+  RevolvedChords.cxx
+  AxisymmetricIntegration.cxx)

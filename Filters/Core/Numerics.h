@@ -5,6 +5,7 @@
 #define flowimaging_Numerics_h
 
 #include <cmath>
+#include <initializer_list>
 
 namespace flowimaging
 {

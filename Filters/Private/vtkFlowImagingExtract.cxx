@@ -164,7 +164,8 @@ std::uint8_t CoreKind(int vtkType)
   }
 }
 
-// dn = K rho - K0 rho0 for every tuple of one association; false on bad input.
+} // namespace
+
 bool RefractiveExcess(vtkDataSetAttributes* attributes, vtkIdType n, const std::string& blockName,
   const ExtractSettings& settings, std::vector<double>& dn, std::string& error)
 {
@@ -235,7 +236,6 @@ bool RefractiveExcess(vtkDataSetAttributes* attributes, vtkIdType n, const std::
   }
   return true;
 }
-} // namespace
 
 void RecordsToBlock(const std::vector<double>& records, bool onPoints, int nq, bool quadratic,
   BlockRecords& out)

@@ -18,8 +18,11 @@
 #include <utility>
 #include <vector>
 
+#include <vtkType.h> // for vtkIdType
+
 class vtkDataObject;
 class vtkDataSet;
+class vtkDataSetAttributes;
 
 namespace flowimaging_vtk
 {
@@ -212,6 +215,13 @@ std::vector<std::uint64_t> LeavesKey(const std::vector<Leaf>& leaves);
 /// flat-index order; unnamed blocks are called "block <flat index>", a lone data set
 /// "input".
 std::vector<Leaf> CollectLeaves(vtkDataObject* input);
+
+/// dn = K rho - K0 rho0 (physics.md section 2; species: K = sum_i K_i a_i) for the n tuples
+/// of `attributes` (the point or cell data of block `blockName`, as
+/// settings.DensityOnPoints says); false, with a message naming the block, when the
+/// density or a mass fraction is missing, not a numeric scalar, or not finite.
+bool RefractiveExcess(vtkDataSetAttributes* attributes, vtkIdType n, const std::string& blockName,
+  const ExtractSettings& settings, std::vector<double>& dn, std::string& error);
 
 /// The point extent of a structured data set (image data, rectilinear or curvilinear
 /// grid); false for any other kind.

@@ -12,7 +12,8 @@ set(flowimaging_core_tests
   TestScaleInvariance.cxx
   TestLongRays.cxx
   TestDegenerateCells.cxx
-  TestRandomMeshes.cxx)
+  TestRandomMeshes.cxx
+  TestRevolvedChords.cxx)
 add_executable(FlowImagingCoreTests ${flowimaging_core_tests})
 target_link_libraries(FlowImagingCoreTests PRIVATE FlowImagingCore GTest::gtest_main)
 

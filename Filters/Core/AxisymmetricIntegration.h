@@ -1,0 +1,59 @@
+// AxisymmetricIntegration: the whole image of an axisymmetric scene (SceneModel
+// 'Axisymmetric', Documentation/physics.md section 11): every ray integrated exactly
+// through the solids of revolution of the meridian triangles (RevolvedChords). VTK-free.
+//
+// Phases, each callable on disjoint ranges from several threads:
+//   1. Footprints: every triangle's pixel rectangle, the image-plane box of the cylinder
+//      x in [XMin, XMax], r <= RMax about the axis that holds its ring; triangles whose
+//      field is zero add nothing and get none.
+//   2. Bands: the image is cut into bands of rows; a band integrates, pixel by pixel, the
+//      triangles whose footprints reach it, in increasing triangle order. Bands do not
+//      overlap, so threads write disjoint pixels, and every pixel sums its triangles in the
+//      same order whatever the number of threads: the image is bitwise the same.
+#ifndef flowimaging_AxisymmetricIntegration_h
+#define flowimaging_AxisymmetricIntegration_h
+
+#include "ImagePlane.h"
+#include "RevolvedChords.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace flowimaging
+{
+
+class AxisymmetricIntegrator
+{
+public:
+  /// The rays of `plane`, the axis through `axisOrigin` along the unit `axisDirection`
+  /// (not parallel to the view direction), and this rank's triangles (kept by reference).
+  AxisymmetricIntegrator(const ImagePlane& plane, const double axisOrigin[3],
+    const double axisDirection[3], const std::vector<RevolvedTriangle>& triangles);
+
+  /// Phase 1 for triangles [begin, end).
+  void ComputeFootprints(std::int64_t begin, std::int64_t end);
+
+  /// Rows per band and the number of bands of the image.
+  static constexpr int kRowsPerBand = 4;
+  int GetNumberOfBands() const { return (this->Plane.GetNy() + kRowsPerBand - 1) / kRowsPerBand; }
+
+  /// Phase 2 for bands [begin, end): adds every ray's integral to sums[j nx + i].
+  void IntegrateBands(int begin, int end, double* sums) const;
+
+  /// Triangles with a footprint (used) and without one (zero field, or outside the image).
+  std::int64_t GetTrianglesUsed() const;
+  std::int64_t GetNumberOfTriangles() const { return std::int64_t(this->Triangles.size()); }
+
+  /// The ray of pixel (i, j) in the axis frame (false: parallel to the axis).
+  bool PixelRay(int i, int j, AxisRay& ray) const;
+
+private:
+  const ImagePlane& Plane;
+  double AxisOrigin[3], AxisDirection[3];
+  const std::vector<RevolvedTriangle>& Triangles;
+  // Per triangle: first and last column and row (i0 > i1: none).
+  std::vector<std::int32_t> Footprints;
+};
+
+} // namespace flowimaging
+#endif

@@ -1,0 +1,438 @@
+// RevolvedChords and AxisymmetricIntegration: chords through the solids of revolution of
+// meridian triangles (Documentation/physics.md section 11) against an independent
+// quadrature along the ray in world coordinates, near the axis, at tangency, for short
+// chords, and watertightness over meshes (a constant field integrates to the exact chord of
+// the revolved outline, rays through shared vertices and along shared edges included).
+#include "AxisymmetricIntegration.h"
+#include "ImagePlane.h"
+#include "RevolvedChords.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <random>
+#include <string>
+#include <vector>
+
+using flowimaging::AxisRay;
+using flowimaging::RevolvedTriangle;
+
+namespace
+{
+struct World
+{
+  double Origin[3] = { 0.0, 0.0, 0.0 };
+  double Axis[3] = { 1.0, 0.0, 0.0 };
+};
+
+void Normalize(double v[3])
+{
+  const double n = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  for (int c = 0; c < 3; ++c)
+    v[c] /= n;
+}
+
+// (x, r) of a world point, computed in 3-D (independent of AxisRay).
+void Meridian(const World& w, const double p[3], double& x, double& r)
+{
+  double q[3];
+  for (int c = 0; c < 3; ++c)
+    q[c] = p[c] - w.Origin[c];
+  x = q[0] * w.Axis[0] + q[1] * w.Axis[1] + q[2] * w.Axis[2];
+  double perp[3];
+  for (int c = 0; c < 3; ++c)
+    perp[c] = q[c] - x * w.Axis[c];
+  r = std::sqrt(perp[0] * perp[0] + perp[1] * perp[1] + perp[2] * perp[2]);
+}
+
+// Plain barycentric inside test (closed triangle).
+bool InsidePlain(const double X[3], const double R[3], double x, double r)
+{
+  const double d = (X[1] - X[0]) * (R[2] - R[0]) - (R[1] - R[0]) * (X[2] - X[0]);
+  const double l1 = ((x - X[0]) * (R[2] - R[0]) - (r - R[0]) * (X[2] - X[0])) / d;
+  const double l2 = ((X[1] - X[0]) * (r - R[0]) - (R[1] - R[0]) * (x - X[0])) / d;
+  return l1 >= 0 && l2 >= 0 && l1 + l2 <= 1;
+}
+
+// Adaptive Simpson on [a, b].
+double Simpson(const std::function<double(double)>& g, double a, double b, double fa, double fm,
+  double fb, double whole, double tol, int depth)
+{
+  const double m = 0.5 * (a + b), lm = 0.5 * (a + m), rm = 0.5 * (m + b);
+  const double flm = g(lm), frm = g(rm);
+  const double left = (m - a) / 6 * (fa + 4 * flm + fm), right = (b - m) / 6 * (fm + 4 * frm + fb);
+  if (depth <= 0 || std::fabs(left + right - whole) <= 15 * tol)
+    return left + right + (left + right - whole) / 15;
+  return Simpson(g, a, m, fa, flm, fm, left, tol / 2, depth - 1) +
+    Simpson(g, m, b, fm, frm, fb, right, tol / 2, depth - 1);
+}
+
+double Adaptive(const std::function<double(double)>& g, double a, double b, double tol)
+{
+  const double fa = g(a), fb = g(b), fm = g(0.5 * (a + b));
+  return Simpson(g, a, b, fa, fm, fb, (b - a) / 6 * (fa + 4 * fm + fb), tol, 40);
+}
+
+// The reference: the ray p0 + t d sampled in world coordinates over a range that holds the
+// ring, the inside/outside changes located by sampling and bisection, and the field
+// integrated over every inside interval by adaptive Simpson (split at the closest
+// approach to the axis, where r(t) has its kink on rays through the axis).
+double Reference(const World& w, const double p0[3], const double d[3], const double X[3],
+  const double R[3], const double f[3], double* length = nullptr, int samples = 200000)
+{
+  auto at = [&](double t, double& x, double& r) {
+    const double p[3] = { p0[0] + t * d[0], p0[1] + t * d[1], p0[2] + t * d[2] };
+    Meridian(w, p, x, r);
+  };
+  auto inside = [&](double t) {
+    double x, r;
+    at(t, x, r);
+    return InsidePlain(X, R, x, r);
+  };
+  // Linear field from the vertex values (independent solve).
+  const double det = (X[1] - X[0]) * (R[2] - R[0]) - (R[1] - R[0]) * (X[2] - X[0]);
+  const double bx = ((f[1] - f[0]) * (R[2] - R[0]) - (f[2] - f[0]) * (R[1] - R[0])) / det;
+  const double br = ((X[1] - X[0]) * (f[2] - f[0]) - (X[2] - X[0]) * (f[1] - f[0])) / det;
+  auto field = [&](double t) {
+    double x, r;
+    at(t, x, r);
+    return f[0] + bx * (x - X[0]) + br * (r - R[0]);
+  };
+  // The range: the ray within RMax of the axis (t* the closest approach).
+  const double rmax = std::max({ R[0], R[1], R[2] });
+  double q[3];
+  for (int c = 0; c < 3; ++c)
+    q[c] = p0[c] - w.Origin[c];
+  const double dx = d[0] * w.Axis[0] + d[1] * w.Axis[1] + d[2] * w.Axis[2];
+  double dp[3], qp[3];
+  const double qx = q[0] * w.Axis[0] + q[1] * w.Axis[1] + q[2] * w.Axis[2];
+  for (int c = 0; c < 3; ++c)
+  {
+    dp[c] = d[c] - dx * w.Axis[c];
+    qp[c] = q[c] - qx * w.Axis[c];
+  }
+  const double k2 = dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2];
+  const double tstar = -(qp[0] * dp[0] + qp[1] * dp[1] + qp[2] * dp[2]) / k2;
+  const double half = std::sqrt(rmax * rmax / k2) * 1.01 + 1e-9;
+  const double lo = tstar - half;
+  double sum = 0.0, len = 0.0;
+  bool was = inside(lo);
+  double start = lo;
+  auto add = [&](double a, double b) {
+    len += b - a;
+    if (a < tstar && tstar < b)
+      sum += Adaptive(field, a, tstar, 1e-16) + Adaptive(field, tstar, b, 1e-16);
+    else
+      sum += Adaptive(field, a, b, 1e-16);
+  };
+  // Samples clustered at the closest approach (t = t* + half (u + u^3) / 2, u uniform in
+  // [-1, 1]), where rings near the axis leave their shortest chords.
+  auto sample = [&](int k) {
+    const double v = -1.0 + 2.0 * k / samples;
+    return tstar + half * 0.5 * (v + v * v * v);
+  };
+  for (int k = 1; k <= samples; ++k)
+  {
+    double t = sample(k);
+    const bool now = inside(t);
+    if (now != was)
+    {
+      double a = sample(k - 1), b = t;
+      for (int it = 0; it < 200 && b - a > 0; ++it)
+      {
+        const double m = 0.5 * (a + b);
+        if (m <= a || m >= b)
+          break;
+        (inside(m) == was ? a : b) = m;
+      }
+      if (now)
+        start = b;
+      else
+        add(start, a);
+      was = now;
+    }
+  }
+  if (length)
+    *length = len;
+  return sum;
+}
+
+double Core(const World& w, const double p0[3], const double d[3], const double X[3],
+  const double R[3], const double f[3], double* length = nullptr)
+{
+  RevolvedTriangle tri;
+  flowimaging::SetRevolvedTriangle(tri, X, R, f, false);
+  AxisRay ray;
+  EXPECT_TRUE(flowimaging::MakeAxisRay(p0, d, w.Origin, w.Axis, ray));
+  return flowimaging::IntegrateRevolvedTriangle(ray, tri, length);
+}
+} // namespace
+
+// The closed form of int r dtau against quadrature: long and short pieces, either side
+// of the closest approach, near the axis and far from it, near-axial and side views.
+TEST(RevolvedChords, RadiusIntegralAgainstQuadrature)
+{
+  for (const double rho : { 0.0, 1e-12, 1e-6, 0.3, 2.0 })
+    for (const double dx : { 0.0, 0.6, 0.999 })
+    {
+      AxisRay ray;
+      ray.Dx = dx;
+      ray.K2 = 1 - dx * dx;
+      ray.K = std::sqrt(ray.K2);
+      ray.Rho = rho;
+      ray.Rho2 = rho * rho;
+      for (const auto& piece : std::vector<std::pair<double, double>>{ { -1.0, 2.0 },
+             { 0.0, 0.5 }, { 0.3, 0.30001 }, { -2.0, -1.9 }, { 5.0, 5.0 + 1e-9 } })
+      {
+        const double a = piece.first, b = piece.second;
+        auto g = [&](double t) { return std::sqrt(rho * rho + ray.K2 * t * t); };
+        double ref = 0.0;
+        if (a < 0 && b > 0)
+          ref = Adaptive(g, a, 0.0, 1e-18) + Adaptive(g, 0.0, b, 1e-18);
+        else
+          ref = Adaptive(g, a, b, 1e-18);
+        const double got = flowimaging::RadiusIntegral(ray, a, b);
+        EXPECT_NEAR(got, ref, 1e-13 * std::fabs(ref) + 1e-300)
+          << "rho " << rho << " dx " << dx << " [" << a << ", " << b << "]";
+      }
+    }
+}
+
+// One ring, random triangles and rays (side, oblique, near the axis), against the
+// quadrature of the same interpolant along the ray in world coordinates.
+TEST(RevolvedChords, TriangleAgainstQuadrature)
+{
+  std::mt19937 rng(12345);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  World w;
+  w.Origin[0] = 0.2;
+  w.Origin[1] = -0.1;
+  w.Origin[2] = 0.05;
+  w.Axis[0] = 1.0;
+  w.Axis[1] = 0.3;
+  w.Axis[2] = -0.2;
+  Normalize(w.Axis);
+  // Two unit vectors across the axis.
+  double e1[3] = { -w.Axis[1], w.Axis[0], 0.0 };
+  Normalize(e1);
+  const double e2[3] = { w.Axis[1] * e1[2] - w.Axis[2] * e1[1],
+    w.Axis[2] * e1[0] - w.Axis[0] * e1[2], w.Axis[0] * e1[1] - w.Axis[1] * e1[0] };
+  int tested = 0;
+  for (int trial = 0; trial < 300; ++trial)
+  {
+    const double X[3] = { u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5 };
+    const double R[3] = { trial % 5 == 0 ? 0.0 : u(rng), u(rng), 0.05 + u(rng) };
+    const double area = (X[1] - X[0]) * (R[2] - R[0]) - (R[1] - R[0]) * (X[2] - X[0]);
+    if (std::fabs(area) < 0.05)
+      continue;
+    const double f[3] = { u(rng) - 0.3, u(rng), 2 * u(rng) };
+    // View: side (d across the axis), oblique, or steep (60 to 85 degrees from across).
+    const int kind = trial % 3;
+    const double angle = kind == 0 ? 0.0 : (kind == 1 ? 0.7 : 1.45);
+    const double phi = 6.283185307179586 * u(rng);
+    double d[3];
+    for (int c = 0; c < 3; ++c)
+      d[c] = std::cos(angle) * (std::cos(phi) * e1[c] + std::sin(phi) * e2[c]) +
+        std::sin(angle) * w.Axis[c];
+    Normalize(d);
+    // A ray passing at distance rho from the axis (near the axis every fourth time).
+    const double rho = trial % 4 == 0 ? 1e-9 * u(rng) : 1.2 * u(rng);
+    const double along = u(rng) - 0.5;
+    double across[3] = { d[1] * w.Axis[2] - d[2] * w.Axis[1], d[2] * w.Axis[0] - d[0] * w.Axis[2],
+      d[0] * w.Axis[1] - d[1] * w.Axis[0] };
+    Normalize(across);
+    double p0[3];
+    for (int c = 0; c < 3; ++c)
+      p0[c] = w.Origin[c] + along * w.Axis[c] + rho * across[c] + 3.0 * d[c];
+    double lref = 0.0, lgot = 0.0;
+    const double ref = Reference(w, p0, d, X, R, f, &lref);
+    const double got = Core(w, p0, d, X, R, f, &lgot);
+    EXPECT_NEAR(got, ref, 2e-10 * (1 + std::fabs(ref))) << "trial " << trial;
+    EXPECT_NEAR(lgot, lref, 2e-10 * (1 + lref)) << "trial " << trial;
+    tested += lref > 0 ? 1 : 0;
+  }
+  EXPECT_GT(tested, 80); // most rays hit their ring
+}
+
+// A ring with a cylindrical edge r = R seen from the side: rays tangent to the cylinder,
+// just inside it and through the axis; the chord 2 sqrt(R^2 - rho^2) in closed form.
+TEST(RevolvedChords, TangentAndAxisRays)
+{
+  World w;
+  const double R = 0.75;
+  // The rectangle [0, 1] x [0, R] as two triangles, constant field 1.
+  const double X1[3] = { 0.0, 1.0, 1.0 }, R1[3] = { 0.0, 0.0, R };
+  const double X2[3] = { 0.0, 1.0, 0.0 }, R2[3] = { 0.0, R, R };
+  const double one[3] = { 1.0, 1.0, 1.0 };
+  const double d[3] = { 0.0, 0.0, -1.0 };
+  for (const double rho : { 0.0, 1e-300, 1e-12, 0.4, R * (1 - 1e-8), R * (1 - 1e-14), R,
+         R * (1 + 1e-14) })
+  {
+    const double p0[3] = { 0.37, rho, 2.0 };
+    const double got = Core(w, p0, d, X1, R1, one) + Core(w, p0, d, X2, R2, one);
+    const double exact = rho < R ? 2 * std::sqrt((R - rho) * (R + rho)) : 0.0;
+    EXPECT_NEAR(got, exact, 1e-14 + 4e-8 * std::sqrt(R * R - std::min(rho, R) * std::min(rho, R)))
+      << "rho " << rho;
+  }
+  // The field f = r (c = 1): through the axis, int |y| over the chord = R^2 (two halves).
+  const double fr1[3] = { R1[0], R1[1], R1[2] }, fr2[3] = { R2[0], R2[1], R2[2] };
+  const double p0[3] = { 0.37, 0.0, 2.0 };
+  EXPECT_NEAR(Core(w, p0, d, X1, R1, fr1) + Core(w, p0, d, X2, R2, fr2), R * R, 1e-14);
+  // rho = 1e-7: int sqrt(rho^2 + t^2) over [-L, L], L = sqrt(R^2 - rho^2), closed form.
+  const double rho = 1e-7, L = std::sqrt(R * R - rho * rho);
+  const double q0[3] = { 0.37, rho, 2.0 };
+  const double exact = L * R + rho * rho * std::asinh(L / rho);
+  EXPECT_NEAR(Core(w, q0, d, X1, R1, fr1) + Core(w, q0, d, X2, R2, fr2), exact, 2e-15);
+}
+
+// Watertight: a lattice of the rectangle [x0, x1] x [0, R], its interior points jittered,
+// split into triangles, carries a constant field; every ray integrates the constant over the
+// exact chord of the cylinder, also through lattice vertices (rho = a lattice radius, Xc a
+// lattice x) and along vertical edges (side views in the plane of a disc).
+TEST(RevolvedChords, WatertightMesh)
+{
+  const int nx = 9, nr = 7;
+  const double x0 = -0.5, x1 = 0.5, R = 0.6;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+  std::vector<double> px, pr;
+  for (int j = 0; j < nr; ++j)
+    for (int i = 0; i < nx; ++i)
+    {
+      double x = x0 + (x1 - x0) * i / (nx - 1), r = R * j / (nr - 1);
+      const bool interior = i > 0 && i < nx - 1 && j > 0 && j < nr - 1;
+      // Half the interior points move (the other half keep vertical and horizontal edges).
+      if (interior && (i + j) % 2 == 0)
+      {
+        x += jitter(rng) * (x1 - x0) / (nx - 1);
+        r += jitter(rng) * R / (nr - 1);
+      }
+      px.push_back(x);
+      pr.push_back(r);
+    }
+  std::vector<RevolvedTriangle> tris;
+  for (int j = 0; j + 1 < nr; ++j)
+    for (int i = 0; i + 1 < nx; ++i)
+    {
+      const int a = i + nx * j, b = a + 1, c = a + 1 + nx, e = a + nx;
+      const bool flip = (i + j) % 2 == 1;
+      const int t[2][3] = { { a, b, flip ? e : c }, { flip ? b : a, c, e } };
+      for (const auto& k : t)
+      {
+        const double X[3] = { px[k[0]], px[k[1]], px[k[2]] };
+        const double Rr[3] = { pr[k[0]], pr[k[1]], pr[k[2]] };
+        const double one[3] = { 1.0, 1.0, 1.0 };
+        RevolvedTriangle tri;
+        ASSERT_TRUE(flowimaging::SetRevolvedTriangle(tri, X, Rr, one, true));
+        tris.push_back(tri);
+      }
+    }
+  World w;
+  auto chord = [&](const AxisRay& ray) {
+    // Exact: {tau : x(tau) in [x0, x1]} and {tau : r(tau) <= R}.
+    if (ray.Rho >= R)
+      return 0.0;
+    const double half = std::sqrt((R - ray.Rho) * (R + ray.Rho) / ray.K2);
+    double lo = -half, hi = half;
+    if (ray.Dx != 0)
+    {
+      const double a = (x0 - ray.Xc) / ray.Dx, b = (x1 - ray.Xc) / ray.Dx;
+      lo = std::max(lo, std::min(a, b));
+      hi = std::min(hi, std::max(a, b));
+    }
+    else if (ray.Xc <= x0 || ray.Xc > x1)
+      return 0.0; // (x0, x1]: the tie rule gives a ray in the plane x = x0 of the ring's left
+                  // end to no triangle (they lie right of it), one in x = x1 to those left of it
+    return std::max(0.0, hi - lo);
+  };
+  int count = 0;
+  double worst = 0.0;
+  auto check = [&](const double p0[3], const double d[3], const std::string& what) {
+    AxisRay ray;
+    ASSERT_TRUE(flowimaging::MakeAxisRay(p0, d, w.Origin, w.Axis, ray));
+    double sum = 0.0;
+    for (const RevolvedTriangle& tri : tris)
+      sum += flowimaging::IntegrateRevolvedTriangle(ray, tri);
+    const double exact = chord(ray);
+    worst = std::max(worst, std::fabs(sum - exact));
+    EXPECT_NEAR(sum, exact, 1e-12) << what;
+    ++count;
+  };
+  const double side[3] = { 0.0, 0.0, -1.0 };
+  // Side views: through every lattice column (along vertical edges, in a disc's plane) and
+  // every lattice radius (through vertices), and between them.
+  for (int i = 0; i < nx; ++i)
+    for (int j = 0; j < nr; ++j)
+    {
+      const double xs = x0 + (x1 - x0) * i / (nx - 1);
+      const double p0[3] = { xs, R * j / (nr - 1), 1.0 };
+      check(p0, side, "side view through lattice vertex " + std::to_string(i) + "," + std::to_string(j));
+      const double p1[3] = { xs + 0.013, 0.37 * R * j / (nr - 1) + 0.01, 1.0 };
+      check(p1, side, "side view between vertices");
+    }
+  // Oblique views through the same points: the rays cross the end discs and vertical edges.
+  std::mt19937 rays(99);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int k = 0; k < 400; ++k)
+  {
+    double d[3] = { u(rays), u(rays), u(rays) };
+    Normalize(d);
+    if (std::fabs(d[0]) > 0.95)
+      continue;
+    const int i = k % nx, j = (k / nx) % nr;
+    // A ray through the 3-D point of the lattice vertex (i, j) turned about the axis.
+    const double phi = 0.37 * k;
+    const double p0[3] = { px[i + nx * j], pr[i + nx * j] * std::cos(phi),
+      pr[i + nx * j] * std::sin(phi) };
+    check(p0, d, "oblique ray through vertex " + std::to_string(i) + "," + std::to_string(j));
+  }
+  EXPECT_GT(count, 300);
+  std::printf("watertight mesh: %d rays, largest |sum - exact chord| %.3g\n", count, worst);
+}
+
+// The whole-image driver: the image is the per-ray sum over the triangles, bitwise the
+// same whatever the split of its bands between threads.
+TEST(AxisymmetricIntegration, BandsAndThreadSplitsAgree)
+{
+  std::vector<RevolvedTriangle> tris;
+  const double X[2][3] = { { -0.4, 0.3, 0.1 }, { 0.3, 0.5, 0.1 } };
+  const double R[2][3] = { { 0.0, 0.1, 0.5 }, { 0.1, 0.45, 0.5 } };
+  const double F[2][3] = { { 1.0, 0.5, 2.0 }, { 0.5, 0.25, 2.0 } };
+  for (int k = 0; k < 2; ++k)
+  {
+    RevolvedTriangle tri;
+    ASSERT_TRUE(flowimaging::SetRevolvedTriangle(tri, X[k], R[k], F[k], false));
+    tris.push_back(tri);
+  }
+  flowimaging::ImagePlane plane;
+  std::string error;
+  const double d[3] = { 0.2, 0.1, -1.0 }, up[3] = { 0.0, 1.0, 0.0 }, c[3] = { 0.0, 0.0, 0.0 };
+  ASSERT_TRUE(plane.SetView(d, up, c, &error));
+  ASSERT_TRUE(plane.SetImage(1.4, 1.2, 37, 29, &error));
+  const double origin[3] = { 0.0, 0.0, 0.0 }, axis[3] = { 1.0, 0.0, 0.0 };
+  flowimaging::AxisymmetricIntegrator integrator(plane, origin, axis, tris);
+  integrator.ComputeFootprints(0, 1);
+  integrator.ComputeFootprints(1, 2);
+  EXPECT_EQ(integrator.GetTrianglesUsed(), 2);
+  const int bands = integrator.GetNumberOfBands();
+  std::vector<double> whole(37 * 29, 0.0), split(37 * 29, 0.0);
+  integrator.IntegrateBands(0, bands, whole.data());
+  for (int b = bands - 1; b >= 0; --b)
+    integrator.IntegrateBands(b, b + 1, split.data());
+  double total = 0.0;
+  for (int j = 0; j < 29; ++j)
+    for (int i = 0; i < 37; ++i)
+    {
+      flowimaging::AxisRay ray;
+      ASSERT_TRUE(integrator.PixelRay(i, j, ray));
+      double direct = 0.0;
+      for (const RevolvedTriangle& tri : tris)
+        direct += flowimaging::IntegrateRevolvedTriangle(ray, tri);
+      EXPECT_EQ(whole[j * 37 + i], direct);
+      EXPECT_EQ(split[j * 37 + i], direct);
+      total += direct;
+    }
+  EXPECT_GT(total, 0.0);
+}
