@@ -13,6 +13,7 @@ foreach (source IN LISTS flowimaging_core_sources)
 endforeach ()
 
 set(private_sources
+  Private/vtkFlowImagingAxisymmetric.cxx
   Private/vtkFlowImagingExtract.cxx
   Private/vtkFlowImagingGhosts.cxx
   Private/vtkFlowImagingOutput.cxx
@@ -22,6 +23,7 @@ set(private_sources
   Private/vtkFlowImagingStrategy.cxx
   Private/vtkFlowImagingSumComposite.cxx)
 set(private_headers
+  Private/vtkFlowImagingAxisymmetric.h
   Private/vtkFlowImagingExtract.h
   Private/vtkFlowImagingGhosts.h
   Private/vtkFlowImagingOutput.h

@@ -15,10 +15,12 @@
 //   6. The output: pixel averages and field data (vtkFlowImagingOutput).
 #include "vtkFlowImagingFilter.h"
 
+#include "AxisymmetricIntegration.h"
 #include "Derivatives.h"
 #include "ImagePlane.h"
 #include "Optics.h"
 #include "RayIntegration.h"
+#include "vtkFlowImagingAxisymmetric.h"
 #include "vtkFlowImagingExtract.h"
 #include "vtkFlowImagingGhosts.h"
 #include "vtkFlowImagingOutput.h"
@@ -74,6 +76,11 @@ constexpr double kLinearShadowgraphLimit = 0.1;
 constexpr double kPlanarTolerance = 1e-6;
 // ... and the view direction within this angle (rad, as |d x m|) of the plane's normal.
 constexpr double kSpanAlignment = 1e-5;
+// An axisymmetric scene's axis lies in the data's plane within this angle (rad) and
+// within kPlanarTolerance of the size; its points reach across the axis by at most
+// kPlanarTolerance of the size; views within this angle (rad) of the axis are refused.
+constexpr double kAxisInPlane = 1e-5;
+constexpr double kAxisAlignment = 1e-6;
 // Points within this fraction of the input's size of a symmetry plane lie on it and map
 // to themselves exactly (float coordinates round at about 6e-8 of their magnitude).
 constexpr double kSymmetryPlaneTolerance = 1e-7;
@@ -98,6 +105,19 @@ std::string VectorText(const double v[3])
 const char* ModeName(int mode)
 {
   return flowimaging::OpticalModeName(static_cast<flowimaging::OpticalMode>(mode));
+}
+
+const char* SceneModelName(int model)
+{
+  switch (model)
+  {
+    case vtkFlowImagingFilter::PLANAR:
+      return "Planar";
+    case vtkFlowImagingFilter::AXISYMMETRIC:
+      return "Axisymmetric";
+    default:
+      return "Volume";
+  }
 }
 
 const char* StrategyName(int strategy)
@@ -407,6 +427,11 @@ struct vtkFlowImagingFilter::Run
   double OwnedCellCount = 1.0; // cells without ghost copies, over all ranks (at least 1)
   double PlanarArea = 0.0;     // PLANAR: the input's bounding box seen along the span
   std::vector<vtkSmartPointer<vtkDataSet>> Extruded; // PLANAR: the leaves' storage
+  // AXISYMMETRIC: the meridian frame, this rank's revolved triangles and their counts.
+  flowimaging_vtk::MeridianFrame Meridian;
+  std::vector<flowimaging::RevolvedTriangle> Triangles;
+  flowimaging_vtk::RevolvedCounts Revolved;
+  double RevolvedTriangles = 0.0; // over all ranks
   bool ReusedExtrusion = false;                      // ... kept from the last update
   // VOLUME: the scene's instances (the first: the data as they are), the unit symmetry
   // planes (6 numbers each) and their tolerance, and the storage of the structured
@@ -464,6 +489,15 @@ int vtkFlowImagingFilter::RequestData(
     !this->ResolveScene(run) || !this->ResolveImagePlane(run) || !this->ResolveStep(run))
     return stop();
   this->ResolveQuantities(run);
+  if (this->SceneModel == AXISYMMETRIC)
+  {
+    // 2-4. An axisymmetric scene: its revolved triangles, integrated exactly, summed.
+    this->UpdateProgress(0.1);
+    if (!this->IntegrateAxisymmetric(run))
+      return stop();
+  }
+  else
+  {
   // 2. Ghost layers for field-space derivatives across pieces.
   this->BuildGhostLayers(run);
   this->UpdateProgress(0.1);
@@ -474,6 +508,7 @@ int vtkFlowImagingFilter::RequestData(
   // 4. Integration through the parallel strategy.
   if (!this->IntegrateRays(run))
     return stop();
+  }
   this->UpdateProgress(0.9);
   // 5. Optics and validity on the ray grid.
   this->ComputeRayQuantities(run);
@@ -592,6 +627,188 @@ bool vtkFlowImagingFilter::ValidateInstances(Run& run) const
     return this->FailAll(run, "SymmetryPlanes and PeriodicCopies apply to the Volume scene "
                               "model: mirror or copy a planar solution's plane itself instead "
                               "(remove the planes and set PeriodicCopies to 1)");
+  if (this->SceneModel == AXISYMMETRIC && (count > 0 || this->PeriodicCopies > 1))
+    return this->FailAll(run, "SymmetryPlanes and PeriodicCopies apply to the Volume scene "
+                              "model: an axisymmetric solution is whole once revolved (remove "
+                              "the planes and set PeriodicCopies to 1)");
+  return this->ValidateAxisymmetric(run);
+}
+
+bool vtkFlowImagingFilter::ValidateAxisymmetric(Run& run) const
+{
+  // Settings (the same on every rank) that the Axisymmetric scene model needs or refuses.
+  if (this->SceneModel != AXISYMMETRIC)
+    return true;
+  const double length = vtkMath::Norm(this->AxisDirection);
+  if (!(length > 0) || !std::isfinite(length) || !std::isfinite(this->AxisOrigin[0]) ||
+    !std::isfinite(this->AxisOrigin[1]) || !std::isfinite(this->AxisOrigin[2]))
+    return this->FailAll(run, "the Axisymmetric scene model needs a finite AxisOrigin and a "
+                              "non-zero finite AxisDirection: the axis the meridian plane's "
+                              "solution is revolved about");
+  const bool derivatives = this->OpticalMode == SHADOWGRAPH || this->OpticalMode == SCHLIEREN;
+  if (derivatives && this->DerivativeMethod == FIELD_SPACE)
+    return this->FailAll(run, "the Axisymmetric scene model takes deflections and Laplacians "
+                              "from the OPD image: set DerivativeMethod to 'Image Space' "
+                              "('Field Space' is not available for it)");
+  if (this->IntegrationMethod == FIXED_STEP)
+    return this->FailAll(run, "the Axisymmetric scene model integrates every ray exactly: set "
+                              "IntegrationMethod to 'Exact' ('Fixed Step' is not available "
+                              "for it)");
+  if (this->Interpolation == QUADRATIC)
+    return this->FailAll(run, "the Axisymmetric scene model images the linear interpolant of "
+                              "the meridian triangles: set Interpolation to 'Linear'");
+  if (this->ComputeOverlapLength)
+    return this->FailAll(run, "the Axisymmetric scene model does not measure overlaps: turn "
+                              "ComputeOverlapLength off");
+  // The view must cross the axis: along it every ray sees one circle of every radius.
+  double d[3] = { this->ViewDirection[0], this->ViewDirection[1], this->ViewDirection[2] };
+  double a[3] = { this->AxisDirection[0], this->AxisDirection[1], this->AxisDirection[2] };
+  const double dl = vtkMath::Norm(d);
+  if (!(dl > 0) || !std::isfinite(dl))
+    return this->FailAll(run, "view direction must be a non-zero finite vector");
+  vtkMath::Normalize(d);
+  vtkMath::Normalize(a);
+  double cross[3];
+  vtkMath::Cross(d, a, cross);
+  if (vtkMath::Norm(cross) <= kAxisAlignment)
+  {
+    std::ostringstream msg;
+    msg << "the view direction " << VectorText(d) << " is parallel to the axis "
+        << VectorText(a) << ": an axisymmetric scene is imaged across its axis; choose a "
+        << "ViewDirection across it (a side view) or oblique to it";
+    return this->FailAll(run, msg.str());
+  }
+  return true;
+}
+
+bool vtkFlowImagingFilter::ResolveAxisymmetric(Run& run) const
+{
+  // (Documentation/physics.md section 11.) 2-D cells in one plane holding the axis, on one
+  // side of it; checked on global values, so every rank agrees.
+  double axis[3] = { this->AxisDirection[0], this->AxisDirection[1], this->AxisDirection[2] };
+  vtkMath::Normalize(axis);
+  const flowimaging_vtk::MeridianFrame frame =
+    flowimaging_vtk::FitMeridian(run.Par, run.Leaves, run.Bounds, this->AxisOrigin, axis);
+  std::ostringstream msg;
+  if (frame.Cells3D > 0)
+  {
+    msg << "the Axisymmetric scene model images 2-D solutions of the meridian plane, but the "
+        << "input has " << frame.Cells3D << " 3-D cells: set SceneModel to Volume for a 3-D "
+        << "solution";
+    return this->FailAll(run, msg.str());
+  }
+  if (frame.Cells2D == 0)
+    return this->FailAll(run, "the input has no 2-D cells (only points or lines): the "
+                              "Axisymmetric scene model needs a 2-D mesh of the meridian plane");
+  const double size = frame.Size;
+  if (!(frame.MaxDistance <= kPlanarTolerance * size))
+  {
+    msg << "the input is not planar: its points lie up to " << frame.MaxDistance
+        << " from their best-fit plane (normal " << VectorText(frame.Normal) << "), more than "
+        << kPlanarTolerance << " of its size " << size
+        << "; the Axisymmetric scene model needs a 2-D solution of the meridian plane";
+    return this->FailAll(run, msg.str());
+  }
+  if (!(frame.AxisTilt <= kAxisInPlane) || !(frame.AxisOffset <= kPlanarTolerance * size))
+  {
+    msg << "the axis (AxisOrigin " << VectorText(this->AxisOrigin) << ", AxisDirection "
+        << VectorText(axis) << ") does not lie in the input's plane (normal "
+        << VectorText(frame.Normal) << "): it is " << frame.AxisOffset << " from the plane and "
+        << vtkMath::DegreesFromRadians(std::asin(std::min(1.0, frame.AxisTilt)))
+        << " degrees out of it; set the axis of revolution in the data's plane";
+    return this->FailAll(run, msg.str());
+  }
+  if (frame.RMin < -kPlanarTolerance * size)
+  {
+    msg << "the input reaches across the axis: points lie up to " << -frame.RMin
+        << " on the other side of it (more than " << kPlanarTolerance << " of the size " << size
+        << "); an axisymmetric solution lies on one side of its axis, r >= 0 (cells straddling "
+        << "the axis, or a full plane, would be revolved twice): keep the half r >= 0, e.g. "
+        << "with the Clip filter";
+    return this->FailAll(run, msg.str());
+  }
+  run.Meridian = frame;
+  // The scene's box: the solid x in [XMin, XMax], r <= RMax about the axis, whose extent
+  // along world axis k is the axis segment's plus RMax sqrt(1 - a_k^2).
+  for (int k = 0; k < 3; ++k)
+  {
+    const double e0 = this->AxisOrigin[k] + frame.XMin * axis[k];
+    const double e1 = this->AxisOrigin[k] + frame.XMax * axis[k];
+    const double spread = frame.RMax * std::sqrt(std::max(0.0, 1.0 - axis[k] * axis[k]));
+    run.Bounds[2 * k] = std::min(e0, e1) - spread;
+    run.Bounds[2 * k + 1] = std::max(e0, e1) + spread;
+  }
+  // The mean cell edge (A / N)^(1/2) over the meridian box's area.
+  run.PlanarArea = (frame.XMax - frame.XMin) * std::max(frame.RMax, 0.0);
+  return true;
+}
+
+bool vtkFlowImagingFilter::IntegrateAxisymmetric(Run& run)
+{
+  // Every rank turns its own 2-D cells into revolved triangles (its verdict agreed), and
+  // integrates them into a partial image on threads; the partial images are summed on
+  // rank 0 (sum compositing: every ring adds to its rays independently).
+  std::string error;
+  const bool made = flowimaging_vtk::RevolveLeaves(
+    run.Leaves, run.Settings, run.Meridian, run.Triangles, run.Revolved, error);
+  if (!made)
+    vtkErrorMacro(<< error);
+  if (!run.Par.AllOk(made))
+  {
+    if (made && run.Par.Rank() == 0)
+      vtkErrorMacro("another rank refused its data (see its message); no image");
+    return false;
+  }
+  run.Strategy = SUM_COMPOSITE;
+  if (this->ParallelStrategy == REGION_PARTITION && run.Par.IsParallel() && run.Par.Rank() == 0)
+    vtkWarningMacro("the Axisymmetric scene model composites partial images ('Sum "
+                    "Composite'); ParallelStrategy 'Region Partition' does not apply to it");
+  double axis[3] = { this->AxisDirection[0], this->AxisDirection[1], this->AxisDirection[2] };
+  vtkMath::Normalize(axis);
+  flowimaging::AxisymmetricIntegrator integrator(run.Plane, this->AxisOrigin, axis, run.Triangles);
+  flowimaging_vtk::ThreadedFor(0, vtkIdType(run.Triangles.size()), 4096,
+    [&](vtkIdType begin, vtkIdType end) { integrator.ComputeFootprints(begin, end); });
+  flowimaging_vtk::IntegrationResult& result = run.Rays;
+  const std::size_t rays = std::size_t(run.Plane.GetNx()) * std::size_t(run.Plane.GetNy());
+  result = flowimaging_vtk::IntegrationResult();
+  result.Sums.assign(rays, 0.0); // one quantity: dn
+  result.RankWork.assign(std::size_t(run.Par.Size()), 0.0);
+  // Bands in batches: between them progress is reported and an abort honoured.
+  const int bands = integrator.GetNumberOfBands();
+  const int batches = std::max(1, std::min(10, bands / 8));
+  double* sums = result.Sums.data();
+  for (int b = 0; b < batches && !result.Aborted; ++b)
+  {
+    flowimaging_vtk::ThreadedFor(vtkIdType(bands) * b / batches,
+      vtkIdType(bands) * (b + 1) / batches, 1, [&](vtkIdType begin, vtkIdType end) {
+        integrator.IntegrateBands(int(begin), int(end), sums);
+      });
+    this->UpdateProgress(0.1 + 0.8 * (b + 1) / batches);
+    result.Aborted = this->GetAbortExecute() != 0;
+  }
+  run.ThreadRegions = bands;
+  if (!run.Par.AllOk(!result.Aborted))
+  {
+    if (run.Par.Rank() == 0)
+      vtkWarningMacro("aborted: no image");
+    return false;
+  }
+  if (run.Par.IsParallel() && run.Par.Rank() != 0)
+    result.BytesSent += double(result.Sums.size()) * sizeof(double);
+  run.Par.SumToRoot(result.Sums);
+  const double used = double(integrator.GetTrianglesUsed());
+  result.RankWork[std::size_t(run.Par.Rank())] = used;
+  run.Par.AllSum(result.RankWork);
+  const flowimaging_vtk::RevolvedCounts& c = run.Revolved;
+  result.Cells = { used, double(c.Triangles) - used, double(c.Degenerate) };
+  run.Cells = CellTotals();
+  run.Cells.Skipped = double(c.Skipped);
+  run.Cells.LowerDimension = double(c.LowerDimension);
+  run.Cells.Generic = double(c.Generic);
+  run.RevolvedTriangles = double(c.Triangles);
+  run.Par.AllSum({ &result.Cells.CellsUsed, &result.Cells.CellsEmpty,
+    &result.Cells.CellsCollapsed, &result.BytesSent, &run.Cells.Skipped,
+    &run.Cells.LowerDimension, &run.Cells.Generic, &run.RevolvedTriangles });
   return true;
 }
 
@@ -687,6 +904,11 @@ bool vtkFlowImagingFilter::ResolveDensity(Run& run)
 
 bool vtkFlowImagingFilter::ResolveScene(Run& run) const
 {
+  if (this->SceneModel == AXISYMMETRIC)
+  {
+    this->Internal->Extrusion.Clear();
+    return this->ResolveAxisymmetric(run);
+  }
   // VOLUME: the input is the 3-D field itself, with its instances.
   if (this->SceneModel != PLANAR)
   {
@@ -859,7 +1081,7 @@ bool vtkFlowImagingFilter::ResolveImagePlane(Run& run) const
                                       : run.Diagonal / std::cbrt(run.OwnedCellCount);
   // A planar scene's cells are 2-D: the mean edge (A / N)^(1/2) over the area A of the
   // input's bounding box seen along the span, whatever the span.
-  if (this->SceneModel == PLANAR && run.PlanarArea > 0)
+  if ((this->SceneModel == PLANAR || this->SceneModel == AXISYMMETRIC) && run.PlanarArea > 0)
     run.MeanCellEdge = std::sqrt(run.PlanarArea / run.OwnedCellCount);
   return true;
 }
@@ -1335,9 +1557,17 @@ void vtkFlowImagingFilter::AddSceneFieldData(const Run& run, vtkFieldData* fd) c
   AddString(fd, "IntensityScale",
     flowimaging::IntensityScaleName(static_cast<flowimaging::IntensityScale>(this->IntensityScale)));
   AddString(fd, "DensityArray", run.DensityName + (run.OnPoints ? " (points)" : " (cells)"));
-  AddString(fd, "SceneModel", this->SceneModel == PLANAR ? "Planar" : "Volume");
+  AddString(fd, "SceneModel", SceneModelName(this->SceneModel));
   if (this->SceneModel == PLANAR)
     AddDouble(fd, "SpanLength", this->SpanLength);
+  if (this->SceneModel == AXISYMMETRIC)
+  {
+    double axis[3] = { this->AxisDirection[0], this->AxisDirection[1], this->AxisDirection[2] };
+    vtkMath::Normalize(axis);
+    AddDoubles(fd, "AxisOrigin", this->AxisOrigin, 3);
+    AddDoubles(fd, "AxisDirection", axis, 3);
+    AddDouble(fd, "NumberOfRevolvedTriangles", run.RevolvedTriangles);
+  }
   // The instances the scene is made of (the data themselves first): their number and
   // their maps x' = A x + b, 12 numbers each (A by rows, then b).
   const std::size_t instances = std::max<std::size_t>(1, run.Instances.size());
@@ -1468,7 +1698,7 @@ void vtkFlowImagingFilter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "ComputeOverlapLength: " << this->ComputeOverlapLength << "\n";
   os << indent << "ParallelStrategy: " << StrategyName(this->ParallelStrategy) << "\n";
   os << indent << "CacheBetweenUpdates: " << this->CacheBetweenUpdates << "\n";
-  os << indent << "SceneModel: " << (this->SceneModel == PLANAR ? "Planar" : "Volume") << "\n";
+  os << indent << "SceneModel: " << SceneModelName(this->SceneModel) << "\n";
   os << indent << "SpanLength: " << this->SpanLength << "\n";
   os << indent << "SymmetryPlanes: " << this->GetNumberOfSymmetryPlanes() << "\n";
   os << indent << "PeriodicCopies: " << this->PeriodicCopies << "\n";

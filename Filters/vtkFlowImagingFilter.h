@@ -61,6 +61,43 @@
  * (A / N)^(1/2), A the area of the input's bounding box seen along m. The field data
  * records "SceneModel" and "SpanLength".
  *
+ * @section FlowImagingAxisymmetric Axisymmetric 2-D solutions
+ *
+ * (Documentation/physics.md section 11.) With SceneModel AXISYMMETRIC the input is a 2-D
+ * solution of the meridian plane: any 2-D data set or composite of them (triangles, quads,
+ * pixels, polygons and other 2-D cells; structured 2-D grids; a multiblock of them),
+ * density as point or cell data, every point within 1e-6 of the input's size of one plane
+ * (fitted over all ranks) that holds the axis through AxisOrigin along AxisDirection a
+ * (within 1e-5 rad and 1e-6 of the size), the data on one side of it: x = (p - o) . a
+ * along the axis, r >= 0 the distance from it (SU2 and Fluent write z = 0 with r = y >= 0;
+ * with the defaults the axis is the x axis). The scene is the solid of revolution of the
+ * 2-D field: the field is linear in (x, r) on triangles (quads and pixels split along the
+ * diagonal through their lexicographically smallest (x, r) vertex, other 2-D cells
+ * through their VTK triangulation; cell data constant per cell), and every ray is
+ * integrated exactly through every revolved triangle without a 3-D mesh: its trace in
+ * the meridian half-plane, x linear and r^2 quadratic along the ray, crosses each edge
+ * (revolved: a cone, cylinder or disc) where a quadratic vanishes, computed from the edge
+ * alone so that chords of neighbouring triangles telescope, and the integral of
+ * a + b x + c r over each piece has a closed form (asinh). Any ViewDirection not within
+ * 1e-6 rad of the axis: side views (across the axis) and oblique ones. OPD and
+ * interferograms come from the integral of n - n0; schlieren and shadowgraphs from
+ * differences of the OPD image (DerivativeMethod IMAGE_SPACE; FIELD_SPACE is refused with
+ * an error naming it). Both intensity scales and species apply. Refused with an error
+ * and an empty output (every rank alike; the next update works again): 3-D cells, points
+ * off the plane, points across the axis beyond 1e-6 of the size (cells straddling it),
+ * an axis not in the data's plane, a view along the axis, and the settings it does not
+ * support (SymmetryPlanes, PeriodicCopies > 1, IntegrationMethod FIXED_STEP,
+ * Interpolation QUADRATIC, ComputeOverlapLength). Cells marked DUPLICATECELL, HIDDENCELL
+ * or REFINEDCELL are skipped. Overlapping 2-D pieces are not resolved: where two blocks
+ * cover the same part of the meridian plane, both are counted (OverlapRule does not
+ * apply). Parallel: each rank images its own cells and the partial images are summed
+ * on rank 0 (ParallelStrategy is always SUM_COMPOSITE; the field data say so); the image
+ * is the same on any number of ranks to rounding. The image is fitted to the box of the
+ * solid of revolution; the mean cell edge of the automatic ImageDerivativeScale is
+ * (A / N)^(1/2), A the area of the meridian box of the data, N the 2-D cells. The field
+ * data record "SceneModel" ("Axisymmetric"), "AxisOrigin", "AxisDirection" (unit) and
+ * "NumberOfRevolvedTriangles".
+ *
  * @section FlowImagingSymmetry Symmetry planes and periodic sectors
  *
  * (Documentation/physics.md section 10.) A half or quarter model cut at symmetry planes,
@@ -232,11 +269,12 @@ public:
     REGION_PARTITION = 1,
     SUM_COMPOSITE = 2
   };
-  /// Values of SceneModel (2 is kept for an axisymmetric model).
+  /// Values of SceneModel.
   enum SceneModels
   {
     VOLUME = 0,
-    PLANAR = 1
+    PLANAR = 1,
+    AXISYMMETRIC = 2
   };
 
   ///@{
@@ -247,11 +285,15 @@ public:
    * over SpanLength along the plane's normal, imaged along that normal; ViewDirection must
    * be parallel to it (either sign), and 3-D cells, points off the plane and oblique views
    * are refused with an error naming the problem.
+   * AXISYMMETRIC: a 2-D solution of the meridian plane about the axis AxisOrigin,
+   * AxisDirection, imaged as the solid of revolution of its interpolant from any view
+   * direction not along the axis (see @ref FlowImagingAxisymmetric).
    */
-  vtkSetClampMacro(SceneModel, int, VOLUME, PLANAR);
+  vtkSetClampMacro(SceneModel, int, VOLUME, AXISYMMETRIC);
   vtkGetMacro(SceneModel, int);
   void SetSceneModelToVolume() { this->SetSceneModel(VOLUME); }
   void SetSceneModelToPlanar() { this->SetSceneModel(PLANAR); }
+  void SetSceneModelToAxisymmetric() { this->SetSceneModel(AXISYMMETRIC); }
   ///@}
 
   ///@{
@@ -297,10 +339,10 @@ public:
 
   ///@{
   /**
-   * The axis of PeriodicCopies (and of a future axisymmetric scene model): a point on it,
-   * default (0, 0, 0), and its direction, default (1, 0, 0), normalised by the filter (a
-   * zero or non-finite direction is refused with an error when PeriodicCopies > 1).
-   * World coordinates, data length unit.
+   * The axis of PeriodicCopies and of SceneModel AXISYMMETRIC: a point on it, default
+   * (0, 0, 0), and its direction, default (1, 0, 0), normalised by the filter (a zero or
+   * non-finite direction is refused with an error when PeriodicCopies > 1 or SceneModel is
+   * AXISYMMETRIC). World coordinates, data length unit. The same on every rank: settings.
    */
   vtkSetVector3Macro(AxisOrigin, double);
   vtkGetVector3Macro(AxisOrigin, double);
@@ -702,6 +744,9 @@ private:
   bool ResolveInput(Run& run) const;
   bool ResolveDensity(Run& run);
   bool ResolveScene(Run& run) const;
+  bool ValidateAxisymmetric(Run& run) const;
+  bool ResolveAxisymmetric(Run& run) const;
+  bool IntegrateAxisymmetric(Run& run);
   bool ResolveInstances(Run& run) const;
   bool ResolveImagePlane(Run& run) const;
   bool ResolveStep(Run& run) const;

@@ -813,7 +813,16 @@ bool vtkFlowImagingPhantom::CheckLattice()
 {
   const char* axes = "xyz";
   double numPoints = 1.0;
-  const bool planar = this->GridType == PLANAR_QUADS || this->GridType == PLANAR_TRIANGLES;
+  const bool planar = this->GridType == PLANAR_QUADS || this->GridType == PLANAR_TRIANGLES ||
+    this->GridType == AXISYMMETRIC_QUADS || this->GridType == AXISYMMETRIC_TRIANGLES;
+  const bool meridian =
+    this->GridType == AXISYMMETRIC_QUADS || this->GridType == AXISYMMETRIC_TRIANGLES;
+  if (meridian && !(this->Bounds[3] > std::max(this->Bounds[2], 0.0)))
+  {
+    vtkErrorMacro("Bounds[3] (" << this->Bounds[3] << ") must exceed max(Bounds[2], 0): the "
+                  "axisymmetric grids cover r = y in [max(Bounds[2], 0), Bounds[3]].");
+    return false;
+  }
   for (int a = 0; a < (planar ? 2 : 3); ++a)
   {
     if (this->Dimensions[a] < 2)
@@ -993,7 +1002,10 @@ int vtkFlowImagingPhantom::RequestData(
   int piece, numPieces;
   RequestedPiece(outInfo, piece, numPieces);
 
-  const bool planar = this->GridType == PLANAR_QUADS || this->GridType == PLANAR_TRIANGLES;
+  const bool meridian =
+    this->GridType == AXISYMMETRIC_QUADS || this->GridType == AXISYMMETRIC_TRIANGLES;
+  const bool planar =
+    this->GridType == PLANAR_QUADS || this->GridType == PLANAR_TRIANGLES || meridian;
   if (this->GridType != IMAGE_DATA && this->GridType != YIN_YANG_SHELL && !planar &&
     this->WarpAmplitude > 0.3)
   {
@@ -1040,8 +1052,15 @@ int vtkFlowImagingPhantom::RequestData(
   output->GetMetaData(0u)->Set(vtkCompositeDataSet::NAME(), "Block 0");
   if (planar)
   {
-    output->SetBlock(0, PlanarBlock(this->Bounds, this->Dimensions,
-                          this->GridType == PLANAR_TRIANGLES, piece, numPieces, model));
+    // The axisymmetric kinds: the planar lattice over the half-plane r = y >= 0.
+    double bounds[6] = { this->Bounds[0], this->Bounds[1], this->Bounds[2], this->Bounds[3],
+      this->Bounds[4], this->Bounds[5] };
+    if (meridian)
+      bounds[2] = std::max(bounds[2], 0.0);
+    output->SetBlock(0, PlanarBlock(bounds, this->Dimensions,
+                          this->GridType == PLANAR_TRIANGLES ||
+                            this->GridType == AXISYMMETRIC_TRIANGLES,
+                          piece, numPieces, model));
     return 1;
   }
   const int slab = SlabAxis(this->Dimensions);
@@ -1071,14 +1090,14 @@ void vtkFlowImagingPhantom::PrintSelf(ostream& os, vtkIndent indent)
     "Hypersonic Sphere", "Spherical Shell" };
   static const char* gridNames[] = { "Image Data", "Curvilinear Multiblock",
     "Unstructured Tetrahedra", "Overset Boxes", "Overset Boxes (Blanked)", "Yin-Yang Shell",
-    "Planar Quads", "Planar Triangles" };
+    "Planar Quads", "Planar Triangles", "Axisymmetric Quads", "Axisymmetric Triangles" };
   os << indent << "ObjectType: " << this->ObjectType << " ("
      << objectNames[this->ObjectType < GAUSSIAN || this->ObjectType > SPHERICAL_SHELL
            ? 0
            : this->ObjectType]
      << ")\n";
   os << indent << "GridType: " << this->GridType << " ("
-     << gridNames[this->GridType < IMAGE_DATA || this->GridType > PLANAR_TRIANGLES ? 0
+     << gridNames[this->GridType < IMAGE_DATA || this->GridType > AXISYMMETRIC_TRIANGLES ? 0
                                                                                    : this->GridType]
      << ")\n";
   os << indent << "Bounds: (" << this->Bounds[0] << ", " << this->Bounds[1] << ", "

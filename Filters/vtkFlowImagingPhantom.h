@@ -193,6 +193,15 @@
  *   difference is L K A exp(-r^2 / Width^2). Bounds[4..5], Dimensions[2],
  *   WarpAmplitude and BlockDivisions are not used (Dimensions[2] and Bounds[4..5] are
  *   not checked).
+ * - Axisymmetric Quads (8) and Axisymmetric Triangles (9): the same meshes for the
+ *   imaging filter's SceneModel Axisymmetric, over the meridian half-plane of the x axis
+ *   (the filter's default axis): x in [Bounds[0], Bounds[1]] and r = y in
+ *   [max(Bounds[2], 0), Bounds[3]] (Bounds[3] > max(Bounds[2], 0)), z = 0. The object is
+ *   evaluated at the points, so with Center on the x axis (Center[1] = Center[2] = 0)
+ *   the Gaussian, the Uniform Sphere and the Spherical Shell are the meridian fields of
+ *   the 3-D objects: revolved about the x axis they are those objects, whose closed
+ *   forms hold for every view (a Gaussian's: K A Width sqrt(pi) exp(-b^2 / Width^2), b the
+ *   ray's distance from Center; a uniform ball's: 2 K A sqrt(Width^2 - b^2)).
  *
  * The warp. With normalised lattice coordinates xi, eta, zeta in [0, 1] and
  * edge lengths Lx, Ly, Lz of Bounds (of FineBoxBounds for the fine box of
@@ -227,7 +236,7 @@
  * the N blocks (N = 2 for the last three); the others are null on that rank
  * (the multiblock structure and block names are the same on all ranks; with
  * more ranks than blocks some ranks hold none). For Image
- * Data, Unstructured Tetrahedra and the planar kinds, the single block is cut
+ * Data, Unstructured Tetrahedra and the planar and axisymmetric kinds, the single block is cut
  * into P slabs of cells along the axis with the most cells (ties: the later
  * axis; x or y for the planar kinds), rank p
  * holding slab p (an empty dataset where there are more ranks than cells);
@@ -280,7 +289,9 @@ public:
     OVERSET_BOXES_BLANKED = 4,
     YIN_YANG_SHELL = 5,
     PLANAR_QUADS = 6,
-    PLANAR_TRIANGLES = 7
+    PLANAR_TRIANGLES = 7,
+    AXISYMMETRIC_QUADS = 8,
+    AXISYMMETRIC_TRIANGLES = 9
   };
 
   ///@{
@@ -303,10 +314,11 @@ public:
   /**
    * The grid kind: IMAGE_DATA (0), CURVILINEAR_MULTIBLOCK (1),
    * UNSTRUCTURED_TETRAHEDRA (2), OVERSET_BOXES (3), OVERSET_BOXES_BLANKED (4)
-   * YIN_YANG_SHELL (5), PLANAR_QUADS (6) or PLANAR_TRIANGLES (7); see the class
-   * description. Default CURVILINEAR_MULTIBLOCK. Values outside [0, 7] are clamped.
+   * YIN_YANG_SHELL (5), PLANAR_QUADS (6), PLANAR_TRIANGLES (7), AXISYMMETRIC_QUADS (8)
+   * or AXISYMMETRIC_TRIANGLES (9); see the class description. Default
+   * CURVILINEAR_MULTIBLOCK. Values outside [0, 9] are clamped.
    */
-  vtkSetClampMacro(GridType, int, IMAGE_DATA, PLANAR_TRIANGLES);
+  vtkSetClampMacro(GridType, int, IMAGE_DATA, AXISYMMETRIC_TRIANGLES);
   vtkGetMacro(GridType, int);
   void SetGridTypeToImageData() { this->SetGridType(IMAGE_DATA); }
   void SetGridTypeToCurvilinearMultiblock() { this->SetGridType(CURVILINEAR_MULTIBLOCK); }
@@ -316,6 +328,8 @@ public:
   void SetGridTypeToYinYangShell() { this->SetGridType(YIN_YANG_SHELL); }
   void SetGridTypeToPlanarQuads() { this->SetGridType(PLANAR_QUADS); }
   void SetGridTypeToPlanarTriangles() { this->SetGridType(PLANAR_TRIANGLES); }
+  void SetGridTypeToAxisymmetricQuads() { this->SetGridType(AXISYMMETRIC_QUADS); }
+  void SetGridTypeToAxisymmetricTriangles() { this->SetGridType(AXISYMMETRIC_TRIANGLES); }
   ///@}
 
   ///@{

@@ -79,6 +79,7 @@
         <EnumerationDomain name="enum">
           <Entry value="0" text="Volume" />
           <Entry value="1" text="Planar" />
+          <Entry value="2" text="Axisymmetric" />
         </EnumerationDomain>
         <Documentation>
           What the input stands for. Volume (default): a 3-D field, imaged as it is.
@@ -87,6 +88,14 @@
           plane's normal; the rays run along that normal, so View Direction must be
           parallel to it (either sign). Each ray sees OPD = L (n - n0) at its point of the
           plane, deflection L grad n and Laplacian L lap n.
+          Axisymmetric: a 2-D solution of the meridian plane (x along the axis, r &gt;= 0
+          the distance from it, e.g. z = 0 with r = y as SU2 and Fluent write it) about the
+          axis Axis Origin, Axis Direction, imaged exactly as the solid of revolution of
+          its interpolant (linear on triangles in (x, r); quads split along the diagonal
+          through their smallest vertex), for any View Direction not along the axis.
+          Deflections and Laplacians come from the OPD image: Derivative Method must be
+          Image Space. 3-D cells, points off the plane or across the axis, an axis not in
+          the data's plane and a view along the axis are refused with an error.
         </Documentation>
       </IntVectorProperty>
 
@@ -132,29 +141,41 @@
       </IntVectorProperty>
 
       <DoubleVectorProperty name="AxisOrigin" label="Axis Origin" command="SetAxisOrigin"
-                            number_of_elements="3" default_values="0 0 0"
-                            panel_visibility="advanced">
+                            number_of_elements="3" default_values="0 0 0">
         <DoubleRangeDomain name="range" />
         <Documentation>
-          A point of the axis of Periodic Copies (world coordinates).
+          A point of the axis of Periodic Copies and of the Axisymmetric scene model
+          (world coordinates). Default (0, 0, 0).
         </Documentation>
         <Hints>
-          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
-                                   property="PeriodicCopies" value="1" inverse="1" />
+          <PropertyWidgetDecorator type="CompositeDecorator">
+            <Expression type="or">
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="PeriodicCopies" value="1" inverse="1" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="SceneModel" value="2" />
+            </Expression>
+          </PropertyWidgetDecorator>
         </Hints>
       </DoubleVectorProperty>
 
       <DoubleVectorProperty name="AxisDirection" label="Axis Direction" command="SetAxisDirection"
-                            number_of_elements="3" default_values="1 0 0"
-                            panel_visibility="advanced">
+                            number_of_elements="3" default_values="1 0 0">
         <DoubleRangeDomain name="range" />
         <Documentation>
-          Direction of the axis of Periodic Copies (normalised by the filter; must not be
-          zero). The copies turn right-handed about it.
+          Direction of the axis of Periodic Copies and of the Axisymmetric scene model
+          (normalised by the filter; must not be zero). Default (1, 0, 0). The copies turn
+          right-handed about it; an axisymmetric solution's x runs along it.
         </Documentation>
         <Hints>
-          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
-                                   property="PeriodicCopies" value="1" inverse="1" />
+          <PropertyWidgetDecorator type="CompositeDecorator">
+            <Expression type="or">
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="PeriodicCopies" value="1" inverse="1" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="SceneModel" value="2" />
+            </Expression>
+          </PropertyWidgetDecorator>
         </Hints>
       </DoubleVectorProperty>
 

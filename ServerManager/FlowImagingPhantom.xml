@@ -78,6 +78,8 @@
           <Entry value="5" text="Yin-Yang Shell" />
           <Entry value="6" text="Planar Quads" />
           <Entry value="7" text="Planar Triangles" />
+          <Entry value="8" text="Axisymmetric Quads" />
+          <Entry value="9" text="Axisymmetric Triangles" />
         </EnumerationDomain>
         <Documentation>
           The grid the density is sampled on. Image Data: one uniform image. Curvilinear
@@ -103,6 +105,10 @@
           diagonal); the object is evaluated in that plane (with Center z = 0: the 2-D
           Gaussian, or the uniform disc of the Uniform Sphere). The z Bounds, Dimensions[2],
           Warp Amplitude and Block Divisions are not used.
+          Axisymmetric Quads and Axisymmetric Triangles: the same meshes over the meridian
+          half-plane of the x axis for Scene Model Axisymmetric: x in the x Bounds, r = y
+          from max(ymin, 0) to ymax. With Center on the x axis the Gaussian, Uniform Sphere
+          and Spherical Shell revolve into the 3-D objects, whose closed forms hold.
         </Documentation>
       </IntVectorProperty>
 

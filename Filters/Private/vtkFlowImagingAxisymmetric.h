@@ -1,0 +1,78 @@
+/**
+ * @brief   the Axisymmetric scene model of vtkFlowImagingFilter: the meridian plane of a
+ *          2-D input checked over all ranks, and its cells turned into the core's revolved
+ *          triangles (Core/RevolvedChords.h).
+ *
+ * VTK-side helper of vtkFlowImagingFilter; not wrapped, not part of the public API.
+ *
+ * An axisymmetric CFD solution is a 2-D mesh of the meridian half-plane: the plane holding
+ * the axis (through AxisOrigin along AxisDirection a), the data on one side of the axis
+ * (SU2 and Fluent write z = 0 with r = y >= 0). A point p has x = (p - o) . a along the
+ * axis and r = (p - o) . e, e the unit vector of the plane across the axis towards the data
+ * (Documentation/physics.md section 11). Every 2-D cell becomes triangles of (x, r) with
+ * the linear interpolant of its point values (cell data: its constant): triangles as they
+ * are, quads and pixels split along the diagonal through their lexicographically smallest
+ * (x, r) vertex (from the data alone; in 2-D neighbours share edges only, so any per-cell
+ * rule is conforming), other 2-D cells (polygons, strips, higher-order cells) through
+ * their VTK triangulation. Cells marked DUPLICATECELL, HIDDENCELL or REFINEDCELL are
+ * skipped; points and lines are counted and ignored.
+ *
+ * Parallel: FitMeridian is a collective and returns the same frame on every rank;
+ * RevolveLeaves works on this rank's leaves alone (the caller agrees on its verdict).
+ */
+#ifndef vtkFlowImagingAxisymmetric_h
+#define vtkFlowImagingAxisymmetric_h
+
+#include "RevolvedChords.h"
+#include "vtkFlowImagingExtract.h" // for Leaf, ExtractSettings
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace flowimaging_vtk
+{
+class Parallel;
+
+/// The meridian plane of an axisymmetric input, over all ranks.
+struct MeridianFrame
+{
+  double AxisOrigin[3] = { 0.0, 0.0, 0.0 };
+  double Axis[3] = { 1.0, 0.0, 0.0 };   // unit
+  double Radial[3] = { 0.0, 1.0, 0.0 }; // unit, in the plane, across the axis, to the data
+  double Normal[3] = { 0.0, 0.0, 1.0 }; // of the fitted plane
+  double Size = 0.0;            // the diagonal of the input's bounds
+  double MaxDistance = 0.0;     // of a point from the fitted plane
+  double AxisTilt = 0.0;        // |a . m|: the axis' angle out of the plane (rad, small)
+  double AxisOffset = 0.0;      // the axis' distance from the plane (at AxisOrigin)
+  double Cells2D = 0.0, Cells3D = 0.0;
+  double RMin = 0.0;            // the smallest signed r of a point (< 0: across the axis)
+  double XMin = 0.0, XMax = 0.0, RMax = 0.0; // the meridian box of the points
+};
+
+/// The least-squares plane of every rank's points (vtkFlowImagingScene's FitPlane), the
+/// axis (unit `axisDirection` through `axisOrigin`) measured against it, the side of the
+/// axis the data lie on and their meridian box (collective).
+MeridianFrame FitMeridian(const Parallel& par, const std::vector<Leaf>& leaves,
+  const double bounds[6], const double axisOrigin[3], const double axisDirection[3]);
+
+/// Counts of RevolveLeaves on this rank.
+struct RevolvedCounts
+{
+  std::int64_t Cells2D = 0;       // 2-D cells turned into triangles
+  std::int64_t Triangles = 0;     // triangles made (degenerate ones not included)
+  std::int64_t Degenerate = 0;    // triangles of zero area, which add nothing
+  std::int64_t Skipped = 0;       // cells of kSkippedCells (vtkFlowImagingGhosts.h)
+  std::int64_t LowerDimension = 0; // points and lines
+  std::int64_t Generic = 0;       // 2-D cells through their VTK triangulation
+};
+
+/// Appends the triangles of every leaf's 2-D cells, in (x, r) of `frame`, with dn of
+/// `settings` (density, species, point or cell data; RefractiveExcess) to `triangles`.
+/// False, with a message naming the block, on bad data.
+bool RevolveLeaves(const std::vector<Leaf>& leaves, const ExtractSettings& settings,
+  const MeridianFrame& frame, std::vector<flowimaging::RevolvedTriangle>& triangles,
+  RevolvedCounts& counts, std::string& error);
+
+} // namespace flowimaging_vtk
+#endif
