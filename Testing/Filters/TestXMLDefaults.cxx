@@ -247,6 +247,7 @@ int main(int argc, char* argv[])
     { "SetOverlapRuleToCountAll", [F] { F->SetOverlapRuleToCountAll(); } },
     { "SetSceneModelToVolume", [F] { F->SetSceneModelToVolume(); } },
     { "SetSceneModelToPlanar", [F] { F->SetSceneModelToPlanar(); } },
+    { "SetSceneModelToAxisymmetric", [F] { F->SetSceneModelToAxisymmetric(); } },
   };
   if (F->GetNumberOfSpecies() != 0)
   {
@@ -298,6 +299,8 @@ int main(int argc, char* argv[])
     { "SetGridTypeToYinYangShell", [P] { P->SetGridTypeToYinYangShell(); } },
     { "SetGridTypeToPlanarQuads", [P] { P->SetGridTypeToPlanarQuads(); } },
     { "SetGridTypeToPlanarTriangles", [P] { P->SetGridTypeToPlanarTriangles(); } },
+    { "SetGridTypeToAxisymmetricQuads", [P] { P->SetGridTypeToAxisymmetricQuads(); } },
+    { "SetGridTypeToAxisymmetricTriangles", [P] { P->SetGridTypeToAxisymmetricTriangles(); } },
   };
   failures += CompareEnumerations(argv[2], "FlowImagingPhantom", phantom, phantomSetters);
   std::printf("%d failure(s)\n", failures);
