@@ -489,26 +489,12 @@ int vtkFlowImagingFilter::RequestData(
     !this->ResolveScene(run) || !this->ResolveImagePlane(run) || !this->ResolveStep(run))
     return stop();
   this->ResolveQuantities(run);
-  if (this->SceneModel == AXISYMMETRIC)
-  {
-    // 2-4. An axisymmetric scene: its revolved triangles, integrated exactly, summed.
-    this->UpdateProgress(0.1);
-    if (!this->IntegrateAxisymmetric(run))
-      return stop();
-  }
-  else
-  {
-  // 2. Ghost layers for field-space derivatives across pieces.
-  this->BuildGhostLayers(run);
-  this->UpdateProgress(0.1);
-  // 3. Extraction into the core's records.
-  if (!this->ExtractRecords(run))
+  // 2-4. Volume and planar scenes: ghost layers for field-space derivatives across pieces,
+  //      extraction into the core's records, integration through the parallel strategy.
+  //      An axisymmetric scene: its revolved triangles, integrated exactly, summed.
+  if (this->SceneModel == AXISYMMETRIC ? !this->IntegrateAxisymmetric(run)
+                                       : !this->IntegrateVolume(run))
     return stop();
-  this->UpdateProgress(0.3);
-  // 4. Integration through the parallel strategy.
-  if (!this->IntegrateRays(run))
-    return stop();
-  }
   this->UpdateProgress(0.9);
   // 5. Optics and validity on the ray grid.
   this->ComputeRayQuantities(run);
@@ -526,6 +512,19 @@ int vtkFlowImagingFilter::RequestData(
   }
   this->UpdateProgress(1.0);
   return 1;
+}
+
+bool vtkFlowImagingFilter::IntegrateVolume(Run& run)
+{
+  // 2. Ghost layers for field-space derivatives across pieces.
+  this->BuildGhostLayers(run);
+  this->UpdateProgress(0.1);
+  // 3. Extraction into the core's records.
+  if (!this->ExtractRecords(run))
+    return false;
+  this->UpdateProgress(0.3);
+  // 4. Integration through the parallel strategy.
+  return this->IntegrateRays(run);
 }
 
 bool vtkFlowImagingFilter::FailAll(const Run& run, const std::string& message) const
@@ -747,7 +746,9 @@ bool vtkFlowImagingFilter::IntegrateAxisymmetric(Run& run)
 {
   // Every rank turns its own 2-D cells into revolved triangles (its verdict agreed), and
   // integrates them into a partial image on threads; the partial images are summed on
-  // rank 0 (sum compositing: every ring adds to its rays independently).
+  // rank 0 (sum compositing: every ring adds to its rays independently). Nothing of the
+  // volume path's caches serves it: they are released.
+  this->Internal->Clear();
   std::string error;
   const bool made = flowimaging_vtk::RevolveLeaves(
     run.Leaves, run.Settings, run.Meridian, run.Triangles, run.Revolved, error);

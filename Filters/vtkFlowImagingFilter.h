@@ -746,6 +746,7 @@ private:
   bool ResolveScene(Run& run) const;
   bool ValidateAxisymmetric(Run& run) const;
   bool ResolveAxisymmetric(Run& run) const;
+  bool IntegrateVolume(Run& run);
   bool IntegrateAxisymmetric(Run& run);
   bool ResolveInstances(Run& run) const;
   bool ResolveImagePlane(Run& run) const;

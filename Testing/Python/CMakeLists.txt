@@ -67,6 +67,21 @@ foreach (ranks 2 3 4)
     FIXTURES_REQUIRED planar_reference)
 endforeach ()
 
+# SceneModel Axisymmetric: closed forms, a revolved 3-D mesh, refusals; the same image on
+# 1 to 3 ranks.
+set(flowimaging_axisymmetric_reference "${CMAKE_CURRENT_BINARY_DIR}/axisymmetric-reference")
+flowimaging_add_pvbatch_test(Axisymmetric test_axisymmetric.py)
+flowimaging_add_pvbatch_test(AxisymmetricParallel.Ranks1 test_axisymmetric_parallel.py
+  ARGS --write "${flowimaging_axisymmetric_reference}")
+set_tests_properties(python.AxisymmetricParallel.Ranks1 PROPERTIES
+  FIXTURES_SETUP axisymmetric_reference)
+foreach (ranks 2 3)
+  flowimaging_add_pvbatch_test(AxisymmetricParallel.Ranks${ranks} test_axisymmetric_parallel.py
+    RANKS ${ranks} ARGS --compare "${flowimaging_axisymmetric_reference}")
+  set_tests_properties(python.AxisymmetricParallel.Ranks${ranks} PROPERTIES
+    FIXTURES_REQUIRED axisymmetric_reference)
+endforeach ()
+
 # Symmetry planes and periodic copies: the whole object's image, and the same image on
 # 1 to 3 ranks.
 set(flowimaging_symmetry_reference "${CMAKE_CURRENT_BINARY_DIR}/symmetry-reference")

@@ -1,0 +1,63 @@
+"""SceneModel Axisymmetric under MPI: the same image on any number of ranks.
+
+    pvbatch test_axisymmetric_parallel.py --write DIR                       # the reference
+    mpirun -np N pvbatch --sym test_axisymmetric_parallel.py --compare DIR  # N ranks
+
+The phantom's axisymmetric quads and triangles (cut into slabs over the ranks), their
+point data and cell data (PointDatatoCellData), every mode (schlieren and shadowgraph from
+the OPD image), side and oblique views, with species. Every rank images its own cells and
+the partial images are summed on rank 0, which must hold the image, equal to the
+one-process image to 1e-12 of its maximum. A refused input (points across the axis, on
+some ranks' slabs only) stops every rank with an empty image, and the next image works.
+"""
+
+import paraview.simple as ps
+
+import flowimaging_testing as ft
+
+args = ft.reference_arguments()
+ft.load_plugin()
+import flowimaging  # noqa: E402  (importable once the plugin is loaded)
+
+rank, size = flowimaging.rank_and_size()
+cases = [("Optical Path Difference", "OpticalPathDifference"),
+         ("Schlieren", "Deflection"),
+         ("Shadowgraph", "LaplacianOPD"),
+         ("Interferogram", "FringeNumber")]
+views = {"side": [0, 0, -1], "oblique": [0.6, -0.3, -1]}
+for grid in ("Axisymmetric Quads", "Axisymmetric Triangles"):
+    src = ps.FlowImagingPhantom(GridType=grid, Dimensions=[31, 17, 2], Center=[0.1, 0, 0],
+                                Bounds=[-1, 1, 0, 0.9, -1, 1], Width=0.35)
+    cells = ps.PointDatatoCellData(Input=src)
+    for data, source, density in (("points", src, ["POINTS", "Density"]),
+                                  ("cells", cells, ["CELLS", "Density"])):
+        for view, direction in views.items():
+            for mode, array in cases:
+                img = ft.render(source, density, SceneModel="Axisymmetric", OpticalMode=mode,
+                                DerivativeMethod="Image Space", ReferenceDensity=1.0,
+                                GladstoneDaleConstant=2.26e-3, ViewDirection=direction,
+                                Resolution=[40, 36])
+                name = "%s__%s__%s__%s" % (grid, data, view, mode)
+                label = "[rank %d/%d] %s" % (rank, size, name.replace("__", " / "))
+                ft.compare_with_reference(args, img, array, name, label, "Auto")
+    ps.Delete(cells)
+    ps.Delete(src)
+
+# A refusal agreed by every rank: the planar phantom reaches across the axis (y < 0).
+across = ps.FlowImagingPhantom(GridType="Planar Quads", Dimensions=[21, 21, 2],
+                               Bounds=[-1, 1, -0.3, 1, -1, 1])
+ps.SetActiveSource(across)
+f = ps.ComputationalFlowImaging(Input=across, DensityArray=["POINTS", "Density"],
+                                SceneModel="Axisymmetric", OpticalMode="Optical Path Difference",
+                                Resolution=[20, 20])
+out, messages = ft.run_capturing(f)
+ft.check(out.GetNumberOfPoints() == 0 and (rank != 0 or "reaches across the axis" in messages),
+         "[rank %d/%d] points across the axis: refused on every rank (%d points)"
+         % (rank, size, out.GetNumberOfPoints()))
+ps.Delete(f)
+small = ps.FlowImagingPhantom(GridType="Axisymmetric Quads", Dimensions=[11, 6, 2])
+again = ft.render(small, ["POINTS", "Density"], SceneModel="Axisymmetric",
+                  OpticalMode="Optical Path Difference", Resolution=[20, 20])
+ft.check(again.data.GetNumberOfPoints() == (400 if rank == 0 else 0),
+         "[rank %d/%d] the next image works" % (rank, size))
+ft.finish()
