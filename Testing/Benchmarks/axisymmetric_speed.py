@@ -1,0 +1,103 @@
+"""Speed, memory and accuracy of SceneModel 'Axisymmetric': a table.
+
+    PV_PLUGIN_CONFIG_FILE=build/lib/paraview-plugins/flowimaging.plugins.xml \\
+        pvbatch Testing/Benchmarks/axisymmetric_speed.py [--threads 2] [--repeat 3] [--quick]
+
+The phantom's Gaussian (A 0.5, sigma 0.3, centre (0.1, 0, 0), background 1) on the
+'Axisymmetric Quads' grid over x in [-1, 1], r in [0, 1] (m x m/2 points), imaged as OPD
+(and one shadowgraph, image space) along -z (a side view) and along (0.5, 0.3, -1)
+(oblique), 1.6 x 1.6 about the origin, ReferenceDensity 1, K = 2.26e-4. Per row: the 2-D
+cells, the resolution, the wall time of alg.Modified(); alg.Update() (best of --repeat,
+after a warm-up), the peak resident growth of the process during the first update
+(VmHWM reset through /proc/self/clear_refs), and the OPD's relative L2 error against the
+closed form K A sigma sqrt(pi) exp(-b^2 / sigma^2). Threads: VTK_SMP_MAX_THREADS (default
+2) on the STDThread backend. The goal: 100k cells at 1024^2 in 0.5 s on 2 threads. A
+benchmark, not a test: it asserts nothing. --quick: small rows only (a test of the script).
+"""
+import argparse
+import os
+import sys
+import time
+
+parser = argparse.ArgumentParser()
+parser.add_argument("--threads", type=int, default=2)
+parser.add_argument("--repeat", type=int, default=3)
+parser.add_argument("--quick", action="store_true")
+args, _ = parser.parse_known_args()
+os.environ["VTK_SMP_MAX_THREADS"] = str(args.threads)
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "Python"))
+
+import paraview.simple as ps  # noqa: E402
+
+import flowimaging_testing as ft  # noqa: E402
+
+ft.load_plugin()
+
+K, AMP, SIGMA, CX = 2.26e-4, 0.5, 0.3, 0.1
+
+
+def vm(field):
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith(field):
+                return int(line.split()[1]) * 1024
+    return 0
+
+
+def reset_peak():
+    try:
+        with open("/proc/self/clear_refs", "w") as f:
+            f.write("5")
+    except OSError:
+        pass
+
+
+def row(points, resolution, direction, mode="Optical Path Difference"):
+    src = ps.FlowImagingPhantom(GridType="Axisymmetric Quads", Dimensions=[points, points // 2, 2],
+                                Bounds=[-1, 1, 0, 1, -1, 1], ObjectType="Gaussian",
+                                Amplitude=AMP, BackgroundDensity=1.0, Center=[CX, 0, 0],
+                                Width=SIGMA)
+    src.UpdatePipeline()
+    cells = (points - 1) * (points // 2 - 1)
+    f = ps.ComputationalFlowImaging(Input=src, DensityArray=["POINTS", "Density"],
+                                    SceneModel="Axisymmetric", OpticalMode=mode,
+                                    DerivativeMethod="Image Space", ReferenceDensity=1.0,
+                                    GladstoneDaleConstant=K, ImageSize=[1.6, 1.6],
+                                    UseInputCenter=0, ImageCenter=[0, 0, 0],
+                                    Resolution=[resolution, resolution],
+                                    ViewDirection=direction)
+    alg = f.GetClientSideObject()
+    base = vm("VmRSS")
+    reset_peak()
+    alg.Update()
+    peak = vm("VmHWM") - base
+    best = float("inf")
+    for _ in range(args.repeat):
+        alg.Modified()
+        start = time.perf_counter()
+        alg.Update()
+        best = min(best, time.perf_counter() - start)
+    img = ft.Image(f)
+    expected = ft.gaussian_fields(img, K, AMP, [SIGMA] * 3, [CX, 0, 0], [0, 0, 0], direction,
+                                  [0, 1, 0])[0]
+    err = ft.rel_l2(img["OpticalPathDifference"], expected)
+    ps.Delete(f)
+    ps.Delete(src)
+    return cells, best, peak, err
+
+
+# Warm-up.
+row(9, 16, [0, 0, -1])
+rows = [(65, 256), (129, 512), (447, 1024)] if not args.quick else [(33, 64), (65, 128)]
+print("| view | mode | 2-D cells | resolution | threads | time (s) | peak memory (MB) | OPD rel. L2 |")
+print("|---|---|---|---|---|---|---|---|")
+for view, direction in (("side", [0, 0, -1]), ("oblique", [0.5, 0.3, -1])):
+    for points, res in rows:
+        for mode in (("Optical Path Difference", "Shadowgraph") if points == rows[-1][0]
+                     else ("Optical Path Difference",)):
+            cells, t, peak, err = row(points, res, direction, mode)
+            print("| %s | %s | %d | %d^2 | %d | %.3f | %.1f | %.2e |" % (
+                view, mode, cells, res, args.threads, t, peak / 1e6, err))
+            sys.stdout.flush()
