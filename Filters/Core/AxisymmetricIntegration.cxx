@@ -11,6 +11,8 @@ namespace
 // Footprints reach this fraction of a pixel beyond the ring's box: a ray just inside the
 // box's edge (a tangent ring) must not be lost to the rounding of the pixel index.
 constexpr double kFootprintMargin = 1e-6;
+// Footprints narrower than this many columns skip the row spans.
+constexpr int kNarrowFootprint = 6;
 } // namespace
 
 AxisymmetricIntegrator::AxisymmetricIntegrator(const ImagePlane& plane,
@@ -25,6 +27,177 @@ AxisymmetricIntegrator::AxisymmetricIntegrator(const ImagePlane& plane,
     this->AxisDirection[c] = axisDirection[c];
   }
   this->Footprints.assign(4 * triangles.size(), 0);
+  const double* d = plane.Direction();
+  const double* a = this->AxisDirection;
+  this->Dx = d[0] * a[0] + d[1] * a[1] + d[2] * a[2];
+  double k2 = 0.0;
+  for (int c = 0; c < 3; ++c)
+    k2 += (d[c] - this->Dx * a[c]) * (d[c] - this->Dx * a[c]);
+  this->K2 = k2;
+  this->G = this->Dx != 0 ? std::sqrt(k2) / std::fabs(this->Dx) : HUGE_VAL;
+}
+
+AxisymmetricIntegrator::RowFrame AxisymmetricIntegrator::MakeRowFrame(int j) const
+{
+  // q(s) = c + t v + s u - o; q_perp(s) = Q0 + s U (components across the axis).
+  const double* a = this->AxisDirection;
+  const double* c = this->Plane.Center();
+  const double* u = this->Plane.Right();
+  const double* v = this->Plane.Up();
+  const double* d = this->Plane.Direction();
+  const double t = this->Plane.PixelT(j);
+  double q0[3], dp[3], qp[3], up[3];
+  for (int k = 0; k < 3; ++k)
+    q0[k] = c[k] + t * v[k] - this->AxisOrigin[k];
+  const double x0 = q0[0] * a[0] + q0[1] * a[1] + q0[2] * a[2];
+  const double au = u[0] * a[0] + u[1] * a[1] + u[2] * a[2];
+  for (int k = 0; k < 3; ++k)
+  {
+    qp[k] = q0[k] - x0 * a[k];
+    up[k] = u[k] - au * a[k];
+    dp[k] = d[k] - this->Dx * a[k];
+  }
+  auto tripleA = [&](const double* p) { // ((p x d_perp) . a)
+    return (p[1] * dp[2] - p[2] * dp[1]) * a[0] + (p[2] * dp[0] - p[0] * dp[2]) * a[1] +
+      (p[0] * dp[1] - p[1] * dp[0]) * a[2];
+  };
+  const double k = std::sqrt(this->K2);
+  RowFrame row;
+  row.Sigma0 = tripleA(qp) / k;
+  row.Sigma1 = tripleA(up) / k;
+  // x_c = x(q) - (q_perp . d_perp) Dx / K2.
+  const double qd = qp[0] * dp[0] + qp[1] * dp[1] + qp[2] * dp[2];
+  const double ud = up[0] * dp[0] + up[1] * dp[1] + up[2] * dp[2];
+  row.Xi0 = x0 - qd * this->Dx / this->K2;
+  row.Xi1 = au - ud * this->Dx / this->K2;
+  return row;
+}
+
+namespace
+{
+// The interval of s in [lo, hi] where A s^2 + 2 B s + C <= 0 (A >= 0), widened by `pad`;
+// false when empty.
+bool SubLevel(double A, double B, double C, double lo, double hi, double pad, double& l, double& h)
+{
+  if (!(lo <= hi))
+    return false;
+  double s0 = -HUGE_VAL, s1 = HUGE_VAL;
+  if (A > 0)
+  {
+    const double disc = B * B - A * C;
+    if (disc < 0)
+      return false;
+    const double q = -(B + std::copysign(std::sqrt(disc), B));
+    double r0 = q / A, r1 = q != 0 ? C / q : r0;
+    if (r0 > r1)
+      std::swap(r0, r1);
+    s0 = r0;
+    s1 = r1;
+  }
+  else if (B != 0)
+  {
+    // 2 B s + C <= 0
+    const double r = -C / (2 * B);
+    (B > 0 ? s1 : s0) = r;
+  }
+  else if (C > 0)
+    return false;
+  l = std::max(lo, s0 - pad);
+  h = std::min(hi, s1 + pad);
+  return l <= h;
+}
+
+// The s-range where the affine x_c(s) = xi0 + xi1 s lies in [a, b] (+-inf for no bound).
+void AffineRange(double xi0, double xi1, double a, double b, double& lo, double& hi)
+{
+  if (xi1 == 0)
+  {
+    const bool in = xi0 >= a && xi0 <= b;
+    lo = in ? -HUGE_VAL : HUGE_VAL;
+    hi = in ? HUGE_VAL : -HUGE_VAL;
+    return;
+  }
+  const double sa = (a - xi0) / xi1, sb = (b - xi0) / xi1;
+  lo = std::min(sa, sb);
+  hi = std::max(sa, sb);
+}
+} // namespace
+
+int AxisymmetricIntegrator::RowSpans(const RowFrame& row, const RevolvedTriangle& tri, int spans[4]) const
+{
+  // In s, with sigma = S0 + S1 s, x_c = X0 + X1 s and g = K / |Dx|: the ray passes within
+  // R of the axis while x in [XMin, XMax] iff sigma^2 + g^2 dist(x_c, [XMin, XMax])^2 <= R^2
+  // (the chord |tau| <= sqrt(R^2 - rho^2) / K spans x_c +- |Dx| that): a convex condition,
+  // solved on the three pieces of dist (x_c below, inside, above the range). It passes
+  // through the hole when the radius it has at both ends, r_X^2 = sigma^2 + g^2 (X - x_c)^2,
+  // is below RMin (r along the trace is convex: its maximum is at an end).
+  const double pad = 1e-3 * this->Plane.PixelWidth() + 1e-9 * (std::fabs(row.Xi0) +
+    std::fabs(row.Sigma0) + tri.RMax + std::fabs(tri.XMin) + std::fabs(tri.XMax));
+  const double S0 = row.Sigma0, S1 = row.Sigma1, X0 = row.Xi0, X1 = row.Xi1;
+  const double R2 = tri.RMax * tri.RMax;
+  double lo = HUGE_VAL, hi = -HUGE_VAL;
+  auto merge = [&](double l, double h) {
+    lo = std::min(lo, l);
+    hi = std::max(hi, h);
+  };
+  double l, h, plo, phi;
+  // Inside the x range: sigma^2 <= R^2.
+  AffineRange(X0, X1, tri.XMin, tri.XMax, plo, phi);
+  if (SubLevel(S1 * S1, S0 * S1, S0 * S0 - R2, plo - pad, phi + pad, pad, l, h))
+    merge(l, h);
+  if (std::isfinite(this->G))
+  {
+    const double g2 = this->G * this->G;
+    // Below it (x_c < XMin) and above it (x_c > XMax): sigma^2 + g^2 (X - x_c)^2 <= R^2.
+    for (int side = 0; side < 2; ++side)
+    {
+      const double X = side == 0 ? tri.XMin : tri.XMax;
+      AffineRange(X0, X1, side == 0 ? -HUGE_VAL : tri.XMax, side == 0 ? tri.XMin : HUGE_VAL,
+        plo, phi);
+      const double e0 = X0 - X;
+      if (SubLevel(S1 * S1 + g2 * X1 * X1, S0 * S1 + g2 * X1 * e0, S0 * S0 + g2 * e0 * e0 - R2,
+            plo - pad, phi + pad, pad, l, h))
+        merge(l, h);
+    }
+  }
+  int n = 0;
+  auto column = [&](double s0, double s1) {
+    const double i0 = std::ceil(this->Plane.ColumnOf(s0));
+    const double i1 = std::floor(this->Plane.ColumnOf(s1));
+    const int nx = this->Plane.GetNx();
+    if (!(i1 >= 0 && i0 <= nx - 1 && i0 <= i1))
+      return;
+    spans[2 * n] = int(std::max(0.0, i0));
+    spans[2 * n + 1] = int(std::min(double(nx - 1), i1));
+    ++n;
+  };
+  if (!(lo <= hi))
+    return 0;
+  // The hole (oblique views): r_XMin and r_XMax both below RMin.
+  double hl = HUGE_VAL, hh = -HUGE_VAL;
+  if (std::isfinite(this->G) && tri.RMin > 0)
+  {
+    const double g2 = this->G * this->G, m2 = tri.RMin * tri.RMin;
+    double al, ah, bl, bh;
+    const double ea = X0 - tri.XMin, eb = X0 - tri.XMax;
+    if (SubLevel(S1 * S1 + g2 * X1 * X1, S0 * S1 + g2 * X1 * ea, S0 * S0 + g2 * ea * ea - m2,
+          -HUGE_VAL, HUGE_VAL, -pad, al, ah) &&
+      SubLevel(S1 * S1 + g2 * X1 * X1, S0 * S1 + g2 * X1 * eb, S0 * S0 + g2 * eb * eb - m2,
+        -HUGE_VAL, HUGE_VAL, -pad, bl, bh))
+    {
+      hl = std::max(al, bl);
+      hh = std::min(ah, bh);
+    }
+  }
+  if (hl < hh && hl > lo && hh < hi)
+  {
+    // Columns strictly left of the hole, then strictly right of it.
+    column(lo, std::nextafter(hl, -HUGE_VAL));
+    column(std::nextafter(hh, HUGE_VAL), hi);
+  }
+  else
+    column(lo, hi);
+  return n;
 }
 
 bool AxisymmetricIntegrator::PixelRay(int i, int j, AxisRay& ray) const
@@ -103,10 +276,13 @@ void AxisymmetricIntegrator::IntegrateBands(int begin, int end, double* sums) co
   const int nx = this->Plane.GetNx(), ny = this->Plane.GetNy();
   std::vector<AxisRay> rays(std::size_t(nx) * kRowsPerBand);
   std::vector<unsigned char> valid(rays.size());
+  std::vector<RowFrame> frames(kRowsPerBand);
   for (int band = begin; band < end; ++band)
   {
     const int j0 = band * kRowsPerBand, j1 = std::min(ny, j0 + kRowsPerBand) - 1;
-    // The band's rays in the axis frame, once.
+    // The band's rays in the axis frame, once, and its rows' frames.
+    for (int j = j0; j <= j1; ++j)
+      frames[std::size_t(j - j0)] = this->MakeRowFrame(j);
     for (int j = j0; j <= j1; ++j)
       for (int i = 0; i < nx; ++i)
       {
@@ -121,12 +297,21 @@ void AxisymmetricIntegrator::IntegrateBands(int begin, int end, double* sums) co
         continue;
       const RevolvedTriangle& tri = this->Triangles[k];
       for (int j = std::max(j0, int(f[2])); j <= std::min(j1, int(f[3])); ++j)
-        for (int i = f[0]; i <= f[1]; ++i)
-        {
-          const std::size_t r = std::size_t(j - j0) * nx + i;
-          if (valid[r])
-            sums[std::size_t(j) * nx + i] += IntegrateRevolvedTriangle(rays[r], tri);
-        }
+      {
+        // Footprints a few columns wide (side views) are taken whole: the spans would cost
+        // more than the rays they save.
+        int spans[4] = { f[0], f[1], 0, -1 };
+        const int n = f[1] - f[0] < kNarrowFootprint
+          ? 1
+          : this->RowSpans(frames[std::size_t(j - j0)], tri, spans);
+        for (int m = 0; m < n; ++m)
+          for (int i = std::max(spans[2 * m], int(f[0])); i <= std::min(spans[2 * m + 1], int(f[1])); ++i)
+          {
+            const std::size_t r = std::size_t(j - j0) * nx + i;
+            if (valid[r])
+              sums[std::size_t(j) * nx + i] += IntegrateRevolvedTriangle(rays[r], tri);
+          }
+      }
     }
   }
 }

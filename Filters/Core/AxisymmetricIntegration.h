@@ -7,7 +7,11 @@
 //      x in [XMin, XMax], r <= RMax about the axis that holds its ring; triangles whose
 //      field is zero add nothing and get none.
 //   2. Bands: the image is cut into bands of rows; a band integrates, pixel by pixel, the
-//      triangles whose footprints reach it, in increasing triangle order. Bands do not
+//      triangles whose footprints reach it, in increasing triangle order. Within a row a
+//      triangle takes only the rays that can meet its ring (RowSpans): those passing
+//      within RMax of the axis while inside x in [XMin, XMax], less (oblique views) those
+//      through the ring's hole, which stay below RMin there. Seen obliquely a ring
+//      projects to a thin elliptical band, far smaller than its footprint. Bands do not
 //      overlap, so threads write disjoint pixels, and every pixel sums its triangles in the
 //      same order whatever the number of threads: the image is bitwise the same.
 #ifndef flowimaging_AxisymmetricIntegration_h
@@ -47,12 +51,28 @@ public:
   /// The ray of pixel (i, j) in the axis frame (false: parallel to the axis).
   bool PixelRay(int i, int j, AxisRay& ray) const;
 
+  /// Along row j the rays are affine in s: the signed distance of the ray's line from the
+  /// axis, sigma(s) = Sigma0 + Sigma1 s (Rho = |sigma|), and the axial position of its
+  /// closest approach, x_c(s) = Xi0 + Xi1 s.
+  struct RowFrame
+  {
+    double Sigma0 = 0, Sigma1 = 0, Xi0 = 0, Xi1 = 0;
+  };
+  RowFrame MakeRowFrame(int j) const;
+
+  /// The columns of row j whose rays can meet the ring of `tri`: up to two ranges
+  /// [first, last] (inclusive; first > last: none), a superset of the rays that do.
+  int RowSpans(const RowFrame& row, const RevolvedTriangle& tri, int spans[4]) const;
+
 private:
   const ImagePlane& Plane;
   double AxisOrigin[3], AxisDirection[3];
   const std::vector<RevolvedTriangle>& Triangles;
   // Per triangle: first and last column and row (i0 > i1: none).
   std::vector<std::int32_t> Footprints;
+  // The view in the axis frame: Dx = d . a, K2 = |d_perp|^2, G = K / |Dx| (infinite in a
+  // side view).
+  double Dx = 0.0, K2 = 1.0, G = 0.0;
 };
 
 } // namespace flowimaging

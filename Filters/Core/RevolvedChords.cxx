@@ -95,8 +95,10 @@ int EdgeCrossings(const AxisRay& ray, const double p[2], const double q[2], doub
     // view lying in the plane (w = 0) runs along it, between the radii of its ends.
     if (ray.Dx != 0)
     {
+      // (Only where the plane is crossed within the annulus' radii, up to 1e-9 of them.)
       tau[0] = -w / ray.Dx;
-      return 1;
+      const double r = TraceRadius(ray, tau[0]), tol = 1e-9 * std::fabs(er);
+      return r >= std::min(p[1], q[1]) - tol && r <= std::max(p[1], q[1]) + tol ? 1 : 0;
     }
     int n = 0;
     if (w == 0)
@@ -162,11 +164,19 @@ int EdgeCrossings(const AxisRay& ray, const double p[2], const double q[2], doub
         }
     }
   }
-  // Roots that overflowed (a2 ~ 0: the second root at infinity) are no break points.
+  // Roots that overflowed (a2 ~ 0: the second root at infinity) are no break points, and
+  // neither are those clearly off the segment: the trace there is at an x outside the
+  // edge's range (the mirror roots among them: the line has r < 0 there). Dropping them
+  // saves pieces; a tolerance of 1e-9 of the edge keeps every crossing of the segment.
+  const double tol = 1e-9 * (std::fabs(ex) + std::fabs(er));
+  const double xlo = std::min(p[0], q[0]) - tol, xhi = std::max(p[0], q[0]) + tol;
   int kept = 0;
   for (int k = 0; k < n; ++k)
-    if (std::isfinite(tau[k]))
+  {
+    const double x = ray.Xc + ray.Dx * tau[k];
+    if (std::isfinite(tau[k]) && x >= xlo && x <= xhi)
       tau[kept++] = tau[k];
+  }
   return kept;
 }
 

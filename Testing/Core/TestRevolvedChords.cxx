@@ -392,47 +392,66 @@ TEST(RevolvedChords, WatertightMesh)
   std::printf("watertight mesh: %d rays, largest |sum - exact chord| %.3g\n", count, worst);
 }
 
-// The whole-image driver: the image is the per-ray sum over the triangles, bitwise the
-// same whatever the split of its bands between threads.
+// The whole-image driver: the image is the per-ray sum over the triangles (bitwise: the
+// footprints and row spans hold every ray with a non-zero chord), the same whatever the
+// split of its bands between threads. A lattice of rings near and far from the axis, seen
+// from the side, obliquely and steeply (rings project to thin elliptical bands there).
 TEST(AxisymmetricIntegration, BandsAndThreadSplitsAgree)
 {
   std::vector<RevolvedTriangle> tris;
-  const double X[2][3] = { { -0.4, 0.3, 0.1 }, { 0.3, 0.5, 0.1 } };
-  const double R[2][3] = { { 0.0, 0.1, 0.5 }, { 0.1, 0.45, 0.5 } };
-  const double F[2][3] = { { 1.0, 0.5, 2.0 }, { 0.5, 0.25, 2.0 } };
-  for (int k = 0; k < 2; ++k)
-  {
-    RevolvedTriangle tri;
-    ASSERT_TRUE(flowimaging::SetRevolvedTriangle(tri, X[k], R[k], F[k], false));
-    tris.push_back(tri);
-  }
-  flowimaging::ImagePlane plane;
-  std::string error;
-  const double d[3] = { 0.2, 0.1, -1.0 }, up[3] = { 0.0, 1.0, 0.0 }, c[3] = { 0.0, 0.0, 0.0 };
-  ASSERT_TRUE(plane.SetView(d, up, c, &error));
-  ASSERT_TRUE(plane.SetImage(1.4, 1.2, 37, 29, &error));
-  const double origin[3] = { 0.0, 0.0, 0.0 }, axis[3] = { 1.0, 0.0, 0.0 };
-  flowimaging::AxisymmetricIntegrator integrator(plane, origin, axis, tris);
-  integrator.ComputeFootprints(0, 1);
-  integrator.ComputeFootprints(1, 2);
-  EXPECT_EQ(integrator.GetTrianglesUsed(), 2);
-  const int bands = integrator.GetNumberOfBands();
-  std::vector<double> whole(37 * 29, 0.0), split(37 * 29, 0.0);
-  integrator.IntegrateBands(0, bands, whole.data());
-  for (int b = bands - 1; b >= 0; --b)
-    integrator.IntegrateBands(b, b + 1, split.data());
-  double total = 0.0;
-  for (int j = 0; j < 29; ++j)
-    for (int i = 0; i < 37; ++i)
+  const int nx = 7, nr = 6;
+  for (int j = 0; j + 1 < nr; ++j)
+    for (int i = 0; i + 1 < nx; ++i)
     {
-      flowimaging::AxisRay ray;
-      ASSERT_TRUE(integrator.PixelRay(i, j, ray));
-      double direct = 0.0;
-      for (const RevolvedTriangle& tri : tris)
-        direct += flowimaging::IntegrateRevolvedTriangle(ray, tri);
-      EXPECT_EQ(whole[j * 37 + i], direct);
-      EXPECT_EQ(split[j * 37 + i], direct);
-      total += direct;
+      const double x0 = -0.6 + 1.2 * i / (nx - 1), x1 = -0.6 + 1.2 * (i + 1) / (nx - 1);
+      const double r0 = 0.55 * j / (nr - 1), r1 = 0.55 * (j + 1) / (nr - 1);
+      const double X[2][3] = { { x0, x1, x1 }, { x0, x1, x0 } };
+      const double R[2][3] = { { r0, r0, r1 }, { r0, r1, r1 } };
+      for (int k = 0; k < 2; ++k)
+      {
+        double f[3];
+        for (int v = 0; v < 3; ++v)
+          f[v] = 1.0 + X[k][v] - 0.5 * R[k][v] * R[k][v];
+        RevolvedTriangle tri;
+        ASSERT_TRUE(flowimaging::SetRevolvedTriangle(tri, X[k], R[k], f, false));
+        tris.push_back(tri);
+      }
     }
-  EXPECT_GT(total, 0.0);
+  const double views[4][3] = { { 0.0, 0.0, -1.0 }, { 0.2, 0.1, -1.0 }, { 1.5, -0.4, -1.0 },
+    { 6.0, 0.3, -1.0 } };
+  for (const auto& d : views)
+  {
+    flowimaging::ImagePlane plane;
+    std::string error;
+    const double up[3] = { 0.0, 1.0, 0.0 }, c[3] = { 0.05, 0.0, 0.0 };
+    ASSERT_TRUE(plane.SetView(d, up, c, &error));
+    const int nxs = 53, nys = 47;
+    ASSERT_TRUE(plane.SetImage(1.5, 1.3, nxs, nys, &error));
+    const double origin[3] = { 0.0, 0.0, 0.0 }, axis[3] = { 1.0, 0.0, 0.0 };
+    flowimaging::AxisymmetricIntegrator integrator(plane, origin, axis, tris);
+    integrator.ComputeFootprints(0, 10);
+    integrator.ComputeFootprints(10, std::int64_t(tris.size()));
+    EXPECT_EQ(integrator.GetTrianglesUsed(), std::int64_t(tris.size()));
+    const int bands = integrator.GetNumberOfBands();
+    std::vector<double> whole(std::size_t(nxs) * nys, 0.0), split(whole.size(), 0.0);
+    integrator.IntegrateBands(0, bands, whole.data());
+    for (int b = bands - 1; b >= 0; --b)
+      integrator.IntegrateBands(b, b + 1, split.data());
+    double total = 0.0;
+    int mismatches = 0;
+    for (int j = 0; j < nys; ++j)
+      for (int i = 0; i < nxs; ++i)
+      {
+        flowimaging::AxisRay ray;
+        ASSERT_TRUE(integrator.PixelRay(i, j, ray));
+        double direct = 0.0;
+        for (const RevolvedTriangle& tri : tris)
+          direct += flowimaging::IntegrateRevolvedTriangle(ray, tri);
+        const std::size_t p = std::size_t(j) * nxs + i;
+        mismatches += whole[p] != direct || split[p] != direct ? 1 : 0;
+        total += direct;
+      }
+    EXPECT_EQ(mismatches, 0) << "view " << d[0] << " " << d[1] << " " << d[2];
+    EXPECT_GT(total, 0.0);
+  }
 }
