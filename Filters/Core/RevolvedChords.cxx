@@ -265,6 +265,21 @@ double IntegrateRevolvedTriangle(const AxisRay& ray, const RevolvedTriangle& tri
     const double p[2] = { tri.X[i], tri.R[i] }, q[2] = { tri.X[j], tri.R[j] };
     n += EdgeCrossings(ray, p, q, tau + n);
   }
+  // A side view (Dx = 0) traverses its trace twice, down to r = Rho at tau = 0 and back
+  // up, with f depending on r alone along it: the pieces of tau >= 0 (break points: 0 and
+  // the positive crossings) integrate half the chord, exactly mirrored by tau < 0.
+  const bool mirrored = ray.Dx == 0;
+  if (mirrored)
+  {
+    int kept = 0;
+    for (int k = 0; k < n; ++k)
+      if (tau[k] > 0)
+        tau[kept++] = tau[k];
+    n = kept;
+    if (n == 0)
+      return 0.0;
+    tau[n++] = 0.0;
+  }
   if (n < 2)
     return 0.0;
   // 2. Sorted break points (insertion sort: at most 12).
@@ -294,6 +309,11 @@ double IntegrateRevolvedTriangle(const AxisRay& ray, const RevolvedTriangle& tri
       piece += tri.Fr * (RadiusIntegral(ray, ta, tb) - len * tri.R[0]);
     sum += piece;
     chord += len;
+  }
+  if (mirrored)
+  {
+    sum *= 2;
+    chord *= 2;
   }
   if (length)
     *length = chord;
