@@ -427,12 +427,12 @@ struct vtkFlowImagingFilter::Run
   double OwnedCellCount = 1.0; // cells without ghost copies, over all ranks (at least 1)
   double PlanarArea = 0.0;     // PLANAR: the input's bounding box seen along the span
   std::vector<vtkSmartPointer<vtkDataSet>> Extruded; // PLANAR: the leaves' storage
+  bool ReusedExtrusion = false;                      // ... kept from the last update
   // AXISYMMETRIC: the meridian frame, this rank's revolved triangles and their counts.
   flowimaging_vtk::MeridianFrame Meridian;
   std::vector<flowimaging::RevolvedTriangle> Triangles;
   flowimaging_vtk::RevolvedCounts Revolved;
   double RevolvedTriangles = 0.0; // over all ranks
-  bool ReusedExtrusion = false;                      // ... kept from the last update
   // VOLUME: the scene's instances (the first: the data as they are), the unit symmetry
   // planes (6 numbers each) and their tolerance, and the storage of the structured
   // leaves given ghost layers at planes and periodic seams for derivatives.

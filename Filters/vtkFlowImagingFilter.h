@@ -27,7 +27,7 @@
  * levels) are skipped; field-space gradients use no data of blanked cells (one-sided
  * stencils next to a hole). Bad input (no density, non-finite values, no 3-D cells, ...)
  * is refused with an error naming the problem and an empty output. Planar 2-D solutions
- * are imaged with SceneModel PLANAR (below).
+ * are imaged with SceneModel PLANAR, axisymmetric ones with AXISYMMETRIC (below).
  *
  * @section FlowImagingPlanar Planar 2-D solutions
  *

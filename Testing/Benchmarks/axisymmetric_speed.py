@@ -8,7 +8,8 @@ The phantom's Gaussian (A 0.5, sigma 0.3, centre (0.1, 0, 0), background 1) on t
 (and one shadowgraph, image space) along -z (a side view) and along (0.5, 0.3, -1)
 (oblique), 1.6 x 1.6 about the origin, ReferenceDensity 1, K = 2.26e-4. Per row: the 2-D
 cells, the resolution, the wall time of alg.Modified(); alg.Update() (best of --repeat,
-after a warm-up), the peak resident growth of the process during the first update
+after a first update) and its CPU time (all threads: less sensitive than the wall time to
+other processes on the machine), the peak resident growth of the process during the first update
 (VmHWM reset through /proc/self/clear_refs), and the OPD's relative L2 error against the
 closed form K A sigma sqrt(pi) exp(-b^2 / sigma^2). Threads: VTK_SMP_MAX_THREADS (default
 2) on the STDThread backend. The goal: 100k cells at 1024^2 in 0.5 s on 2 threads. A
@@ -73,31 +74,32 @@ def row(points, resolution, direction, mode="Optical Path Difference"):
     reset_peak()
     alg.Update()
     peak = vm("VmHWM") - base
-    best = float("inf")
+    best, cpu = float("inf"), float("inf")
     for _ in range(args.repeat):
         alg.Modified()
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         alg.Update()
         best = min(best, time.perf_counter() - start)
+        cpu = min(cpu, time.process_time() - start_cpu)
     img = ft.Image(f)
     expected = ft.gaussian_fields(img, K, AMP, [SIGMA] * 3, [CX, 0, 0], [0, 0, 0], direction,
                                   [0, 1, 0])[0]
     err = ft.rel_l2(img["OpticalPathDifference"], expected)
     ps.Delete(f)
     ps.Delete(src)
-    return cells, best, peak, err
+    return cells, best, cpu, peak, err
 
 
 # Warm-up.
 row(9, 16, [0, 0, -1])
 rows = [(65, 256), (129, 512), (447, 1024)] if not args.quick else [(33, 64), (65, 128)]
-print("| view | mode | 2-D cells | resolution | threads | time (s) | peak memory (MB) | OPD rel. L2 |")
-print("|---|---|---|---|---|---|---|---|")
+print("| view | mode | 2-D cells | resolution | threads | time (s) | CPU (s) | peak memory (MB) | OPD rel. L2 |")
+print("|---|---|---|---|---|---|---|---|---|")
 for view, direction in (("side", [0, 0, -1]), ("oblique", [0.5, 0.3, -1])):
     for points, res in rows:
         for mode in (("Optical Path Difference", "Shadowgraph") if points == rows[-1][0]
                      else ("Optical Path Difference",)):
-            cells, t, peak, err = row(points, res, direction, mode)
-            print("| %s | %s | %d | %d^2 | %d | %.3f | %.1f | %.2e |" % (
-                view, mode, cells, res, args.threads, t, peak / 1e6, err))
+            cells, t, cpu, peak, err = row(points, res, direction, mode)
+            print("| %s | %s | %d | %d^2 | %d | %.3f | %.3f | %.1f | %.2e |" % (
+                view, mode, cells, res, args.threads, t, cpu, peak / 1e6, err))
             sys.stdout.flush()
