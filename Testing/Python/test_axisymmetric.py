@@ -432,6 +432,42 @@ ft.check(np.allclose(fr["FringeNumber"], fr["OpticalPathDifference"] / 632.8e-9,
          fr["FringeNumber"].max() > 10,
          "interferogram: F = OPD / lambda (%.1f fringes), I = cos^2(pi F)" % fr["FringeNumber"].max())
 
+# A general axis: the two-layer cylinder's meridian mesh placed in the plane of the axis
+# through O along A (r along E, A . E = 0) is imaged exactly, its chords computed in the
+# axis frame.
+O = np.array([0.5, 0.2, -0.1])
+A = np.array([0.0, 0.6, 0.8])
+E = np.array([1.0, 0.0, 0.0])
+F3 = np.cross(A, E)
+placed = O + np.outer(pts_all[:, 0], A) + np.outer(pts_all[:, 1], E)
+moved = ft.producer(unstructured(placed, cells, {}, {"Density": rho_cells}))
+for direction in ([0.3, -0.8, 0.6], [1.0, 0.2, 0.1]):
+    img = image(moved, ("CELLS", "Density"), ViewDirection=direction, AxisOrigin=list(O),
+                AxisDirection=list(A * 2.5), ImageSize=[1.6, 1.6], UseInputCenter=1,
+                Resolution=[61, 61])
+    d, u, v = ft.view_basis(direction, UP)
+    c = np.asarray(img.field["ImageCenter"], float)
+    p = c[None, None, :] + img.S[..., None] * u + img.T[..., None] * v
+    frame = np.stack([A, E, F3])
+    pf, df = (p - O) @ frame.T, frame @ d
+    expected = K * ((D1 - D2) * cylinder_chord(pf, df, R1, X0, X1) +
+                    D2 * cylinder_chord(pf, df, R2, X0, X1))
+    err = float(np.abs(img["OpticalPathDifference"] - expected).max() / expected.max())
+    ft.check(err < EXACT and np.allclose(img.field["AxisDirection"], A),
+             "axis through %s along %s, view %s: exact to %.1e of the maximum"
+             % (list(O), list(A), direction, err))
+# Points across the axis by less than the tolerance (1e-6 of the size) lie on it.
+near = pts_in.copy()
+near[near[:, 1] == 0.0, 1] = -1e-8
+img_near = image(ft.producer(unstructured(near, [(VTK_QUAD, q) for q in quads_in],
+                                          {"Density": np.full(len(near), 1.0 + D1)})),
+                 ViewDirection=VIEWS["oblique"])
+img_on = image(ft.producer(unstructured(pts_in, [(VTK_QUAD, q) for q in quads_in],
+                                        {"Density": np.full(len(pts_in), 1.0 + D1)})),
+               ViewDirection=VIEWS["oblique"])
+diff = float(np.abs(img_near["OpticalPathDifference"] - img_on["OpticalPathDifference"]).max())
+ft.check(diff == 0.0, "points 1e-8 across the axis are taken on it (max diff %.1e)" % diff)
+
 # 6. Refusals, each with an empty image; the same filter images again once set right.
 cube = ps.FlowImagingPhantom(GridType="Image Data", Dimensions=[6, 6, 6])
 refused(cube, "3-D cells")
