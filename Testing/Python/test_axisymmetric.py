@@ -16,7 +16,8 @@ independent 3-D mesh built here.
    The phantom's point-sampled uniform sphere: first order (its rim is one cell wide).
 4. Cross-check: the Volume image of the same meridian mesh revolved here into N wedges
    and hexahedra per turn converges to the axisymmetric image at second order in 1/N.
-5. Multiblock and structured input, species, the physical scales, interferograms.
+5. Multiblock and structured input, species, the physical scales, interferograms, a
+   general axis, points within the tolerance across the axis, 1 and 2 threads.
 6. Bad input: every refusal gives an error message and an empty image, and the same
    filter works again afterwards.
 
@@ -467,6 +468,20 @@ img_on = image(ft.producer(unstructured(pts_in, [(VTK_QUAD, q) for q in quads_in
                ViewDirection=VIEWS["oblique"])
 diff = float(np.abs(img_near["OpticalPathDifference"] - img_on["OpticalPathDifference"]).max())
 ft.check(diff == 0.0, "points 1e-8 across the axis are taken on it (max diff %.1e)" % diff)
+
+# Threads: the image is bitwise the same on 1 and 2 threads (the filter reads
+# VTK_SMP_MAX_THREADS at every update).
+import os  # noqa: E402
+threads, previous = {}, os.environ.get("VTK_SMP_MAX_THREADS")
+for count in ("1", "2"):
+    os.environ["VTK_SMP_MAX_THREADS"] = count
+    threads[count] = image(one, ViewDirection=VIEWS["steep"])["OpticalPathDifference"]
+if previous is None:
+    os.environ.pop("VTK_SMP_MAX_THREADS")
+else:
+    os.environ["VTK_SMP_MAX_THREADS"] = previous
+ft.check(np.array_equal(threads["1"], threads["2"]) and threads["1"].max() > 0,
+         "1 and 2 threads give the same image, bit for bit")
 
 # 6. Refusals, each with an empty image; the same filter images again once set right.
 cube = ps.FlowImagingPhantom(GridType="Image Data", Dimensions=[6, 6, 6])
