@@ -29,10 +29,10 @@ import math
 import numpy as np
 import paraview.simple as ps
 from vtkmodules.util.numpy_support import numpy_to_vtk
-from vtkmodules.vtkCommonCore import vtkDoubleArray, vtkPoints
-from vtkmodules.vtkCommonDataModel import (VTK_PYRAMID, VTK_QUAD, VTK_TETRA, VTK_TRIANGLE,
-                                           VTK_WEDGE, vtkImageData, vtkMultiBlockDataSet,
-                                           vtkUnstructuredGrid)
+from vtkmodules.vtkCommonCore import vtkPoints
+from vtkmodules.vtkCommonDataModel import (VTK_POLYGON, VTK_PYRAMID, VTK_QUAD, VTK_TETRA,
+                                           VTK_TRIANGLE, VTK_WEDGE, vtkImageData,
+                                           vtkMultiBlockDataSet, vtkUnstructuredGrid)
 
 import flowimaging_testing as ft
 
@@ -272,6 +272,8 @@ mixed = []
 for k, q in enumerate(quads_in):
     if k % 3 == 0:
         mixed += [(VTK_TRIANGLE, (q[0], q[1], q[2])), (VTK_TRIANGLE, (q[0], q[2], q[3]))]
+    elif k % 3 == 1:
+        mixed.append((VTK_POLYGON, q))  # through VTK's triangulation
     else:
         mixed.append((VTK_QUAD, q))
 blocks = vtkMultiBlockDataSet()
@@ -280,7 +282,7 @@ blocks.SetBlock(1, unstructured(pts_out, [(VTK_QUAD, q) for q in quads_out],
                                 {"Density": np.full(len(pts_out), 1.0 + D2)}))
 cyl_points = ft.producer(blocks)
 for label, src, density in (("cell data", cyl_cells, ("CELLS", "Density")),
-                            ("point data, mixed cells, two blocks", cyl_points,
+                            ("point data, triangles, quads and polygons, two blocks", cyl_points,
                              ("POINTS", "Density"))):
     for view, direction in VIEWS.items():
         img = image(src, density, ViewDirection=direction, ImageSize=[1.4, 1.2],
@@ -288,8 +290,6 @@ for label, src, density in (("cell data", cyl_cells, ("CELLS", "Density")),
         expected = two_layer_expected(img, direction)
         got = img["OpticalPathDifference"]
         err = float(np.abs(got - expected).max() / expected.max())
-        # The axis ray, the rim (b = 0.999 R2) and between, in the middle column.
-        p, d = ray_points(img, direction)
         ft.check(err < EXACT, "uniform cylinders, %s, %s view: exact to %.1e of the maximum"
                  % (label, view, err))
     side = image(src, density, ViewDirection=[0, 0, -1], ImageSize=[1.4, 1.2],
