@@ -25,6 +25,7 @@ Tolerances: C (h/sigma)^2 with C twice the largest measured over the grids, in t
 comments; exact cases at 1e-11 of the maximum.
 """
 import math
+import os
 
 import numpy as np
 import paraview.simple as ps
@@ -471,7 +472,6 @@ ft.check(diff == 0.0, "points 1e-8 across the axis are taken on it (max diff %.1
 
 # Threads: the image is bitwise the same on 1 and 2 threads (the filter reads
 # VTK_SMP_MAX_THREADS at every update).
-import os  # noqa: E402
 threads, previous = {}, os.environ.get("VTK_SMP_MAX_THREADS")
 for count in ("1", "2"):
     os.environ["VTK_SMP_MAX_THREADS"] = count
