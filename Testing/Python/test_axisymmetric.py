@@ -470,6 +470,23 @@ img_on = image(ft.producer(unstructured(pts_in, [(VTK_QUAD, q) for q in quads_in
 diff = float(np.abs(img_near["OpticalPathDifference"] - img_on["OpticalPathDifference"]).max())
 ft.check(diff == 0.0, "points 1e-8 across the axis are taken on it (max diff %.1e)" % diff)
 
+# Repeated updates of one filter (a new view, a new mode) give the fresh filter's images.
+ps.SetActiveSource(one)
+rep = ps.ComputationalFlowImaging(Input=one, DensityArray=["POINTS", "Density"],
+                                  SceneModel="Axisymmetric", OpticalMode="Optical Path Difference",
+                                  ReferenceDensity=1.0, ImageSize=[1.6, 1.6], UseInputCenter=0,
+                                  ImageCenter=[0, 0, 0], Resolution=[RES, RES],
+                                  DerivativeMethod="Image Space")
+ft.Image(rep)
+rep.ViewDirection = VIEWS["oblique"]
+again = ft.Image(rep)["OpticalPathDifference"]
+rep.OpticalMode = "Schlieren"
+again_s = ft.Image(rep)["Deflection"]
+ps.Delete(rep)
+fresh_s = image(one, ViewDirection=VIEWS["oblique"], OpticalMode="Schlieren")["Deflection"]
+ft.check(np.array_equal(again, ref["OpticalPathDifference"]) and np.array_equal(again_s, fresh_s),
+         "repeated updates of one filter (new view, new mode) equal fresh filters' images")
+
 # Threads: the image is bitwise the same on 1 and 2 threads (the filter reads
 # VTK_SMP_MAX_THREADS at every update).
 threads, previous = {}, os.environ.get("VTK_SMP_MAX_THREADS")
