@@ -51,6 +51,48 @@ double HalfLineIntegral(const AxisRay& ray, double a, double b)
     ray.Rho2 > 0 ? ray.Rho2 / ray.K * std::asinh(ray.K * diff2 / (b * ra + a * rb)) : 0.0;
   return 0.5 * (first + second);
 }
+// A side view (Dx = 0): the trace is the line x = Xc, traversed down to r = Rho at
+// tau = 0 and back up, so the ring's chord is twice the piece of tau >= 0 where the line
+// is inside the triangle. The line meets the triangle in a segment r in [r_lo, r_hi], its
+// ends where the line crosses the non-vertical edges (from each edge alone, canonical
+// order, exact at vertices: so neighbours along the line share them bit for bit), with f
+// linear in r along it, f = alpha + beta r. In tau = sqrt(r^2 - Rho^2):
+//   int f dtau = alpha (tb - ta) + beta int r dtau,  ta, tb the tau of max(r_lo, Rho), r_hi.
+// The tie rule of the general pieces becomes: the line owns the triangles with
+// XMin < Xc <= XMax (a vertical edge at Xc belongs to the triangle on its left).
+double SideViewChord(const AxisRay& ray, const RevolvedTriangle& tri, double* length)
+{
+  const double xc = ray.Xc;
+  if (!(xc > tri.XMin && xc <= tri.XMax))
+    return 0.0;
+  double rlo = HUGE_VAL, rhi = -HUGE_VAL;
+  for (int e = 0; e < 3; ++e)
+  {
+    const int i = tri.Edge[e][0], j = tri.Edge[e][1];
+    const double px = tri.X[i], pr = tri.R[i], qx = tri.X[j], qr = tri.R[j];
+    if (!(px < qx) || xc < px || xc > qx)
+      continue; // vertical, or not spanning the line
+    const double r = xc == px ? pr : (xc == qx ? qr : pr + (xc - px) * (qr - pr) / (qx - px));
+    rlo = std::min(rlo, r);
+    rhi = std::max(rhi, r);
+  }
+  if (!(rhi > ray.Rho) || !(rhi > rlo))
+    return 0.0;
+  const double lo = std::max(rlo, ray.Rho);
+  const double ta = lo > ray.Rho ? std::sqrt((lo - ray.Rho) * (lo + ray.Rho) / ray.K2) : 0.0;
+  const double tb = std::sqrt((rhi - ray.Rho) * (rhi + ray.Rho) / ray.K2);
+  const double len = tb - ta;
+  if (!(len > 0))
+    return 0.0;
+  // f along the line: F0 + Fx (Xc - X0) + Fr (r - R0).
+  const double alpha = tri.F0 + tri.Fx * (xc - tri.X[0]) - tri.Fr * tri.R[0];
+  double sum = alpha * len;
+  if (tri.Fr != 0)
+    sum += tri.Fr * HalfLineIntegral(ray, ta, tb);
+  if (length)
+    *length = 2 * len;
+  return 2 * sum;
+}
 } // namespace
 
 bool MakeAxisRay(const double point[3], const double direction[3], const double axisOrigin[3],
@@ -77,7 +119,8 @@ bool MakeAxisRay(const double point[3], const double direction[3], const double 
   const double cross[3] = { qperp[1] * dperp[2] - qperp[2] * dperp[1],
     qperp[2] * dperp[0] - qperp[0] * dperp[2], qperp[0] * dperp[1] - qperp[1] * dperp[0] };
   ray.Xc = x0 + tstar * dx;
-  ray.Dx = dx;
+  // A view across the axis up to rounding of d . a is a side view (x constant along it).
+  ray.Dx = std::fabs(dx) <= 4 * kEps ? 0.0 : dx;
   ray.K2 = k2;
   ray.K = std::sqrt(k2);
   ray.Rho = std::sqrt(cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]) / ray.K;
@@ -253,9 +296,11 @@ double IntegrateRevolvedTriangle(const AxisRay& ray, const RevolvedTriangle& tri
 {
   if (length)
     *length = 0.0;
-  // The trace stays at r >= Rho, and in a side view at x = Xc.
-  if (ray.Rho > tri.RMax || (ray.Dx == 0 && (ray.Xc < tri.XMin || ray.Xc > tri.XMax)))
+  // The trace stays at r >= Rho.
+  if (ray.Rho > tri.RMax)
     return 0.0;
+  if (ray.Dx == 0)
+    return SideViewChord(ray, tri, length);
   // 1. Crossings of every edge, from the edge alone in canonical order.
   double tau[12];
   int n = 0;
@@ -264,21 +309,6 @@ double IntegrateRevolvedTriangle(const AxisRay& ray, const RevolvedTriangle& tri
     const int i = tri.Edge[e][0], j = tri.Edge[e][1];
     const double p[2] = { tri.X[i], tri.R[i] }, q[2] = { tri.X[j], tri.R[j] };
     n += EdgeCrossings(ray, p, q, tau + n);
-  }
-  // A side view (Dx = 0) traverses its trace twice, down to r = Rho at tau = 0 and back
-  // up, with f depending on r alone along it: the pieces of tau >= 0 (break points: 0 and
-  // the positive crossings) integrate half the chord, exactly mirrored by tau < 0.
-  const bool mirrored = ray.Dx == 0;
-  if (mirrored)
-  {
-    int kept = 0;
-    for (int k = 0; k < n; ++k)
-      if (tau[k] > 0)
-        tau[kept++] = tau[k];
-    n = kept;
-    if (n == 0)
-      return 0.0;
-    tau[n++] = 0.0;
   }
   if (n < 2)
     return 0.0;
@@ -309,11 +339,6 @@ double IntegrateRevolvedTriangle(const AxisRay& ray, const RevolvedTriangle& tri
       piece += tri.Fr * (RadiusIntegral(ray, ta, tb) - len * tri.R[0]);
     sum += piece;
     chord += len;
-  }
-  if (mirrored)
-  {
-    sum *= 2;
-    chord *= 2;
   }
   if (length)
     *length = chord;
