@@ -40,16 +40,21 @@ inline void LineAlongTrace(const AxisRay& ray, double ex, double er, double w, d
 //   asinh(K b / Rho) - asinh(K a / Rho) = asinh(K (b^2 - a^2) / (b ra + a rb)),
 // both free of cancellation for short pieces (b - a small against a), near the axis
 // (Rho -> 0: no division by Rho) and for K -> 0 (asinh(K y) / K -> y).
-double HalfLineIntegral(const AxisRay& ray, double a, double b)
+double HalfLineIntegral(const AxisRay& ray, double a, double b, double ra, double rb)
 {
   if (!(b > a))
     return 0.0;
-  const double ra = TraceRadius(ray, a), rb = TraceRadius(ray, b);
   const double diff2 = (b - a) * (b + a); // b^2 - a^2
   const double first = diff2 * (ray.Rho2 + ray.K2 * (a * a + b * b)) / (b * rb + a * ra);
   const double second =
     ray.Rho2 > 0 ? ray.Rho2 / ray.K * std::asinh(ray.K * diff2 / (b * ra + a * rb)) : 0.0;
   return 0.5 * (first + second);
+}
+
+// The same with ra = r(a), rb = r(b) computed here.
+double HalfLineIntegral(const AxisRay& ray, double a, double b)
+{
+  return HalfLineIntegral(ray, a, b, TraceRadius(ray, a), TraceRadius(ray, b));
 }
 // A side view (Dx = 0): the trace is the line x = Xc, traversed down to r = Rho at
 // tau = 0 and back up, so the ring's chord is twice the piece of tau >= 0 where the line
@@ -88,7 +93,7 @@ double SideViewChord(const AxisRay& ray, const RevolvedTriangle& tri, double* le
   const double alpha = tri.F0 + tri.Fx * (xc - tri.X[0]) - tri.Fr * tri.R[0];
   double sum = alpha * len;
   if (tri.Fr != 0)
-    sum += tri.Fr * HalfLineIntegral(ray, ta, tb);
+    sum += tri.Fr * HalfLineIntegral(ray, ta, tb, lo, rhi); // r(ta) = lo, r(tb) = r_hi
   if (length)
     *length = 2 * len;
   return 2 * sum;
