@@ -26,6 +26,9 @@
 //      along a shared edge is counted once. Extra crossings (duplicates at a vertex,
 //      mirror roots of the squared equation) only split pieces and cannot change the sum.
 //   3. Integrals: every inside piece in closed form (RadiusIntegral for the c r term).
+// Side views (Dx = 0 to rounding) take a shortcut: the trace is the line x = Xc, which
+// meets the triangle in one segment of r (from the non-vertical edges, canonical, exact
+// at vertices), traversed twice; the tie rule there is XMin < Xc <= XMax.
 // Chords of neighbouring triangles telescope: a ray through a mesh of a constant field
 // integrates the constant over the exact chord of the revolved outline.
 #ifndef flowimaging_RevolvedChords_h
