@@ -37,17 +37,20 @@ inline void LineAlongTrace(const AxisRay& ray, double ex, double er, double w, d
 // The integral of r(tau) = sqrt(Rho^2 + K2 tau^2) over [a, b], 0 <= a <= b. With
 // I(tau) = (tau r + (Rho^2 / K) asinh(K tau / Rho)) / 2 the antiderivative,
 //   b rb - a ra = (b^2 - a^2)(Rho^2 + K2 (a^2 + b^2)) / (b rb + a ra),
-//   asinh(K b / Rho) - asinh(K a / Rho) = asinh(K (b^2 - a^2) / (b ra + a rb)),
+//   asinh(K b / Rho) - asinh(K a / Rho) = log1p(z) (below),
 // both free of cancellation for short pieces (b - a small against a), near the axis
-// (Rho -> 0: no division by Rho) and for K -> 0 (asinh(K y) / K -> y).
+// (Rho -> 0: no division by Rho) and for K -> 0 (log1p(K y) / K -> y).
 double HalfLineIntegral(const AxisRay& ray, double a, double b, double ra, double rb)
 {
   if (!(b > a))
     return 0.0;
   const double diff2 = (b - a) * (b + a); // b^2 - a^2
   const double first = diff2 * (ray.Rho2 + ray.K2 * (a * a + b * b)) / (b * rb + a * ra);
-  const double second =
-    ray.Rho2 > 0 ? ray.Rho2 / ray.K * std::asinh(ray.K * diff2 / (b * ra + a * rb)) : 0.0;
+  // asinh(K b / Rho) - asinh(K a / Rho) = log((K b + rb) / (K a + ra)) = log1p(z),
+  // z = (K (b - a) + rb - ra) / (K a + ra), rb - ra = K2 (b^2 - a^2) / (ra + rb): a sum
+  // of positive terms (one log1p, no asinh of a large argument near the axis).
+  const double z = (ray.K * (b - a) + ray.K2 * diff2 / (ra + rb)) / (ray.K * a + ra);
+  const double second = ray.Rho2 > 0 ? ray.Rho2 / ray.K * std::log1p(z) : 0.0;
   return 0.5 * (first + second);
 }
 
