@@ -81,6 +81,9 @@ constexpr double kSpanAlignment = 1e-5;
 // kPlanarTolerance of the size; views within this angle (rad) of the axis are refused.
 constexpr double kAxisInPlane = 1e-5;
 constexpr double kAxisAlignment = 1e-6;
+// The share of the meridian plane covered twice above which the filter warns (a sample
+// may fall on a non-conforming interface between blocks: 1 in 65536 is no overlap).
+constexpr double kMeridianOverlapWarning = 1e-3;
 // Points within this fraction of the input's size of a symmetry plane lie on it and map
 // to themselves exactly (float coordinates round at about 6e-8 of their magnitude).
 constexpr double kSymmetryPlaneTolerance = 1e-7;
@@ -433,6 +436,7 @@ struct vtkFlowImagingFilter::Run
   std::vector<flowimaging::RevolvedTriangle> Triangles;
   flowimaging_vtk::RevolvedCounts Revolved;
   double RevolvedTriangles = 0.0; // over all ranks
+  double MeridianOverlap = 0.0;   // the share of the covered meridian plane covered twice
   // VOLUME: the scene's instances (the first: the data as they are), the unit symmetry
   // planes (6 numbers each) and their tolerance, and the storage of the structured
   // leaves given ghost layers at planes and periodic seams for derivatives.
@@ -760,6 +764,14 @@ bool vtkFlowImagingFilter::IntegrateAxisymmetric(Run& run)
       vtkErrorMacro("another rank refused its data (see its message); no image");
     return false;
   }
+  // Overlapping 2-D blocks are not resolved: say so when the meridian plane is covered
+  // more than once (conforming meshes cover every sample once).
+  run.MeridianOverlap = flowimaging_vtk::MeridianOverlapFraction(run.Par, run.Triangles, run.Meridian);
+  if (run.MeridianOverlap > kMeridianOverlapWarning && run.Par.Rank() == 0)
+    vtkWarningMacro("the input's 2-D cells overlap: " << 100.0 * run.MeridianOverlap
+      << "% of the meridian plane they cover is covered more than once, and is counted "
+         "as many times (the Axisymmetric scene model does not resolve overlaps; "
+         "OverlapRule does not apply): give each region of the plane once");
   run.Strategy = SUM_COMPOSITE;
   if (this->ParallelStrategy == REGION_PARTITION && run.Par.IsParallel() && run.Par.Rank() == 0)
     vtkWarningMacro("the Axisymmetric scene model composites partial images ('Sum "
@@ -1568,6 +1580,7 @@ void vtkFlowImagingFilter::AddSceneFieldData(const Run& run, vtkFieldData* fd) c
     AddDoubles(fd, "AxisOrigin", this->AxisOrigin, 3);
     AddDoubles(fd, "AxisDirection", axis, 3);
     AddDouble(fd, "NumberOfRevolvedTriangles", run.RevolvedTriangles);
+    AddDouble(fd, "MeridianOverlapFraction", run.MeridianOverlap);
   }
   // The instances the scene is made of (the data themselves first): their number and
   // their maps x' = A x + b, 12 numbers each (A by rows, then b).

@@ -90,13 +90,15 @@
  * Interpolation QUADRATIC, ComputeOverlapLength). Cells marked DUPLICATECELL, HIDDENCELL
  * or REFINEDCELL are skipped. Overlapping 2-D pieces are not resolved: where two blocks
  * cover the same part of the meridian plane, both are counted (OverlapRule does not
- * apply). Parallel: each rank images its own cells and the partial images are summed
+ * apply); the filter measures the share of the covered plane covered more than once (on
+ * a lattice of 256^2 samples, over all ranks), records it as "MeridianOverlapFraction"
+ * and warns above 1e-3. Parallel: each rank images its own cells and the partial images are summed
  * on rank 0 (ParallelStrategy is always SUM_COMPOSITE; the field data say so); the image
  * is the same on any number of ranks to rounding. The image is fitted to the box of the
  * solid of revolution; the mean cell edge of the automatic ImageDerivativeScale is
  * (A / N)^(1/2), A the area of the meridian box of the data, N the 2-D cells. The field
- * data record "SceneModel" ("Axisymmetric"), "AxisOrigin", "AxisDirection" (unit) and
- * "NumberOfRevolvedTriangles".
+ * data record "SceneModel" ("Axisymmetric"), "AxisOrigin", "AxisDirection" (unit),
+ * "NumberOfRevolvedTriangles" and "MeridianOverlapFraction".
  *
  * @section FlowImagingSymmetry Symmetry planes and periodic sectors
  *

@@ -180,4 +180,35 @@ bool RevolveLeaves(const std::vector<Leaf>& leaves, const ExtractSettings& setti
   return true;
 }
 
+double MeridianOverlapFraction(const Parallel& par,
+  const std::vector<flowimaging::RevolvedTriangle>& triangles, const MeridianFrame& frame)
+{
+  constexpr int n = kOverlapSamples;
+  constexpr double offset = 0.3819660112501051; // 2 - golden ratio
+  const double x0 = frame.XMin, dx = (frame.XMax - frame.XMin) / n;
+  const double dr = frame.RMax / n;
+  std::vector<double> counts(std::size_t(n) * n, 0.0);
+  if (dx > 0 && dr > 0)
+    for (const flowimaging::RevolvedTriangle& tri : triangles)
+    {
+      // The samples of the triangle's box: x = x0 + (i + offset) dx, r = (j + offset) dr.
+      const int i0 = std::max(0, int(std::ceil((tri.XMin - x0) / dx - offset)));
+      const int i1 = std::min(n - 1, int(std::floor((tri.XMax - x0) / dx - offset)));
+      const int j0 = std::max(0, int(std::ceil(tri.RMin / dr - offset)));
+      const int j1 = std::min(n - 1, int(std::floor(tri.RMax / dr - offset)));
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i)
+          if (flowimaging::InsideTriangle(tri, x0 + (i + offset) * dx, (j + offset) * dr))
+            counts[std::size_t(j) * n + i] += 1.0;
+    }
+  par.AllSum(counts);
+  double covered = 0.0, multiple = 0.0;
+  for (const double c : counts)
+  {
+    covered += c > 0 ? 1.0 : 0.0;
+    multiple += c > 1 ? 1.0 : 0.0;
+  }
+  return covered > 0 ? multiple / covered : 0.0;
+}
+
 } // namespace flowimaging_vtk

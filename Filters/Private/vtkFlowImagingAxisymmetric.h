@@ -74,5 +74,16 @@ bool RevolveLeaves(const std::vector<Leaf>& leaves, const ExtractSettings& setti
   const MeridianFrame& frame, std::vector<flowimaging::RevolvedTriangle>& triangles,
   RevolvedCounts& counts, std::string& error);
 
+/// The share of the meridian plane covered more than once by the triangles of all ranks
+/// (collective): the samples of a lattice of kOverlapSamples^2 points over the meridian
+/// box (offset by the golden section of a spacing, so that lattice data do not put samples
+/// on their edges) counted in every triangle that holds them (InsideTriangle's tie rule: a
+/// sample on an edge shared by a conforming mesh counts once), over the samples covered
+/// at all. 0 for meshes that tile the plane; overlapping blocks (the same region given
+/// twice) are counted twice by the integration, and the filter warns.
+constexpr int kOverlapSamples = 256;
+double MeridianOverlapFraction(const Parallel& par,
+  const std::vector<flowimaging::RevolvedTriangle>& triangles, const MeridianFrame& frame);
+
 } // namespace flowimaging_vtk
 #endif

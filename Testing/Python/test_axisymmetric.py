@@ -399,7 +399,27 @@ two = ft.producer(blocks)
 img2 = image(two, ViewDirection=VIEWS["oblique"])
 diff = float(np.abs(img2["OpticalPathDifference"] - ref["OpticalPathDifference"]).max() /
              ref["OpticalPathDifference"].max())
-ft.check(diff < EXACT, "two blocks give the one-block image (max rel. diff %.1e)" % diff)
+ft.check(diff < EXACT and img2.field["MeridianOverlapFraction"] == 0.0,
+         "two blocks give the one-block image (max rel. diff %.1e), no overlap (%.3g)"
+         % (diff, img2.field["MeridianOverlapFraction"]))
+# Overlapping blocks (the second block given twice) are counted twice, with a warning.
+dup = vtkMultiBlockDataSet()
+dup.SetBlock(0, blocks.GetBlock(0))
+dup.SetBlock(1, blocks.GetBlock(1))
+dup.SetBlock(2, blocks.GetBlock(1))
+dup_src = ft.producer(dup)
+ps.SetActiveSource(dup_src)
+f = ps.ComputationalFlowImaging(Input=dup_src, DensityArray=["POINTS", "Density"],
+                                SceneModel="Axisymmetric", ReferenceDensity=1.0,
+                                GladstoneDaleConstant=K, OpticalMode="Optical Path Difference",
+                                Resolution=[33, 33])
+_, messages = ft.run_capturing(f)
+fraction = ft.Image(f).field["MeridianOverlapFraction"]
+ps.Delete(f)
+share = (64 - 34) / 64.0  # block 1 covers x in [0.0625, 1] of [-1, 1]
+ft.check("overlap" in messages and abs(fraction - share) < 0.01,
+         "a block given twice: warned (%s), overlap fraction %.3f (about %.3f)"
+         % ("overlap" in messages, fraction, share))
 grid = vtkImageData()
 grid.SetDimensions(65, 33, 1)
 grid.SetOrigin(-1, 0, 0)
