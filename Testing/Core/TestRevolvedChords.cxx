@@ -276,6 +276,25 @@ TEST(RevolvedChords, TangentAndAxisRays)
     EXPECT_NEAR(got, exact, 1e-14 + 4e-8 * std::sqrt(R * R - std::min(rho, R) * std::min(rho, R)))
       << "rho " << rho;
   }
+  // The same obliquely (the general path: edge quadratics, pieces, midpoint tests): a ray
+  // at distance rho of the axis, K = |d_perp|, inside the cylinder over 2 sqrt(R^2 - rho^2)
+  // / K of its length, which stays within x in [0, 1] here.
+  for (const double rho : { 0.0, 1e-300, 1e-12, 0.4, R * (1 - 1e-8), R * (1 - 1e-14), R,
+         R * (1 + 1e-14) })
+  {
+    double dob[3] = { 0.1, 0.0, -1.0 };
+    const double n = std::sqrt(dob[0] * dob[0] + dob[2] * dob[2]);
+    dob[0] /= n;
+    dob[2] /= n;
+    const double k = std::fabs(dob[2]);
+    const double p0[3] = { 0.45 - 2.0 * dob[0], rho, -2.0 * dob[2] };
+    double l1 = 0.0, l2 = 0.0;
+    const double got = Core(w, p0, dob, X1, R1, one, &l1) + Core(w, p0, dob, X2, R2, one, &l2);
+    const double exact = rho < R ? 2 * std::sqrt((R - rho) * (R + rho)) / k : 0.0;
+    EXPECT_NEAR(got, exact, 1e-14 + 4e-8 * std::sqrt(R * R - std::min(rho, R) * std::min(rho, R)))
+      << "oblique, rho " << rho;
+    EXPECT_NEAR(l1 + l2, exact, 1e-14 + 4e-8 * exact) << "oblique length, rho " << rho;
+  }
   // The field f = r (c = 1): through the axis, int |y| over the chord = R^2 (two halves).
   const double fr1[3] = { R1[0], R1[1], R1[2] }, fr2[3] = { R2[0], R2[1], R2[2] };
   const double p0[3] = { 0.37, 0.0, 2.0 };
