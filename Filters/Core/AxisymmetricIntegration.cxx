@@ -277,6 +277,7 @@ void AxisymmetricIntegrator::IntegrateBands(int begin, int end, double* sums) co
   std::vector<AxisRay> rays(std::size_t(nx) * kRowsPerBand);
   std::vector<unsigned char> valid(rays.size());
   std::vector<RowFrame> frames(kRowsPerBand);
+  std::vector<unsigned char> sideColumn(static_cast<std::size_t>(nx));
   for (int band = begin; band < end; ++band)
   {
     const int j0 = band * kRowsPerBand, j1 = std::min(ny, j0 + kRowsPerBand) - 1;
@@ -289,6 +290,19 @@ void AxisymmetricIntegrator::IntegrateBands(int begin, int end, double* sums) co
         const std::size_t r = std::size_t(j - j0) * nx + i;
         valid[r] = this->PixelRay(i, j, rays[r]) ? 1 : 0;
       }
+    // Columns whose rays are side views of one Xc (a side view with the axis along the
+    // image's rows): their triangles' segments of the line x = Xc are shared by the rows.
+    for (int i = 0; i < nx; ++i)
+    {
+      bool same = true;
+      for (int j = j0; j <= j1 && same; ++j)
+      {
+        const AxisRay& ray = rays[std::size_t(j - j0) * nx + i];
+        const AxisRay& top = rays[std::size_t(i)];
+        same = valid[std::size_t(j - j0) * nx + i] && ray.Dx == 0 && ray.Xc == top.Xc;
+      }
+      sideColumn[std::size_t(i)] = same ? 1 : 0;
+    }
     // Triangles in increasing order: every pixel sums them in the same order.
     for (std::size_t k = 0; k < this->Triangles.size(); ++k)
     {
@@ -296,7 +310,30 @@ void AxisymmetricIntegrator::IntegrateBands(int begin, int end, double* sums) co
       if (f[0] > f[1] || f[3] < j0 || f[2] > j1)
         continue;
       const RevolvedTriangle& tri = this->Triangles[k];
-      for (int j = std::max(j0, int(f[2])); j <= std::min(j1, int(f[3])); ++j)
+      const int ja = std::max(j0, int(f[2])), jb = std::min(j1, int(f[3]));
+      // (Such a ring's footprint is its projection: no row spans to take.)
+      bool columns = true;
+      for (int i = f[0]; i <= f[1] && columns; ++i)
+        columns = sideColumn[std::size_t(i)] != 0;
+      if (columns)
+      {
+        // The segment once per column; the same bits as IntegrateRevolvedTriangle, which
+        // takes this path for every side-view ray.
+        for (int i = f[0]; i <= f[1]; ++i)
+        {
+          SideSegment seg;
+          if (!SideViewSegment(rays[std::size_t(i)].Xc, tri, seg))
+            continue;
+          for (int j = ja; j <= jb; ++j)
+          {
+            const std::size_t r = std::size_t(j - j0) * nx + i;
+            if (!(rays[r].Rho > tri.RMax))
+              sums[std::size_t(j) * nx + i] += SideViewIntegral(rays[r], seg);
+          }
+        }
+        continue;
+      }
+      for (int j = ja; j <= jb; ++j)
       {
         // Footprints a few columns wide (side views) are taken whole: the spans would cost
         // more than the rays they save.

@@ -59,6 +59,8 @@ double HalfLineIntegral(const AxisRay& ray, double a, double b)
 {
   return HalfLineIntegral(ray, a, b, TraceRadius(ray, a), TraceRadius(ray, b));
 }
+} // namespace
+
 // A side view (Dx = 0): the trace is the line x = Xc, traversed down to r = Rho at
 // tau = 0 and back up, so the ring's chord is twice the piece of tau >= 0 where the line
 // is inside the triangle. The line meets the triangle in a segment r in [r_lo, r_hi], its
@@ -68,11 +70,11 @@ double HalfLineIntegral(const AxisRay& ray, double a, double b)
 //   int f dtau = alpha (tb - ta) + beta int r dtau,  ta, tb the tau of max(r_lo, Rho), r_hi.
 // The tie rule of the general pieces becomes: the line owns the triangles with
 // XMin < Xc <= XMax (a vertical edge at Xc belongs to the triangle on its left).
-double SideViewChord(const AxisRay& ray, const RevolvedTriangle& tri, double* length)
+bool SideViewSegment(double xc, const RevolvedTriangle& tri, SideSegment& seg)
 {
-  const double xc = ray.Xc;
+  seg.Valid = false;
   if (!(xc > tri.XMin && xc <= tri.XMax))
-    return 0.0;
+    return false;
   double rlo = HUGE_VAL, rhi = -HUGE_VAL;
   for (int e = 0; e < 3; ++e)
   {
@@ -84,24 +86,34 @@ double SideViewChord(const AxisRay& ray, const RevolvedTriangle& tri, double* le
     rlo = std::min(rlo, r);
     rhi = std::max(rhi, r);
   }
-  if (!(rhi > ray.Rho) || !(rhi > rlo))
+  if (!(rhi > rlo))
+    return false;
+  seg.RLo = rlo;
+  seg.RHi = rhi;
+  // f along the line: F0 + Fx (Xc - X0) + Fr (r - R0) = Alpha + Beta r.
+  seg.Alpha = tri.F0 + tri.Fx * (xc - tri.X[0]) - tri.Fr * tri.R[0];
+  seg.Beta = tri.Fr;
+  seg.Valid = true;
+  return true;
+}
+
+double SideViewIntegral(const AxisRay& ray, const SideSegment& seg, double* length)
+{
+  if (!seg.Valid || !(seg.RHi > ray.Rho))
     return 0.0;
-  const double lo = std::max(rlo, ray.Rho);
+  const double lo = std::max(seg.RLo, ray.Rho), rhi = seg.RHi;
   const double ta = lo > ray.Rho ? std::sqrt((lo - ray.Rho) * (lo + ray.Rho) / ray.K2) : 0.0;
   const double tb = std::sqrt((rhi - ray.Rho) * (rhi + ray.Rho) / ray.K2);
   const double len = tb - ta;
   if (!(len > 0))
     return 0.0;
-  // f along the line: F0 + Fx (Xc - X0) + Fr (r - R0).
-  const double alpha = tri.F0 + tri.Fx * (xc - tri.X[0]) - tri.Fr * tri.R[0];
-  double sum = alpha * len;
-  if (tri.Fr != 0)
-    sum += tri.Fr * HalfLineIntegral(ray, ta, tb, lo, rhi); // r(ta) = lo, r(tb) = r_hi
+  double sum = seg.Alpha * len;
+  if (seg.Beta != 0)
+    sum += seg.Beta * HalfLineIntegral(ray, ta, tb, lo, rhi); // r(ta) = lo, r(tb) = r_hi
   if (length)
     *length = 2 * len;
   return 2 * sum;
 }
-} // namespace
 
 bool MakeAxisRay(const double point[3], const double direction[3], const double axisOrigin[3],
   const double axisDirection[3], AxisRay& ray)
@@ -308,7 +320,11 @@ double IntegrateRevolvedTriangle(const AxisRay& ray, const RevolvedTriangle& tri
   if (ray.Rho > tri.RMax)
     return 0.0;
   if (ray.Dx == 0)
-    return SideViewChord(ray, tri, length);
+  {
+    SideSegment seg;
+    SideViewSegment(ray.Xc, tri, seg);
+    return SideViewIntegral(ray, seg, length);
+  }
   // 1. Crossings of every edge, from the edge alone in canonical order.
   double tau[12];
   int n = 0;

@@ -94,6 +94,18 @@ bool SetRevolvedTriangle(
 /// (points on an edge belong to the triangle left of the edge's canonical direction).
 bool InsideTriangle(const RevolvedTriangle& tri, double x, double r);
 
+/// A side view's segment of the line x = Xc through a triangle: r in [RLo, RHi], the
+/// field Alpha + Beta r along it (physics.md section 11). The same for every ray of that
+/// Xc, so an image column shares it.
+struct SideSegment
+{
+  double RLo = 0.0, RHi = 0.0, Alpha = 0.0, Beta = 0.0;
+  bool Valid = false; // the line meets the triangle (XMin < Xc <= XMax, the tie rule)
+};
+bool SideViewSegment(double xc, const RevolvedTriangle& tri, SideSegment& seg);
+/// The ring's integral (and *length) along a side-view ray (Dx = 0) whose Xc made `seg`.
+double SideViewIntegral(const AxisRay& ray, const SideSegment& seg, double* length = nullptr);
+
 /// Integral of f along the ray through the ring of `tri`; *length (optional) gets the
 /// length of the chords. Exact up to rounding (closed forms).
 double IntegrateRevolvedTriangle(
