@@ -11,7 +11,9 @@
 //      triangle takes only the rays that can meet its ring (RowSpans): those passing
 //      within RMax of the axis while inside x in [XMin, XMax], less (oblique views) those
 //      through the ring's hole, which stay below RMin there. Seen obliquely a ring
-//      projects to a thin elliptical band, far smaller than its footprint. Bands do not
+//      projects to a thin elliptical band, far smaller than its footprint. In a side view
+//      with the axis along the rows, a column's rays share Xc: each triangle's segment of
+//      the line x = Xc (SideViewSegment) is found once per column, with the same bits. Bands do not
 //      overlap, so threads write disjoint pixels, and every pixel sums its triangles in the
 //      same order whatever the number of threads: the image is bitwise the same.
 #ifndef flowimaging_AxisymmetricIntegration_h
