@@ -490,6 +490,21 @@ img_on = image(ft.producer(unstructured(pts_in, [(VTK_QUAD, q) for q in quads_in
 diff = float(np.abs(img_near["OpticalPathDifference"] - img_on["OpticalPathDifference"]).max())
 ft.check(diff == 0.0, "points 1e-8 across the axis are taken on it (max diff %.1e)" % diff)
 
+# Supersampling k: the k x k rays of a pixel are those of the k-times finer image, averaged.
+fine = image(one, ViewDirection=VIEWS["oblique"], Resolution=[2 * 33, 2 * 33])
+coarse = image(one, ViewDirection=VIEWS["oblique"], Resolution=[33, 33], Supersampling=2)
+blocks4 = fine["OpticalPathDifference"].reshape(33, 2, 33, 2).mean(axis=(1, 3))
+diff = float(np.abs(coarse["OpticalPathDifference"] - blocks4).max() / blocks4.max())
+ft.check(diff < EXACT, "Supersampling 2 averages the rays of the 2x finer image (%.1e)" % diff)
+# Physical schlieren: I = clamp(1 + f eps_theta / a, 0, h / a), vertical knife edge.
+sp = image(one, ViewDirection=VIEWS["side"], OpticalMode="Schlieren", IntensityScale="Physical",
+           FocalLength=2.0, CutoffHeight=1e-3, SourceImageHeight=2e-3, GladstoneDaleConstant=K * 20)
+expected_i = np.clip(1 + 2.0 * sp["Deflection"][..., 0] / 1e-3, 0, 2.0)
+ft.check(np.allclose(sp["Intensity"], expected_i, rtol=0, atol=1e-12) and
+         expected_i.min() < 0.9 and expected_i.max() > 1.1,
+         "physical schlieren: I = clamp(1 + f eps_s / a, 0, h / a) (range %.2f .. %.2f)"
+         % (expected_i.min(), expected_i.max()))
+
 # Repeated updates of one filter (a new view, a new mode) give the fresh filter's images.
 ps.SetActiveSource(one)
 rep = ps.ComputationalFlowImaging(Input=one, DensityArray=["POINTS", "Density"],
