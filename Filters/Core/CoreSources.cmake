@@ -10,4 +10,6 @@ set(flowimaging_core_sources
   Optics.cxx
   DisplayRange.cxx
   HugePages.cxx
-  LatticeColumns.cxx)
+  LatticeColumns.cxx
+  RevolvedChords.cxx
+  AxisymmetricIntegration.cxx)

@@ -14,7 +14,8 @@ set(flowimaging_core_tests
   TestDegenerateCells.cxx
   TestRandomMeshes.cxx
   TestHugePages.cxx
-  TestLatticeColumns.cxx)
+  TestLatticeColumns.cxx
+  TestRevolvedChords.cxx)
 add_executable(FlowImagingCoreTests ${flowimaging_core_tests})
 target_link_libraries(FlowImagingCoreTests PRIVATE FlowImagingCore GTest::gtest_main)
 

@@ -1,0 +1,81 @@
+// AxisymmetricIntegration: the whole image of an axisymmetric scene (SceneModel
+// 'Axisymmetric', Documentation/physics.md section 11): every ray integrated exactly
+// through the solids of revolution of the meridian triangles (RevolvedChords). VTK-free.
+//
+// Phases, each callable on disjoint ranges from several threads:
+//   1. Footprints: every triangle's pixel rectangle, the image-plane box of the cylinder
+//      x in [XMin, XMax], r <= RMax about the axis that holds its ring; triangles whose
+//      field is zero add nothing and get none.
+//   2. Bands: the image is cut into bands of rows; a band integrates, pixel by pixel, the
+//      triangles whose footprints reach it, in increasing triangle order. Within a row a
+//      triangle takes only the rays that can meet its ring (RowSpans): those passing
+//      within RMax of the axis while inside x in [XMin, XMax], less (oblique views) those
+//      through the ring's hole, which stay below RMin there. Seen obliquely a ring
+//      projects to a thin elliptical band, far smaller than its footprint. In a side view
+//      with the axis along the rows, a column's rays share Xc: each triangle's segment of
+//      the line x = Xc (SideViewSegment) is found once per column, with the same bits. Bands do not
+//      overlap, so threads write disjoint pixels, and every pixel sums its triangles in the
+//      same order whatever the number of threads: the image is bitwise the same.
+#ifndef flowimaging_AxisymmetricIntegration_h
+#define flowimaging_AxisymmetricIntegration_h
+
+#include "ImagePlane.h"
+#include "RevolvedChords.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace flowimaging
+{
+
+class AxisymmetricIntegrator
+{
+public:
+  /// The rays of `plane`, the axis through `axisOrigin` along the unit `axisDirection`
+  /// (not parallel to the view direction), and this rank's triangles (kept by reference).
+  AxisymmetricIntegrator(const ImagePlane& plane, const double axisOrigin[3],
+    const double axisDirection[3], const std::vector<RevolvedTriangle>& triangles);
+
+  /// Phase 1 for triangles [begin, end).
+  void ComputeFootprints(std::int64_t begin, std::int64_t end);
+
+  /// Rows per band and the number of bands of the image.
+  static constexpr int kRowsPerBand = 4;
+  int GetNumberOfBands() const { return (this->Plane.GetNy() + kRowsPerBand - 1) / kRowsPerBand; }
+
+  /// Phase 2 for bands [begin, end): adds every ray's integral to sums[j nx + i].
+  void IntegrateBands(int begin, int end, double* sums) const;
+
+  /// Triangles with a footprint (used) and without one (zero field, or outside the image).
+  std::int64_t GetTrianglesUsed() const;
+  std::int64_t GetNumberOfTriangles() const { return std::int64_t(this->Triangles.size()); }
+
+  /// The ray of pixel (i, j) in the axis frame (false: parallel to the axis).
+  bool PixelRay(int i, int j, AxisRay& ray) const;
+
+  /// Along row j the rays are affine in s: the signed distance of the ray's line from the
+  /// axis, sigma(s) = Sigma0 + Sigma1 s (Rho = |sigma|), and the axial position of its
+  /// closest approach, x_c(s) = Xi0 + Xi1 s.
+  struct RowFrame
+  {
+    double Sigma0 = 0, Sigma1 = 0, Xi0 = 0, Xi1 = 0;
+  };
+  RowFrame MakeRowFrame(int j) const;
+
+  /// The columns of row j whose rays can meet the ring of `tri`: up to two ranges
+  /// [first, last] (inclusive; first > last: none), a superset of the rays that do.
+  int RowSpans(const RowFrame& row, const RevolvedTriangle& tri, int spans[4]) const;
+
+private:
+  const ImagePlane& Plane;
+  double AxisOrigin[3], AxisDirection[3];
+  const std::vector<RevolvedTriangle>& Triangles;
+  // Per triangle: first and last column and row (i0 > i1: none).
+  std::vector<std::int32_t> Footprints;
+  // The view in the axis frame: Dx = d . a, K2 = |d_perp|^2, G = K / |Dx| (infinite in a
+  // side view).
+  double Dx = 0.0, K2 = 1.0, G = 0.0;
+};
+
+} // namespace flowimaging
+#endif
