@@ -29,30 +29,16 @@ os.environ["VTK_SMP_MAX_THREADS"] = str(args.threads)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "Python"))
+sys.path.insert(0, HERE)
 
 import paraview.simple as ps  # noqa: E402
 
 import flowimaging_testing as ft  # noqa: E402
+import speed_accuracy as sa  # noqa: E402 (its memory probes)
 
 ft.load_plugin()
 
 K, AMP, SIGMA, CX = 2.26e-4, 0.5, 0.3, 0.1
-
-
-def vm(field):
-    with open("/proc/self/status") as f:
-        for line in f:
-            if line.startswith(field):
-                return int(line.split()[1]) * 1024
-    return 0
-
-
-def reset_peak():
-    try:
-        with open("/proc/self/clear_refs", "w") as f:
-            f.write("5")
-    except OSError:
-        pass
 
 
 def row(points, resolution, direction, mode="Optical Path Difference"):
@@ -70,10 +56,10 @@ def row(points, resolution, direction, mode="Optical Path Difference"):
                                     Resolution=[resolution, resolution],
                                     ViewDirection=direction)
     alg = f.GetClientSideObject()
-    base = vm("VmRSS")
-    reset_peak()
+    base = sa.proc_status("VmRSS")
+    sa.reset_peak()
     alg.Update()
-    peak = vm("VmHWM") - base
+    peak = sa.proc_status("VmHWM") - base
     best, cpu = float("inf"), float("inf")
     for _ in range(args.repeat):
         alg.Modified()
