@@ -509,12 +509,15 @@ int vtkFlowImagingFilter::RequestData(
   this->CheckValidity(run);
   // 6. The output image.
   this->AssembleOutput(run, output);
-  // The point values' arrays serve the next update (a new view of the same data); those
-  // of earlier ones that this one did not take are released.
+  // The point values' and the images' arrays serve the next update (a new view of the
+  // same data); those of earlier ones that this one did not take are released.
   if (this->CacheBetweenUpdates)
   {
     for (auto& block : run.Records)
       this->Internal->Buffers.Give(std::move(block.Values));
+    for (auto* image : { &run.Images.Opd, &run.Images.EpsS, &run.Images.EpsT,
+           &run.Images.Laplacian, &run.Images.Fringe, &run.Images.Intensity })
+      this->Internal->Buffers.Give(std::move(*image));
     this->Internal->Buffers.Retire();
   }
   this->UpdateProgress(1.0);
@@ -1426,6 +1429,7 @@ bool vtkFlowImagingFilter::IntegrateRays(Run& run)
   job.ThreadRegions = this->NumberOfRegions > 0
     ? this->NumberOfRegions
     : kRegionsPerThread * flowimaging_vtk::NumberOfThreads();
+  job.Buffers = this->CacheBetweenUpdates ? &this->Internal->Buffers : nullptr;
   job.Progress = [this](int done, int batches) {
     this->UpdateProgress(0.3 + 0.6 * done / batches);
     return this->GetAbortExecute() != 0;
@@ -1456,6 +1460,20 @@ bool vtkFlowImagingFilter::IntegrateRays(Run& run)
   return true;
 }
 
+namespace
+{
+// An image of `rays` values (contents unspecified): an array of an earlier update where
+// one is kept (no fresh pages to fault in), else a new one.
+void FreshImage(
+  flowimaging_vtk::ValueBuffers* buffers, std::size_t rays, flowimaging::HugeVector<double>& image)
+{
+  if (buffers)
+    image = buffers->Take(rays);
+  else
+    image.resize(rays);
+}
+}
+
 void vtkFlowImagingFilter::ComputeRayQuantities(Run& run) const
 {
   // Other ranks hold no rays: an empty image with the same arrays and field data.
@@ -1477,14 +1495,19 @@ void vtkFlowImagingFilter::ComputeRayQuantities(Run& run) const
   };
   images.StrideS = strideOf(ds);
   images.StrideT = strideOf(dt);
-  images.Opd.resize(rays);
-  for (std::size_t p = 0; p < rays; ++p)
-    images.Opd[p] = sums[p * nq + flowimaging_vtk::QuantityDn];
+  const auto fresh = [&](flowimaging::HugeVector<double>& image) {
+    FreshImage(run.Settings.Buffers, rays, image);
+  };
+  fresh(images.Opd);
+  flowimaging_vtk::ThreadedFor(0, vtkIdType(rays), 65536, [&](vtkIdType first, vtkIdType last) {
+    for (vtkIdType p = first; p < last; ++p)
+      images.Opd[p] = sums[std::size_t(p) * nq + flowimaging_vtk::QuantityDn];
+  });
   const double* opd = images.Opd.data();
   if (this->OpticalMode == SCHLIEREN)
   {
-    images.EpsS.resize(rays);
-    images.EpsT.resize(rays);
+    fresh(images.EpsS);
+    fresh(images.EpsT);
     if (run.FieldSpace)
       for (std::size_t p = 0; p < rays; ++p)
       {
@@ -1497,7 +1520,7 @@ void vtkFlowImagingFilter::ComputeRayQuantities(Run& run) const
   }
   if (this->OpticalMode == SHADOWGRAPH)
   {
-    images.Laplacian.resize(rays);
+    fresh(images.Laplacian);
     if (run.FieldSpace)
       for (std::size_t p = 0; p < rays; ++p)
         images.Laplacian[p] = sums[p * nq + flowimaging_vtk::QuantityLaplacianDn];
@@ -1505,27 +1528,37 @@ void vtkFlowImagingFilter::ComputeRayQuantities(Run& run) const
       flowimaging::ImageDerivatives(nxs, nys, ds, dt, opd, nullptr, nullptr,
         images.Laplacian.data(), images.StrideS, images.StrideT);
   }
-  run.Rays.Sums = flowimaging::HugeVector<double>(); // the sums are spent: free them
+  // The sums are spent: free them, or keep their array for the next update.
+  if (run.Settings.Buffers)
+    run.Settings.Buffers->Give(std::move(run.Rays.Sums));
+  run.Rays.Sums = flowimaging::HugeVector<double>();
 }
 
 void vtkFlowImagingFilter::ApplyOptics(Run& run) const
 {
   RayImages& images = run.Images;
   const std::size_t rays = images.Opd.size();
-  images.Intensity.resize(rays);
+  const auto fresh = [&](flowimaging::HugeVector<double>& image) {
+    FreshImage(run.Settings.Buffers, rays, image);
+  };
+  fresh(images.Intensity);
   if (this->OpticalMode == INTERFEROGRAM)
-    images.Fringe.resize(rays);
-  for (int j = 0; j < (run.Par.Rank() == 0 ? run.Plane.GetNy() : 0); ++j)
-    for (int i = 0; i < run.Plane.GetNx(); ++i)
-    {
-      const std::size_t p = std::size_t(j) * run.Plane.GetNx() + i;
-      const double s = run.Plane.PixelS(i), t = run.Plane.PixelT(j);
-      if (!images.Fringe.empty())
-        images.Fringe[p] = flowimaging::FringeNumber(run.Optics, s, t, images.Opd[p]);
-      images.Intensity[p] = flowimaging::Intensity(run.Optics, s, t, images.Opd[p],
-        images.EpsS.empty() ? 0.0 : images.EpsS[p], images.EpsT.empty() ? 0.0 : images.EpsT[p],
-        images.Laplacian.empty() ? 0.0 : images.Laplacian[p]);
-    }
+    fresh(images.Fringe);
+  // (Rows on the filter's threads: each pixel's values are its own.)
+  const int rows = run.Par.Rank() == 0 ? run.Plane.GetNy() : 0;
+  flowimaging_vtk::ThreadedFor(0, rows, 16, [&](vtkIdType first, vtkIdType last) {
+    for (int j = int(first); j < int(last); ++j)
+      for (int i = 0; i < run.Plane.GetNx(); ++i)
+      {
+        const std::size_t p = std::size_t(j) * run.Plane.GetNx() + i;
+        const double s = run.Plane.PixelS(i), t = run.Plane.PixelT(j);
+        if (!images.Fringe.empty())
+          images.Fringe[p] = flowimaging::FringeNumber(run.Optics, s, t, images.Opd[p]);
+        images.Intensity[p] = flowimaging::Intensity(run.Optics, s, t, images.Opd[p],
+          images.EpsS.empty() ? 0.0 : images.EpsS[p], images.EpsT.empty() ? 0.0 : images.EpsT[p],
+          images.Laplacian.empty() ? 0.0 : images.Laplacian[p]);
+      }
+  });
 }
 
 void vtkFlowImagingFilter::CheckValidity(Run& run) const

@@ -2,6 +2,7 @@
 
 #include "DisplayRange.h"
 #include "vtkFlowImagingParallel.h"
+#include "vtkFlowImagingStrategy.h" // ThreadedFor
 
 #include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
@@ -62,15 +63,18 @@ void OutputImage::AddPointArray(const char* name,
   int component = 0;
   for (const flowimaging::HugeVector<double>* fine : components)
   {
-    for (int j = 0; j < (this->HoldsImage ? this->Ny : 0); ++j)
-      for (int i = 0; i < nx; ++i)
-      {
-        double sum = 0.0;
-        for (int b = 0; b < k; ++b)
-          for (int a = 0; a < k; ++a)
-            sum += (*fine)[std::size_t(j * k + b) * nxs + std::size_t(i * k + a)];
-        out[(std::size_t(j) * nx + i) * nc + component] = sum * norm;
-      }
+    // (Rows on the filter's threads: each pixel's average is its own.)
+    ThreadedFor(0, this->HoldsImage ? this->Ny : 0, 16, [&](vtkIdType first, vtkIdType last) {
+      for (int j = int(first); j < int(last); ++j)
+        for (int i = 0; i < nx; ++i)
+        {
+          double sum = 0.0;
+          for (int b = 0; b < k; ++b)
+            for (int a = 0; a < k; ++a)
+              sum += (*fine)[std::size_t(j * k + b) * nxs + std::size_t(i * k + a)];
+          out[(std::size_t(j) * nx + i) * nc + component] = sum * norm;
+        }
+    });
     ++component;
   }
   if (scalars)

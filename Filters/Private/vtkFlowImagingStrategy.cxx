@@ -133,7 +133,14 @@ void IntegrationStrategy::Allocate(IntegrationResult& result) const
 {
   const std::size_t rays = std::size_t(this->Job.Plane->GetNx()) * this->Job.Plane->GetNy();
   result = IntegrationResult();
-  result.Sums.assign(rays * std::size_t(this->Job.NumberOfQuantities), 0.0);
+  const std::size_t size = rays * std::size_t(this->Job.NumberOfQuantities);
+  if (this->Job.Buffers)
+  {
+    result.Sums = this->Job.Buffers->Take(size);
+    std::fill(result.Sums.begin(), result.Sums.end(), 0.0);
+  }
+  else
+    result.Sums.assign(size, 0.0);
   result.OverlapLength.assign(this->Job.MeasureOverlaps ? rays : 0, 0.0);
   result.RankWork.assign(std::size_t(this->Par.Size()), 0.0);
 }

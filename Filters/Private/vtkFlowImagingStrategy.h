@@ -66,6 +66,7 @@ struct IntegrationJob
   bool OnPoints = true;         // point data (else cell data)
   bool Quadratic = false;       // the meshes' point values carry gradients (Mesh::Quadratic)
   int ThreadRegions = 1;        // regions a rank's threads share
+  ValueBuffers* Buffers = nullptr; // arrays of earlier updates for the sums (may be null)
   /// Called on the main thread after batch `done` of `batches`; returns true to abort.
   std::function<bool(int done, int batches)> Progress;
 };
