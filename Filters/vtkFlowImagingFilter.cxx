@@ -1528,8 +1528,10 @@ void vtkFlowImagingFilter::ComputeRayQuantities(Run& run) const
       flowimaging::ImageDerivatives(nxs, nys, ds, dt, opd, nullptr, nullptr,
         images.Laplacian.data(), images.StrideS, images.StrideT);
   }
-  // The sums are spent: free them, or keep their array for the next update.
-  if (run.Settings.Buffers)
+  // The sums are spent: free them, or with one quantity (an image's size) keep their array
+  // for the images and the next update. (Larger, it would hold an image in twice its size
+  // at the update's peak.)
+  if (run.Settings.Buffers && nq == 1)
     run.Settings.Buffers->Give(std::move(run.Rays.Sums));
   run.Rays.Sums = flowimaging::HugeVector<double>();
 }

@@ -188,8 +188,10 @@
  * coordinates (the gradient, 3 values per point, or for the shadowgraph the symmetric part
  * of its derivatives, 6), which each update takes along its image axes. The field data say
  * what an update took from the one before ("ReusedGhostLayers", "ReusedExtrusion": ranks;
- * "ReusedQuadDiagonals", "ReusedWorldDerivatives": blocks). CacheBetweenUpdates off keeps
- * nothing.
+ * "ReusedQuadDiagonals", "ReusedWorldDerivatives": blocks). The arrays an update fills
+ * afresh (the blocks' point values, the ray sums and images) are kept too, for the next
+ * update to write into (about the size of the point values and of the images).
+ * CacheBetweenUpdates off keeps nothing.
  *
  * @section FlowImagingOverlaps Overlapping blocks
  *

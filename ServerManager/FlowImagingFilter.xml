@@ -573,7 +573,8 @@
           data are unchanged, so that a new view, resolution or optical setting costs less
           than the first image. It holds memory between updates: about the size of the
           structured input, plus 3 (schlieren) or 6 (shadowgraph) doubles per point and a
-          byte per cell. Off: nothing is kept; the images are the same.
+          byte per cell, and the arrays of point values, ray sums and images for the next
+          update to write into. Off: nothing is kept; the images are the same.
         </Documentation>
       </IntVectorProperty>
 

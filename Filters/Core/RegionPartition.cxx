@@ -13,6 +13,7 @@ struct WorkTable
   int Nx, Ny;
   HugeVector<double> Sum; // (Nx + 1) x (Ny + 1)
 
+  // From a work map (work[j nx + i] is pixel (i, j)'s work).
   WorkTable(int nx, int ny, const double* work)
     : Nx(nx)
     , Ny(ny)
@@ -20,8 +21,29 @@ struct WorkTable
   {
     for (int j = 1; j <= ny; ++j)
       for (int i = 1; i <= nx; ++i)
-        this->At(i, j) = work[std::size_t(j - 1) * nx + (i - 1)] + this->At(i - 1, j) +
-          this->At(i, j - 1) - this->At(i - 1, j - 1);
+        this->At(i, j) = work[std::size_t(j - 1) * nx + (i - 1)];
+    this->Accumulate();
+  }
+  // From footprints, splatted as SplatWork splats them but into the table itself (no
+  // work map of its own: the same sums, in the same order, so the same bits).
+  WorkTable(int nx, int ny, PixelRects footprints)
+    : Nx(nx)
+    , Ny(ny)
+    , Sum(std::size_t(nx + 1) * (ny + 1), 0.0)
+  {
+    for (const PixelRect& f : footprints)
+      if (!f.Empty())
+        this->At((f.I0 + f.I1 - 1) / 2 + 1, (f.J0 + f.J1 - 1) / 2 + 1) +=
+          double(f.Area()) + RegionPartition::kCellSetupCost;
+    this->Accumulate();
+  }
+  // The work at (i, j), i, j >= 1, becomes the sum over pixels [0, i) x [0, j).
+  void Accumulate()
+  {
+    for (int j = 1; j <= this->Ny; ++j)
+      for (int i = 1; i <= this->Nx; ++i)
+        this->At(i, j) = this->At(i, j) + this->At(i - 1, j) + this->At(i, j - 1) -
+          this->At(i - 1, j - 1);
   }
   double& At(int i, int j) { return this->Sum[std::size_t(j) * (this->Nx + 1) + i]; }
   double Get(int i, int j) const { return this->Sum[std::size_t(j) * (this->Nx + 1) + i]; }
@@ -108,7 +130,11 @@ void RegionPartition::Balance(int nx, int ny, PixelRects footprints, int count)
   PixelRect whole;
   whole.I1 = nx;
   whole.J1 = ny;
-  this->BalanceWork(nx, ny, SplatWork(nx, ny, footprints).data(), whole, count);
+  this->Regions.clear();
+  if (whole.Empty())
+    return;
+  const WorkTable table(nx, ny, footprints);
+  Split(table, whole, std::max(1, count), this->Regions);
 }
 
 void RegionPartition::Bin(PixelRects footprints)
