@@ -30,6 +30,20 @@ function (flowimaging_add_pvbatch_test name script)
     FAIL_REGULAR_EXPRESSION "Traceback|Segmentation fault")
 endfunction ()
 
+# NAME.Ranks1 writes the reference images of SCRIPT (a ctest fixture) that NAME.Ranks2 to
+# NAME.Ranks<MAX_RANKS> compare against under MPI: the same image on every number of ranks.
+function (flowimaging_add_rank_tests name script max_ranks)
+  set(reference "${CMAKE_CURRENT_BINARY_DIR}/${name}-reference")
+  flowimaging_add_pvbatch_test(${name}.Ranks1 ${script} ARGS --write "${reference}")
+  set_tests_properties(python.${name}.Ranks1 PROPERTIES FIXTURES_SETUP ${name}_reference)
+  foreach (ranks RANGE 2 ${max_ranks})
+    flowimaging_add_pvbatch_test(${name}.Ranks${ranks} ${script} RANKS ${ranks}
+      ARGS --compare "${reference}")
+    set_tests_properties(python.${name}.Ranks${ranks} PROPERTIES
+      FIXTURES_REQUIRED ${name}_reference)
+  endforeach ()
+endfunction ()
+
 flowimaging_add_pvbatch_test(PluginAndProperties test_plugin_and_properties.py)
 flowimaging_add_pvbatch_test(ClosedForm test_closed_form.py TIMEOUT 600)
 flowimaging_add_pvbatch_test(BluntFinConservation test_blunt_fin_conservation.py)
@@ -40,62 +54,23 @@ flowimaging_add_pvbatch_test(ModelValidity test_model_validity.py)
 flowimaging_add_pvbatch_test(PythonHelpers test_python_helpers.py)
 flowimaging_add_pvbatch_test(RepeatedUpdates test_repeated_updates.py)
 
-# MPI: the same images on 1, 2, 3 and 4 ranks. The one-process run writes the
-# reference images that the MPI runs compare against (a ctest fixture).
-set(flowimaging_parallel_reference "${CMAKE_CURRENT_BINARY_DIR}/parallel-reference")
-flowimaging_add_pvbatch_test(Parallel.Ranks1 test_parallel.py
-  ARGS --write "${flowimaging_parallel_reference}")
-set_tests_properties(python.Parallel.Ranks1 PROPERTIES FIXTURES_SETUP parallel_reference)
-foreach (ranks 2 3 4)
-  flowimaging_add_pvbatch_test(Parallel.Ranks${ranks} test_parallel.py RANKS ${ranks}
-    ARGS --compare "${flowimaging_parallel_reference}")
-  set_tests_properties(python.Parallel.Ranks${ranks} PROPERTIES
-    FIXTURES_REQUIRED parallel_reference)
-endforeach ()
+# MPI: the same images on 1, 2, 3 and 4 ranks.
+flowimaging_add_rank_tests(Parallel test_parallel.py 4)
 
 # SceneModel Planar: the same image on 1 to 4 ranks.
-set(flowimaging_planar_reference "${CMAKE_CURRENT_BINARY_DIR}/planar-reference")
 flowimaging_add_pvbatch_test(Planar test_planar.py)
 flowimaging_add_pvbatch_test(QuadraticInterpolant test_quadratic.py)
-flowimaging_add_pvbatch_test(PlanarParallel.Ranks1 test_planar_parallel.py
-  ARGS --write "${flowimaging_planar_reference}")
-set_tests_properties(python.PlanarParallel.Ranks1 PROPERTIES FIXTURES_SETUP planar_reference)
-foreach (ranks 2 3 4)
-  flowimaging_add_pvbatch_test(PlanarParallel.Ranks${ranks} test_planar_parallel.py
-    RANKS ${ranks} ARGS --compare "${flowimaging_planar_reference}")
-  set_tests_properties(python.PlanarParallel.Ranks${ranks} PROPERTIES
-    FIXTURES_REQUIRED planar_reference)
-endforeach ()
+flowimaging_add_rank_tests(PlanarParallel test_planar_parallel.py 4)
 
 # SceneModel Axisymmetric: closed forms, a revolved 3-D mesh, refusals; the same image on
 # 1 to 3 ranks.
-set(flowimaging_axisymmetric_reference "${CMAKE_CURRENT_BINARY_DIR}/axisymmetric-reference")
 flowimaging_add_pvbatch_test(Axisymmetric test_axisymmetric.py)
-flowimaging_add_pvbatch_test(AxisymmetricParallel.Ranks1 test_axisymmetric_parallel.py
-  ARGS --write "${flowimaging_axisymmetric_reference}")
-set_tests_properties(python.AxisymmetricParallel.Ranks1 PROPERTIES
-  FIXTURES_SETUP axisymmetric_reference)
-foreach (ranks 2 3)
-  flowimaging_add_pvbatch_test(AxisymmetricParallel.Ranks${ranks} test_axisymmetric_parallel.py
-    RANKS ${ranks} ARGS --compare "${flowimaging_axisymmetric_reference}")
-  set_tests_properties(python.AxisymmetricParallel.Ranks${ranks} PROPERTIES
-    FIXTURES_REQUIRED axisymmetric_reference)
-endforeach ()
+flowimaging_add_rank_tests(AxisymmetricParallel test_axisymmetric_parallel.py 3)
 
 # Symmetry planes and periodic copies: the whole object's image, and the same image on
 # 1 to 3 ranks.
-set(flowimaging_symmetry_reference "${CMAKE_CURRENT_BINARY_DIR}/symmetry-reference")
 flowimaging_add_pvbatch_test(Symmetry test_symmetry.py)
-flowimaging_add_pvbatch_test(SymmetryParallel.Ranks1 test_symmetry_parallel.py
-  ARGS --write "${flowimaging_symmetry_reference}")
-set_tests_properties(python.SymmetryParallel.Ranks1 PROPERTIES
-  FIXTURES_SETUP symmetry_reference)
-foreach (ranks 2 3)
-  flowimaging_add_pvbatch_test(SymmetryParallel.Ranks${ranks} test_symmetry_parallel.py
-    RANKS ${ranks} ARGS --compare "${flowimaging_symmetry_reference}")
-  set_tests_properties(python.SymmetryParallel.Ranks${ranks} PROPERTIES
-    FIXTURES_REQUIRED symmetry_reference)
-endforeach ()
+flowimaging_add_rank_tests(SymmetryParallel test_symmetry_parallel.py 3)
 
 # Updates that reuse the ghost layers of the last one agree on it over the ranks.
 flowimaging_add_pvbatch_test(RepeatedUpdates.Ranks3 test_repeated_updates.py RANKS 3)
