@@ -1385,8 +1385,7 @@ void vtkFlowImagingFilter::FoldLatticeColumns(Run& run) const
       held[0] += 1.0;
       which = b;
     }
-  flowimaging_vtk::BlockRecords* block =
-    held[0] == 1.0 && run.Records.size() == run.Meshes.size() ? &run.Records[which] : nullptr;
+  flowimaging_vtk::BlockRecords* block = held[0] == 1.0 ? &run.Records[which] : nullptr;
   const bool eligible = block && this->IntegrationMethod == EXACT &&
     this->Interpolation == LINEAR && !this->ComputeOverlapLength && run.Instances.size() <= 1 &&
     !block->Original && !block->Quadratic && block->Dims[0] > 1 && block->Dims[1] > 1 &&
@@ -1408,8 +1407,7 @@ void vtkFlowImagingFilter::FoldLatticeColumns(Run& run) const
   block->Values = std::move(folded.Values);
   block->Diagonals = std::move(folded.Diagonals);
   std::copy(folded.Dims, folded.Dims + 3, block->Dims);
-  block->Skip.assign(block->Skip.empty() ? 0 : std::size_t(folded.Dims[0] - 1) *
-      (folded.Dims[1] - 1) * (folded.Dims[2] - 1), 0);
+  block->Skip.clear(); // (none was skipped)
   const std::int64_t order = run.Meshes[which].Block;
   run.Meshes[which] = block->AsMesh();
   run.Meshes[which].Block = order;

@@ -7,6 +7,17 @@ namespace flowimaging
 {
 namespace
 {
+// Every cell's work (footprint pixel count plus kCellSetupCost) handed to add(i, j, work)
+// at its footprint's centre pixel (i, j), in cell order.
+template <typename Add>
+void SplatCells(PixelRects footprints, Add&& add)
+{
+  for (const PixelRect& f : footprints)
+    if (!f.Empty())
+      add((f.I0 + f.I1 - 1) / 2, (f.J0 + f.J1 - 1) / 2,
+        double(f.Area()) + RegionPartition::kCellSetupCost);
+}
+
 // Summed-area table of a work map: region sums in O(1).
 struct WorkTable
 {
@@ -24,17 +35,14 @@ struct WorkTable
         this->At(i, j) = work[std::size_t(j - 1) * nx + (i - 1)];
     this->Accumulate();
   }
-  // From footprints, splatted as SplatWork splats them but into the table itself (no
-  // work map of its own: the same sums, in the same order, so the same bits).
+  // From footprints, splatted into the table itself (no work map of its own: SplatWork's
+  // sums, in the same order, so the same bits).
   WorkTable(int nx, int ny, PixelRects footprints)
     : Nx(nx)
     , Ny(ny)
     , Sum(std::size_t(nx + 1) * (ny + 1), 0.0)
   {
-    for (const PixelRect& f : footprints)
-      if (!f.Empty())
-        this->At((f.I0 + f.I1 - 1) / 2 + 1, (f.J0 + f.J1 - 1) / 2 + 1) +=
-          double(f.Area()) + RegionPartition::kCellSetupCost;
+    SplatCells(footprints, [this](int i, int j, double work) { this->At(i + 1, j + 1) += work; });
     this->Accumulate();
   }
   // The work at (i, j), i, j >= 1, becomes the sum over pixels [0, i) x [0, j).
@@ -96,13 +104,7 @@ void Split(const WorkTable& table, const PixelRect& rect, int count, std::vector
 HugeVector<double> RegionPartition::SplatWork(int nx, int ny, PixelRects footprints)
 {
   HugeVector<double> work(std::size_t(nx) * ny, 0.0);
-  for (const PixelRect& f : footprints)
-  {
-    if (f.Empty())
-      continue;
-    const int ci = (f.I0 + f.I1 - 1) / 2, cj = (f.J0 + f.J1 - 1) / 2;
-    work[std::size_t(cj) * nx + ci] += double(f.Area()) + kCellSetupCost;
-  }
+  SplatCells(footprints, [&](int i, int j, double w) { work[std::size_t(j) * nx + i] += w; });
   return work;
 }
 
