@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 namespace flowimaging
 {
@@ -107,27 +108,16 @@ void Moments(const Polygon& p, bool moments, double* a2, double* mu, double* mv)
 }
 
 // The j with line(j) <= v < line(j + 1), line(j) = origin + j step; -1 when v < line(0),
-// n when v >= line(n) (half-open cells: the tie goes up). closedTop: the j with
+// n when v >= line(n) (half-open cells: the tie goes up). ClosedTop: the j with
 // line(j) < v <= line(j + 1) instead, -1 when v <= line(0), n when v > line(n) (for the
-// top or right extreme of a polygon: a vertex on a line adds no area above it).
-int CellIndex(double v, double origin, double step, double perLength, int n, bool closedTop)
+// top or right extreme of a polygon: a vertex on a line adds no area above it). v finite;
+// the estimate from the pixels per length is corrected against the lines themselves.
+template <bool ClosedTop>
+inline int CellIndex(double v, double origin, double step, double perLength, int n)
 {
   const double q = (v - origin) * perLength;
-  int j;
-  if (!(q > -1.0))
-  {
-    j = -1;
-  }
-  else if (q >= n + 1.0)
-  {
-    j = n;
-  }
-  else
-  {
-    j = static_cast<int>(std::floor(q));
-    j = std::min(std::max(j, -1), n);
-  }
-  if (closedTop)
+  int j = q < 0.0 ? -1 : (q >= n ? n : static_cast<int>(q));
+  if (ClosedTop)
   {
     while (j >= 0 && v <= origin + j * step)
     {
@@ -240,18 +230,19 @@ void IrradianceSplatter::Initialize(const RayLattice& lattice, int channels,
   this->X = lattice.X;
   this->Y = lattice.Y;
   this->Triangles = triangles;
+  this->InverseCellsPerRow = 1.0 / (lattice.Na - 1);
   // A triangle's source area is DS DT / 2: L(T) = (LightScale / 2) x mean weight.
   this->LightScale = std::fabs(lattice.DS * lattice.DT) / (this->DX * this->DY);
 
-  // Two passes over the triangles in lattice order: count the (triangle, task) entries,
-  // then fill them (counting sort). The first also sums the source light and the light
-  // that is decided without clipping (non-finite landing points; boxes off the image).
+  // Two passes in lattice order (counting sort): classify every triangle and count the
+  // (triangle, task) entries, then fill them. The first also sums the source light and
+  // the light decided without clipping (non-finite landing points; boxes off the image).
   std::vector<double> w(3 * std::size_t(this->Channels));
   std::vector<std::size_t> count(this->Tasks + 1, 0);
   std::vector<CompensatedSum> source(this->Channels), decided(this->Channels);
   const int last = this->Tasks - 1;
   // -1: skip (dark or decided); else the first task, *b1 the last.
-  auto classify = [&](std::int64_t tri, int* b1, bool sum) -> int {
+  auto classify = [&](std::int64_t tri, int* b1) -> int {
     double x[3], y[3];
     bool varying = false, dark = false;
     const bool finite = this->LoadTriangle(tri, x, y, w.data(), &varying, &dark);
@@ -267,17 +258,13 @@ void IrradianceSplatter::Initialize(const RayLattice& lattice, int channels,
       this->ColumnRange(x, 3, &c0, &c1);
       outside = r1 < 0 || r0 >= this->Ny || c1 < 0 || c0 >= this->Nx;
     }
-    if (sum)
+    for (int c = 0; c < this->Channels; ++c)
     {
-      for (int c = 0; c < this->Channels; ++c)
+      const double light = 0.5 * this->LightScale * (w[3 * c] + w[3 * c + 1] + w[3 * c + 2]) / 3.0;
+      source[c].Add(light);
+      if (outside)
       {
-        const double light =
-          0.5 * this->LightScale * (w[3 * c] + w[3 * c + 1] + w[3 * c + 2]) / 3.0;
-        source[c].Add(light);
-        if (outside)
-        {
-          decided[c].Add(light);
-        }
+        decided[c].Add(light);
       }
     }
     if (outside)
@@ -288,23 +275,34 @@ void IrradianceSplatter::Initialize(const RayLattice& lattice, int channels,
     *b1 = std::min(r1, this->Ny - 1) / RowsPerTask;
     return std::min(b0, last);
   };
+  // Pass 1 keeps each triangle's code: -1 nothing to splat, -2 long, else
+  // first task x LongSpanTasks + (tasks met - 1).
+  // (Uninitialised: every entry is written; huge pages spare the faults of a large array.)
+  const std::unique_ptr<std::int32_t, void (*)(void*)> codes(
+    static_cast<std::int32_t*>(HugeAlloc(std::size_t(triangles) * sizeof(std::int32_t))), HugeFree);
+  std::int32_t* code = codes.get();
   std::size_t longCount = 0;
   for (std::int64_t tri = 0; tri < triangles; ++tri)
   {
     int b1 = 0;
-    const int b0 = classify(tri, &b1, true);
+    const int b0 = classify(tri, &b1);
+    std::int32_t& k = code[static_cast<std::size_t>(tri)];
     if (b0 < 0)
     {
-      continue;
+      k = -1;
     }
-    if (b1 - b0 + 1 > LongSpanTasks)
+    else if (b1 - b0 + 1 > LongSpanTasks)
     {
+      k = -2;
       ++longCount;
-      continue;
     }
-    for (int b = b0; b <= b1; ++b)
+    else
     {
-      ++count[b + 1];
+      k = b0 * LongSpanTasks + (b1 - b0);
+      for (int b = b0; b <= b1; ++b)
+      {
+        ++count[b + 1];
+      }
     }
   }
   for (int c = 0; c < this->Channels; ++c)
@@ -321,20 +319,18 @@ void IrradianceSplatter::Initialize(const RayLattice& lattice, int channels,
   this->LongList.reserve(longCount);
   for (std::int64_t tri = 0; tri < triangles; ++tri)
   {
-    int b1 = 0;
-    const int b0 = classify(tri, &b1, false);
-    if (b0 < 0)
-    {
-      continue;
-    }
-    if (b1 - b0 + 1 > LongSpanTasks)
+    const std::int32_t k = code[static_cast<std::size_t>(tri)];
+    if (k == -2)
     {
       this->LongList.push_back(std::uint32_t(tri));
-      continue;
     }
-    for (int b = b0; b <= b1; ++b)
+    else if (k >= 0)
     {
-      this->BandList[count[b]++] = std::uint32_t(tri);
+      const int b0 = k / LongSpanTasks, b1 = b0 + k % LongSpanTasks;
+      for (int b = b0; b <= b1; ++b)
+      {
+        this->BandList[count[b]++] = std::uint32_t(tri);
+      }
     }
   }
 }
@@ -348,8 +344,20 @@ bool IrradianceSplatter::LoadTriangle(
   std::int64_t tri, double x[3], double y[3], double* w, bool* varying, bool* dark) const
 {
   // Cell c = b (Na - 1) + a; T0 = (a, b), (a+1, b), (a+1, b+1); T1 = (a, b), (a+1, b+1), (a, b+1).
-  const std::int64_t cell = tri >> 1;
-  const std::int64_t a = cell % (this->Na - 1), b = cell / (this->Na - 1);
+  // (b from the reciprocal of Na - 1, exact after the correction: cell < 2^31.)
+  const std::int64_t cell = tri >> 1, row = this->Na - 1;
+  std::int64_t b = static_cast<std::int64_t>(double(cell) * this->InverseCellsPerRow);
+  std::int64_t a = cell - b * row;
+  if (a < 0)
+  {
+    --b;
+    a += row;
+  }
+  else if (a >= row)
+  {
+    ++b;
+    a -= row;
+  }
   const std::int64_t n00 = b * this->Na + a;
   std::int64_t id[3];
   id[0] = n00;
@@ -391,13 +399,12 @@ void IrradianceSplatter::RowRange(const double y[3], int* r0, int* r1) const
   const double lo = std::min(y[0], std::min(y[1], y[2]));
   const double hi = std::max(y[0], std::max(y[1], y[2]));
   const double origin = -0.5 * this->Height;
-  *r0 = CellIndex(lo, origin, this->DY, this->RowsPerLength, this->Ny, false);
-  *r1 = std::max(*r0, CellIndex(hi, origin, this->DY, this->RowsPerLength, this->Ny, true));
+  *r0 = CellIndex<false>(lo, origin, this->DY, this->RowsPerLength, this->Ny);
+  *r1 = std::max(*r0, CellIndex<true>(hi, origin, this->DY, this->RowsPerLength, this->Ny));
 }
 
 void IrradianceSplatter::ColumnRange(const double* x, int n, int* c0, int* c1) const
 {
-  // x: n values with stride 1 (triangle) -- or use the polygon overload below.
   double lo = x[0], hi = x[0];
   for (int k = 1; k < n; ++k)
   {
@@ -405,13 +412,14 @@ void IrradianceSplatter::ColumnRange(const double* x, int n, int* c0, int* c1) c
     hi = std::max(hi, x[k]);
   }
   const double origin = -0.5 * this->Width;
-  *c0 = CellIndex(lo, origin, this->DX, this->ColumnsPerLength, this->Nx, false);
-  *c1 = std::max(*c0, CellIndex(hi, origin, this->DX, this->ColumnsPerLength, this->Nx, true));
+  *c0 = CellIndex<false>(lo, origin, this->DX, this->ColumnsPerLength, this->Nx);
+  *c1 = std::max(*c0, CellIndex<true>(hi, origin, this->DX, this->ColumnsPerLength, this->Nx));
 }
 
 // Light of a piece for every channel: (LightScale / 2) (w0 A2 + (w1 - w0) Mu + (w2 - w0) Mv)
 // = LightScale x the integral of the interpolated weight over the piece in du dv.
-void IrradianceSplatter::Deposit(const Piece& piece, const double* w, bool varying, double* values) const
+void IrradianceSplatter::Deposit(
+  const Piece& piece, const double* w, bool varying, double* values) const
 {
   double a2, mu, mv;
   Moments(piece, varying, &a2, &mu, &mv);
@@ -454,7 +462,8 @@ void IrradianceSplatter::SplatChannelTasks(int begin, int end, double* const* im
     {
       if (images[c])
       {
-        this->TaskInside[std::size_t(task) * this->Channels + c] = inside[2 * c] + inside[2 * c + 1];
+        this->TaskInside[std::size_t(task) * this->Channels + c] =
+          inside[2 * c] + inside[2 * c + 1];
         this->TaskOutside[std::size_t(task) * this->Channels + c] =
           outside[2 * c] + outside[2 * c + 1];
       }
@@ -490,6 +499,35 @@ void IrradianceSplatter::SplatTriangle(
   if (jlo > jhi)
   {
     return; // a long triangle that misses this task
+  }
+  if (r0 == r1 && r0 >= 0 && r0 < this->Ny)
+  {
+    int c0, c1;
+    this->ColumnRange(x, 3, &c0, &c1);
+    if (c0 == c1)
+    {
+      // Within one pixel (or one column outside): all of L(T) there, as summed in Source.
+      const bool in = c0 >= 0 && c0 < this->Nx;
+      const std::size_t pixel = std::size_t(r0) * this->Nx + c0;
+      for (int c = 0; c < this->Channels; ++c)
+      {
+        const double light =
+          0.5 * this->LightScale * (w[3 * c] + w[3 * c + 1] + w[3 * c + 2]) / 3.0;
+        if (in)
+        {
+          if (images[c])
+          {
+            images[c][pixel] += light;
+          }
+          Accumulate(inside + 2 * c, light);
+        }
+        else
+        {
+          Accumulate(outside + 2 * c, light);
+        }
+      }
+      return;
+    }
   }
 
   // Polygons are cut in place of copies: the remainder alternates between two buffers.
@@ -622,7 +660,8 @@ bool DeflectionAngles(const double direction[3], double* epsS, double* epsT)
   return true;
 }
 
-bool CutoffDisplacement(double focalLength, const double direction[3], double* deltaS, double* deltaT)
+bool CutoffDisplacement(
+  double focalLength, const double direction[3], double* deltaS, double* deltaT)
 {
   const double dx = direction[0], dy = direction[1], dz = direction[2];
   if (!(dz < 0.0) || !std::isfinite(dx) || !std::isfinite(dy) || !std::isfinite(dz))
@@ -732,7 +771,8 @@ void RainbowColour(double deltaS, double deltaT, double filterRadius, double rgb
   HSVToRGB(hue, saturation, 1.0, rgb);
 }
 
-void ColourSchlierenRGB(double focalLength, double filterRadius, const double direction[3], double rgb[3])
+void ColourSchlierenRGB(
+  double focalLength, double filterRadius, const double direction[3], double rgb[3])
 {
   double ds, dt;
   if (!CutoffDisplacement(focalLength, direction, &ds, &dt))
@@ -798,7 +838,8 @@ BackgroundPattern::BackgroundPattern(std::uint64_t seed, double dotDiameter, dou
   , Diameter(dotDiameter)
   , Density(dotsPerArea)
   , CellSize(kCellsPerDiameter * dotDiameter)
-  , MeanDotsPerCell(dotsPerArea * (kCellsPerDiameter * dotDiameter) * (kCellsPerDiameter * dotDiameter))
+  , MeanDotsPerCell(
+      dotsPerArea * (kCellsPerDiameter * dotDiameter) * (kCellsPerDiameter * dotDiameter))
 {
 }
 
@@ -907,7 +948,8 @@ bool BOSGeometry::Validate(std::string* error) const
   else if (!PositiveFinite(this->FocalLength) ||
     !(this->FocalLength < this->ObjectDistance + this->BackgroundDistance))
   {
-    message = "the focal length must be positive and shorter than the camera-to-background distance";
+    message = "the focal length must be positive and shorter than the camera-to-background "
+              "distance";
   }
   if (message && error)
   {

@@ -59,16 +59,28 @@
 // each task visits its triangles in lattice order and deposits only into its own rows,
 // so every pixel receives its contributions in one fixed order and the image is bitwise
 // independent of how the tasks are distributed over threads. Each task keeps its own
-// Inside/Outside sums; GetTotals adds them in task order (deterministic as well).
+// Inside/Outside sums; GetTotals adds them in task order (deterministic as well). The
+// totals are compensated (Neumaier) sums, so Source - Inside - Outside measures the
+// partition of the triangles (~1e-16 relative), not the accumulation of millions of terms;
+// the pixels themselves are plain sums (a pixel of n terms is exact to ~n eps).
 // A triangle meeting more than LongSpanTasks tasks is kept in one shared list merged
 // into every task (bounded memory for scrambled maps, at the cost of a row-range test per
 // task for each such triangle).
 //
-// Cost: O(triangles + pieces); memory 4 bytes per (triangle, task met) plus 4 per long
-// triangle, and the caller's arrays. Measured single-threaded (one core, Release, the
-// development machine) on a 1024 x 1024 image at k = 1 (2.1 M triangles): undisturbed map
-// ~26 ns per triangle to splat plus ~7 ns to bin; a strongly folded map (caustics,
-// triangles up to ~15 pixels long) ~85 ns per triangle.
+// Cost: O(triangles + pieces), a piece being a (triangle, pixel) overlap; a triangle
+// inside one pixel is deposited whole, without clipping. Memory: 4 bytes per (triangle,
+// task met) and per long triangle, 4 more per triangle while the constructor runs, plus
+// the caller's arrays. Measured once, single-threaded (Release, -O3, the 2-core
+// development machine), 1024 x 1024 image, k = 1 (2.1 M triangles): binning (the
+// constructor, serial) ~25 ns per triangle; splatting ~26 ns per triangle for the
+// undisturbed map and ~120 ns for a strongly folded one (X = s + 0.15 sin(7 s + 3 t),
+// Y = t + 0.15 cos(5 t - 4 s) on a 2 x 2 image: crossed rays everywhere, peak I/I0 ~ 68).
+// A scrambled map costs in proportion to the pixels its triangles cover.
+//
+// Limits: fewer than 2^32 triangles (a lattice below ~46341^2 rays); the weights are
+// interpolated linearly, so a cutoff weight that saturates (a knife edge's clamp) is
+// resolved to the lattice's spacing, not to the clamp's exact line; landing points are on
+// one target plane (the caller propagates rays to it).
 //
 // 2. Schlieren cutoffs from exit directions (free functions)
 // ----------------------------------------------------------
@@ -152,6 +164,7 @@
 #ifndef flowimaging_RayMapping_h
 #define flowimaging_RayMapping_h
 
+#include "HugePages.h"
 #include "Optics.h"
 
 #include <cstddef>
@@ -215,7 +228,9 @@ public:
   /// light is undisturbed), zeroed by the caller before; pixel (i, j) at j * nx + i.
   int GetNumberOfTasks() const;
   void SplatTasks(int begin, int end, double* irradiance) const;
-  /// The same for every channel: images[c] is channel c's nx * ny image.
+  /// The same for every channel: images[c] is channel c's nx * ny image (null: channel c
+  /// is skipped, and its Inside / Outside not kept). SplatTasks is this with channel 0
+  /// only. Running a task twice adds its light twice to the image.
   void SplatChannelTasks(int begin, int end, double* const* images) const;
 
   /// After all tasks: the light totals (of channel 0; of the given channel).
@@ -247,6 +262,7 @@ private:
   std::vector<const double*> Weights; // one per channel (null: 1)
   int Channels = 1;
   std::int64_t Triangles = 0;
+  double InverseCellsPerRow = 0.0; // 1 / (Na - 1)
   double Width = 0.0, Height = 0.0;
   int Nx = 0, Ny = 0;
   double DX = 0.0, DY = 0.0;
@@ -254,7 +270,7 @@ private:
   double LightScale = 0.0; // DS DT / (DX DY): light of a whole source cell, pixel units
   int Tasks = 0;
   std::vector<std::size_t> BandStart;   // Tasks + 1 offsets into BandList
-  std::vector<std::uint32_t> BandList;  // triangles per task, lattice order
+  HugeVector<std::uint32_t> BandList;   // triangles per task, lattice order
   std::vector<std::uint32_t> LongList;  // triangles meeting more than LongSpanTasks tasks
   std::vector<double> SourceLight;      // per channel
   std::vector<double> BinOutside;       // per channel: decided while binning

@@ -285,10 +285,10 @@ TEST(RayMapping, CubicFoldMatchesPreimageLengths)
     }
   }
   // The splatter is exact for the piecewise-linear interpolant of the map on the lattice;
-  // the cubic differs from it by ~ alpha |s| DS^2: a relative error ~1e-4 away from the
-  // fold, larger (but integrable) in the pixels of the caustic.
+  // the cubic differs from it by ~ alpha |s| DS^2: a relative error ~2e-4 away from the
+  // fold, larger (but integrable) in the pixels of the caustic (~3e-3 of a pixel's light).
   EXPECT_LE(worstSmooth, 1e-3);
-  EXPECT_LE(worstFold, 5e-2);
+  EXPECT_LE(worstFold, 1e-2);
   EXPECT_GT(caustic, single);
   // The triply covered pixels hold more than the single-branch density there.
   const int foldPixel = static_cast<int>((0.5 * (single + caustic) + 0.5 * w) / dx);
@@ -629,8 +629,9 @@ TEST(RayMapping, KnifeEdgeLimits)
   const double d[3] = { std::tan(eS), std::tan(eT), -1.0 };
   EXPECT_NEAR(flowimaging::KnifeEdgeWeight(o, d),
     flowimaging::Intensity(o, 0.0, 0.0, 0.0, std::tan(eS), std::tan(eT), 0.0), 1e-15);
+  const double cubic = o.FocalLength * 2.0 * std::pow(2e-4, 3) / 3.0 / o.CutoffHeight;
   EXPECT_NEAR(flowimaging::KnifeEdgeWeight(o, d),
-    flowimaging::Intensity(o, 0.0, 0.0, 0.0, eS, eT, 0.0), 2.0 * 2e-4 * 2e-4 * 2e-4 / 3.0 / 1e-3 * 2.0);
+    flowimaging::Intensity(o, 0.0, 0.0, 0.0, eS, eT, 0.0), cubic);
   const double lost[3] = { 0.0, 0.0, 0.5 };
   EXPECT_EQ(flowimaging::KnifeEdgeWeight(o, lost), 0.0);
 }
@@ -664,7 +665,8 @@ TEST(RayMapping, GradedFilterLimits)
   // r = h: w = 1 + 2 d / h - d^2 / h^2 for 0 <= d <= h.
   for (double d : { 0.1e-3, 0.4e-3, 0.9e-3 })
   {
-    EXPECT_NEAR(GradedFilterWeightOfDisplacement(d, h, h), 1.0 + 2.0 * d / h - d * d / (h * h), 1e-12);
+    EXPECT_NEAR(
+      GradedFilterWeightOfDisplacement(d, h, h), 1.0 + 2.0 * d / h - d * d / (h * h), 1e-12);
   }
   // r = 2 h: linear while the strip lies on the ramp, |d| <= (r - h) / 2.
   EXPECT_NEAR(GradedFilterWeightOfDisplacement(0.4e-3, 2e-3, h), 1.0 + 2.0 * 0.4e-3 / 2e-3, 1e-12);
@@ -812,7 +814,8 @@ TEST(RayMapping, BackgroundPatternStatistics)
   const double p0 = std::exp(-m);
   EXPECT_NEAR(empty / nc, p0, 5.0 * std::sqrt(p0 * (1.0 - p0) / nc));
   // Mean of the unclipped sum over a square of side 150 D on a D/4 grid: rho A_d (1 - e^-18);
-  // the standard deviation of an area mean of this shot noise is sqrt(rho pi D^2 / 16 / area).
+  // the standard deviation of an area mean of this shot noise is sqrt(rho / area) A_d
+  // (Campbell's theorem, the square much larger than a dot).
   const double side = 150.0 * d, step = 0.25 * d;
   const int n = static_cast<int>(side / step);
   double sum = 0.0, clipped = 0.0;
@@ -826,7 +829,7 @@ TEST(RayMapping, BackgroundPatternStatistics)
     }
   }
   const double mean = sum / (double(n) * n);
-  const double sigma = std::sqrt(rho * kPi * d * d / 16.0 / (side * side));
+  const double sigma = std::sqrt(rho) * pattern.GetDotArea() / side;
   EXPECT_NEAR(mean, coverage * (1.0 - std::exp(-18.0)), 5.0 * sigma);
   EXPECT_LE(clipped, sum);
   EXPECT_GT(clipped / (double(n) * n), 0.5 * coverage);
@@ -836,10 +839,15 @@ TEST(RayMapping, BackgroundPatternStatistics)
   bool found = false;
   for (int i = 0; i < 400 && !found; ++i)
   {
-    if (sparse.DotsInCell(i, 0) == 1 && sparse.DotsInCell(i - 1, 0) + sparse.DotsInCell(i + 1, 0) +
-          sparse.DotsInCell(i, 1) + sparse.DotsInCell(i, -1) + sparse.DotsInCell(i - 1, -1) +
-          sparse.DotsInCell(i + 1, -1) + sparse.DotsInCell(i - 1, 1) + sparse.DotsInCell(i + 1, 1) ==
-        0)
+    int neighbours = 0;
+    for (int dj = -1; dj <= 1; ++dj)
+    {
+      for (int di = -1; di <= 1; ++di)
+      {
+        neighbours += (di || dj) ? sparse.DotsInCell(i + di, dj) : 0;
+      }
+    }
+    if (sparse.DotsInCell(i, 0) == 1 && neighbours == 0)
     {
       sparse.DotCentre(i, 0, 0, &cp, &cq);
       found = true;
