@@ -808,7 +808,7 @@ void RainbowLegend(int n, double* rgb)
 
 namespace
 {
-// SplitMix64's finaliser (Steele, Lea & Flood 2014), chained over the counter's words.
+// SplitMix64's finaliser (a bijective 64-bit mixer), chained over the counter's words.
 std::uint64_t Mix(std::uint64_t z)
 {
   z += 0x9E3779B97F4A7C15ull;
