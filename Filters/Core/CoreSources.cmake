@@ -12,4 +12,5 @@ set(flowimaging_core_sources
   HugePages.cxx
   LatticeColumns.cxx
   RevolvedChords.cxx
-  AxisymmetricIntegration.cxx)
+  AxisymmetricIntegration.cxx
+  RefractedRays.cxx)

@@ -15,7 +15,8 @@ set(flowimaging_core_tests
   TestRandomMeshes.cxx
   TestHugePages.cxx
   TestLatticeColumns.cxx
-  TestRevolvedChords.cxx)
+  TestRevolvedChords.cxx
+  TestRefractedRays.cxx)
 add_executable(FlowImagingCoreTests ${flowimaging_core_tests})
 target_link_libraries(FlowImagingCoreTests PRIVATE FlowImagingCore GTest::gtest_main)
 
