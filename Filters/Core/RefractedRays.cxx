@@ -16,10 +16,11 @@ namespace
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::int64_t kMaxIndex = std::numeric_limits<std::int32_t>::max();
 // Bounces off a face shorter than this fraction of the tetrahedron's size become slides
-// along it (header comment): the direction then changes by at most this fraction of the
-// jump of the interpolant's normal gradient times the size, far below its discretisation
-// error, and a ray on a ridge needs no more than about its inverse in steps per cell.
-constexpr double kMicroBounce = 1e-3;
+// along it (header comment): dropping the normal speed of such a bounce turns the ray by
+// at most half this fraction of the jump of the interpolant's normal gradient times the
+// size (below its discretisation error), and a ray on a ridge needs no more than about
+// its inverse in steps per cell.
+constexpr double kMicroBounce = 1e-2;
 
 // Face k of a positively oriented tetrahedron (det(P1 - P0, P2 - P0, P3 - P0) > 0) is
 // opposite vertex k; its vertices in this order run anticlockwise seen from outside, so
@@ -73,8 +74,9 @@ inline void Cross(const double* a, const double* b, double* out)
 // With X = G tau: S = tau sh1(X), C = tau^2 ch2(X), D = tau^3 sh3(X), cosh X = 1 + X^2
 // ch2(X), sh1 = sinh X / X, ch2 = (cosh X - 1) / X^2, sh3 = (sinh X - X) / X^3. Below
 // X = 1 their Taylor series (terms 1 / (2j + 1)!, 1 / (2j + 2)!, 1 / (2j + 3)!) are summed
-// to j = 9, whose term is below 1e-17 of the sum; above it the closed forms lose at most a
-// factor 7 (sh3 at X = 1) to cancellation.
+// to the last j before the first term below 1e-17 of the sum: j < 3 up to X = 6e-3
+// (X^6 / 7! <= 1e-17), j < 5 up to 0.115, j < 7 up to 0.447, j < 10 up to 1 (1 / 21!);
+// above 1 the closed forms lose at most a factor 7 (sh3 at X = 1) to cancellation.
 constexpr int kSeriesTerms = 10;
 constexpr int kFactorials = 2 * kSeriesTerms + 10;
 struct InverseFactorials
@@ -102,8 +104,9 @@ inline Kernels Evaluate(double g, double tau)
   if (x < 1.0)
   {
     const double x2 = x * x;
+    const int terms = x <= 6e-3 ? 3 : (x <= 0.115 ? 5 : (x <= 0.447 ? 7 : kSeriesTerms));
     double sh1 = 0.0, ch2 = 0.0, sh3 = 0.0;
-    for (int j = kSeriesTerms - 1; j >= 0; --j)
+    for (int j = terms - 1; j >= 0; --j)
     {
       sh1 = sh1 * x2 + kInvFact.V[2 * j + 1];
       ch2 = ch2 * x2 + kInvFact.V[2 * j + 2];
@@ -615,43 +618,56 @@ bool RefractedRayTracer::Build(const RangeRunner& run, std::string* error)
     return ((this->Tets[std::size_t(f / 4)].Bits >> (12 + 3 * (f % 4))) & 7u) >= 3u;
   };
   std::vector<std::int64_t> group;
+  std::vector<char> done;
+  auto connect = [&](std::int64_t f, std::int64_t g) {
+    if (odd(f) == odd(g))
+      return;
+    Tet& tf = this->Tets[std::size_t(f / 4)];
+    Tet& tg = this->Tets[std::size_t(g / 4)];
+    const int kf = int(f % 4), kg = int(g % 4);
+    tf.N[kf] = std::int32_t(g / 4);
+    tg.N[kg] = std::int32_t(f / 4);
+    tf.Bits |= std::uint32_t(kg) << (2 * kf);
+    tg.Bits |= std::uint32_t(kf) << (2 * kg);
+    bool jump = false;
+    for (int c = 0; c < 3; ++c)
+      jump = jump || valueAt(tf, canonicalLocal(f, c)) != valueAt(tg, canonicalLocal(g, c));
+    if (jump)
+    {
+      tf.Bits |= 1u << (8 + kf);
+      tg.Bits |= 1u << (8 + kg);
+      ++this->JumpFaces;
+    }
+  };
   for (std::size_t i = 0; i < faces.size();)
   {
     std::size_t j = i + 1;
     while (j < faces.size() && faces[j].Hash == faces[i].Hash)
       ++j;
     // Within a run of equal hashes, faces of equal keys; a key held by two tets on
-    // opposite sides (opposite parities of their canonical orders) connects them.
-    std::vector<bool> done(j - i, false);
-    for (std::size_t a = i; a < j; ++a)
+    // opposite sides (opposite parities of their canonical orders) connects them. Runs of
+    // one (boundary) and two (an interior face) are nearly all of them.
+    if (j == i + 2)
     {
-      if (done[a - i])
-        continue;
-      group.clear();
-      for (std::size_t b = a; b < j; ++b)
-        if (!done[b - i] && sameKey(faces[a].Face, faces[b].Face))
-        {
-          group.push_back(faces[b].Face);
-          done[b - i] = true;
-        }
-      if (group.size() != 2 || odd(group[0]) == odd(group[1]))
-        continue;
-      const std::int64_t f = group[0], g = group[1];
-      Tet& tf = this->Tets[std::size_t(f / 4)];
-      Tet& tg = this->Tets[std::size_t(g / 4)];
-      const int kf = int(f % 4), kg = int(g % 4);
-      tf.N[kf] = std::int32_t(g / 4);
-      tg.N[kg] = std::int32_t(f / 4);
-      tf.Bits |= std::uint32_t(kg) << (2 * kf);
-      tg.Bits |= std::uint32_t(kf) << (2 * kg);
-      bool jump = false;
-      for (int c = 0; c < 3; ++c)
-        jump = jump || valueAt(tf, canonicalLocal(f, c)) != valueAt(tg, canonicalLocal(g, c));
-      if (jump)
+      if (sameKey(faces[i].Face, faces[i + 1].Face))
+        connect(faces[i].Face, faces[i + 1].Face);
+    }
+    else if (j > i + 2)
+    {
+      done.assign(j - i, 0);
+      for (std::size_t a = i; a < j; ++a)
       {
-        tf.Bits |= 1u << (8 + kf);
-        tg.Bits |= 1u << (8 + kg);
-        ++this->JumpFaces;
+        if (done[a - i])
+          continue;
+        group.clear();
+        for (std::size_t b = a; b < j; ++b)
+          if (!done[b - i] && sameKey(faces[a].Face, faces[b].Face))
+          {
+            group.push_back(faces[b].Face);
+            done[b - i] = 1;
+          }
+        if (group.size() == 2)
+          connect(group[0], group[1]);
       }
     }
     i = j;
@@ -1376,19 +1392,20 @@ void RefractedRayTracer::Trace(double s, double t, RefractedRay& ray) const
     }
     ++tets;
     const Tet& tet = this->Tets[std::size_t(cur)];
-    if (micro)
+    if (micro && tet.N[k] >= 0 && !((tet.Bits >> (8 + k)) & 1u))
     {
-      // Slide along the face: in the tetrahedron across it when the index is continuous
-      // there, else in this one.
-      if (tet.N[k] >= 0 && !((tet.Bits >> (8 + k)) & 1u))
+      // A micro bounce on a ridge (the tetrahedron across the face, where the index is
+      // continuous, bends the ray back too): slide along the face there. On a slope (the
+      // other side bends it on, away from the face) the ray simply crosses below.
+      const int across = int((tet.Bits >> (2 * k)) & 3u);
+      this->LoadGeometry(tet.N[k], other);
+      if (Dot(other.M[across], other.G) > 0.0)
       {
-        entry = int((tet.Bits >> (2 * k)) & 3u);
+        entry = across;
         cur = tet.N[k];
+        slide = true;
+        continue;
       }
-      else
-        entry = k;
-      slide = true;
-      continue;
     }
     const double* m = geo.M[k];
     const double ml = std::sqrt(Dot(m, m));

@@ -16,12 +16,12 @@
 //      orientation is below rounding (DecomposeCell's Undecided) hold no volume and are
 //      dropped; the others are stored positively oriented. Only the linear interpolant of
 //      the vertex values is traced (a quadratic mesh's bubbles are not).
-//   2. Connection (keys on the RangeRunner, sort serial). Each face is keyed by the sorted
-//      triple of its vertex positions (bit-exact, -0 = +0); a key held by exactly two
-//      tetrahedra on opposite sides connects them, in one cell, across cells and across
-//      blocks (whose interfaces have bit-equal view coordinates). Other faces are boundary
-//      faces. A connected face whose two sides' vertex values differ (cell data, blocks
-//      with different values) is flagged as an index jump.
+//   2. Connection (keys on the RangeRunner, sort and matching serial). Each face is keyed
+//      by the sorted triple of its vertex positions (bit-exact, -0 = +0); a key held by
+//      exactly two tetrahedra on opposite sides connects them, in one cell, across cells and
+//      across blocks (whose interfaces have bit-equal view coordinates). Other faces are
+//      boundary faces. A connected face whose two sides' vertex values differ (cell data,
+//      blocks with different values) is flagged as an index jump.
 //   3. Voxelisation (serial). A uniform grid over the tetrahedra's bounding box, of about
 //      one voxel per kTetsPerVoxel tetrahedra, bins every tetrahedron and every boundary
 //      face by its bounding box widened by 1e-10 of the box's diagonal (more than the
@@ -59,16 +59,29 @@
 //     w = n00 m.g, u = a m.g. Inside the tetrahedron n > 0, so f_k'' = n (m.g) keeps one
 //     sign: f_k is convex or concave, and the first crossing from inside to outside is
 //     found by Newton iterations that converge monotonically: from the left (from tau = 0)
-//     for concave faces, from the right for convex ones (from the best exit found so far,
-//     or from the straight estimate doubled until the path is outside), each stopping
-//     when an iterate makes no progress. The entry face is a convex candidate only (the
+//     for concave faces, from the right for convex ones (from the face's straight estimate
+//     -d / v, past the root by convexity, or from the tetrahedron's crossing time doubled
+//     until the path is outside, never beyond the best exit found), each stopping when an
+//     iterate makes no progress (a double root, a path tangent to a face, after 100
+//     iterations, still an upper bound). The entry face is a convex candidate only (the
 //     path curving back out of it, d = 0 exactly). G = 0 takes tau = -d / v directly.
+//   Ridges: where the interpolant's gradients on both sides of a face bend the ray back to
+//     it, a ray (nearly) in the face's plane would bounce between the two tetrahedra in
+//     ever shorter pieces. A bounce off the entry face shorter than 1e-2 of the
+//     tetrahedron's size, with the tetrahedron across bending the ray back as well, is
+//     replaced by a slide: the next piece, in the tetrahedron across, drops the normal
+//     parts of p and g, so that the path follows the face (with the gradient along it,
+//     which both sides share: the sliding motion of the ridge) to its next face. The
+//     direction changes by at most half that fraction of the normal gradient's jump times
+//     the size, below the interpolant's own error; where the face ends, the ray goes on
+//     into one of the tetrahedra beside its edge, as rays off the plane do.
 //   Robustness: faces already crossed (d >= 0, v > 0) are left at tau = 0; exact ties
 //     (d = 0 on lattices, rays through edges and vertices or lying in a face) are broken as
 //     if the ray were moved by an infinitesimal (delta, delta^2) in (s, t), the same rule
 //     for both tetrahedra of a face, so a ray in a face plane leaves on the side that
 //     perturbation gives and a ray through a vertex walks the tetrahedra around it.
-//   Index jumps (a flagged face, a boundary face, entering from outside): vector Snell's
+//   Index jumps (a flagged face, a boundary face, entering from outside, wherever the two
+//     sides' n at the point differ): vector Snell's
 //     law with the unit normal m of the face, pointing into the second medium, t the unit
 //     direction, c_i = t.m, eta = n1 / n2,
 //       c_t^2 = c_i^2 + (1 - eta^2) |t - c_i m|^2,  (1 - eta^2) = (n2 - n1)(n2 + n1) / n2^2,
@@ -76,14 +89,16 @@
 //     total internal reflection (c_t^2 < 0): t' = t - 2 c_i m, the ray stays on its side.
 //   Leaving through a boundary face: the tetrahedra binned at the point (point location,
 //     all face distances below 1e-12 of the tetrahedron's and the point's size) are tested;
-//     one the ray enters (other than the one it left, with a straight advance of at least
-//     1e-9 of its size: an overlapping or non-conforming block, a re-entrant corner) takes
+//     one the ray enters (other than the one it left, not left at once by the tie rules,
+//     with a straight advance of at least 1e-9 of its size: an overlapping or
+//     non-conforming block, a re-entrant corner) takes
 //     it on, refracted if its n differs; otherwise the ray refracts into n0 and goes on
 //     straight, possibly re-entering the data later (concave data, holes). Boundary faces
 //     nearer than 1e-13 of the data's diagonal are not re-entered.
-//   Step limit: tetrahedra crossed plus re-entries may not exceed
-//     1024 + 8 (Nx + Ny + Nz) (mean tetrahedra per occupied voxel), eight times what a
-//     straight ray through the grid can meet; beyond it the ray ends Stuck.
+//   Step limit: the steps of a ray (tetrahedra crossed, entries, reflections) may not
+//     exceed 1024 + 8 (Nx + Ny + Nz) (mean tetrahedra per occupied voxel), eight times what
+//     a straight ray through the grid can meet; beyond it the ray ends Stuck, as it does
+//     where n <= 0 or no exit is found (Exit is then where it stopped).
 //   ZEntry and ZExit lie 1e-3 of the data's diagonal plus 64 ulps of the largest |z|
 //     beyond its z range (never rounded onto it).
 //   MaxDrift is sampled where the ray leaves each tetrahedron.
@@ -91,10 +106,15 @@
 // Memory: 40 bytes per tetrahedron (4 int32 vertex ids, 4 int32 neighbours, an int32 value
 // slot, 32 bits of face bits), 32 per point (coordinates and dn, the cells' centroids
 // included: about 5 bytes per tetrahedron on hexahedra), 8 per cell (the cell values), 4
-// per voxel entry (about 4 to 6 entries per tetrahedron: 16 to 24 bytes), 24 per boundary
-// face, plus 8 per voxel. Build holds 16 bytes per face (64 per tetrahedron) more while it
-// connects the faces. Indices are int32: more than 2^31 - 1 points or tetrahedra are
-// refused.
+// per voxel entry (about 4 to 5 entries per tetrahedron), 24 per boundary face, plus 16 per
+// voxel: 63.6 bytes per tetrahedron measured on 40^3 hexahedra (GetMemoryBytes). Build
+// holds 16 bytes per face (64 per tetrahedron) more while it connects the faces. Indices
+// are int32: more than 2^31 - 1 points, tetrahedra or boundary faces are refused.
+//
+// Cost (one core, -O3, 40^3 hexahedra, 768000 tetrahedra): Build 0.84 s, of which the
+// decompositions and face keys (on the RangeRunner) about half, the serial sort and
+// matching of the faces and the binning the rest; tracing 66 ns per tetrahedron crossed
+// in a constant field, 176 ns in a varying one.
 //
 // Threading: Build runs its per-cell and per-tetrahedron loops on the RangeRunner and its
 // results do not depend on how they are split. Trace is const, allocates nothing and

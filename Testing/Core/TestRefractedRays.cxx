@@ -191,15 +191,16 @@ TEST(RefractedRays, UniformGradientSlabMatchesClosedForm)
       ASSERT_EQ(ray.Status, RayStatus::Passed);
       EXPECT_GT(ray.Tets, 6);
       // Rounding only: every tet holds the exact linear field and the exact path, so the
-      // sums of a few dozen pieces err by a few hundred ulps of the slab's size (1.2) and
-      // of the excesses (about 0.03 and 0.004); 1e-12 relative leaves a margin of 10.
+      // sums of a few dozen pieces err by a few ulps (measured: directions 1.1e-16, exits
+      // 3.3e-16, excesses 3.3e-15 relative, of path excesses 1e-3 to 2e-2 and length
+      // excesses 1.3e-3 to 1.9e-3). 1e-13 leaves a margin of 30 for other compilers.
       for (int i = 0; i < 3; ++i)
       {
-        EXPECT_NEAR(ray.Direction[i], ref.Direction[i], 1e-12);
-        EXPECT_NEAR(ray.Exit[i], ref.Exit[i], 1e-12 * (1.0 + std::fabs(ref.Exit[i])));
+        EXPECT_NEAR(ray.Direction[i], ref.Direction[i], 1e-13);
+        EXPECT_NEAR(ray.Exit[i], ref.Exit[i], 1e-13 * (1.0 + std::fabs(ref.Exit[i])));
       }
-      EXPECT_NEAR(ray.PathExcess, ref.PathExcess, 1e-12 * std::fabs(ref.PathExcess));
-      EXPECT_NEAR(ray.LengthExcess, ref.LengthExcess, 1e-12 * std::fabs(ref.LengthExcess));
+      EXPECT_NEAR(ray.PathExcess, ref.PathExcess, 1e-13 * std::fabs(ref.PathExcess));
+      EXPECT_NEAR(ray.LengthExcess, ref.LengthExcess, 1e-13 * std::fabs(ref.LengthExcess));
       EXPECT_GT(std::fabs(ref.Direction[0]), 0.05); // the field does bend the ray
     }
   }
@@ -297,7 +298,8 @@ TEST(RefractedRays, SnellAtObliqueInterfacesShiftsLikeAPlate)
     // Out of the bottom plane: back to t0, straight down to the exit plane.
     const Real lambda = r[2] - tracer.GetZExit();
     length += lambda - (Real(tracer.GetZEntry()) - tracer.GetZExit());
-    // Rounding only (straight pieces, three refractions): 1e-13 of the unit sizes.
+    // Rounding only (straight pieces, three refractions; measured below 1.2e-16): 1e-13
+    // of the unit sizes.
     EXPECT_NEAR(ray.Direction[0], 0.0, 1e-14);
     EXPECT_NEAR(ray.Direction[1], 0.0, 1e-14);
     EXPECT_NEAR(ray.Exit[0], double(r[0]), 1e-13);
@@ -446,16 +448,17 @@ TEST(RefractedRays, WeakGradientDeflectionIsTheStraightOpdGradient)
   for (int r = 0; r < 3; ++r)
   {
     SCOPED_TRACE("ray " + std::to_string(r));
-    // The deflection is O(A) (about 1e-3 here), the differences O(A^2): bounded by A^2
-    // (a fraction of it measured) and growing as A^2 (ratio 4 for a doubled amplitude;
-    // [3, 5] allows the O(A^3) terms and rounding).
+    // The deflection is O(A) (1.1e-3 to 1.5e-3 here), the differences O(A^2): measured
+    // 0.37 to 0.90 A^2 (deflection) and 0.16 to 0.37 A^2 (path), bounded by 2 A^2, and
+    // growing as A^2 (measured ratios 3.97 to 4.01 for a doubled amplitude; [3.5, 4.5]
+    // allows the O(A^3) terms).
     EXPECT_GT(slope[r], 2e-4);
-    EXPECT_LT(errDir[0][r], amplitudes[0] * amplitudes[0]);
-    EXPECT_LT(errPath[0][r], amplitudes[0] * amplitudes[0]);
-    EXPECT_GT(errDir[1][r] / errDir[0][r], 3.0);
-    EXPECT_LT(errDir[1][r] / errDir[0][r], 5.0);
-    EXPECT_GT(errPath[1][r] / errPath[0][r], 3.0);
-    EXPECT_LT(errPath[1][r] / errPath[0][r], 5.0);
+    EXPECT_LT(errDir[0][r], 2 * amplitudes[0] * amplitudes[0]);
+    EXPECT_LT(errPath[0][r], 2 * amplitudes[0] * amplitudes[0]);
+    EXPECT_GT(errDir[1][r] / errDir[0][r], 3.5);
+    EXPECT_LT(errDir[1][r] / errDir[0][r], 4.5);
+    EXPECT_GT(errPath[1][r] / errPath[0][r], 3.5);
+    EXPECT_LT(errPath[1][r] / errPath[0][r], 4.5);
   }
 }
 
@@ -624,19 +627,20 @@ TEST(RefractedRays, BlockInterfacesAndOverlapsLoseNoRay)
     ASSERT_EQ(b.Status, RayStatus::Passed);
     ASSERT_EQ(c.Status, RayStatus::Passed);
     EXPECT_EQ(b.Tets, a.Tets);
-    // Shared interface: the same tets, the same path (rounding of a few pieces: 1e-14).
-    // Overlap: another decomposition of the same linear field, the same analytic curve
-    // (rounding over more pieces and one index "jump" of rounding size: 1e-12).
+    // Shared interface: the same tets, the same path (measured: the same bits; 1e-14
+    // allows a different order of the same sums). Overlap: another decomposition of the
+    // same linear field, the same analytic curve, rounding over other pieces and one
+    // index "jump" of rounding size (measured at most 8.9e-16): 1e-13.
     for (int i = 0; i < 3; ++i)
     {
       EXPECT_NEAR(b.Exit[i], a.Exit[i], 1e-14);
       EXPECT_NEAR(b.Direction[i], a.Direction[i], 1e-14);
-      EXPECT_NEAR(c.Exit[i], a.Exit[i], 1e-12);
-      EXPECT_NEAR(c.Direction[i], a.Direction[i], 1e-12);
+      EXPECT_NEAR(c.Exit[i], a.Exit[i], 1e-13);
+      EXPECT_NEAR(c.Direction[i], a.Direction[i], 1e-13);
     }
     EXPECT_NEAR(b.PathExcess, a.PathExcess, 1e-14);
-    EXPECT_NEAR(c.PathExcess, a.PathExcess, 1e-12);
-    EXPECT_NEAR(c.LengthExcess, a.LengthExcess, 1e-12);
+    EXPECT_NEAR(c.PathExcess, a.PathExcess, 1e-13);
+    EXPECT_NEAR(c.LengthExcess, a.LengthExcess, 1e-13);
   }
   // The first two rays cross x = 2 (bent towards +s by the gradient).
   EXPECT_GT(TraceOne(tOne, 1.93, 0.7).Exit[0], 2.02);
@@ -693,6 +697,56 @@ TEST(RefractedRays, RayLeavesThroughAHoleAndReenters)
   const RefractedRay straight = TraceOne(tFilled, 1.45, 1.5);
   EXPECT_LT(bent.PathExcess, straight.PathExcess - 0.05);
   EXPECT_GT(bent.Tets + 12, straight.Tets / 2);
+}
+
+// Rays lying in the diagonal planes of hexahedra (the planes through a vertical edge and
+// the centroid, faces of the tets) in a strong smooth field. Where both tets beside such a
+// face bend the ray back to it (a ridge of the interpolant), bounces would shrink without
+// end; they become slides along the face. No ray may be stuck. Each is compared with the
+// rays moved off the plane by 1e-9 on either side: where the ridge face ends, a ray goes on
+// into one of the tets beside the face's edge (the off-plane rays as the phase of their
+// oscillation has it), and the paths then differ by about the jump of the interpolant's
+// gradient times a cell (measured up to 2.5e-3 against deflections of 5e-2): the in-plane
+// ray must agree with the nearer of the two within 5e-3, and cost at most twice their tets.
+TEST(RefractedRays, RaysInFacePlanesAreNotStuck)
+{
+  const int n[3] = { 9, 9, 9 };
+  const std::vector<double> x = Lattice(n, Box{ { -1, -1, -1 }, { 1, 1, 1 } });
+  std::vector<double> dn(x.size() / 3);
+  for (std::size_t p = 0; p < dn.size(); ++p)
+  {
+    const double r2 = x[3 * p] * x[3 * p] + x[3 * p + 1] * x[3 * p + 1] + x[3 * p + 2] * x[3 * p + 2];
+    dn[p] = 0.2 * std::exp(-r2 / 0.3);
+  }
+  std::vector<Mesh> meshes{ Structured(n, x, dn, 1) };
+  const RefractedRayTracer tracer = BuildTracer(meshes, 1.0);
+  int traced = 0;
+  double worst = 0.0;
+  for (int i = 1; i < 7; ++i)
+    for (int j = 1; j < 7; ++j)
+      for (const double u : { 0.03, 0.07, 0.11 })
+      {
+        const double s = -1 + 0.25 * i + u, t = -1 + 0.25 * j + u;
+        const RefractedRay ray = TraceOne(tracer, s, t);
+        const RefractedRay left = TraceOne(tracer, s + 1e-9, t - 1e-9);
+        const RefractedRay right = TraceOne(tracer, s - 1e-9, t + 1e-9);
+        SCOPED_TRACE("s = " + std::to_string(s) + " t = " + std::to_string(t));
+        ASSERT_EQ(ray.Status, RayStatus::Passed);
+        ASSERT_EQ(left.Status, RayStatus::Passed);
+        ASSERT_EQ(right.Status, RayStatus::Passed);
+        double dl = 0, dr = 0;
+        for (int c = 0; c < 3; ++c)
+        {
+          dl = std::max(dl, std::fabs(ray.Direction[c] - left.Direction[c]));
+          dr = std::max(dr, std::fabs(ray.Direction[c] - right.Direction[c]));
+        }
+        EXPECT_LT(std::min(dl, dr), 5e-3);
+        EXPECT_LE(ray.Tets, 2 * std::max(left.Tets, right.Tets));
+        worst = std::max(worst, std::min(dl, dr));
+        ++traced;
+      }
+  EXPECT_EQ(traced, 108);
+  std::printf("Rays in face planes: largest difference from the nearer off-plane ray %.2e\n", worst);
 }
 
 // ---- 6. Purity ----------------------------------------------------------------------------
