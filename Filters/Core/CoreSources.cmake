@@ -13,4 +13,5 @@ set(flowimaging_core_sources
   LatticeColumns.cxx
   RevolvedChords.cxx
   AxisymmetricIntegration.cxx
-  RayMapping.cxx)
+  RayMapping.cxx
+  RefractedRays.cxx)

@@ -16,7 +16,8 @@ set(flowimaging_core_tests
   TestHugePages.cxx
   TestLatticeColumns.cxx
   TestRevolvedChords.cxx
-  TestRayMapping.cxx)
+  TestRayMapping.cxx
+  TestRefractedRays.cxx)
 add_executable(FlowImagingCoreTests ${flowimaging_core_tests})
 target_link_libraries(FlowImagingCoreTests PRIVATE FlowImagingCore GTest::gtest_main)
 
