@@ -18,6 +18,7 @@ set(private_sources
   Private/vtkFlowImagingGhosts.cxx
   Private/vtkFlowImagingOutput.cxx
   Private/vtkFlowImagingParallel.cxx
+  Private/vtkFlowImagingRefraction.cxx
   Private/vtkFlowImagingRegionPartition.cxx
   Private/vtkFlowImagingScene.cxx
   Private/vtkFlowImagingStrategy.cxx
@@ -28,6 +29,7 @@ set(private_headers
   Private/vtkFlowImagingGhosts.h
   Private/vtkFlowImagingOutput.h
   Private/vtkFlowImagingParallel.h
+  Private/vtkFlowImagingRefraction.h
   Private/vtkFlowImagingRegionPartition.h
   Private/vtkFlowImagingScene.h
   Private/vtkFlowImagingStrategy.h

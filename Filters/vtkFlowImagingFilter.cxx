@@ -22,11 +22,14 @@
 #include "LatticeColumns.h"
 #include "Optics.h"
 #include "RayIntegration.h"
+#include "RayMapping.h"
+#include "RefractedRays.h"
 #include "vtkFlowImagingAxisymmetric.h"
 #include "vtkFlowImagingExtract.h"
 #include "vtkFlowImagingGhosts.h"
 #include "vtkFlowImagingOutput.h"
 #include "vtkFlowImagingParallel.h"
+#include "vtkFlowImagingRefraction.h"
 #include "vtkFlowImagingScene.h"
 #include "vtkFlowImagingStrategy.h"
 
@@ -35,11 +38,13 @@
 #include <vtkDataObject.h>
 #include <vtkDataSet.h>
 #include <vtkDataSetAttributes.h>
+#include <vtkDoubleArray.h>
 #include <vtkFieldData.h>
 #include <vtkImageData.h>
 #include <vtkInformation.h>
 #include <vtkInformationVector.h>
 #include <vtkMultiProcessController.h>
+#include <vtkNew.h>
 #include <vtkObjectFactory.h>
 #include <vtkMath.h>
 #include <vtkPointData.h>
@@ -51,6 +56,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -125,10 +131,15 @@ const char* SceneModelName(int model)
   }
 }
 
+// RayModel 'Refracted': every rank's cells traced on rank 0 (no ParallelStrategy applies).
+constexpr int kGatherOnRoot = 3;
+
 const char* StrategyName(int strategy)
 {
   switch (strategy)
   {
+    case kGatherOnRoot:
+      return "Gather On Rank 0";
     case vtkFlowImagingFilter::REGION_PARTITION:
       return "Region Partition";
     case vtkFlowImagingFilter::SUM_COMPOSITE:
@@ -397,6 +408,8 @@ struct CellTotals
 struct RayImages
 {
   flowimaging::HugeVector<double> Opd, EpsS, EpsT, Laplacian, Fringe, Intensity;
+  // The colour filter's RGB; the BOS reference background and the dots' displacement.
+  flowimaging::HugeVector<double> Red, Green, Blue, Reference, ShiftI, ShiftJ;
   int StrideS = 1, StrideT = 1; // image-space derivative stencils, rays per axis
 };
 
@@ -467,6 +480,11 @@ struct vtkFlowImagingFilter::Run
   flowimaging_vtk::IntegrationResult Rays;
   RayImages Images;
   Validity Valid;
+  // REFRACTED: the measures of the traced rays (their arrays moved to Images).
+  flowimaging_vtk::RefractedImages Refraction;
+  double RefractedTets = 0.0;
+  // BACKGROUND_ORIENTED_SCHLIEREN: the dots' diameter and density used.
+  double BackgroundDot[2] = { 0.0, 0.0 };
 };
 
 int vtkFlowImagingFilter::RequestData(
@@ -499,14 +517,26 @@ int vtkFlowImagingFilter::RequestData(
   // 2-4. Volume and planar scenes: ghost layers for field-space derivatives across pieces,
   //      extraction into the core's records, integration through the parallel strategy.
   //      An axisymmetric scene: its revolved triangles, integrated exactly, summed.
+  //      Refracted rays: the cells gathered on rank 0, traced, the images formed there.
+  const bool refracted = this->RayModel == REFRACTED;
   if (this->SceneModel == AXISYMMETRIC ? !this->IntegrateAxisymmetric(run)
+        : refracted                    ? !this->IntegrateRefracted(run)
                                        : !this->IntegrateVolume(run))
     return stop();
   this->UpdateProgress(0.9);
-  // 5. Optics and validity on the ray grid.
-  this->ComputeRayQuantities(run);
-  this->ApplyOptics(run);
-  this->CheckValidity(run);
+  // 5. Optics and validity on the ray grid (refracted rays: made with their images).
+  if (refracted)
+  {
+    if (this->OpticalMode == BACKGROUND_ORIENTED_SCHLIEREN)
+      this->ApplyBackground(run);
+    this->CheckRefractedValidity(run);
+  }
+  else
+  {
+    this->ComputeRayQuantities(run);
+    this->ApplyOptics(run);
+    this->CheckValidity(run);
+  }
   // 6. The output image.
   this->AssembleOutput(run, output);
   // The point values' and the images' arrays serve the next update (a new view of the
@@ -524,6 +554,32 @@ int vtkFlowImagingFilter::RequestData(
   return 1;
 }
 
+namespace
+{
+// The colour filter's RGB of every ray, from its deflection angles (or, for refracted
+// rays, exit slopes tan(eps)) in EpsS, EpsT (Documentation/physics.md section 4).
+void ColourRays(const flowimaging::OpticsSettings& optics, bool slopes, RayImages& images)
+{
+  const std::size_t rays = images.EpsS.size();
+  for (auto* channel : { &images.Red, &images.Green, &images.Blue })
+    channel->resize(rays);
+  flowimaging_vtk::ThreadedFor(0, vtkIdType(rays), 65536, [&](vtkIdType p0, vtkIdType p1) {
+    for (vtkIdType p = p0; p < p1; ++p)
+    {
+      double rgb[3];
+      if (slopes)
+        flowimaging::RainbowColour(optics.FocalLength * images.EpsS[p],
+          optics.FocalLength * images.EpsT[p], optics.ColourFilterRadius, rgb);
+      else
+        flowimaging::SchlierenColour(optics, images.EpsS[p], images.EpsT[p], rgb);
+      images.Red[p] = rgb[0];
+      images.Green[p] = rgb[1];
+      images.Blue[p] = rgb[2];
+    }
+  });
+}
+} // namespace
+
 bool vtkFlowImagingFilter::IntegrateVolume(Run& run)
 {
   // 2. Ghost layers for field-space derivatives across pieces.
@@ -535,6 +591,123 @@ bool vtkFlowImagingFilter::IntegrateVolume(Run& run)
   this->UpdateProgress(0.3);
   // 4. Integration through the parallel strategy.
   return this->IntegrateRays(run);
+}
+
+bool vtkFlowImagingFilter::IntegrateRefracted(Run& run)
+{
+  // (Documentation/physics.md section 12.) The cells' records as for straight rays (no
+  // derivatives: a bent ray's deflection is its own), every rank's on rank 0, which
+  // builds the tracer, traces the lattice of rays on its threads in batches of rows
+  // (between them progress is reported and an abort honoured) and forms the images.
+  this->BuildGhostLayers(run);
+  if (!this->ExtractRecords(run))
+    return false;
+  this->UpdateProgress(0.2);
+  flowimaging_vtk::IntegrationResult& result = run.Rays;
+  result = flowimaging_vtk::IntegrationResult();
+  result.RankWork.assign(std::size_t(run.Par.Size()), 0.0);
+  run.Strategy = kGatherOnRoot;
+  flowimaging::DecodedCells remote;
+  flowimaging_vtk::GatherCellsOnRoot(
+    run.Par, run.Plane, run.Meshes, run.OnPoints, remote, &result.BytesSent);
+  // Cells held, for the counts (each rank its own, before the gathering).
+  for (const flowimaging::Mesh& mesh : run.Meshes)
+  {
+    const std::int64_t n = mesh.Dims[0] > 0
+      ? std::int64_t(std::max(mesh.Dims[0] - 1, 0)) * std::max(mesh.Dims[1] - 1, 0) *
+        std::max(mesh.Dims[2] - 1, 0)
+      : mesh.NumberOfCells;
+    for (std::int64_t c = 0; c < n; ++c)
+      result.Cells.CellsUsed += !mesh.CellSkip || !mesh.CellSkip[c] ? 1.0 : 0.0;
+  }
+  const bool root = run.Par.Rank() == 0;
+  std::vector<flowimaging::Mesh> meshes;
+  std::unique_ptr<flowimaging::RefractedRayTracer> tracer;
+  flowimaging_vtk::RefractionSettings settings;
+  settings.Optics = run.Optics;
+  settings.AmbientIndex = 1.0 + this->GladstoneDaleConstant * this->ReferenceDensity;
+  bool built = true;
+  if (root)
+  {
+    meshes = run.Meshes;
+    if (!remote.Kinds.empty())
+      meshes.push_back(flowimaging_vtk::MeshOfCells(remote, run.OnPoints));
+    tracer.reset(new flowimaging::RefractedRayTracer(meshes, settings.AmbientIndex));
+    // Cells without world-coordinate diagonals split as the straight path splits them.
+    tracer->SetDiagonalQuantum(flowimaging::RefractedRayTracer::DiagonalQuantumFor(
+      std::max(run.Plane.GetWidth(), run.Plane.GetHeight())));
+    std::string error;
+    const flowimaging::RangeRunner threads = [](std::int64_t n, std::int64_t grain,
+                                               const std::function<void(std::int64_t, std::int64_t)>& fn) {
+      flowimaging_vtk::ThreadedFor(0, n, grain, [&](vtkIdType b, vtkIdType e) { fn(b, e); });
+    };
+    built = tracer->Build(threads, &error);
+    if (!built)
+      vtkErrorMacro(<< "refracted rays: " << error);
+    run.RefractedTets = double(tracer->GetNumberOfTets());
+  }
+  if (!run.Par.AllOk(built))
+    return false;
+  this->UpdateProgress(0.3);
+  if (root)
+  {
+    flowimaging_vtk::RefractedLattice lattice(run.Plane, *tracer, settings);
+    const int rows = lattice.GetNumberOfRows();
+    const int batches = std::max(1, std::min(10, rows / 16));
+    for (int b = 0; b < batches && !result.Aborted; ++b)
+    {
+      flowimaging_vtk::ThreadedFor(vtkIdType(rows) * b / batches,
+        vtkIdType(rows) * (b + 1) / batches, 1,
+        [&](vtkIdType first, vtkIdType last) { lattice.TraceRows(int(first), int(last)); });
+      this->UpdateProgress(0.3 + 0.55 * (b + 1) / batches);
+      result.Aborted = this->GetAbortExecute() != 0;
+    }
+    if (!result.Aborted)
+      lattice.FormImages(run.Refraction);
+    result.RankWork[0] = run.Refraction.Rays;
+  }
+  if (!run.Par.AllOk(!result.Aborted))
+  {
+    if (root)
+      vtkWarningMacro("aborted: no image");
+    return false;
+  }
+  flowimaging_vtk::RefractedImages& traced = run.Refraction;
+  RayImages& images = run.Images;
+  images.Opd = std::move(traced.Opd);
+  images.EpsS = std::move(traced.EpsS);
+  images.EpsT = std::move(traced.EpsT);
+  images.Laplacian = std::move(traced.Laplacian);
+  images.Fringe = std::move(traced.Fringe);
+  images.Intensity = std::move(traced.Intensity);
+  images.Red = std::move(traced.Red);
+  images.Green = std::move(traced.Green);
+  images.Blue = std::move(traced.Blue);
+  run.Par.AllSum({ &result.Cells.CellsUsed, &result.BytesSent, &run.RefractedTets });
+  run.Par.AllSum(result.RankWork);
+  run.ThreadRegions = flowimaging_vtk::NumberOfThreads();
+  return true;
+}
+
+void vtkFlowImagingFilter::CheckRefractedValidity(Run& run) const
+{
+  // The measures of the traced rays, shared by the ranks (rank 0 traced them all).
+  flowimaging_vtk::RefractedImages& r = run.Refraction;
+  run.Par.AllMax({ &r.MaxDrift, &r.MaxExitAngle, &r.MaxSlope, &r.Reflected, &r.Stuck,
+    &r.Crossings, &r.Rays, &r.LightSource, &r.LightOutside });
+  Validity& v = run.Valid;
+  v.MaxDeflection = r.MaxSlope;
+  v.MaxDisplacement = r.MaxDrift;
+  if (run.Par.Rank() != 0)
+    return;
+  if (r.Stuck > 0)
+    vtkWarningMacro(<< r.Stuck << " of " << r.Rays
+                    << " rays could not be traced to the end (the tracer's step limit): "
+                       "they bring no light to the image");
+  if (r.Reflected > 0)
+    vtkWarningMacro(<< r.Reflected << " of " << r.Rays
+                    << " rays turned back inside the data (total internal reflection): "
+                       "they bring no light to the image");
 }
 
 bool vtkFlowImagingFilter::FailAll(const Run& run, const std::string& message) const
@@ -568,15 +741,51 @@ bool vtkFlowImagingFilter::ValidateSettings(Run& run) const
   optics.FocalLength = this->FocalLength;
   optics.SourceImageHeight = this->SourceImageHeight;
   optics.CutoffHeight = this->CutoffHeight;
+  optics.Cutoff = static_cast<flowimaging::SchlierenCutoff>(this->SchlierenCutoff);
+  optics.GradedFilterWidth = this->GradedFilterWidth;
+  optics.ColourFilterRadius = this->ColourFilterRadius;
   if (!optics.Validate(&error))
     return this->FailAll(run, error);
+  if (this->OpticalMode == BACKGROUND_ORIENTED_SCHLIEREN)
+  {
+    flowimaging::BOSGeometry bos;
+    bos.ObjectDistance = this->CameraDistance;
+    bos.BackgroundDistance = this->BackgroundDistance;
+    bos.FocalLength = 0.5 * (this->CameraDistance + this->BackgroundDistance); // (unused here)
+    if (!bos.Validate(&error))
+      return this->FailAll(run, "background-oriented schlieren: " + error);
+    if (!(this->DotDiameter >= 0) || !std::isfinite(this->DotDiameter) ||
+      !(this->DotDensity >= 0) || !std::isfinite(this->DotDensity))
+      return this->FailAll(run, "DotDiameter and DotDensity must be finite and >= 0 (0: "
+                                "automatic)");
+  }
   for (const auto& species : this->Internal->Species)
     if (species.first.empty() || !std::isfinite(species.second))
       return this->FailAll(run, "every species needs a mass-fraction array name and a finite K_i");
   if (this->SceneModel == PLANAR && !(this->SpanLength > 0 && std::isfinite(this->SpanLength)))
     return this->FailAll(run, "SpanLength must be positive and finite: it is the span L of the "
                               "planar solution (data length unit)");
-  return this->ValidateInstances(run);
+  return this->ValidateRefracted(run) && this->ValidateInstances(run);
+}
+
+bool vtkFlowImagingFilter::ValidateRefracted(Run& run) const
+{
+  // Settings (the same on every rank) that refracted rays cannot take.
+  if (this->RayModel != REFRACTED)
+    return true;
+  if (this->SceneModel == AXISYMMETRIC)
+    return this->FailAll(run, "RayModel 'Refracted' traces rays through 3-D cells: it is not "
+                              "available for the Axisymmetric scene model (use 'Straight')");
+  if (this->Interpolation == QUADRATIC)
+    return this->FailAll(run, "RayModel 'Refracted' traces rays through the linear "
+                              "interpolant: set Interpolation to 'Linear'");
+  if (this->IntegrationMethod == FIXED_STEP)
+    return this->FailAll(run, "RayModel 'Refracted' follows every ray exactly from cell to "
+                              "cell: set IntegrationMethod to 'Exact'");
+  if (this->ComputeOverlapLength)
+    return this->FailAll(run, "RayModel 'Refracted' does not measure overlaps: turn "
+                              "ComputeOverlapLength off");
+  return true;
 }
 
 bool vtkFlowImagingFilter::ValidateInstances(Run& run) const
@@ -1139,7 +1348,10 @@ bool vtkFlowImagingFilter::ResolveStep(Run& run) const
 
 void vtkFlowImagingFilter::ResolveQuantities(Run& run) const
 {
-  run.NeedsDerivatives = this->OpticalMode == SHADOWGRAPH || this->OpticalMode == SCHLIEREN;
+  // (Refracted rays take their deflections from the traced rays: no derivatives.)
+  const bool deflects = this->OpticalMode == SCHLIEREN ||
+    this->OpticalMode == BACKGROUND_ORIENTED_SCHLIEREN;
+  run.NeedsDerivatives = this->RayModel != REFRACTED && (this->OpticalMode == SHADOWGRAPH || deflects);
   int derivativeMethod = this->DerivativeMethod;
   if (run.NeedsDerivatives && derivativeMethod == FIELD_SPACE && !run.OnPoints)
   {
@@ -1163,7 +1375,7 @@ void vtkFlowImagingFilter::ResolveQuantities(Run& run) const
   settings.ReferenceDensity = this->ReferenceDensity;
   settings.Species = this->Internal->Species;
   settings.Derivatives = !run.FieldSpace ? flowimaging_vtk::FieldDerivatives::None
-    : this->OpticalMode == SCHLIEREN     ? flowimaging_vtk::FieldDerivatives::Deflection
+    : deflects                           ? flowimaging_vtk::FieldDerivatives::Deflection
                                          : flowimaging_vtk::FieldDerivatives::Laplacian;
   // Quad diagonals from world coordinates quantised to 2^-24 of the input's size (a power
   // of two: scaling the data by powers of two keeps the choice), the same on every rank.
@@ -1386,7 +1598,7 @@ void vtkFlowImagingFilter::FoldLatticeColumns(Run& run) const
       which = b;
     }
   flowimaging_vtk::BlockRecords* block = held[0] == 1.0 ? &run.Records[which] : nullptr;
-  const bool eligible = block && this->IntegrationMethod == EXACT &&
+  const bool eligible = block && this->RayModel == STRAIGHT && this->IntegrationMethod == EXACT &&
     this->Interpolation == LINEAR && !this->ComputeOverlapLength && run.Instances.size() <= 1 &&
     !block->Original && !block->Quadratic && block->Dims[0] > 1 && block->Dims[1] > 1 &&
     block->Dims[2] > 1 && block->Blanked.empty() &&
@@ -1502,7 +1714,7 @@ void vtkFlowImagingFilter::ComputeRayQuantities(Run& run) const
       images.Opd[p] = sums[std::size_t(p) * nq + flowimaging_vtk::QuantityDn];
   });
   const double* opd = images.Opd.data();
-  if (this->OpticalMode == SCHLIEREN)
+  if (this->OpticalMode == SCHLIEREN || this->OpticalMode == BACKGROUND_ORIENTED_SCHLIEREN)
   {
     fresh(images.EpsS);
     fresh(images.EpsT);
@@ -1559,6 +1771,76 @@ void vtkFlowImagingFilter::ApplyOptics(Run& run) const
           images.Laplacian.empty() ? 0.0 : images.Laplacian[p]);
       }
   });
+  if (this->OpticalMode == SCHLIEREN && this->SchlierenCutoff == COLOUR_FILTER)
+    ColourRays(run.Optics, false, images);
+  if (this->OpticalMode == BACKGROUND_ORIENTED_SCHLIEREN)
+    this->ApplyBackground(run);
+}
+
+void vtkFlowImagingFilter::ApplyBackground(Run& run) const
+{
+  // (Documentation/physics.md section 13.) The background point each ray sees,
+  // P = x / M + Z_D tan(eps), the pattern there (Intensity) and without the flow
+  // (ReferenceBackground), and the dots' apparent displacement -M Z_D tan(eps) in output
+  // pixels. Refracted rays carry their exit slopes tan(eps) in EpsS, EpsT.
+  RayImages& images = run.Images;
+  const std::size_t rays = images.Opd.size();
+  for (auto* image : { &images.Intensity, &images.Reference, &images.ShiftI, &images.ShiftJ })
+    image->resize(rays);
+  if (rays == 0)
+    return;
+  flowimaging::BOSGeometry bos;
+  bos.ObjectDistance = this->CameraDistance;
+  bos.BackgroundDistance = this->BackgroundDistance;
+  const double m = bos.BackgroundMagnification();
+  // Automatic dots: 2.5 output pixels across as the camera sees them (a background length
+  // appears M times smaller in the image plane), covering half the background on average.
+  const double pixel = std::max(run.Width / run.Nx, run.Height / run.Ny);
+  const double diameter = this->DotDiameter > 0 ? this->DotDiameter : 2.5 * pixel / m;
+  const double density =
+    this->DotDensity > 0 ? this->DotDensity : 4.0 / (vtkMath::Pi() * diameter * diameter);
+  const flowimaging::BackgroundPattern pattern(
+    std::uint64_t(std::uint32_t(this->BackgroundSeed)), diameter, density);
+  const int nx = run.Plane.GetNx(), ny = run.Plane.GetNy();
+  flowimaging::HugeVector<double> angleS, angleT;
+  const double* epsS = images.EpsS.data();
+  const double* epsT = images.EpsT.data();
+  if (this->RayModel == REFRACTED)
+  {
+    angleS.resize(rays);
+    angleT.resize(rays);
+    for (std::size_t p = 0; p < rays; ++p)
+    {
+      angleS[p] = std::atan(images.EpsS[p]);
+      angleT[p] = std::atan(images.EpsT[p]);
+    }
+    epsS = angleS.data();
+    epsT = angleT.data();
+  }
+  // One sample per ray (the rays are the pixels' k x k sub-pixels already), in bands of
+  // rows on the filter's threads.
+  flowimaging_vtk::ThreadedFor(0, ny, 16, [&](vtkIdType j0, vtkIdType j1) {
+    const std::size_t first = std::size_t(j0) * nx, n = std::size_t(j1 - j0) * nx;
+    std::vector<double> p(n), q(n);
+    const double h = run.Plane.GetHeight();
+    // The band as an image of its own, centred where the band lies in the whole image.
+    const double bandHeight = h * double(j1 - j0) / ny;
+    const double shift = -0.5 * h + h * (double(j0) + 0.5 * double(j1 - j0)) / ny;
+    for (int pass = 0; pass < 2; ++pass)
+    {
+      flowimaging::BOSBackgroundPositions(bos, run.Plane.GetWidth(), bandHeight, nx,
+        int(j1 - j0), 1, pass == 0 ? epsS + first : nullptr, pass == 0 ? epsT + first : nullptr,
+        p.data(), q.data());
+      for (double& v : q)
+        v += shift / m;
+      flowimaging::RenderBackground(pattern, nx, int(j1 - j0), 1, p.data(), q.data(),
+        (pass == 0 ? images.Intensity : images.Reference).data() + first);
+    }
+    flowimaging::BOSDisplacementPixels(bos, run.Width / run.Nx, run.Height / run.Ny, n,
+      epsS + first, epsT + first, images.ShiftI.data() + first, images.ShiftJ.data() + first);
+  });
+  run.BackgroundDot[0] = diameter;
+  run.BackgroundDot[1] = density;
 }
 
 void vtkFlowImagingFilter::CheckValidity(Run& run) const
@@ -1579,7 +1861,8 @@ void vtkFlowImagingFilter::CheckValidity(Run& run) const
   if (v.MaxDisplacement > run.PixelSize())
     vtkWarningMacro("straight rays are not valid for this scene: rays drift up to "
       << v.MaxDisplacement << " inside the object (max deflection " << v.MaxDeflection
-      << " rad), more than a pixel (" << run.PixelSize() << ")");
+      << " rad), more than a pixel (" << run.PixelSize()
+      << "); RayModel 'Refracted' traces the bent rays");
   if (this->OpticalMode == SHADOWGRAPH && this->IntensityScale == PHYSICAL &&
     v.MaxShadowgraphContrast > kLinearShadowgraphLimit)
     vtkWarningMacro("the linear shadowgraph is not valid for this scene: |L lap OPD| reaches "
@@ -1648,8 +1931,15 @@ void vtkFlowImagingFilter::AssembleOutput(const Run& run, vtkImageData* output) 
   const RayImages& images = run.Images;
   out.AddPointArray("Intensity", { &images.Intensity }, true);
   out.AddPointArray("OpticalPathDifference", { &images.Opd });
-  if (this->OpticalMode == SCHLIEREN)
+  if (this->OpticalMode == SCHLIEREN || this->OpticalMode == BACKGROUND_ORIENTED_SCHLIEREN)
     out.AddPointArray("Deflection", { &images.EpsS, &images.EpsT });
+  if (this->OpticalMode == SCHLIEREN && this->SchlierenCutoff == COLOUR_FILTER)
+    out.AddPointArray("Colour", { &images.Red, &images.Green, &images.Blue });
+  if (this->OpticalMode == BACKGROUND_ORIENTED_SCHLIEREN)
+  {
+    out.AddPointArray("ReferenceBackground", { &images.Reference });
+    out.AddPointArray("BOSDisplacement", { &images.ShiftI, &images.ShiftJ });
+  }
   if (this->OpticalMode == INTERFEROGRAM)
     out.AddPointArray("FringeNumber", { &images.Fringe });
   if (this->OpticalMode == SHADOWGRAPH)
@@ -1661,7 +1951,11 @@ void vtkFlowImagingFilter::AssembleOutput(const Run& run, vtkImageData* output) 
   this->AddMethodFieldData(run, output->GetFieldData());
   this->AddCountFieldData(run, output->GetFieldData());
   // The colour range to show the image with, the same on every rank (a collective).
-  flowimaging_vtk::AddDisplayRange(output, run.Par, run.Optics.Mode, run.Optics.Scale);
+  // (The colour filter's luminance is a brightness in [0, 1], as a background's.)
+  const bool colour = this->OpticalMode == SCHLIEREN && this->SchlierenCutoff == COLOUR_FILTER;
+  flowimaging_vtk::AddDisplayRange(output, run.Par,
+    colour ? flowimaging::OpticalMode::BackgroundOrientedSchlieren : run.Optics.Mode,
+    run.Optics.Scale);
   // Pipeline time passes through.
   if (run.Input->GetInformation()->Has(vtkDataObject::DATA_TIME_STEP()))
     output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(),
@@ -1675,6 +1969,7 @@ void vtkFlowImagingFilter::AddSceneFieldData(const Run& run, vtkFieldData* fd) c
     flowimaging::IntensityScaleName(static_cast<flowimaging::IntensityScale>(this->IntensityScale)));
   AddString(fd, "DensityArray", run.DensityName + (run.OnPoints ? " (points)" : " (cells)"));
   AddString(fd, "SceneModel", SceneModelName(this->SceneModel));
+  AddString(fd, "RayModel", this->RayModel == REFRACTED ? "Refracted" : "Straight");
   if (this->SceneModel == PLANAR)
     AddDouble(fd, "SpanLength", this->SpanLength);
   if (this->SceneModel == AXISYMMETRIC)
@@ -1710,6 +2005,34 @@ void vtkFlowImagingFilter::AddSceneFieldData(const Run& run, vtkFieldData* fd) c
   AddString(fd,
     "FringeOrientation", this->FringeOrientation == HORIZONTAL ? "Horizontal" : "Vertical");
   AddDouble(fd, "KnifeEdgeAngle", this->KnifeEdgeAngle);
+  if (this->OpticalMode == SCHLIEREN)
+  {
+    static const char* cutoffs[] = { "Knife Edge", "Graded Filter", "Colour Filter" };
+    AddString(fd, "SchlierenCutoff", cutoffs[this->SchlierenCutoff]);
+    if (this->SchlierenCutoff == GRADED_FILTER)
+      AddDouble(fd, "GradedFilterWidth", this->GradedFilterWidth);
+    if (this->SchlierenCutoff == COLOUR_FILTER)
+    {
+      // The key of the colours: a disc of displacements up to R_f, centre white.
+      constexpr int kLegend = 65;
+      std::vector<double> legend(3 * kLegend * kLegend);
+      flowimaging::RainbowLegend(kLegend, legend.data());
+      AddDouble(fd, "ColourFilterRadius", this->ColourFilterRadius);
+      vtkNew<vtkDoubleArray> key;
+      key->SetName("ColourLegend");
+      key->SetNumberOfComponents(3);
+      key->SetNumberOfTuples(kLegend * kLegend);
+      std::copy(legend.begin(), legend.end(), key->GetPointer(0));
+      fd->AddArray(key);
+    }
+  }
+  if (this->OpticalMode == BACKGROUND_ORIENTED_SCHLIEREN)
+  {
+    AddDouble(fd, "BackgroundDistance", this->BackgroundDistance);
+    AddDouble(fd, "CameraDistance", this->CameraDistance);
+    AddDoubles(fd, "BackgroundDots", run.BackgroundDot, 2);
+    AddDouble(fd, "BackgroundSeed", this->BackgroundSeed);
+  }
   if (this->IntensityScale == PHYSICAL)
   {
     AddDouble(fd, "ScreenDistance", this->ScreenDistance);
@@ -1725,6 +2048,18 @@ void vtkFlowImagingFilter::AddSceneFieldData(const Run& run, vtkFieldData* fd) c
   AddDouble(fd, "RayDisplacementOverPixel", v.MaxDisplacement / run.PixelSize());
   if (this->OpticalMode == SHADOWGRAPH)
     AddDouble(fd, "MaxShadowgraphContrast", v.MaxShadowgraphContrast);
+  if (this->RayModel == REFRACTED)
+  {
+    const flowimaging_vtk::RefractedImages& r = run.Refraction;
+    AddDouble(fd, "MaxRayDrift", r.MaxDrift);
+    AddDouble(fd, "MaxExitAngle", r.MaxExitAngle);
+    AddDouble(fd, "RaysReflected", r.Reflected);
+    AddDouble(fd, "RaysStuck", r.Stuck);
+    if (r.LightSource > 0)
+      AddDouble(fd, "LightOutsideImage", r.LightOutside / r.LightSource);
+    AddDouble(fd, "NumberOfTetrahedra", run.RefractedTets);
+    AddDouble(fd, "TetrahedraPerRay", r.Rays > 0 ? r.Crossings / r.Rays : 0.0);
+  }
 }
 
 void vtkFlowImagingFilter::AddMethodFieldData(const Run& run, vtkFieldData* fd) const

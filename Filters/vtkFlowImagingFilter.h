@@ -213,6 +213,41 @@
  * over the pixel's rays). Under MPI, resolution needs all cells of a ray on one rank:
  * AUTO picks REGION_PARTITION when blocks on different ranks may overlap.
  *
+ * @section FlowImagingRefraction Refracted rays
+ *
+ * (Documentation/physics.md section 12.) With RayModel REFRACTED the rays are not
+ * straight: each one obeys the ray equation d/ds (n dr/ds) = grad n through the
+ * interpolated index, traced tetrahedron by tetrahedron (the cells' tetrahedra of the
+ * straight-ray path; in each the index is linear and the path has a closed form; cell
+ * data is constant per cell and refracts by Snell's law at faces, total internal
+ * reflection included), through blocks sharing faces, overlapping blocks and holes. A
+ * lattice of (nx k + 1) x (ny k + 1) rays (k = Supersampling) enters at the corners of
+ * the rays' cells of the image plane, travelling against ViewDirection; each leaves with
+ * an exit point, an exit direction and its optical path. The images come from the exit
+ * rays: the Physical shadowgraph is the irradiance on a screen at ScreenDistance from
+ * the image plane (the plane through the image centre normal to the view), by the exact
+ * area of every lattice triangle's image on the pixels (caustics and crossed rays
+ * included; no light lost: the share landing outside the image is recorded); the
+ * Physical schlieren image is the irradiance in the image plane of the light that passes
+ * the knife edge, each ray weighted by clamp(1 + f eps / a, 0, h / a) with eps its exit
+ * slope across the edge; the Physical interferogram is the irradiance of the fringes
+ * cos^2(pi F) with F from the optical path referred to the image plane. In the Relative
+ * scale the shadowgraph shows (1 - I/I0) / ScreenDistance (the Laplacian of the OPD in
+ * the weak-field limit), the schlieren image the exit slope across the knife edge, the
+ * interferogram cos^2(pi F) per ray, at the ray's entry point. OpticalPathDifference,
+ * Deflection and FringeNumber are per ray at its entry point. In the weak-field limit
+ * the images equal the straight-ray ones. Refused with an error: SceneModel
+ * AXISYMMETRIC, Interpolation QUADRATIC, IntegrationMethod FIXED_STEP and
+ * ComputeOverlapLength; OverlapRule does not apply (a ray in overlapping blocks follows
+ * the block it is in until it leaves it). Parallel: every rank's cells are gathered on
+ * rank 0, which traces the rays on its threads (so the image is the same on any number
+ * of ranks; rank 0 holds the whole mesh). Field data: "RayModel", "MaxRayDrift" (the
+ * largest distance of a ray from its straight line inside the data), "MaxExitAngle"
+ * (rad), "RaysReflected", "RaysStuck" (rays the tracer gave up on: an error of the
+ * tracer, 0 when it works), "LightOutsideImage" (share of the light; Physical
+ * shadowgraph, schlieren and interferogram), "NumberOfTetrahedra",
+ * "TetrahedraPerRay" (mean crossings).
+ *
  * @sa vtkFlowImagingPhantom
  */
 #ifndef vtkFlowImagingFilter_h
@@ -240,7 +275,8 @@ public:
     SHADOWGRAPH = 0,
     SCHLIEREN = 1,
     INTERFEROGRAM = 2,
-    OPTICAL_PATH_DIFFERENCE = 3
+    OPTICAL_PATH_DIFFERENCE = 3,
+    BACKGROUND_ORIENTED_SCHLIEREN = 4
   };
   enum IntensityScales
   {
@@ -273,6 +309,27 @@ public:
     REGION_PARTITION = 1,
     SUM_COMPOSITE = 2
   };
+  /// Values of RayModel.
+  enum RayModels
+  {
+    STRAIGHT = 0,
+    REFRACTED = 1
+  };
+
+  ///@{
+  /**
+   * How light crosses the data (see @ref FlowImagingRefraction). STRAIGHT (default):
+   * straight rays along the view, the paper's model, valid while rays drift less than a
+   * pixel inside the object (the field data's RayDisplacementOverPixel says). REFRACTED:
+   * rays bent by the index field, traced through the mesh, and images formed from where
+   * they land.
+   */
+  vtkSetClampMacro(RayModel, int, STRAIGHT, REFRACTED);
+  vtkGetMacro(RayModel, int);
+  void SetRayModelToStraight() { this->SetRayModel(STRAIGHT); }
+  void SetRayModelToRefracted() { this->SetRayModel(REFRACTED); }
+  ///@}
+
   /// Values of SceneModel.
   enum SceneModels
   {
@@ -359,14 +416,89 @@ public:
    * Which image to make. Default SCHLIEREN.
    * SHADOWGRAPH: Laplacian of the OPD (eq. 2.1); SCHLIEREN: knife-edge deflection
    * (eqs. 2.2-2.3); INTERFEROGRAM: cos^2(pi F) (eqs. 2.4-2.9); OPTICAL_PATH_DIFFERENCE:
-   * the OPD itself, m.
+   * the OPD itself, m; BACKGROUND_ORIENTED_SCHLIEREN: a random-dot background seen
+   * through the flow (the distorted and reference images and the dots' apparent
+   * displacement, see SetBackgroundDistance).
    */
-  vtkSetClampMacro(OpticalMode, int, SHADOWGRAPH, OPTICAL_PATH_DIFFERENCE);
+  vtkSetClampMacro(OpticalMode, int, SHADOWGRAPH, BACKGROUND_ORIENTED_SCHLIEREN);
   vtkGetMacro(OpticalMode, int);
   void SetOpticalModeToShadowgraph() { this->SetOpticalMode(SHADOWGRAPH); }
   void SetOpticalModeToSchlieren() { this->SetOpticalMode(SCHLIEREN); }
   void SetOpticalModeToInterferogram() { this->SetOpticalMode(INTERFEROGRAM); }
   void SetOpticalModeToOpticalPathDifference() { this->SetOpticalMode(OPTICAL_PATH_DIFFERENCE); }
+  void SetOpticalModeToBackgroundOrientedSchlieren()
+  {
+    this->SetOpticalMode(BACKGROUND_ORIENTED_SCHLIEREN);
+  }
+  ///@}
+
+  /// Values of SchlierenCutoff.
+  enum SchlierenCutoffs
+  {
+    KNIFE_EDGE = 0,
+    GRADED_FILTER = 1,
+    COLOUR_FILTER = 2
+  };
+
+  ///@{
+  /**
+   * What the schlieren system's cutoff plane holds (Documentation/physics.md section 4).
+   * KNIFE_EDGE (default): I/I0 = clamp(1 + f eps_theta / a, 0, h / a) (Physical scale).
+   * GRADED_FILTER: a transmission ramp of width r = GradedFilterWidth across the cutoff
+   * plane at KnifeEdgeAngle, the source image (height h) centred on it: I/I0 = 2 tau, tau
+   * the source image's transmitted fraction when displaced by f eps_theta (Physical
+   * scale). COLOUR_FILTER: a circular rainbow filter of radius R_f = ColourFilterRadius:
+   * the hue shows the direction of the source image's displacement f tan(eps), the
+   * saturation its size over R_f (white: undisturbed); output point array "Colour" (RGB in
+   * [0, 1]), field data "ColourLegend" (a 65 x 65 RGB disc of the key), and Intensity the
+   * colours' luminance, in both scales.
+   */
+  vtkSetClampMacro(SchlierenCutoff, int, KNIFE_EDGE, COLOUR_FILTER);
+  vtkGetMacro(SchlierenCutoff, int);
+  void SetSchlierenCutoffToKnifeEdge() { this->SetSchlierenCutoff(KNIFE_EDGE); }
+  void SetSchlierenCutoffToGradedFilter() { this->SetSchlierenCutoff(GRADED_FILTER); }
+  void SetSchlierenCutoffToColourFilter() { this->SetSchlierenCutoff(COLOUR_FILTER); }
+  ///@}
+
+  ///@{
+  /** Ramp width r of the graded filter, m (cutoff plane). Default 2e-3. > 0. */
+  vtkSetMacro(GradedFilterWidth, double);
+  vtkGetMacro(GradedFilterWidth, double);
+  ///@}
+
+  ///@{
+  /** Radius R_f of the colour (rainbow) filter, m (cutoff plane). Default 1e-3. > 0. */
+  vtkSetMacro(ColourFilterRadius, double);
+  vtkGetMacro(ColourFilterRadius, double);
+  ///@}
+
+  ///@{
+  /**
+   * Synthetic background-oriented schlieren (OpticalMode BACKGROUND_ORIENTED_SCHLIEREN,
+   * Documentation/physics.md section 13). A camera (pinhole) at CameraDistance Z_A in
+   * front of the image plane (default 1 m) looks through the flow at a plane of random
+   * dots at BackgroundDistance Z_D behind it (default 0.5 m). The background point seen
+   * through image-plane point x is P = x / M + Z_D tan(eps(x)), M = Z_A / (Z_A + Z_D);
+   * the dots appear displaced by -M Z_D tan(eps). DotDiameter D (the dots' 1/e^2
+   * diameter on the background, m; default 0: 2.5 pixels as seen) and DotDensity (dots
+   * per m^2 of the background; default 0: half the background covered, 4 / (pi D^2)) and
+   * BackgroundSeed (default 1) make the pattern, the same for every view, size and
+   * thread. Outputs: Intensity, the distorted background's brightness in [0, 1];
+   * "ReferenceBackground", the same without the flow; "BOSDisplacement", the dots'
+   * apparent displacement in pixels of the output image (2 components); "Deflection".
+   * Straight rays take eps from the derivatives of the OPD (DerivativeMethod), refracted
+   * ones from their exit slopes.
+   */
+  vtkSetMacro(BackgroundDistance, double);
+  vtkGetMacro(BackgroundDistance, double);
+  vtkSetMacro(CameraDistance, double);
+  vtkGetMacro(CameraDistance, double);
+  vtkSetMacro(DotDiameter, double);
+  vtkGetMacro(DotDiameter, double);
+  vtkSetMacro(DotDensity, double);
+  vtkGetMacro(DotDensity, double);
+  vtkSetMacro(BackgroundSeed, int);
+  vtkGetMacro(BackgroundSeed, int);
   ///@}
 
   ///@{
@@ -711,6 +843,14 @@ protected:
   double FocalLength = 1.0;
   double SourceImageHeight = 2e-3;
   double CutoffHeight = 1e-3;
+  int SchlierenCutoff = KNIFE_EDGE;
+  double GradedFilterWidth = 2e-3;
+  double ColourFilterRadius = 1e-3;
+  double BackgroundDistance = 0.5;
+  double CameraDistance = 1.0;
+  double DotDiameter = 0.0;
+  double DotDensity = 0.0;
+  int BackgroundSeed = 1;
   int IntegrationMethod = EXACT;
   double StepSize = 0.0;
   double ImageDerivativeScale = 0.0;
@@ -722,6 +862,7 @@ protected:
   int OverlapRule = FINEST_CELL;
   bool ComputeOverlapLength = false;
   int SceneModel = VOLUME;
+  int RayModel = STRAIGHT;
   double SpanLength = 1.0;
   int PeriodicCopies = 1;
   double AxisOrigin[3] = { 0.0, 0.0, 0.0 };
@@ -752,6 +893,9 @@ private:
   bool ResolveAxisymmetric(Run& run) const;
   bool IntegrateVolume(Run& run);
   bool IntegrateAxisymmetric(Run& run);
+  bool ValidateRefracted(Run& run) const;
+  bool IntegrateRefracted(Run& run);
+  void CheckRefractedValidity(Run& run) const;
   bool ResolveInstances(Run& run) const;
   bool ResolveImagePlane(Run& run) const;
   bool ResolveStep(Run& run) const;
@@ -764,6 +908,7 @@ private:
   bool IntegrateRays(Run& run);
   void ComputeRayQuantities(Run& run) const;
   void ApplyOptics(Run& run) const;
+  void ApplyBackground(Run& run) const;
   void CheckValidity(Run& run) const;
   void MeasureValidity(Run& run) const;
   void AssembleOutput(const Run& run, vtkImageData* output) const;

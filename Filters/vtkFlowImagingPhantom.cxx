@@ -131,6 +131,7 @@ struct DensityModel
   double ShellInner2; // SPHERICAL_SHELL only: r_i^2
   double ShellOuter2; // r_o^2
   BowShock Shock;     // HYPERSONIC_SPHERE only
+  double Direction[3]; // LINEAR_GRADIENT only: the unit FlowDirection
 
   double operator()(const double x[3]) const
   {
@@ -166,6 +167,20 @@ struct DensityModel
         }
         break;
       }
+      case vtkFlowImagingPhantom::LUNEBURG_LENS:
+      {
+        // A (sqrt(2 - r^2/R^2) - 1) / (sqrt(2) - 1) where r < R, else 0
+        const double q = (dx * dx + dy * dy + dz * dz) / (this->Width * this->Width);
+        if (q < 1.0)
+          excess = this->Amplitude * (std::sqrt(2.0 - q) - 1.0) / (std::sqrt(2.0) - 1.0);
+        break;
+      }
+      case vtkFlowImagingPhantom::LINEAR_GRADIENT:
+        // A ((x - c) . f) / w
+        excess = this->Amplitude *
+          (dx * this->Direction[0] + dy * this->Direction[1] + dz * this->Direction[2]) /
+          this->Width;
+        break;
       case vtkFlowImagingPhantom::HYPERSONIC_SPHERE:
       {
         // rho_inf * r: r = 1 upstream of the shock and in the body, the
@@ -200,6 +215,9 @@ DensityModel MakeDensityModel(int type, double amplitude, double background,
     model.Center[a] = center[a];
     model.Widths[a] = widths[a];
   }
+  const double norm = std::sqrt(flow[0] * flow[0] + flow[1] * flow[1] + flow[2] * flow[2]);
+  for (int a = 0; a < 3; ++a)
+    model.Direction[a] = norm > 0.0 ? flow[a] / norm : 0.0;
   model.Shock.Valid = false;
   if (type == vtkFlowImagingPhantom::HYPERSONIC_SPHERE)
   {
@@ -921,9 +939,21 @@ bool vtkFlowImagingPhantom::CheckObject()
   }
   else if (this->ObjectType != SPHERICAL_SHELL && !(this->Width > 0.0))
   {
-    vtkErrorMacro("Width is " << this->Width << "; it must be > 0 (Gaussian sigma or sphere "
-                                                "radius).");
+    vtkErrorMacro("Width is " << this->Width << "; it must be > 0 (Gaussian sigma, sphere "
+                                                "or lens radius, gradient length).");
     return false;
+  }
+  if (this->ObjectType == LINEAR_GRADIENT)
+  {
+    const double* f = this->FlowDirection;
+    const double norm = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+    if (!(norm > 0.0) || !std::isfinite(norm))
+    {
+      vtkErrorMacro("FlowDirection is (" << f[0] << ", " << f[1] << ", " << f[2]
+                                         << "); the Linear Gradient's direction must be a "
+                                            "non-zero, finite vector.");
+      return false;
+    }
   }
   return true;
 }
@@ -1087,12 +1117,12 @@ void vtkFlowImagingPhantom::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
   static const char* objectNames[] = { "Gaussian", "Anisotropic Gaussian", "Uniform Sphere",
-    "Hypersonic Sphere", "Spherical Shell" };
+    "Hypersonic Sphere", "Spherical Shell", "Luneburg Lens", "Linear Gradient" };
   static const char* gridNames[] = { "Image Data", "Curvilinear Multiblock",
     "Unstructured Tetrahedra", "Overset Boxes", "Overset Boxes (Blanked)", "Yin-Yang Shell",
     "Planar Quads", "Planar Triangles", "Axisymmetric Quads", "Axisymmetric Triangles" };
   os << indent << "ObjectType: " << this->ObjectType << " ("
-     << objectNames[this->ObjectType < GAUSSIAN || this->ObjectType > SPHERICAL_SHELL
+     << objectNames[this->ObjectType < GAUSSIAN || this->ObjectType > LINEAR_GRADIENT
            ? 0
            : this->ObjectType]
      << ")\n";

@@ -87,6 +87,22 @@
  *   r_i = 0 gives a ball whose excess vanishes at its centre. Width and
  *   Widths are not used; it pairs naturally with the Yin-Yang Shell grid
  *   (same Center and ShellRadii), whose cells end at the shell.
+ * - Luneburg Lens (ObjectType 5): with r = |x - Center| and R = Width,
+ *
+ *       excess = Amplitude (sqrt(2 - r^2 / R^2) - 1) / (sqrt(2) - 1)   for r < R,
+ *       excess = 0                                                     elsewhere,
+ *
+ *   so that with BackgroundDensity = 0, ReferenceDensity = 0 and
+ *   K Amplitude = sqrt(2) - 1 the refractive index is the Luneburg lens's
+ *   n = sqrt(2 - r^2 / R^2) in an ambient index 1: every ray of a parallel
+ *   beam is focused onto the point of the sphere opposite its entry side
+ *   (a test of refracted rays). Continuous at r = R (the index is 1 there),
+ *   its gradient jumps there. Widths and ShellRadii are not used.
+ * - Linear Gradient (ObjectType 6): excess = Amplitude ((x - Center) . f) / Width,
+ *   f the unit FlowDirection: a uniform gradient Amplitude / Width along f.
+ *   The linear interpolant of every cell reproduces it exactly, so the field
+ *   imaged is the closed form itself; a ray through it bends along f (the
+ *   ray in a uniform gradient, physics.md section 12).
  *
  * The grid kinds (GridType):
  *
@@ -276,7 +292,9 @@ public:
     ANISOTROPIC_GAUSSIAN = 1,
     UNIFORM_SPHERE = 2,
     HYPERSONIC_SPHERE = 3,
-    SPHERICAL_SHELL = 4
+    SPHERICAL_SHELL = 4,
+    LUNEBURG_LENS = 5,
+    LINEAR_GRADIENT = 6
   };
 
   /// Values of GridType.
@@ -297,17 +315,19 @@ public:
   ///@{
   /**
    * The test object: GAUSSIAN (0), ANISOTROPIC_GAUSSIAN (1), UNIFORM_SPHERE
-   * (2), HYPERSONIC_SPHERE (3) or SPHERICAL_SHELL (4); see the class
-   * description for the formulas. Default GAUSSIAN. Values outside [0, 4]
-   * are clamped.
+   * (2), HYPERSONIC_SPHERE (3), SPHERICAL_SHELL (4), LUNEBURG_LENS (5) or
+   * LINEAR_GRADIENT (6); see the class description for the formulas. Default
+   * GAUSSIAN. Values outside [0, 6] are clamped.
    */
-  vtkSetClampMacro(ObjectType, int, GAUSSIAN, SPHERICAL_SHELL);
+  vtkSetClampMacro(ObjectType, int, GAUSSIAN, LINEAR_GRADIENT);
   vtkGetMacro(ObjectType, int);
   void SetObjectTypeToGaussian() { this->SetObjectType(GAUSSIAN); }
   void SetObjectTypeToAnisotropicGaussian() { this->SetObjectType(ANISOTROPIC_GAUSSIAN); }
   void SetObjectTypeToUniformSphere() { this->SetObjectType(UNIFORM_SPHERE); }
   void SetObjectTypeToHypersonicSphere() { this->SetObjectType(HYPERSONIC_SPHERE); }
   void SetObjectTypeToSphericalShell() { this->SetObjectType(SPHERICAL_SHELL); }
+  void SetObjectTypeToLuneburgLens() { this->SetObjectType(LUNEBURG_LENS); }
+  void SetObjectTypeToLinearGradient() { this->SetObjectType(LINEAR_GRADIENT); }
   ///@}
 
   ///@{

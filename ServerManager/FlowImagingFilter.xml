@@ -52,11 +52,34 @@
           <Entry value="1" text="Schlieren" />
           <Entry value="2" text="Interferogram" />
           <Entry value="3" text="Optical Path Difference" />
+          <Entry value="4" text="Background-Oriented Schlieren" />
         </EnumerationDomain>
         <Documentation>
           Shadowgraph: Laplacian of the OPD (eq. 2.1). Schlieren: deflection across the knife
           edge (eqs. 2.2-2.3). Interferogram: cos^2(pi F), F the fringe number (eqs. 2.4-2.9).
-          Optical Path Difference: the OPD itself, in metres.
+          Optical Path Difference: the OPD itself, in metres. Background-Oriented
+          Schlieren: a random-dot background at Background Distance behind the flow, seen
+          by a camera at Camera Distance in front of it: the distorted background
+          (Intensity), the reference one and the dots' apparent displacement in pixels.
+        </Documentation>
+      </IntVectorProperty>
+
+      <IntVectorProperty name="RayModel" label="Ray Model" command="SetRayModel"
+                         number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Straight" />
+          <Entry value="1" text="Refracted" />
+        </EnumerationDomain>
+        <Documentation>
+          Straight (default): straight rays along the view, valid while rays drift less
+          than a pixel inside the object (field data RayDisplacementOverPixel). Refracted:
+          every ray bent by the index field (d/ds (n dr/ds) = grad n), traced cell to cell,
+          and the image formed from where the rays land: the Physical shadowgraph on the
+          screen at Screen Distance (caustics included), the Physical schlieren image from
+          the exit angles at the knife edge, interferograms from the optical path along the
+          bent rays. Not with the Axisymmetric scene model, Quadratic interpolation, Fixed
+          Step integration or Compute Overlap Length. Every rank's cells are gathered on
+          rank 0, which traces the rays.
         </Documentation>
       </IntVectorProperty>
 
@@ -346,16 +369,11 @@
       <DoubleVectorProperty name="FocalLength" label="Focal Length" command="SetFocalLength"
                             number_of_elements="1" default_values="1.0">
         <DoubleRangeDomain name="range" min="0" />
-        <Documentation>Focal length f of the schlieren head, m (physical scale).</Documentation>
+        <Documentation>Focal length f of the schlieren head, m (the Physical scale's cutoffs
+          and the colour filter, which shows the source image's displacement f tan(eps)).</Documentation>
         <Hints>
-          <PropertyWidgetDecorator type="CompositeDecorator">
-            <Expression type="and">
-              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
-                                       property="OpticalMode" value="1" />
-              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
-                                       property="IntensityScale" value="1" />
-            </Expression>
-          </PropertyWidgetDecorator>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="OpticalMode" value="1" />
         </Hints>
       </DoubleVectorProperty>
 
@@ -394,6 +412,129 @@
           </PropertyWidgetDecorator>
         </Hints>
       </DoubleVectorProperty>
+
+      <IntVectorProperty name="SchlierenCutoff" label="Schlieren Cutoff"
+                         command="SetSchlierenCutoff"
+                         number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Knife Edge" />
+          <Entry value="1" text="Graded Filter" />
+          <Entry value="2" text="Colour Filter" />
+        </EnumerationDomain>
+        <Documentation>
+          What the cutoff plane holds. Knife Edge (default): I/I0 = clamp(1 + f eps / a, 0,
+          h / a) (physical scale). Graded Filter: a transmission ramp of width Graded Filter
+          Width across the cutoff plane at the knife-edge angle, the source image centred on
+          it (physical scale; I/I0 = 1 + 2 f eps / r while the source image lies on the
+          ramp). Colour Filter: a circular rainbow filter of radius Colour Filter Radius;
+          the hue shows the direction of the deflection, the saturation its size (white:
+          none): point array Colour (RGB), field data ColourLegend, Intensity the
+          luminance, in both scales.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="OpticalMode" value="1" />
+        </Hints>
+      </IntVectorProperty>
+
+      <DoubleVectorProperty name="GradedFilterWidth" label="Graded Filter Width"
+                            command="SetGradedFilterWidth"
+                            number_of_elements="1" default_values="2e-3">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>Width r of the graded filter's transmission ramp, m (cutoff plane). &gt; 0.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="CompositeDecorator">
+            <Expression type="and">
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="OpticalMode" value="1" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="SchlierenCutoff" value="1" />
+            </Expression>
+          </PropertyWidgetDecorator>
+        </Hints>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="ColourFilterRadius" label="Colour Filter Radius"
+                            command="SetColourFilterRadius"
+                            number_of_elements="1" default_values="1e-3">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>Radius R_f of the colour (rainbow) filter, m (cutoff plane): a deflection
+          moving the source image by R_f or more shows fully saturated. &gt; 0.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="CompositeDecorator">
+            <Expression type="and">
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="OpticalMode" value="1" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="SchlierenCutoff" value="2" />
+            </Expression>
+          </PropertyWidgetDecorator>
+        </Hints>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="BackgroundDistance" label="Background Distance"
+                            command="SetBackgroundDistance"
+                            number_of_elements="1" default_values="0.5">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>Distance Z_D from the image plane to the dotted background behind the
+          flow, m. &gt; 0.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="OpticalMode" value="4" />
+        </Hints>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="CameraDistance" label="Camera Distance"
+                            command="SetCameraDistance"
+                            number_of_elements="1" default_values="1.0">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>Distance Z_A from the camera (pinhole) to the image plane, m. &gt; 0. The
+          background appears scaled by M = Z_A / (Z_A + Z_D), its dots displaced by
+          -M Z_D tan(eps).</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="OpticalMode" value="4" />
+        </Hints>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="DotDiameter" label="Dot Diameter"
+                            command="SetDotDiameter"
+                            number_of_elements="1" default_values="0"
+                            panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>1/e^2 diameter of the background's Gaussian dots, m on the background. 0
+          (default): 2.5 pixels of the output image as the camera sees them.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="OpticalMode" value="4" />
+        </Hints>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="DotDensity" label="Dot Density"
+                            command="SetDotDensity"
+                            number_of_elements="1" default_values="0"
+                            panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>Dots per m^2 of the background. 0 (default): 4 / (pi D^2), half the
+          background covered on average.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="OpticalMode" value="4" />
+        </Hints>
+      </DoubleVectorProperty>
+
+      <IntVectorProperty name="BackgroundSeed" label="Background Seed"
+                         command="SetBackgroundSeed"
+                         number_of_elements="1" default_values="1"
+                         panel_visibility="advanced">
+        <IntRangeDomain name="range" />
+        <Documentation>Seed of the random dots: the pattern is a function of the seed and the
+          position on the background only (the same for every view, image size and thread).</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="OpticalMode" value="4" />
+        </Hints>
+      </IntVectorProperty>
 
       <IntVectorProperty name="IntegrationMethod" label="Integration Method"
                          command="SetIntegrationMethod"
@@ -484,6 +625,8 @@
                                        property="OpticalMode" value="0" />
               <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                        property="OpticalMode" value="1" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="OpticalMode" value="4" />
             </Expression>
           </PropertyWidgetDecorator>
         </Hints>
@@ -581,6 +724,7 @@
       <PropertyGroup label="Optics">
         <Property name="DensityArray" />
         <Property name="OpticalMode" />
+        <Property name="RayModel" />
         <Property name="IntensityScale" />
         <Property name="GladstoneDaleConstant" />
         <Property name="ReferenceDensity" />
@@ -593,6 +737,14 @@
         <Property name="FocalLength" />
         <Property name="SourceImageHeight" />
         <Property name="CutoffHeight" />
+        <Property name="SchlierenCutoff" />
+        <Property name="GradedFilterWidth" />
+        <Property name="ColourFilterRadius" />
+        <Property name="BackgroundDistance" />
+        <Property name="CameraDistance" />
+        <Property name="DotDiameter" />
+        <Property name="DotDensity" />
+        <Property name="BackgroundSeed" />
       </PropertyGroup>
       <PropertyGroup label="View">
         <Property name="SceneModel" />

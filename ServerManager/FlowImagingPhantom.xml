@@ -40,6 +40,8 @@
           <Entry value="2" text="Uniform Sphere" />
           <Entry value="3" text="Hypersonic Sphere" />
           <Entry value="4" text="Spherical Shell" />
+          <Entry value="5" text="Luneburg Lens" />
+          <Entry value="6" text="Linear Gradient" />
         </EnumerationDomain>
         <Documentation>
           The test object. Gaussian: Amplitude * exp(-|x - Center|^2 / Width^2).
@@ -61,6 +63,12 @@
           0 elsewhere: the peak excess Amplitude at r^2 = (r_i^2 + r_o^2)/2, the excess and its
           gradient 0 at both radii; its line integrals are polynomials in the distance along
           the ray.
+          Luneburg Lens: Amplitude (sqrt(2 - r^2/R^2) - 1) / (sqrt(2) - 1) for r &lt; R = Width,
+          0 outside: with Background Density 0, the filter's Reference Density 0 and
+          K Amplitude = sqrt(2) - 1, the index sqrt(2 - r^2/R^2) that focuses a parallel beam
+          on the far side of the sphere (for refracted rays).
+          Linear Gradient: Amplitude ((x - Center) . f) / Width, f the unit Flow Direction: a
+          uniform gradient, reproduced exactly by every cell's linear interpolant.
         </Documentation>
       </IntVectorProperty>
 
@@ -258,9 +266,10 @@
                             default_values="0.3">
         <DoubleRangeDomain name="range" min="0" />
         <Documentation>
-          Gaussian width sigma (Gaussian) or sphere radius (Uniform Sphere, Hypersonic Sphere),
-          in the length unit of Bounds. Must be greater than 0. Not used for the Anisotropic
-          Gaussian and the Spherical Shell.
+          Gaussian width sigma (Gaussian), sphere radius (Uniform Sphere, Hypersonic Sphere),
+          lens radius R (Luneburg Lens) or the length over which the Linear Gradient's excess
+          grows by Amplitude, in the length unit of Bounds. Must be greater than 0. Not used
+          for the Anisotropic Gaussian and the Spherical Shell.
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator"
@@ -360,15 +369,15 @@
                             default_values="1 0 0">
         <DoubleRangeDomain name="range" />
         <Documentation>
-          Direction of the free-stream velocity of the Hypersonic Sphere (normalised; must be
-          non-zero). The bow shock stands upstream of the sphere, its vertex at
-          Center - (Width + Delta) * Flow Direction.
+          Direction of the free-stream velocity of the Hypersonic Sphere, or of the Linear
+          Gradient's gradient (normalised; must be non-zero). The bow shock stands upstream
+          of the sphere, its vertex at Center - (Width + Delta) * Flow Direction.
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator"
                                    mode="visibility"
                                    property="ObjectType"
-                                   value="3" />
+                                   values="3 6" />
         </Hints>
       </DoubleVectorProperty>
 

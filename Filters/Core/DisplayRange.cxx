@@ -49,7 +49,7 @@ double SelectMagnitude(std::size_t n, const double* values, std::size_t k)
 std::array<double, 2> DisplayRange(
   std::size_t n, const double* values, OpticalMode mode, IntensityScale scale)
 {
-  if (mode == OpticalMode::Interferogram)
+  if (mode == OpticalMode::Interferogram || mode == OpticalMode::BackgroundOrientedSchlieren)
     return { 0.0, 1.0 };
   if ((mode == OpticalMode::Schlieren || mode == OpticalMode::Shadowgraph) &&
     scale == IntensityScale::Relative)

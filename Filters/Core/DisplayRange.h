@@ -27,7 +27,8 @@ constexpr std::size_t kSymmetricRangeDenominator = 200;
 ///   where a[0] <= a[1] <= ... <= a[m - 1] are the m magnitudes |value| sorted ascending
 ///   (no interpolation between neighbours). v = 1 where that is 0 (an all-zero image) or
 ///   m = 0.
-/// - Interferogram, either scale: [0, 1], the range of cos^2.
+/// - Interferogram and background-oriented schlieren, either scale: [0, 1], the range of
+///   cos^2 and of the background's brightness.
 /// - Anything else (the optical path difference; schlieren and shadowgraph in the Physical
 ///   scale): the data range [min, max], [min, min + 1] where max == min, [0, 1] for m = 0.
 ///

@@ -1,6 +1,7 @@
 #include "Optics.h"
 
 #include "Numerics.h"
+#include "RayMapping.h"
 
 #include <algorithm>
 #include <cmath>
@@ -18,6 +19,8 @@ const char* OpticalModeName(OpticalMode mode)
       return "Schlieren";
     case OpticalMode::Interferogram:
       return "Interferogram";
+    case OpticalMode::BackgroundOrientedSchlieren:
+      return "Background-Oriented Schlieren";
     case OpticalMode::OpticalPathDifference:
       break;
   }
@@ -63,6 +66,15 @@ bool OpticsSettings::Validate(std::string* error) const
         return fail("source image height must be positive and finite (m)");
       if (!PositiveFinite(this->CutoffHeight) || this->CutoffHeight > this->SourceImageHeight)
         return fail("cutoff height (uncut source image height) must be in (0, source image height]");
+      if (this->Cutoff == SchlierenCutoff::GradedFilter && !PositiveFinite(this->GradedFilterWidth))
+        return fail("graded filter width must be positive and finite (m)");
+    }
+    if (this->Cutoff == SchlierenCutoff::ColourFilter)
+    {
+      if (!PositiveFinite(this->FocalLength))
+        return fail("focal length must be positive and finite (m)");
+      if (!PositiveFinite(this->ColourFilterRadius))
+        return fail("colour filter radius must be positive and finite (m)");
     }
   }
   if (this->Mode == OpticalMode::Shadowgraph && this->Scale == IntensityScale::Physical &&
@@ -96,20 +108,41 @@ double Intensity(const OpticsSettings& o, double s, double t, double opd, double
     }
     case OpticalMode::Schlieren:
     {
+      if (o.Cutoff == SchlierenCutoff::ColourFilter)
+      {
+        double rgb[3];
+        SchlierenColour(o, epsS, epsT, rgb);
+        return Luminance(rgb);
+      }
       const double e = KnifeEdgeDeflection(o, epsS, epsT);
       if (o.Scale == IntensityScale::Relative)
         return e; // eqs. (2.2)-(2.3)
-      // The deflection moves the source image by f e across the knife edge.
+      // The deflection moves the source image by f e across the cutoff.
+      if (o.Cutoff == SchlierenCutoff::GradedFilter)
+        return GradedFilterWeightOfDisplacement(
+          o.FocalLength * e, o.GradedFilterWidth, o.SourceImageHeight);
       return std::clamp(
         1.0 + o.FocalLength * e / o.CutoffHeight, 0.0, o.SourceImageHeight / o.CutoffHeight);
     }
     case OpticalMode::Shadowgraph:
       // eq. (2.1); physical: linear shadowgraph, valid while |L lap OPD| << 1
       return o.Scale == IntensityScale::Relative ? laplacian : 1.0 - o.ScreenDistance * laplacian;
+    case OpticalMode::BackgroundOrientedSchlieren: // (the background's image: the filter's)
     case OpticalMode::OpticalPathDifference:
       return opd;
   }
   return opd;
+}
+
+void SchlierenColour(const OpticsSettings& o, double epsS, double epsT, double rgb[3])
+{
+  RainbowColour(o.FocalLength * std::tan(epsS), o.FocalLength * std::tan(epsT),
+    o.ColourFilterRadius, rgb);
+}
+
+double Luminance(const double rgb[3])
+{
+  return 0.2126 * rgb[0] + 0.7152 * rgb[1] + 0.0722 * rgb[2];
 }
 
 double AliasedPixelFraction(int nxs, int nys, int k, const double* fringe)

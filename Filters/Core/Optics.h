@@ -14,7 +14,16 @@ enum class OpticalMode : int
   Shadowgraph = 0,
   Schlieren = 1,
   Interferogram = 2,
-  OpticalPathDifference = 3
+  OpticalPathDifference = 3,
+  BackgroundOrientedSchlieren = 4
+};
+
+/// What stops the deflected light in a schlieren system's cutoff plane (Physical scale).
+enum class SchlierenCutoff : int
+{
+  KnifeEdge = 0,    // physics.md section 4: clamp(1 + f eps_theta / a, 0, h / a)
+  GradedFilter = 1, // a transmission ramp of width r across the cutoff plane
+  ColourFilter = 2  // a circular rainbow filter of radius R_f: hue from the direction
 };
 
 enum class IntensityScale : int
@@ -24,7 +33,8 @@ enum class IntensityScale : int
 };
 
 /// The names users see (the filter's enumeration entries and field data): "Shadowgraph",
-/// "Schlieren", "Interferogram", "Optical Path Difference"; "Relative", "Physical".
+/// "Schlieren", "Interferogram", "Optical Path Difference", "Background-Oriented
+/// Schlieren"; "Relative", "Physical".
 const char* OpticalModeName(OpticalMode mode);
 const char* IntensityScaleName(IntensityScale scale);
 
@@ -40,6 +50,9 @@ struct OpticsSettings
   double FocalLength = 1.0;       // f, m (schlieren, physical)
   double SourceImageHeight = 2e-3; // h, m (schlieren, physical)
   double CutoffHeight = 1e-3;     // a, m: source-image height left uncut (schlieren, physical)
+  SchlierenCutoff Cutoff = SchlierenCutoff::KnifeEdge;
+  double GradedFilterWidth = 2e-3;  // r, m: the graded filter's ramp (schlieren, physical)
+  double ColourFilterRadius = 1e-3; // R_f, m: the rainbow filter's radius (colour schlieren)
 
   /// False (with a message) for settings the chosen mode cannot use: non-positive or
   /// non-finite wavelength, screen distance, focal length, heights, or a > h.
@@ -55,7 +68,9 @@ double KnifeEdgeDeflection(const OpticsSettings& o, double epsS, double epsT);
 
 /// The pixel value of the chosen mode and scale:
 ///  interferogram  cos^2(pi F) (both scales);
-///  schlieren      relative eps_theta (rad); physical clamp(1 + f eps_theta / a, 0, h / a);
+///  schlieren      relative eps_theta (rad); physical clamp(1 + f eps_theta / a, 0, h / a)
+///                 (knife edge), the graded filter's 2 tau(f eps_theta) (RayMapping.h), or
+///                 with the colour filter (both scales) the luminance of SchlierenColour;
 ///  shadowgraph    relative lap OPD (1/m); physical 1 - L lap OPD;
 ///  OPD            OPD (m, both scales).
 double Intensity(const OpticsSettings& o, double s, double t, double opd, double epsS,
@@ -65,6 +80,12 @@ double Intensity(const OpticsSettings& o, double s, double t, double opd, double
 /// k x k sub-rays each (fringe numbers F on the nxs x nys ray grid, row-major), where the
 /// fringes are finer than two samples: |F| changes by more than 1/2 between neighbouring
 /// rays along s or t (Nyquist). Supersampling (larger k) lowers it.
+/// The colour filter's RGB in [0, 1] for deflections eps_s, eps_t (rad): the rainbow of
+/// RayMapping.h at the source image's displacement f (tan eps_s, tan eps_t); white for
+/// undisturbed light.
+void SchlierenColour(const OpticsSettings& o, double epsS, double epsT, double rgb[3]);
+/// Rec. 709 luminance 0.2126 R + 0.7152 G + 0.0722 B: what a monochrome camera records.
+double Luminance(const double rgb[3]);
 double AliasedPixelFraction(int nxs, int nys, int k, const double* fringe);
 
 /// What the straight-ray and linear-shadowgraph models assume, measured on an image:

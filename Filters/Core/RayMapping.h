@@ -3,7 +3,7 @@
 // per-ray cutoffs of schlieren systems (knife edge, graded filter, colour filter), and
 // synthetic background-oriented schlieren (BOS). VTK-free, MPI-free; raw arrays in and out.
 // Sign conventions and the small-angle models are those of Documentation/physics.md
-// sections 1, 4 and 7 (light travels along -z of the view coordinates (s, t, z)).
+// sections 1, 4, 12 and 13 (light travels along -z of the view coordinates (s, t, z)).
 //
 // 1. Irradiance by splatting the ray map (IrradianceSplatter)
 // -----------------------------------------------------------

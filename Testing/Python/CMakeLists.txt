@@ -53,9 +53,13 @@ flowimaging_add_pvbatch_test(GenericCells test_generic_cells.py)
 flowimaging_add_pvbatch_test(ModelValidity test_model_validity.py)
 flowimaging_add_pvbatch_test(PythonHelpers test_python_helpers.py)
 flowimaging_add_pvbatch_test(RepeatedUpdates test_repeated_updates.py)
+flowimaging_add_pvbatch_test(Refraction test_refraction.py)
+flowimaging_add_pvbatch_test(SchlierenCutoffs test_schlieren_cutoffs.py)
 
 # MPI: the same images on 1, 2, 3 and 4 ranks.
 flowimaging_add_rank_tests(Parallel test_parallel.py 4)
+# RayModel Refracted: every rank's cells traced on rank 0, the same image on 1 to 4 ranks.
+flowimaging_add_rank_tests(RefractionParallel test_refraction_parallel.py 4)
 
 # SceneModel Planar: the same image on 1 to 4 ranks.
 flowimaging_add_pvbatch_test(Planar test_planar.py)

@@ -1,0 +1,123 @@
+"""The schlieren cutoffs and synthetic background-oriented schlieren against closed
+forms (Documentation/physics.md sections 4 and 13), for straight rays.
+
+- Graded filter: I/I0 = 1 + 2 f eps / r while the source image lies on the ramp, the
+  clamped strip integral beyond; computed here from the filter's own Deflection array
+  and from the closed-form deflection of a Gaussian.
+- Colour filter: the RGB of every pixel is the rainbow (hue from the direction of
+  f tan eps, saturation |f tan eps| / R_f) of its deflection, with an HSV -> RGB written
+  here independently; Intensity is the luminance; the legend's centre is white.
+- BOS: a uniform gradient displaces the dots by -M Z_D tan(eps) pixels everywhere; the
+  reference background does not depend on the flow; with no flow the distorted image is
+  the reference; the pattern's mean brightness is that of its dots; the seed changes it.
+"""
+import colorsys
+import math
+
+import numpy as np
+import paraview.simple as ps
+
+import flowimaging_testing as ft
+
+ft.load_plugin()
+sigma, amplitude = 0.3, 0.5
+gauss = ps.FlowImagingPhantom(GridType="Image Data", Dimensions=[41, 41, 41],
+                              Amplitude=amplitude, Width=sigma)
+common = dict(OpticalMode="Schlieren", GladstoneDaleConstant=ft.K_AIR, ReferenceDensity=1.0,
+              ImageSize=[1.6, 1.6], UseInputCenter=0, ImageCenter=[0, 0, 0],
+              Resolution=[48, 48], FocalLength=2.0, KnifeEdgeAngle=30.0)
+theta = math.radians(30.0)
+
+# --- Graded filter ----------------------------------------------------------------------
+r, h = 4e-4, 1e-4
+im = ft.render(gauss, ["POINTS", "Density"], IntensityScale="Physical",
+               SchlierenCutoff="Graded Filter", GradedFilterWidth=r, SourceImageHeight=h,
+               CutoffHeight=h, **common)
+eps = math.cos(theta) * im["Deflection"][:, :, 0] + math.sin(theta) * im["Deflection"][:, :, 1]
+delta = 2.0 * eps
+
+
+def primitive(x):  # of T(x) = clamp(1/2 + x/r, 0, 1)
+    return np.where(x <= -r / 2, 0.0, np.where(x >= r / 2, x, (x + r / 2) ** 2 / (2 * r)))
+
+
+expected = 2.0 * (primitive(delta + h / 2) - primitive(delta - h / 2)) / h
+err = float(np.abs(im["Intensity"] - expected).max())
+ft.check(err < 1e-12, "graded filter: I/I0 = 2 tau(f eps) of the deflection to %.1e "
+         "(range %.3f..%.3f)" % (err, expected.min(), expected.max()))
+on_ramp = np.abs(delta) <= (r - h) / 2
+ft.check(bool(on_ramp.any()) and float(np.abs(im["Intensity"][on_ramp] - (1 + 2 * delta[on_ramp] / r)).max()) < 1e-12,
+         "graded filter: 1 + 2 f eps / r on the ramp (%d pixels)" % int(on_ramp.sum()))
+opd, es, et, lap = ft.gaussian_fields(im, ft.K_AIR, amplitude, [sigma] * 3, [0, 0, 0],
+                                      [0, 0, 0], [0, 0, -1], [0, 1, 0])
+closed = 1 + 2 * 2.0 * (math.cos(theta) * es + math.sin(theta) * et) / r
+inside = np.abs(2.0 * (math.cos(theta) * es + math.sin(theta) * et)) <= (r - h) / 2
+e = ft.rel_l2(im["Intensity"][inside] - 1, closed[inside] - 1)
+ft.check(e < 0.05, "graded filter against the Gaussian's closed-form deflection: %.2e" % e)
+
+
+# --- Colour filter ----------------------------------------------------------------------
+def rainbow(ds, dt, radius):
+    hue = (math.degrees(math.atan2(dt, ds)) % 360.0) / 360.0
+    sat = min(math.hypot(ds, dt) / radius, 1.0)
+    return colorsys.hsv_to_rgb(hue, sat, 1.0)
+
+
+radius = 3e-4
+col = ft.render(gauss, ["POINTS", "Density"], SchlierenCutoff="Colour Filter",
+                ColourFilterRadius=radius, **common)
+rgb = col["Colour"]
+worst = 0.0
+for j in range(0, col.ny, 3):
+    for i in range(0, col.nx, 3):
+        es_, et_ = col["Deflection"][j, i]
+        c = rainbow(2.0 * math.tan(es_), 2.0 * math.tan(et_), radius)
+        worst = max(worst, float(np.abs(rgb[j, i] - c).max()))
+ft.check(worst < 1e-12, "colour filter: every pixel's RGB is the rainbow of its deflection "
+         "(%.1e)" % worst)
+lum = 0.2126 * rgb[:, :, 0] + 0.7152 * rgb[:, :, 1] + 0.0722 * rgb[:, :, 2]
+ft.check(float(np.abs(col["Intensity"] - lum).max()) < 1e-14, "colour filter: Intensity is the luminance")
+corner = rgb[0, 0]  # (the Gaussian's tail: a deflection of 1e-6 of R_f / f there)
+ft.check(float(np.abs(corner - 1.0).max()) < 1e-4, "undisturbed light is white (%s)" % corner)
+legend = np.asarray(col.field["ColourLegend"], float).reshape(65, 65, 3)
+ft.check(float(np.abs(legend[32, 32] - 1.0).max()) == 0.0 and float(legend[0, 0].max()) == 0.0,
+         "legend: white centre, black outside the disc")
+ft.check(float(np.abs(legend[32, 64] - [1, 0, 0]).max()) < 0.1,
+         "legend: red towards +s at the rim (%s)" % legend[32, 64])
+
+# --- Background-oriented schlieren -----------------------------------------------------
+# A uniform gradient along y (phantom Linear Gradient): eps_t = K A D / w straight, D = 2.
+K = 0.02
+slab = ps.FlowImagingPhantom(GridType="Image Data", ObjectType="Linear Gradient",
+                             Dimensions=[9, 9, 9], Amplitude=1.0, Width=1.0,
+                             FlowDirection=[0, 1, 0], BackgroundDensity=1.0)
+za, zd = 1.5, 0.6
+bos = dict(OpticalMode="Background-Oriented Schlieren", GladstoneDaleConstant=K,
+           ReferenceDensity=1.0, ImageSize=[1.6, 1.6], UseInputCenter=0, ImageCenter=[0, 0, 0],
+           Resolution=[64, 64], CameraDistance=za, BackgroundDistance=zd,
+           DerivativeMethod="Field Space")
+b = ft.render(slab, ["POINTS", "Density"], **bos)
+M = za / (za + zd)
+pixel = 1.6 / 64
+shift = -M * zd * math.tan(K * 2.0) / pixel
+dj = b["BOSDisplacement"][:, :, 1]
+ft.check(float(np.abs(dj - shift).max()) < 1e-9 * abs(shift) and
+         float(np.abs(b["BOSDisplacement"][:, :, 0]).max()) < 1e-12,
+         "BOS: the dots move by -M Z_D tan(eps) = %.4f pixels along t, none along s" % shift)
+calm = ft.render(slab, ["POINTS", "Density"], **dict(bos, GladstoneDaleConstant=1e-30))
+ft.check(float(np.abs(calm["ReferenceBackground"] - b["ReferenceBackground"]).max()) == 0.0,
+         "BOS: the reference background does not depend on the flow")
+ft.check(float(np.abs(calm["Intensity"] - calm["ReferenceBackground"]).max()) < 1e-12,
+         "BOS: without a deflection the camera sees the reference")
+ft.check(float(np.abs(b["Intensity"] - b["ReferenceBackground"]).max()) > 0.05,
+         "BOS: the flow distorts the background")
+# Half of the background covered on average (automatic density 4 / (pi D^2), each dot of
+# integral pi D^2 / 8): the mean brightness is below 1/2 only by the clipping of overlaps.
+mean = float(b["ReferenceBackground"].mean())
+ft.check(0.3 < mean < 0.5, "BOS: mean brightness %.3f of a half-covered background" % mean)
+other = ft.render(slab, ["POINTS", "Density"], **dict(bos, BackgroundSeed=7))
+ft.check(float(np.abs(other["ReferenceBackground"] - b["ReferenceBackground"]).max()) > 0.1,
+         "BOS: another seed, another pattern")
+ft.check(b.field["DisplayRange"][0] == 0.0 and b.field["DisplayRange"][1] == 1.0,
+         "BOS: shown on [0, 1]")
+ft.finish()
