@@ -1,7 +1,10 @@
 """Render the demo images of the README: shadowgraph, schlieren and interferogram of the
-blunt fin (PLOT3D, Mach 2.95) bundled in Testing/Data, and the shadowgraph of the whole
+blunt fin (PLOT3D, Mach 2.95) bundled in Testing/Data, the shadowgraph of the whole
 fin: the grid (one side of the fin's mid-plane y = 0) with its mirror image
-(SymmetryPlanes).
+(SymmetryPlanes), and the instruments beyond straight rays: a shadowgraph of refracted
+rays on a screen 1 m behind a denser stream, where straight rays' linear shadowgraph
+fails, its straight-ray counterpart, a colour schlieren image and a synthetic
+background-oriented schlieren (BOS) pair.
 
     PV_PLUGIN_CONFIG_FILE=<build>/lib/paraview-plugins/flowimaging.plugins.xml \
         pvbatch Testing/Demo/blunt_fin_demo.py <output directory>
@@ -66,6 +69,56 @@ def mirrored_shot(reader):
                  Resolution=[880, 680]))
 
 
+def refracted_shots(reader):
+    """Refracted rays, colour schlieren and BOS: (name, settings, what to write)."""
+    name, settings = shots(reader)[0]  # the shadowgraph's view and resolution
+    # A stream of 1 kg/m^3 (K rho_inf m per unit = 2.26e-4 * 1 * 0.01), the screen 1 m
+    # (100 units) behind: rays cross and caustics form; the linear shadowgraph of
+    # straight rays is far beyond its range there (|L lap OPD| >> 1).
+    dense = dict(settings, GladstoneDaleConstant=2.26e-6, IntensityScale="Physical",
+                 ScreenDistance=100.0)
+    return [
+        ("shadowgraph_refracted", dict(dense, RayModel="Refracted"), "Intensity"),
+        ("shadowgraph_straight_linear", dense, "Intensity"),
+        ("schlieren_colour", dict(settings, OpticalMode="Schlieren",
+                                  SchlierenCutoff="Colour Filter", FocalLength=100.0,
+                                  ColourFilterRadius=3e-4), "Colour"),
+        # A background 50 cm behind the fin, the camera 2 m in front.
+        ("bos_distorted", dict(settings, OpticalMode="Background-Oriented Schlieren",
+                               GladstoneDaleConstant=2.26e-6, BackgroundDistance=50.0,
+                               CameraDistance=200.0), "Intensity"),
+    ]
+
+
+def write(image, out_dir, name, array):
+    """The image's PNG (grey Intensity on its display range, physical shadowgraphs on
+    I/I0 in [0, 2]; RGB colours; for BOS also the dots' displacement magnitude, black 0 to
+    white at its 99.5th percentile) and its .vti."""
+    import flowimaging
+    import numpy as np
+    png = os.path.join(out_dir, "blunt_fin_%s.png" % name)
+    nx, ny, _ = image.GetDimensions()
+    if array == "Colour":
+        rgb = vtk_to_numpy(image.GetPointData().GetArray("Colour")).reshape(ny, nx, 3)
+        flowimaging.write_png(png, (255.0 * np.clip(rgb, 0.0, 1.0) + 0.5).astype(np.uint8))
+    elif name in ("shadowgraph_refracted", "shadowgraph_straight_linear"):
+        values = vtk_to_numpy(image.GetPointData().GetArray("Intensity")).reshape(ny, nx)
+        flowimaging.write_grey_png(png, values, 0.0, 2.0)
+    else:
+        to_png(image, png)
+    if name.startswith("bos"):
+        shift = vtk_to_numpy(image.GetPointData().GetArray("BOSDisplacement")).reshape(ny, nx, 2)
+        size = np.hypot(shift[:, :, 0], shift[:, :, 1])
+        flowimaging.write_grey_png(os.path.join(out_dir, "blunt_fin_bos_displacement.png"),
+                                   size, 0.0, max(float(np.percentile(size, 99.5)), 1e-30))
+    writer = vtkXMLImageDataWriter()
+    writer.SetDataModeToBinary()  # inline binary, readable by Debian's ParaView
+    writer.SetFileName(os.path.join(out_dir, "blunt_fin_%s.vti" % name))
+    writer.SetInputData(image)
+    writer.Write()
+    print("wrote", png)
+
+
 def main(out_dir):
     os.makedirs(out_dir, exist_ok=True)
     if not hasattr(paraview.simple, "ComputationalFlowImaging"):
@@ -73,17 +126,12 @@ def main(out_dir):
         # that PV_PLUGIN_CONFIG_FILE points to.
         LoadDistributedPlugin("FlowImaging", remote=False, ns=globals())
     reader = blunt_fin_reader()
-    for name, settings in shots(reader) + [mirrored_shot(reader)]:
+    plain = [(name, settings, "Intensity") for name, settings in
+             shots(reader) + [mirrored_shot(reader)]]
+    for name, settings, array in plain + refracted_shots(reader):
         image_filter = paraview.simple.ComputationalFlowImaging(**settings)
-        image = servermanager.Fetch(image_filter)
-        png = os.path.join(out_dir, "blunt_fin_%s.png" % name)
-        to_png(image, png)
-        writer = vtkXMLImageDataWriter()
-        writer.SetDataModeToBinary()  # inline binary, readable by Debian's ParaView
-        writer.SetFileName(os.path.join(out_dir, "blunt_fin_%s.vti" % name))
-        writer.SetInputData(image)
-        writer.Write()
-        print("wrote", png)
+        write(servermanager.Fetch(image_filter), out_dir, name, array)
+        paraview.simple.Delete(image_filter)
 
 
 if __name__ == "__main__":

@@ -68,6 +68,16 @@ for K, drifts in ((2.26e-4, False), (2.0, True)):
     ft.check((over > 1) == drifts, "K %g: drift / pixel = %.3g (%s)" % (
         K, over, "beyond the straight-ray model" if drifts else "straight rays valid"))
 
+# Beyond the model the warning says so and points to the refracted rays.
+ps.SetActiveSource(phantom)
+f = ps.ComputationalFlowImaging(Input=phantom, DensityArray=["POINTS", "Density"],
+                                ReferenceDensity=1.0, GladstoneDaleConstant=2.0,
+                                OpticalMode="Schlieren", Resolution=[64, 64])
+_, messages = ft.run_capturing(f)
+ft.check("straight rays are not valid" in messages and "RayModel 'Refracted'" in messages,
+         "the drift warning suggests RayModel 'Refracted'")
+ps.Delete(f)
+
 # Linear shadowgraph: |L lap OPD| peaks at the centre, L * 4 OPD_max / sigma^2.
 K = 2.26e-4
 for L, valid in ((1.0, True), (200.0, False)):

@@ -60,6 +60,9 @@ ft.check(abs(im.field["MaxExitAngle"] - math.atan(slopes.max())) < 1e-12 * slope
          "MaxExitAngle %.6g = atan of the largest closed-form slope" % im.field["MaxExitAngle"])
 ft.check(im.field["RaysReflected"] == 0 and im.field["RaysStuck"] == 0,
          "no ray reflected or lost")
+rise = edges + index * (np.cosh(K * depth / index) - 1.0) / K - edges
+ft.check(abs(im.field["MaxRayDrift"] - rise.max()) < 1e-12 * rise.max(),
+         "MaxRayDrift %.6g: the largest closed-form rise in the slab" % im.field["MaxRayDrift"])
 
 # The screen at L: the rays of the lattice's rows land at Y(y0) = y_exit + (L - 1)
 # tan(theta) (the slab ends at z = -1, the screen at z = -L), and between them the splat
