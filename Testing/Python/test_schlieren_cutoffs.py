@@ -120,4 +120,16 @@ ft.check(float(np.abs(other["ReferenceBackground"] - b["ReferenceBackground"]).m
          "BOS: another seed, another pattern")
 ft.check(b.field["DisplayRange"][0] == 0.0 and b.field["DisplayRange"][1] == 1.0,
          "BOS: shown on [0, 1]")
+# A Gaussian phase object: the displacement field is -M Z_D tan(eps) of its closed-form
+# deflection, within the deflection's discretisation error (as the schlieren image's).
+g = ft.render(gauss, ["POINTS", "Density"], **dict(bos, GladstoneDaleConstant=ft.K_AIR,
+                                                    Resolution=[48, 48]))
+opd, es, et, lap = ft.gaussian_fields(g, ft.K_AIR, amplitude, [sigma] * 3, [0, 0, 0],
+                                      [0, 0, 0], [0, 0, -1], [0, 1, 0])
+pixel = 1.6 / 48
+expected = -M * zd * np.tan(np.stack([es, et], axis=-1)) / pixel
+e = ft.rel_l2(g["BOSDisplacement"], expected)
+e_eps = ft.rel_l2(g["Deflection"], np.stack([es, et], axis=-1))
+ft.check(e < 0.05 and abs(e - e_eps) < 1e-6, "BOS of a Gaussian: displacement against the "
+         "closed form %.2e (the deflection's own error %.2e)" % (e, e_eps))
 ft.finish()
