@@ -21,6 +21,10 @@ constexpr std::int64_t kMaxIndex = std::numeric_limits<std::int32_t>::max();
 // size (below its discretisation error), and a ray on a ridge needs no more than about
 // its inverse in steps per cell.
 constexpr double kMicroBounce = 1e-2;
+// Consecutive pieces shorter than kMicroBounce of their tetrahedra after which a ray near
+// an edge is taken as held on it (header comment, "Ridges"): more than the tetrahedra
+// around any vertex of a hexahedral decomposition (48), which a tie walk may visit.
+constexpr int kTrapPieces = 128;
 
 // Face k of a positively oriented tetrahedron (det(P1 - P0, P2 - P0, P3 - P0) > 0) is
 // opposite vertex k; its vertices in this order run anticlockwise seen from outside, so
@@ -242,9 +246,13 @@ struct ExitKey
   }
 };
 
-// Key of a face with offset d = m.(r - A), rate v = m.p, normal m: whether it is an exit
-// at all (immediately, or straight ahead).
-inline bool FaceKey(double d, double v, const double* m, ExitKey& key, bool& immediate)
+// Key of a face with offset d = m.(r - A), rate v = m.p, normal m and curvature c (the
+// sign of f'' = n m.g; 0 for straight lines): whether it is an exit at all (immediately,
+// or straight ahead). A ray lying in the face (d = v = 0) perturbed inside it that curves
+// out of it (c > 0) leaves after tau ~ sqrt(delta), later than the straight ties
+// (tau ~ delta): key (0, inf, -m_s / c).
+inline bool FaceKey(double d, double v, const double* m, double c, bool perturbed, ExitKey& key,
+  bool& immediate)
 {
   immediate = false;
   if (d == 0.0)
@@ -255,9 +263,15 @@ inline bool FaceKey(double d, double v, const double* m, ExitKey& key, bool& imm
       immediate = true;
       return true;
     }
-    if (v == 0.0 && (m[0] > 0.0 || (m[0] == 0.0 && m[1] > 0.0)))
+    if (v == 0.0 && perturbed && (m[0] > 0.0 || (m[0] == 0.0 && m[1] > 0.0)))
     {
       key = { -kInf, 0.0, 0.0 };
+      immediate = true;
+      return true;
+    }
+    if (v == 0.0 && c > 0.0)
+    {
+      key = { 0.0, kInf, -m[0] / c };
       immediate = true;
       return true;
     }
@@ -823,6 +837,8 @@ struct RefractedRayTracer::Geometry
 {
   const double* P[4];
   const double* A[4]; // canonical first vertex of each face
+  const double* FV[4][3]; // each face's vertices in canonical order
+  bool Odd[4];        // the canonical order runs clockwise seen from outside
   double M[4][3];     // outward normals (twice the face areas)
   double F[4];        // dn at the vertices
   double G[3] = { 0, 0, 0 };
@@ -850,6 +866,7 @@ struct RefractedRayTracer::PathState
   double P[3]; // momentum, |P| = n
   double Dn;   // n - n0 where the last piece ended
   double Path = 0.0, Length = 0.0, Drift = 0.0;
+  bool Curved = false; // turned at this point by the curvature (header comment, "Robustness")
   double S, T; // the ray's (s, t)
 };
 
@@ -875,6 +892,10 @@ void RefractedRayTracer::LoadGeometry(std::int32_t id, Geometry& geo) const
       for (int i = 0; i < 3; ++i)
         geo.M[k][i] = -geo.M[k][i];
     geo.A[k] = a;
+    geo.FV[k][0] = a;
+    geo.FV[k][1] = b;
+    geo.FV[k][2] = c;
+    geo.Odd[k] = p >= 3;
   }
   geo.G[0] = geo.G[1] = geo.G[2] = 0.0;
   geo.GNorm = 0.0;
@@ -892,12 +913,43 @@ void RefractedRayTracer::LoadGeometry(std::int32_t id, Geometry& geo) const
   geo.GNorm = std::sqrt(Dot(geo.G, geo.G));
 }
 
+// m.(r - A) of face k for r within rounding of its plane, evaluated again from the face's
+// vertex nearest to r (canonical order on ties) with the normal of the edges from it, so
+// that a point on a vertex, or on an edge along an axis, gives exactly 0 (header comment,
+// "Robustness"). The choice depends only on r and the face's positions: both tetrahedra
+// of a face get exact negatives.
+static double RefinedOffset(const double* const fv[3], bool odd, const double* r)
+{
+  int j = 0;
+  double best = kInf;
+  for (int i = 0; i < 3; ++i)
+  {
+    const double w[3] = { r[0] - fv[i][0], r[1] - fv[i][1], r[2] - fv[i][2] };
+    const double l = Dot(w, w);
+    if (l < best)
+    {
+      best = l;
+      j = i;
+    }
+  }
+  const double* v = fv[j];
+  const double* w1 = fv[(j + 1) % 3];
+  const double* w2 = fv[(j + 2) % 3];
+  const double e1[3] = { w1[0] - v[0], w1[1] - v[1], w1[2] - v[2] };
+  const double e2[3] = { w2[0] - v[0], w2[1] - v[1], w2[2] - v[2] };
+  double m[3];
+  Cross(e1, e2, m);
+  const double rel[3] = { r[0] - v[0], r[1] - v[1], r[2] - v[2] };
+  const double d = Dot(m, rel);
+  return odd ? -d : d;
+}
+
 // One piece of path through a tetrahedron (header comment, "Inside a tetrahedron" and
 // "The exit"): from st.R (on face `entry`, or inside when entry < 0) to the exit face,
 // updating the position, momentum, excess at the end and the sums. False when the piece
 // cannot be traced (a non-positive index, no exit found).
-bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide, PathState& st,
-  int& exitFace, bool& microBounce) const
+bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide, int edge,
+  PathState& st, int& exitFace, bool& microBounce) const
 {
   microBounce = false;
   const double dn0 = geo.Value(st.R);
@@ -905,7 +957,25 @@ bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide,
   double p0[3] = { st.P[0], st.P[1], st.P[2] };
   double gs[3] = { geo.G[0], geo.G[1], geo.G[2] };
   double gn = geo.GNorm;
-  if (slide)
+  if (slide && edge >= 0)
+  {
+    // Sliding along the edge shared by the entry face and face `edge` (header comment):
+    // the momentum and the gradient reduced to their parts along it (the gradient's is
+    // the same in every tetrahedron holding the edge), so that the path follows it.
+    double e[3];
+    Cross(geo.M[entry], geo.M[edge], e);
+    const double ee = Dot(e, e);
+    if (!(ee > 0.0))
+      return false;
+    const double pe = Dot(p0, e) / ee, ge = Dot(gs, e) / ee;
+    for (int i = 0; i < 3; ++i)
+    {
+      p0[i] = pe * e[i];
+      gs[i] = ge * e[i];
+    }
+    gn = std::sqrt(Dot(gs, gs));
+  }
+  else if (slide)
   {
     // Sliding along the entry face (header comment): the normal parts of the momentum
     // and of the gradient removed, so that the path stays in the face's plane.
@@ -932,10 +1002,24 @@ bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide,
   for (int k = 0; k < 4; ++k)
   {
     const double rel[3] = { st.R[0] - geo.A[k][0], st.R[1] - geo.A[k][1], st.R[2] - geo.A[k][2] };
-    d[k] = k == entry ? 0.0 : Dot(geo.M[k], rel);
+    d[k] = k == entry || k == edge ? 0.0 : Dot(geo.M[k], rel);
+    // Within rounding of the plane (of the normal, computed from the canonical first
+    // vertex): evaluated again from the nearest vertex, where ties are exact.
+    if (d[k] != 0.0 &&
+      std::fabs(d[k]) <= 32.0 * kEps *
+          (std::fabs(geo.M[k][0]) + std::fabs(geo.M[k][1]) + std::fabs(geo.M[k][2])) *
+          (std::fabs(rel[0]) + std::fabs(rel[1]) + std::fabs(rel[2])))
+      d[k] = RefinedOffset(geo.FV[k], geo.Odd[k], st.R);
     v[k] = Dot(geo.M[k], p0);
     mg[k] = Dot(geo.M[k], g);
   }
+  // The curvature of a face the ray lies in (d = v = 0), for the tie rules: a normal
+  // gradient below 1e-12 of |m| |g| is rounding (of the tetrahedron's gradient, or of a
+  // slide's projection) whose sign is unknown, so it counts as zero (it would bend the
+  // path out of the face by 1e-12 of |g| tau^2, below rounding).
+  auto curvature = [&](int k) {
+    return mg[k] * mg[k] <= 1e-24 * Dot(geo.M[k], geo.M[k]) * geo.GNorm * geo.GNorm ? 0.0 : mg[k];
+  };
 
   // Exits by the straight order: immediate ones (already crossed, or tied), and, for the
   // straight line, the first ahead.
@@ -943,11 +1027,21 @@ bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide,
   ExitKey best{ kInf, 0, 0 }, bestImmediate{ kInf, 0, 0 };
   for (int k = 0; k < 4; ++k)
   {
-    if (k == entry)
+    if (k == edge)
       continue;
     ExitKey key;
     bool immediate;
-    if (!FaceKey(d[k], v[k], geo.M[k], key, immediate))
+    if (k == entry)
+    {
+      // Lying in the entry face, curving back out of it: a bounce of length 0 (the
+      // straight tie rules do not apply to the face just crossed).
+      if (slide || v[k] != 0.0 || !(curvature(k) > 0.0))
+        continue;
+      key = { 0.0, kInf, -geo.M[k][0] / mg[k] };
+      immediate = true;
+    }
+    else if (!FaceKey(d[k], v[k], geo.M[k], d[k] == 0.0 && v[k] == 0.0 ? curvature(k) : 0.0,
+               !st.Curved, key, immediate))
       continue;
     if (immediate && (immediateFace < 0 || key < bestImmediate))
     {
@@ -965,6 +1059,8 @@ bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide,
   {
     face = immediateFace;
     tau = 0.0;
+    if (bestImmediate.E1 == kInf)
+      st.Curved = true;
   }
   else if (gn == 0.0)
   {
@@ -986,7 +1082,7 @@ bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide,
     // Concave (and flat) faces: Newton from tau = 0, increasing to the first root.
     for (int k = 0; k < 4; ++k)
     {
-      if (k == entry || mg[k] > 0.0 || !(v[k] > 0.0))
+      if (k == entry || k == edge || mg[k] > 0.0 || !(v[k] > 0.0))
         continue;
       double x = 0.0, fp = v[k], fx = d[k];
       bool found = false;
@@ -1024,14 +1120,15 @@ bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide,
     // step per unit of G tau on the exponential.)
     bool convex[4];
     for (int k = 0; k < 4; ++k)
-      convex[k] = mg[k] > 0.0 && (k != entry || (v[k] <= 0.0 && !slide));
+      convex[k] = (d[k] == 0.0 && v[k] == 0.0 ? curvature(k) : mg[k]) > 0.0 && k != edge &&
+        (k != entry || (v[k] < 0.0 && !slide));
     double size = 0.0;
     for (int k = 1; k < 4; ++k)
       for (int i = 0; i < 3; ++i)
         size = std::max(size, std::fabs(geo.P[k][i] - geo.P[0][i]));
     double right = size / n00;
     for (int k = 0; k < 4; ++k)
-      if (k != entry && v[k] > 0.0 && -d[k] / v[k] > 0.0)
+      if (k != entry && k != edge && v[k] > 0.0 && -d[k] / v[k] > 0.0)
         right = std::min(right, -d[k] / v[k]);
     for (int it = 0; it < 200 && right < bestTau; ++it)
     {
@@ -1059,7 +1156,7 @@ bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide,
         continue;
       double x = right;
       bool tangent = false;
-      if (k != entry && v[k] > 0.0 && -d[k] / v[k] < x)
+      if (k != entry && v[k] > 0.0 && -d[k] / v[k] <= x)
       {
         x = std::max(-d[k] / v[k], 0.0);
         tangent = true;
@@ -1132,11 +1229,14 @@ bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide,
   st.Path += path;
   st.Length += length;
   st.Drift = std::max(st.Drift, std::hypot(st.R[0] - st.S, st.R[1] - st.T));
+  if (tau > 0.0)
+    st.Curved = false;
   exitFace = face;
   // A bounce off the entry face shorter than kMicroBounce of the tetrahedron's size
   // (|M| is twice a face's area): the ray rides a ridge of the interpolant (both sides
   // bend it back to the face) with a vanishing normal speed; the caller slides it instead.
-  if (face == entry && gn > 0.0)
+  // A slide as short: it left at once through another face (an edge of two ridges).
+  if ((face == entry || slide) && gn > 0.0)
   {
     double area2 = 0.0;
     for (int k = 0; k < 4; ++k)
@@ -1295,7 +1395,7 @@ std::int32_t RefractedRayTracer::Locate(const double r[3], const double p[3], st
       // The straight exit order of StepThrough: a tet the ray would leave at once (by the
       // tie rules too: perturbed outside a face it lies in) does not take it on.
       ExitKey key;
-      if (FaceKey(d, Dot(geo.M[k], p), geo.M[k], key, immediate) && !immediate)
+      if (FaceKey(d, Dot(geo.M[k], p), geo.M[k], 0.0, true, key, immediate) && !immediate)
         advance = std::min(advance, key.Real);
     }
     // The straight advance inside it, as a length: at least 1e-9 of its size.
@@ -1322,6 +1422,14 @@ void RefractedRayTracer::Trace(double s, double t, RefractedRay& ray) const
   st.P[2] = -n0;
   st.Dn = 0.0;
   bool outside = true, slide = false;
+  int edge = -1;
+  // The last slide: its tetrahedron, face, exit face, whether it was short, its step
+  // (header comment, "Ridges"); pieces shorter than kMicroBounce in a row.
+  std::int32_t slideTet = -1;
+  int slideFace = -1, slideExit = -1;
+  bool slideShort = false;
+  std::int64_t slideStep = 0;
+  int shortPieces = 0;
   double lambdaMin = 0.0;
   std::int32_t cur = -1;
   int entry = -1;
@@ -1377,14 +1485,30 @@ void RefractedRayTracer::Trace(double s, double t, RefractedRay& ray) const
       cur = bf.Tet;
       entry = bf.Face;
       outside = false;
+      st.Curved = false;
       continue;
     }
 
     this->LoadGeometry(cur, geo);
     int k = -1;
     bool micro = false;
-    const bool ok = this->StepThrough(geo, entry, slide, st, k, micro);
+    if (slide)
+    {
+      slideTet = cur;
+      slideFace = entry;
+      slideStep = steps;
+    }
+    const bool wasSliding = slide;
+    const double start[3] = { st.R[0], st.R[1], st.R[2] };
+    const bool ok = this->StepThrough(geo, entry, slide, edge, st, k, micro);
+    if (wasSliding)
+    {
+      slideExit = k;
+      slideShort = micro;
+      micro = false;
+    }
     slide = false;
+    edge = -1;
     if (!ok)
     {
       status = RayStatus::Stuck;
@@ -1392,6 +1516,64 @@ void RefractedRayTracer::Trace(double s, double t, RefractedRay& ray) const
     }
     ++tets;
     const Tet& tet = this->Tets[std::size_t(cur)];
+    // Pieces shorter than kMicroBounce of their tetrahedra in a row (only a varying
+    // field holds a ray).
+    double extent = 0.0;
+    if (geo.GNorm > 0.0)
+    {
+      double advance = 0.0;
+      for (int i = 0; i < 3; ++i)
+      {
+        advance = std::max(advance, std::fabs(st.R[i] - start[i]));
+        for (int v = 1; v < 4; ++v)
+          extent = std::max(extent, std::fabs(geo.P[v][i] - geo.P[0][i]));
+      }
+      shortPieces = advance < kMicroBounce * extent ? shortPieces + 1 : 0;
+    }
+    else
+      shortPieces = 0;
+    if (shortPieces >= kTrapPieces)
+    {
+      // Held near an edge (a ridge line the ray circles in ever shorter pieces): slide
+      // along the edge of this tetrahedron within kMicroBounce of its size, the one most
+      // along the momentum, from where the last piece ended.
+      int best[2] = { -1, -1 };
+      double bestAlign = -1.0;
+      for (int a = 0; a < 4; ++a)
+        for (int b = a + 1; b < 4; ++b)
+        {
+          const double e[3] = { geo.P[b][0] - geo.P[a][0], geo.P[b][1] - geo.P[a][1],
+            geo.P[b][2] - geo.P[a][2] };
+          const double w[3] = { st.R[0] - geo.P[a][0], st.R[1] - geo.P[a][1],
+            st.R[2] - geo.P[a][2] };
+          double c[3];
+          Cross(w, e, c);
+          const double ee = Dot(e, e);
+          if (!(Dot(c, c) <= kMicroBounce * kMicroBounce * extent * extent * ee))
+            continue;
+          const double pe = Dot(st.P, e);
+          const double align = pe * pe / ee;
+          if (align > bestAlign)
+          {
+            bestAlign = align;
+            best[0] = a;
+            best[1] = b;
+          }
+        }
+      if (best[0] >= 0)
+      {
+        // The faces holding edge (a, b) are those opposite the other two vertices.
+        int f[2], n = 0;
+        for (int v = 0; v < 4; ++v)
+          if (v != best[0] && v != best[1])
+            f[n++] = v;
+        entry = f[0];
+        edge = f[1];
+        slide = true;
+        shortPieces = 0;
+        continue;
+      }
+    }
     if (micro && tet.N[k] >= 0 && !((tet.Bits >> (8 + k)) & 1u))
     {
       // A micro bounce on a ridge (the tetrahedron across the face, where the index is
@@ -1401,6 +1583,12 @@ void RefractedRayTracer::Trace(double s, double t, RefractedRay& ray) const
       this->LoadGeometry(tet.N[k], other);
       if (Dot(other.M[across], other.G) > 0.0)
       {
+        // Back to the tetrahedron of the last slide, which left it at once (a short
+        // piece) by another face, on either of these faces: the ray is held on the edge
+        // of the two (a ridge line of the interpolant); it slides along that edge.
+        if (tet.N[k] == slideTet && slideShort && slideFace != slideExit &&
+          steps - slideStep <= 8 && (across == slideFace || across == slideExit))
+          edge = across == slideFace ? slideExit : slideFace;
         entry = across;
         cur = tet.N[k];
         slide = true;

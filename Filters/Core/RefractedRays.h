@@ -64,7 +64,9 @@
 //     until the path is outside, never beyond the best exit found), each stopping when an
 //     iterate makes no progress (a double root, a path tangent to a face, after 100
 //     iterations, still an upper bound). The entry face is a convex candidate only (the
-//     path curving back out of it, d = 0 exactly). G = 0 takes tau = -d / v directly.
+//     path curving back out of it, d = 0 exactly, v < 0); a path lying in it (v = 0)
+//     that curves out of it bounces at tau = 0 (a tie, below). G = 0 takes tau = -d / v
+//     directly.
 //   Ridges: where the interpolant's gradients on both sides of a face bend the ray back to
 //     it, a ray (nearly) in the face's plane would bounce between the two tetrahedra in
 //     ever shorter pieces. A bounce off the entry face shorter than 1e-2 of the
@@ -75,11 +77,31 @@
 //     direction changes by at most half that fraction of the normal gradient's jump times
 //     the size, below the interpolant's own error; where the face ends, the ray goes on
 //     into one of the tetrahedra beside its edge, as rays off the plane do.
+//     Where two ridges meet (a ridge line: x = y = 0 of a centred phantom on a lattice),
+//     a ray on their edge is handed around it without end. Two signs of it end in a
+//     slide along the edge, the momentum and gradient reduced to their parts along it
+//     (the gradient's is the same in every tetrahedron holding the edge, the sliding
+//     motion there): a slide that leaves its tetrahedron at once (shorter than that
+//     fraction) through another face, followed within 8 steps by a slide in the same
+//     tetrahedron on either face; or 128 pieces in a row shorter than that fraction of
+//     their tetrahedra (more than a tie walk visits around a vertex), which slides along
+//     the edge of the last tetrahedron nearer than that fraction of its size, the one
+//     most along the momentum. The slide ends at the edge's far vertex.
 //   Robustness: faces already crossed (d >= 0, v > 0) are left at tau = 0; exact ties
 //     (d = 0 on lattices, rays through edges and vertices or lying in a face) are broken as
 //     if the ray were moved by an infinitesimal (delta, delta^2) in (s, t), the same rule
 //     for both tetrahedra of a face, so a ray in a face plane leaves on the side that
-//     perturbation gives and a ray through a vertex walks the tetrahedra around it.
+//     perturbation gives and a ray through a vertex walks the tetrahedra around it. An
+//     offset d within 32 ulps of |m|_1 |r - A|_1 (a point on the face's plane, off its
+//     first vertex) is evaluated again from the face's vertex nearest r with the normal
+//     of the edges from it, both chosen from positions only: a vertex, or a point of an
+//     axis-aligned edge, gives d = 0 exactly in both tetrahedra. A ray lying in a face
+//     (d = v = 0) whose path curves out of it (m.g > 0; below 1e-12 of |m| |g| m.g is
+//     rounding and counts as 0) leaves at tau = 0 too, after the straight ties (it
+//     leaves at tau ~ sqrt(delta), they at tau ~ delta), ordered by -m_s / m.g; once
+//     turned so at a point the ray is no longer where the perturbation put it, and until
+//     it moves on, faces it lies in are left only by curvature (the walk follows the
+//     gradient around an edge or vertex, not back to the perturbed side).
 //   Index jumps (a flagged face, a boundary face, entering from outside, wherever the two
 //     sides' n at the point differ): vector Snell's
 //     law with the unit normal m of the face, pointing into the second medium, t the unit
@@ -114,7 +136,8 @@
 // Cost (one core, -O3, 40^3 hexahedra, 768000 tetrahedra): Build 0.84 s, of which the
 // decompositions and face keys (on the RangeRunner) about half, the serial sort and
 // matching of the faces and the binning the rest; tracing 66 ns per tetrahedron crossed
-// in a constant field, 176 ns in a varying one.
+// in a constant field, 176 ns in a varying one (measured before the exact ties and slides
+// along edges, which add about 5 %).
 //
 // Threading: Build runs its per-cell and per-tetrahedron loops on the RangeRunner and its
 // results do not depend on how they are split. Trace is const, allocates nothing and
@@ -242,8 +265,8 @@ private:
   bool NextEntry(const double origin[3], const double dir[3], double lambdaMin, Hit& hit) const;
   std::int32_t Locate(const double r[3], const double p[3], std::int32_t exclude) const;
   void VoxelOf(const double x[3], int idx[3]) const;
-  bool StepThrough(const Geometry& geo, int entry, bool slide, PathState& ray, int& exitFace,
-    bool& microBounce) const;
+  bool StepThrough(const Geometry& geo, int entry, bool slide, int edge, PathState& ray,
+    int& exitFace, bool& microBounce) const;
 
   const std::vector<Mesh>& Meshes;
   double AmbientIndex = 1.0;

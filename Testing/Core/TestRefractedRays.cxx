@@ -749,6 +749,156 @@ TEST(RefractedRays, RaysInFacePlanesAreNotStuck)
   std::printf("Rays in face planes: largest difference from the nearer off-plane ray %.2e\n", worst);
 }
 
+// The filter's image data: 41^3 points over [-1, 1]^3 at -1 + 0.05 i (origin + i spacing,
+// as VTK computes them), seen along (0, 0, -1) (view coordinates s = x, t = y, z = -z),
+// the quad diagonals chosen from the world coordinates (ChooseDiagonals, the filter's
+// quantum). Rays on the lattice s, t = -0.8 + 0.05 a run exactly along vertical edges, in
+// the face planes x = s and y = t, through a vertex at every layer.
+struct ImageDataScene
+{
+  static constexpr int Points = 41;
+  int N[3] = { Points, Points, Points };
+  std::vector<double> World, View;
+  std::vector<std::uint8_t> Diagonals;
+  ImageDataScene()
+  {
+    for (int k = 0; k < Points; ++k)
+      for (int j = 0; j < Points; ++j)
+        for (int i = 0; i < Points; ++i)
+        {
+          const double w[3] = { -1.0 + i * 0.05, -1.0 + j * 0.05, -1.0 + k * 0.05 };
+          this->World.insert(this->World.end(), { w[0], w[1], w[2] });
+          this->View.insert(this->View.end(), { w[0], w[1], -w[2] });
+        }
+    const double quantum = RefractedRayTracer::DiagonalQuantumFor(2.0);
+    const int cells = (Points - 1) * (Points - 1) * (Points - 1);
+    for (int c = 0; c < cells; ++c)
+    {
+      std::int64_t ids[8];
+      flowimaging::StructuredHexPoints(this->N, c, ids);
+      const double* p[8];
+      for (int v = 0; v < 8; ++v)
+        p[v] = &this->World[std::size_t(3 * ids[v])];
+      this->Diagonals.push_back(
+        std::uint8_t(flowimaging::ChooseDiagonals(CellKind::Hexahedron, p, quantum)));
+    }
+  }
+  Mesh Make(const std::vector<double>& dn) const
+  {
+    Mesh m = Structured(this->N, this->View, dn, 1);
+    m.CellDiagonals = this->Diagonals.data();
+    return m;
+  }
+  static double Lattice(int a) { return -0.8 + a * 0.05; }
+};
+
+// A weak Gaussian (the filter's phantom: dn = K / 2 exp(-|x|^2 / 0.09), n0 = 1 + K) on the
+// image data, traced along the lattice: every ray runs down a vertical edge, in the face
+// planes x = s and y = t, through a vertex at every layer. The planes x = 0 and y = 0 are
+// ridges of the interpolant (the tetrahedra coned to the cells' centroids on both sides
+// bend a ray back to them) and their line x = y = 0 a ridge line: rays there were handed
+// between the tetrahedra around an edge without end. No ray may be stuck, and each must
+// leave about as the ray moved off its edge by (1e-9, 1e-9) does. Not to rounding: at an
+// edge the interpolant's gradient takes a different value in each tetrahedron around it,
+// so the exit direction of the piecewise linear field jumps across lattice lines (rays
+// on either side of x = -0.05 at t = 0.4 leave 4.4e-6 apart however close to it), and the
+// moved rays lie in the diagonal planes x - y = s - t, faces of the tetrahedra as well.
+// Measured: differences of 6.7e-5 of the largest deflection (median), 3.3e-4 (90 %), at
+// most 2.9e-2, about the jump of the gradient times a cell; at most 5.3 times the moved
+// rays' tetrahedra (slides along ridge lines end at each vertex).
+TEST(RefractedRays, ImageDataLatticeRaysInAGaussianAreNotStuck)
+{
+  const double K = 2.26e-4;
+  const ImageDataScene scene;
+  std::vector<double> dn(scene.World.size() / 3);
+  for (std::size_t p = 0; p < dn.size(); ++p)
+  {
+    const double* w = &scene.World[3 * p];
+    dn[p] = K * 0.5 * std::exp(-(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) / 0.09);
+  }
+  std::vector<Mesh> meshes{ scene.Make(dn) };
+  const RefractedRayTracer tracer = BuildTracer(meshes, 1.0 + K);
+  EXPECT_EQ(tracer.GetNumberOfTets(), 12 * 40 * 40 * 40);
+  const int rays = 33;
+  std::vector<RefractedRay> on(rays * rays), off(rays * rays);
+  int stuck = 0;
+  double largest = 0.0;
+  for (int a = 0; a < rays; ++a)
+    for (int b = 0; b < rays; ++b)
+    {
+      const double s = ImageDataScene::Lattice(a), t = ImageDataScene::Lattice(b);
+      RefractedRay& ray = on[std::size_t(a * rays + b)];
+      RefractedRay& moved = off[std::size_t(a * rays + b)];
+      tracer.Trace(s, t, ray);
+      tracer.Trace(s + 1e-9, t + 1e-9, moved);
+      stuck += ray.Status == RayStatus::Stuck ? 1 : 0;
+      stuck += moved.Status == RayStatus::Stuck ? 1 : 0;
+      largest = std::max(largest, std::hypot(moved.Direction[0], moved.Direction[1]));
+    }
+  EXPECT_EQ(stuck, 0);
+  EXPECT_GT(largest, 1e-4);
+  std::vector<double> differences;
+  for (int a = 0; a < rays; ++a)
+    for (int b = 0; b < rays; ++b)
+    {
+      const RefractedRay& ray = on[std::size_t(a * rays + b)];
+      const RefractedRay& moved = off[std::size_t(a * rays + b)];
+      SCOPED_TRACE("s = " + std::to_string(ImageDataScene::Lattice(a)) +
+        " t = " + std::to_string(ImageDataScene::Lattice(b)));
+      EXPECT_EQ(ray.Status, RayStatus::Passed);
+      EXPECT_EQ(moved.Status, RayStatus::Passed);
+      double e = 0.0;
+      for (int c = 0; c < 3; ++c)
+        e = std::max(e, std::fabs(ray.Direction[c] - moved.Direction[c]));
+      EXPECT_LT(e, 0.05 * largest);
+      EXPECT_LE(ray.Tets, 8 * moved.Tets);
+      differences.push_back(e / largest);
+    }
+  std::sort(differences.begin(), differences.end());
+  const double median = differences[differences.size() / 2];
+  std::printf("Image-data Gaussian: largest deflection %.3e; lattice rays against the moved ones: "
+              "median %.2e, 90 %% %.2e, largest %.2e of it\n",
+    largest, median, differences[differences.size() * 9 / 10], differences.back());
+  EXPECT_LT(median, 1e-3);
+}
+
+// A linear field dn = G t on the same image data, exact for the interpolant: rays on the
+// lattice (in the face planes x = s, which the gradient keeps them in, along edges and
+// through vertices) and moved off it by (1e-9, 1e-9) follow the closed form of test 1 to
+// rounding (measured: directions within 6.1e-16; normals of faces holding the gradient
+// that are rounding must not count as curvature).
+TEST(RefractedRays, ImageDataLatticeRaysInALinearFieldMatchClosedForm)
+{
+  const double n0 = 1.0, G = 0.05;
+  const ImageDataScene scene;
+  std::vector<double> dn(scene.World.size() / 3);
+  for (std::size_t p = 0; p < dn.size(); ++p)
+    dn[p] = G * scene.View[3 * p + 1];
+  std::vector<Mesh> meshes{ scene.Make(dn) };
+  const RefractedRayTracer tracer = BuildTracer(meshes, n0);
+  const double q[3] = { 0, 1, 0 }, c[3] = { 0, 0, 0 };
+  const int rays = 33;
+  double worst = 0.0;
+  for (int a = 0; a < rays; ++a)
+    for (int b = 0; b < rays; ++b)
+      for (const double shift : { 0.0, 1e-9 })
+      {
+        const double s = ImageDataScene::Lattice(a) + shift, t = ImageDataScene::Lattice(b) + shift;
+        const RefractedRay ray = TraceOne(tracer, s, t);
+        SCOPED_TRACE("s = " + std::to_string(s) + " t = " + std::to_string(t));
+        ASSERT_EQ(ray.Status, RayStatus::Passed);
+        const SlabReference ref =
+          UniformSlab(n0, G, q, c, -1.0, 1.0, s, t, tracer.GetZExit(), tracer.GetZEntry());
+        for (int i = 0; i < 3; ++i)
+        {
+          EXPECT_NEAR(ray.Direction[i], ref.Direction[i], 1e-13);
+          worst = std::max(worst, std::fabs(ray.Direction[i] - ref.Direction[i]));
+        }
+        EXPECT_GT(ref.Direction[1], 0.05);
+      }
+  std::printf("Image-data linear field: largest direction error %.2e\n", worst);
+}
+
 // ---- 6. Purity ----------------------------------------------------------------------------
 
 bool SameBits(const RefractedRay& a, const RefractedRay& b)
