@@ -944,6 +944,11 @@ static double RefinedOffset(const double* const fv[3], bool odd, const double* r
   return odd ? -d : d;
 }
 
+// The largest angle (rad) between the momentum and a face or edge that a slide along it
+// takes as running along it: a ray held at a ridge meets it at angles of the order of its
+// curvature over one short piece, far below this; a ray arriving across it, far above.
+constexpr double kSlideAngle = 1e-4;
+
 // One piece of path through a tetrahedron (header comment, "Inside a tetrahedron" and
 // "The exit"): from st.R (on face `entry`, or inside when entry < 0) to the exit face,
 // updating the position, momentum, excess at the end and the sums. False when the piece
@@ -957,6 +962,26 @@ bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide,
   double p0[3] = { st.P[0], st.P[1], st.P[2] };
   double gs[3] = { geo.G[0], geo.G[1], geo.G[2] };
   double gn = geo.GNorm;
+  // A slide only follows a face or an edge the ray already runs along: where the part of
+  // the momentum it would remove is more than kSlideAngle of it, the ray is not held
+  // there (it reached the face or edge at an angle) and takes an ordinary piece.
+  const double pp = Dot(p0, p0);
+  if (slide && edge >= 0)
+  {
+    double e[3];
+    Cross(geo.M[entry], geo.M[edge], e);
+    const double ee = Dot(e, e);
+    const double pe = ee > 0.0 ? Dot(p0, e) : 0.0;
+    if (!(pe * pe >= (1.0 - kSlideAngle * kSlideAngle) * pp * ee))
+      edge = -1;
+  }
+  if (slide && edge < 0)
+  {
+    const double* m = geo.M[entry];
+    const double pm = Dot(p0, m);
+    if (!(pm * pm <= kSlideAngle * kSlideAngle * pp * Dot(m, m)))
+      slide = false;
+  }
   if (slide && edge >= 0)
   {
     // Sliding along the edge shared by the entry face and face `edge` (header comment):

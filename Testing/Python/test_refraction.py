@@ -131,6 +131,13 @@ for points in (21, 41):
                         ("Schlieren", "Deflection"), ("Shadowgraph", "LaplacianOPD")):
         bent = image(gauss, OpticalMode=mode, RayModel="Refracted", ScreenDistance=0.05, **weak)
         errors[points, mode] = ft.rel_l2(bent[array], cell_mean(bent, array))
+        if mode == "Schlieren":
+            # No ray lost or thrown off: the largest exit angle is the field's deflection.
+            top = float(np.abs(closed(bent)["Deflection"]).max())
+            ft.check(bent.field["RaysStuck"] == 0 and bent.field["MaxExitAngle"] < 1.5 * top,
+                     "weak field, %d^3 points: no ray stuck, largest exit angle %.3e (the "
+                     "closed form's largest deflection %.3e)"
+                     % (points, bent.field["MaxExitAngle"], top))
         if mode == "Optical Path Difference":
             straight = image(gauss, OpticalMode=mode, **weak)
             e = ft.rel_l2(straight[array], closed(straight)[array])
