@@ -81,6 +81,10 @@
           Step integration or Compute Overlap Length. Every rank's cells are gathered on
           rank 0, which traces the rays.
         </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="SceneModel" value="2" inverse="1" />
+        </Hints>
       </IntVectorProperty>
 
       <IntVectorProperty name="IntensityScale" label="Intensity Scale" command="SetIntensityScale"
@@ -149,6 +153,10 @@
           size) stay on it exactly, so the plane is never seen; derivatives see across it.
           Empty: no mirror images.
         </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="SceneModel" value="0" />
+        </Hints>
       </DoubleVectorProperty>
 
       <IntVectorProperty name="PeriodicCopies" label="Periodic Copies" command="SetPeriodicCopies"
@@ -161,6 +169,10 @@
           2 pi k / N about the axis (Axis Origin, Axis Direction), without copying the data.
           1 (default): off. Range 1 to 1024.
         </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="SceneModel" value="0" />
+        </Hints>
       </IntVectorProperty>
 
       <DoubleVectorProperty name="AxisOrigin" label="Axis Origin" command="SetAxisOrigin"
@@ -173,8 +185,12 @@
         <Hints>
           <PropertyWidgetDecorator type="CompositeDecorator">
             <Expression type="or">
-              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
-                                       property="PeriodicCopies" value="1" inverse="1" />
+              <Expression type="and">
+                <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                         property="PeriodicCopies" value="1" inverse="1" />
+                <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                         property="SceneModel" value="0" />
+              </Expression>
               <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                        property="SceneModel" value="2" />
             </Expression>
@@ -193,8 +209,12 @@
         <Hints>
           <PropertyWidgetDecorator type="CompositeDecorator">
             <Expression type="or">
-              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
-                                       property="PeriodicCopies" value="1" inverse="1" />
+              <Expression type="and">
+                <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                         property="PeriodicCopies" value="1" inverse="1" />
+                <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                         property="SceneModel" value="0" />
+              </Expression>
               <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                        property="SceneModel" value="2" />
             </Expression>
@@ -341,8 +361,14 @@
           90 a horizontal one (d/dt); the image shows cos(theta) eps_s + sin(theta) eps_t.
         </Documentation>
         <Hints>
-          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
-                                   property="OpticalMode" value="1" />
+          <PropertyWidgetDecorator type="CompositeDecorator">
+            <Expression type="and">
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="OpticalMode" value="1" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="SchlierenCutoff" value="2" inverse="1" />
+            </Expression>
+          </PropertyWidgetDecorator>
         </Hints>
       </DoubleVectorProperty>
 
@@ -359,8 +385,12 @@
             <Expression type="and">
               <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                        property="OpticalMode" value="0" />
-              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
-                                       property="IntensityScale" value="1" />
+              <Expression type="or">
+                <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                         property="IntensityScale" value="1" />
+                <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                         property="RayModel" value="1" />
+              </Expression>
             </Expression>
           </PropertyWidgetDecorator>
         </Hints>
@@ -389,6 +419,8 @@
                                        property="OpticalMode" value="1" />
               <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                        property="IntensityScale" value="1" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="SchlierenCutoff" value="2" inverse="1" />
             </Expression>
           </PropertyWidgetDecorator>
         </Hints>
@@ -408,6 +440,8 @@
                                        property="OpticalMode" value="1" />
               <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                        property="IntensityScale" value="1" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="SchlierenCutoff" value="0" />
             </Expression>
           </PropertyWidgetDecorator>
         </Hints>
@@ -447,6 +481,8 @@
             <Expression type="and">
               <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                        property="OpticalMode" value="1" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="IntensityScale" value="1" />
               <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                        property="SchlierenCutoff" value="1" />
             </Expression>
@@ -551,6 +587,16 @@
           interpolant every Step Size along each ray, summed by the trapezoid rule; less
           accurate for the same cost, kept for comparison with the paper.
         </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="CompositeDecorator">
+            <Expression type="and">
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="SceneModel" value="2" inverse="1" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="RayModel" value="0" />
+            </Expression>
+          </PropertyWidgetDecorator>
+        </Hints>
       </IntVectorProperty>
 
       <DoubleVectorProperty name="ImageDerivativeScale" label="Image Derivative Scale"
@@ -565,8 +611,22 @@
           the piecewise-linear field instead of its derivative.
         </Documentation>
         <Hints>
-          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
-                                   property="DerivativeMethod" value="0" />
+          <PropertyWidgetDecorator type="CompositeDecorator">
+            <Expression type="and">
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="DerivativeMethod" value="0" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="RayModel" value="0" />
+              <Expression type="or">
+                <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                         property="OpticalMode" value="0" />
+                <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                         property="OpticalMode" value="1" />
+                <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                         property="OpticalMode" value="4" />
+              </Expression>
+            </Expression>
+          </PropertyWidgetDecorator>
         </Hints>
       </DoubleVectorProperty>
 
@@ -580,8 +640,16 @@
           box of volume V.
         </Documentation>
         <Hints>
-          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
-                                   property="IntegrationMethod" value="1" />
+          <PropertyWidgetDecorator type="CompositeDecorator">
+            <Expression type="and">
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="IntegrationMethod" value="1" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="SceneModel" value="2" inverse="1" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="RayModel" value="0" />
+            </Expression>
+          </PropertyWidgetDecorator>
         </Hints>
       </DoubleVectorProperty>
 
@@ -601,6 +669,16 @@
           cost of the gradients and about four times the point values' memory. Shocks keep
           the linear field (no overshoot). Cell data is constant per cell and unaffected.
         </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="CompositeDecorator">
+            <Expression type="and">
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="SceneModel" value="2" inverse="1" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="RayModel" value="0" />
+            </Expression>
+          </PropertyWidgetDecorator>
+        </Hints>
       </IntVectorProperty>
 
       <IntVectorProperty name="DerivativeMethod" label="Derivative Method"
@@ -620,13 +698,17 @@
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="CompositeDecorator">
-            <Expression type="or">
+            <Expression type="and">
               <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
-                                       property="OpticalMode" value="0" />
-              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
-                                       property="OpticalMode" value="1" />
-              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
-                                       property="OpticalMode" value="4" />
+                                       property="RayModel" value="0" />
+              <Expression type="or">
+                <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                         property="OpticalMode" value="0" />
+                <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                         property="OpticalMode" value="1" />
+                <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                         property="OpticalMode" value="4" />
+              </Expression>
             </Expression>
           </PropertyWidgetDecorator>
         </Hints>
@@ -670,6 +752,16 @@
           Auto picks the cheaper one that is exact for the scene and records it in the
           field data, with the bytes communicated and the load balance.
         </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="CompositeDecorator">
+            <Expression type="and">
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="SceneModel" value="2" inverse="1" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="RayModel" value="0" />
+            </Expression>
+          </PropertyWidgetDecorator>
+        </Hints>
       </IntVectorProperty>
 
       <IntVectorProperty name="OverlapRule" label="Overlap Rule"
@@ -690,6 +782,16 @@
           never counted, whatever the rule; negative IBLANK (fringe points) is valid data.
           The field data counts the overlap stretches (NumberOfOverlapStretches).
         </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="CompositeDecorator">
+            <Expression type="and">
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="SceneModel" value="2" inverse="1" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="RayModel" value="0" />
+            </Expression>
+          </PropertyWidgetDecorator>
+        </Hints>
       </IntVectorProperty>
 
       <IntVectorProperty name="ComputeOverlapLength" label="Compute Overlap Length"
@@ -702,6 +804,16 @@
           unit) that lies in more than one block, to see where grids overlap. Measured
           under every Overlap Rule.
         </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="CompositeDecorator">
+            <Expression type="and">
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="SceneModel" value="2" inverse="1" />
+              <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                       property="RayModel" value="0" />
+            </Expression>
+          </PropertyWidgetDecorator>
+        </Hints>
       </IntVectorProperty>
 
       <IntVectorProperty name="CacheBetweenUpdates" label="Cache Between Updates"
