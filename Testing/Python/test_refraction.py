@@ -7,6 +7,8 @@
   Laplacian converging to the closed forms at first order in the cell size.
 - A Luneburg lens n = sqrt(2 - r^2/R^2) focuses a parallel beam on the far side of the
   ball: the light of the lens's aperture gathers at one point of a screen there.
+- Snell's law: a faceted spherical shell of cell data converges to the exact
+  refraction at its two spheres (a reference ray/sphere tracer here).
 - Light is conserved: the screen's light plus LightOutsideImage is the beam's light.
 - Settings the tracer cannot take are refused, and the next image works.
 """
@@ -174,6 +176,83 @@ total = float(I.sum()) / (64 * 64)
 ft.check(abs(total + focus.field["LightOutsideImage"] - 1.0) < 1e-12,
          "Luneburg lens: light conserved (%.15f + %.3e)"
          % (total, focus.field["LightOutsideImage"]))
+
+# --- Snell's law at spheres ------------------------------------------------------------
+# A uniform spherical shell of index n1 = 1.05 (cell data, r_i = 0.15 to r_o = 0.3: the
+# phantom's overlapping Yin-Yang grid, its faces on the spheres faceted) in n0 = 1 with
+# its hole at n0: rays refract at the outer sphere, at the inner one in and out, and at
+# the outer one again. The reference: an exact ray/sphere tracer here (vector Snell's
+# law at each sphere). Away from the rims (facets there turn grazing rays anywhere) the
+# faceted shell's exit slopes converge to the spheres' as the facets shrink.
+R_IN, R_OUT, N1 = 0.15, 0.3, 1.05
+
+
+def refract(d, m, na, nb):
+    """d refracted from index na into nb at a surface of unit normal m (pointing into nb);
+    total internal reflection mirrors it."""
+    c = float(np.dot(d, m))
+    eta = na / nb
+    k = 1.0 - eta * eta * (1.0 - c * c)
+    if k < 0:
+        return d - 2.0 * c * m
+    return eta * d + (math.sqrt(k) - eta * c) * m
+
+
+def along(p, d, r, far):
+    """Distance along d from p to the sphere of radius r (the near or far crossing)."""
+    b = float(np.dot(p, d))
+    q = math.sqrt(max(b * b - float(np.dot(p, p)) + r * r, 0.0))
+    return -b + q if far else -b - q
+
+
+def shell_exit(s, t):
+    p, d = np.array([s, t, 1.0]), np.array([0.0, 0.0, -1.0])
+    if s * s + t * t >= R_OUT ** 2:
+        return d
+    p = p + along(p, d, R_OUT, False) * d
+    d = refract(d, -p / R_OUT, 1.0, N1)
+    b = float(np.dot(p, d))
+    if b * b - float(np.dot(p, p)) + R_IN ** 2 > 0 and b < 0:  # meets the hole
+        p = p + along(p, d, R_IN, False) * d
+        d = refract(d, -p / R_IN, N1, 1.0)
+        p = p + along(p, d, R_IN, True) * d
+        d = refract(d, p / R_IN, 1.0, N1)
+    p = p + along(p, d, R_OUT, True) * d
+    return refract(d, p / R_OUT, N1, 1.0)
+
+
+width, res, centre = 1.2 * R_OUT, 10, (0.013, 0.007)
+pitch = width / res
+S, T = np.meshgrid(-width / 2 + (np.arange(res) + 0.5) * pitch + centre[0],
+                   -width / 2 + (np.arange(res) + 0.5) * pitch + centre[1])
+reference = np.zeros((res, res, 2))
+for j in range(res):
+    for i in range(res):
+        for a in (-0.5, 0.5):
+            for b in (-0.5, 0.5):
+                d = shell_exit(S[j, i] + a * pitch, T[j, i] + b * pitch)
+                reference[j, i] += np.array([d[0], d[1]]) / -d[2] / 4
+b = np.hypot(S, T)
+away = (b + pitch < 0.9 * R_OUT) & (np.abs(b - R_IN) > pitch)
+shell_errors = []
+for dims in ([32, 16, 8], [64, 32, 16]):
+    src = ps.FlowImagingPhantom(GridType="Yin-Yang Shell", ObjectType="Uniform Sphere",
+                                Dimensions=dims, ShellRadii=[R_IN, R_OUT], Width=1.0,
+                                Amplitude=1.0, BackgroundDensity=0.0)
+    cells = ps.PointDatatoCellData(Input=src)
+    im = ft.render(cells, ["CELLS", "Density"], OpticalMode="Schlieren", RayModel="Refracted",
+                   GladstoneDaleConstant=N1 - 1.0, ReferenceDensity=0.0,
+                   ImageSize=[width, width], UseInputCenter=0,
+                   ImageCenter=[centre[0], centre[1], 0], Resolution=[res, res])
+    shell_errors.append(float(np.abs(im["Deflection"] - reference)[away].max()) /
+                        float(np.abs(reference).max()))
+    ft.check(im.field["RaysStuck"] == 0, "shell %s: no ray stuck" % dims)
+    ps.Delete(cells)
+    ps.Delete(src)
+ft.check(shell_errors[1] < 0.02 and shell_errors[0] / shell_errors[1] > 2.0,
+         "Snell at a spherical shell: exit slopes within %.1e, %.1e of the exact spheres' "
+         "(largest slope %.3f) at facets of h and h/2" % (shell_errors[0], shell_errors[1],
+                                                         float(np.abs(reference).max())))
 
 # --- Refusals -------------------------------------------------------------------------
 for settings, words in ((dict(Interpolation="Quadratic"), "Interpolation"),
