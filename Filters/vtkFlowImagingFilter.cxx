@@ -485,6 +485,7 @@ struct vtkFlowImagingFilter::Run
   double RefractedTets = 0.0;
   // BACKGROUND_ORIENTED_SCHLIEREN: the dots' diameter and density used.
   double BackgroundDot[2] = { 0.0, 0.0 };
+  double ApertureBlur = 0.0; // the disc the camera's aperture blurs the flow over (length)
 };
 
 int vtkFlowImagingFilter::RequestData(
@@ -751,9 +752,11 @@ bool vtkFlowImagingFilter::ValidateSettings(Run& run) const
     flowimaging::BOSGeometry bos;
     bos.ObjectDistance = this->CameraDistance;
     bos.BackgroundDistance = this->BackgroundDistance;
-    bos.FocalLength = 0.5 * (this->CameraDistance + this->BackgroundDistance); // (unused here)
+    bos.FocalLength = this->CameraFocalLength;
     if (!bos.Validate(&error))
       return this->FailAll(run, "background-oriented schlieren: " + error);
+    if (!(this->CameraFNumber >= 0) || !std::isfinite(this->CameraFNumber))
+      return this->FailAll(run, "CameraFNumber must be finite and >= 0 (0: a pinhole camera)");
     if (!(this->DotDiameter >= 0) || !std::isfinite(this->DotDiameter) ||
       !(this->DotDensity >= 0) || !std::isfinite(this->DotDensity))
       return this->FailAll(run, "DotDiameter and DotDensity must be finite and >= 0 (0: "
@@ -1792,7 +1795,15 @@ void vtkFlowImagingFilter::ApplyBackground(Run& run) const
   flowimaging::BOSGeometry bos;
   bos.ObjectDistance = this->CameraDistance;
   bos.BackgroundDistance = this->BackgroundDistance;
+  bos.FocalLength = this->CameraFocalLength;
   const double m = bos.BackgroundMagnification();
+  // The camera's aperture blurs the flow (not the background it is focused on): each ray
+  // sees the mean over kApertureSamples points of the disc its pixel's cone crosses.
+  constexpr int kApertureSamples = 32;
+  const double blur = flowimaging::ApertureBlurDiameter(bos, this->CameraFNumber);
+  double offsetS[kApertureSamples], offsetT[kApertureSamples];
+  flowimaging::ApertureOffsets(kApertureSamples, blur, offsetS, offsetT);
+  run.ApertureBlur = blur;
   // Automatic dots: 2.5 output pixels across as the camera sees them (a background length
   // appears M times smaller in the image plane), covering half the background on average.
   const double pixel = std::max(run.Width / run.Nx, run.Height / run.Ny);
@@ -1826,7 +1837,7 @@ void vtkFlowImagingFilter::ApplyBackground(Run& run) const
     // The band as an image of its own, centred where the band lies in the whole image.
     const double bandHeight = h * double(j1 - j0) / ny;
     const double shift = -0.5 * h + h * (double(j0) + 0.5 * double(j1 - j0)) / ny;
-    for (int pass = 0; pass < 2; ++pass)
+    for (int pass = blur > 0 ? 1 : 0; pass < 2; ++pass)
     {
       flowimaging::BOSBackgroundPositions(bos, run.Plane.GetWidth(), bandHeight, nx,
         int(j1 - j0), 1, pass == 0 ? epsS + first : nullptr, pass == 0 ? epsT + first : nullptr,
@@ -1836,8 +1847,13 @@ void vtkFlowImagingFilter::ApplyBackground(Run& run) const
       flowimaging::RenderBackground(pattern, nx, int(j1 - j0), 1, p.data(), q.data(),
         (pass == 0 ? images.Intensity : images.Reference).data() + first);
     }
-    flowimaging::BOSDisplacementPixels(bos, run.Width / run.Nx, run.Height / run.Ny, n,
-      epsS + first, epsT + first, images.ShiftI.data() + first, images.ShiftJ.data() + first);
+    if (blur > 0)
+      flowimaging::RenderApertureBackground(bos, pattern, run.Plane.GetWidth(), h, nx, ny,
+        epsS, epsT, kApertureSamples, offsetS, offsetT, run.Width / run.Nx, run.Height / run.Ny,
+        int(j0), int(j1), images.Intensity.data(), images.ShiftI.data(), images.ShiftJ.data());
+    else
+      flowimaging::BOSDisplacementPixels(bos, run.Width / run.Nx, run.Height / run.Ny, n,
+        epsS + first, epsT + first, images.ShiftI.data() + first, images.ShiftJ.data() + first);
   });
   run.BackgroundDot[0] = diameter;
   run.BackgroundDot[1] = density;
@@ -2031,6 +2047,9 @@ void vtkFlowImagingFilter::AddSceneFieldData(const Run& run, vtkFieldData* fd) c
     AddDouble(fd, "BackgroundDistance", this->BackgroundDistance);
     AddDouble(fd, "CameraDistance", this->CameraDistance);
     AddDoubles(fd, "BackgroundDots", run.BackgroundDot, 2);
+    AddDouble(fd, "CameraFocalLength", this->CameraFocalLength);
+    AddDouble(fd, "CameraFNumber", this->CameraFNumber);
+    AddDouble(fd, "ApertureBlurDiameter", run.ApertureBlur);
     AddDouble(fd, "BackgroundSeed", this->BackgroundSeed);
   }
   if (this->IntensityScale == PHYSICAL)

@@ -487,7 +487,11 @@ public:
    * "ReferenceBackground", the same without the flow; "BOSDisplacement", the dots'
    * apparent displacement in pixels of the output image (2 components); "Deflection".
    * Straight rays take eps from the derivatives of the OPD (DerivativeMethod), refracted
-   * ones from their exit slopes.
+   * ones from their exit slopes. The camera's lens, of focal length CameraFocalLength (m,
+   * default 0.05) and f-number CameraFNumber (default 0: a pinhole), is focused on the
+   * background: its aperture D = f / N blurs the flow over a disc of diameter
+   * c = D Z_D / (Z_A + Z_D) in the image plane (32 rays of the disc per pixel; field data
+   * "ApertureBlurDiameter"), the background stays sharp.
    */
   vtkSetMacro(BackgroundDistance, double);
   vtkGetMacro(BackgroundDistance, double);
@@ -499,6 +503,10 @@ public:
   vtkGetMacro(DotDensity, double);
   vtkSetMacro(BackgroundSeed, int);
   vtkGetMacro(BackgroundSeed, int);
+  vtkSetMacro(CameraFocalLength, double);
+  vtkGetMacro(CameraFocalLength, double);
+  vtkSetMacro(CameraFNumber, double);
+  vtkGetMacro(CameraFNumber, double);
   ///@}
 
   ///@{
@@ -851,6 +859,8 @@ protected:
   double DotDiameter = 0.0;
   double DotDensity = 0.0;
   int BackgroundSeed = 1;
+  double CameraFocalLength = 0.05;
+  double CameraFNumber = 0.0;
   int IntegrationMethod = EXACT;
   double StepSize = 0.0;
   double ImageDerivativeScale = 0.0;

@@ -572,6 +572,32 @@
         </Hints>
       </IntVectorProperty>
 
+      <DoubleVectorProperty name="CameraFocalLength" label="Camera Focal Length"
+                            command="SetCameraFocalLength"
+                            number_of_elements="1" default_values="0.05"
+                            panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>Focal length f of the BOS camera's lens, m (focused on the background):
+          with Camera F Number N its aperture D = f / N blurs the flow over a disc of
+          diameter D Z_D / (Z_A + Z_D) in the image plane. 0 &lt; f &lt; Z_A + Z_D.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="OpticalMode" value="4" />
+        </Hints>
+      </DoubleVectorProperty>
+
+      <DoubleVectorProperty name="CameraFNumber" label="Camera F Number"
+                            command="SetCameraFNumber"
+                            number_of_elements="1" default_values="0"
+                            panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" />
+        <Documentation>F-number N of the BOS camera's lens. 0 (default): a pinhole, no blur.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="OpticalMode" value="4" />
+        </Hints>
+      </DoubleVectorProperty>
+
       <IntVectorProperty name="IntegrationMethod" label="Integration Method"
                          command="SetIntegrationMethod"
                          number_of_elements="1" default_values="0"
@@ -857,6 +883,8 @@
         <Property name="DotDiameter" />
         <Property name="DotDensity" />
         <Property name="BackgroundSeed" />
+        <Property name="CameraFocalLength" />
+        <Property name="CameraFNumber" />
       </PropertyGroup>
       <PropertyGroup label="View">
         <Property name="SceneModel" />

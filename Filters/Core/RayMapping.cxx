@@ -1028,4 +1028,64 @@ void RenderBackground(const BackgroundPattern& pattern, int nx, int ny, int k, c
   }
 }
 
+double ApertureBlurDiameter(const BOSGeometry& g, double fNumber)
+{
+  if (!(fNumber > 0.0))
+    return 0.0;
+  return (g.FocalLength / fNumber) * g.BackgroundDistance / (g.ObjectDistance + g.BackgroundDistance);
+}
+
+void ApertureOffsets(int n, double diameter, double* ds, double* dt)
+{
+  constexpr double kGoldenAngle = 2.39996322972865332; // pi (3 - sqrt 5), rad
+  for (int i = 0; i < n; ++i)
+  {
+    const double r = 0.5 * diameter * std::sqrt((i + 0.5) / n);
+    ds[i] = r * std::cos(i * kGoldenAngle);
+    dt[i] = r * std::sin(i * kGoldenAngle);
+  }
+}
+
+void RenderApertureBackground(const BOSGeometry& g, const BackgroundPattern& pattern,
+  double width, double height, int nx, int ny, const double* epsS, const double* epsT, int n,
+  const double* ds, const double* dt, double pixelWidth, double pixelHeight, int j0, int j1,
+  double* image, double* di, double* dj)
+{
+  const double m = g.BackgroundMagnification();
+  const double zd = g.BackgroundDistance;
+  const double pitchS = width / nx, pitchT = height / ny;
+  // eps at (s, t) bilinear between the rays (ray (i, j) at fractional index (i, j)),
+  // constant beyond the outer rays.
+  const auto sample = [&](const double* eps, double fi, double fj) {
+    fi = std::min(std::max(fi, 0.0), double(nx - 1));
+    fj = std::min(std::max(fj, 0.0), double(ny - 1));
+    const int i = std::min(int(fi), std::max(nx - 2, 0)), j = std::min(int(fj), std::max(ny - 2, 0));
+    const double u = nx > 1 ? fi - i : 0.0, v = ny > 1 ? fj - j : 0.0;
+    const int i1 = std::min(i + 1, nx - 1), j1 = std::min(j + 1, ny - 1);
+    const double* r0 = eps + std::size_t(j) * nx;
+    const double* r1 = eps + std::size_t(j1) * nx;
+    return (1 - v) * ((1 - u) * r0[i] + u * r0[i1]) + v * ((1 - u) * r1[i] + u * r1[i1]);
+  };
+  const double weight = 1.0 / n;
+  for (int j = j0; j < j1; ++j)
+    for (int i = 0; i < nx; ++i)
+    {
+      const double s = -0.5 * width + (i + 0.5) * pitchS;
+      const double t = -0.5 * height + (j + 0.5) * pitchT;
+      double brightness = 0.0, shiftS = 0.0, shiftT = 0.0;
+      for (int k = 0; k < n; ++k)
+      {
+        const double fi = i + ds[k] / pitchS, fj = j + dt[k] / pitchT;
+        const double ts = std::tan(sample(epsS, fi, fj)), tt = std::tan(sample(epsT, fi, fj));
+        brightness += pattern.Value(s / m + zd * ts, t / m + zd * tt);
+        shiftS += ts;
+        shiftT += tt;
+      }
+      const std::size_t p = std::size_t(j) * nx + i;
+      image[p] = brightness * weight;
+      di[p] = -m * zd * shiftS * weight / pixelWidth;
+      dj[p] = -m * zd * shiftT * weight / pixelHeight;
+    }
+}
+
 } // namespace flowimaging

@@ -391,5 +391,33 @@ void BOSBackgroundPositions(const BOSGeometry& g, double width, double height, i
 void RenderBackground(const BackgroundPattern& pattern, int nx, int ny, int k, const double* p,
   const double* q, double* image);
 
+/// The camera's aperture. A lens of focal length f (BOSGeometry::FocalLength) and f-number
+/// N focused on the background has an entrance pupil of diameter D = f / N at the camera;
+/// the rays that image one background point x / M form a cone from the pupil to it, which
+/// crosses the image plane over a disc of diameter
+///   c = D Z_D / (Z_A + Z_D)
+/// about x. Each of those rays is deflected where it crosses, so the camera sees the mean
+/// over the disc of B(x / M + Z_D tan eps(x + a)), the flow blurred by the aperture (the
+/// background stays sharp). Returns c; 0 for N = 0 (a pinhole).
+double ApertureBlurDiameter(const BOSGeometry& g, double fNumber);
+
+/// n points of equal weight filling a disc of the given diameter about (0, 0): a sunflower
+/// (Vogel) spiral, point i at radius (diameter / 2) sqrt((i + 1/2) / n) and angle i times
+/// the golden angle pi (3 - sqrt 5). Their mean is (0, 0) to O(1/n); their mean square
+/// radius is (diameter / 2)^2 / 2, the disc's.
+void ApertureOffsets(int n, double diameter, double* ds, double* dt);
+
+/// Rows [j0, j1) of an nx x ny grid of rays at the pixel centres of a W x H image (ray
+/// (i, j) at s = -W/2 + (i + 1/2) W / nx, t likewise; deflections epsS, epsT, rad, row-major)
+/// seen through the aperture: image = the mean over the n offsets (ds, dt) of
+/// pattern.Value(x / M + Z_D tan eps(x + a)), and (di, dj) = the mean of the dots'
+/// displacement -M Z_D tan eps(x + a) in pixels of (pixelWidth, pixelHeight), eps bilinear
+/// between the rays' (constant beyond the outer rays). The reference background is the
+/// pinhole's (BOSBackgroundPositions without eps).
+void RenderApertureBackground(const BOSGeometry& g, const BackgroundPattern& pattern,
+  double width, double height, int nx, int ny, const double* epsS, const double* epsT, int n,
+  const double* ds, const double* dt, double pixelWidth, double pixelHeight, int j0, int j1,
+  double* image, double* di, double* dj);
+
 } // namespace flowimaging
 #endif

@@ -1020,3 +1020,72 @@ TEST(RayMapping, BOSUniformDeflectionShiftsThePattern)
     EXPECT_NEAR(distorted[r], shifted[r], 1e-9);
   }
 }
+
+// The camera's aperture: the blur disc of a lens focused on the background, the sunflower
+// offsets filling it (mean 0 to O(1/n), mean square radius that of the disc), and the
+// aperture's image of a linear deflection field: the mean of a linear function over a
+// disc centred on x is its value at x, so away from the border the displacement equals
+// the pinhole's, while the brightness (a nonlinear function of the position) does not.
+TEST(RayMapping, ApertureAveragesTheDeflectionOverItsDisc)
+{
+  flowimaging::BOSGeometry g;
+  g.ObjectDistance = 1.5;
+  g.BackgroundDistance = 0.6;
+  g.FocalLength = 0.1;
+  EXPECT_DOUBLE_EQ(flowimaging::ApertureBlurDiameter(g, 2.0), 0.05 * 0.6 / 2.1);
+  EXPECT_EQ(flowimaging::ApertureBlurDiameter(g, 0.0), 0.0);
+  constexpr int n = 32;
+  double ds[n], dt[n];
+  const double c = 0.4;
+  flowimaging::ApertureOffsets(n, c, ds, dt);
+  double ms = 0, mt = 0, r2 = 0, rmax = 0;
+  for (int i = 0; i < n; ++i)
+  {
+    ms += ds[i] / n;
+    mt += dt[i] / n;
+    r2 += (ds[i] * ds[i] + dt[i] * dt[i]) / n;
+    rmax = std::max(rmax, std::hypot(ds[i], dt[i]));
+  }
+  EXPECT_LT(std::hypot(ms, mt), 0.5 * c / n); // O(1/n) of the radius
+  EXPECT_NEAR(r2, 0.25 * c * c / 2.0, 1e-12);
+  EXPECT_LE(rmax, 0.5 * c);
+  // eps linear in s and t over a 24 x 20 grid of rays on a 1.2 x 1.0 image.
+  const int nx = 24, ny = 20;
+  const double w = 1.2, h = 1.0;
+  std::vector<double> es(nx * ny), et(nx * ny);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i)
+    {
+      const double s = -0.5 * w + (i + 0.5) * w / nx, t = -0.5 * h + (j + 0.5) * h / ny;
+      es[j * nx + i] = 1e-3 * (0.3 + 0.5 * s - 0.2 * t);
+      et[j * nx + i] = 1e-3 * (-0.1 + 0.4 * t + 0.1 * s);
+    }
+  const flowimaging::BackgroundPattern pattern(5, 0.02, 4.0 / (3.14159 * 0.0004));
+  std::vector<double> image(nx * ny), di(nx * ny), dj(nx * ny);
+  flowimaging::ApertureOffsets(n, 0.1, ds, dt);
+  flowimaging::RenderApertureBackground(g, pattern, w, h, nx, ny, es.data(), et.data(), n, ds,
+    dt, w / nx, h / ny, 0, ny, image.data(), di.data(), dj.data());
+  std::vector<double> pinI(nx * ny), pinJ(nx * ny);
+  flowimaging::BOSDisplacementPixels(g, w / nx, h / ny, nx * ny, es.data(), et.data(),
+    pinI.data(), pinJ.data());
+  // tan(eps) is linear to 1e-9 relative at eps ~ 1e-3; the spiral's mean offset adds the
+  // field's slope times O(c / n).
+  double worst = 0, scale = 0;
+  for (int j = 2; j < ny - 2; ++j)
+    for (int i = 2; i < nx - 2; ++i)
+    {
+      const int p = j * nx + i;
+      worst = std::max({ worst, std::fabs(di[p] - pinI[p]), std::fabs(dj[p] - pinJ[p]) });
+      scale = std::max({ scale, std::fabs(pinI[p]), std::fabs(pinJ[p]) });
+    }
+  EXPECT_LT(worst, 2e-3 * scale);
+  // A pinhole-sized aperture (one offset at the centre) is the pinhole.
+  const double zero = 0.0;
+  flowimaging::RenderApertureBackground(g, pattern, w, h, nx, ny, es.data(), et.data(), 1, &zero,
+    &zero, w / nx, h / ny, 0, ny, image.data(), di.data(), dj.data());
+  for (int p = 0; p < nx * ny; ++p)
+  {
+    EXPECT_NEAR(di[p], pinI[p], 1e-12 * scale);
+    EXPECT_NEAR(dj[p], pinJ[p], 1e-12 * scale);
+  }
+}

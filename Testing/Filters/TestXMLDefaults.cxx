@@ -221,6 +221,8 @@ int main(int argc, char* argv[])
     { "DotDiameter", [F] { return std::vector<double>{ F->GetDotDiameter() }; } },
     { "DotDensity", [F] { return std::vector<double>{ F->GetDotDensity() }; } },
     { "BackgroundSeed", [F] { return std::vector<double>{ double(F->GetBackgroundSeed()) }; } },
+    { "CameraFocalLength", [F] { return std::vector<double>{ F->GetCameraFocalLength() }; } },
+    { "CameraFNumber", [F] { return std::vector<double>{ F->GetCameraFNumber() }; } },
     { "SpanLength", [F] { return std::vector<double>{ F->GetSpanLength() }; } },
     { "PeriodicCopies", [F] { return std::vector<double>{ double(F->GetPeriodicCopies()) }; } },
     { "AxisOrigin", [F] { return V(F->GetAxisOrigin(), 3); } },

@@ -81,6 +81,8 @@ def rules(s):
         "DotDiameter": mode == BOS,
         "DotDensity": mode == BOS,
         "BackgroundSeed": mode == BOS,
+        "CameraFocalLength": mode == BOS,
+        "CameraFNumber": mode == BOS,
         "IntegrationMethod": volume_straight,
         "StepSize": volume_straight and s["IntegrationMethod"] == 1,
         "Interpolation": volume_straight,

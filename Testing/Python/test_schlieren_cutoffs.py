@@ -20,6 +20,14 @@ import paraview.simple as ps
 import flowimaging_testing as ft
 
 ft.load_plugin()
+
+
+class Points:
+    """Image-plane points (S, T) for the closed forms."""
+
+    def __init__(self, S, T):
+        self.S, self.T = S, T
+
 sigma, amplitude = 0.3, 0.5
 gauss = ps.FlowImagingPhantom(GridType="Image Data", Dimensions=[41, 41, 41],
                               Amplitude=amplitude, Width=sigma)
@@ -132,4 +140,38 @@ e = ft.rel_l2(g["BOSDisplacement"], expected)
 e_eps = ft.rel_l2(g["Deflection"], np.stack([es, et], axis=-1))
 ft.check(e < 0.05 and abs(e - e_eps) < 1e-6, "BOS of a Gaussian: displacement against the "
          "closed form %.2e (the deflection's own error %.2e)" % (e, e_eps))
+
+# The camera's aperture: f = 0.1 m at N = 2 (D = 5 cm) focused on the background blurs the
+# flow over a disc of c = D Z_D / (Z_A + Z_D) in the image plane; the dots' displacement is
+# the disc's mean of the pinhole's. A uniform deflection is not blurred at all.
+lens = dict(bos, CameraFocalLength=0.1, CameraFNumber=2.0)
+blurred = ft.render(slab, ["POINTS", "Density"], **lens)
+c = 0.05 * zd / (za + zd)
+ft.check(abs(blurred.field["ApertureBlurDiameter"] - c) < 1e-15,
+         "aperture blur diameter D Z_D / (Z_A + Z_D) = %.4f" % c)
+ft.check(float(np.abs(blurred["BOSDisplacement"] - b["BOSDisplacement"]).max()) < 1e-12 and
+         float(np.abs(blurred["Intensity"] - b["Intensity"]).max()) < 1e-12,
+         "a uniform deflection: the aperture changes nothing")
+# A wide aperture (f = 1.4 m at N = 2: D = 0.7 m, c = 0.2, a Gaussian width of 0.3).
+c = 0.7 * zd / (za + zd)
+g_blur = ft.render(gauss, ["POINTS", "Density"], **dict(bos, GladstoneDaleConstant=ft.K_AIR,
+                                                        Resolution=[48, 48],
+                                                        CameraFocalLength=1.4, CameraFNumber=2.0))
+# The disc's mean of the closed-form displacement (polar Gauss-Legendre x trapezoid rule,
+# exact enough), against the filter's 32 rays of the disc through its ray grid.
+xg, wg = np.polynomial.legendre.leggauss(12)
+radii = 0.5 * c * np.sqrt(0.5 * (xg + 1.0))  # r^2 uniform: equal area weights
+angles = 2 * math.pi * np.arange(24) / 24
+mean = np.zeros_like(expected)
+for r, w in zip(radii, wg / 2.0):
+    for phi in angles:
+        shifted = Points(g_blur.S + r * math.cos(phi), g_blur.T + r * math.sin(phi))
+        opd_, es_, et_, lap_ = ft.gaussian_fields(shifted, ft.K_AIR, amplitude, [sigma] * 3,
+                                                  [0, 0, 0], [0, 0, 0], [0, 0, -1], [0, 1, 0])
+        mean += w / len(angles) * (-M * zd * np.tan(np.stack([es_, et_], axis=-1)) / pixel)
+e_blur = ft.rel_l2(g_blur["BOSDisplacement"], mean)
+change = ft.rel_l2(mean, expected)
+ft.check(e_blur < 0.05 and change > 2 * e_blur,
+         "aperture over a Gaussian: the blurred displacement against the disc's mean of the "
+         "closed form %.2e (the blur changes it by %.2e)" % (e_blur, change))
 ft.finish()
