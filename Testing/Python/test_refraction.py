@@ -9,6 +9,7 @@
   ball: the light of the lens's aperture gathers at one point of a screen there.
 - Snell's law: a faceted spherical shell of cell data converges to the exact
   refraction at its two spheres (a reference ray/sphere tracer here).
+- A half model with its symmetry plane gives the full grid's image.
 - Light is conserved: the screen's light plus LightOutsideImage is the beam's light.
 - Settings the tracer cannot take are refused, and the next image works.
 """
@@ -253,6 +254,27 @@ ft.check(shell_errors[1] < 0.02 and shell_errors[0] / shell_errors[1] > 2.0,
          "Snell at a spherical shell: exit slopes within %.1e, %.1e of the exact spheres' "
          "(largest slope %.3f) at facets of h and h/2" % (shell_errors[0], shell_errors[1],
                                                          float(np.abs(reference).max())))
+
+# --- A half model with its symmetry plane ----------------------------------------------
+# Bent rays cross the plane y = 0 between the data and its mirror image (points on the
+# plane shared bit for bit): the image equals the full grid's, in a field strong enough
+# that rays drift across cells.
+full = ps.FlowImagingPhantom(GridType="Curvilinear Multiblock", Dimensions=[21, 21, 21],
+                             WarpAmplitude=0.0, Width=0.35, Center=[0.1, 0, 0.05])
+half = ps.FlowImagingPhantom(GridType="Curvilinear Multiblock", Dimensions=[21, 11, 21],
+                             Bounds=[-1, 1, 0, 1, -1, 1], WarpAmplitude=0.0, Width=0.35,
+                             Center=[0.1, 0, 0.05])
+strong = dict(RayModel="Refracted", GladstoneDaleConstant=0.02, ReferenceDensity=1.0,
+              ImageSize=[1.8, 1.8], UseInputCenter=0, ImageCenter=[0, 0, 0],
+              Resolution=[24, 24], ViewDirection=[0.3, -0.2, -1], IntensityScale="Physical",
+              ScreenDistance=2.0)
+for mode, array in (("Optical Path Difference", "OpticalPathDifference"),
+                    ("Schlieren", "Deflection"), ("Shadowgraph", "Intensity")):
+    whole = image(full, OpticalMode=mode, **strong)
+    mirrored = image(half, OpticalMode=mode, SymmetryPlanes=[0, 0, 0, 0, 1, 0], **strong)
+    diff = float(np.abs(whole[array] - mirrored[array]).max() / np.abs(whole[array]).max())
+    ft.check(diff < 1e-13, "half model and symmetry plane, %s: the full grid's image to %.1e "
+             "(rays drift up to %.3f)" % (mode, diff, whole.field["MaxRayDrift"]))
 
 # --- Refusals -------------------------------------------------------------------------
 for settings, words in ((dict(Interpolation="Quadratic"), "Interpolation"),
