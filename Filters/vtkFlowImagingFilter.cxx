@@ -614,10 +614,7 @@ bool vtkFlowImagingFilter::IntegrateRefracted(Run& run)
   // Cells held, for the counts (each rank its own, before the gathering).
   for (const flowimaging::Mesh& mesh : run.Meshes)
   {
-    const std::int64_t n = mesh.Dims[0] > 0
-      ? std::int64_t(std::max(mesh.Dims[0] - 1, 0)) * std::max(mesh.Dims[1] - 1, 0) *
-        std::max(mesh.Dims[2] - 1, 0)
-      : mesh.NumberOfCells;
+    const std::int64_t n = flowimaging::NumberOfMeshCells(mesh);
     for (std::int64_t c = 0; c < n; ++c)
       result.Cells.CellsUsed += !mesh.CellSkip || !mesh.CellSkip[c] ? 1.0 : 0.0;
   }

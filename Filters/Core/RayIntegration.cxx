@@ -73,11 +73,7 @@ RayIntegrator::RayIntegrator(
   this->MeshOffsets.push_back(0);
   for (const Mesh& m : meshes)
   {
-    const std::int64_t n = m.Dims[0] > 0
-      ? std::int64_t(std::max(m.Dims[0] - 1, 0)) * std::max(m.Dims[1] - 1, 0) *
-        std::max(m.Dims[2] - 1, 0)
-      : m.NumberOfCells;
-    this->MeshOffsets.push_back(this->MeshOffsets.back() + n);
+    this->MeshOffsets.push_back(this->MeshOffsets.back() + NumberOfMeshCells(m));
     this->Quadratic = this->Quadratic || (m.Quadratic && m.PointValues);
   }
   this->TotalCells = this->MeshOffsets.back();

@@ -58,6 +58,7 @@ struct Mesh
   const double* Points = nullptr;
   std::int64_t NumberOfPoints = 0;
   int Dims[3] = { 0, 0, 0 };
+
   const std::int64_t* Offsets = nullptr;      // NumberOfCells + 1
   const std::int64_t* Connectivity = nullptr; // point ids
   const std::uint8_t* Kinds = nullptr;        // CellKind per cell
@@ -86,6 +87,14 @@ struct Mesh
   /// null (or kViewDiagonals for a cell): chosen from the view coordinates.
   const std::uint8_t* CellDiagonals = nullptr;
 };
+
+/// Number of cells of a mesh: (nx-1)(ny-1)(nz-1) structured, else NumberOfCells.
+inline std::int64_t NumberOfMeshCells(const Mesh& m)
+{
+  return m.Dims[0] > 0 ? std::int64_t(m.Dims[0] > 1 ? m.Dims[0] - 1 : 0) *
+      (m.Dims[1] > 1 ? m.Dims[1] - 1 : 0) * (m.Dims[2] > 1 ? m.Dims[2] - 1 : 0)
+                       : m.NumberOfCells;
+}
 
 /// Counts of one integration.
 struct IntegrationCounts

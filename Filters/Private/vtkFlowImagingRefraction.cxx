@@ -27,10 +27,7 @@ void GatherCellsOnRoot(const Parallel& par, const flowimaging::ImagePlane& plane
     std::int64_t g = 0;
     for (const flowimaging::Mesh& mesh : meshes)
     {
-      const std::int64_t n = mesh.Dims[0] > 0
-        ? std::int64_t(std::max(mesh.Dims[0] - 1, 0)) * std::max(mesh.Dims[1] - 1, 0) *
-          std::max(mesh.Dims[2] - 1, 0)
-        : mesh.NumberOfCells;
+      const std::int64_t n = flowimaging::NumberOfMeshCells(mesh);
       for (std::int64_t c = 0; c < n; ++c, ++g)
         if (!mesh.CellSkip || !mesh.CellSkip[c])
           flowimaging::AppendCellRecord(cells, g, onPoints, 1, outgoing[0]);
@@ -148,6 +145,19 @@ void RefractedLattice::TraceRows(int begin, int end)
   }
 }
 
+flowimaging::RayLattice RefractedLattice::Landing(const double* weight) const
+{
+  flowimaging::RayLattice lattice;
+  lattice.Na = this->Na;
+  lattice.Nb = this->Nb;
+  lattice.DS = this->DS;
+  lattice.DT = this->DT;
+  lattice.X = this->X.data();
+  lattice.Y = this->Y.data();
+  lattice.Weight = weight;
+  return lattice;
+}
+
 void RefractedLattice::FormImages(RefractedImages& out) const
 {
   const int nx = this->Plane.GetNx(), ny = this->Plane.GetNy(), na = this->Na;
@@ -234,13 +244,7 @@ void RefractedLattice::FormImages(RefractedImages& out) const
           rgb[k][std::size_t(p)] = c[k];
       }
     });
-    flowimaging::RayLattice lattice;
-    lattice.Na = na;
-    lattice.Nb = this->Nb;
-    lattice.DS = this->DS;
-    lattice.DT = this->DT;
-    lattice.X = this->X.data();
-    lattice.Y = this->Y.data();
+    const flowimaging::RayLattice lattice = this->Landing(nullptr);
     const double* weights[3] = { rgb[0].data(), rgb[1].data(), rgb[2].data() };
     const flowimaging::IrradianceSplatter splatter(
       lattice, 3, weights, this->Plane.GetWidth(), this->Plane.GetHeight(), nx, ny);
@@ -295,14 +299,7 @@ void RefractedLattice::FormImages(RefractedImages& out) const
           weight[p] = this->Passed[p] ? w : 0.0;
         }
     });
-    flowimaging::RayLattice lattice;
-    lattice.Na = na;
-    lattice.Nb = this->Nb;
-    lattice.DS = this->DS;
-    lattice.DT = this->DT;
-    lattice.X = this->X.data();
-    lattice.Y = this->Y.data();
-    lattice.Weight = weight.data();
+    const flowimaging::RayLattice lattice = this->Landing(weight.data());
     const flowimaging::IrradianceSplatter splatter(
       lattice, this->Plane.GetWidth(), this->Plane.GetHeight(), nx, ny);
     std::fill(out.Intensity.begin(), out.Intensity.end(), 0.0);

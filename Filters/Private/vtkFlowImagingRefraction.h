@@ -19,6 +19,7 @@
 #include "ImagePlane.h"
 #include "Optics.h"
 #include "RayIntegration.h"
+#include "RayMapping.h"
 
 #include <cstdint>
 #include <vector>
@@ -81,6 +82,9 @@ public:
   double TargetDepth() const;
 
 private:
+  // The lattice's landing points on the target plane, with per-node weights (or null).
+  flowimaging::RayLattice Landing(const double* weight) const;
+
   const flowimaging::ImagePlane& Plane;
   const flowimaging::RefractedRayTracer& Tracer;
   RefractionSettings Settings;

@@ -18,7 +18,6 @@ benchmark, not a test: it asserts nothing. --quick: small rows only (a test of t
 import argparse
 import os
 import sys
-import time
 
 parser = argparse.ArgumentParser()
 parser.add_argument("--threads", type=int, default=2)
@@ -55,18 +54,7 @@ def row(points, resolution, direction, mode="Optical Path Difference"):
                                     UseInputCenter=0, ImageCenter=[0, 0, 0],
                                     Resolution=[resolution, resolution],
                                     ViewDirection=direction)
-    alg = f.GetClientSideObject()
-    base = sa.proc_status("VmRSS")
-    sa.reset_peak()
-    alg.Update()
-    peak = sa.proc_status("VmHWM") - base
-    best, cpu = float("inf"), float("inf")
-    for _ in range(args.repeat):
-        alg.Modified()
-        start, start_cpu = time.perf_counter(), time.process_time()
-        alg.Update()
-        best = min(best, time.perf_counter() - start)
-        cpu = min(cpu, time.process_time() - start_cpu)
+    best, cpu, peak = sa.first_and_best(f.GetClientSideObject(), args.repeat)
     img = ft.Image(f)
     expected = ft.gaussian_fields(img, K, AMP, [SIGMA] * 3, [CX, 0, 0], [0, 0, 0], direction,
                                   [0, 1, 0])[0]

@@ -20,7 +20,6 @@ in 2 s on 2 threads. A benchmark, not a test: it asserts nothing. --quick: 256^2
 import argparse
 import os
 import sys
-import time
 
 parser = argparse.ArgumentParser()
 parser.add_argument("--threads", type=int, default=2)
@@ -52,18 +51,7 @@ COMMON = dict(DensityArray=["POINTS", "Density"], ReferenceDensity=1.0,
 def row(resolution, **settings):
     f = ps.ComputationalFlowImaging(Input=reader, Resolution=[resolution, resolution],
                                     **dict(COMMON, **settings))
-    alg = f.GetClientSideObject()
-    base = sa.proc_status("VmRSS")
-    sa.reset_peak()
-    alg.Update()
-    peak = sa.proc_status("VmHWM") - base
-    best, cpu = float("inf"), float("inf")
-    for _ in range(args.repeat):
-        alg.Modified()
-        start, start_cpu = time.perf_counter(), time.process_time()
-        alg.Update()
-        best = min(best, time.perf_counter() - start)
-        cpu = min(cpu, time.process_time() - start_cpu)
+    best, cpu, peak = sa.first_and_best(f.GetClientSideObject(), args.repeat)
     img = ft.Image(f)
     ps.Delete(f)
     return img, best, cpu, peak

@@ -262,6 +262,24 @@ def proc_status(field):
     return 0
 
 
+def first_and_best(alg, repeat):
+    """Update the algorithm once, measuring the peak resident growth of that first update
+    (VmHWM reset through /proc/self/clear_refs), then `repeat` times more (alg.Modified();
+    alg.Update()): (best wall time, best CPU time of all threads, peak growth in bytes)."""
+    base = proc_status("VmRSS")
+    reset_peak()
+    alg.Update()
+    peak = proc_status("VmHWM") - base
+    best, cpu = float("inf"), float("inf")
+    for _ in range(repeat):
+        alg.Modified()
+        start, start_cpu = time.perf_counter(), time.process_time()
+        alg.Update()
+        best = min(best, time.perf_counter() - start)
+        cpu = min(cpu, time.process_time() - start_cpu)
+    return best, cpu, peak
+
+
 def reset_peak():
     """Reset VmHWM to the current RSS (Linux >= 4.0); False where not allowed."""
     try:

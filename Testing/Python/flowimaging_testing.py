@@ -160,6 +160,14 @@ def rel_l2(got, expected):
     return float(np.linalg.norm(got - expected) / np.linalg.norm(expected))
 
 
+class Points:
+    """Image-plane coordinates S, T (arrays) to evaluate the closed forms below at, as an
+    Image's own S, T are."""
+
+    def __init__(self, S, T):
+        self.S, self.T = S, T
+
+
 def gaussian_fields(image, K, amplitude, widths, center, image_center, direction, up):
     """Closed-form OPD, deflection (eps_s, eps_t) and Laplacian of a Gaussian blob
     dn = K A exp(-(x - c)^T M (x - c)), M = diag(1/sigma_i^2), for parallel rays along d.

@@ -95,13 +95,6 @@ ft.check(abs(total + outside - 1.0) < 1e-12,
 sigma, amplitude = 0.3, 0.5
 
 
-class Points:
-    """Image-plane points (S, T) for the closed forms."""
-
-    def __init__(self, S, T):
-        self.S, self.T = S, T
-
-
 def closed(points):
     opd, eps_s, eps_t, lap = ft.gaussian_fields(points, ft.K_AIR, amplitude, [sigma] * 3,
                                                 [0, 0, 0], [0, 0, 0], [0, 0, -1], [0, 1, 0])
@@ -114,13 +107,13 @@ def cell_mean(im, array):
     ray cell's four corner rays, the screen's light the pixel's mean (4 x 4 Gauss points)."""
     dx = 1.6 / im.nx
     if array != "LaplacianOPD":
-        return sum(closed(Points(im.S + a * dx / 2, im.T + b * dx / 2))[array]
+        return sum(closed(ft.Points(im.S + a * dx / 2, im.T + b * dx / 2))[array]
                    for a in (-1, 1) for b in (-1, 1)) / 4
     g = np.array([-0.861136311594053, -0.339981043584856, 0.339981043584856,
                   0.861136311594053]) * dx / 2
     w = np.array([0.347854845137454, 0.652145154862546, 0.652145154862546,
                   0.347854845137454]) / 2
-    return sum(w[a] * w[b] * closed(Points(im.S + g[a], im.T + g[b]))[array]
+    return sum(w[a] * w[b] * closed(ft.Points(im.S + g[a], im.T + g[b]))[array]
                for a in range(4) for b in range(4))
 
 

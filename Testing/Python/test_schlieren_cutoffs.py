@@ -21,13 +21,6 @@ import flowimaging_testing as ft
 
 ft.load_plugin()
 
-
-class Points:
-    """Image-plane points (S, T) for the closed forms."""
-
-    def __init__(self, S, T):
-        self.S, self.T = S, T
-
 sigma, amplitude = 0.3, 0.5
 gauss = ps.FlowImagingPhantom(GridType="Image Data", Dimensions=[41, 41, 41],
                               Amplitude=amplitude, Width=sigma)
@@ -165,7 +158,7 @@ angles = 2 * math.pi * np.arange(24) / 24
 mean = np.zeros_like(expected)
 for r, w in zip(radii, wg / 2.0):
     for phi in angles:
-        shifted = Points(g_blur.S + r * math.cos(phi), g_blur.T + r * math.sin(phi))
+        shifted = ft.Points(g_blur.S + r * math.cos(phi), g_blur.T + r * math.sin(phi))
         opd_, es_, et_, lap_ = ft.gaussian_fields(shifted, ft.K_AIR, amplitude, [sigma] * 3,
                                                   [0, 0, 0], [0, 0, 0], [0, 0, -1], [0, 1, 0])
         mean += w / len(angles) * (-M * zd * np.tan(np.stack([es_, et_], axis=-1)) / pixel)
