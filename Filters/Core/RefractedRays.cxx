@@ -108,7 +108,18 @@ inline Kernels Evaluate(double g, double tau)
   if (x < 1.0)
   {
     const double x2 = x * x;
-    const int terms = x <= 6e-3 ? 3 : (x <= 0.115 ? 5 : (x <= 0.447 ? 7 : kSeriesTerms));
+    if (x <= 6e-3)
+    {
+      // The common case (G tau ~ 1e-5 .. 1e-3), unrolled: j < 3.
+      const double sh1 = kInvFact.V[1] + x2 * (kInvFact.V[3] + x2 * kInvFact.V[5]);
+      const double ch2 = kInvFact.V[2] + x2 * (kInvFact.V[4] + x2 * kInvFact.V[6]);
+      const double sh3 = kInvFact.V[3] + x2 * (kInvFact.V[5] + x2 * kInvFact.V[7]);
+      k.S = tau * sh1;
+      k.C = tau * tau * ch2;
+      k.D = tau * tau * tau * sh3;
+      return k;
+    }
+    const int terms = x <= 0.115 ? 5 : (x <= 0.447 ? 7 : kSeriesTerms);
     double sh1 = 0.0, ch2 = 0.0, sh3 = 0.0;
     for (int j = terms - 1; j >= 0; --j)
     {
@@ -130,14 +141,19 @@ inline Kernels Evaluate(double g, double tau)
   return k;
 }
 
-// (sinh y - y) / y^3 (series below 1, as above).
+// (sinh y - y) / y^3 (series below 1, as above). Its sum exceeds 1/6, so j < n terms
+// suffice while y^(2n) / (2n + 3)! <= 1e-17 / 6: n = 3 up to y = 9.1e-3, 5 up to 0.159,
+// 7 up to 0.588, 9 up to 1.28 (the pieces of a path have y = 2 G tau ~ 1e-5 .. 1e-3).
 inline double Sh3(double y)
 {
   if (y < 1.0)
   {
     const double y2 = y * y;
+    if (y <= 9e-3)
+      return kInvFact.V[3] + y2 * (kInvFact.V[5] + y2 * kInvFact.V[7]);
+    const int terms = y <= 0.15 ? 5 : (y <= 0.58 ? 7 : 9);
     double s = 0.0;
-    for (int j = kSeriesTerms - 1; j >= 0; --j)
+    for (int j = terms - 1; j >= 0; --j)
       s = s * y2 + kInvFact.V[2 * j + 3];
     return s;
   }
@@ -145,9 +161,10 @@ inline double Sh3(double y)
 }
 
 // q5(X) = (sinh 2X / 4 - 2 sinh X + 3X / 2) / X^5 = sum_{j >= 2} (2^(2j-1) - 2) X^(2j-4) /
-// (2j + 1)!, so that int_0^tau C^2 = tau^5 q5(G tau). The series (14 terms: the last is
-// below 1e-19 of the sum at X = 1) below X = 1; above, the closed form loses at most 1.6
-// digits (at X = 1) to cancellation.
+// (2j + 1)!, so that int_0^tau C^2 = tau^5 q5(G tau). The series below X = 1, its terms
+// c_i X^(2i) summed while the first left out is below 1e-17 of c_0 (the sum exceeds c_0):
+// 3 terms up to X = 5.8e-3, 5 up to 0.0977, 7 up to 0.352, 11 up to 1.26 (14 are
+// tabulated); above 1, the closed form loses at most 1.6 digits (at X = 1) to cancellation.
 constexpr int kQ5Terms = 14;
 struct Q5Coefficients
 {
@@ -175,8 +192,11 @@ inline double Q5(double x)
   if (x < 1.0)
   {
     const double x2 = x * x;
+    if (x <= 5.8e-3)
+      return kQ5.V[0] + x2 * (kQ5.V[1] + x2 * kQ5.V[2]);
+    const int terms = x <= 0.097 ? 5 : (x <= 0.35 ? 7 : 11);
     double s = 0.0;
-    for (int i = kQ5Terms - 1; i >= 0; --i)
+    for (int i = terms - 1; i >= 0; --i)
       s = s * x2 + kQ5.V[i];
     return s;
   }
@@ -865,7 +885,7 @@ struct RefractedRayTracer::PathState
   double R[3]; // position
   double P[3]; // momentum, |P| = n
   double Dn;   // n - n0 where the last piece ended
-  double Path = 0.0, Length = 0.0, Drift = 0.0;
+  double Path = 0.0, Length = 0.0, Drift = 0.0; // Drift: squared
   bool Curved = false; // turned at this point by the curvature (header comment, "Robustness")
   double S, T; // the ray's (s, t)
 };
@@ -1228,7 +1248,9 @@ bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide,
   st.Dn = dn0 + n00 * g2 * ker.C + a * ker.S;
   st.Path += path;
   st.Length += length;
-  st.Drift = std::max(st.Drift, std::hypot(st.R[0] - st.S, st.R[1] - st.T));
+  // The squared drift (Trace takes the root of the largest): no hypot per piece.
+  const double ds = st.R[0] - st.S, dt = st.R[1] - st.T;
+  st.Drift = std::max(st.Drift, ds * ds + dt * dt);
   if (tau > 0.0)
     st.Curved = false;
   exitFace = face;
@@ -1664,7 +1686,7 @@ void RefractedRayTracer::Trace(double s, double t, RefractedRay& ray) const
   }
   ray.PathExcess = st.Path;
   ray.LengthExcess = st.Length;
-  ray.MaxDrift = st.Drift;
+  ray.MaxDrift = std::sqrt(st.Drift);
   ray.Tets = tets;
   ray.Status = status;
 }
