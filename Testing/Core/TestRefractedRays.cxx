@@ -9,10 +9,12 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdint>
 #include <cstring>
+#include <ctime>
 #include <functional>
 #include <string>
 #include <thread>
@@ -966,6 +968,65 @@ TEST(RefractedRays, TracesDoNotDependOnOrderOrThreads)
     bent += forward[r].MaxDrift > 1e-4 ? 1 : 0;
   }
   EXPECT_GT(bent, 100);
+}
+
+// The costs the header states, on 40^3 warped hexahedra (768000 tetrahedra) in a Gaussian
+// of the filter's strength: the memory per tetrahedron (asserted: at most 100 bytes), the
+// Build time (serial and on two threads) and the CPU time per tetrahedron crossed (printed;
+// timings assert nothing).
+TEST(RefractedRays, CostsOnHexahedra)
+{
+  const int n[3] = { 41, 41, 41 };
+  const std::vector<double> x = Lattice(n, Box{ { -1, -1, -1 }, { 1, 1, 1 } }, 0.05);
+  std::vector<double> dn(x.size() / 3);
+  for (std::size_t p = 0; p < dn.size(); ++p)
+  {
+    const double r2 = x[3 * p] * x[3 * p] + x[3 * p + 1] * x[3 * p + 1] + x[3 * p + 2] * x[3 * p + 2];
+    dn[p] = 2.26e-4 * std::exp(-r2 / 0.2);
+  }
+  std::vector<Mesh> meshes{ Structured(n, x, dn, 1) };
+  using Clock = std::chrono::steady_clock;
+  auto seconds = [](Clock::time_point a) {
+    return std::chrono::duration<double>(Clock::now() - a).count();
+  };
+  const Clock::time_point t0 = Clock::now();
+  const RefractedRayTracer tracer = BuildTracer(meshes, 1.0);
+  const double serial = seconds(t0);
+  flowimaging::RangeRunner two = [](std::int64_t count, std::int64_t grain,
+                                   const std::function<void(std::int64_t, std::int64_t)>& fn) {
+    std::vector<std::thread> pool;
+    const std::int64_t chunk = std::max<std::int64_t>(grain, (count + 1) / 2);
+    for (int w = 0; w < 2; ++w)
+      pool.emplace_back([&, w] {
+        for (std::int64_t b = w * chunk; b < count; b += 2 * chunk)
+          fn(b, std::min(count, b + chunk));
+      });
+    for (std::thread& th : pool)
+      th.join();
+  };
+  RefractedRayTracer threaded(meshes, 1.0);
+  std::string error;
+  const Clock::time_point t1 = Clock::now();
+  ASSERT_TRUE(threaded.Build(two, &error)) << error;
+  const double parallel = seconds(t1);
+  const double bytes = double(tracer.GetMemoryBytes()) / double(tracer.GetNumberOfTets());
+  EXPECT_LE(bytes, 100.0);
+  const int rays = 160;
+  std::int64_t crossed = 0;
+  const std::clock_t c0 = std::clock();
+  for (int a = 0; a < rays; ++a)
+    for (int b = 0; b < rays; ++b)
+    {
+      RefractedRay ray;
+      tracer.Trace(-0.9 + 1.8 * (a + 0.37) / rays, -0.9 + 1.8 * (b + 0.61) / rays, ray);
+      crossed += ray.Tets;
+      EXPECT_NE(ray.Status, RayStatus::Stuck);
+    }
+  const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
+  std::printf("40^3 hexahedra, %lld tetrahedra: %.1f bytes per tetrahedron, Build %.3f s serial, "
+              "%.3f s on 2 threads; %.1f tetrahedra per ray, %.1f ns per crossing\n",
+    static_cast<long long>(tracer.GetNumberOfTets()), bytes, serial, parallel,
+    double(crossed) / (rays * rays), 1e9 * cpu / double(crossed));
 }
 
 } // namespace
