@@ -431,12 +431,35 @@ std::int64_t RefractedRayTracer::GetNumberOfBoundaryFaces() const
 
 std::size_t RefractedRayTracer::GetMemoryBytes() const
 {
-  return this->Tets.capacity() * sizeof(Tet) + this->Points.capacity() * sizeof(double) +
+  return this->Tets.capacity() * sizeof(Tet) + this->Gradients.capacity() * sizeof(Gradient) +
+    this->Points.capacity() * sizeof(double) +
     this->PointDn.capacity() * sizeof(double) + this->CellDn.capacity() * sizeof(double) +
     this->Boundary.capacity() * sizeof(BoundaryFace) +
     (this->TetStart.capacity() + this->FaceStart.capacity()) * sizeof(std::int64_t) +
     (this->TetBins.capacity() + this->FaceBins.capacity()) * sizeof(std::int32_t);
 }
+
+// A tetrahedron's face planes and gradient, per step of a ray.
+struct RefractedRayTracer::Geometry
+{
+  const double* P[4];
+  const double* A[4]; // canonical first vertex of each face
+  const double* FV[4][3]; // each face's vertices in canonical order
+  bool Odd[4];        // the canonical order runs clockwise seen from outside
+  double M[4][3];     // outward normals (twice the face areas)
+  double F0;          // dn at vertex 0
+  double G[3] = { 0, 0, 0 };
+  double GNorm = 0.0;
+  bool Cell = false;
+  double Value(const double* r) const
+  {
+    if (this->GNorm == 0.0)
+      return this->F0;
+    return this->F0 +
+      (this->G[0] * (r[0] - this->P[0][0]) + this->G[1] * (r[1] - this->P[0][1]) +
+        this->G[2] * (r[2] - this->P[0][2]));
+  }
+};
 
 // ---- Build ------------------------------------------------------------------------------
 
@@ -448,6 +471,7 @@ bool RefractedRayTracer::Build(const RangeRunner& run, std::string* error)
     return false;
   };
   this->Tets.clear();
+  this->Gradients.clear();
   this->Boundary.clear();
   this->JumpFaces = this->SkippedCells = this->CollapsedCells = 0;
   if (!(this->AmbientIndex > 0.0) || !std::isfinite(this->AmbientIndex))
@@ -607,6 +631,7 @@ bool RefractedRayTracer::Build(const RangeRunner& run, std::string* error)
     }
   };
   std::vector<FaceEntry> faces(std::size_t(4 * totalTets));
+  this->Gradients.assign(std::size_t(totalTets), Gradient());
   const double* pts = this->Points.data();
   runner(totalTets, 4096, [&](std::int64_t begin, std::int64_t end) {
     for (std::int64_t t = begin; t < end; ++t)
@@ -624,6 +649,11 @@ bool RefractedRayTracer::Build(const RangeRunner& run, std::string* error)
         faces[std::size_t(4 * t + k)] = { FaceHash(sorted), 4 * t + k };
       }
       tet.Bits = bits;
+      // The gradient, from the face normals of the canonical orders (as they were
+      // computed per visit before it was stored).
+      Geometry geo;
+      this->LoadPlanes(tet, geo);
+      this->ComputeGradient(tet, geo, this->Gradients[std::size_t(t)]);
     }
   });
   std::sort(faces.begin(), faces.end());
@@ -853,27 +883,6 @@ void RefractedRayTracer::VoxelOf(const double x[3], int idx[3]) const
 
 // ---- Trace ------------------------------------------------------------------------------
 
-struct RefractedRayTracer::Geometry
-{
-  const double* P[4];
-  const double* A[4]; // canonical first vertex of each face
-  const double* FV[4][3]; // each face's vertices in canonical order
-  bool Odd[4];        // the canonical order runs clockwise seen from outside
-  double M[4][3];     // outward normals (twice the face areas)
-  double F[4];        // dn at the vertices
-  double G[3] = { 0, 0, 0 };
-  double GNorm = 0.0;
-  bool Cell = false;
-  double Value(const double* r) const
-  {
-    if (this->GNorm == 0.0)
-      return this->F[0];
-    return this->F[0] +
-      (this->G[0] * (r[0] - this->P[0][0]) + this->G[1] * (r[1] - this->P[0][1]) +
-        this->G[2] * (r[2] - this->P[0][2]));
-  }
-};
-
 struct RefractedRayTracer::Hit
 {
   double Lambda;
@@ -890,15 +899,13 @@ struct RefractedRayTracer::PathState
   double S, T; // the ray's (s, t)
 };
 
-void RefractedRayTracer::LoadGeometry(std::int32_t id, Geometry& geo) const
+void RefractedRayTracer::LoadPlanes(const Tet& tet, Geometry& geo) const
 {
-  const Tet& tet = this->Tets[std::size_t(id)];
   const double* pts = this->Points.data();
   for (int v = 0; v < 4; ++v)
     geo.P[v] = pts + 3 * std::int64_t(tet.V[v]);
   geo.Cell = tet.Value >= 0;
-  for (int v = 0; v < 4; ++v)
-    geo.F[v] = geo.Cell ? this->CellDn[std::size_t(tet.Value)] : this->PointDn[std::size_t(tet.V[v])];
+  geo.F0 = geo.Cell ? this->CellDn[std::size_t(tet.Value)] : this->PointDn[std::size_t(tet.V[0])];
   for (int k = 0; k < 4; ++k)
   {
     const int p = int((tet.Bits >> (12 + 3 * k)) & 7u);
@@ -917,9 +924,17 @@ void RefractedRayTracer::LoadGeometry(std::int32_t id, Geometry& geo) const
     geo.FV[k][2] = c;
     geo.Odd[k] = p >= 3;
   }
-  geo.G[0] = geo.G[1] = geo.G[2] = 0.0;
-  geo.GNorm = 0.0;
-  if (geo.Cell || (geo.F[1] == geo.F[0] && geo.F[2] == geo.F[0] && geo.F[3] == geo.F[0]))
+}
+
+void RefractedRayTracer::ComputeGradient(const Tet& tet, const Geometry& geo, Gradient& out) const
+{
+  out = Gradient();
+  if (geo.Cell)
+    return;
+  double f[4];
+  for (int v = 0; v < 4; ++v)
+    f[v] = this->PointDn[std::size_t(tet.V[v])];
+  if (f[1] == f[0] && f[2] == f[0] && f[3] == f[0])
     return;
   // grad lambda_k = -M_k / det (det = 6 volume), so g = -sum_k (F_k - F_0) M_k / det.
   const double det = Det(geo.P[0], geo.P[1], geo.P[2], geo.P[3]);
@@ -927,10 +942,20 @@ void RefractedRayTracer::LoadGeometry(std::int32_t id, Geometry& geo) const
   {
     double s = 0.0;
     for (int k = 1; k < 4; ++k)
-      s += (geo.F[k] - geo.F[0]) * geo.M[k][i];
-    geo.G[i] = -s / det;
+      s += (f[k] - f[0]) * geo.M[k][i];
+    out.G[i] = -s / det;
   }
-  geo.GNorm = std::sqrt(Dot(geo.G, geo.G));
+  out.Norm = std::sqrt(Dot(out.G, out.G));
+}
+
+void RefractedRayTracer::LoadGeometry(std::int32_t id, Geometry& geo) const
+{
+  this->LoadPlanes(this->Tets[std::size_t(id)], geo);
+  const Gradient& g = this->Gradients[std::size_t(id)];
+  geo.G[0] = g.G[0];
+  geo.G[1] = g.G[1];
+  geo.G[2] = g.G[2];
+  geo.GNorm = g.Norm;
 }
 
 // m.(r - A) of face k for r within rounding of its plane, evaluated again from the face's

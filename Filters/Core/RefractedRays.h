@@ -249,6 +249,14 @@ private:
     std::int32_t Value;
     std::uint32_t Bits;
   };
+  // The gradient of a tetrahedron's linear dn and its norm (zero for cell data and
+  // constant values), computed once in Build: it is the costliest part of a tetrahedron's
+  // geometry (a determinant, a division, a root) and each is visited by many rays.
+  struct Gradient
+  {
+    double G[3] = { 0, 0, 0 };
+    double Norm = 0.0;
+  };
   // A boundary face: its tetrahedron and face, and its vertices in canonical order with
   // the sign turning their cross product into the outward normal.
   struct BoundaryFace
@@ -261,6 +269,8 @@ private:
   struct Hit;         // a boundary face crossed from outside
   struct PathState;   // a ray's position, momentum and sums
 
+  void LoadPlanes(const Tet& tet, Geometry& geo) const;
+  void ComputeGradient(const Tet& tet, const Geometry& geo, Gradient& out) const;
   void LoadGeometry(std::int32_t tet, Geometry& geo) const;
   bool NextEntry(const double origin[3], const double dir[3], double lambdaMin, Hit& hit) const;
   std::int32_t Locate(const double r[3], const double p[3], std::int32_t exclude) const;
@@ -277,6 +287,7 @@ private:
   std::vector<double> PointDn; // dn per point (point data; 0 elsewhere)
   std::vector<double> CellDn;  // dn per global cell (cell data; 0 elsewhere)
   std::vector<Tet> Tets;
+  std::vector<Gradient> Gradients; // per tetrahedron
   std::vector<BoundaryFace> Boundary;
   std::int64_t JumpFaces = 0, SkippedCells = 0, CollapsedCells = 0;
 
