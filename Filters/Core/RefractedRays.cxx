@@ -1115,27 +1115,112 @@ bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide,
   }
   else
   {
-    // f_k(tau) = d + v tau + w C + u D, f_k' = v + w S + u C, w = n00 m.g, u = a m.g.
-    auto f = [&](int k, double x, double& fp) {
+    // f_k(tau) = d + v tau + w C + u D, f_k' = v + w S + u C, w = n00 m.g, u = a m.g;
+    // h >= |f_k''| = |m.g| n(tau), n(tau) = n00 (1 + G^2 C) + a S, bounds what a Newton
+    // step from tau leaves.
+    const double g2n = gn * gn;
+    auto f = [&](int k, double x, double& fp, double& h) {
       const Kernels ker = Evaluate(gn, x);
       const double w = n00 * mg[k], u = a * mg[k];
       fp = v[k] + w * ker.S + u * ker.C;
+      h = std::fabs(mg[k]) * (n00 * (1.0 + g2n * ker.C) + std::fabs(a) * ker.S);
       return d[k] + v[k] * x + w * ker.C + u * ker.D;
+    };
+    // A Newton step of length `step` from a point of slope fp lands within h step^2 /
+    // (2 fp) of the root (Taylor with the remainder bounded by h): below half an ulp of
+    // `next` (kEps is the unit roundoff), the iteration has nothing left to gain and the
+    // evaluation that would show it is skipped.
+    auto settled = [](double h, double step, double fp, double next) {
+      return h * step * step <= kEps * fp * next;
     };
     double bestTau = kInf;
     face = -1;
-    // Concave (and flat) faces: Newton from tau = 0, increasing to the first root.
+    bool convex[4];
+    for (int k = 0; k < 4; ++k)
+      convex[k] = (d[k] == 0.0 && v[k] == 0.0 ? curvature(k) : mg[k]) > 0.0 && k != edge &&
+        (k != entry || (v[k] < 0.0 && !slide));
+    // The first root of the quadratic part d + v tau + w tau^2 / 2 of f (C = tau^2 / 2 +
+    // O(X^2), D = O(tau^3)): within a relative O(G tau)^2 (and the cubic term) of the
+    // root where G tau is small, the start of the searches below and the order they take
+    // the faces in (the likely exit first, so that the others are mostly ruled out by
+    // bounds). Without cancellation: w d >= 0 for concave faces (d < 0 < v: d >= 0 was an
+    // immediate exit), the discriminant at least v^2 for convex ones (d <= 0). 0 where it
+    // has no root (concave: the search starts at 0) or the face is not a quadratic
+    // candidate; kInf for faces that are no candidates at all.
+    double start[4];
+    bool concave[4];
     for (int k = 0; k < 4; ++k)
     {
-      if (k == entry || k == edge || mg[k] > 0.0 || !(v[k] > 0.0))
-        continue;
-      double x = 0.0, fp = v[k], fx = d[k];
+      start[k] = kInf;
+      concave[k] = k != entry && k != edge && !(mg[k] > 0.0) && v[k] > 0.0;
+      const double w = n00 * mg[k];
+      if (concave[k])
+      {
+        const double disc = v[k] * v[k] - 2.0 * w * d[k];
+        start[k] = disc >= 0.0 ? -2.0 * d[k] / (v[k] + std::sqrt(disc)) : 0.0;
+      }
+      else if (convex[k] && mg[k] > 0.0 && !(d[k] > 0.0))
+      {
+        const double root = std::sqrt(v[k] * v[k] - 2.0 * w * d[k]);
+        start[k] = v[k] >= 0.0 ? -2.0 * d[k] / (v[k] + root) : (root - v[k]) / w;
+        if (!(start[k] > 0.0) || !(gn * start[k] < 1.0))
+          start[k] = 0.0; // left to the general search below
+      }
+      else if (convex[k])
+        start[k] = 0.0;
+    }
+    // Concave (and flat) faces: Newton from the left, increasing to the first root. The
+    // straight estimate -d / v is a lower bound (f lies below its tangent at 0): a face
+    // whose estimate is past the best exit is not crossed first. The quadratic start is
+    // on the left when f < 0 and f' > 0 there (the concave f rises to its peak; below it,
+    // f < 0 lies left of its first root); f >= 0 with f' > 0 is on the rise past the
+    // first root, and the tangent's root lies left of it (the tangent lies above f).
+    // Otherwise, from tau = 0.
+    auto solveConcave = [&](int k) {
+      if (!(-d[k] < bestTau * v[k]))
+        return;
+      double x = 0.0, fp = v[k], fx = d[k], h = std::fabs(mg[k]) * n00;
       bool found = false;
-      for (int it = 0; it < 100; ++it)
+      const double x0 = start[k];
+      if (x0 > 0.0)
+      {
+        double fp0, h0;
+        const double f0 = f(k, x0, fp0, h0);
+        if (fp0 > 0.0 && f0 < 0.0 && std::isfinite(f0))
+        {
+          x = x0;
+          fx = f0;
+          fp = fp0;
+          h = h0;
+        }
+        else if (fp0 > 0.0 && f0 >= 0.0 && std::isfinite(f0))
+        {
+          const double x1 = x0 - f0 / fp0;
+          if (x1 > 0.0)
+          {
+            double fp1, h1;
+            const double f1 = f(k, x1, fp1, h1);
+            if (f1 == 0.0)
+            {
+              x = x1;
+              found = true;
+            }
+            else if (f1 < 0.0 && fp1 > 0.0)
+            {
+              x = x1;
+              fx = f1;
+              fp = fp1;
+              h = h1;
+            }
+          }
+        }
+      }
+      for (int it = 0; it < 100 && !found; ++it)
       {
         if (!(fp > 0.0))
           break;
-        const double next = x - fx / fp;
+        const double step = fx / fp;
+        const double next = x - step;
         if (!(next > x))
         {
           found = true;
@@ -1143,8 +1228,14 @@ bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide,
         }
         if (next >= bestTau)
           break;
+        if (settled(h, step, fp, next))
+        {
+          x = next;
+          found = true;
+          break;
+        }
         x = next;
-        fx = f(k, x, fp);
+        fx = f(k, x, fp, h);
         if (fx >= 0.0)
         {
           found = true;
@@ -1156,34 +1247,113 @@ bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide,
         bestTau = x;
         face = k;
       }
-    }
-    // Convex faces (and the entry face, curving back out of it): Newton from the right,
-    // from a point past the root: the face's straight estimate (convex: f lies above its
-    // tangent at 0, so f(-d / v) >= 0), or the scale of the tetrahedron's crossing
-    // (straight estimate, at most its extent over the speed n) doubled until some convex
-    // face is crossed, or the best exit so far. (Starting far right would cost Newton one
-    // step per unit of G tau on the exponential.)
-    bool convex[4];
+    };
+    // Convex faces with d <= 0: f < 0 just after 0 and f'' > 0, so f crosses zero once
+    // ahead, rising. f(best exit) <= 0 rules the face out (f < 0 up to there). A point
+    // with f > 0 is past the root; from one with f <= 0 and f' > 0 the Newton step lands
+    // past it (f lies above its tangents); from there Newton decreases monotonically to
+    // the root. A face that fails these checks is left to the general search below.
+    auto solveConvex = [&](int k) {
+      double x = start[k], fp, h;
+      if (bestTau < x)
+        x = bestTau;
+      double fx = f(k, x, fp, h);
+      if (!std::isfinite(fx) || !std::isfinite(fp))
+        return;
+      bool found = false;
+      if (!(fx > 0.0))
+      {
+        if (x == bestTau)
+        {
+          convex[k] = false; // inside up to the best exit: not crossed first
+          return;
+        }
+        if (!(fp > 0.0))
+          return;
+        const double step = fx / fp;
+        x -= step;
+        if (fx == 0.0 || settled(h, step, fp, x))
+          found = true;
+        else
+        {
+          fx = f(k, x, fp, h);
+          found = !(fx > 0.0); // the root, within rounding
+        }
+      }
+      for (int it = 0; it < 100 && !found; ++it)
+      {
+        if (!(fp > 0.0))
+          break;
+        const double step = fx / fp;
+        const double next = x - step;
+        if (!(next < x))
+        {
+          found = true;
+          break;
+        }
+        if (settled(h, step, fp, next))
+        {
+          x = next;
+          found = true;
+          break;
+        }
+        x = next;
+        fx = f(k, x, fp, h);
+        found = fx <= 0.0 || it == 99;
+      }
+      if (!found)
+        return;
+      convex[k] = false;
+      if (x >= 0.0 && x < bestTau)
+      {
+        bestTau = x;
+        face = k;
+      }
+    };
+    auto solve = [&](int k) {
+      if (concave[k])
+        solveConcave(k);
+      else if (convex[k] && start[k] > 0.0)
+        solveConvex(k);
+      else if (convex[k] && bestTau < kInf)
+      {
+        // No quadratic start (the entry face curving back, G tau >= 1 at the estimate):
+        // inside up to the best exit (f < 0 on [0, best], convex) rules it out.
+        double fp, h;
+        if (!(f(k, bestTau, fp, h) > 0.0))
+          convex[k] = false;
+      }
+    };
+    // The face of the earliest quadratic root first, then the others.
+    int first = -1;
     for (int k = 0; k < 4; ++k)
-      convex[k] = (d[k] == 0.0 && v[k] == 0.0 ? curvature(k) : mg[k]) > 0.0 && k != edge &&
-        (k != entry || (v[k] < 0.0 && !slide));
+      if (start[k] > 0.0 && start[k] < kInf && (first < 0 || start[k] < start[first]))
+        first = k;
+    if (first >= 0)
+      solve(first);
+    for (int k = 0; k < 4; ++k)
+      if (k != first)
+        solve(k);
+    bool anyConvex = false;
+    for (int k = 0; k < 4; ++k)
+      anyConvex = anyConvex || convex[k];
     double size = 0.0;
-    for (int k = 1; k < 4; ++k)
+    for (int k = 1; k < 4 && anyConvex; ++k)
       for (int i = 0; i < 3; ++i)
         size = std::max(size, std::fabs(geo.P[k][i] - geo.P[0][i]));
     double right = size / n00;
-    for (int k = 0; k < 4; ++k)
+    for (int k = 0; k < 4 && anyConvex; ++k)
       if (k != entry && k != edge && v[k] > 0.0 && -d[k] / v[k] > 0.0)
         right = std::min(right, -d[k] / v[k]);
-    for (int it = 0; it < 200 && right < bestTau; ++it)
+    for (int it = 0; it < 200 && anyConvex && right < bestTau; ++it)
     {
       bool out = false;
       for (int k = 0; k < 4 && !out; ++k)
       {
         if (!convex[k])
           continue;
-        double fp;
-        const double fx = f(k, right, fp);
+        double fp, h;
+        const double fx = f(k, right, fp, h);
         if (!std::isfinite(fx))
           return false;
         out = fx > 0.0;
@@ -1206,8 +1376,8 @@ bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide,
         x = std::max(-d[k] / v[k], 0.0);
         tangent = true;
       }
-      double fp;
-      double fx = f(k, x, fp);
+      double fp, h;
+      double fx = f(k, x, fp, h);
       if (!std::isfinite(fx) || !std::isfinite(fp))
         return false;
       bool found = false;
@@ -1232,7 +1402,7 @@ bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide,
           break;
         }
         x = next;
-        fx = f(k, x, fp);
+        fx = f(k, x, fp, h);
         found = fx <= 0.0 || it == 99;
       }
       if (found && x >= 0.0 && x < bestTau)
