@@ -656,7 +656,32 @@ bool RefractedRayTracer::Build(const RangeRunner& run, std::string* error)
       this->ComputeGradient(tet, geo, this->Gradients[std::size_t(t)]);
     }
   });
-  std::sort(faces.begin(), faces.end());
+  // Sorted by (hash, face): an LSD radix sort of the hashes, 11 bits a pass (6 passes;
+  // 2048 counters and as many write streams stay in cache), stable, over entries made in
+  // increasing face order, so that equal hashes keep that order: the order std::sort
+  // gives, in linear passes instead of n log n compares (the sort was a quarter of Build).
+  {
+    constexpr int kDigitBits = 11;
+    constexpr std::size_t kBuckets = std::size_t(1) << kDigitBits;
+    std::vector<FaceEntry> scratch(faces.size());
+    std::vector<std::size_t> count(kBuckets);
+    for (int shift = 0; shift < 64; shift += kDigitBits)
+    {
+      std::fill(count.begin(), count.end(), 0);
+      for (const FaceEntry& e : faces)
+        ++count[std::size_t(e.Hash >> shift) & (kBuckets - 1)];
+      std::size_t sum = 0;
+      for (std::size_t& c : count)
+      {
+        const std::size_t n = c;
+        c = sum;
+        sum += n;
+      }
+      for (const FaceEntry& e : faces)
+        scratch[count[std::size_t(e.Hash >> shift) & (kBuckets - 1)]++] = e;
+      faces.swap(scratch);
+    }
+  }
 
   // Canonical vertex j (0..2) of face f = 4 t + k: its local vertex in tet t.
   auto canonicalLocal = [this](std::int64_t f, int j) {
