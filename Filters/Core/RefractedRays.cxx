@@ -1110,6 +1110,8 @@ bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide,
       key = { 0.0, kInf, -geo.M[k][0] / mg[k] };
       immediate = true;
     }
+    else if (gn > 0.0 && d[k] < 0.0)
+      continue; // never an immediate exit, and the straight order is not used when curved
     else if (!FaceKey(d[k], v[k], geo.M[k], d[k] == 0.0 && v[k] == 0.0 ? curvature(k) : 0.0,
                !st.Curved, key, immediate))
       continue;
@@ -1837,9 +1839,6 @@ void RefractedRayTracer::Trace(double s, double t, RefractedRay& ray) const
         continue;
       }
     }
-    const double* m = geo.M[k];
-    const double ml = std::sqrt(Dot(m, m));
-    const double outward[3] = { m[0] / ml, m[1] / ml, m[2] / ml };
     const double n1 = n0 + st.Dn;
     std::int32_t next = tet.N[k];
     int nextEntry = next >= 0 ? int((tet.Bits >> (2 * k)) & 3u) : -1;
@@ -1867,6 +1866,11 @@ void RefractedRayTracer::Trace(double s, double t, RefractedRay& ray) const
         status = RayStatus::Stuck;
         break;
       }
+      // (The unit normal only here: a root and three divisions that most steps, inside a
+      // continuous field, do not need.)
+      const double* m = geo.M[k];
+      const double ml = std::sqrt(Dot(m, m));
+      const double outward[3] = { m[0] / ml, m[1] / ml, m[2] / ml };
       if (!Refract(st.P, outward, n1, n2, dn2 - st.Dn, out))
       {
         // Total internal reflection: back into this tetrahedron through face k.
