@@ -16,7 +16,8 @@
 //      orientation is below rounding (DecomposeCell's Undecided) hold no volume and are
 //      dropped; the others are stored positively oriented. Only the linear interpolant of
 //      the vertex values is traced (a quadratic mesh's bubbles are not).
-//   2. Connection (keys on the RangeRunner, sort and matching serial). Each face is keyed
+//   2. Connection (keys and each tetrahedron's gradient on the RangeRunner, a radix sort of
+//      the keys and the matching serial). Each face is keyed
 //      by the sorted triple of its vertex positions (bit-exact, -0 = +0); a key held by
 //      exactly two tetrahedra on opposite sides connects them, in one cell, across cells and
 //      across blocks (whose interfaces have bit-equal view coordinates). Other faces are
@@ -58,12 +59,24 @@
 //     is crossed where f_k(tau) = d + v tau + w C + u D = 0, d = m.(r0 - A), v = m.p0,
 //     w = n00 m.g, u = a m.g. Inside the tetrahedron n > 0, so f_k'' = n (m.g) keeps one
 //     sign: f_k is convex or concave, and the first crossing from inside to outside is
-//     found by Newton iterations that converge monotonically: from the left (from tau = 0)
-//     for concave faces, from the right for convex ones (from the face's straight estimate
-//     -d / v, past the root by convexity, or from the tetrahedron's crossing time doubled
-//     until the path is outside, never beyond the best exit found), each stopping when an
-//     iterate makes no progress (a double root, a path tangent to a face, after 100
-//     iterations, still an upper bound). The entry face is a convex candidate only (the
+//     found by Newton iterations that converge monotonically: from the left for concave
+//     faces, from the right for convex ones. Each starts at the first root of the
+//     quadratic part d + v tau + w tau^2 / 2 (within a relative O(G tau)^2 of the root;
+//     G tau is 1e-5 .. 1e-3 in most cells), taken only where the checks put it on the
+//     iteration's side: concave, f < 0 < f' there (else f >= 0 < f': one Newton step lands
+//     left of the root, the tangent lying above f); convex (d <= 0: one root ahead),
+//     f > 0 there (else from f <= 0 < f' one step lands past it). A face whose start fails
+//     them searches as before: concave from tau = 0, convex from the face's straight
+//     estimate -d / v (past the root by convexity) or the tetrahedron's crossing time
+//     doubled until the path is outside. The face of the earliest quadratic root is solved
+//     first; the others are ruled out without iterating where a bound puts them past the
+//     best exit found (concave: the straight estimate, a lower bound; convex: f <= 0 at the
+//     best exit, the entry face curving back included). An iteration stops when a step's
+//     Taylor bound |f''| step^2 / (2 f') is below half an ulp of the iterate (|f''| <=
+//     |m.g| (n00 cosh X + |a| S)), or when an iterate makes no progress (a double root, a
+//     path tangent to a face, after 100 iterations, still an upper bound): 4.1
+//     evaluations of the kernels per piece, the state at its end included, measured on the
+//     Gaussian of the test CostsOnHexahedra. The entry face is a convex candidate only (the
 //     path curving back out of it, d = 0 exactly, v < 0); a path lying in it (v = 0)
 //     that curves out of it bounces at tau = 0 (a tie, below). G = 0 takes tau = -d / v
 //     directly.
@@ -126,18 +139,35 @@
 //   MaxDrift is sampled where the ray leaves each tetrahedron.
 //
 // Memory: 40 bytes per tetrahedron (4 int32 vertex ids, 4 int32 neighbours, an int32 value
-// slot, 32 bits of face bits), 32 per point (coordinates and dn, the cells' centroids
-// included: about 5 bytes per tetrahedron on hexahedra), 8 per cell (the cell values), 4
-// per voxel entry (about 4 to 5 entries per tetrahedron), 24 per boundary face, plus 16 per
-// voxel: 63.6 bytes per tetrahedron measured on 40^3 hexahedra (GetMemoryBytes). Build
-// holds 16 bytes per face (64 per tetrahedron) more while it connects the faces. Indices
-// are int32: more than 2^31 - 1 points, tetrahedra or boundary faces are refused.
+// slot, 32 bits of face bits) and 32 for its gradient and its norm (computed once in
+// Build: the costliest part of a tetrahedron's geometry, which the rays visiting it would
+// recompute each time), 32 per point (coordinates and dn, the cells' centroids included:
+// about 5 bytes per tetrahedron on hexahedra), 8 per cell (the cell values), 4 per voxel
+// entry (about 4 to 5 entries per tetrahedron), 24 per boundary face, plus 16 per voxel:
+// 96.4 bytes per tetrahedron measured on 40^3 hexahedra (GetMemoryBytes; 64.4 without the
+// gradients). Build holds 16 bytes per face (64 per tetrahedron) more while it connects
+// the faces, twice that during their sort. Indices are int32: more than 2^31 - 1 points,
+// tetrahedra or boundary faces are refused. The face planes are not stored: 96 bytes per
+// tetrahedron, or 48 per face shared, for a cross product per face per visit.
 //
-// Cost (one core, -O3, 40^3 hexahedra, 768000 tetrahedra): Build 0.84 s, of which the
-// decompositions and face keys (on the RangeRunner) about half, the serial sort and
-// matching of the faces and the binning the rest; tracing 66 ns per tetrahedron crossed
-// in a constant field, 176 ns in a varying one (measured before the exact ties and slides
-// along edges, which add about 5 %).
+// Cost (one core, -O3, 40^3 warped hexahedra, 768000 tetrahedra, the Gaussian of the test
+// CostsOnHexahedra): Build 0.78 s, of which the face keys and gradients (on the
+// RangeRunner) 0.23 s, the serial radix sort 0.13 s, the serial matching of the faces (its
+// random access to the tetrahedra) 0.2 s and the binning 0.07 s; tracing 154 ns per
+// tetrahedron crossed (175 before the stored gradients, the quadratic starts and the
+// pruned searches). The bundled blunt fin (450000 tetrahedra, 109 crossed per ray), two
+// threads: 138 CPU ns per crossing at 1025^2 rays (a 1024^2 shadowgraph: 16 s of CPU,
+// 8.3 s wall; 173 ns and 10.2 s before), and a repeated update's Build with the
+// extraction 0.34 s (0.27 s before: the phases that allocate, 1b and keys, take 0.14 s
+// more though their work grew by 0.01 s, first touches of memory that the allocator had
+// given back to the system on the machine measured, since Build now also allocates 14 MB
+// of gradients and a 29 MB sort scratch; the sort itself 0.13 -> 0.10 s). What bounds it is the instruction count: about 2050 instructions per crossing
+// (callgrind, the Gaussian above), 13 per ns at 154 ns, several per cycle, so few memory
+// stalls. The piece itself takes 1520 of them (its exit search with 4 evaluations of the
+// kernels, and the per-face offsets, rates, tie checks and classification before it,
+// most of that; the state at the exit and the path integrals the rest), the face planes
+// per visit (4 cross products) 260, the walk between tetrahedra 120, spread over many
+// lines (none above 6 %).
 //
 // Threading: Build runs its per-cell and per-tetrahedron loops on the RangeRunner and its
 // results do not depend on how they are split. Trace is const, allocates nothing and
