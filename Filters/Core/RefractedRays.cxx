@@ -108,7 +108,18 @@ inline Kernels Evaluate(double g, double tau)
   if (x < 1.0)
   {
     const double x2 = x * x;
-    const int terms = x <= 6e-3 ? 3 : (x <= 0.115 ? 5 : (x <= 0.447 ? 7 : kSeriesTerms));
+    if (x <= 6e-3)
+    {
+      // The common case (G tau ~ 1e-5 .. 1e-3), unrolled: j < 3.
+      const double sh1 = kInvFact.V[1] + x2 * (kInvFact.V[3] + x2 * kInvFact.V[5]);
+      const double ch2 = kInvFact.V[2] + x2 * (kInvFact.V[4] + x2 * kInvFact.V[6]);
+      const double sh3 = kInvFact.V[3] + x2 * (kInvFact.V[5] + x2 * kInvFact.V[7]);
+      k.S = tau * sh1;
+      k.C = tau * tau * ch2;
+      k.D = tau * tau * tau * sh3;
+      return k;
+    }
+    const int terms = x <= 0.115 ? 5 : (x <= 0.447 ? 7 : kSeriesTerms);
     double sh1 = 0.0, ch2 = 0.0, sh3 = 0.0;
     for (int j = terms - 1; j >= 0; --j)
     {
@@ -130,14 +141,19 @@ inline Kernels Evaluate(double g, double tau)
   return k;
 }
 
-// (sinh y - y) / y^3 (series below 1, as above).
+// (sinh y - y) / y^3 (series below 1, as above). Its sum exceeds 1/6, so j < n terms
+// suffice while y^(2n) / (2n + 3)! <= 1e-17 / 6: n = 3 up to y = 9.1e-3, 5 up to 0.159,
+// 7 up to 0.588, 9 up to 1.28 (the pieces of a path have y = 2 G tau ~ 1e-5 .. 1e-3).
 inline double Sh3(double y)
 {
   if (y < 1.0)
   {
     const double y2 = y * y;
+    if (y <= 9e-3)
+      return kInvFact.V[3] + y2 * (kInvFact.V[5] + y2 * kInvFact.V[7]);
+    const int terms = y <= 0.15 ? 5 : (y <= 0.58 ? 7 : 9);
     double s = 0.0;
-    for (int j = kSeriesTerms - 1; j >= 0; --j)
+    for (int j = terms - 1; j >= 0; --j)
       s = s * y2 + kInvFact.V[2 * j + 3];
     return s;
   }
@@ -145,9 +161,10 @@ inline double Sh3(double y)
 }
 
 // q5(X) = (sinh 2X / 4 - 2 sinh X + 3X / 2) / X^5 = sum_{j >= 2} (2^(2j-1) - 2) X^(2j-4) /
-// (2j + 1)!, so that int_0^tau C^2 = tau^5 q5(G tau). The series (14 terms: the last is
-// below 1e-19 of the sum at X = 1) below X = 1; above, the closed form loses at most 1.6
-// digits (at X = 1) to cancellation.
+// (2j + 1)!, so that int_0^tau C^2 = tau^5 q5(G tau). The series below X = 1, its terms
+// c_i X^(2i) summed while the first left out is below 1e-17 of c_0 (the sum exceeds c_0):
+// 3 terms up to X = 5.8e-3, 5 up to 0.0977, 7 up to 0.352, 11 up to 1.26 (14 are
+// tabulated); above 1, the closed form loses at most 1.6 digits (at X = 1) to cancellation.
 constexpr int kQ5Terms = 14;
 struct Q5Coefficients
 {
@@ -175,8 +192,11 @@ inline double Q5(double x)
   if (x < 1.0)
   {
     const double x2 = x * x;
+    if (x <= 5.8e-3)
+      return kQ5.V[0] + x2 * (kQ5.V[1] + x2 * kQ5.V[2]);
+    const int terms = x <= 0.097 ? 5 : (x <= 0.35 ? 7 : 11);
     double s = 0.0;
-    for (int i = kQ5Terms - 1; i >= 0; --i)
+    for (int i = terms - 1; i >= 0; --i)
       s = s * x2 + kQ5.V[i];
     return s;
   }
@@ -411,12 +431,35 @@ std::int64_t RefractedRayTracer::GetNumberOfBoundaryFaces() const
 
 std::size_t RefractedRayTracer::GetMemoryBytes() const
 {
-  return this->Tets.capacity() * sizeof(Tet) + this->Points.capacity() * sizeof(double) +
+  return this->Tets.capacity() * sizeof(Tet) + this->Gradients.capacity() * sizeof(Gradient) +
+    this->Points.capacity() * sizeof(double) +
     this->PointDn.capacity() * sizeof(double) + this->CellDn.capacity() * sizeof(double) +
     this->Boundary.capacity() * sizeof(BoundaryFace) +
     (this->TetStart.capacity() + this->FaceStart.capacity()) * sizeof(std::int64_t) +
     (this->TetBins.capacity() + this->FaceBins.capacity()) * sizeof(std::int32_t);
 }
+
+// A tetrahedron's face planes and gradient, per step of a ray.
+struct RefractedRayTracer::Geometry
+{
+  const double* P[4];
+  const double* A[4]; // canonical first vertex of each face
+  const double* FV[4][3]; // each face's vertices in canonical order
+  bool Odd[4];        // the canonical order runs clockwise seen from outside
+  double M[4][3];     // outward normals (twice the face areas)
+  double F0;          // dn at vertex 0
+  double G[3] = { 0, 0, 0 };
+  double GNorm = 0.0;
+  bool Cell = false;
+  double Value(const double* r) const
+  {
+    if (this->GNorm == 0.0)
+      return this->F0;
+    return this->F0 +
+      (this->G[0] * (r[0] - this->P[0][0]) + this->G[1] * (r[1] - this->P[0][1]) +
+        this->G[2] * (r[2] - this->P[0][2]));
+  }
+};
 
 // ---- Build ------------------------------------------------------------------------------
 
@@ -428,6 +471,7 @@ bool RefractedRayTracer::Build(const RangeRunner& run, std::string* error)
     return false;
   };
   this->Tets.clear();
+  this->Gradients.clear();
   this->Boundary.clear();
   this->JumpFaces = this->SkippedCells = this->CollapsedCells = 0;
   if (!(this->AmbientIndex > 0.0) || !std::isfinite(this->AmbientIndex))
@@ -587,6 +631,7 @@ bool RefractedRayTracer::Build(const RangeRunner& run, std::string* error)
     }
   };
   std::vector<FaceEntry> faces(std::size_t(4 * totalTets));
+  this->Gradients.assign(std::size_t(totalTets), Gradient());
   const double* pts = this->Points.data();
   runner(totalTets, 4096, [&](std::int64_t begin, std::int64_t end) {
     for (std::int64_t t = begin; t < end; ++t)
@@ -604,9 +649,39 @@ bool RefractedRayTracer::Build(const RangeRunner& run, std::string* error)
         faces[std::size_t(4 * t + k)] = { FaceHash(sorted), 4 * t + k };
       }
       tet.Bits = bits;
+      // The gradient, from the face normals of the canonical orders (as they were
+      // computed per visit before it was stored).
+      Geometry geo;
+      this->LoadPlanes(tet, geo);
+      this->ComputeGradient(tet, geo, this->Gradients[std::size_t(t)]);
     }
   });
-  std::sort(faces.begin(), faces.end());
+  // Sorted by (hash, face): an LSD radix sort of the hashes, 11 bits a pass (6 passes;
+  // 2048 counters and as many write streams stay in cache), stable, over entries made in
+  // increasing face order, so that equal hashes keep that order: the order std::sort
+  // gives, in linear passes instead of n log n compares (the sort was a quarter of Build).
+  {
+    constexpr int kDigitBits = 11;
+    constexpr std::size_t kBuckets = std::size_t(1) << kDigitBits;
+    std::vector<FaceEntry> scratch(faces.size());
+    std::vector<std::size_t> count(kBuckets);
+    for (int shift = 0; shift < 64; shift += kDigitBits)
+    {
+      std::fill(count.begin(), count.end(), 0);
+      for (const FaceEntry& e : faces)
+        ++count[std::size_t(e.Hash >> shift) & (kBuckets - 1)];
+      std::size_t sum = 0;
+      for (std::size_t& c : count)
+      {
+        const std::size_t n = c;
+        c = sum;
+        sum += n;
+      }
+      for (const FaceEntry& e : faces)
+        scratch[count[std::size_t(e.Hash >> shift) & (kBuckets - 1)]++] = e;
+      faces.swap(scratch);
+    }
+  }
 
   // Canonical vertex j (0..2) of face f = 4 t + k: its local vertex in tet t.
   auto canonicalLocal = [this](std::int64_t f, int j) {
@@ -833,27 +908,6 @@ void RefractedRayTracer::VoxelOf(const double x[3], int idx[3]) const
 
 // ---- Trace ------------------------------------------------------------------------------
 
-struct RefractedRayTracer::Geometry
-{
-  const double* P[4];
-  const double* A[4]; // canonical first vertex of each face
-  const double* FV[4][3]; // each face's vertices in canonical order
-  bool Odd[4];        // the canonical order runs clockwise seen from outside
-  double M[4][3];     // outward normals (twice the face areas)
-  double F[4];        // dn at the vertices
-  double G[3] = { 0, 0, 0 };
-  double GNorm = 0.0;
-  bool Cell = false;
-  double Value(const double* r) const
-  {
-    if (this->GNorm == 0.0)
-      return this->F[0];
-    return this->F[0] +
-      (this->G[0] * (r[0] - this->P[0][0]) + this->G[1] * (r[1] - this->P[0][1]) +
-        this->G[2] * (r[2] - this->P[0][2]));
-  }
-};
-
 struct RefractedRayTracer::Hit
 {
   double Lambda;
@@ -865,20 +919,18 @@ struct RefractedRayTracer::PathState
   double R[3]; // position
   double P[3]; // momentum, |P| = n
   double Dn;   // n - n0 where the last piece ended
-  double Path = 0.0, Length = 0.0, Drift = 0.0;
+  double Path = 0.0, Length = 0.0, Drift = 0.0; // Drift: squared
   bool Curved = false; // turned at this point by the curvature (header comment, "Robustness")
   double S, T; // the ray's (s, t)
 };
 
-void RefractedRayTracer::LoadGeometry(std::int32_t id, Geometry& geo) const
+void RefractedRayTracer::LoadPlanes(const Tet& tet, Geometry& geo) const
 {
-  const Tet& tet = this->Tets[std::size_t(id)];
   const double* pts = this->Points.data();
   for (int v = 0; v < 4; ++v)
     geo.P[v] = pts + 3 * std::int64_t(tet.V[v]);
   geo.Cell = tet.Value >= 0;
-  for (int v = 0; v < 4; ++v)
-    geo.F[v] = geo.Cell ? this->CellDn[std::size_t(tet.Value)] : this->PointDn[std::size_t(tet.V[v])];
+  geo.F0 = geo.Cell ? this->CellDn[std::size_t(tet.Value)] : this->PointDn[std::size_t(tet.V[0])];
   for (int k = 0; k < 4; ++k)
   {
     const int p = int((tet.Bits >> (12 + 3 * k)) & 7u);
@@ -897,9 +949,17 @@ void RefractedRayTracer::LoadGeometry(std::int32_t id, Geometry& geo) const
     geo.FV[k][2] = c;
     geo.Odd[k] = p >= 3;
   }
-  geo.G[0] = geo.G[1] = geo.G[2] = 0.0;
-  geo.GNorm = 0.0;
-  if (geo.Cell || (geo.F[1] == geo.F[0] && geo.F[2] == geo.F[0] && geo.F[3] == geo.F[0]))
+}
+
+void RefractedRayTracer::ComputeGradient(const Tet& tet, const Geometry& geo, Gradient& out) const
+{
+  out = Gradient();
+  if (geo.Cell)
+    return;
+  double f[4];
+  for (int v = 0; v < 4; ++v)
+    f[v] = this->PointDn[std::size_t(tet.V[v])];
+  if (f[1] == f[0] && f[2] == f[0] && f[3] == f[0])
     return;
   // grad lambda_k = -M_k / det (det = 6 volume), so g = -sum_k (F_k - F_0) M_k / det.
   const double det = Det(geo.P[0], geo.P[1], geo.P[2], geo.P[3]);
@@ -907,10 +967,20 @@ void RefractedRayTracer::LoadGeometry(std::int32_t id, Geometry& geo) const
   {
     double s = 0.0;
     for (int k = 1; k < 4; ++k)
-      s += (geo.F[k] - geo.F[0]) * geo.M[k][i];
-    geo.G[i] = -s / det;
+      s += (f[k] - f[0]) * geo.M[k][i];
+    out.G[i] = -s / det;
   }
-  geo.GNorm = std::sqrt(Dot(geo.G, geo.G));
+  out.Norm = std::sqrt(Dot(out.G, out.G));
+}
+
+void RefractedRayTracer::LoadGeometry(std::int32_t id, Geometry& geo) const
+{
+  this->LoadPlanes(this->Tets[std::size_t(id)], geo);
+  const Gradient& g = this->Gradients[std::size_t(id)];
+  geo.G[0] = g.G[0];
+  geo.G[1] = g.G[1];
+  geo.G[2] = g.G[2];
+  geo.GNorm = g.Norm;
 }
 
 // m.(r - A) of face k for r within rounding of its plane, evaluated again from the face's
@@ -1065,6 +1135,8 @@ bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide,
       key = { 0.0, kInf, -geo.M[k][0] / mg[k] };
       immediate = true;
     }
+    else if (gn > 0.0 && d[k] < 0.0)
+      continue; // never an immediate exit, and the straight order is not used when curved
     else if (!FaceKey(d[k], v[k], geo.M[k], d[k] == 0.0 && v[k] == 0.0 ? curvature(k) : 0.0,
                !st.Curved, key, immediate))
       continue;
@@ -1095,27 +1167,112 @@ bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide,
   }
   else
   {
-    // f_k(tau) = d + v tau + w C + u D, f_k' = v + w S + u C, w = n00 m.g, u = a m.g.
-    auto f = [&](int k, double x, double& fp) {
+    // f_k(tau) = d + v tau + w C + u D, f_k' = v + w S + u C, w = n00 m.g, u = a m.g;
+    // h >= |f_k''| = |m.g| n(tau), n(tau) = n00 (1 + G^2 C) + a S, bounds what a Newton
+    // step from tau leaves.
+    const double g2n = gn * gn;
+    auto f = [&](int k, double x, double& fp, double& h) {
       const Kernels ker = Evaluate(gn, x);
       const double w = n00 * mg[k], u = a * mg[k];
       fp = v[k] + w * ker.S + u * ker.C;
+      h = std::fabs(mg[k]) * (n00 * (1.0 + g2n * ker.C) + std::fabs(a) * ker.S);
       return d[k] + v[k] * x + w * ker.C + u * ker.D;
+    };
+    // A Newton step of length `step` from a point of slope fp lands within h step^2 /
+    // (2 fp) of the root (Taylor with the remainder bounded by h): below half an ulp of
+    // `next` (kEps is the unit roundoff), the iteration has nothing left to gain and the
+    // evaluation that would show it is skipped.
+    auto settled = [](double h, double step, double fp, double next) {
+      return h * step * step <= kEps * fp * next;
     };
     double bestTau = kInf;
     face = -1;
-    // Concave (and flat) faces: Newton from tau = 0, increasing to the first root.
+    bool convex[4];
+    for (int k = 0; k < 4; ++k)
+      convex[k] = (d[k] == 0.0 && v[k] == 0.0 ? curvature(k) : mg[k]) > 0.0 && k != edge &&
+        (k != entry || (v[k] < 0.0 && !slide));
+    // The first root of the quadratic part d + v tau + w tau^2 / 2 of f (C = tau^2 / 2 +
+    // O(X^2), D = O(tau^3)): within a relative O(G tau)^2 (and the cubic term) of the
+    // root where G tau is small, the start of the searches below and the order they take
+    // the faces in (the likely exit first, so that the others are mostly ruled out by
+    // bounds). Without cancellation: w d >= 0 for concave faces (d < 0 < v: d >= 0 was an
+    // immediate exit), the discriminant at least v^2 for convex ones (d <= 0). 0 where it
+    // has no root (concave: the search starts at 0) or the face is not a quadratic
+    // candidate; kInf for faces that are no candidates at all.
+    double start[4];
+    bool concave[4];
     for (int k = 0; k < 4; ++k)
     {
-      if (k == entry || k == edge || mg[k] > 0.0 || !(v[k] > 0.0))
-        continue;
-      double x = 0.0, fp = v[k], fx = d[k];
+      start[k] = kInf;
+      concave[k] = k != entry && k != edge && !(mg[k] > 0.0) && v[k] > 0.0;
+      const double w = n00 * mg[k];
+      if (concave[k])
+      {
+        const double disc = v[k] * v[k] - 2.0 * w * d[k];
+        start[k] = disc >= 0.0 ? -2.0 * d[k] / (v[k] + std::sqrt(disc)) : 0.0;
+      }
+      else if (convex[k] && mg[k] > 0.0 && !(d[k] > 0.0))
+      {
+        const double root = std::sqrt(v[k] * v[k] - 2.0 * w * d[k]);
+        start[k] = v[k] >= 0.0 ? -2.0 * d[k] / (v[k] + root) : (root - v[k]) / w;
+        if (!(start[k] > 0.0) || !(gn * start[k] < 1.0))
+          start[k] = 0.0; // left to the general search below
+      }
+      else if (convex[k])
+        start[k] = 0.0;
+    }
+    // Concave (and flat) faces: Newton from the left, increasing to the first root. The
+    // straight estimate -d / v is a lower bound (f lies below its tangent at 0): a face
+    // whose estimate is past the best exit is not crossed first. The quadratic start is
+    // on the left when f < 0 and f' > 0 there (the concave f rises to its peak; below it,
+    // f < 0 lies left of its first root); f >= 0 with f' > 0 is on the rise past the
+    // first root, and the tangent's root lies left of it (the tangent lies above f).
+    // Otherwise, from tau = 0.
+    auto solveConcave = [&](int k) {
+      if (!(-d[k] < bestTau * v[k]))
+        return;
+      double x = 0.0, fp = v[k], fx = d[k], h = std::fabs(mg[k]) * n00;
       bool found = false;
-      for (int it = 0; it < 100; ++it)
+      const double x0 = start[k];
+      if (x0 > 0.0)
+      {
+        double fp0, h0;
+        const double f0 = f(k, x0, fp0, h0);
+        if (fp0 > 0.0 && f0 < 0.0 && std::isfinite(f0))
+        {
+          x = x0;
+          fx = f0;
+          fp = fp0;
+          h = h0;
+        }
+        else if (fp0 > 0.0 && f0 >= 0.0 && std::isfinite(f0))
+        {
+          const double x1 = x0 - f0 / fp0;
+          if (x1 > 0.0)
+          {
+            double fp1, h1;
+            const double f1 = f(k, x1, fp1, h1);
+            if (f1 == 0.0)
+            {
+              x = x1;
+              found = true;
+            }
+            else if (f1 < 0.0 && fp1 > 0.0)
+            {
+              x = x1;
+              fx = f1;
+              fp = fp1;
+              h = h1;
+            }
+          }
+        }
+      }
+      for (int it = 0; it < 100 && !found; ++it)
       {
         if (!(fp > 0.0))
           break;
-        const double next = x - fx / fp;
+        const double step = fx / fp;
+        const double next = x - step;
         if (!(next > x))
         {
           found = true;
@@ -1123,8 +1280,14 @@ bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide,
         }
         if (next >= bestTau)
           break;
+        if (settled(h, step, fp, next))
+        {
+          x = next;
+          found = true;
+          break;
+        }
         x = next;
-        fx = f(k, x, fp);
+        fx = f(k, x, fp, h);
         if (fx >= 0.0)
         {
           found = true;
@@ -1136,34 +1299,113 @@ bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide,
         bestTau = x;
         face = k;
       }
-    }
-    // Convex faces (and the entry face, curving back out of it): Newton from the right,
-    // from a point past the root: the face's straight estimate (convex: f lies above its
-    // tangent at 0, so f(-d / v) >= 0), or the scale of the tetrahedron's crossing
-    // (straight estimate, at most its extent over the speed n) doubled until some convex
-    // face is crossed, or the best exit so far. (Starting far right would cost Newton one
-    // step per unit of G tau on the exponential.)
-    bool convex[4];
+    };
+    // Convex faces with d <= 0: f < 0 just after 0 and f'' > 0, so f crosses zero once
+    // ahead, rising. f(best exit) <= 0 rules the face out (f < 0 up to there). A point
+    // with f > 0 is past the root; from one with f <= 0 and f' > 0 the Newton step lands
+    // past it (f lies above its tangents); from there Newton decreases monotonically to
+    // the root. A face that fails these checks is left to the general search below.
+    auto solveConvex = [&](int k) {
+      double x = start[k], fp, h;
+      if (bestTau < x)
+        x = bestTau;
+      double fx = f(k, x, fp, h);
+      if (!std::isfinite(fx) || !std::isfinite(fp))
+        return;
+      bool found = false;
+      if (!(fx > 0.0))
+      {
+        if (x == bestTau)
+        {
+          convex[k] = false; // inside up to the best exit: not crossed first
+          return;
+        }
+        if (!(fp > 0.0))
+          return;
+        const double step = fx / fp;
+        x -= step;
+        if (fx == 0.0 || settled(h, step, fp, x))
+          found = true;
+        else
+        {
+          fx = f(k, x, fp, h);
+          found = !(fx > 0.0); // the root, within rounding
+        }
+      }
+      for (int it = 0; it < 100 && !found; ++it)
+      {
+        if (!(fp > 0.0))
+          break;
+        const double step = fx / fp;
+        const double next = x - step;
+        if (!(next < x))
+        {
+          found = true;
+          break;
+        }
+        if (settled(h, step, fp, next))
+        {
+          x = next;
+          found = true;
+          break;
+        }
+        x = next;
+        fx = f(k, x, fp, h);
+        found = fx <= 0.0 || it == 99;
+      }
+      if (!found)
+        return;
+      convex[k] = false;
+      if (x >= 0.0 && x < bestTau)
+      {
+        bestTau = x;
+        face = k;
+      }
+    };
+    auto solve = [&](int k) {
+      if (concave[k])
+        solveConcave(k);
+      else if (convex[k] && start[k] > 0.0)
+        solveConvex(k);
+      else if (convex[k] && bestTau < kInf)
+      {
+        // No quadratic start (the entry face curving back, G tau >= 1 at the estimate):
+        // inside up to the best exit (f < 0 on [0, best], convex) rules it out.
+        double fp, h;
+        if (!(f(k, bestTau, fp, h) > 0.0))
+          convex[k] = false;
+      }
+    };
+    // The face of the earliest quadratic root first, then the others.
+    int first = -1;
     for (int k = 0; k < 4; ++k)
-      convex[k] = (d[k] == 0.0 && v[k] == 0.0 ? curvature(k) : mg[k]) > 0.0 && k != edge &&
-        (k != entry || (v[k] < 0.0 && !slide));
+      if (start[k] > 0.0 && start[k] < kInf && (first < 0 || start[k] < start[first]))
+        first = k;
+    if (first >= 0)
+      solve(first);
+    for (int k = 0; k < 4; ++k)
+      if (k != first)
+        solve(k);
+    bool anyConvex = false;
+    for (int k = 0; k < 4; ++k)
+      anyConvex = anyConvex || convex[k];
     double size = 0.0;
-    for (int k = 1; k < 4; ++k)
+    for (int k = 1; k < 4 && anyConvex; ++k)
       for (int i = 0; i < 3; ++i)
         size = std::max(size, std::fabs(geo.P[k][i] - geo.P[0][i]));
     double right = size / n00;
-    for (int k = 0; k < 4; ++k)
+    for (int k = 0; k < 4 && anyConvex; ++k)
       if (k != entry && k != edge && v[k] > 0.0 && -d[k] / v[k] > 0.0)
         right = std::min(right, -d[k] / v[k]);
-    for (int it = 0; it < 200 && right < bestTau; ++it)
+    for (int it = 0; it < 200 && anyConvex && right < bestTau; ++it)
     {
       bool out = false;
       for (int k = 0; k < 4 && !out; ++k)
       {
         if (!convex[k])
           continue;
-        double fp;
-        const double fx = f(k, right, fp);
+        double fp, h;
+        const double fx = f(k, right, fp, h);
         if (!std::isfinite(fx))
           return false;
         out = fx > 0.0;
@@ -1186,8 +1428,8 @@ bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide,
         x = std::max(-d[k] / v[k], 0.0);
         tangent = true;
       }
-      double fp;
-      double fx = f(k, x, fp);
+      double fp, h;
+      double fx = f(k, x, fp, h);
       if (!std::isfinite(fx) || !std::isfinite(fp))
         return false;
       bool found = false;
@@ -1212,7 +1454,7 @@ bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide,
           break;
         }
         x = next;
-        fx = f(k, x, fp);
+        fx = f(k, x, fp, h);
         found = fx <= 0.0 || it == 99;
       }
       if (found && x >= 0.0 && x < bestTau)
@@ -1253,7 +1495,9 @@ bool RefractedRayTracer::StepThrough(const Geometry& geo, int entry, bool slide,
   st.Dn = dn0 + n00 * g2 * ker.C + a * ker.S;
   st.Path += path;
   st.Length += length;
-  st.Drift = std::max(st.Drift, std::hypot(st.R[0] - st.S, st.R[1] - st.T));
+  // The squared drift (Trace takes the root of the largest): no hypot per piece.
+  const double ds = st.R[0] - st.S, dt = st.R[1] - st.T;
+  st.Drift = std::max(st.Drift, ds * ds + dt * dt);
   if (tau > 0.0)
     st.Curved = false;
   exitFace = face;
@@ -1620,9 +1864,6 @@ void RefractedRayTracer::Trace(double s, double t, RefractedRay& ray) const
         continue;
       }
     }
-    const double* m = geo.M[k];
-    const double ml = std::sqrt(Dot(m, m));
-    const double outward[3] = { m[0] / ml, m[1] / ml, m[2] / ml };
     const double n1 = n0 + st.Dn;
     std::int32_t next = tet.N[k];
     int nextEntry = next >= 0 ? int((tet.Bits >> (2 * k)) & 3u) : -1;
@@ -1650,6 +1891,11 @@ void RefractedRayTracer::Trace(double s, double t, RefractedRay& ray) const
         status = RayStatus::Stuck;
         break;
       }
+      // (The unit normal only here: a root and three divisions that most steps, inside a
+      // continuous field, do not need.)
+      const double* m = geo.M[k];
+      const double ml = std::sqrt(Dot(m, m));
+      const double outward[3] = { m[0] / ml, m[1] / ml, m[2] / ml };
       if (!Refract(st.P, outward, n1, n2, dn2 - st.Dn, out))
       {
         // Total internal reflection: back into this tetrahedron through face k.
@@ -1689,7 +1935,7 @@ void RefractedRayTracer::Trace(double s, double t, RefractedRay& ray) const
   }
   ray.PathExcess = st.Path;
   ray.LengthExcess = st.Length;
-  ray.MaxDrift = st.Drift;
+  ray.MaxDrift = std::sqrt(st.Drift);
   ray.Tets = tets;
   ray.Status = status;
 }
