@@ -643,6 +643,11 @@ bool vtkFlowImagingFilter::IntegrateRefracted(Run& run)
     if (!built)
       vtkErrorMacro(<< "refracted rays: " << error);
     run.RefractedTets = double(tracer->GetNumberOfTets());
+    if (built && tracer->GetNumberOfCrowdedFaces() > 0)
+      vtkWarningMacro(<< tracer->GetNumberOfCrowdedFaces()
+                      << " tetrahedron faces lie on top of others: the input's cells overlap "
+                         "exactly (the same cells twice, e.g. ghost copies not marked "
+                         "DUPLICATECELL); refracted rays cross them slowly and may be lost");
   }
   if (!run.Par.AllOk(built))
     return false;

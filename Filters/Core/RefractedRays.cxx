@@ -757,6 +757,8 @@ bool RefractedRayTracer::Build(const RangeRunner& run, std::string* error)
           }
         if (group.size() == 2)
           connect(group[0], group[1]);
+        else if (group.size() > 2)
+          this->CrowdedFaces += std::int64_t(group.size());
       }
     }
     i = j;

@@ -251,6 +251,11 @@ public:
 
   std::int64_t GetNumberOfTets() const;
   std::int64_t GetNumberOfBoundaryFaces() const;
+  /// Tetrahedron faces whose three vertices more than one other tetrahedron's face also
+  /// has: cells that overlap exactly (the same cells twice, e.g. ghost copies not marked as
+  /// such). They are left unconnected, as boundary faces, so rays cross them by point
+  /// location, slowly, and may end Stuck.
+  std::int64_t GetNumberOfCrowdedFaces() const { return this->CrowdedFaces; }
   /// Connected faces flagged as index jumps (each counted once).
   std::int64_t GetNumberOfJumpFaces() const { return this->JumpFaces; }
   /// Cells left out: marked in CellSkip, or of unknown kind or zero volume.
@@ -319,6 +324,7 @@ private:
   std::vector<Tet> Tets;
   std::vector<Gradient> Gradients; // per tetrahedron
   std::vector<BoundaryFace> Boundary;
+  std::int64_t CrowdedFaces = 0;
   std::int64_t JumpFaces = 0, SkippedCells = 0, CollapsedCells = 0;
 
   // The voxel grid: origin, dimensions, voxel size and its inverse; per voxel the range

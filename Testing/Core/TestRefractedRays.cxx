@@ -588,6 +588,21 @@ TEST(RefractedRays, MissingRayPassesUnchanged)
   EXPECT_EQ(through.Direction[2], -1.0);
 }
 
+// The same cells twice (e.g. ghost copies not marked as such): their faces lie on top of
+// each other's, left unconnected and counted; one copy has none.
+TEST(RefractedRays, CellsGivenTwiceAreCounted)
+{
+  const int n[3] = { 3, 3, 3 };
+  const Box box{ { 0, 0, 0 }, { 1, 1, 1 } };
+  const std::vector<double> x = Lattice(n, box);
+  const std::vector<double> dn(x.size() / 3, 0.0);
+  const std::vector<Mesh> once{ Structured(n, x, dn, 1) };
+  EXPECT_EQ(BuildTracer(once, 1.0).GetNumberOfCrowdedFaces(), 0);
+  const std::vector<Mesh> twice{ Structured(n, x, dn, 1), Structured(n, x, dn, 1) };
+  // Every interior face is now held by four tetrahedra (two copies of each side).
+  EXPECT_GT(BuildTracer(twice, 1.0).GetNumberOfCrowdedFaces(), 0);
+}
+
 // A linear field on [0, 4] x [0, 2] x [0, 2] as one block, two blocks sharing x = 2, and
 // two overlapping blocks of different lattices: the path is the same analytic curve.
 TEST(RefractedRays, BlockInterfacesAndOverlapsLoseNoRay)

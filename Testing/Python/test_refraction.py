@@ -17,6 +17,8 @@ import math
 
 import numpy as np
 import paraview.simple as ps
+from paraview import servermanager
+from vtkmodules.vtkCommonDataModel import vtkMultiBlockDataSet
 
 import flowimaging_testing as ft
 
@@ -280,6 +282,20 @@ for settings, words in ((dict(Interpolation="Quadratic"), "Interpolation"),
     ft.check(out.GetNumberOfPoints() == 0 and words in messages,
              "refused with a message naming %s" % words)
     ps.Delete(f)
+# The same cells twice: the tracer says so.
+small = ps.FlowImagingPhantom(GridType="Image Data", Dimensions=[6, 6, 6])
+small.UpdatePipeline()
+block = servermanager.Fetch(small).GetBlock(0)
+blocks = vtkMultiBlockDataSet()
+blocks.SetBlock(0, block)
+blocks.SetBlock(1, block)
+doubled = ft.producer(blocks)
+ps.SetActiveSource(doubled)
+f = ps.ComputationalFlowImaging(Input=doubled, DensityArray=["POINTS", "Density"],
+                                RayModel="Refracted", Resolution=[8, 8])
+out, messages = ft.run_capturing(f)
+ft.check("overlap exactly" in messages, "cells given twice: a warning names it")
+ps.Delete(f)
 again = image(gauss, RayModel="Refracted", Resolution=[8, 8])
 ft.check(again.data.GetNumberOfPoints() == 64, "the next image works")
 ft.finish()
