@@ -106,11 +106,8 @@ int RayIntegrator::GetCell(
   return this->GetMeshCell(mi, c, kind, points, values);
 }
 
-int RayIntegrator::GetMeshCell(int mi, std::int64_t c, CellKind& kind, const double* points[8],
-  const double* values[8]) const
+int MeshCellVertices(const Mesh& m, std::int64_t c, CellKind& kind, std::int64_t ids[8])
 {
-  const Mesh& m = this->Meshes[std::size_t(mi)];
-  std::int64_t ids[8];
   int n = 0;
   if (m.Dims[0] > 0)
   {
@@ -127,9 +124,19 @@ int RayIntegrator::GetMeshCell(int mi, std::int64_t c, CellKind& kind, const dou
     std::copy(m.Connectivity + m.Offsets[c], m.Connectivity + m.Offsets[c] + n, ids);
   }
   for (int k = 0; k < n; ++k)
-  {
     if (ids[k] < 0 || ids[k] >= m.NumberOfPoints)
       return 0;
+  return n;
+}
+
+int RayIntegrator::GetMeshCell(int mi, std::int64_t c, CellKind& kind, const double* points[8],
+  const double* values[8]) const
+{
+  const Mesh& m = this->Meshes[std::size_t(mi)];
+  std::int64_t ids[8];
+  const int n = MeshCellVertices(m, c, kind, ids);
+  for (int k = 0; k < n; ++k)
+  {
     points[k] = m.Points + 3 * ids[k];
     values[k] = m.PointValues ? m.PointValues + std::size_t(m.ValuesPerPoint()) * ids[k]
                               : m.CellValues + std::size_t(this->Nq) * c;

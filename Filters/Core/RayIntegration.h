@@ -96,6 +96,11 @@ inline std::int64_t NumberOfMeshCells(const Mesh& m)
                        : m.NumberOfCells;
 }
 
+/// The kind and vertex ids of cell c of a mesh (structured: its hexahedron's 8 points in
+/// VTK order), every id checked against NumberOfPoints. Returns the vertex count; 0 for a
+/// cell of unknown kind, the wrong number of ids or an id out of range.
+int MeshCellVertices(const Mesh& m, std::int64_t c, CellKind& kind, std::int64_t ids[8]);
+
 /// Counts of one integration.
 struct IntegrationCounts
 {

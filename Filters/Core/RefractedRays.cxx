@@ -334,28 +334,14 @@ int DecomposeMeshCell(const Mesh& m, std::int64_t c, double quantum, CellTets& c
 {
   CellKind kind;
   std::int64_t ids[8];
-  int n = 0;
-  if (m.Dims[0] > 0)
-  {
-    StructuredHexPoints(m.Dims, c, ids);
-    kind = CellKind::Hexahedron;
-    n = 8;
-  }
-  else
-  {
-    kind = static_cast<CellKind>(m.Kinds[c]);
-    n = NumberOfVertices(kind);
-    if (n == 0 || m.Offsets[c + 1] - m.Offsets[c] != n)
-      return 0;
-    std::copy(m.Connectivity + m.Offsets[c], m.Connectivity + m.Offsets[c] + n, ids);
-  }
+  const int n = MeshCellVertices(m, c, kind, ids);
+  if (n == 0)
+    return 0;
   const double* pts[8];
   const double* vals[8];
   double local[8];
   for (int k = 0; k < n; ++k)
   {
-    if (ids[k] < 0 || ids[k] >= m.NumberOfPoints)
-      return 0;
     pts[k] = m.Points + 3 * ids[k];
     local[k] = k;
     vals[k] = m.PointValues ? m.PointValues + std::size_t(m.ValuesPerPoint()) * ids[k] : &local[k];
