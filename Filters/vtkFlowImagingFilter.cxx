@@ -608,7 +608,7 @@ bool vtkFlowImagingFilter::IntegrateRefracted(Run& run)
   result = flowimaging_vtk::IntegrationResult();
   result.RankWork.assign(std::size_t(run.Par.Size()), 0.0);
   run.Strategy = kGatherOnRoot;
-  flowimaging::DecodedCells remote;
+  flowimaging_vtk::BlockRecords remote;
   flowimaging_vtk::GatherCellsOnRoot(
     run.Par, run.Plane, run.Meshes, run.OnPoints, remote, &result.BytesSent);
   // Cells held, for the counts (each rank its own, before the gathering).
@@ -629,7 +629,7 @@ bool vtkFlowImagingFilter::IntegrateRefracted(Run& run)
   {
     meshes = run.Meshes;
     if (!remote.Kinds.empty())
-      meshes.push_back(flowimaging_vtk::MeshOfCells(remote, run.OnPoints));
+      meshes.push_back(remote.AsMesh());
     tracer.reset(new flowimaging::RefractedRayTracer(meshes, settings.AmbientIndex));
     // Cells without world-coordinate diagonals split as the straight path splits them.
     tracer->SetDiagonalQuantum(flowimaging::RefractedRayTracer::DiagonalQuantumFor(

@@ -12,10 +12,10 @@ namespace flowimaging_vtk
 {
 
 void GatherCellsOnRoot(const Parallel& par, const flowimaging::ImagePlane& plane,
-  const std::vector<flowimaging::Mesh>& meshes, bool onPoints, flowimaging::DecodedCells& remote,
+  const std::vector<flowimaging::Mesh>& meshes, bool onPoints, BlockRecords& remote,
   double* bytesSent)
 {
-  remote = flowimaging::DecodedCells();
+  remote = BlockRecords();
   if (!par.IsParallel())
     return;
   std::vector<std::vector<double>> outgoing(std::size_t(par.Size()));
@@ -35,23 +35,7 @@ void GatherCellsOnRoot(const Parallel& par, const flowimaging::ImagePlane& plane
   }
   const std::vector<double> received = par.Exchange(outgoing, bytesSent);
   if (par.Rank() == 0)
-    flowimaging::DecodeCellRecords(received, onPoints, 1, remote);
-}
-
-flowimaging::Mesh MeshOfCells(const flowimaging::DecodedCells& cells, bool onPoints)
-{
-  flowimaging::Mesh mesh;
-  mesh.Points = cells.Points.data();
-  mesh.NumberOfPoints = std::int64_t(cells.Points.size() / 3);
-  mesh.Offsets = cells.Offsets.data();
-  mesh.Connectivity = cells.Connectivity.data();
-  mesh.Kinds = cells.Kinds.data();
-  mesh.NumberOfCells = std::int64_t(cells.Kinds.size());
-  mesh.NumberOfQuantities = 1;
-  (onPoints ? mesh.PointValues : mesh.CellValues) = cells.Values.data();
-  mesh.CellBlocks = cells.CellBlocks.data();
-  mesh.CellDiagonals = cells.Diagonals.data();
-  return mesh;
+    RecordsToBlock(received, onPoints, 1, false, remote);
 }
 
 RefractedLattice::RefractedLattice(const flowimaging::ImagePlane& plane,

@@ -15,6 +15,7 @@
 #define vtkFlowImagingRefraction_h
 
 #include "CellRecords.h"
+#include "vtkFlowImagingExtract.h"
 #include "HugePages.h"
 #include "ImagePlane.h"
 #include "Optics.h"
@@ -35,13 +36,11 @@ class Parallel;
 
 /// A collective: this rank's cells that are not skipped (one value, n - n0, per point or
 /// per cell) sent to rank 0 as cell records; on rank 0 `remote` receives the other ranks'
-/// cells (empty elsewhere, and on one rank). Adds the bytes this rank sent to *bytesSent.
+/// cells as one block (RecordsToBlock; no cells elsewhere, and on one rank). Adds the
+/// bytes this rank sent to *bytesSent.
 void GatherCellsOnRoot(const Parallel& par, const flowimaging::ImagePlane& plane,
-  const std::vector<flowimaging::Mesh>& meshes, bool onPoints, flowimaging::DecodedCells& remote,
+  const std::vector<flowimaging::Mesh>& meshes, bool onPoints, BlockRecords& remote,
   double* bytesSent);
-
-/// The mesh of decoded cells (its arrays point into `cells`).
-flowimaging::Mesh MeshOfCells(const flowimaging::DecodedCells& cells, bool onPoints);
 
 /// What the images of refracted rays need beyond the tracer.
 struct RefractionSettings
