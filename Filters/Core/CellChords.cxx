@@ -1221,7 +1221,136 @@ bool CellSweep::Setup(const CellTets& cell, int nq)
   }
   this->Quadratic = cell.Quadratic;
   this->DevReady = this->CurvReady = 0;
+  this->CoefReady = 0;
+  this->FaceForm = this->FaceFormAllowed && this->SetupFaceForm();
   return true;
+}
+
+// Whether the cell can be summed in face form (SetFaceForm), with its tets' slopes
+// c_t = df/dz = sum_i (f_i - f_0) X_i / D: with e_i = p_i - p_0, D = e_1 . (e_2 x e_3)
+// (CellTets::Dets) and X_i the z components of e_2 x e_3, e_3 x e_1, e_1 x e_2 (the
+// gradients of the barycentric weights are those vectors over D). Rounding: the face
+// terms are of size |c_t| z'^2 with |z'| <= H / 2, against the chords' |f| L, and
+// |c_t| H <= (f's range) H sum |X_i| / |D|; the bound on the latter keeps the two alike.
+bool CellSweep::SetupFaceForm()
+{
+  const CellTets& cell = *this->Cell;
+  if (cell.Quadratic)
+    return false;
+  double zLo = cell.Points[0][2], zHi = zLo;
+  for (int k = 1; k < cell.NumberOfPoints; ++k)
+  {
+    const double z = cell.Points[k][2];
+    zLo = z < zLo ? z : zLo;
+    zHi = z > zHi ? z : zHi;
+  }
+  const double depth = zHi - zLo;
+  this->Z0 = 0.5 * (zLo + zHi);
+  const int nq = this->Nq;
+  bool ok = std::isfinite(depth);
+  for (int t = 0; t < cell.NumberOfTets; ++t)
+  {
+    const int* v = cell.Tets[t];
+    const double* p0 = cell.Points[v[0]];
+    const double* p1 = cell.Points[v[1]];
+    const double* p2 = cell.Points[v[2]];
+    const double* p3 = cell.Points[v[3]];
+    const double e1s = p1[0] - p0[0], e1t = p1[1] - p0[1];
+    const double e2s = p2[0] - p0[0], e2t = p2[1] - p0[1];
+    const double e3s = p3[0] - p0[0], e3t = p3[1] - p0[1];
+    const double x1 = e2s * e3t - e2t * e3s;
+    const double x2 = e3s * e1t - e3t * e1s;
+    const double x3 = e1s * e2t - e1t * e2s;
+    const double det = cell.Dets[t];
+    ok = ok && !cell.Undecided[t] &&
+      depth * (std::fabs(x1) + std::fabs(x2) + std::fabs(x3)) <=
+        kFaceFormConditioning * std::fabs(det);
+    const double inv = 1.0 / det;
+    const double* f0 = cell.Values[v[0]];
+    const double* f1 = cell.Values[v[1]];
+    const double* f2 = cell.Values[v[2]];
+    const double* f3 = cell.Values[v[3]];
+    for (int q = 0; q < nq; ++q)
+      this->ZSlope[t][q] =
+        ((f1[q] - f0[q]) * x1 + (f2[q] - f0[q]) * x2 + (f3[q] - f0[q]) * x3) * inv;
+  }
+  return ok;
+}
+
+// Face f's B_f and K_f (SetFaceForm) from its roles in the cell's tets holding it (known),
+// and its planes (values only where B_f != 0).
+void CellSweep::SetupFaceCoefficients(int f) const
+{
+  const int nq = this->Nq;
+  double b = 0.0, k[kMaxQuantities];
+  for (int q = 0; q < nq; ++q)
+    k[q] = 0.0;
+  for (std::uint32_t bits = this->Topo->FaceTets[f]; bits; bits &= bits - 1)
+  {
+    const int t = LowestBit(bits);
+    const Tet& tet = this->Tets[t];
+    const double role = (tet.ExitBits >> f & 1u) ? 1.0 : (tet.EntryBits >> f & 1u) ? -1.0 : 0.0;
+    const double ws = tet.Weight * role;
+    b += ws;
+    for (int q = 0; q < nq; ++q)
+      k[q] += ws * this->ZSlope[t][q];
+  }
+  this->FaceB[f] = b;
+  for (int q = 0; q < nq; ++q)
+    this->FaceK[f][q] = -0.5 * k[q];
+  this->CoefReady |= std::uint32_t(1) << f;
+}
+
+// Every face's B_f and K_f at once, tet by tet (each face's sums in the order of its tets,
+// as SetupFaceCoefficients adds them: the same bits).
+void CellSweep::SetupAllFaceCoefficients() const
+{
+  const int nq = this->Nq, nf = this->NumberOfFaces;
+  for (int f = 0; f < nf; ++f)
+  {
+    this->FaceB[f] = 0.0;
+    for (int q = 0; q < nq; ++q)
+      this->FaceK[f][q] = 0.0;
+  }
+  for (int t = 0; t < this->NumberOfTets; ++t)
+  {
+    const Tet& tet = this->Tets[t];
+    for (int j = 0; j < 4; ++j)
+    {
+      const int f = tet.Faces[j];
+      const double role =
+        (tet.ExitBits >> f & 1u) ? 1.0 : (tet.EntryBits >> f & 1u) ? -1.0 : 0.0;
+      const double ws = tet.Weight * role;
+      this->FaceB[f] += ws;
+      for (int q = 0; q < nq; ++q)
+        this->FaceK[f][q] += ws * this->ZSlope[t][q];
+    }
+  }
+  for (int f = 0; f < nf; ++f)
+    for (int q = 0; q < nq; ++q)
+      this->FaceK[f][q] = -0.5 * this->FaceK[f][q];
+  this->CoefReady = nf < 32 ? (std::uint32_t(1) << nf) - 1 : ~std::uint32_t(0);
+}
+
+namespace
+{
+// A face's term in face form at depth zp (relative to the cell's Z0): inner faces
+// (B_f = 0) K_f zp^2, others (B_f f + K_f zp) zp; the same operations on every path.
+template <int NQ>
+inline void AddInnerFaceTerm(int nq, double zp, const double* __restrict k, double* __restrict out)
+{
+  const double zz = zp * zp;
+  for (int q = 0; q < (NQ > 0 ? NQ : nq); ++q)
+    out[q] += k[q] * zz;
+}
+
+template <int NQ>
+inline void AddOuterFaceTerm(int nq, double zp, double b, const double* __restrict k,
+  const double* __restrict f, double* __restrict out)
+{
+  for (int q = 0; q < (NQ > 0 ? NQ : nq); ++q)
+    out[q] += (b * f[q] + k[q] * zp) * zp;
+}
 }
 
 // The quadratic interpolant's edge correction of edge n (in its canonical direction, as
@@ -1326,6 +1455,8 @@ void CellSweep::SetupAllFaces()
     if (tet.Known != tet.Bits)
       this->LearnRoles(tet, t, tet.Bits & ~tet.Known);
   }
+  if (this->FaceForm)
+    this->SetupAllFaceCoefficients();
   this->EdgeOnFaces = edgeOn ? 1 : 0;
   this->AllFacesReady = true;
 }
@@ -1364,7 +1495,7 @@ void CellSweep::SetupRows()
   {
     Tet& tet = this->Tets[t];
     tet.NumberOfPairs = 0;
-    for (int a = 0; a < 4 && tet.Decided; ++a)
+    for (int a = 0; a < 4 && tet.Decided && !this->FaceForm; ++a)
       for (int b = 0; b < 4; ++b)
         if ((tet.EntryBits >> tet.Faces[a] & 1u) && (tet.ExitBits >> tet.Faces[b] & 1u))
         {
@@ -1591,6 +1722,8 @@ void CellSweep::AddRayQuantities(double s, double* __restrict integral) const
   const std::uint32_t hit = this->FacesHit<AllFaces>(positive);
   if (hit == 0)
     return;
+  if (!Quad && this->FaceForm)
+    return this->AddRayFaces<NQ, AllFaces>(s, value, hit, integral);
   double z[kMaxCellFaces];
   double fv[kMaxCellFaces][kMaxQuantities];
   const int nq = NQ > 0 ? NQ : this->Nq;
@@ -1680,6 +1813,149 @@ void CellSweep::AddRayQuantities(double s, double* __restrict integral) const
   }
 }
 
+// The face form of AddRayQuantities: each face the ray crosses adds its term, in face order.
+template <int NQ, bool AllFaces>
+void CellSweep::AddRayFaces(
+  double s, const double* value, std::uint32_t hit, double* __restrict integral) const
+{
+  const CellTets& cell = *this->Cell;
+  const int nq = NQ > 0 ? NQ : this->Nq;
+  // The cell's sum for the ray, then added to the ray's (as AddRowFaces).
+  double sum[kMaxQuantities];
+  for (int q = 0; q < nq; ++q)
+    sum[q] = 0.0;
+  for (std::uint32_t bits = hit; bits; bits &= bits - 1)
+  {
+    const int f = LowestBit(bits);
+    if (!(this->CoefReady >> f & 1u))
+    {
+      if (!AllFaces)
+      {
+        if (!(this->FaceReady >> f & 1u))
+          this->SetupFaceAt(f);
+        for (std::uint32_t tets = this->Topo->FaceTets[f]; tets; tets &= tets - 1)
+        {
+          const int t = LowestBit(tets);
+          Tet& tet = this->Tets[t];
+          if (!(tet.Known >> f & 1u))
+            this->LearnRoles(tet, t, std::uint32_t(1) << f);
+        }
+      }
+      this->SetupFaceCoefficients(f);
+    }
+    const double b = this->FaceB[f];
+    if (!(this->PlaneReady >> f & 1u))
+      this->SetupPlane(f, b != 0.0);
+    const ChordFace& face = this->Faces[f];
+    const double* __restrict k = this->FaceK[f];
+    double fv[kMaxQuantities];
+    double zp;
+    if (face.Thin)
+    {
+      double lam[3];
+      zp = FaceCrossing(face, cell.Points, value, s, this->RowT, lam) - this->Z0;
+      if (b != 0.0)
+      {
+        const double* __restrict va = cell.Values[face.A];
+        const double* __restrict vb = cell.Values[face.B];
+        const double* __restrict vc = cell.Values[face.C];
+        for (int q = 0; q < nq; ++q)
+          fv[q] = lam[0] * va[q] + lam[1] * vb[q] + lam[2] * vc[q];
+      }
+    }
+    else
+    {
+      // (As AddRowFaces evaluates the planes: the same operations.)
+      const FacePlane& plane = this->Planes[f];
+      const double dtA = this->RowT - plane.T, ds = s - plane.S;
+      zp = (plane.Z + plane.Zt * dtA) + plane.Zs * ds;
+      if (b != 0.0)
+        for (int q = 0; q < nq; ++q)
+          fv[q] = (plane.F[q] + plane.Ft[q] * dtA) + plane.Fs[q] * ds;
+    }
+    if (b == 0.0)
+      AddInnerFaceTerm<NQ>(nq, zp, k, sum);
+    else
+      AddOuterFaceTerm<NQ>(nq, zp, b, k, fv, sum);
+  }
+  for (int q = 0; q < nq; ++q)
+    integral[q] += sum[q];
+}
+
+// The face form of AddRowQuantities' phases 3 and 4: each face hit on the row adds its
+// term over its span (pixels receive their faces in face order, as AddRayFaces adds them).
+template <int NQ>
+void CellSweep::AddRowFaces(
+  const double* s, int rays, const int* hitList, int hitFaces, double* __restrict image)
+{
+  const CellTets& cell = *this->Cell;
+  const int nq = NQ > 0 ? NQ : this->Nq;
+  const double t = this->RowT;
+  // The cell's sums for the row's rays, then added to the image (each ray's as AddRayFaces).
+  const std::size_t values = std::size_t(rays) * nq;
+  if (this->RowSums.size() < values)
+    this->RowSums.resize(values);
+  double* __restrict sums = this->RowSums.data();
+  std::fill(sums, sums + values, 0.0);
+  for (int h = 0; h < hitFaces; ++h)
+  {
+    const int f = hitList[h];
+    const int lo = this->SpanLo[f], n = this->SpanHi[f] - lo;
+    const double b = this->FaceB[f];
+    if (!(this->PlaneReady >> f & 1u))
+      this->SetupPlane(f, b != 0.0);
+    const ChordFace& face = this->Faces[f];
+    const double* __restrict k = this->FaceK[f];
+    const double* __restrict sr = s + lo;
+    double* __restrict out = sums + std::size_t(lo) * nq;
+    if (face.Thin)
+    {
+      const double* __restrict va = cell.Values[face.A];
+      const double* __restrict vb = cell.Values[face.B];
+      const double* __restrict vc = cell.Values[face.C];
+      for (int i = 0; i < n; ++i)
+      {
+        double lam[3], fv[kMaxQuantities];
+        const double zp = FaceCrossing(face, cell.Points, nullptr, sr[i], t, lam) - this->Z0;
+        if (b == 0.0)
+          AddInnerFaceTerm<NQ>(nq, zp, k, out + std::size_t(i) * nq);
+        else
+        {
+          for (int q = 0; q < nq; ++q)
+            fv[q] = lam[0] * va[q] + lam[1] * vb[q] + lam[2] * vc[q];
+          AddOuterFaceTerm<NQ>(nq, zp, b, k, fv, out + std::size_t(i) * nq);
+        }
+      }
+      continue;
+    }
+    const FacePlane& plane = this->Planes[f];
+    const double dtA = t - plane.T;
+    const double zRow = plane.Z + plane.Zt * dtA, zs = plane.Zs, s0 = plane.S;
+    if (b == 0.0)
+    {
+      for (int i = 0; i < n; ++i)
+        AddInnerFaceTerm<NQ>(nq, zRow + zs * (sr[i] - s0), k, out + std::size_t(i) * nq);
+      continue;
+    }
+    double vRow[kMaxQuantities], vs[kMaxQuantities];
+    for (int q = 0; q < nq; ++q)
+    {
+      vRow[q] = plane.F[q] + plane.Ft[q] * dtA;
+      vs[q] = plane.Fs[q];
+    }
+    for (int i = 0; i < n; ++i)
+    {
+      const double ds = sr[i] - s0;
+      double fv[kMaxQuantities];
+      for (int q = 0; q < nq; ++q)
+        fv[q] = vRow[q] + vs[q] * ds;
+      AddOuterFaceTerm<NQ>(nq, zRow + zs * ds, b, k, fv, out + std::size_t(i) * nq);
+    }
+  }
+  for (std::size_t v = 0; v < values; ++v)
+    image[v] += sums[v];
+}
+
 // ---- CellSweep::AddRow: the row rasterised -------------------------------------------
 namespace
 {
@@ -1710,7 +1986,7 @@ int CellSweep::EdgeSignAt(int e, double s) const
 // Face f's shape (thin or not), and for a well-shaped face the planes of its depth and
 // values over the image plane (see AddRowQuantities): gradients from the edges A->B and
 // A->C, divided by twice the projected area. Made when a ray first crosses the face.
-void CellSweep::SetupPlane(int f) const
+void CellSweep::SetupPlane(int f, bool values) const
 {
   const CellTets& cell = *this->Cell;
   ChordFace& face = this->Faces[f];
@@ -1739,12 +2015,13 @@ void CellSweep::SetupPlane(int f) const
   };
   plane.S = pa[0];
   plane.T = pa[1];
-  plane.Z = pa[2];
+  // (In face form the depth relative to the cell's Z0.)
+  plane.Z = this->FaceForm ? pa[2] - this->Z0 : pa[2];
   gradient(pa[2], pb[2], pc[2], plane.Zs, plane.Zt);
   const double* a = cell.Values[face.A];
   const double* b = cell.Values[face.B];
   const double* c = cell.Values[face.C];
-  for (int q = 0; q < this->Nq; ++q)
+  for (int q = 0; q < (values ? this->Nq : 0); ++q)
   {
     plane.F[q] = a[q];
     gradient(a[q], b[q], c[q], plane.Fs[q], plane.Ft[q]);
@@ -1813,38 +2090,57 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
   split[kRaySlot] = n;
   const double s0 = s[0];
   const double perRay = n > 1 && s[n - 1] > s0 ? double(n - 1) / (s[n - 1] - s0) : 0.0;
-  // The crossings and their margins, for all edges at once (a loop without branches over
-  // the padded slots, which the compiler vectorises).
-  alignas(16) double cross[kEdgeSlots], margins[kEdgeSlots];
+  // The crossings, their margins and the splits they give, for all edges at once (two
+  // edges per SSE2 instruction, without branches, over the padded slots); `unsure` marks
+  // the edges that the exact tests must decide (a crossing within its margin of a ray, a
+  // row of one ray) and those with Dt = 0.
   const int slots = (this->NumberOfEdges + 1) & ~1;
   const double absS0 = std::fabs(s0);
+  const double last = double(n - 1), nd = double(n);
+  std::uint32_t unsure = 0;
+#if defined(__SSE2__)
+  {
+    const __m128d vs0 = _mm_set1_pd(s0), vper = _mm_set1_pd(perRay), vabs0 = _mm_set1_pd(absS0);
+    const __m128d vm0 = _mm_set1_pd(kSplitMargin), v16 = _mm_set1_pd(16.0 * kEps);
+    const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0), vn = _mm_set1_pd(nd);
+    const __m128d vlast = _mm_set1_pd(last);
+    const __m128d absMask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffLL));
+    for (int e = 0; e < slots; e += 2)
+    {
+      const __m128d fromS = _mm_load_pd(this->FromS + e);
+      const __m128d shift = _mm_mul_pd(_mm_load_pd(this->Left + e), _mm_load_pd(this->InvDt + e));
+      const __m128d x = _mm_mul_pd(_mm_sub_pd(_mm_add_pd(fromS, shift), vs0), vper);
+      // (Rounding of the terms, each a few eps of its magnitude, and of the rays' spacing.)
+      const __m128d terms = _mm_add_pd(
+        _mm_add_pd(_mm_and_pd(fromS, absMask), _mm_and_pd(shift, absMask)), vabs0);
+      const __m128d margin = _mm_add_pd(vm0,
+        _mm_mul_pd(v16, _mm_add_pd(_mm_mul_pd(terms, vper), _mm_and_pd(x, absMask))));
+      // k = ceil(x) clamped to [0, n] (NaN: 0; maxpd returns its second operand then); ray
+      // k - 1 must lie before the crossing and ray k after it, each by the margin.
+      const __m128d clamped = _mm_min_pd(_mm_max_pd(x, zero), vn);
+      const __m128i k32 = _mm_cvttpd_epi32(clamped);
+      __m128d kd = _mm_cvtepi32_pd(k32);
+      const __m128d up = _mm_and_pd(_mm_cmplt_pd(kd, clamped), one);
+      kd = _mm_add_pd(kd, up);
+      const __m128d before =
+        _mm_or_pd(_mm_cmpeq_pd(kd, zero), _mm_cmpgt_pd(_mm_sub_pd(x, _mm_sub_pd(kd, one)), margin));
+      const __m128d after = _mm_or_pd(_mm_cmpeq_pd(kd, vn), _mm_cmpgt_pd(_mm_sub_pd(kd, x), margin));
+      const __m128d outside = _mm_or_pd(_mm_cmplt_pd(x, _mm_sub_pd(zero, margin)),
+        _mm_cmpgt_pd(x, _mm_add_pd(vlast, margin)));
+      const __m128d good = _mm_and_pd(_mm_or_pd(_mm_and_pd(before, after), outside),
+        _mm_cmpneq_pd(_mm_load_pd(this->Dt + e), zero));
+      _mm_storel_epi64(reinterpret_cast<__m128i*>(split + e), _mm_cvttpd_epi32(kd));
+      unsure |= std::uint32_t(~_mm_movemask_pd(good) & 3) << e;
+    }
+  }
+#else
   for (int e = 0; e < slots; ++e)
   {
     const double shift = this->Left[e] * this->InvDt[e];
     const double x = (this->FromS[e] + shift - s0) * perRay;
-    cross[e] = x;
-    // (Rounding of the terms, each a few eps of its magnitude, and of the rays' spacing.)
-    margins[e] = kSplitMargin +
+    const double margin = kSplitMargin +
       16.0 * kEps * ((std::fabs(this->FromS[e]) + std::fabs(shift) + absS0) * perRay + std::fabs(x));
-  }
-  const double last = double(n - 1);
-  for (int e = 0; e < this->NumberOfEdges; ++e)
-  {
-    const double dt = this->Dt[e];
-    const double left = this->Left[e];
-    // Along a row with Dt = 0 the value is Left, the product of two differences of
-    // doubles: its sign is exact; zero takes the tie rule (zero for a zero-length edge:
-    // never +1). That edge is +1 on all rays or none, a suffix from 0 or from n.
-    if (dt == 0.0)
-    {
-      const bool positive = left > 0.0 || (left == 0.0 && this->Edges[e].Tie > 0);
-      split[e] = positive ? 0 : n;
-      continue;
-    }
-    const double x = cross[e], margin = margins[e];
-    // k = ceil(x) clamped to [0, n] (NaN: 0), without a library call; ray k - 1 must lie
-    // before the crossing and ray k after it, each by the margin.
-    const double clamped = ClampIndex(x, double(n));
+    const double clamped = ClampIndex(x, nd);
     int k = int(clamped);
     k += double(k) < clamped;
     const double kd = double(k);
@@ -1852,10 +2148,31 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
     const bool after = (k == n) | (kd - x > margin);
     const bool outside = (x < -margin) | (x > last + margin);
     split[e] = k;
-    if (perRay > 0.0 && ((before & after) | outside))
+    unsure |= std::uint32_t(!(((before & after) | outside) && this->Dt[e] != 0.0)) << e;
+  }
+#endif
+  const std::uint32_t edges =
+    this->NumberOfEdges < 32 ? (std::uint32_t(1) << this->NumberOfEdges) - 1 : ~std::uint32_t(0);
+  unsure = perRay > 0.0 ? unsure & edges : edges;
+  split[kZeroSlot] = 0; // (slots past the last edge may have written them)
+  split[kRaySlot] = n;
+  for (; unsure; unsure &= unsure - 1)
+  {
+    const int e = LowestBit(unsure);
+    const double dt = this->Dt[e];
+    // Along a row with Dt = 0 the value is Left, the product of two differences of
+    // doubles: its sign is exact; zero takes the tie rule (zero for a zero-length edge:
+    // never +1). That edge is +1 on all rays or none, a suffix from 0 or from n.
+    if (dt == 0.0)
+    {
+      const double left = this->Left[e];
+      const bool positive = left > 0.0 || (left == 0.0 && this->Edges[e].Tie > 0);
+      split[e] = positive ? 0 : n;
       continue;
-    // Too close to a ray to tell (or a row of one ray): exact tests on the rays around it.
-    // "Past the change" at ray i: the effective sign is the suffix's.
+    }
+    // Too close to a ray to tell (or a row of one ray): exact tests on the rays around it,
+    // from ceil(x). "Past the change" at ray i: the effective sign is the suffix's.
+    int k = split[e];
     const bool rises = dt < 0.0;
     auto past = [&](int i) { return (this->EdgeSignAt(e, s[i]) > 0) == rises; };
     while (k > 0 && past(k - 1))
@@ -1892,6 +2209,8 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
   }
   if (total == 0)
     return;
+  if (!Quad && this->FaceForm)
+    return this->AddRowFaces<NQ>(s, n, hitList, hitFaces, image);
 
   // 3. Crossings: per face, over its span, the depth and the interpolant's values (thin
   //    faces by FaceCrossing's rules, the others from the face's planes).

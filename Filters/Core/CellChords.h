@@ -52,6 +52,12 @@
 // the row is rasterised. Both meet the same faces and tets on every ray; their sums agree
 // to rounding (their crossings of well-shaped faces are computed differently, below).
 //
+// Face form (CellSweep, linear cells). With c_t = df/dz on tet t (constant) the chord's
+// integral is an antiderivative's difference, w_t [F_t(z_exit) - F_t(z_entry)] with
+// F_t(z) = f z' - c_t z'^2 / 2, z' = z - Z0 for any depth Z0 fixed per cell, so the cell's
+// sum is one term per face crossed, B_f f z' + K_f z'^2 (CellSweep::SetFaceForm): no entry
+// face paired with its exit face, and inner faces (B_f = 0) need no values.
+//
 // Crossing depths. Where a ray crosses a face, its depth and values come from the face's
 // vertices in canonical order and the ray alone, so every tet and cell holding a face
 // computes them bit for bit alike and chords telescope along a ray. Well-shaped faces:
@@ -268,8 +274,9 @@ private:
 /// S) + Vt (t - T), (S, T) its canonical first vertex; conditioned by the face's relative
 /// area, above 1e-2), thin faces cross by TetChord's edge-and-height rule; both depend only
 /// on the face and the ray, so every cell holding a face computes the same bits and chords
-/// telescope. A cell's sums equal those of TetChord::Integrate of its tets to rounding. Rays
-/// one at a time (AddRay) or a row at once (AddRow) add the same bits.
+/// telescope. A cell's sums equal those of TetChord::Integrate of its tets to rounding,
+/// summed in face form where that keeps the chords' rounding (SetFaceForm). Rays one at a
+/// time (AddRay) or a row at once (AddRow) add the same bits.
 class CellSweep
 {
 public:
@@ -283,8 +290,10 @@ public:
   /// when the row misses the cell.
   bool BeginRow(double t, double& sLo, double& sHi);
 
-  /// Add, for every tet in order, weight * chord * (f_in + f_out) / 2 along the ray (s, t)
-  /// of the current row to integral[q] (as TetChord::Integrate does).
+  /// Add the cell's integral along the ray (s, t) of the current row to integral[q]: in
+  /// face form (SetFaceForm) the cell's sum of its faces' terms, in face order, then added;
+  /// otherwise, for every tet in order, weight * chord * (f_in + f_out) / 2 (as
+  /// TetChord::Integrate adds it).
   void AddRay(double s, double* __restrict integral) const;
 
   /// Start the row of rays at t without its span (for AddRow over a known range of rays).
@@ -305,9 +314,10 @@ public:
   /// 1e8). Adds to image[i nq + q] what AddRay(s[i]) adds, bit for bit. Along a row an edge
   /// function is linear in s, so its exact sign changes at most once: each edge's change
   /// is found once per row (exact tests next to it only), each face's hit test becomes a
-  /// span of rays, each tet's pair of entry and exit faces is constant over runs of rays,
-  /// and per ray only the crossings (a product and two sums per quantity) and the chords
-  /// remain. It pays off from rows of about 8 rays (RayIntegrator's choice).
+  /// span of rays, and per ray only the faces' terms remain (in face form; with chords,
+  /// each tet's pair of entry and exit faces is constant over runs of rays, and per ray
+  /// the crossings, a product and two sums per quantity, and the chords remain). It pays
+  /// off from rows of about 8 rays (RayIntegrator's choice).
   void AddRow(const double* s, int n, double* __restrict image);
 
   /// Whether the edge and face tests run two edges and four faces per SSE2 instruction
@@ -316,6 +326,25 @@ public:
   void SetVectorised(bool on) { this->Vectorised = on && kHaveSimd; }
   bool GetVectorised() const { return this->Vectorised; }
   static const bool kHaveSimd;
+
+  /// Whether cells may be summed in face form (default on; takes effect at the next Setup).
+  /// A tet t of linear f with slope c_t = df/dz integrates along a chord to
+  ///   w_t [F_t(z_exit) - F_t(z_entry)],  F_t(z) = f z' - c_t z'^2 / 2,  z' = z - Z0,
+  /// (Z0 any depth fixed per cell: the middle of its depth range), so the cell's integral
+  /// is a sum over the faces its rays cross, each face f adding at its own crossing
+  ///   B_f f z' + K_f z'^2,  B_f = sum w_t s_tf,  K_f = -1/2 sum w_t s_tf c_t
+  /// over the cell's tets holding it (s_tf = +1 where rays leave t, -1 where they enter).
+  /// Inside the cell B_f = 0 (the two tets of a face cancel), so an inner face costs its
+  /// depth and one product per quantity, and no entry face has to be paired with its exit
+  /// face. The same value as the chords' to rounding, where the rounding of c_t z'^2 stays
+  /// that of the chords: cells whose tets are all decided, with the linear interpolant and
+  /// H sum_i |d lambda_i / dz| <= kFaceFormConditioning for every tet (H the cell's depth
+  /// range; slivers have large barycentric slopes); other cells keep the chords.
+  void SetFaceForm(bool on) { this->FaceFormAllowed = on; }
+  bool GetFaceForm() const { return this->FaceFormAllowed; }
+  /// Whether the cell of the last Setup is summed in face form.
+  bool InFaceForm() const { return this->FaceForm; }
+  static constexpr double kFaceFormConditioning = 64.0;
 
 private:
   static constexpr int kEdgeSlots = 32; // kMaxCellEdges rounded up to whole vectors
@@ -445,9 +474,26 @@ private:
   };
   FaceBound FaceBounds[kMaxCellFaces];
   mutable std::uint32_t PlaneReady = 0; // bit f: Faces[f]'s shape (and Planes[f]) set up
-  void SetupPlane(int f) const;
+  void SetupPlane(int f, bool values = true) const;
   bool RowsReady = false; // Tet::Pairs and FaceBounds are set up
   void SetupRows();
+  // The face form (SetFaceForm): each tet's slope of every quantity along z, and per face
+  // (made when first crossed, after its roles in its tets) B_f and K_f. Planes of such a
+  // cell hold depths relative to Z0, and values only for faces with B_f != 0.
+  bool FaceFormAllowed = true, FaceForm = false;
+  double Z0 = 0.0;
+  double ZSlope[kMaxTetsPerCell][kMaxQuantities];
+  mutable double FaceB[kMaxCellFaces];
+  mutable double FaceK[kMaxCellFaces][kMaxQuantities];
+  mutable std::uint32_t CoefReady = 0; // bit f: FaceB[f], FaceK[f] and Planes[f] made
+  bool SetupFaceForm();
+  void SetupFaceCoefficients(int f) const;
+  void SetupAllFaceCoefficients() const;
+  template <int NQ, bool AllFaces>
+  void AddRayFaces(double s, const double* value, std::uint32_t hit, double* __restrict integral) const;
+  template <int NQ>
+  void AddRowFaces(const double* s, int rays, const int* hitList, int hitFaces, double* __restrict image);
+  std::vector<double> RowSums; // AddRowFaces' scratch: the cell's sums for each ray of a row
 };
 
 } // namespace flowimaging

@@ -2,6 +2,7 @@
 // independent convex-polyhedron clipper (Documentation/physics.md section 5).
 #include "CellChords.h"
 #include "ImagePlane.h"
+#include "Numerics.h"
 
 #include <gtest/gtest.h>
 
@@ -825,7 +826,7 @@ TEST(CellChords, CellSweepAddsWhatItsTetsAdd)
   const std::vector<SweepCase> cases = SweepCases(rng);
   const std::vector<Vec> cube = UnitCubeHex();
 
-  int compared = 0, hitRays = 0;
+  int compared = 0, hitRays = 0, faceForm = 0, linearCells = 0;
   double worst = 0.0;
   for (const SweepCase& cs : cases)
     for (int nq : { 1, 4, 8 })
@@ -851,6 +852,10 @@ TEST(CellChords, CellSweepAddsWhatItsTetsAdd)
         CellSweep sweep;
         sweep.SetVectorised(vectorised);
         ASSERT_TRUE(sweep.Setup(cell, nq));
+        // (Quadratic cells keep the chords; most linear ones are summed in face form.)
+        EXPECT_TRUE(!quadratic || !sweep.InFaceForm());
+        faceForm += sweep.InFaceForm();
+        linearCells += !quadratic;
         for (std::size_t r = 0; r < rays.size(); ++r)
         {
           const auto& ray = rays[r];
@@ -888,7 +893,10 @@ TEST(CellChords, CellSweepAddsWhatItsTetsAdd)
     }
   EXPECT_GT(compared, 20000);
   EXPECT_GT(hitRays, 5000);
-  std::printf("[ measured ] cell sweeps against their tets: largest difference %.3g\n", worst);
+  EXPECT_GT(faceForm, linearCells / 2);
+  EXPECT_LT(faceForm, linearCells); // (the collapsed cells' slivers keep the chords)
+  std::printf("[ measured ] cell sweeps against their tets: largest difference %.3g; %d of %d "
+              "linear cells in face form\n", worst, faceForm, linearCells);
 
   // Tets that are no decomposition of one cell (every vertex triple of 9 points a face)
   // hold more distinct faces than the sweep keeps: Setup says so.
@@ -920,8 +928,13 @@ TEST(CellChords, CellSweepRowAddsWhatItsRaysAddBitForBit)
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   int rows = 0, hits = 0;
   ForEachRandomValuedCell(rng, { 1, 3, 8 }, [&](const SweepCase& cs, int nq, const CellTets& cell) {
+   // (Both forms: the face form, and the chords that quadratic cells and slivers keep.)
+   for (const bool faceForm : { true, false })
+   {
     CellSweep sweep;
+    sweep.SetFaceForm(faceForm);
     ASSERT_TRUE(sweep.Setup(cell, nq));
+    EXPECT_TRUE(faceForm || !sweep.InFaceForm());
     std::vector<double> ts;
     for (int n = 0; n < 30; ++n)
       ts.push_back(1.6 * uni(rng) - 0.3);
@@ -957,13 +970,130 @@ TEST(CellChords, CellSweepRowAddsWhatItsRaysAddBitForBit)
           hits += expected[k] != 0.0;
           EXPECT_EQ(std::memcmp(&expected[k], &got[k], sizeof(double)), 0)
             << expected[k] << " " << got[k] << " kind " << int(cs.Kind) << " row " << t
-            << " ray " << grid[k / nq] << " nq " << nq;
+            << " ray " << grid[k / nq] << " nq " << nq << " face form " << faceForm;
         }
         ++rows;
       }
+   }
   });
-  EXPECT_GT(rows, 5000);
-  EXPECT_GT(hits, 20000);
+  EXPECT_GT(rows, 10000);
+  EXPECT_GT(hits, 40000);
+}
+
+// The face form at the extremes: its terms are products of depths relative to the cell's
+// middle Z0, so a cell far from the origin along the rays, at any scale, with a large
+// constant in its field (whose entry and exit terms cancel), integrates as exactly as its
+// chords; a flattened cell (tets with large barycentric slopes along z) keeps the chords.
+// Against the closed form of a linear field through a parallelepiped: L f(midpoint).
+TEST(CellChords, FaceFormIsExactAtExtremes)
+{
+  using flowimaging::CellSweep;
+  const std::vector<Vec> cube = UnitCubeHex();
+  const double g[3] = { 0.3, -0.7, 0.45 };
+  double worst = 0.0;
+  int checked = 0;
+  for (const double scale : { 1e-9, 1.0, 1e9 })
+    for (const double offset : { 0.0, 1e5, -3e7 })
+      for (const double constant : { 0.0, 1e4 })
+      {
+        // A sheared, tilted parallelepiped (its faces planar: the tets' chords sum to the
+        // cell's exactly) at depth offset * scale.
+        std::vector<Vec> pts = cube;
+        for (Vec& v : pts)
+        {
+          const double x = v.x[0], y = v.x[1], z = v.x[2];
+          v.x[0] = scale * (x + 0.2 * z);
+          v.x[1] = scale * (y - 0.1 * z + 0.15 * x);
+          v.x[2] = scale * (z + 0.3 * x + 0.2 * y + offset);
+        }
+        // f = constant + g . (x / scale): its range does not depend on the scale.
+        std::vector<double> store(pts.size());
+        std::vector<const double*> vals(pts.size());
+        std::vector<const double*> p(pts.size());
+        for (std::size_t k = 0; k < pts.size(); ++k)
+        {
+          store[k] = constant + (g[0] * pts[k].x[0] + g[1] * pts[k].x[1] +
+                                  g[2] * (pts[k].x[2] - scale * offset)) / scale;
+          vals[k] = &store[k];
+          p[k] = pts[k].x;
+        }
+        CellTets cell;
+        ASSERT_TRUE(DecomposeCell(CellKind::Hexahedron, p.data(), vals.data(), 1, cell));
+        CellSweep sweep, chords;
+        chords.SetFaceForm(false);
+        ASSERT_TRUE(sweep.Setup(cell, 1) && chords.Setup(cell, 1));
+        EXPECT_TRUE(sweep.InFaceForm());
+        EXPECT_FALSE(chords.InFaceForm());
+        for (int r = 0; r < 50; ++r)
+        {
+          const double u = 0.3 + 0.011 * r, w = 0.55 - 0.007 * r;
+          // The ray (s, t) = scale (u, w) through the parallelepiped x = A (a, b, c):
+          // solve for the parameter range along z in closed form (the map is affine).
+          const double s = scale * u, t = scale * w;
+          // x = a + 0.2 c = u, y = b - 0.1 c + 0.15 a = w; a, b in [0, 1], c in [0, 1].
+          double cLo = 0.0, cHi = 1.0;
+          // a = u - 0.2 c in [0, 1]; b = w + 0.1 c - 0.15 (u - 0.2 c) = w - 0.15 u + 0.13 c.
+          auto clip = [&](double value, double slope) { // value + slope c in [0, 1]
+            const double c0 = (0.0 - value) / slope, c1 = (1.0 - value) / slope;
+            cLo = std::max(cLo, std::min(c0, c1));
+            cHi = std::min(cHi, std::max(c0, c1));
+          };
+          clip(u, -0.2);
+          clip(w - 0.15 * u, 0.13);
+          if (!(cHi > cLo + 1e-9))
+            continue;
+          auto depth = [&](double c) { // z / scale - offset at (u, w, c)
+            const double a = u - 0.2 * c, b = w - 0.15 * u + 0.13 * c;
+            return c + 0.3 * a + 0.2 * b;
+          };
+          const double z0 = depth(cLo), z1 = depth(cHi);
+          const double fMid = constant + g[0] * u + g[1] * w + g[2] * 0.5 * (z0 + z1);
+          const double exact = scale * (z1 - z0) * fMid;
+          double got = 0.0, byChords = 0.0;
+          sweep.BeginRow(t);
+          sweep.AddRay(s, &got);
+          chords.BeginRow(t);
+          chords.AddRay(s, &byChords);
+          // (The vertices' depths are rounded to eps |offset| scale: the cell differs from
+          // the exact parallelepiped by that much, for both forms.)
+          const double error = std::fabs(got - exact) / (std::fabs(exact) + scale);
+          const double chordError = std::fabs(byChords - exact) / (std::fabs(exact) + scale);
+          const double bound = 64.0 * flowimaging::kEps * (1.0 + std::fabs(offset));
+          worst = std::max(worst, error / bound);
+          EXPECT_LT(error, bound) << "scale " << scale << " offset " << offset << " constant "
+                                  << constant << " ray " << u << " " << w << " chords' error "
+                                  << chordError;
+          EXPECT_LT(chordError, bound);
+          ++checked;
+        }
+      }
+  EXPECT_GT(checked, 500);
+  std::printf("[ measured ] face form at extremes: largest relative error %.3g of "
+              "64 eps (1 + |offset|)\n", worst);
+
+  // A cell flattened to a sheet 1e-7 thick across the rays: its barycentric slopes along z
+  // are 1e7, but over a depth of 1e-7 (H sum |d lambda / dz| of order one): face form. The
+  // same sheet tilted against the rays has the same slopes over a depth of order one
+  // (rounding of c_t, about eps 1e7, times z'^2): the chords.
+  std::vector<Vec> flat = cube;
+  for (Vec& v : flat)
+    v.x[2] = 1e-7 * v.x[2];
+  std::vector<Vec> sliver = cube;
+  for (Vec& v : sliver)
+    v.x[2] = 1e-7 * v.x[2] + 0.2 * v.x[0] + 0.1 * v.x[1];
+  for (const auto* shape : { &flat, &sliver })
+  {
+    std::vector<double> store;
+    std::vector<const double*> vals = LinearValues(*shape, 0.5, g, store);
+    std::vector<const double*> p(shape->size());
+    for (std::size_t k = 0; k < shape->size(); ++k)
+      p[k] = (*shape)[k].x;
+    CellTets cell;
+    ASSERT_TRUE(DecomposeCell(CellKind::Hexahedron, p.data(), vals.data(), 1, cell));
+    CellSweep sweep;
+    ASSERT_TRUE(sweep.Setup(cell, 1));
+    EXPECT_EQ(sweep.InFaceForm(), shape == &flat);
+  }
 }
 
 // The per-ray path sets up a face only when a ray first crosses it, and finds the faces a
@@ -979,7 +1109,10 @@ TEST(CellChords, CellSweepFacesSetUpOnFirstCrossingAddTheSameBits)
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   int rays = 0, hits = 0;
   ForEachRandomValuedCell(rng, { 1, 3 }, [&](const SweepCase& cs, int nq, const CellTets& cell) {
+   for (const bool faceForm : { true, false }) // (both forms, as the rows' test)
+   {
     CellSweep eager;
+    eager.SetFaceForm(faceForm);
     ASSERT_TRUE(eager.Setup(cell, nq));
     eager.SetupAllFaces();
     // Rays through the vertices, through midpoints of vertex pairs, and at random.
@@ -1001,6 +1134,7 @@ TEST(CellChords, CellSweepFacesSetUpOnFirstCrossingAddTheSameBits)
       for (const double s : ss)
       {
         CellSweep lazy;
+        lazy.SetFaceForm(faceForm);
         ASSERT_TRUE(lazy.Setup(cell, nq));
         lazy.BeginRow(t);
         std::vector<double> expected(std::size_t(nq), 0.0), got(std::size_t(nq), 0.0);
@@ -1016,9 +1150,10 @@ TEST(CellChords, CellSweepFacesSetUpOnFirstCrossingAddTheSameBits)
         ++rays;
       }
     }
+   }
   });
-  EXPECT_GT(rays, 50000);
-  EXPECT_GT(hits, 20000);
+  EXPECT_GT(rays, 100000);
+  EXPECT_GT(hits, 40000);
 }
 
 // CellSweep derives a cell's edges and faces once per decomposition pattern and reuses
@@ -1285,7 +1420,8 @@ TEST(CellChords, EdgeMidpointCorrectionIsHermite)
 }
 
 // The limiter: a cell whose vertices are all shock-flagged integrates its linear
-// interpolant, bit for bit, whatever its gradients; one flagged vertex changes the sums.
+// interpolant, bit for bit (as the linear cell's chords: quadratic cells never take the
+// face form), whatever its gradients; one flagged vertex changes the sums.
 TEST(CellChords, ShockFlaggedCellsAreLinear)
 {
   using flowimaging::CellSweep;
@@ -1320,7 +1456,9 @@ TEST(CellChords, ShockFlaggedCellsAreLinear)
     ASSERT_TRUE(DecomposeCell(cs.Kind, p.data(), lin.data(), nq, lc));
     ASSERT_TRUE(DecomposeCell(cs.Kind, p.data(), one.data(), nq, oc, 0.0, -1, true));
     CellSweep qs, ls, os;
+    ls.SetFaceForm(false);
     ASSERT_TRUE(qs.Setup(qc, nq) && ls.Setup(lc, nq) && os.Setup(oc, nq));
+    EXPECT_FALSE(qs.InFaceForm() || ls.InFaceForm() || os.InFaceForm());
     for (int r = 0; r < 200; ++r)
     {
       const double s = 1.6 * uni(rng) - 0.3, t = 1.6 * uni(rng) - 0.3;
