@@ -14,6 +14,7 @@ endforeach ()
 
 set(private_sources
   Private/vtkFlowImagingAxisymmetric.cxx
+  Private/vtkFlowImagingBackground.cxx
   Private/vtkFlowImagingExtract.cxx
   Private/vtkFlowImagingGhosts.cxx
   Private/vtkFlowImagingOutput.cxx
@@ -25,6 +26,7 @@ set(private_sources
   Private/vtkFlowImagingSumComposite.cxx)
 set(private_headers
   Private/vtkFlowImagingAxisymmetric.h
+  Private/vtkFlowImagingBackground.h
   Private/vtkFlowImagingExtract.h
   Private/vtkFlowImagingGhosts.h
   Private/vtkFlowImagingOutput.h

@@ -25,6 +25,7 @@
 #include "RayMapping.h"
 #include "RefractedRays.h"
 #include "vtkFlowImagingAxisymmetric.h"
+#include "vtkFlowImagingBackground.h"
 #include "vtkFlowImagingExtract.h"
 #include "vtkFlowImagingGhosts.h"
 #include "vtkFlowImagingOutput.h"
@@ -206,6 +207,7 @@ struct vtkFlowImagingFilter::Internals
   flowimaging_vtk::DerivativeCache WorldGradients; // its structured blocks' derivatives
   flowimaging_vtk::ExtrusionCache Extrusion; // PLANAR: its extruded leaves
   flowimaging_vtk::ValueBuffers Buffers;     // its point-value arrays, to be filled again
+  flowimaging_vtk::BackgroundPicture Picture; // BOS: the background picture read last
 
   // Forget all that is kept between updates (CacheBetweenUpdates off).
   void Clear()
@@ -216,6 +218,7 @@ struct vtkFlowImagingFilter::Internals
     this->WorldGradients.Clear();
     this->Extrusion.Clear();
     this->Buffers.Clear();
+    this->Picture.Clear();
   }
 };
 
@@ -232,6 +235,7 @@ vtkFlowImagingFilter::vtkFlowImagingFilter()
 vtkFlowImagingFilter::~vtkFlowImagingFilter()
 {
   this->SetController(nullptr);
+  this->SetBackgroundImageFile(nullptr);
 }
 
 void vtkFlowImagingFilter::SetImageCenter(double x, double y, double z)
@@ -486,6 +490,12 @@ struct vtkFlowImagingFilter::Run
   // BACKGROUND_ORIENTED_SCHLIEREN: the dots' diameter and density used.
   double BackgroundDot[2] = { 0.0, 0.0 };
   double ApertureBlur = 0.0; // the disc the camera's aperture blurs the flow over (length)
+  // ... with BackgroundImageFile: the picture (on rank 0) and its size on the background
+  // (every rank).
+  bool HasPicture = false;
+  const flowimaging_vtk::BackgroundPicture* Picture = nullptr;
+  double PicturePixels[2] = { 0.0, 0.0 }; // its width and height in pixels
+  double PictureSize[2] = { 0.0, 0.0 };   // ... and on the background (length)
 };
 
 int vtkFlowImagingFilter::RequestData(
@@ -511,8 +521,9 @@ int vtkFlowImagingFilter::RequestData(
   };
   // 1. The scene: settings, input, density array, scene model (a planar input becomes the
   //    3-D mesh of its span), image plane and integration step.
-  if (!this->ValidateSettings(run) || !this->ResolveInput(run) || !this->ResolveDensity(run) ||
-    !this->ResolveScene(run) || !this->ResolveImagePlane(run) || !this->ResolveStep(run))
+  if (!this->ValidateSettings(run) || !this->LoadBackgroundImage(run) ||
+    !this->ResolveInput(run) || !this->ResolveDensity(run) || !this->ResolveScene(run) ||
+    !this->ResolveImagePlane(run) || !this->ResolveStep(run))
     return stop();
   this->ResolveQuantities(run);
   // 2-4. Volume and planar scenes: ghost layers for field-space derivatives across pieces,
@@ -763,6 +774,15 @@ bool vtkFlowImagingFilter::ValidateSettings(Run& run) const
       !(this->DotDensity >= 0) || !std::isfinite(this->DotDensity))
       return this->FailAll(run, "DotDiameter and DotDensity must be finite and >= 0 (0: "
                                 "automatic)");
+    if (!(this->BackgroundImageSize[0] >= 0) || !std::isfinite(this->BackgroundImageSize[0]) ||
+      !(this->BackgroundImageSize[1] >= 0) || !std::isfinite(this->BackgroundImageSize[1]))
+    {
+      std::ostringstream msg;
+      msg << "BackgroundImageSize (" << this->BackgroundImageSize[0] << ", "
+          << this->BackgroundImageSize[1] << ") must be finite and >= 0: the picture's width "
+          << "and height on the background, m (0: fitted)";
+      return this->FailAll(run, msg.str());
+    }
   }
   for (const auto& species : this->Internal->Species)
     if (species.first.empty() || !std::isfinite(species.second))
@@ -771,6 +791,43 @@ bool vtkFlowImagingFilter::ValidateSettings(Run& run) const
     return this->FailAll(run, "SpanLength must be positive and finite: it is the span L of the "
                               "planar solution (data length unit)");
   return this->ValidateRefracted(run) && this->ValidateInstances(run);
+}
+
+bool vtkFlowImagingFilter::LoadBackgroundImage(Run& run)
+{
+  // BOS with BackgroundImageFile: the picture, read on rank 0 (which forms the images),
+  // kept between updates while the file is unchanged; its size on the background is
+  // fitted once the image's width is known (ApplyBackground). The verdict is agreed.
+  run.HasPicture = false;
+  run.Picture = nullptr;
+  const bool wanted = this->OpticalMode == BACKGROUND_ORIENTED_SCHLIEREN &&
+    this->BackgroundImageFile && *this->BackgroundImageFile;
+  if (!wanted)
+    return true;
+  std::string error;
+  bool ok = true;
+  if (run.Par.Rank() == 0)
+  {
+    ok = flowimaging_vtk::ReadBackgroundPicture(
+      this->BackgroundImageFile, this->Internal->Picture, &error);
+    if (!ok)
+      vtkErrorMacro(<< "background-oriented schlieren: " << error);
+  }
+  if (!run.Par.AllOk(ok))
+    return false;
+  // The picture's pixels (height / width: its aspect ratio) on every rank.
+  double pixels[2] = { 0.0, 0.0 };
+  if (run.Par.Rank() == 0)
+  {
+    run.Picture = &this->Internal->Picture;
+    pixels[0] = run.Picture->Width;
+    pixels[1] = run.Picture->Height;
+  }
+  run.Par.AllMax(pixels, 2);
+  run.PicturePixels[0] = pixels[0];
+  run.PicturePixels[1] = pixels[1];
+  run.HasPicture = true;
+  return true;
 }
 
 bool vtkFlowImagingFilter::ValidateRefracted(Run& run) const
@@ -1785,35 +1842,58 @@ void vtkFlowImagingFilter::ApplyOptics(Run& run) const
 void vtkFlowImagingFilter::ApplyBackground(Run& run) const
 {
   // (Documentation/physics.md section 13.) The background point each ray sees,
-  // P = x / M + Z_D tan(eps), the pattern there (Intensity) and without the flow
+  // P = x / M + Z_D tan(eps), the background there (Intensity) and without the flow
   // (ReferenceBackground), and the dots' apparent displacement -M Z_D tan(eps) in output
-  // pixels. Refracted rays carry their exit slopes tan(eps) in EpsS, EpsT.
+  // pixels. Refracted rays carry their exit slopes tan(eps) in EpsS, EpsT. The background
+  // is the random dots, or the picture of BackgroundImageFile.
   RayImages& images = run.Images;
   const std::size_t rays = images.Opd.size();
-  for (auto* image : { &images.Intensity, &images.Reference, &images.ShiftI, &images.ShiftJ })
-    image->resize(rays);
-  if (rays == 0)
-    return;
   flowimaging::BOSGeometry bos;
   bos.ObjectDistance = this->CameraDistance;
   bos.BackgroundDistance = this->BackgroundDistance;
   bos.FocalLength = this->CameraFocalLength;
   const double m = bos.BackgroundMagnification();
+  if (run.HasPicture)
+  {
+    // The picture's size on the background: as given; a 0 component fitted to the other
+    // by the aspect ratio of its (square) pixels; both 0: as wide as the image seen at the
+    // background's distance, W / M. (Every rank: the field data carry it.)
+    const double aspect = run.PicturePixels[1] / run.PicturePixels[0];
+    double w = this->BackgroundImageSize[0], h = this->BackgroundImageSize[1];
+    if (w == 0 && h == 0)
+      w = run.Width / m;
+    if (w == 0)
+      w = h / aspect;
+    if (h == 0)
+      h = w * aspect;
+    run.PictureSize[0] = w;
+    run.PictureSize[1] = h;
+  }
   // The camera's aperture blurs the flow (not the background it is focused on): each ray
   // sees the mean over kApertureSamples points of the disc its pixel's cone crosses.
   constexpr int kApertureSamples = 32;
   const double blur = flowimaging::ApertureBlurDiameter(bos, this->CameraFNumber);
-  double offsetS[kApertureSamples], offsetT[kApertureSamples];
-  flowimaging::ApertureOffsets(kApertureSamples, blur, offsetS, offsetT);
-  run.ApertureBlur = blur;
   // Automatic dots: 2.5 output pixels across as the camera sees them (a background length
   // appears M times smaller in the image plane), covering half the background on average.
   const double pixel = std::max(run.Width / run.Nx, run.Height / run.Ny);
   const double diameter = this->DotDiameter > 0 ? this->DotDiameter : 2.5 * pixel / m;
   const double density =
     this->DotDensity > 0 ? this->DotDensity : 4.0 / (vtkMath::Pi() * diameter * diameter);
+  // (Settings of the field data, on every rank alike.)
+  run.ApertureBlur = blur;
+  run.BackgroundDot[0] = diameter;
+  run.BackgroundDot[1] = density;
+  for (auto* image : { &images.Intensity, &images.Reference, &images.ShiftI, &images.ShiftJ })
+    image->resize(rays);
+  if (rays == 0)
+    return;
+  double offsetS[kApertureSamples], offsetT[kApertureSamples];
+  flowimaging::ApertureOffsets(kApertureSamples, blur, offsetS, offsetT);
   const flowimaging::BackgroundPattern pattern(
     std::uint64_t(std::uint32_t(this->BackgroundSeed)), diameter, density);
+  const flowimaging_vtk::BackgroundPicture* file = run.Picture;
+  const flowimaging::BackgroundImage picture(file ? file->Width : 0, file ? file->Height : 0,
+    file ? file->Luminance.data() : nullptr, run.PictureSize[0], run.PictureSize[1]);
   const int nx = run.Plane.GetNx(), ny = run.Plane.GetNy();
   flowimaging::HugeVector<double> angleS, angleT;
   const double* epsS = images.EpsS.data();
@@ -1832,33 +1912,38 @@ void vtkFlowImagingFilter::ApplyBackground(Run& run) const
   }
   // One sample per ray (the rays are the pixels' k x k sub-pixels already), in bands of
   // rows on the filter's threads.
-  flowimaging_vtk::ThreadedFor(0, ny, 16, [&](vtkIdType j0, vtkIdType j1) {
-    const std::size_t first = std::size_t(j0) * nx, n = std::size_t(j1 - j0) * nx;
-    std::vector<double> p(n), q(n);
-    const double h = run.Plane.GetHeight();
-    // The band as an image of its own, centred where the band lies in the whole image.
-    const double bandHeight = h * double(j1 - j0) / ny;
-    const double shift = -0.5 * h + h * (double(j0) + 0.5 * double(j1 - j0)) / ny;
-    for (int pass = blur > 0 ? 1 : 0; pass < 2; ++pass)
-    {
-      flowimaging::BOSBackgroundPositions(bos, run.Plane.GetWidth(), bandHeight, nx,
-        int(j1 - j0), 1, pass == 0 ? epsS + first : nullptr, pass == 0 ? epsT + first : nullptr,
-        p.data(), q.data());
-      for (double& v : q)
-        v += shift / m;
-      flowimaging::RenderBackground(pattern, nx, int(j1 - j0), 1, p.data(), q.data(),
-        (pass == 0 ? images.Intensity : images.Reference).data() + first);
-    }
-    if (blur > 0)
-      flowimaging::RenderApertureBackground(bos, pattern, run.Plane.GetWidth(), h, nx, ny,
-        epsS, epsT, kApertureSamples, offsetS, offsetT, run.Width / run.Nx, run.Height / run.Ny,
-        int(j0), int(j1), images.Intensity.data(), images.ShiftI.data(), images.ShiftJ.data());
-    else
-      flowimaging::BOSDisplacementPixels(bos, run.Width / run.Nx, run.Height / run.Ny, n,
-        epsS + first, epsT + first, images.ShiftI.data() + first, images.ShiftJ.data() + first);
-  });
-  run.BackgroundDot[0] = diameter;
-  run.BackgroundDot[1] = density;
+  const auto render = [&](const auto& background) {
+    flowimaging_vtk::ThreadedFor(0, ny, 16, [&](vtkIdType j0, vtkIdType j1) {
+      const std::size_t first = std::size_t(j0) * nx, n = std::size_t(j1 - j0) * nx;
+      std::vector<double> p(n), q(n);
+      const double h = run.Plane.GetHeight();
+      // The band as an image of its own, centred where the band lies in the whole image.
+      const double bandHeight = h * double(j1 - j0) / ny;
+      const double shift = -0.5 * h + h * (double(j0) + 0.5 * double(j1 - j0)) / ny;
+      for (int pass = blur > 0 ? 1 : 0; pass < 2; ++pass)
+      {
+        flowimaging::BOSBackgroundPositions(bos, run.Plane.GetWidth(), bandHeight, nx,
+          int(j1 - j0), 1, pass == 0 ? epsS + first : nullptr, pass == 0 ? epsT + first : nullptr,
+          p.data(), q.data());
+        for (double& v : q)
+          v += shift / m;
+        flowimaging::RenderBackground(background, nx, int(j1 - j0), 1, p.data(), q.data(),
+          (pass == 0 ? images.Intensity : images.Reference).data() + first);
+      }
+      if (blur > 0)
+        flowimaging::RenderApertureBackground(bos, background, run.Plane.GetWidth(), h, nx, ny,
+          epsS, epsT, kApertureSamples, offsetS, offsetT, run.Width / run.Nx,
+          run.Height / run.Ny, int(j0), int(j1), images.Intensity.data(), images.ShiftI.data(),
+          images.ShiftJ.data());
+      else
+        flowimaging::BOSDisplacementPixels(bos, run.Width / run.Nx, run.Height / run.Ny, n,
+          epsS + first, epsT + first, images.ShiftI.data() + first, images.ShiftJ.data() + first);
+    });
+  };
+  if (file)
+    render(picture);
+  else
+    render(pattern);
 }
 
 void vtkFlowImagingFilter::CheckValidity(Run& run) const
@@ -2048,11 +2133,19 @@ void vtkFlowImagingFilter::AddSceneFieldData(const Run& run, vtkFieldData* fd) c
   {
     AddDouble(fd, "BackgroundDistance", this->BackgroundDistance);
     AddDouble(fd, "CameraDistance", this->CameraDistance);
-    AddDoubles(fd, "BackgroundDots", run.BackgroundDot, 2);
+    if (run.HasPicture)
+    {
+      AddString(fd, "BackgroundImageFile", this->BackgroundImageFile);
+      AddDoubles(fd, "BackgroundImagePixels", run.PicturePixels, 2);
+      AddDoubles(fd, "BackgroundImageSize", run.PictureSize, 2);
+    }
+    else
+      AddDoubles(fd, "BackgroundDots", run.BackgroundDot, 2);
     AddDouble(fd, "CameraFocalLength", this->CameraFocalLength);
     AddDouble(fd, "CameraFNumber", this->CameraFNumber);
     AddDouble(fd, "ApertureBlurDiameter", run.ApertureBlur);
-    AddDouble(fd, "BackgroundSeed", this->BackgroundSeed);
+    if (!run.HasPicture)
+      AddDouble(fd, "BackgroundSeed", this->BackgroundSeed);
   }
   if (this->IntensityScale == PHYSICAL)
   {
@@ -2160,6 +2253,10 @@ void vtkFlowImagingFilter::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "FocalLength: " << this->FocalLength << "\n";
   os << indent << "SourceImageHeight: " << this->SourceImageHeight << "\n";
   os << indent << "CutoffHeight: " << this->CutoffHeight << "\n";
+  os << indent << "BackgroundImageFile: "
+     << (this->BackgroundImageFile ? this->BackgroundImageFile : "(none: random dots)") << "\n";
+  os << indent << "BackgroundImageSize: " << this->BackgroundImageSize[0] << " "
+     << this->BackgroundImageSize[1] << "\n";
   os << indent << "IntegrationMethod: " << this->IntegrationMethod << "\n";
   os << indent << "StepSize: " << this->StepSize << "\n";
   os << indent << "ImageDerivativeScale: " << this->ImageDerivativeScale << "\n";

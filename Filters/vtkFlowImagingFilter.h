@@ -416,9 +416,9 @@ public:
    * Which image to make. Default SCHLIEREN.
    * SHADOWGRAPH: Laplacian of the OPD (eq. 2.1); SCHLIEREN: knife-edge deflection
    * (eqs. 2.2-2.3); INTERFEROGRAM: cos^2(pi F) (eqs. 2.4-2.9); OPTICAL_PATH_DIFFERENCE:
-   * the OPD itself, m; BACKGROUND_ORIENTED_SCHLIEREN: a random-dot background seen
-   * through the flow (the distorted and reference images and the dots' apparent
-   * displacement, see SetBackgroundDistance).
+   * the OPD itself, m; BACKGROUND_ORIENTED_SCHLIEREN: a random-dot background (or a
+   * picture, SetBackgroundImageFile) seen through the flow (the distorted and reference
+   * images and the dots' apparent displacement, see SetBackgroundDistance).
    */
   vtkSetClampMacro(OpticalMode, int, SHADOWGRAPH, BACKGROUND_ORIENTED_SCHLIEREN);
   vtkGetMacro(OpticalMode, int);
@@ -507,6 +507,32 @@ public:
   vtkGetMacro(CameraFocalLength, double);
   vtkSetMacro(CameraFNumber, double);
   vtkGetMacro(CameraFNumber, double);
+  ///@}
+
+  ///@{
+  /**
+   * A picture as the BOS background instead of the random dots (OpticalMode
+   * BACKGROUND_ORIENTED_SCHLIEREN, Documentation/physics.md section 13).
+   * BackgroundImageFile: an image file VTK reads (PNG, JPEG, TIFF, BMP, PNM, ... through
+   * vtkImageReader2Factory); null or empty (default): the random dots. Its pixels become a
+   * brightness in [0, 1] (integers over their type's largest value, floats as stored; RGB
+   * as the Rec. 709 luminance; alpha ignored), the picture's bottom row at the lowest t.
+   * BackgroundImageSize (W_b, H_b; m on the background plane, default (0, 0)): the
+   * picture's width and height, centred on the view axis; a 0 component is fitted to the
+   * other by the file's aspect ratio (square pixels), and (0, 0) makes it as wide as the
+   * image seen at the background's distance, W / M. The background's brightness is the
+   * bilinear interpolant of the pixel centres (the outer half pixel repeating the border),
+   * 0 (black) outside the picture. Every BOS output uses it: Intensity,
+   * ReferenceBackground, BOSDisplacement, the aperture's blur, for straight and refracted
+   * rays. A file that is missing, unreadable or not an image, and a negative or
+   * non-finite size, are refused with an error (empty output; the next update with valid
+   * settings images again). The file is read on rank 0 and kept while its name,
+   * modification time and size are unchanged (CacheBetweenUpdates off: read every update).
+   */
+  vtkSetStringMacro(BackgroundImageFile);
+  vtkGetStringMacro(BackgroundImageFile);
+  vtkSetVector2Macro(BackgroundImageSize, double);
+  vtkGetVector2Macro(BackgroundImageSize, double);
   ///@}
 
   ///@{
@@ -861,6 +887,8 @@ protected:
   int BackgroundSeed = 1;
   double CameraFocalLength = 0.05;
   double CameraFNumber = 0.0;
+  char* BackgroundImageFile = nullptr;
+  double BackgroundImageSize[2] = { 0.0, 0.0 };
   int IntegrationMethod = EXACT;
   double StepSize = 0.0;
   double ImageDerivativeScale = 0.0;
@@ -895,6 +923,7 @@ private:
   struct Run;
   bool FailAll(const Run& run, const std::string& message) const;
   bool ValidateSettings(Run& run) const;
+  bool LoadBackgroundImage(Run& run);
   bool ValidateInstances(Run& run) const;
   bool ResolveInput(Run& run) const;
   bool ResolveDensity(Run& run);

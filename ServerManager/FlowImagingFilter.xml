@@ -58,9 +58,10 @@
           Shadowgraph: Laplacian of the OPD (eq. 2.1). Schlieren: deflection across the knife
           edge (eqs. 2.2-2.3). Interferogram: cos^2(pi F), F the fringe number (eqs. 2.4-2.9).
           Optical Path Difference: the OPD itself, in metres. Background-Oriented
-          Schlieren: a random-dot background at Background Distance behind the flow, seen
-          by a camera at Camera Distance in front of it: the distorted background
-          (Intensity), the reference one and the dots' apparent displacement in pixels.
+          Schlieren: a random-dot background (or the picture of Background Image File) at
+          Background Distance behind the flow, seen by a camera at Camera Distance in front
+          of it: the distorted background (Intensity), the reference one and the dots'
+          apparent displacement in pixels.
         </Documentation>
       </IntVectorProperty>
 
@@ -598,6 +599,40 @@
         </Hints>
       </DoubleVectorProperty>
 
+      <StringVectorProperty name="BackgroundImageFile" label="Background Image File"
+                            command="SetBackgroundImageFile"
+                            number_of_elements="1">
+        <FileListDomain name="files" />
+        <Documentation>
+          A picture as the BOS background instead of the random dots: an image file VTK
+          reads (PNG, JPEG, TIFF, BMP, PNM). Empty (default): the random dots. Its pixels
+          become a brightness in [0, 1] (RGB as the luminance 0.2126 R + 0.7152 G +
+          0.0722 B; alpha ignored), spread over Background Image Size centred on the view
+          axis, sampled bilinearly; outside the picture the background is black.
+        </Documentation>
+        <Hints>
+          <FileChooser extensions="png jpg jpeg tif tiff bmp pnm pgm ppm"
+                       file_description="Background images" />
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="OpticalMode" value="4" />
+        </Hints>
+      </StringVectorProperty>
+
+      <DoubleVectorProperty name="BackgroundImageSize" label="Background Image Size"
+                            command="SetBackgroundImageSize"
+                            number_of_elements="2" default_values="0 0"
+                            panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0 0" />
+        <Documentation>Width and height of the Background Image File's picture on the
+          background, m, centred on the view axis. A 0 component is fitted to the other by
+          the file's aspect ratio; 0 0 (default): as wide as the image seen at the
+          background's distance, W (Z_A + Z_D) / Z_A.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
+                                   property="OpticalMode" value="4" />
+        </Hints>
+      </DoubleVectorProperty>
+
       <IntVectorProperty name="IntegrationMethod" label="Integration Method"
                          command="SetIntegrationMethod"
                          number_of_elements="1" default_values="0"
@@ -885,6 +920,8 @@
         <Property name="BackgroundSeed" />
         <Property name="CameraFocalLength" />
         <Property name="CameraFNumber" />
+        <Property name="BackgroundImageFile" />
+        <Property name="BackgroundImageSize" />
       </PropertyGroup>
       <PropertyGroup label="View">
         <Property name="SceneModel" />

@@ -938,6 +938,57 @@ double BackgroundPattern::Value(double p, double q) const
   return std::min(this->Sum(p, q), 1.0);
 }
 
+double SampleBackgroundImage(int width, int height, const double* values, double sizeP,
+  double sizeQ, double p, double q)
+{
+  if (!(width >= 1 && height >= 1 && values && PositiveFinite(sizeP) && PositiveFinite(sizeQ)))
+    return 0.0;
+  // Outside the rectangle (its edges included in it), and NaN: black.
+  if (!(std::fabs(p) <= 0.5 * sizeP && std::fabs(q) <= 0.5 * sizeQ))
+    return 0.0;
+  // Pixel coordinates, the centre of pixel (i, j) at (i, j), clamped to the outer centres.
+  const double u = std::min(std::max((p + 0.5 * sizeP) * (width / sizeP) - 0.5, 0.0),
+    double(width - 1));
+  const double v = std::min(std::max((q + 0.5 * sizeQ) * (height / sizeQ) - 0.5, 0.0),
+    double(height - 1));
+  const int i = std::min(int(u), std::max(width - 2, 0));
+  const int j = std::min(int(v), std::max(height - 2, 0));
+  const double a = u - i, b = v - j;
+  const int i1 = std::min(i + 1, width - 1), j1 = std::min(j + 1, height - 1);
+  const double* row0 = values + std::size_t(j) * std::size_t(width);
+  const double* row1 = values + std::size_t(j1) * std::size_t(width);
+  return (1.0 - b) * ((1.0 - a) * row0[i] + a * row0[i1]) +
+    b * ((1.0 - a) * row1[i] + a * row1[i1]);
+}
+
+BackgroundImage::BackgroundImage(
+  int width, int height, const double* values, double sizeP, double sizeQ)
+  : Width(width)
+  , Height(height)
+  , Values(values)
+  , SizeP(sizeP)
+  , SizeQ(sizeQ)
+{
+}
+
+bool BackgroundImage::Validate(std::string* error) const
+{
+  const char* message = nullptr;
+  if (!(this->Width >= 1 && this->Height >= 1) || !this->Values)
+    message = "the background picture has no pixels";
+  else if (!PositiveFinite(this->SizeP) || !PositiveFinite(this->SizeQ))
+    message = "the background picture's size must be positive and finite";
+  if (message && error)
+    *error = message;
+  return !message;
+}
+
+double BackgroundImage::Value(double p, double q) const
+{
+  return SampleBackgroundImage(
+    this->Width, this->Height, this->Values, this->SizeP, this->SizeQ, p, q);
+}
+
 bool BOSGeometry::Validate(std::string* error) const
 {
   const char* message = nullptr;
@@ -1005,7 +1056,11 @@ void BOSBackgroundPositions(const BOSGeometry& g, double width, double height, i
   }
 }
 
-void RenderBackground(const BackgroundPattern& pattern, int nx, int ny, int k, const double* p,
+namespace
+{
+// Pixel (i, j) = the mean of the background's Value over its k x k samples.
+template <typename Background>
+void RenderSamples(const Background& background, int nx, int ny, int k, const double* p,
   const double* q, double* image)
 {
   const std::size_t ns = std::size_t(nx) * k;
@@ -1020,12 +1075,25 @@ void RenderBackground(const BackgroundPattern& pattern, int nx, int ny, int k, c
         for (int u = 0; u < k; ++u)
         {
           const std::size_t r = (std::size_t(k) * j + v) * ns + std::size_t(k) * i + u;
-          sum += pattern.Value(p[r], q[r]);
+          sum += background.Value(p[r], q[r]);
         }
       }
       image[std::size_t(j) * nx + i] = sum * mean;
     }
   }
+}
+} // namespace
+
+void RenderBackground(const BackgroundPattern& pattern, int nx, int ny, int k, const double* p,
+  const double* q, double* image)
+{
+  RenderSamples(pattern, nx, ny, k, p, q, image);
+}
+
+void RenderBackground(const BackgroundImage& picture, int nx, int ny, int k, const double* p,
+  const double* q, double* image)
+{
+  RenderSamples(picture, nx, ny, k, p, q, image);
 }
 
 double ApertureBlurDiameter(const BOSGeometry& g, double fNumber)
@@ -1046,7 +1114,11 @@ void ApertureOffsets(int n, double diameter, double* ds, double* dt)
   }
 }
 
-void RenderApertureBackground(const BOSGeometry& g, const BackgroundPattern& pattern,
+namespace
+{
+// RenderApertureBackground over either background (its Value(p, q)).
+template <typename Background>
+void ApertureSamples(const BOSGeometry& g, const Background& background,
   double width, double height, int nx, int ny, const double* epsS, const double* epsT, int n,
   const double* ds, const double* dt, double pixelWidth, double pixelHeight, int j0, int j1,
   double* image, double* di, double* dj)
@@ -1077,7 +1149,7 @@ void RenderApertureBackground(const BOSGeometry& g, const BackgroundPattern& pat
       {
         const double fi = i + ds[k] / pitchS, fj = j + dt[k] / pitchT;
         const double ts = std::tan(sample(epsS, fi, fj)), tt = std::tan(sample(epsT, fi, fj));
-        brightness += pattern.Value(s / m + zd * ts, t / m + zd * tt);
+        brightness += background.Value(s / m + zd * ts, t / m + zd * tt);
         shiftS += ts;
         shiftT += tt;
       }
@@ -1086,6 +1158,25 @@ void RenderApertureBackground(const BOSGeometry& g, const BackgroundPattern& pat
       di[p] = -m * zd * shiftS * weight / pixelWidth;
       dj[p] = -m * zd * shiftT * weight / pixelHeight;
     }
+}
+} // namespace
+
+void RenderApertureBackground(const BOSGeometry& g, const BackgroundPattern& pattern,
+  double width, double height, int nx, int ny, const double* epsS, const double* epsT, int n,
+  const double* ds, const double* dt, double pixelWidth, double pixelHeight, int j0, int j1,
+  double* image, double* di, double* dj)
+{
+  ApertureSamples(g, pattern, width, height, nx, ny, epsS, epsT, n, ds, dt, pixelWidth,
+    pixelHeight, j0, j1, image, di, dj);
+}
+
+void RenderApertureBackground(const BOSGeometry& g, const BackgroundImage& picture,
+  double width, double height, int nx, int ny, const double* epsS, const double* epsT, int n,
+  const double* ds, const double* dt, double pixelWidth, double pixelHeight, int j0, int j1,
+  double* image, double* di, double* dj)
+{
+  ApertureSamples(g, picture, width, height, nx, ny, epsS, epsT, n, ds, dt, pixelWidth,
+    pixelHeight, j0, j1, image, di, dj);
 }
 
 } // namespace flowimaging

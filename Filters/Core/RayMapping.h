@@ -137,6 +137,19 @@
 // the sum of the dots clipped to [0, 1]; the unclipped sum has mean rho A_d (1 - e^-18)
 // for dot density rho (dots per unit area).
 //
+// Picture (BackgroundImage, SampleBackgroundImage): instead of the dots, a picture of
+// w x h pixels of brightness (luminance in [0, 1]) spread over S_p x S_q (length) of the
+// background plane, centred on (0, 0), column i along +p, row j along +q (row 0 at the
+// bottom, as in VTK's images). Pixel (i, j) covers [-S_p/2 + i S_p/w, -S_p/2 + (i+1) S_p/w)
+// x (the same along q), its value sitting at its centre, pixel coordinates
+//   u = (p + S_p/2) w / S_p - 1/2,   v = (q + S_q/2) h / S_q - 1/2
+// (pixel (i, j)'s centre at (u, v) = (i, j)). The brightness at (p, q) is the bilinear
+// interpolant of the four pixels around (u, v), u and v clamped to [0, w - 1] x [0, h - 1]
+// (the outer half pixel repeats the border pixels, as textures clamp to the edge); it is
+// exact for a picture linear in i and j between the outer pixels' centres. Outside the
+// picture's rectangle, |p| > S_p/2 or |q| > S_q/2 (its edges belong to it), and at
+// non-finite points the brightness is 0 (black).
+//
 // Camera and displacement (BOSGeometry): a pinhole (or the centre of a thin lens) at
 // distance Z_A in front of the object plane (the image plane, z = 0), the background at
 // Z_D behind it. The camera ray through object-plane point x = (s, t) meets the
@@ -157,10 +170,11 @@
 // On the sensor of a lens of focal length f focused on the background (image distance
 // b = f (Z_A + Z_D) / (Z_A + Z_D - f), object-plane magnification b / Z_A) this is the
 // standard BOS relation |Delta_sensor| = f Z_D tan(eps) / (Z_A + Z_D - f). Rendering:
-// each output pixel is the mean of the pattern at the caller's k x k sub-pixel samples
-// (BOSBackgroundPositions builds them at the sub-pixel centres). Not modelled: the blur of
-// the background by the lens aperture (depth of field), the finite dot of the pattern
-// being out of focus, and the perspective of the deflection's position inside the object.
+// each output pixel is the mean of the pattern (or the picture) at the caller's k x k
+// sub-pixel samples (BOSBackgroundPositions builds them at the sub-pixel centres). Not
+// modelled: the blur of the background by the lens aperture (depth of field), the finite
+// dot of the pattern being out of focus, and the perspective of the deflection's position
+// inside the object.
 #ifndef flowimaging_RayMapping_h
 #define flowimaging_RayMapping_h
 
@@ -357,6 +371,39 @@ private:
   double MeanDotsPerCell = 0.0;
 };
 
+/// The brightness at (p, q) of a picture on the background plane (section 3 above):
+/// width x height pixels (each >= 1) of values (pixel (i, j) at j * width + i, row 0 at
+/// the bottom, i.e. at the lowest q), spread over sizeP x sizeQ (length, > 0) centred on
+/// (0, 0): the bilinear interpolant of the pixel centres, clamped to the border pixels
+/// within the rectangle, 0 outside it (|p| > sizeP / 2 or |q| > sizeQ / 2), at non-finite
+/// points and for an invalid picture (sizes not positive and finite, no values).
+double SampleBackgroundImage(int width, int height, const double* values, double sizeP,
+  double sizeQ, double p, double q);
+
+/// A picture as the background (section 3 above): SampleBackgroundImage over arrays the
+/// caller keeps alive while the picture is used.
+class BackgroundImage
+{
+public:
+  BackgroundImage(int width, int height, const double* values, double sizeP, double sizeQ);
+
+  /// False (with a message) unless width, height >= 1, values given and sizeP, sizeQ
+  /// positive and finite.
+  bool Validate(std::string* error) const;
+
+  int GetWidth() const { return this->Width; }
+  int GetHeight() const { return this->Height; }
+  double GetSizeP() const { return this->SizeP; }
+  double GetSizeQ() const { return this->SizeQ; }
+  /// The brightness at (p, q) (SampleBackgroundImage).
+  double Value(double p, double q) const;
+
+private:
+  int Width = 0, Height = 0;
+  const double* Values = nullptr;
+  double SizeP = 0.0, SizeQ = 0.0;
+};
+
 /// The BOS set-up (section 3 above); lengths in one unit.
 struct BOSGeometry
 {
@@ -390,6 +437,9 @@ void BOSBackgroundPositions(const BOSGeometry& g, double width, double height, i
 /// (sample (a, b) = (k i + u, k j + v) of an (nx k) x (ny k) array p, q, row-major).
 void RenderBackground(const BackgroundPattern& pattern, int nx, int ny, int k, const double* p,
   const double* q, double* image);
+/// The same with a picture as the background.
+void RenderBackground(const BackgroundImage& picture, int nx, int ny, int k, const double* p,
+  const double* q, double* image);
 
 /// The camera's aperture. A lens of focal length f (BOSGeometry::FocalLength) and f-number
 /// N focused on the background has an entrance pupil of diameter D = f / N at the camera;
@@ -415,6 +465,11 @@ void ApertureOffsets(int n, double diameter, double* ds, double* dt);
 /// between the rays' (constant beyond the outer rays). The reference background is the
 /// pinhole's (BOSBackgroundPositions without eps).
 void RenderApertureBackground(const BOSGeometry& g, const BackgroundPattern& pattern,
+  double width, double height, int nx, int ny, const double* epsS, const double* epsT, int n,
+  const double* ds, const double* dt, double pixelWidth, double pixelHeight, int j0, int j1,
+  double* image, double* di, double* dj);
+/// The same with a picture as the background.
+void RenderApertureBackground(const BOSGeometry& g, const BackgroundImage& picture,
   double width, double height, int nx, int ny, const double* epsS, const double* epsT, int n,
   const double* ds, const double* dt, double pixelWidth, double pixelHeight, int j0, int j1,
   double* image, double* di, double* dj);

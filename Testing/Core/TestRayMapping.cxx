@@ -1089,3 +1089,173 @@ TEST(RayMapping, ApertureAveragesTheDeflectionOverItsDisc)
     EXPECT_NEAR(dj[p], pinJ[p], 1e-12 * scale);
   }
 }
+
+// A picture as the background: the bilinear sampler is exact on a picture linear in its
+// pixel indices (between the outer pixels' centres), repeats the border pixels in the
+// outer half pixel, returns every pixel's value at its centre, and is black outside the
+// picture's rectangle, at non-finite points and for an invalid picture.
+TEST(RayMapping, BackgroundImageSamplerIsBilinear)
+{
+  const int w = 7, h = 5;
+  const double sp = 2.0, sq = 1.2;
+  const double a = 0.1, bi = 0.09, bj = 0.07; // value(i, j) = a + bi i + bj j
+  std::vector<double> ramp(w * h);
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i)
+      ramp[j * w + i] = a + bi * i + bj * j;
+  const auto u = [&](double p) { return (p + 0.5 * sp) * w / sp - 0.5; };
+  const auto v = [&](double q) { return (q + 0.5 * sq) * h / sq - 0.5; };
+  const auto linear = [&](double p, double q) {
+    const double uu = std::min(std::max(u(p), 0.0), double(w - 1));
+    const double vv = std::min(std::max(v(q), 0.0), double(h - 1));
+    return a + bi * uu + bj * vv;
+  };
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> P(-0.5 * sp, 0.5 * sp), Q(-0.5 * sq, 0.5 * sq);
+  double worst = 0.0;
+  int interior = 0;
+  for (int n = 0; n < 20000; ++n)
+  {
+    const double p = P(rng), q = Q(rng);
+    interior += u(p) > 0 && u(p) < w - 1 && v(q) > 0 && v(q) < h - 1;
+    const double got = flowimaging::SampleBackgroundImage(w, h, ramp.data(), sp, sq, p, q);
+    worst = std::max(worst, std::fabs(got - linear(p, q)));
+  }
+  EXPECT_LT(worst, 1e-15);
+  EXPECT_GT(interior, 10000); // most points between the centres, the rest in the border
+  // The rectangle's corners belong to it (the clamped corner pixels); just beyond, black.
+  const double corner = a + bi * (w - 1) + bj * (h - 1);
+  EXPECT_NEAR(flowimaging::SampleBackgroundImage(w, h, ramp.data(), sp, sq, 0.5 * sp, 0.5 * sq),
+    corner, 1e-15);
+  EXPECT_NEAR(flowimaging::SampleBackgroundImage(w, h, ramp.data(), sp, sq, -0.5 * sp, -0.5 * sq),
+    a, 1e-15);
+  const double beyond = 1.0 + 1e-12;
+  for (double p : { -0.5 * sp * beyond, 0.5 * sp * beyond, 10.0 })
+    EXPECT_EQ(flowimaging::SampleBackgroundImage(w, h, ramp.data(), sp, sq, p, 0.0), 0.0);
+  for (double q : { -0.5 * sq * beyond, 0.5 * sq * beyond, -3.0 })
+    EXPECT_EQ(flowimaging::SampleBackgroundImage(w, h, ramp.data(), sp, sq, 0.0, q), 0.0);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(flowimaging::SampleBackgroundImage(w, h, ramp.data(), sp, sq, nan, 0.0), 0.0);
+  EXPECT_EQ(flowimaging::SampleBackgroundImage(w, h, ramp.data(), sp, sq, 0.0, inf), 0.0);
+  // Any picture: its values at the pixel centres, and the mean of the four neighbours at
+  // the middle of four centres.
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  std::vector<double> noise(w * h);
+  for (double& x : noise)
+    x = U(rng);
+  const double dp = sp / w, dq = sq / h;
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i)
+    {
+      const double p = -0.5 * sp + (i + 0.5) * dp, q = -0.5 * sq + (j + 0.5) * dq;
+      EXPECT_NEAR(flowimaging::SampleBackgroundImage(w, h, noise.data(), sp, sq, p, q),
+        noise[j * w + i], 1e-15);
+      if (i + 1 < w && j + 1 < h)
+      {
+        const double mean = 0.25 *
+          (noise[j * w + i] + noise[j * w + i + 1] + noise[(j + 1) * w + i] +
+            noise[(j + 1) * w + i + 1]);
+        EXPECT_NEAR(flowimaging::SampleBackgroundImage(
+                      w, h, noise.data(), sp, sq, p + 0.5 * dp, q + 0.5 * dq),
+          mean, 1e-15);
+      }
+    }
+  // Row 0 is the bottom: the picture's lowest q.
+  EXPECT_NEAR(flowimaging::SampleBackgroundImage(w, h, noise.data(), sp, sq, -0.5 * sp + 0.5 * dp,
+                -0.5 * sq + 0.25 * dq),
+    noise[0], 1e-15);
+  // One pixel: uniform over its rectangle.
+  const double one = 0.625;
+  EXPECT_EQ(flowimaging::SampleBackgroundImage(1, 1, &one, sp, sq, 0.3, -0.2), one);
+  // Invalid pictures are black and refused.
+  EXPECT_EQ(flowimaging::SampleBackgroundImage(w, h, nullptr, sp, sq, 0.0, 0.0), 0.0);
+  EXPECT_EQ(flowimaging::SampleBackgroundImage(w, h, ramp.data(), 0.0, sq, 0.0, 0.0), 0.0);
+  EXPECT_EQ(flowimaging::SampleBackgroundImage(0, h, ramp.data(), sp, sq, 0.0, 0.0), 0.0);
+  std::string error;
+  EXPECT_TRUE(flowimaging::BackgroundImage(w, h, ramp.data(), sp, sq).Validate(&error));
+  EXPECT_FALSE(flowimaging::BackgroundImage(w, h, ramp.data(), -1.0, sq).Validate(&error));
+  EXPECT_FALSE(flowimaging::BackgroundImage(w, h, ramp.data(), sp, inf).Validate(&error));
+  EXPECT_FALSE(flowimaging::BackgroundImage(0, h, ramp.data(), sp, sq).Validate(&error));
+  EXPECT_FALSE(flowimaging::BackgroundImage(w, h, nullptr, sp, sq).Validate(&error));
+  EXPECT_FALSE(error.empty());
+}
+
+// BOS over a picture linear along p, B = B0 + beta p on the picture: the distorted image
+// minus the reference is beta Z_D tan(eps) exactly (P = x / M + Z_D tan(eps)), with the
+// pinhole and through the aperture (the disc's mean of tan(eps)), and a pixel is the mean
+// of its k x k samples.
+TEST(RayMapping, BackgroundImageShowsTheDisplacement)
+{
+  BOSGeometry g;
+  g.ObjectDistance = 1.5;
+  g.BackgroundDistance = 0.6;
+  g.FocalLength = 0.1;
+  const int w = 64, h = 3;
+  const double sp = 4.0, sq = 3.0;
+  std::vector<double> ramp(w * h);
+  for (int j = 0; j < h; ++j)
+    for (int i = 0; i < w; ++i)
+      ramp[j * w + i] = double(i) / (w - 1);
+  const double beta = (w / sp) / (w - 1); // per unit length of the background plane
+  const flowimaging::BackgroundImage picture(w, h, ramp.data(), sp, sq);
+  const int nx = 20, ny = 16, k = 2;
+  const double width = 1.6, height = 1.2;
+  const std::size_t samples = std::size_t(nx) * k * ny * k;
+  std::vector<double> p(samples), q(samples), reference(nx * ny), distorted(nx * ny);
+  flowimaging::BOSBackgroundPositions(
+    g, width, height, nx, ny, k, nullptr, nullptr, p.data(), q.data());
+  flowimaging::RenderBackground(picture, nx, ny, k, p.data(), q.data(), reference.data());
+  const double m = g.BackgroundMagnification();
+  // The reference: the ramp at the pixel centre's x / M (the mean of the samples of a
+  // linear function), all inside the picture's linear part.
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i)
+    {
+      const double s = -0.5 * width + (i + 0.5) * width / nx;
+      const double expected = ((s / m + 0.5 * sp) * w / sp - 0.5) / (w - 1);
+      EXPECT_NEAR(reference[j * nx + i], expected, 1e-14);
+    }
+  std::vector<double> es(samples), et(samples);
+  for (std::size_t r = 0; r < samples; ++r)
+  {
+    es[r] = 1e-3 * std::sin(0.37 * double(r));
+    et[r] = 2e-3 * std::cos(0.11 * double(r));
+  }
+  flowimaging::BOSBackgroundPositions(
+    g, width, height, nx, ny, k, es.data(), et.data(), p.data(), q.data());
+  flowimaging::RenderBackground(picture, nx, ny, k, p.data(), q.data(), distorted.data());
+  const std::size_t ns = std::size_t(nx) * k;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i)
+    {
+      double mean = 0.0;
+      for (int b = 0; b < k; ++b)
+        for (int a = 0; a < k; ++a)
+          mean += std::tan(es[(std::size_t(k) * j + b) * ns + std::size_t(k) * i + a]) / (k * k);
+      EXPECT_NEAR(distorted[j * nx + i] - reference[j * nx + i],
+        beta * g.BackgroundDistance * mean, 1e-14);
+    }
+  // Through the aperture, on the pixel grid (k = 1): the disc's mean of tan(eps), which is
+  // what the displacement (di) holds, -M Z_D mean(tan eps) / pixel.
+  std::vector<double> e1(nx * ny), z(nx * ny, 0.0), image(nx * ny), di(nx * ny), dj(nx * ny);
+  for (int r = 0; r < nx * ny; ++r)
+    e1[r] = 1e-3 * std::sin(0.5 * r) + 4e-4;
+  constexpr int n = 32;
+  double ds[n], dt[n];
+  flowimaging::ApertureOffsets(n, flowimaging::ApertureBlurDiameter(g, 2.0), ds, dt);
+  flowimaging::BOSBackgroundPositions(
+    g, width, height, nx, ny, 1, nullptr, nullptr, p.data(), q.data());
+  flowimaging::RenderBackground(picture, nx, ny, 1, p.data(), q.data(), reference.data());
+  flowimaging::RenderApertureBackground(g, picture, width, height, nx, ny, e1.data(), z.data(), n,
+    ds, dt, width / nx, height / ny, 0, ny, image.data(), di.data(), dj.data());
+  double contrast = 0.0;
+  for (int r = 0; r < nx * ny; ++r)
+  {
+    const double tanMean = -di[r] * (width / nx) / (m * g.BackgroundDistance);
+    EXPECT_NEAR(image[r] - reference[r], beta * g.BackgroundDistance * tanMean, 1e-14);
+    EXPECT_EQ(dj[r], 0.0);
+    contrast = std::max(contrast, std::fabs(image[r] - reference[r]));
+  }
+  EXPECT_GT(contrast, 1e-5);
+}

@@ -2,9 +2,10 @@
 // and the phantom (Documentation/interface.md: "XML defaults equal the C++ defaults"). The
 // XML is parsed here; the C++ values come from fresh objects' getters. A property with a
 // default in the XML but no getter in the tables below fails the test, so new properties
-// cannot slip by. Then every XML enumeration entry must have its C++ convenience setter
-// (SetOpticalModeToShadowgraph, ...) setting the entry's value: the names users see in
-// the GUI and the C++ enums are one set.
+// cannot slip by. A one-element string property without default_values starts empty in
+// ParaView: its C++ default must be empty (or null) too. Then every XML enumeration entry
+// must have its C++ convenience setter (SetOpticalModeToShadowgraph, ...) setting the
+// entry's value: the names users see in the GUI and the C++ enums are one set.
 #include "vtkFlowImagingFilter.h"
 #include "vtkFlowImagingPhantom.h"
 
@@ -25,6 +26,7 @@
 namespace
 {
 using Getter = std::function<std::vector<double>()>;
+using StringGetter = std::function<std::string()>;
 
 template <typename T>
 std::vector<double> V(const T* v, int n)
@@ -44,6 +46,10 @@ std::map<std::string, std::string> Defaults(vtkXMLDataElement* proxy)
       continue;
     if (const char* d = p->GetAttribute("default_values"))
       out[p->GetAttribute("name")] = d;
+    else if (tag == "StringVectorProperty" && p->GetAttribute("number_of_elements") &&
+      std::string(p->GetAttribute("number_of_elements")) == "1" &&
+      !p->GetAttribute("repeat_command"))
+      out[p->GetAttribute("name")] = ""; // ParaView's initial value: the empty string
   }
   return out;
 }
@@ -62,7 +68,8 @@ vtkXMLDataElement* FindProxy(vtkXMLDataElement* root, const std::string& name)
 }
 
 int Compare(const char* file, const char* proxyName, const std::map<std::string, Getter>& getters,
-  const std::map<std::string, std::string>& skipped)
+  const std::map<std::string, std::string>& skipped,
+  const std::map<std::string, StringGetter>& strings = {})
 {
   vtkNew<vtkXMLDataParser> parser;
   parser->SetFileName(file);
@@ -84,6 +91,16 @@ int Compare(const char* file, const char* proxyName, const std::map<std::string,
     if (skipped.count(name))
     {
       std::printf("skip %s.%s (%s)\n", proxyName, name.c_str(), skipped.at(name).c_str());
+      continue;
+    }
+    auto text = strings.find(name);
+    if (text != strings.end())
+    {
+      const std::string cxx = text->second();
+      const bool same = cxx == entry.second;
+      std::printf("%s %s.%s xml '%s' c++ '%s'\n", same ? "ok  " : "FAIL", proxyName,
+        name.c_str(), entry.second.c_str(), cxx.c_str());
+      failures += same ? 0 : 1;
       continue;
     }
     auto it = getters.find(name);
@@ -223,6 +240,7 @@ int main(int argc, char* argv[])
     { "BackgroundSeed", [F] { return std::vector<double>{ double(F->GetBackgroundSeed()) }; } },
     { "CameraFocalLength", [F] { return std::vector<double>{ F->GetCameraFocalLength() }; } },
     { "CameraFNumber", [F] { return std::vector<double>{ F->GetCameraFNumber() }; } },
+    { "BackgroundImageSize", [F] { return V(F->GetBackgroundImageSize(), 2); } },
     { "SpanLength", [F] { return std::vector<double>{ F->GetSpanLength() }; } },
     { "PeriodicCopies", [F] { return std::vector<double>{ double(F->GetPeriodicCopies()) }; } },
     { "AxisOrigin", [F] { return V(F->GetAxisOrigin(), 3); } },
@@ -232,8 +250,12 @@ int main(int argc, char* argv[])
     { "DensityArray",
       "array selection: the XML picks 'Density' when present, C++ the density-like rule" },
   };
+  const std::map<std::string, StringGetter> filterStrings = {
+    { "BackgroundImageFile",
+      [F] { return std::string(F->GetBackgroundImageFile() ? F->GetBackgroundImageFile() : ""); } },
+  };
   int failures = 0;
-  failures += Compare(argv[1], "ComputationalFlowImaging", filter, filterSkipped);
+  failures += Compare(argv[1], "ComputationalFlowImaging", filter, filterSkipped, filterStrings);
   const Setters filterSetters = {
     { "SetOpticalModeToShadowgraph", [F] { F->SetOpticalModeToShadowgraph(); } },
     { "SetOpticalModeToSchlieren", [F] { F->SetOpticalModeToSchlieren(); } },

@@ -55,6 +55,7 @@ flowimaging_add_pvbatch_test(PythonHelpers test_python_helpers.py)
 flowimaging_add_pvbatch_test(RepeatedUpdates test_repeated_updates.py)
 flowimaging_add_pvbatch_test(Refraction test_refraction.py)
 flowimaging_add_pvbatch_test(SchlierenCutoffs test_schlieren_cutoffs.py)
+flowimaging_add_pvbatch_test(BOSImageFile test_bos_image_file.py)
 flowimaging_add_pvbatch_test(PanelVisibility test_panel_visibility.py)
 
 # MPI: the same images on 1, 2, 3 and 4 ranks.

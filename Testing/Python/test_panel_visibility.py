@@ -83,6 +83,8 @@ def rules(s):
         "BackgroundSeed": mode == BOS,
         "CameraFocalLength": mode == BOS,
         "CameraFNumber": mode == BOS,
+        "BackgroundImageFile": mode == BOS,
+        "BackgroundImageSize": mode == BOS,
         "IntegrationMethod": volume_straight,
         "StepSize": volume_straight and s["IntegrationMethod"] == 1,
         "Interpolation": volume_straight,
