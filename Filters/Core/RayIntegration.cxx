@@ -477,6 +477,15 @@ void RayIntegrator::RegionPass::SweepCell(std::int64_t g)
   const PixelRect& region = this->Region;
   const int nx = this->Nx, nq = this->Nq;
   CellSweep& sweep = this->Sweep;
+  const PixelRect& f = this->In.Footprints[std::size_t(g)];
+  // The face form (CellSweep::SetFaceForm) for cells whose footprint, all of it (so that
+  // the choice does not depend on the regions), holds more than kFaceFormRays pixel
+  // centres; its set-up (the tets' slopes, the faces' coefficients) costs more than it
+  // saves on fewer rays. (Measured on the 80^3 warped lattice, 2 threads: at 64^2, about
+  // one ray per cell, 0.225 s with chords, 0.248 s in face form; at 1024^2 1.42 s against
+  // 2.21 s.)
+  constexpr double kFaceFormRays = 4;
+  sweep.SetFaceForm(double(f.I1 - f.I0) * double(f.J1 - f.J0) > kFaceFormRays);
   if (!sweep.Setup(this->Cell, nq)) // (not for DecomposeCell's kinds): a tet at a time
   {
     this->ForEachTetPixel(g, region.J0, region.J1, [&](int t, int i, int j, double tt) {
@@ -485,7 +494,6 @@ void RayIntegrator::RegionPass::SweepCell(std::int64_t g)
     });
     return;
   }
-  const PixelRect& f = this->In.Footprints[std::size_t(g)];
   const int i0 = std::max(f.I0, region.I0), i1 = std::min(f.I1, region.I1);
   const int j0 = std::max(f.J0, region.J0), j1 = std::min(f.J1, region.J1);
   if (i0 >= i1)
