@@ -527,11 +527,32 @@ inline double ChordCorrection(double curv, double bound, double chord)
 // One chord of a CellSweep, added to out[0..nq): scale (f_in + f_out), scale = chord
 // weight / 2, less weight c chord^3 / 6 for the quadratic interpolant (curv, bound: the
 // tet's). The per-ray and the row paths add the same bits through it.
+// With `step` > 0 the chord from zIn to zOut is sampled instead, as
+// TetChord::IntegrateFixedStep samples it (linear interpolant): weight step sum f(z_k)
+// over the lattice depths in [min, max) of its ends, oriented from zIn.
 template <bool Quad>
-inline void AddSweepChord(int nq, double scale, double weight, double chord,
+inline void AddSweepChord(int nq, double weight, double zIn, double zOut,
   const double* __restrict fin, const double* __restrict fout, const double* curv,
-  const double* bound, double* __restrict out)
+  const double* bound, double step, double* __restrict out)
 {
+  const double chord = zOut - zIn;
+  const double scale = 0.5 * chord * weight;
+  if (!Quad && step > 0.0)
+  {
+    const bool forward = zIn <= zOut;
+    const double lo = forward ? zIn : zOut, hi = forward ? zOut : zIn;
+    const double* __restrict fLo = forward ? fin : fout;
+    const double* __restrict fHi = forward ? fout : fin;
+    double offset = 0.0;
+    const double m = LatticeSum(lo, hi, lo, hi, step, &offset);
+    if (m > 0.0)
+    {
+      const double sampled = (forward ? weight : -weight) * step, slope = offset / (hi - lo);
+      for (int q = 0; q < nq; ++q)
+        out[q] += sampled * (m * fLo[q] + (fHi[q] - fLo[q]) * slope);
+    }
+    return;
+  }
   if (Quad)
     for (int q = 0; q < nq; ++q)
       out[q] += scale * (fin[q] + fout[q]) - weight * ChordCorrection(curv[q], bound[q], chord);
@@ -1222,7 +1243,7 @@ bool CellSweep::Setup(const CellTets& cell, int nq)
   this->Quadratic = cell.Quadratic;
   this->DevReady = this->CurvReady = 0;
   this->CoefReady = 0;
-  this->FaceForm = this->FaceFormAllowed && this->SetupFaceForm();
+  this->FaceForm = this->FaceFormAllowed && !(this->Step > 0.0) && this->SetupFaceForm();
   return true;
 }
 
@@ -1804,12 +1825,10 @@ void CellSweep::AddRayQuantities(double s, double* __restrict integral) const
           ff = f;
       }
     }
-    const double chord = z[ff] - z[fn];
-    const double scale = 0.5 * chord * tet.Weight;
     if (Quad)
       this->SetupCurvature<NQ>(t);
-    AddSweepChord<Quad>(
-      nq, scale, tet.Weight, chord, fv[fn], fv[ff], this->Curv[t], this->CurvBound[t], integral);
+    AddSweepChord<Quad>(nq, tet.Weight, z[fn], z[ff], fv[fn], fv[ff], this->Curv[t],
+      this->CurvBound[t], this->Step, integral);
   }
 }
 
@@ -2294,13 +2313,9 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
     if (Quad)
       this->SetupCurvature<NQ>(tet);
     for (int i = 0; i < hi - lo; ++i)
-    {
-      const double chord = zf[i] - zn[i];
-      const double scale = 0.5 * chord * weight;
-      AddSweepChord<Quad>(nq, scale, weight, chord, vn + std::size_t(i) * nq,
-        vf + std::size_t(i) * nq, this->Curv[tet], this->CurvBound[tet],
+      AddSweepChord<Quad>(nq, weight, zn[i], zf[i], vn + std::size_t(i) * nq,
+        vf + std::size_t(i) * nq, this->Curv[tet], this->CurvBound[tet], this->Step,
         run + std::size_t(i) * nq);
-    }
   };
   for (int tt = 0; tt < this->NumberOfTets; ++tt)
   {
@@ -2393,16 +2408,14 @@ void CellSweep::AddRowQuantities(const double* s, int n, double* __restrict imag
             zfar = zk;
           }
         }
-        const double chord = zfar - znear;
-        const double scale = 0.5 * chord * weight;
         const double* __restrict an =
           faceF + std::size_t(this->SpanAt[fn] + i - this->SpanLo[fn]) * nq;
         const double* __restrict af =
           faceF + std::size_t(this->SpanAt[ff] + i - this->SpanLo[ff]) * nq;
         if (Quad)
           this->SetupCurvature<NQ>(tt);
-        AddSweepChord<Quad>(nq, scale, weight, chord, an, af, this->Curv[tt], this->CurvBound[tt],
-          image + std::size_t(i) * nq);
+        AddSweepChord<Quad>(nq, weight, znear, zfar, an, af, this->Curv[tt], this->CurvBound[tt],
+          this->Step, image + std::size_t(i) * nq);
       }
     }
   }

@@ -341,6 +341,15 @@ public:
   /// H sum_i |d lambda_i / dz| <= kFaceFormConditioning for every tet (H the cell's depth
   /// range; slivers have large barycentric slopes); other cells keep the chords.
   void SetFaceForm(bool on) { this->FaceFormAllowed = on; }
+  /// Fixed-step sampling instead of the exact integral (step > 0, a length; default 0:
+  /// exact; takes effect at the next Setup): each tet's chord, from its entry to its exit
+  /// crossing, adds what TetChord::IntegrateFixedStep adds for it, weight step sum f(z_k)
+  /// over the lattice depths z_k = k step inside it. Crossings come from the faces alone,
+  /// so a lattice depth on a shared face is sampled once. Such cells keep the chords. For
+  /// the linear interpolant only: quadratic cells ignore it (RayIntegrator samples those
+  /// through TetChord).
+  void SetFixedStep(double step) { this->Step = step > 0.0 ? step : 0.0; }
+  double GetFixedStep() const { return this->Step; }
   bool GetFaceForm() const { return this->FaceFormAllowed; }
   /// Whether the cell of the last Setup is summed in face form.
   bool InFaceForm() const { return this->FaceForm; }
@@ -481,6 +490,7 @@ private:
   // (made when first crossed, after its roles in its tets) B_f and K_f. Planes of such a
   // cell hold depths relative to Z0, and values only for faces with B_f != 0.
   bool FaceFormAllowed = true, FaceForm = false;
+  double Step = 0.0; // SetFixedStep
   double Z0 = 0.0;
   double ZSlope[kMaxTetsPerCell][kMaxQuantities];
   mutable double FaceB[kMaxCellFaces];

@@ -486,11 +486,18 @@ void RayIntegrator::RegionPass::SweepCell(std::int64_t g)
   // 2.21 s.)
   constexpr double kFaceFormRays = 4;
   sweep.SetFaceForm(double(f.I1 - f.I0) * double(f.J1 - f.J0) > kFaceFormRays);
+  // (Fixed Step: the same sweep samples each chord instead; linear cells only, the
+  // quadratic ones go through TetChord, IntegrateDirect.)
+  sweep.SetFixedStep(this->In.FixedStep);
   if (!sweep.Setup(this->Cell, nq)) // (not for DecomposeCell's kinds): a tet at a time
   {
+    const double step = this->In.FixedStep;
     this->ForEachTetPixel(g, region.J0, region.J1, [&](int t, int i, int j, double tt) {
-      this->Tet.Integrate(this->PixelS(i), tt, this->Cell.Weights[t],
-        this->Image + (std::size_t(j) * nx + i) * nq);
+      double* pixel = this->Image + (std::size_t(j) * nx + i) * nq;
+      if (step > 0.0)
+        this->Tet.IntegrateFixedStep(this->PixelS(i), tt, this->Cell.Weights[t], step, pixel);
+      else
+        this->Tet.Integrate(this->PixelS(i), tt, this->Cell.Weights[t], pixel);
     });
     return;
   }
@@ -543,7 +550,7 @@ double RayIntegrator::RegionPass::IntegrateDirect()
         double(std::max(0, std::min(f.J1, region.J1) - std::max(f.J0, region.J0)));
       continue;
     }
-    if (in.FixedStep > 0.0)
+    if (in.FixedStep > 0.0 && in.Quadratic)
       this->ForEachTetPixel(*it, region.J0, region.J1, [&](int t, int i, int j, double tt) {
         this->Tet.IntegrateFixedStep(this->PixelS(i), tt, this->Cell.Weights[t], in.FixedStep,
           this->Image + (std::size_t(j) * nx + i) * nq);

@@ -929,10 +929,14 @@ TEST(CellChords, CellSweepRowAddsWhatItsRaysAddBitForBit)
   int rows = 0, hits = 0;
   ForEachRandomValuedCell(rng, { 1, 3, 8 }, [&](const SweepCase& cs, int nq, const CellTets& cell) {
    // (Both forms: the face form, and the chords that quadratic cells and slivers keep.)
-   for (const bool faceForm : { true, false })
+   // (Three variants: the face form, the chords that quadratic cells and slivers keep,
+   // and fixed-step sampling of the chords.)
+   for (const int variant : { 0, 1, 2 })
    {
+    const bool faceForm = variant == 0;
     CellSweep sweep;
     sweep.SetFaceForm(faceForm);
+    sweep.SetFixedStep(variant == 2 ? 0.037 : 0.0);
     ASSERT_TRUE(sweep.Setup(cell, nq));
     EXPECT_TRUE(faceForm || !sweep.InFaceForm());
     std::vector<double> ts;
@@ -970,14 +974,109 @@ TEST(CellChords, CellSweepRowAddsWhatItsRaysAddBitForBit)
           hits += expected[k] != 0.0;
           EXPECT_EQ(std::memcmp(&expected[k], &got[k], sizeof(double)), 0)
             << expected[k] << " " << got[k] << " kind " << int(cs.Kind) << " row " << t
-            << " ray " << grid[k / nq] << " nq " << nq << " face form " << faceForm;
+            << " ray " << grid[k / nq] << " nq " << nq << " variant " << variant;
         }
         ++rows;
       }
    }
   });
-  EXPECT_GT(rows, 10000);
-  EXPECT_GT(hits, 40000);
+  EXPECT_GT(rows, 15000);
+  EXPECT_GT(hits, 60000);
+}
+
+// Fixed step through the sweep samples what its tets sample (TetChord::IntegrateFixedStep,
+// the reference of the paper's method), to rounding: the same chords and lattice depths
+// (their crossings computed differently, so a lattice depth within rounding of a face
+// could fall on either side: none does on these rays), for several steps, and its sums
+// do not depend on the face form setting (it keeps the chords).
+TEST(CellChords, CellSweepFixedStepSamplesAsItsTets)
+{
+  using flowimaging::CellSweep;
+  std::mt19937 rng(57);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  int compared = 0, sampled = 0;
+  double worst = 0.0;
+  ForEachRandomValuedCell(rng, { 1, 3 }, [&](const SweepCase& cs, int nq, const CellTets& cell) {
+    std::vector<const double*> p(cs.Points.size());
+    for (std::size_t k = 0; k < cs.Points.size(); ++k)
+      p[k] = cs.Points[k].x;
+    for (const double step : { 0.013, 0.0977, 0.37 })
+    {
+      CellSweep sweep, chords;
+      sweep.SetFixedStep(step);
+      chords.SetFixedStep(step);
+      chords.SetFaceForm(false);
+      ASSERT_TRUE(sweep.Setup(cell, nq) && chords.Setup(cell, nq));
+      EXPECT_FALSE(sweep.InFaceForm());
+      for (int r = 0; r < 150; ++r)
+      {
+        const double s = 1.6 * uni(rng) - 0.3, t = 1.6 * uni(rng) - 0.3;
+        double expected[flowimaging::kMaxQuantities] = {}, got[flowimaging::kMaxQuantities] = {};
+        double other[flowimaging::kMaxQuantities] = {};
+        for (int k = 0; k < cell.NumberOfTets; ++k)
+        {
+          const int* v = cell.Tets[k];
+          const double* tp[4] = { cell.Points[v[0]], cell.Points[v[1]], cell.Points[v[2]],
+            cell.Points[v[3]] };
+          const double* tf[4] = { cell.Values[v[0]], cell.Values[v[1]], cell.Values[v[2]],
+            cell.Values[v[3]] };
+          TetChord tet;
+          tet.Setup(tp, tf, nq);
+          tet.IntegrateFixedStep(s, t, cell.Weights[k], step, expected);
+        }
+        sweep.BeginRow(t);
+        sweep.AddRay(s, got);
+        chords.BeginRow(t);
+        chords.AddRay(s, other);
+        for (int q = 0; q < nq; ++q)
+        {
+          worst = std::max(worst, std::fabs(got[q] - expected[q]));
+          EXPECT_NEAR(got[q], expected[q], 1e-13) << "kind " << int(cs.Kind) << " step " << step
+                                                  << " ray " << s << " " << t;
+          EXPECT_EQ(got[q], other[q]);
+          sampled += expected[q] != 0.0;
+        }
+        ++compared;
+      }
+    }
+  }, false);
+  EXPECT_GT(compared, 10000);
+  EXPECT_GT(sampled, 3000);
+  std::printf("[ measured ] fixed step, sweep against its tets: largest difference %.3g\n", worst);
+
+  // Lattice depths on faces: two unit cubes stacked along z, step 0.1 (depths k 0.1 on
+  // their shared face z = 1 and on z = 0), a linear field: the two cells' samples are those
+  // of the column [0, 2), each depth once: step sum_{k=0}^{19} f(0.1 k).
+  const std::vector<Vec> lower = UnitCubeHex();
+  std::vector<Vec> upper = lower;
+  for (Vec& v : upper)
+    v.x[2] += 1.0;
+  const double g[3] = { 0.2, -0.3, 0.7 };
+  for (int r = 0; r < 40; ++r)
+  {
+    const double s = 0.05 + 0.0225 * r, t = 0.93 - 0.021 * r;
+    double sum = 0.0;
+    const std::vector<Vec>* cubes[2] = { &lower, &upper };
+    for (const std::vector<Vec>* cube : cubes)
+    {
+      std::vector<double> store;
+      std::vector<const double*> vals = LinearValues(*cube, 0.5, g, store);
+      std::vector<const double*> p(cube->size());
+      for (std::size_t k = 0; k < cube->size(); ++k)
+        p[k] = (*cube)[k].x;
+      CellTets cell;
+      ASSERT_TRUE(DecomposeCell(CellKind::Hexahedron, p.data(), vals.data(), 1, cell));
+      CellSweep sweep;
+      sweep.SetFixedStep(0.1);
+      ASSERT_TRUE(sweep.Setup(cell, 1));
+      sweep.BeginRow(t);
+      sweep.AddRay(s, &sum);
+    }
+    double expected = 0.0;
+    for (int k = 0; k < 20; ++k)
+      expected += 0.1 * (0.5 + g[0] * s + g[1] * t + g[2] * (0.1 * k));
+    EXPECT_NEAR(sum, expected, 1e-13) << "ray " << s << " " << t;
+  }
 }
 
 // The face form at the extremes: its terms are products of depths relative to the cell's
