@@ -453,6 +453,7 @@ struct vtkFlowImagingFilter::Run
   // AXISYMMETRIC: the meridian frame, this rank's revolved triangles and their counts.
   flowimaging_vtk::MeridianFrame Meridian;
   std::vector<flowimaging::RevolvedTriangle> Triangles;
+  std::vector<flowimaging::RevolvedGradient> RevolvedGradients; // Field Space: one per triangle
   flowimaging_vtk::RevolvedCounts Revolved;
   double RevolvedTriangles = 0.0; // over all ranks
   double MeridianOverlap = 0.0;   // the share of the covered meridian plane covered twice
@@ -925,11 +926,6 @@ bool vtkFlowImagingFilter::ValidateAxisymmetric(Run& run) const
     return this->FailAll(run, "the Axisymmetric scene model needs a finite AxisOrigin and a "
                               "non-zero finite AxisDirection: the axis the meridian plane's "
                               "solution is revolved about");
-  const bool derivatives = this->OpticalMode == SHADOWGRAPH || this->OpticalMode == SCHLIEREN;
-  if (derivatives && this->DerivativeMethod == FIELD_SPACE)
-    return this->FailAll(run, "the Axisymmetric scene model takes deflections and Laplacians "
-                              "from the OPD image: set DerivativeMethod to 'Image Space' "
-                              "('Field Space' is not available for it)");
   if (this->IntegrationMethod == FIXED_STEP)
     return this->FailAll(run, "the Axisymmetric scene model integrates every ray exactly: set "
                               "IntegrationMethod to 'Exact' ('Fixed Step' is not available "
@@ -1031,8 +1027,21 @@ bool vtkFlowImagingFilter::IntegrateAxisymmetric(Run& run)
   // volume path's caches serves it: they are released.
   this->Internal->Clear();
   std::string error;
-  const bool made = flowimaging_vtk::RevolveLeaves(
-    run.Leaves, run.Settings, run.Meridian, run.Triangles, run.Revolved, error);
+  // Field Space: the point gradients of the 2-D mesh across its blocks and ranks (a
+  // collective), interpolated on the triangles as the field is (physics.md section 11).
+  std::vector<std::vector<double>> pointGradients;
+  std::int64_t singular = 0;
+  double gradientBytes = 0.0;
+  bool made = true;
+  if (run.FieldSpace)
+    made = flowimaging_vtk::MeridianGradients(run.Par, run.Leaves, run.Settings, run.Meridian,
+      run.Settings.Derivatives == flowimaging_vtk::FieldDerivatives::Laplacian, pointGradients,
+      singular, &gradientBytes, error);
+  if (made)
+    made = flowimaging_vtk::RevolveLeaves(run.Leaves, run.Settings, run.Meridian, run.Triangles,
+      run.Revolved, error, run.FieldSpace ? &pointGradients : nullptr,
+      run.FieldSpace ? &run.RevolvedGradients : nullptr);
+  pointGradients = std::vector<std::vector<double>>();
   if (!made)
     vtkErrorMacro(<< error);
   if (!run.Par.AllOk(made))
@@ -1056,12 +1065,19 @@ bool vtkFlowImagingFilter::IntegrateAxisymmetric(Run& run)
   double axis[3] = { this->AxisDirection[0], this->AxisDirection[1], this->AxisDirection[2] };
   vtkMath::Normalize(axis);
   flowimaging::AxisymmetricIntegrator integrator(run.Plane, this->AxisOrigin, axis, run.Triangles);
+  if (run.FieldSpace)
+    integrator.SetGradients(&run.RevolvedGradients,
+      run.Settings.Derivatives == flowimaging_vtk::FieldDerivatives::Laplacian);
   flowimaging_vtk::ThreadedFor(0, vtkIdType(run.Triangles.size()), 4096,
     [&](vtkIdType begin, vtkIdType end) { integrator.ComputeFootprints(begin, end); });
   flowimaging_vtk::IntegrationResult& result = run.Rays;
   const std::size_t rays = std::size_t(run.Plane.GetNx()) * std::size_t(run.Plane.GetNy());
   result = flowimaging_vtk::IntegrationResult();
-  result.Sums.assign(rays, 0.0); // one quantity: dn
+  result.BytesSent = gradientBytes;
+  // The quantities of the volume path (vtkFlowImagingExtract.h's QuantityIndex): dn, and
+  // with Field Space d(dn)/ds and d(dn)/dt, or the Laplacian across the rays, per ray.
+  const std::size_t nq = std::size_t(integrator.GetNumberOfQuantities());
+  result.Sums.assign(rays * nq, 0.0);
   result.RankWork.assign(std::size_t(run.Par.Size()), 0.0);
   // Bands in batches: between them progress is reported and an abort honoured.
   const int bands = integrator.GetNumberOfBands();
@@ -1095,10 +1111,16 @@ bool vtkFlowImagingFilter::IntegrateAxisymmetric(Run& run)
   run.Cells.Skipped = double(c.Skipped);
   run.Cells.LowerDimension = double(c.LowerDimension);
   run.Cells.Generic = double(c.Generic);
+  run.Cells.SingularGradients = double(singular);
   run.RevolvedTriangles = double(c.Triangles);
   run.Par.AllSum({ &result.Cells.CellsUsed, &result.Cells.CellsEmpty,
     &result.Cells.CellsCollapsed, &result.BytesSent, &run.Cells.Skipped,
-    &run.Cells.LowerDimension, &run.Cells.Generic, &run.RevolvedTriangles });
+    &run.Cells.LowerDimension, &run.Cells.Generic, &run.Cells.SingularGradients,
+    &run.RevolvedTriangles });
+  // (The volume path's message.)
+  if (run.Cells.SingularGradients > 0 && run.Par.Rank() == 0)
+    vtkWarningMacro(<< run.Cells.SingularGradients
+                    << " points have degenerate neighbourhoods; their gradient is set to zero");
   return true;
 }
 

@@ -121,8 +121,9 @@
           axis Axis Origin, Axis Direction, imaged exactly as the solid of revolution of
           its interpolant (linear on triangles in (x, r); quads split along the diagonal
           through their smallest vertex), for any View Direction not along the axis.
-          Deflections and Laplacians come from the OPD image: Derivative Method must be
-          Image Space. 3-D cells, points off the plane or across the axis, an axis not in
+          Deflections and Laplacians: from the OPD image (Image Space) or from the point
+          gradients of the 2-D mesh revolved with it (Field Space). 3-D cells, points off
+          the plane or across the axis, an axis not in
           the data's plane and a view along the axis are refused with an error.
         </Documentation>
       </IntVectorProperty>
@@ -753,7 +754,7 @@
         <Documentation>
           How deflection and Laplacian are obtained. Field Space (default, measured the more
           accurate): 3-D point gradients of n integrated along the rays, with ghost cells
-          across block interfaces. Image Space: differences of the OPD image (cheaper; its
+          across block interfaces (Axisymmetric: the 2-D mesh's point gradients, revolved). Image Space: differences of the OPD image (cheaper; its
           second differences amplify the kinks of a piecewise-linear field when pixels are
           finer than the cells). Cell data always uses Image Space.
         </Documentation>

@@ -37,6 +37,15 @@ AxisymmetricIntegrator::AxisymmetricIntegrator(const ImagePlane& plane,
   this->G = this->Dx != 0 ? std::sqrt(k2) / std::fabs(this->Dx) : HUGE_VAL;
 }
 
+void AxisymmetricIntegrator::SetGradients(
+  const std::vector<RevolvedGradient>* gradients, bool laplacian)
+{
+  this->Gradients = gradients;
+  this->View = MakeGradientView(this->Plane.Right(), this->Plane.Up(), this->Plane.Direction(),
+    this->AxisDirection, laplacian);
+  this->Quantities = gradients ? 1 + this->View.NumberOfValues() : 1;
+}
+
 AxisymmetricIntegrator::RowFrame AxisymmetricIntegrator::MakeRowFrame(int j) const
 {
   // q(s) = c + t v + s u - o; q_perp(s) = Q0 + s U (components across the axis).
@@ -231,7 +240,8 @@ void AxisymmetricIntegrator::ComputeFootprints(std::int64_t begin, std::int64_t 
     f[1] = 0;
     f[2] = 1;
     f[3] = 0;
-    if (tri.F0 == 0 && tri.Fx == 0 && tri.Fr == 0)
+    if (tri.F0 == 0 && tri.Fx == 0 && tri.Fr == 0 &&
+      (!this->Gradients || IsZeroGradient((*this->Gradients)[std::size_t(k)])))
       continue;
     double smin = 0, smax = 0, tmin = 0, tmax = 0;
     for (int e = 0; e < 2; ++e)
@@ -278,6 +288,8 @@ void AxisymmetricIntegrator::IntegrateBands(int begin, int end, double* sums) co
   std::vector<unsigned char> valid(rays.size());
   std::vector<RowFrame> frames(kRowsPerBand);
   std::vector<unsigned char> sideColumn(static_cast<std::size_t>(nx));
+  const int nq = this->Quantities;
+  double values[4] = { 0.0, 0.0, 0.0, 0.0 };
   for (int band = begin; band < end; ++band)
   {
     const int j0 = band * kRowsPerBand, j1 = std::min(ny, j0 + kRowsPerBand) - 1;
@@ -310,6 +322,7 @@ void AxisymmetricIntegrator::IntegrateBands(int begin, int end, double* sums) co
       if (f[0] > f[1] || f[3] < j0 || f[2] > j1)
         continue;
       const RevolvedTriangle& tri = this->Triangles[k];
+      const RevolvedGradient* grad = this->Gradients ? &(*this->Gradients)[k] : nullptr;
       const int ja = std::max(j0, int(f[2])), jb = std::min(j1, int(f[3]));
       // (Such a ring's footprint is its projection: no row spans to take.)
       bool columns = true;
@@ -327,8 +340,17 @@ void AxisymmetricIntegrator::IntegrateBands(int begin, int end, double* sums) co
           for (int j = ja; j <= jb; ++j)
           {
             const std::size_t r = std::size_t(j - j0) * nx + i;
-            if (!(rays[r].Rho > tri.RMax))
+            if (rays[r].Rho > tri.RMax)
+              continue;
+            if (!grad)
+            {
               sums[std::size_t(j) * nx + i] += SideViewIntegral(rays[r], seg);
+              continue;
+            }
+            SideViewQuantities(rays[r], seg, grad, this->View, values);
+            double* out = sums + (std::size_t(j) * nx + i) * nq;
+            for (int q = 0; q < nq; ++q)
+              out[q] += values[q];
           }
         }
         continue;
@@ -345,8 +367,17 @@ void AxisymmetricIntegrator::IntegrateBands(int begin, int end, double* sums) co
           for (int i = std::max(spans[2 * m], int(f[0])); i <= std::min(spans[2 * m + 1], int(f[1])); ++i)
           {
             const std::size_t r = std::size_t(j - j0) * nx + i;
-            if (valid[r])
+            if (!valid[r])
+              continue;
+            if (!grad)
+            {
               sums[std::size_t(j) * nx + i] += IntegrateRevolvedTriangle(rays[r], tri);
+              continue;
+            }
+            IntegrateRevolvedQuantities(rays[r], tri, grad, this->View, values);
+            double* out = sums + (std::size_t(j) * nx + i) * nq;
+            for (int q = 0; q < nq; ++q)
+              out[q] += values[q];
           }
       }
     }

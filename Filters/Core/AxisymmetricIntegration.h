@@ -16,6 +16,8 @@
 //      the line x = Xc (SideViewSegment) is found once per column, with the same bits. Bands do not
 //      overlap, so threads write disjoint pixels, and every pixel sums its triangles in the
 //      same order whatever the number of threads: the image is bitwise the same.
+// With gradients (SetGradients) every ray also integrates the revolved gradient field's
+// deflections or Laplacian over the same pieces, in the same order.
 #ifndef flowimaging_AxisymmetricIntegration_h
 #define flowimaging_AxisymmetricIntegration_h
 
@@ -36,6 +38,16 @@ public:
   AxisymmetricIntegrator(const ImagePlane& plane, const double axisOrigin[3],
     const double axisDirection[3], const std::vector<RevolvedTriangle>& triangles);
 
+  /// Field-space derivatives (physics.md section 11): `gradients` (kept by reference), one
+  /// per triangle, integrated with the field, for the deflections along the image's right
+  /// and up axes (two more quantities per ray) or the Laplacian across the rays (one more).
+  /// Before ComputeFootprints. Null: the field alone.
+  void SetGradients(const std::vector<RevolvedGradient>* gradients, bool laplacian);
+
+  /// The quantities per ray: 1 (the field), 3 (with the deflections) or 2 (with the
+  /// Laplacian); IntegrateBands' sums hold them pixel after pixel.
+  int GetNumberOfQuantities() const { return this->Quantities; }
+
   /// Phase 1 for triangles [begin, end).
   void ComputeFootprints(std::int64_t begin, std::int64_t end);
 
@@ -43,7 +55,8 @@ public:
   static constexpr int kRowsPerBand = 4;
   int GetNumberOfBands() const { return (this->Plane.GetNy() + kRowsPerBand - 1) / kRowsPerBand; }
 
-  /// Phase 2 for bands [begin, end): adds every ray's integral to sums[j nx + i].
+  /// Phase 2 for bands [begin, end): adds every ray's integrals to sums[(j nx + i) nq + q],
+  /// nq = GetNumberOfQuantities() (q = 0 the field's, then the derivatives').
   void IntegrateBands(int begin, int end, double* sums) const;
 
   /// Triangles with a footprint (used) and without one (zero field, or outside the image).
@@ -70,6 +83,9 @@ private:
   const ImagePlane& Plane;
   double AxisOrigin[3], AxisDirection[3];
   const std::vector<RevolvedTriangle>& Triangles;
+  const std::vector<RevolvedGradient>* Gradients = nullptr;
+  GradientView View;
+  int Quantities = 1;
   // Per triangle: first and last column and row (i0 > i1: none).
   std::vector<std::int32_t> Footprints;
   // The view in the axis frame: Dx = d . a, K2 = |d_perp|^2, G = K / |Dx| (infinite in a

@@ -322,6 +322,49 @@ std::int64_t UnstructuredGradient(std::int64_t numberOfPoints, const double* poi
   return singular;
 }
 
+bool MeridianGradient(double x, double r, double f, const double* neighbours, std::size_t count,
+  double gradient[2], bool odd)
+{
+  // Normal equations of min sum w |f_k - f - g.(dx, dr)|^2, w = 1/(dx^2 + dr^2).
+  const bool axis = r == 0;
+  double axx = 0.0, axr = 0.0, arr = 0.0, bx = 0.0, br = 0.0, scale = 0.0;
+  for (std::size_t k = 0; k < count; ++k)
+  {
+    const double* q = neighbours + 3 * k;
+    const double dx = q[0] - x, dr = q[1] - r, df = q[2] - f;
+    const double d2 = dx * dx + dr * dr;
+    if (!(d2 > 0.0))
+      continue;
+    const double w = 1.0 / d2;
+    // (On the axis with the mirror image: dx dr cancels, and of dx df and dr df the one of
+    // the field's parity (dx df even, dr df odd) doubles while the other cancels; the
+    // factor 2 is common to the equations and drops out.)
+    axx += w * dx * dx;
+    arr += w * dr * dr;
+    bx += w * dx * df;
+    br += w * dr * df;
+    scale += w * d2;
+    if (!axis)
+      axr += w * dx * dr;
+  }
+  gradient[0] = gradient[1] = 0.0;
+  constexpr double relativeSingular = 1e-13;
+  if (axis)
+  {
+    const double a = odd ? arr : axx;
+    if (!(a > relativeSingular * scale))
+      return false;
+    gradient[odd ? 1 : 0] = (odd ? br : bx) / a;
+    return true;
+  }
+  const double det = axx * arr - axr * axr;
+  if (!(det > relativeSingular * scale * scale))
+    return false;
+  gradient[0] = (bx * arr - br * axr) / det;
+  gradient[1] = (axx * br - axr * bx) / det;
+  return true;
+}
+
 void ImageDerivatives(int nx, int ny, double ds, double dt, const double* image,
   double* dImageDs, double* dImageDt, double* laplacian, int strideS, int strideT)
 {

@@ -9,6 +9,7 @@
 #ifndef flowimaging_Derivatives_h
 #define flowimaging_Derivatives_h
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -58,6 +59,22 @@ std::vector<std::int64_t> BoundaryLayerCells(std::int64_t numberOfPoints,
 std::int64_t UnstructuredGradient(std::int64_t numberOfPoints, const double* points,
   const double* values, int stride, int offset, const std::int64_t* neighborOffsets,
   const std::int64_t* neighbors, double* grad, int gradStride, int gradOffset);
+
+/// Gradient (df/dx, df/dr) of a field of the meridian half-plane of an axisymmetric
+/// solution (x along the axis, r >= 0; Documentation/physics.md section 11) at the point
+/// (x, r) of value f, by weighted linear least squares over its `count` neighbours
+/// (x_k, r_k, f_k), 3 values each, weights 1/|dx|^2: UnstructuredGradient in 2-D, exact for
+/// linear fields, second order on centrally symmetric stencils. On the axis (r = 0) the
+/// solid of revolution is even in r: the neighbours count with their mirror images
+/// (x_k, -r_k, f_k), which makes df/dr = 0 exactly and df/dx the least squares of the
+/// x-differences alone (second order for a symmetric stencil in x, as the field's
+/// d2f/dx dr vanishes on the axis). With `odd`, the field is odd in r (the radial component
+/// of a gradient, 0 on the axis): on the axis the mirror images carry -f_k, which makes
+/// df/dx = 0 and df/dr the least squares of the r-differences alone. Neighbours at the
+/// point itself are ignored. False, with a zero gradient, for a rank-deficient
+/// neighbourhood (relative determinant below 1e-13).
+bool MeridianGradient(double x, double r, double f, const double* neighbours, std::size_t count,
+  double gradient[2], bool odd = false);
 
 /// Image-space derivatives of an nx x ny image (pixel (i, j) at j nx + i, pixel spacing
 /// ds, dt): first derivatives by central differences (second-order one-sided at the

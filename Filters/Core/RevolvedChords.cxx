@@ -59,6 +59,221 @@ double HalfLineIntegral(const AxisRay& ray, double a, double b)
 {
   return HalfLineIntegral(ray, a, b, TraceRadius(ray, a), TraceRadius(ray, b));
 }
+
+// (sinh(D) - D) / D^3 for D >= 0: below 1, where sinh(D) - D cancels, its series
+// sum_k D^2k / (2k + 3)! (to 19!: relative error below 1e-16 at D = 1); above, directly
+// (sinh(D) - D >= 0.17 sinh(D): a few eps).
+double SinhRemainder(double d)
+{
+  if (d < 1.0)
+  {
+    static constexpr double c[9] = { 1.0 / 6.0, 1.0 / 120.0, 1.0 / 5040.0, 1.0 / 362880.0,
+      1.0 / 39916800.0, 1.0 / 6227020800.0, 1.0 / 1307674368000.0,
+      1.0 / 355687428096000.0, 1.0 / 121645100408832000.0 };
+    const double q = d * d;
+    double sum = c[8];
+    for (int k = 7; k >= 0; --k)
+      sum = sum * q + c[k];
+    return sum;
+  }
+  return (std::sinh(d) - d) / (d * d * d);
+}
+
+// Rays closer to the axis than this fraction of a half piece's far end are taken through
+// it (Rho = 0) by the moments of s^2 / r: the difference is of order (Rho / b)^2 log(b / Rho),
+// below 1e-270, and Rho^2 terms would underflow.
+constexpr double kThroughAxis = 1e-140;
+
+// The moments of the half piece s in [a, b], 0 <= a <= b, r(s) = sqrt(Rho^2 + K2 s^2),
+// ra = r(a), rb = r(b), each a sum of non-negative terms (no cancellation for short pieces,
+// near the axis or for nearly axial views, K -> 0):
+//   j0 = int 1/r = (asinh(K b / Rho) - asinh(K a / Rho)) / K = log1p(z) / K, with
+//        HalfLineIntegral's z; *delta = log1p(z) = K j0;
+//   j1 = int s/r = (rb - ra) / K2 = (b^2 - a^2) / (ra + rb);
+//   j2 = int s^2/r. With u = asinh(K s / Rho), s = (Rho / K) sinh u, r = Rho cosh u:
+//        j2 = Rho^2 / (2 K^3) [sinh u cosh u - u]_ua^ub
+//           = Rho^2 / (2 K^3) [(cosh S - 1) sinh D + (sinh D - D)],  S = ua + ub, D = ub - ua,
+//        two non-negative terms. In r and s, cosh S = (ra rb + K2 a b) / Rho^2 and
+//        sinh D = K (b^2 - a^2) / (b ra + a rb), and ra rb - Rho^2 = K2 (Rho^2 (a^2 + b^2) +
+//        K2 a^2 b^2) / (ra rb + Rho^2), so the first is (b^2 - a^2) T / 2 with
+//          T = [(Rho^2 (a^2 + b^2) + K2 a^2 b^2) / (ra rb + Rho^2) + a b] / (b ra + a rb)
+//        (T = 1/K through the axis), the second Rho^2 j0^3 (sinh D - D) / (2 D^3).
+// j0 is infinite for Rho = 0 and a = 0 (its coefficients vanish there: see below).
+//   *r1 (optional) = int r, HalfLineIntegral's closed form with its log1p(z) from j0.
+// Without `withJ2` (its coefficients are 0: side views), j2 is left 0.
+void HalfMoments(const AxisRay& ray, double a, double b, double ra, double rb, double& j0,
+  double& j1, double& j2, double& delta, double* r1 = nullptr, bool withJ2 = true)
+{
+  const double diff2 = (b - a) * (b + a);
+  const double sum = ra + rb;
+  j1 = diff2 / sum;
+  const double z = (ray.K * (b - a) + ray.K2 * diff2 / sum) / (ray.K * a + ra);
+  delta = std::log1p(z);
+  j0 = delta / ray.K;
+  if (r1) // (the same operations as HalfLineIntegral: the same bits)
+    *r1 = 0.5 * (diff2 * (ray.Rho2 + ray.K2 * (a * a + b * b)) / (b * rb + a * ra) +
+      (ray.Rho2 > 0 ? ray.Rho2 / ray.K * delta : 0.0));
+  j2 = 0.0;
+  if (!withJ2)
+    return;
+  if (!(ray.Rho > kThroughAxis * b))
+  {
+    j2 = 0.5 * diff2 / ray.K;
+    return;
+  }
+  const double frac = (ray.Rho2 * (a * a + b * b) + ray.K2 * (a * a) * (b * b)) / (ra * rb + ray.Rho2);
+  j2 = 0.5 * diff2 * (frac + a * b) / (b * ra + a * rb) +
+    0.5 * ray.Rho2 * (j0 * j0 * j0) * SinhRemainder(delta);
+}
+
+// c m, 0 where c = 0 (m may be the infinite int 1/r of a ray through the axis, whose
+// coefficients vanish there: see HalfPieceGradient).
+inline double Times(double c, double m)
+{
+  return c != 0 && std::isfinite(m) ? c * m : 0.0;
+}
+
+// The moments of the Laplacian's terms over the half piece s in [a, b], 0 <= a <= b, with
+// ra = r(a), rb = r(b), j1 = int s/r (HalfMoments): each non-negative and free of
+// cancellation (0 at Rho = 0, their limits there but for a = 0, where their coefficients
+// vanish):
+//   e[0] = Rho^2 int 1/r^2 = (Rho / K)(atan(K b / Rho) - atan(K a / Rho))
+//        = (Rho / K) atan(Rho K (b - a) / (Rho^2 + K2 a b));
+//   e[1] = Rho^2 int s/r^2 = (Rho^2 / (2 K2)) log(rb^2 / ra^2)
+//        = (Rho^2 / (2 K2)) log1p(K2 (b^2 - a^2) / ra^2);
+//   e[2] = Rho^2 int 1/r^3 = [s / r]_a^b = (Rho / ra)(Rho / rb)(b^2 - a^2) / (b ra + a rb);
+//   e[3] = Rho^2 int s/r^3 = (Rho^2 / K2)(1/ra - 1/rb) = Rho^2 j1 / (ra rb).
+void LaplacianMoments(const AxisRay& ray, double a, double b, double ra, double rb, double j1,
+  double e[4])
+{
+  e[0] = e[1] = e[2] = e[3] = 0.0;
+  if (!(ray.Rho > 0))
+    return;
+  const double diff2 = (b - a) * (b + a);
+  e[0] = ray.Rho / ray.K * std::atan(ray.Rho * ray.K * (b - a) / (ray.Rho2 + ray.K2 * a * b));
+  e[1] = 0.5 * ray.Rho2 / ray.K2 * std::log1p(ray.K2 * diff2 / (ra * ra));
+  e[2] = (ray.Rho / ra) * (ray.Rho / rb) * diff2 / (b * ra + a * rb);
+  e[3] = (ray.Rho / ra) * (ray.Rho / rb) * j1;
+}
+
+// The derivative integrals over the half piece s in [a, b] (0 <= a <= b) of a ray traversed
+// as tau = eta s, eta = +-1, dxe = eta Dx, so x = Xc + dxe s (physics.md section 11), added
+// to out. Along it r(s) is the same for either eta, p_perp = Sigma w + eta s d_perp
+// (w = (d x a) / K), d . e_r = eta K2 s / r, and every interpolated quantity is
+// c0 + c1 s + c2 r; g_r = P + Q s + Grr r with P = g_r(Xc, 0), Q = Grx dxe.
+// Deflection along an image axis W (W . d = 0): W . e_r = W . p_perp / r =
+// (alpha + beta s) / r, alpha = Sigma W . w, beta = -dxe W . a, so
+//   int W . G = (W . a) int g_x + P alpha j0 + (P beta + Q alpha) j1 + Q beta j2
+//               + Grr (alpha m0 + beta m1).
+// Laplacian across the rays, tr((I - d d^T) H) with 1 - (d . e_r)^2 = Dx^2 + K2 Rho^2 / r^2
+// and Dx^2 + (d . e_r)^2 = 1 - K2 Rho^2 / r^2:
+//   L = K2 h_xx - 2 dxe K2 h_xr s / r + h_rr (Dx^2 + K2 Rho^2 / r^2)
+//       + (g_r / r)(1 - K2 Rho^2 / r^2),
+// integrated with the moments of HalfMoments and LaplacianMoments:
+//   int h = c0 m0 + c1 m1 + c2 int r,  int h s/r = c0 j1 + c1 j2 + c2 m1,
+//   int h Rho^2/r^2 = c0 e0 + c1 e1 + c2 Rho^2 j0,
+//   int (g_r / r)(1 - K2 Rho^2 / r^2) = P j0 + Q j1 - K2 (P e2 + Q e3) + Grr (m0 - K2 e0).
+// Through the axis (Rho = 0, a = 0) j0 is infinite and its coefficients vanish (P = 0:
+// g_r is 0 on the axis, and its anchor is the triangle's axis vertex): those terms are 0.
+// *radius (optional): int r over the piece, HalfLineIntegral(ray, a, b, ra, rb) bit for bit.
+void HalfPieceGradient(const AxisRay& ray, double dxe, double a, double b, double ra, double rb,
+  const RevolvedGradient& g, const GradientView& view, double* out, double* radius = nullptr)
+{
+  if (!(b > a))
+    return;
+  const double m0 = b - a, m1 = 0.5 * (b - a) * (b + a);
+  const double P = g.Gr0 + g.Grx * (ray.Xc - g.XB) - g.Grr * g.RB;
+  const double Q = g.Grx * dxe;
+  // (j2's coefficients, Q beta and h_xr's c1, carry dxe: none in side views.)
+  const bool withJ2 = dxe != 0 && (view.Laplacian ? g.H[1][1] != 0 : Q != 0);
+  double j0, j1, j2, delta, r1;
+  HalfMoments(ray, a, b, ra, rb, j0, j1, j2, delta, &r1, withJ2);
+  if (radius)
+    *radius = r1;
+  if (view.Laplacian)
+  {
+    double e[4];
+    LaplacianMoments(ray, a, b, ra, rb, j1, e);
+    // h_xx, h_xr, h_rr along the trace: c0 + c1 s + c2 r.
+    double c[3][3];
+    for (int k = 0; k < 3; ++k)
+    {
+      c[k][0] = g.H[k][0] + g.H[k][1] * (ray.Xc - g.XA) - g.H[k][2] * g.RA;
+      c[k][1] = g.H[k][1] * dxe;
+      c[k][2] = g.H[k][2];
+    }
+    const double hxx = c[0][0] * m0 + c[0][1] * m1 + c[0][2] * r1;
+    const double hxr = c[1][0] * j1 + c[1][1] * j2 + c[1][2] * m1;
+    const double hrr = c[2][0] * m0 + c[2][1] * m1 + c[2][2] * r1;
+    const double hrrRho = c[2][0] * e[0] + c[2][1] * e[1] + Times(c[2][2] * ray.Rho2, j0);
+    const double gr = Times(P, j0) + Q * j1 - ray.K2 * (P * e[2] + Q * e[3]) +
+      g.Grr * (m0 - ray.K2 * e[0]);
+    out[0] += ray.K2 * hxx - 2.0 * dxe * ray.K2 * hxr + ray.Dx * ray.Dx * hrr +
+      ray.K2 * hrrRho + gr;
+    return;
+  }
+  const double xm = ray.Xc + dxe * (0.5 * (a + b));
+  const double gx = m0 * (g.Gx0 + g.Gxx * (xm - g.XA)) + g.Gxr * (r1 - m0 * g.RA);
+  for (int w = 0; w < 2; ++w)
+  {
+    const double wa = w == 0 ? view.Ua : view.Va, wc = w == 0 ? view.Uc : view.Vc;
+    const double alpha = ray.Sigma * wc, beta = -dxe * wa;
+    out[w] += wa * gx + Times(P * alpha, j0) + (P * beta + Q * alpha) * j1 + Q * beta * j2 +
+      g.Grr * (alpha * m0 + beta * m1);
+  }
+}
+
+// Calls piece(ta, tb, xm, len) for every piece [ta, tb] of the ray inside the triangle
+// (phases 1 to 3 of the header; not for side views), xm the piece's mid x, len = tb - ta.
+template <typename F>
+void ForEachInsidePiece(const AxisRay& ray, const RevolvedTriangle& tri, F&& piece)
+{
+  // 1. Crossings of every edge, from the edge alone in canonical order.
+  double tau[12];
+  int n = 0;
+  for (int e = 0; e < 3; ++e)
+  {
+    const int i = tri.Edge[e][0], j = tri.Edge[e][1];
+    const double p[2] = { tri.X[i], tri.R[i] }, q[2] = { tri.X[j], tri.R[j] };
+    n += EdgeCrossings(ray, p, q, tau + n);
+  }
+  if (n < 2)
+    return;
+  // 2. Sorted break points (insertion sort: at most 12).
+  for (int a = 1; a < n; ++a)
+  {
+    const double v = tau[a];
+    int b = a - 1;
+    for (; b >= 0 && tau[b] > v; --b)
+      tau[b + 1] = tau[b];
+    tau[b + 1] = v;
+  }
+  // 3. Every piece inside the triangle (midpoint test).
+  for (int a = 0; a + 1 < n; ++a)
+  {
+    const double ta = tau[a], tb = tau[a + 1];
+    if (!(tb > ta))
+      continue;
+    const double tm = 0.5 * (ta + tb);
+    const double xm = ray.Xc + ray.Dx * tm;
+    if (!InsideTriangle(tri, xm, TraceRadius(ray, tm)))
+      continue;
+    piece(ta, tb, xm, tb - ta);
+  }
+}
+
+// The side view's half piece of `seg`: tau in [ta, tb] >= 0, with r(ta) = *lo, r(tb) = RHi;
+// false when the ray misses the segment.
+bool SideViewPiece(const AxisRay& ray, const SideSegment& seg, double& ta, double& tb, double& lo)
+{
+  if (!seg.Valid || !(seg.RHi > ray.Rho))
+    return false;
+  lo = std::max(seg.RLo, ray.Rho);
+  const double rhi = seg.RHi;
+  ta = lo > ray.Rho ? std::sqrt((lo - ray.Rho) * (lo + ray.Rho) / ray.K2) : 0.0;
+  tb = std::sqrt((rhi - ray.Rho) * (rhi + ray.Rho) / ray.K2);
+  return tb - ta > 0;
+}
 } // namespace
 
 // A side view (Dx = 0): the trace is the line x = Xc, traversed down to r = Rho at
@@ -99,14 +314,11 @@ bool SideViewSegment(double xc, const RevolvedTriangle& tri, SideSegment& seg)
 
 double SideViewIntegral(const AxisRay& ray, const SideSegment& seg, double* length)
 {
-  if (!seg.Valid || !(seg.RHi > ray.Rho))
+  double ta, tb, lo;
+  if (!SideViewPiece(ray, seg, ta, tb, lo))
     return 0.0;
-  const double lo = std::max(seg.RLo, ray.Rho), rhi = seg.RHi;
-  const double ta = lo > ray.Rho ? std::sqrt((lo - ray.Rho) * (lo + ray.Rho) / ray.K2) : 0.0;
-  const double tb = std::sqrt((rhi - ray.Rho) * (rhi + ray.Rho) / ray.K2);
+  const double rhi = seg.RHi;
   const double len = tb - ta;
-  if (!(len > 0))
-    return 0.0;
   double sum = seg.Alpha * len;
   if (seg.Beta != 0)
     sum += seg.Beta * HalfLineIntegral(ray, ta, tb, lo, rhi); // r(ta) = lo, r(tb) = r_hi
@@ -145,6 +357,9 @@ bool MakeAxisRay(const double point[3], const double direction[3], const double 
   ray.K = std::sqrt(k2);
   ray.Rho = std::sqrt(cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]) / ray.K;
   ray.Rho2 = ray.Rho * ray.Rho;
+  // cross = q_perp x d_perp lies along a: (cross . a) / K = q_perp . (d x a) / K, the
+  // closest approach's component along the unit (d x a) / K.
+  ray.Sigma = std::copysign(ray.Rho, cross[0] * a[0] + cross[1] * a[1] + cross[2] * a[2]);
   return true;
 }
 
@@ -325,48 +540,177 @@ double IntegrateRevolvedTriangle(const AxisRay& ray, const RevolvedTriangle& tri
     SideViewSegment(ray.Xc, tri, seg);
     return SideViewIntegral(ray, seg, length);
   }
-  // 1. Crossings of every edge, from the edge alone in canonical order.
-  double tau[12];
-  int n = 0;
-  for (int e = 0; e < 3; ++e)
-  {
-    const int i = tri.Edge[e][0], j = tri.Edge[e][1];
-    const double p[2] = { tri.X[i], tri.R[i] }, q[2] = { tri.X[j], tri.R[j] };
-    n += EdgeCrossings(ray, p, q, tau + n);
-  }
-  if (n < 2)
-    return 0.0;
-  // 2. Sorted break points (insertion sort: at most 12).
-  for (int a = 1; a < n; ++a)
-  {
-    const double v = tau[a];
-    int b = a - 1;
-    for (; b >= 0 && tau[b] > v; --b)
-      tau[b + 1] = tau[b];
-    tau[b + 1] = v;
-  }
-  // 3. Every piece inside the triangle (midpoint test), integrated in closed form:
+  // Every inside piece in closed form:
   //    int f = L (F0 + Fx (x(tm) - x0)) + Fr (int r - L r0),  L = tb - ta,  x(tau) linear.
   double sum = 0.0, chord = 0.0;
-  for (int a = 0; a + 1 < n; ++a)
-  {
-    const double ta = tau[a], tb = tau[a + 1];
-    if (!(tb > ta))
-      continue;
-    const double tm = 0.5 * (ta + tb);
-    const double xm = ray.Xc + ray.Dx * tm;
-    if (!InsideTriangle(tri, xm, TraceRadius(ray, tm)))
-      continue;
-    const double len = tb - ta;
+  ForEachInsidePiece(ray, tri, [&](double ta, double tb, double xm, double len) {
     double piece = len * (tri.F0 + tri.Fx * (xm - tri.X[0]));
     if (tri.Fr != 0)
       piece += tri.Fr * (RadiusIntegral(ray, ta, tb) - len * tri.R[0]);
     sum += piece;
     chord += len;
-  }
+  });
   if (length)
     *length = chord;
   return sum;
+}
+
+void SetRevolvedGradient(RevolvedGradient& grad, const RevolvedTriangle& tri, const double gx[3],
+  const double gr[3], const double* h)
+{
+  // Cramer's rule as SetRevolvedTriangle, about vertex `base`.
+  auto linear = [&](int base, const double v[3], double& c0, double& cx, double& cr) {
+    const int i = (base + 1) % 3, j = (base + 2) % 3;
+    const double ux = tri.X[i] - tri.X[base], ur = tri.R[i] - tri.R[base];
+    const double vx = tri.X[j] - tri.X[base], vr = tri.R[j] - tri.R[base];
+    const double area2 = ux * vr - ur * vx;
+    const double d1 = v[i] - v[base], d2 = v[j] - v[base];
+    c0 = v[base];
+    cx = (d1 * vr - d2 * ur) / area2;
+    cr = (ux * d2 - vx * d1) / area2;
+  };
+  grad.XA = tri.X[0];
+  grad.RA = tri.R[0];
+  linear(0, gx, grad.Gx0, grad.Gxx, grad.Gxr);
+  for (int k = 0; k < 3; ++k)
+  {
+    double v[3] = { 0.0, 0.0, 0.0 };
+    if (h)
+      for (int i = 0; i < 3; ++i)
+        v[i] = k == 1 && tri.R[i] == 0 ? 0.0 : h[3 * i + k]; // h_xr = 0 on the axis
+    linear(0, v, grad.H[k][0], grad.H[k][1], grad.H[k][2]);
+  }
+  // g_r: about a vertex on the axis, where its value is 0 (a smooth field of revolution
+  // is even in r); with two there g_r = g_c r / r_c, c the third vertex.
+  int axis[3], onAxis = 0;
+  for (int v = 0; v < 3; ++v)
+    if (tri.R[v] == 0)
+      axis[onAxis++] = v;
+  double g[3] = { gr[0], gr[1], gr[2] };
+  for (int k = 0; k < onAxis; ++k)
+    g[axis[k]] = 0.0;
+  const int base = onAxis > 0 ? axis[0] : 0;
+  grad.XB = tri.X[base];
+  grad.RB = tri.R[base];
+  if (onAxis >= 2)
+  {
+    const int c = 3 - axis[0] - axis[1];
+    grad.Gr0 = 0.0;
+    grad.Grx = 0.0;
+    grad.Grr = onAxis == 2 && tri.R[c] > 0 ? g[c] / tri.R[c] : 0.0;
+    return;
+  }
+  linear(base, g, grad.Gr0, grad.Grx, grad.Grr);
+}
+
+GradientView MakeGradientView(const double right[3], const double up[3],
+  const double direction[3], const double axis[3], bool laplacian)
+{
+  GradientView view;
+  view.Laplacian = laplacian;
+  const double* a = axis;
+  const double* d = direction;
+  const double w[3] = { d[1] * a[2] - d[2] * a[1], d[2] * a[0] - d[0] * a[2],
+    d[0] * a[1] - d[1] * a[0] };
+  const double k = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]); // |d x a| = K
+  view.Ua = right[0] * a[0] + right[1] * a[1] + right[2] * a[2];
+  view.Va = up[0] * a[0] + up[1] * a[1] + up[2] * a[2];
+  if (k > 0)
+  {
+    view.Uc = (right[0] * w[0] + right[1] * w[1] + right[2] * w[2]) / k;
+    view.Vc = (up[0] * w[0] + up[1] * w[1] + up[2] * w[2]) / k;
+  }
+  return view;
+}
+
+void HalfPieceMoments(const AxisRay& ray, double a, double b, double m[7])
+{
+  double delta;
+  const double ra = TraceRadius(ray, a), rb = TraceRadius(ray, b);
+  HalfMoments(ray, a, b, ra, rb, m[0], m[1], m[2], delta);
+  LaplacianMoments(ray, a, b, ra, rb, m[1], m + 3);
+}
+
+void GradientPieceIntegrals(const AxisRay& ray, double ta, double tb,
+  const RevolvedGradient& grad, const GradientView& view, double* out, double* radius)
+{
+  // The halves on either side of the closest approach, each as s = |tau| >= 0, in
+  // RadiusIntegral's order (its int r: the same bits).
+  double r1 = 0.0, r2 = 0.0;
+  if (tb > ta)
+  {
+    const double ra = TraceRadius(ray, ta), rb = TraceRadius(ray, tb);
+    if (ta >= 0)
+      HalfPieceGradient(ray, ray.Dx, ta, tb, ra, rb, grad, view, out, &r1);
+    else if (tb <= 0)
+      HalfPieceGradient(ray, -ray.Dx, -tb, -ta, rb, ra, grad, view, out, &r1);
+    else
+    {
+      const double r0 = TraceRadius(ray, 0.0);
+      HalfPieceGradient(ray, -ray.Dx, 0.0, -ta, r0, ra, grad, view, out, &r1);
+      HalfPieceGradient(ray, ray.Dx, 0.0, tb, r0, rb, grad, view, out, &r2);
+      r1 += r2;
+    }
+  }
+  if (radius)
+    *radius = r1;
+}
+
+void SideViewQuantities(const AxisRay& ray, const SideSegment& seg, const RevolvedGradient* grad,
+  const GradientView& view, double* values)
+{
+  if (!grad)
+  {
+    values[0] = SideViewIntegral(ray, seg);
+    return;
+  }
+  const int n = view.NumberOfValues();
+  for (int k = 0; k <= n; ++k)
+    values[k] = 0.0;
+  double ta, tb, lo;
+  if (!SideViewPiece(ray, seg, ta, tb, lo))
+    return;
+  // Dx = 0: both halves alike (the integrands are even in tau), the chord twice the piece.
+  // The field's integral is SideViewIntegral's, its int r (r(ta) = lo, r(tb) = RHi) the
+  // moments' (the same bits).
+  double half[2] = { 0.0, 0.0 }, radius = 0.0;
+  HalfPieceGradient(ray, 0.0, ta, tb, lo, seg.RHi, *grad, view, half, &radius);
+  double sum = seg.Alpha * (tb - ta);
+  if (seg.Beta != 0)
+    sum += seg.Beta * radius;
+  values[0] = 2 * sum;
+  for (int k = 0; k < n; ++k)
+    values[1 + k] = 2 * half[k];
+}
+
+void IntegrateRevolvedQuantities(const AxisRay& ray, const RevolvedTriangle& tri,
+  const RevolvedGradient* grad, const GradientView& view, double* values)
+{
+  const int n = grad ? view.NumberOfValues() : 0;
+  for (int k = 0; k <= n; ++k)
+    values[k] = 0.0;
+  if (ray.Rho > tri.RMax)
+    return;
+  if (ray.Dx == 0)
+  {
+    SideSegment seg;
+    SideViewSegment(ray.Xc, tri, seg);
+    SideViewQuantities(ray, seg, grad, view, values);
+    return;
+  }
+  // The pieces of IntegrateRevolvedTriangle (its sum in values[0], the same bits).
+  // (With gradients, int r comes from their moments: RadiusIntegral's bits.)
+  double sum = 0.0;
+  ForEachInsidePiece(ray, tri, [&](double ta, double tb, double xm, double len) {
+    double radius = 0.0;
+    if (grad)
+      GradientPieceIntegrals(ray, ta, tb, *grad, view, values + 1, &radius);
+    double piece = len * (tri.F0 + tri.Fx * (xm - tri.X[0]));
+    if (tri.Fr != 0)
+      piece += tri.Fr * ((grad ? radius : RadiusIntegral(ray, ta, tb)) - len * tri.R[0]);
+    sum += piece;
+  });
+  values[0] = sum;
 }
 
 } // namespace flowimaging

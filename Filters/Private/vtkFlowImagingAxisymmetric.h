@@ -17,8 +17,12 @@
  * their VTK triangulation. Cells marked DUPLICATECELL, HIDDENCELL or REFINEDCELL are
  * skipped; points and lines are counted and ignored.
  *
+ * Field Space (MeridianGradients): point gradients of dn on the 2-D mesh, and for the
+ * Laplacian their gradients, interpolated on the triangles with f (RevolvedGradient).
+ *
  * Parallel: FitMeridian is a collective and returns the same frame on every rank;
- * RevolveLeaves works on this rank's leaves alone (the caller agrees on its verdict).
+ * MeridianGradients is a collective (block-boundary neighbours exchanged); RevolveLeaves
+ * works on this rank's leaves alone (the caller agrees on its verdict).
  */
 #ifndef vtkFlowImagingAxisymmetric_h
 #define vtkFlowImagingAxisymmetric_h
@@ -69,10 +73,33 @@ struct RevolvedCounts
 
 /// Appends the triangles of every leaf's 2-D cells, in (x, r) of `frame`, with dn of
 /// `settings` (density, species, point or cell data; RefractiveExcess) to `triangles`.
-/// False, with a message naming the block, on bad data.
+/// With `pointGradients` (MeridianGradients' result, 2 or 5 values per point), also every
+/// triangle's interpolated derivatives to `gradients`, one per triangle. False, with a message naming the block, on
+/// bad data.
 bool RevolveLeaves(const std::vector<Leaf>& leaves, const ExtractSettings& settings,
   const MeridianFrame& frame, std::vector<flowimaging::RevolvedTriangle>& triangles,
-  RevolvedCounts& counts, std::string& error);
+  RevolvedCounts& counts, std::string& error,
+  const std::vector<std::vector<double>>* pointGradients = nullptr,
+  std::vector<flowimaging::RevolvedGradient>* gradients = nullptr);
+
+/// Field-space derivatives (collective; point data; physics.md section 11): per leaf and
+/// point (gradients[leaf]; empty for leaves without cells) the gradient (g_x, g_r) of dn and,
+/// with `secondDerivatives`, the gradients' symmetrised gradient (h_xx, h_xr, h_rr): 2 or 5
+/// values per point. Each by flowimaging::MeridianGradient over the point's neighbours, the
+/// points sharing a 2-D cell with it (cells of kBlankedCells, which hold no data, left out;
+/// ghost copies of other pieces' cells included); g_r is 0 on the axis, g_r is odd in r and
+/// the others even. The 2-D mesh is one mesh across blocks and ranks: points on the
+/// boundary of their block (on an edge of one cell only) take the neighbours of every point
+/// at the same (x, r) in any block of any rank (exchanged between ranks), and every point's
+/// neighbours are taken in the order of their (x, r, values), so a point's derivatives do
+/// not depend on how the mesh is cut into blocks or ranks, bit for bit. `singular` gets
+/// this rank's points (of cells) whose neighbourhood was degenerate (zero gradient),
+/// *bytesSent the bytes sent. False, with a message, on bad data (this rank still takes
+/// part in the exchanges).
+bool MeridianGradients(const Parallel& par, const std::vector<Leaf>& leaves,
+  const ExtractSettings& settings, const MeridianFrame& frame, bool secondDerivatives,
+  std::vector<std::vector<double>>& gradients, std::int64_t& singular, double* bytesSent,
+  std::string& error);
 
 /// The share of the meridian plane covered more than once by the triangles of all ranks
 /// (collective): the samples of a lattice of kOverlapSamples^2 points over the meridian

@@ -16,6 +16,7 @@ set(flowimaging_core_tests
   TestHugePages.cxx
   TestLatticeColumns.cxx
   TestRevolvedChords.cxx
+  TestRevolvedGradients.cxx
   TestRayMapping.cxx
   TestRefractedRays.cxx)
 add_executable(FlowImagingCoreTests ${flowimaging_core_tests})

@@ -69,9 +69,10 @@ flowimaging_add_pvbatch_test(Planar test_planar.py)
 flowimaging_add_pvbatch_test(QuadraticInterpolant test_quadratic.py)
 flowimaging_add_rank_tests(PlanarParallel test_planar_parallel.py 4)
 
-# SceneModel Axisymmetric: closed forms, a revolved 3-D mesh, refusals; the same image on
-# 1 to 3 ranks.
+# SceneModel Axisymmetric: closed forms, a revolved 3-D mesh, refusals, field-space
+# derivatives; the same image on 1 to 3 ranks.
 flowimaging_add_pvbatch_test(Axisymmetric test_axisymmetric.py)
+flowimaging_add_pvbatch_test(AxisymmetricFieldSpace test_axisymmetric_field_space.py)
 flowimaging_add_rank_tests(AxisymmetricParallel test_axisymmetric_parallel.py 3)
 
 # Symmetry planes and periodic copies: the whole object's image, and the same image on

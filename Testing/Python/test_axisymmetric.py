@@ -19,7 +19,7 @@ independent 3-D mesh built here.
 5. Multiblock and structured input, species, the physical scales, interferograms, a
    general axis, points within the tolerance across the axis, 1 and 2 threads.
 6. Bad input: every refusal gives an error message and an empty image, and the same
-   filter works again afterwards.
+   filter works again afterwards ('Field Space' derivatives among them: no refusal).
 
 Tolerances: C (h/sigma)^2 with C twice the largest measured over the grids, in the
 comments; exact cases at 1e-11 of the maximum.
@@ -555,9 +555,22 @@ ps.Delete(f)
 refused(one, "does not lie in the input's plane", AxisDirection=[0, 0, 1], ViewDirection=[0, 1, -1])
 refused(one, "does not lie in the input's plane", AxisOrigin=[0, 0, 0.3])
 refused(one, "does not lie in the input's plane", AxisDirection=[1, 0, 0.2])
-refused(one, "'Image Space'", OpticalMode="Schlieren", DerivativeMethod="Field Space")
-refused(one, "'Image Space'", OpticalMode="Shadowgraph", DerivativeMethod="Field Space")
-refused(one, "'Exact'", IntegrationMethod="Fixed Step")
+f = refused(one, "'Exact'", IntegrationMethod="Fixed Step")
+# DerivativeMethod 'Field Space' is taken (no longer refused; its images are checked by
+# python.AxisymmetricFieldSpace): the filter refused above images with it, without a message.
+import flowimaging  # noqa: E402  (importable once the plugin is loaded)
+f.IntegrationMethod = "Exact"
+for mode in ("Schlieren", "Shadowgraph"):
+    f.OpticalMode = mode
+    f.DerivativeMethod = "Field Space"
+    out, messages = ft.run_capturing(f)
+    fd = flowimaging.field_data(out)
+    ft.check(out.GetNumberOfPoints() == 16 * 16 and not messages.strip() and
+             fd["DerivativeMethod"] == "Field Space",
+             "%s with DerivativeMethod 'Field Space': imaged (%d points), DerivativeMethod %s, "
+             "messages %s" % (mode, out.GetNumberOfPoints(), fd.get("DerivativeMethod"),
+                              messages.strip().splitlines()[-1:]))
+ps.Delete(f)
 refused(one, "'Linear'", Interpolation="Quadratic")
 refused(one, "PeriodicCopies", PeriodicCopies=4)
 refused(one, "SymmetryPlanes", SymmetryPlanes=[0, 0, 0, 1, 0, 0])

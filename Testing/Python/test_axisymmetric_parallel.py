@@ -5,8 +5,9 @@
 
 The phantom's axisymmetric quads and triangles (cut into slabs over the ranks), their
 point data and cell data (PointDatatoCellData), every mode (schlieren and shadowgraph from
-the OPD image), side and oblique views, with species. Every rank images its own cells and
-the partial images are summed on rank 0, which must hold the image, equal to the
+the OPD image, and for point data also from field-space gradients, which see across the
+slabs' boundaries), side and oblique views, with species. Every rank images its own cells
+and the partial images are summed on rank 0, which must hold the image, equal to the
 one-process image to 1e-12 of its maximum. A refused input (points across the axis, on
 some ranks' slabs only) stops every rank with an empty image, and the next image works.
 """
@@ -20,10 +21,12 @@ ft.load_plugin()
 import flowimaging  # noqa: E402  (importable once the plugin is loaded)
 
 rank, size = flowimaging.rank_and_size()
-cases = [("Optical Path Difference", "OpticalPathDifference"),
-         ("Schlieren", "Deflection"),
-         ("Shadowgraph", "LaplacianOPD"),
-         ("Interferogram", "FringeNumber")]
+cases = [("Optical Path Difference", "OpticalPathDifference", "Image Space"),
+         ("Schlieren", "Deflection", "Image Space"),
+         ("Shadowgraph", "LaplacianOPD", "Image Space"),
+         ("Interferogram", "FringeNumber", "Image Space"),
+         ("Schlieren", "Deflection", "Field Space"),
+         ("Shadowgraph", "LaplacianOPD", "Field Space")]
 views = {"side": [0, 0, -1], "oblique": [0.6, -0.3, -1]}
 for grid in ("Axisymmetric Quads", "Axisymmetric Triangles"):
     src = ps.FlowImagingPhantom(GridType=grid, Dimensions=[31, 17, 2], Center=[0.1, 0, 0],
@@ -32,12 +35,20 @@ for grid in ("Axisymmetric Quads", "Axisymmetric Triangles"):
     for data, source, density in (("points", src, ["POINTS", "Density"]),
                                   ("cells", cells, ["CELLS", "Density"])):
         for view, direction in views.items():
-            for mode, array in cases:
+            for mode, array, method in cases:
+                if method == "Field Space" and data == "cells":
+                    continue  # (cell data: image space, as above)
                 img = ft.render(source, density, SceneModel="Axisymmetric", OpticalMode=mode,
-                                DerivativeMethod="Image Space", ReferenceDensity=1.0,
+                                DerivativeMethod=method, ReferenceDensity=1.0,
                                 GladstoneDaleConstant=2.26e-3, ViewDirection=direction,
                                 Resolution=[40, 36])
                 name = "%s__%s__%s__%s" % (grid, data, view, mode)
+                if method == "Field Space":
+                    name += "__field_space"
+                    if rank == 0:
+                        ft.check(img.field["DerivativeMethod"] == "Field Space",
+                                 "[rank %d/%d] %s: DerivativeMethod %s"
+                                 % (rank, size, name, img.field["DerivativeMethod"]))
                 label = "[rank %d/%d] %s" % (rank, size, name.replace("__", " / "))
                 ft.compare_with_reference(args, img, array, name, label, "Auto")
     ps.Delete(cells)
