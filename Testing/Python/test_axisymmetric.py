@@ -30,22 +30,19 @@ import os
 import numpy as np
 import paraview.simple as ps
 from vtkmodules.util.numpy_support import numpy_to_vtk
-from vtkmodules.vtkCommonCore import vtkPoints
 from vtkmodules.vtkCommonDataModel import (VTK_POLYGON, VTK_PYRAMID, VTK_QUAD, VTK_TETRA,
                                            VTK_TRIANGLE, VTK_WEDGE, vtkImageData,
-                                           vtkMultiBlockDataSet, vtkUnstructuredGrid)
+                                           vtkMultiBlockDataSet)
 
 import flowimaging_testing as ft
 
 ft.load_plugin()
 
-K = ft.K_AIR
-AMP, SIGMA, CX = 0.5, 0.3, 0.1
+from axisymmetric_testing import (AMP, CX, K, RES, SIGMA, UP, VIEWS, gauss_density,
+                                 lattice, meridian, tol2, unstructured)
+import axisymmetric_testing as ax
+
 EXACT = 1e-11
-# View directions: across the axis, oblique (about 27 degrees off across) and steep (57).
-VIEWS = {"side": [0.0, 0.0, -1.0], "oblique": [0.5, 0.3, -1.0], "steep": [1.5, -0.4, -1.0]}
-UP = [0.0, 1.0, 0.0]
-RES = 97  # odd: the middle row and column are the rays through the image centre
 # C of tol = C (h/sigma)^2 (h the spacing), about twice the largest measured over 17, 33, 65
 # points in r, every view and both grids (derivatives: on 33 points).
 C_OPD = 0.5       # measured 0.175 (steep) .. 0.230 (side)
@@ -54,28 +51,10 @@ C_LAP_IMG = 3.2   # measured 1.18 .. 1.51
 C_SHELL = 2.4     # shell, (h / thickness)^2 with its thickness: measured 1.05 .. 1.15
 
 
-def tol2(c, h, scale=SIGMA):
-    return c * (h / scale) ** 2
-
-
-def meridian(grid, n, **kw):
-    """The phantom's axisymmetric grid: 2n - 1 x n points over x in [-1, 1], r in [0, 1]."""
-    props = dict(ObjectType="Gaussian", Amplitude=AMP, BackgroundDensity=1.0,
-                 Center=[CX, 0, 0], Width=SIGMA)
-    props.update(kw)
-    src = ps.FlowImagingPhantom(GridType=grid, Dimensions=[2 * n - 1, n, 2],
-                                Bounds=[-1, 1, 0, 1, -1, 1], **props)
-    src.UpdatePipeline()
-    return src
-
-
 def image(source, density=("POINTS", "Density"), **kw):
-    props = dict(SceneModel="Axisymmetric", ReferenceDensity=1.0, GladstoneDaleConstant=K,
-                 ImageSize=[1.6, 1.6], UseInputCenter=0, ImageCenter=[0, 0, 0],
-                 Resolution=[RES, RES], OpticalMode="Optical Path Difference",
-                 DerivativeMethod="Image Space")
+    props = dict(OpticalMode="Optical Path Difference", DerivativeMethod="Image Space")
     props.update(kw)
-    return ft.render(source, list(density), **props)
+    return ax.image(source, density, **props)
 
 
 def gaussian(img, direction):
@@ -129,35 +108,6 @@ def shell_opd(img, direction, ri, ro, center):
         lo = math.sqrt(max(ri ** 2 - bb, 0.0))
         out[idx] = 2.0 * (F(hi) - F(lo))
     return K * AMP * out
-
-
-def unstructured(points, cells, arrays, cell_arrays=None):
-    """A vtkUnstructuredGrid of (type, ids) cells with point (and cell) arrays."""
-    ug = vtkUnstructuredGrid()
-    pts = vtkPoints()
-    pts.SetData(numpy_to_vtk(np.ascontiguousarray(points, float), deep=1))
-    ug.SetPoints(pts)
-    for kind, ids in cells:
-        ug.InsertNextCell(kind, len(ids), [int(i) for i in ids])
-    for name, values in arrays.items():
-        a = numpy_to_vtk(np.ascontiguousarray(values, float), deep=1)
-        a.SetName(name)
-        ug.GetPointData().AddArray(a)
-    for name, values in (cell_arrays or {}).items():
-        a = numpy_to_vtk(np.ascontiguousarray(values, float), deep=1)
-        a.SetName(name)
-        ug.GetCellData().AddArray(a)
-    return ug
-
-
-def lattice(xs, rs):
-    """Points (x, r, 0) of the lattice xs x rs (x fastest) and its quads."""
-    nx = len(xs)
-    X, R = np.meshgrid(xs, rs)
-    points = np.c_[X.ravel(), R.ravel(), np.zeros(X.size)]
-    quads = [(i + nx * j, i + 1 + nx * j, i + 1 + nx * (j + 1), i + nx * (j + 1))
-             for j in range(len(rs) - 1) for i in range(nx - 1)]
-    return points, quads
 
 
 def refused(source, text, **kw):
@@ -387,8 +337,6 @@ ref = image(one, ViewDirection=VIEWS["oblique"])
 xs2, rs2 = np.linspace(-1, 1, 65), np.linspace(0, 1, 33)
 
 
-def gauss_density(points):
-    return 1.0 + AMP * np.exp(-((points[:, 0] - CX) ** 2 + points[:, 1] ** 2) / SIGMA ** 2)
 
 
 blocks = vtkMultiBlockDataSet()

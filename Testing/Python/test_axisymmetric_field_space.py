@@ -21,25 +21,21 @@ and their derivatives, revolved and integrated in closed form, against closed fo
 Tolerances: C (h/sigma)^2 with C twice the largest measured over the grids, in the
 comments; exact cases at 1e-12 of the maximum or to rounding (1e-13 of the scale).
 """
-import math
 import os
 
 import numpy as np
 import paraview.simple as ps
 from vtkmodules.util.numpy_support import numpy_to_vtk
-from vtkmodules.vtkCommonCore import vtkPoints
-from vtkmodules.vtkCommonDataModel import (VTK_QUAD, vtkImageData, vtkMultiBlockDataSet,
-                                           vtkUnstructuredGrid)
+from vtkmodules.vtkCommonDataModel import VTK_QUAD, vtkImageData, vtkMultiBlockDataSet
 
 import flowimaging_testing as ft
 
 ft.load_plugin()
 
-K = ft.K_AIR
-AMP, SIGMA, CX = 0.5, 0.3, 0.1
-VIEWS = {"side": [0.0, 0.0, -1.0], "oblique": [0.5, 0.3, -1.0], "steep": [1.5, -0.4, -1.0]}
-UP = [0.0, 1.0, 0.0]
-RES = 97
+from axisymmetric_testing import (AMP, CX, K, RES, SIGMA, UP, VIEWS, gauss_density,
+                                 lattice, meridian, tol2, unstructured)
+import axisymmetric_testing as ax
+
 # C of tol = C (h/sigma)^2, twice the largest measured over 17, 33, 65 points in r, every
 # view and both grids.
 C_DEFL = 2.2   # measured 0.84 (triangles, steep) .. 1.08 (triangles, side)
@@ -48,26 +44,10 @@ C_LAP = 4.5    # measured 1.82 (triangles, steep) .. 2.21 (quads, oblique)
 C_DEFL_IMG, C_LAP_IMG = 2.2, 3.2
 
 
-def tol2(c, h):
-    return c * (h / SIGMA) ** 2
-
-
-def meridian(grid, n, **kw):
-    props = dict(ObjectType="Gaussian", Amplitude=AMP, BackgroundDensity=1.0,
-                 Center=[CX, 0, 0], Width=SIGMA)
-    props.update(kw)
-    src = ps.FlowImagingPhantom(GridType=grid, Dimensions=[2 * n - 1, n, 2],
-                                Bounds=[-1, 1, 0, 1, -1, 1], **props)
-    src.UpdatePipeline()
-    return src
-
-
 def image(source, density=("POINTS", "Density"), **kw):
-    props = dict(SceneModel="Axisymmetric", ReferenceDensity=1.0, GladstoneDaleConstant=K,
-                 ImageSize=[1.6, 1.6], UseInputCenter=0, ImageCenter=[0, 0, 0],
-                 Resolution=[RES, RES], DerivativeMethod="Field Space")
+    props = dict(DerivativeMethod="Field Space")
     props.update(kw)
-    return ft.render(source, list(density), **props)
+    return ax.image(source, density, **props)
 
 
 def derivative_errors(img, direction, mode):
@@ -81,33 +61,6 @@ def derivative_errors(img, direction, mode):
 
 def values(img, mode):
     return img["Deflection"] if mode == "Schlieren" else img["LaplacianOPD"]
-
-
-def unstructured(points, cells, arrays):
-    ug = vtkUnstructuredGrid()
-    pts = vtkPoints()
-    pts.SetData(numpy_to_vtk(np.ascontiguousarray(points, float), deep=1))
-    ug.SetPoints(pts)
-    for kind, ids in cells:
-        ug.InsertNextCell(kind, len(ids), [int(i) for i in ids])
-    for name, v in arrays.items():
-        a = numpy_to_vtk(np.ascontiguousarray(v, float), deep=1)
-        a.SetName(name)
-        ug.GetPointData().AddArray(a)
-    return ug
-
-
-def lattice(xs, rs):
-    nx = len(xs)
-    X, R = np.meshgrid(xs, rs)
-    points = np.c_[X.ravel(), R.ravel(), np.zeros(X.size)]
-    quads = [(i + nx * j, i + 1 + nx * j, i + 1 + nx * (j + 1), i + nx * (j + 1))
-             for j in range(len(rs) - 1) for i in range(nx - 1)]
-    return points, quads
-
-
-def gauss_density(points):
-    return 1.0 + AMP * np.exp(-((points[:, 0] - CX) ** 2 + points[:, 1] ** 2) / SIGMA ** 2)
 
 
 # 1. The Gaussian: convergence of both modes on both grids and every view; the OPD and the
