@@ -928,7 +928,6 @@ TEST(CellChords, CellSweepRowAddsWhatItsRaysAddBitForBit)
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   int rows = 0, hits = 0;
   ForEachRandomValuedCell(rng, { 1, 3, 8 }, [&](const SweepCase& cs, int nq, const CellTets& cell) {
-   // (Both forms: the face form, and the chords that quadratic cells and slivers keep.)
    // (Three variants: the face form, the chords that quadratic cells and slivers keep,
    // and fixed-step sampling of the chords.)
    for (const int variant : { 0, 1, 2 })

@@ -7,6 +7,8 @@
 #include "ImagePlane.h"
 #include "RevolvedChords.h"
 
+#include "RevolvedTestSupport.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -21,40 +23,10 @@ using flowimaging::RevolvedTriangle;
 
 namespace
 {
-struct World
-{
-  double Origin[3] = { 0.0, 0.0, 0.0 };
-  double Axis[3] = { 1.0, 0.0, 0.0 };
-};
-
-void Normalize(double v[3])
-{
-  const double n = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-  for (int c = 0; c < 3; ++c)
-    v[c] /= n;
-}
-
-// (x, r) of a world point, computed in 3-D (independent of AxisRay).
-void Meridian(const World& w, const double p[3], double& x, double& r)
-{
-  double q[3];
-  for (int c = 0; c < 3; ++c)
-    q[c] = p[c] - w.Origin[c];
-  x = q[0] * w.Axis[0] + q[1] * w.Axis[1] + q[2] * w.Axis[2];
-  double perp[3];
-  for (int c = 0; c < 3; ++c)
-    perp[c] = q[c] - x * w.Axis[c];
-  r = std::sqrt(perp[0] * perp[0] + perp[1] * perp[1] + perp[2] * perp[2]);
-}
-
-// Plain barycentric inside test (closed triangle).
-bool InsidePlain(const double X[3], const double R[3], double x, double r)
-{
-  const double d = (X[1] - X[0]) * (R[2] - R[0]) - (R[1] - R[0]) * (X[2] - X[0]);
-  const double l1 = ((x - X[0]) * (R[2] - R[0]) - (r - R[0]) * (X[2] - X[0])) / d;
-  const double l2 = ((X[1] - X[0]) * (r - R[0]) - (R[1] - R[0]) * (x - X[0])) / d;
-  return l1 >= 0 && l2 >= 0 && l1 + l2 <= 1;
-}
+using World = revolved_testing::AxisFrame;
+using revolved_testing::InsidePlain;
+using revolved_testing::Meridian;
+using revolved_testing::Normalize;
 
 // Adaptive Simpson on [a, b].
 double Simpson(const std::function<double(double)>& g, double a, double b, double fa, double fm,
@@ -116,10 +88,7 @@ double Reference(const World& w, const double p0[3], const double d[3], const do
   const double k2 = dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2];
   const double tstar = -(qp[0] * dp[0] + qp[1] * dp[1] + qp[2] * dp[2]) / k2;
   const double half = std::sqrt(rmax * rmax / k2) * 1.01 + 1e-9;
-  const double lo = tstar - half;
   double sum = 0.0, len = 0.0;
-  bool was = inside(lo);
-  double start = lo;
   auto add = [&](double a, double b) {
     len += b - a;
     if (a < tstar && tstar < b)
@@ -127,33 +96,7 @@ double Reference(const World& w, const double p0[3], const double d[3], const do
     else
       sum += Adaptive(field, a, b, 1e-16);
   };
-  // Samples clustered at the closest approach (t = t* + half (u + u^3) / 2, u uniform in
-  // [-1, 1]), where rings near the axis leave their shortest chords.
-  auto sample = [&](int k) {
-    const double v = -1.0 + 2.0 * k / samples;
-    return tstar + half * 0.5 * (v + v * v * v);
-  };
-  for (int k = 1; k <= samples; ++k)
-  {
-    double t = sample(k);
-    const bool now = inside(t);
-    if (now != was)
-    {
-      double a = sample(k - 1), b = t;
-      for (int it = 0; it < 200 && b - a > 0; ++it)
-      {
-        const double m = 0.5 * (a + b);
-        if (m <= a || m >= b)
-          break;
-        (inside(m) == was ? a : b) = m;
-      }
-      if (now)
-        start = b;
-      else
-        add(start, a);
-      was = now;
-    }
-  }
+  revolved_testing::InsidePieces(tstar, half, samples, inside, add);
   if (length)
     *length = len;
   return sum;
@@ -207,18 +150,8 @@ TEST(RevolvedChords, TriangleAgainstQuadrature)
   std::mt19937 rng(12345);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   World w;
-  w.Origin[0] = 0.2;
-  w.Origin[1] = -0.1;
-  w.Origin[2] = 0.05;
-  w.Axis[0] = 1.0;
-  w.Axis[1] = 0.3;
-  w.Axis[2] = -0.2;
-  Normalize(w.Axis);
-  // Two unit vectors across the axis.
-  double e1[3] = { -w.Axis[1], w.Axis[0], 0.0 };
-  Normalize(e1);
-  const double e2[3] = { w.Axis[1] * e1[2] - w.Axis[2] * e1[1],
-    w.Axis[2] * e1[0] - w.Axis[0] * e1[2], w.Axis[0] * e1[1] - w.Axis[1] * e1[0] };
+  double e1[3], e2[3]; // two unit vectors across the axis
+  revolved_testing::TiltedAxis(w, e1, e2);
   int tested = 0;
   for (int trial = 0; trial < 300; ++trial)
   {
@@ -418,24 +351,14 @@ TEST(RevolvedChords, WatertightMesh)
 TEST(AxisymmetricIntegration, BandsAndThreadSplitsAgree)
 {
   std::vector<RevolvedTriangle> tris;
-  const int nx = 7, nr = 6;
-  for (int j = 0; j + 1 < nr; ++j)
-    for (int i = 0; i + 1 < nx; ++i)
-    {
-      const double x0 = -0.6 + 1.2 * i / (nx - 1), x1 = -0.6 + 1.2 * (i + 1) / (nx - 1);
-      const double r0 = 0.55 * j / (nr - 1), r1 = 0.55 * (j + 1) / (nr - 1);
-      const double X[2][3] = { { x0, x1, x1 }, { x0, x1, x0 } };
-      const double R[2][3] = { { r0, r0, r1 }, { r0, r1, r1 } };
-      for (int k = 0; k < 2; ++k)
-      {
-        double f[3];
-        for (int v = 0; v < 3; ++v)
-          f[v] = 1.0 + X[k][v] - 0.5 * R[k][v] * R[k][v];
-        RevolvedTriangle tri;
-        ASSERT_TRUE(flowimaging::SetRevolvedTriangle(tri, X[k], R[k], f, false));
-        tris.push_back(tri);
-      }
-    }
+  revolved_testing::ForEachLatticeTriangle([&](int, const double* X, const double* R) {
+    double f[3];
+    for (int v = 0; v < 3; ++v)
+      f[v] = 1.0 + X[v] - 0.5 * R[v] * R[v];
+    RevolvedTriangle tri;
+    ASSERT_TRUE(flowimaging::SetRevolvedTriangle(tri, X, R, f, false));
+    tris.push_back(tri);
+  });
   const double views[4][3] = { { 0.0, 0.0, -1.0 }, { 0.2, 0.1, -1.0 }, { 1.5, -0.4, -1.0 },
     { 6.0, 0.3, -1.0 } };
   for (const auto& d : views)

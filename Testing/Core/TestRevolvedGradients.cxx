@@ -10,6 +10,8 @@
 #include "ImagePlane.h"
 #include "RevolvedChords.h"
 
+#include "RevolvedTestSupport.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -27,24 +29,11 @@ using flowimaging::RevolvedTriangle;
 
 namespace
 {
-void Normalize(double v[3])
-{
-  const double n = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-  for (int c = 0; c < 3; ++c)
-    v[c] /= n;
-}
-
-double Dot(const double a[3], const double b[3])
-{
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-void Cross(const double a[3], const double b[3], double c[3])
-{
-  c[0] = a[1] * b[2] - a[2] * b[1];
-  c[1] = a[2] * b[0] - a[0] * b[2];
-  c[2] = a[0] * b[1] - a[1] * b[0];
-}
+using revolved_testing::Cross;
+using revolved_testing::Dot;
+using revolved_testing::InsidePlain;
+using revolved_testing::Meridian;
+using revolved_testing::Normalize;
 
 // Gauss-Legendre nodes and weights on [-1, 1] (Newton on P_n).
 struct Gauss
@@ -111,36 +100,11 @@ double Graded(const std::function<double(double)>& g, double a, double b, bool t
   return sum;
 }
 
-// A ray in world coordinates through the axis frame of `origin`, `axis`.
-struct WorldRay
+// A ray in world coordinates through the axis frame.
+struct WorldRay : revolved_testing::AxisFrame
 {
-  double Origin[3] = { 0.0, 0.0, 0.0 };
-  double Axis[3] = { 1.0, 0.0, 0.0 };
   double P0[3], D[3], Up[3], Right[3];
 };
-
-// (x, r) and the unit e_r of a world point, in 3-D.
-void Meridian(const WorldRay& w, const double p[3], double& x, double& r, double er[3])
-{
-  double q[3];
-  for (int c = 0; c < 3; ++c)
-    q[c] = p[c] - w.Origin[c];
-  x = Dot(q, w.Axis);
-  double perp[3];
-  for (int c = 0; c < 3; ++c)
-    perp[c] = q[c] - x * w.Axis[c];
-  r = std::sqrt(Dot(perp, perp));
-  for (int c = 0; c < 3; ++c)
-    er[c] = r > 0 ? perp[c] / r : 0.0;
-}
-
-bool InsidePlain(const double X[3], const double R[3], double x, double r)
-{
-  const double d = (X[1] - X[0]) * (R[2] - R[0]) - (R[1] - R[0]) * (X[2] - X[0]);
-  const double l1 = ((x - X[0]) * (R[2] - R[0]) - (r - R[0]) * (X[2] - X[0])) / d;
-  const double l2 = ((X[1] - X[0]) * (r - R[0]) - (R[1] - R[0]) * (x - X[0])) / d;
-  return l1 >= 0 && l2 >= 0 && l1 + l2 <= 1;
-}
 
 // The linear interpolant of vertex values v on the triangle, independently of the core:
 // barycentric coordinates.
@@ -297,33 +261,7 @@ ReferenceResult Reference(const WorldRay& w, const double X[3], const double R[3
         (absolute ? out.Scale : out.Values)[which] += v;
       }
   };
-  bool was = inside(lo);
-  double start = lo;
-  for (int k = 1; k <= samples; ++k)
-  {
-    const double v = -1.0 + 2.0 * k / samples;
-    const double t = 0.5 * (lo + hi) + 0.5 * (hi - lo) * 0.5 * (v + v * v * v);
-    const bool now = inside(t);
-    if (now != was)
-    {
-      const double u = -1.0 + 2.0 * (k - 1) / samples;
-      double a = 0.5 * (lo + hi) + 0.5 * (hi - lo) * 0.5 * (u + u * u * u), b = t;
-      for (int it = 0; it < 200; ++it)
-      {
-        const double m = 0.5 * (a + b);
-        if (m <= a || m >= b)
-          break;
-        (inside(m) == was ? a : b) = m;
-      }
-      if (now)
-        start = b;
-      else
-        add(start, a);
-      was = now;
-    }
-  }
-  if (was)
-    add(start, hi);
+  revolved_testing::InsidePieces(0.5 * (lo + hi), 0.5 * (hi - lo), samples, inside, add);
   return out;
 }
 
@@ -462,17 +400,8 @@ TEST(RevolvedGradients, PieceIntegralsAgainstQuadrature)
   std::mt19937 rng(2024);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   WorldRay w;
-  w.Origin[0] = 0.2;
-  w.Origin[1] = -0.1;
-  w.Origin[2] = 0.05;
-  w.Axis[0] = 1.0;
-  w.Axis[1] = 0.3;
-  w.Axis[2] = -0.2;
-  Normalize(w.Axis);
-  double e1[3] = { -w.Axis[1], w.Axis[0], 0.0 };
-  Normalize(e1);
-  double e2[3];
-  Cross(w.Axis, e1, e2);
+  double e1[3], e2[3];
+  revolved_testing::TiltedAxis(w, e1, e2);
   int tested = 0, nearAxis = 0, axial = 0;
   double worst = 0.0;
   for (int trial = 0; trial < 240; ++trial)
@@ -897,39 +826,29 @@ TEST(AxisymmetricIntegration, GradientsBandsAndSplitsAgree)
 {
   std::vector<RevolvedTriangle> tris;
   std::vector<RevolvedGradient> grads;
-  const int nx = 7, nr = 6;
-  for (int j = 0; j + 1 < nr; ++j)
-    for (int i = 0; i + 1 < nx; ++i)
+  revolved_testing::ForEachLatticeTriangle([&](int i, const double* X, const double* R) {
+    double f[3], gx[3], gr[3];
+    for (int v = 0; v < 3; ++v)
     {
-      const double x0 = -0.6 + 1.2 * i / (nx - 1), x1 = -0.6 + 1.2 * (i + 1) / (nx - 1);
-      const double r0 = 0.55 * j / (nr - 1), r1 = 0.55 * (j + 1) / (nr - 1);
-      const double X[2][3] = { { x0, x1, x1 }, { x0, x1, x0 } };
-      const double R[2][3] = { { r0, r0, r1 }, { r0, r1, r1 } };
-      for (int k = 0; k < 2; ++k)
-      {
-        double f[3], gx[3], gr[3];
-        for (int v = 0; v < 3; ++v)
-        {
-          // Zero field on the first column of cells (their gradients are not).
-          f[v] = i == 0 ? 0.0 : 1.0 + X[k][v] - 0.5 * R[k][v] * R[k][v];
-          gx[v] = 1.0 + 0.3 * X[k][v];
-          gr[v] = -R[k][v] + 0.2 * X[k][v];
-        }
-        RevolvedTriangle tri;
-        ASSERT_TRUE(flowimaging::SetRevolvedTriangle(tri, X[k], R[k], f, false));
-        double h[9];
-        for (int v = 0; v < 3; ++v)
-        {
-          h[3 * v] = 0.3;
-          h[3 * v + 1] = 0.1 * X[k][v];
-          h[3 * v + 2] = -1.0 + R[k][v];
-        }
-        RevolvedGradient g;
-        flowimaging::SetRevolvedGradient(g, tri, gx, gr, h);
-        tris.push_back(tri);
-        grads.push_back(g);
-      }
+      // Zero field on the first column of cells (their gradients are not).
+      f[v] = i == 0 ? 0.0 : 1.0 + X[v] - 0.5 * R[v] * R[v];
+      gx[v] = 1.0 + 0.3 * X[v];
+      gr[v] = -R[v] + 0.2 * X[v];
     }
+    RevolvedTriangle tri;
+    ASSERT_TRUE(flowimaging::SetRevolvedTriangle(tri, X, R, f, false));
+    double h[9];
+    for (int v = 0; v < 3; ++v)
+    {
+      h[3 * v] = 0.3;
+      h[3 * v + 1] = 0.1 * X[v];
+      h[3 * v + 2] = -1.0 + R[v];
+    }
+    RevolvedGradient g;
+    flowimaging::SetRevolvedGradient(g, tri, gx, gr, h);
+    tris.push_back(tri);
+    grads.push_back(g);
+  });
   const double views[4][3] = { { 0.0, 0.0, -1.0 }, { 0.2, 0.1, -1.0 }, { 1.5, -0.4, -1.0 },
     { 6.0, 0.3, -1.0 } };
   for (const bool laplacian : { false, true })

@@ -5,7 +5,8 @@ import numpy as np
 import paraview.simple as ps
 from vtkmodules.util.numpy_support import numpy_to_vtk
 from vtkmodules.vtkCommonCore import vtkPoints
-from vtkmodules.vtkCommonDataModel import vtkUnstructuredGrid
+from vtkmodules.vtkCommonDataModel import (VTK_QUAD, vtkImageData, vtkMultiBlockDataSet,
+                                           vtkUnstructuredGrid)
 
 import flowimaging_testing as ft
 
@@ -73,3 +74,48 @@ def lattice(xs, rs):
 def gauss_density(points):
     """The Gaussian's density at meridian points (x, r, 0)."""
     return 1.0 + AMP * np.exp(-((points[:, 0] - CX) ** 2 + points[:, 1] ** 2) / SIGMA ** 2)
+
+
+def cylinder_chord(p, d, radius, x0, x1):
+    """The exact length of each ray (points p, unit d) inside the cylinder about the x axis
+    of radius `radius` between the planes x = x0 and x = x1, computed in 3-D."""
+    # r^2 along p + z d: (py + z dy)^2 + (pz + z dz)^2 = radius^2.
+    a = d[1] ** 2 + d[2] ** 2
+    b = p[..., 1] * d[1] + p[..., 2] * d[2]
+    c = p[..., 1] ** 2 + p[..., 2] ** 2 - radius ** 2
+    disc = np.clip(b * b - a * c, 0.0, None)
+    lo, hi = (-b - np.sqrt(disc)) / a, (-b + np.sqrt(disc)) / a
+    if d[0] != 0:
+        za, zb = (x0 - p[..., 0]) / d[0], (x1 - p[..., 0]) / d[0]
+        lo, hi = np.maximum(lo, np.minimum(za, zb)), np.minimum(hi, np.maximum(za, zb))
+    else:
+        inside = (p[..., 0] >= x0) & (p[..., 0] <= x1)
+        hi = np.where(inside, hi, lo)
+    return np.where(b * b - a * c > 0, np.clip(hi - lo, 0.0, None), 0.0)
+
+
+# The Gaussian on a 65 x 33 lattice of the meridian half-plane, as given in other forms.
+LATTICE_XS, LATTICE_RS = np.linspace(-1, 1, 65), np.linspace(0, 1, 33)
+
+
+def gauss_two_blocks():
+    """The lattice as two unstructured blocks of quads sharing the column x = 0.0625."""
+    blocks = vtkMultiBlockDataSet()
+    for b, (lo, hi) in enumerate(((0, 35), (34, 65))):
+        points, quads = lattice(LATTICE_XS[lo:hi], LATTICE_RS)
+        blocks.SetBlock(b, unstructured(points, [(VTK_QUAD, q) for q in quads],
+                                        {"Density": gauss_density(points)}))
+    return blocks
+
+
+def gauss_image_data():
+    """The lattice as a 2-D vtkImageData with point data."""
+    grid = vtkImageData()
+    grid.SetDimensions(len(LATTICE_XS), len(LATTICE_RS), 1)
+    grid.SetOrigin(-1, 0, 0)
+    grid.SetSpacing(2.0 / 64, 1.0 / 32, 1)
+    points = np.array([grid.GetPoint(i) for i in range(grid.GetNumberOfPoints())])
+    density = numpy_to_vtk(gauss_density(points), deep=1)
+    density.SetName("Density")
+    grid.GetPointData().AddArray(density)
+    return grid

@@ -29,17 +29,15 @@ import os
 
 import numpy as np
 import paraview.simple as ps
-from vtkmodules.util.numpy_support import numpy_to_vtk
 from vtkmodules.vtkCommonDataModel import (VTK_POLYGON, VTK_PYRAMID, VTK_QUAD, VTK_TETRA,
-                                           VTK_TRIANGLE, VTK_WEDGE, vtkImageData,
-                                           vtkMultiBlockDataSet)
+                                           VTK_TRIANGLE, VTK_WEDGE, vtkMultiBlockDataSet)
 
 import flowimaging_testing as ft
 
 ft.load_plugin()
 
-from axisymmetric_testing import (AMP, CX, K, RES, SIGMA, UP, VIEWS, gauss_density,
-                                 lattice, meridian, tol2, unstructured)
+from axisymmetric_testing import (AMP, CX, K, RES, SIGMA, UP, VIEWS, cylinder_chord,
+                                 gauss_density, lattice, meridian, tol2, unstructured)
 import axisymmetric_testing as ax
 
 EXACT = 1e-11
@@ -67,24 +65,6 @@ def ray_points(img, direction, image_center=(0, 0, 0)):
     p = (np.asarray(image_center, float)[None, None, :] + img.S[..., None] * u +
          img.T[..., None] * v)
     return p, d
-
-
-def cylinder_chord(p, d, radius, x0, x1):
-    """The exact length of each ray (points p, unit d) inside the cylinder about the x axis
-    of radius `radius` between the planes x = x0 and x = x1, computed in 3-D."""
-    # r^2 along p + z d: (py + z dy)^2 + (pz + z dz)^2 = radius^2.
-    a = d[1] ** 2 + d[2] ** 2
-    b = p[..., 1] * d[1] + p[..., 2] * d[2]
-    c = p[..., 1] ** 2 + p[..., 2] ** 2 - radius ** 2
-    disc = np.clip(b * b - a * c, 0.0, None)
-    lo, hi = (-b - np.sqrt(disc)) / a, (-b + np.sqrt(disc)) / a
-    if d[0] != 0:
-        za, zb = (x0 - p[..., 0]) / d[0], (x1 - p[..., 0]) / d[0]
-        lo, hi = np.maximum(lo, np.minimum(za, zb)), np.minimum(hi, np.maximum(za, zb))
-    else:
-        inside = (p[..., 0] >= x0) & (p[..., 0] <= x1)
-        hi = np.where(inside, hi, lo)
-    return np.where(b * b - a * c > 0, np.clip(hi - lo, 0.0, None), 0.0)
 
 
 def shell_opd(img, direction, ri, ro, center):
@@ -339,10 +319,7 @@ xs2, rs2 = np.linspace(-1, 1, 65), np.linspace(0, 1, 33)
 
 
 
-blocks = vtkMultiBlockDataSet()
-for b, (lo, hi) in enumerate(((0, 35), (34, 65))):
-    p2, q2 = lattice(xs2[lo:hi], rs2)
-    blocks.SetBlock(b, unstructured(p2, [(VTK_QUAD, q) for q in q2], {"Density": gauss_density(p2)}))
+blocks = ax.gauss_two_blocks()
 two = ft.producer(blocks)
 img2 = image(two, ViewDirection=VIEWS["oblique"])
 diff = float(np.abs(img2["OpticalPathDifference"] - ref["OpticalPathDifference"]).max() /
@@ -368,14 +345,7 @@ share = (64 - 34) / 64.0  # block 1 covers x in [0.0625, 1] of [-1, 1]
 ft.check("overlap" in messages and abs(fraction - share) < 0.01,
          "a block given twice: warned (%s), overlap fraction %.3f (about %.3f)"
          % ("overlap" in messages, fraction, share))
-grid = vtkImageData()
-grid.SetDimensions(65, 33, 1)
-grid.SetOrigin(-1, 0, 0)
-grid.SetSpacing(2.0 / 64, 1.0 / 32, 1)
-gp = np.array([grid.GetPoint(i) for i in range(grid.GetNumberOfPoints())])
-arr = numpy_to_vtk(gauss_density(gp), deep=1)
-arr.SetName("Density")
-grid.GetPointData().AddArray(arr)
+grid = ax.gauss_image_data()
 img3 = image(ft.producer(grid), ViewDirection=VIEWS["oblique"])
 diff = float(np.abs(img3["OpticalPathDifference"] - ref["OpticalPathDifference"]).max() /
              ref["OpticalPathDifference"].max())

@@ -25,15 +25,12 @@ import os
 
 import numpy as np
 import paraview.simple as ps
-from vtkmodules.util.numpy_support import numpy_to_vtk
-from vtkmodules.vtkCommonDataModel import VTK_QUAD, vtkImageData, vtkMultiBlockDataSet
 
 import flowimaging_testing as ft
 
 ft.load_plugin()
 
-from axisymmetric_testing import (AMP, CX, K, RES, SIGMA, UP, VIEWS, gauss_density,
-                                 lattice, meridian, tol2, unstructured)
+from axisymmetric_testing import AMP, CX, K, RES, SIGMA, UP, VIEWS, meridian, tol2
 import axisymmetric_testing as ax
 
 # C of tol = C (h/sigma)^2, twice the largest measured over 17, 33, 65 points in r, every
@@ -126,15 +123,7 @@ linear = meridian("Axisymmetric Triangles", 17, ObjectType="Linear Gradient", Am
 def cylinder_chord(img, direction, radius=1.0, x0=-1.0, x1=1.0):
     d, u, v = ft.view_basis(direction, UP)
     p = img.S[..., None] * u + img.T[..., None] * v
-    a = d[1] ** 2 + d[2] ** 2
-    b = p[..., 1] * d[1] + p[..., 2] * d[2]
-    c = p[..., 1] ** 2 + p[..., 2] ** 2 - radius ** 2
-    disc = np.clip(b * b - a * c, 0.0, None)
-    lo, hi = (-b - np.sqrt(disc)) / a, (-b + np.sqrt(disc)) / a
-    if d[0] != 0:
-        za, zb = (x0 - p[..., 0]) / d[0], (x1 - p[..., 0]) / d[0]
-        lo, hi = np.maximum(lo, np.minimum(za, zb)), np.minimum(hi, np.maximum(za, zb))
-    return np.where(b * b - a * c > 0, np.clip(hi - lo, 0.0, None), 0.0), u, v
+    return ax.cylinder_chord(p, d, radius, x0, x1), u, v
 
 
 for view in ("oblique", "steep"):
@@ -165,20 +154,8 @@ ps.Delete(linear)
 
 # 3. Blocks, structured input, threads, supersampling, BOS, field data, cell data.
 one = meridian("Axisymmetric Quads", 33)
-xs2, rs2 = np.linspace(-1, 1, 65), np.linspace(0, 1, 33)
-blocks = vtkMultiBlockDataSet()
-for b, (lo, hi) in enumerate(((0, 35), (34, 65))):
-    p2, q2 = lattice(xs2[lo:hi], rs2)
-    blocks.SetBlock(b, unstructured(p2, [(VTK_QUAD, q) for q in q2], {"Density": gauss_density(p2)}))
-two = ft.producer(blocks)
-grid = vtkImageData()
-grid.SetDimensions(65, 33, 1)
-grid.SetOrigin(-1, 0, 0)
-grid.SetSpacing(2.0 / 64, 1.0 / 32, 1)
-gp = np.array([grid.GetPoint(i) for i in range(grid.GetNumberOfPoints())])
-arr = numpy_to_vtk(gauss_density(gp), deep=1)
-arr.SetName("Density")
-grid.GetPointData().AddArray(arr)
+two = ft.producer(ax.gauss_two_blocks())
+grid = ax.gauss_image_data()
 pixels = ft.producer(grid)
 for mode in ("Schlieren", "Shadowgraph"):
     ref = values(image(one, ViewDirection=VIEWS["oblique"], OpticalMode=mode), mode)
