@@ -5,11 +5,13 @@
 //   1. Footprints: every cell's pixel rectangle on the image plane; cells to skip
 //      (blanked or duplicate, or with all quantities zero: they add nothing) get none.
 //   2. Regions: RegionPartition cuts the image into regions of equal work and bins cells.
-//   3. Integration: each region integrates the chords of its cells for the rays inside it:
-//      exactly, a cell at a time (CellSweep: its tets' shared edges and faces evaluated
-//      once per row of rays for cells at least 8 columns wide, once per ray for narrower
-//      ones, with the same bits either way), or at fixed steps and for overlap candidates
-//      a tet at a time (TetChord), with the same hit rules and sums equal to rounding.
+//   3. Integration: each region integrates the chords of its cells for the rays inside it,
+//      a cell at a time (CellSweep: its tets' shared edges and faces evaluated once per row
+//      of rays for cells at least 8 columns wide, once per ray for narrower ones, with the
+//      same bits either way; in face form where the cell allows it, CellSweep::SetFaceForm),
+//      exactly or at fixed steps (CellSweep::SetFixedStep; quadratic meshes at fixed steps
+//      and overlap candidates a tet at a time, TetChord), with the same hit rules and sums
+//      equal to rounding.
 //      Regions do not overlap, so threads write disjoint pixels; within a pixel the cells
 //      are summed in increasing global cell order, so the image does not depend on the
 //      number of regions or threads.
