@@ -1242,7 +1242,7 @@ bool CellSweep::Setup(const CellTets& cell, int nq)
   }
   this->Quadratic = cell.Quadratic;
   this->DevReady = this->CurvReady = 0;
-  this->CoefReady = 0;
+  this->CoefReady = this->ZeroFaces = 0;
   this->FaceForm = this->FaceFormAllowed && !(this->Step > 0.0) && this->SetupFaceForm();
   return true;
 }
@@ -1317,8 +1317,13 @@ void CellSweep::SetupFaceCoefficients(int f) const
       k[q] += ws * this->ZSlope[t][q];
   }
   this->FaceB[f] = b;
+  bool zero = b == 0.0;
   for (int q = 0; q < nq; ++q)
+  {
     this->FaceK[f][q] = -0.5 * k[q];
+    zero = zero && this->FaceK[f][q] == 0.0;
+  }
+  this->ZeroFaces = (this->ZeroFaces & ~(std::uint32_t(1) << f)) | (std::uint32_t(zero) << f);
   this->CoefReady |= std::uint32_t(1) << f;
 }
 
@@ -1347,9 +1352,18 @@ void CellSweep::SetupAllFaceCoefficients() const
         this->FaceK[f][q] += ws * this->ZSlope[t][q];
     }
   }
+  std::uint32_t zeros = 0;
   for (int f = 0; f < nf; ++f)
+  {
+    bool zero = this->FaceB[f] == 0.0;
     for (int q = 0; q < nq; ++q)
+    {
       this->FaceK[f][q] = -0.5 * this->FaceK[f][q];
+      zero = zero && this->FaceK[f][q] == 0.0;
+    }
+    zeros |= std::uint32_t(zero) << f;
+  }
+  this->ZeroFaces = zeros;
   this->CoefReady = nf < 32 ? (std::uint32_t(1) << nf) - 1 : ~std::uint32_t(0);
 }
 
@@ -1862,6 +1876,10 @@ void CellSweep::AddRayFaces(
       }
       this->SetupFaceCoefficients(f);
     }
+    // (A face whose terms are all zero, as the inner faces of a cell of constant values,
+    // would add zeros: sums that start at +0 keep their bits, so it is skipped.)
+    if (this->ZeroFaces >> f & 1u)
+      continue;
     const double b = this->FaceB[f];
     if (!(this->PlaneReady >> f & 1u))
       this->SetupPlane(f, b != 0.0);
@@ -1919,6 +1937,8 @@ void CellSweep::AddRowFaces(
   for (int h = 0; h < hitFaces; ++h)
   {
     const int f = hitList[h];
+    if (this->ZeroFaces >> f & 1u) // (as AddRayFaces)
+      continue;
     const int lo = this->SpanLo[f], n = this->SpanHi[f] - lo;
     const double b = this->FaceB[f];
     if (!(this->PlaneReady >> f & 1u))

@@ -496,6 +496,7 @@ private:
   mutable double FaceB[kMaxCellFaces];
   mutable double FaceK[kMaxCellFaces][kMaxQuantities];
   mutable std::uint32_t CoefReady = 0; // bit f: FaceB[f], FaceK[f] and Planes[f] made
+  mutable std::uint32_t ZeroFaces = 0; // bit f (made with them): B_f and every K_f zero
   bool SetupFaceForm();
   void SetupFaceCoefficients(int f) const;
   void SetupAllFaceCoefficients() const;
