@@ -1327,44 +1327,11 @@ void CellSweep::SetupFaceCoefficients(int f) const
   this->CoefReady |= std::uint32_t(1) << f;
 }
 
-// Every face's B_f and K_f at once, tet by tet (each face's sums in the order of its tets,
-// as SetupFaceCoefficients adds them: the same bits).
+// Every face's B_f and K_f (the rows need them all).
 void CellSweep::SetupAllFaceCoefficients() const
 {
-  const int nq = this->Nq, nf = this->NumberOfFaces;
-  for (int f = 0; f < nf; ++f)
-  {
-    this->FaceB[f] = 0.0;
-    for (int q = 0; q < nq; ++q)
-      this->FaceK[f][q] = 0.0;
-  }
-  for (int t = 0; t < this->NumberOfTets; ++t)
-  {
-    const Tet& tet = this->Tets[t];
-    for (int j = 0; j < 4; ++j)
-    {
-      const int f = tet.Faces[j];
-      const double role =
-        (tet.ExitBits >> f & 1u) ? 1.0 : (tet.EntryBits >> f & 1u) ? -1.0 : 0.0;
-      const double ws = tet.Weight * role;
-      this->FaceB[f] += ws;
-      for (int q = 0; q < nq; ++q)
-        this->FaceK[f][q] += ws * this->ZSlope[t][q];
-    }
-  }
-  std::uint32_t zeros = 0;
-  for (int f = 0; f < nf; ++f)
-  {
-    bool zero = this->FaceB[f] == 0.0;
-    for (int q = 0; q < nq; ++q)
-    {
-      this->FaceK[f][q] = -0.5 * this->FaceK[f][q];
-      zero = zero && this->FaceK[f][q] == 0.0;
-    }
-    zeros |= std::uint32_t(zero) << f;
-  }
-  this->ZeroFaces = zeros;
-  this->CoefReady = nf < 32 ? (std::uint32_t(1) << nf) - 1 : ~std::uint32_t(0);
+  for (int f = 0; f < this->NumberOfFaces; ++f)
+    this->SetupFaceCoefficients(f);
 }
 
 namespace
