@@ -208,6 +208,10 @@ struct vtkFlowImagingFilter::Internals
   flowimaging_vtk::ExtrusionCache Extrusion; // PLANAR: its extruded leaves
   flowimaging_vtk::ValueBuffers Buffers;     // its point-value arrays, to be filled again
   flowimaging_vtk::BackgroundPicture Picture; // BOS: the background picture read last
+  // The overlap candidate search over all of its cells, for other views of them, and
+  // what the cells were made of (OverlapProofsKey).
+  flowimaging::RayIntegrator::OverlapProofs OverlapProofs;
+  std::vector<std::uint64_t> OverlapProofsKey;
 
   // Forget all that is kept between updates (CacheBetweenUpdates off).
   void Clear()
@@ -219,6 +223,8 @@ struct vtkFlowImagingFilter::Internals
     this->Extrusion.Clear();
     this->Buffers.Clear();
     this->Picture.Clear();
+    this->OverlapProofs = flowimaging::RayIntegrator::OverlapProofs();
+    this->OverlapProofsKey.clear();
   }
 };
 
@@ -470,6 +476,7 @@ struct vtkFlowImagingFilter::Run
   double Width = 0.0, Height = 0.0; // the image's size
   double Diagonal = 0.0, MeanCellEdge = 0.0;
   double FoldedLayers = 1.0; // > 1: the one block folded into a layer of column sums
+  double ReusedOverlapSearch = 0.0; // ranks whose overlap candidate search was kept
   double Step = 0.0; // FIXED_STEP's step, else 0
   bool NeedsDerivatives = false, FieldSpace = false;
   flowimaging_vtk::ExtractSettings Settings;
@@ -1724,13 +1731,45 @@ bool vtkFlowImagingFilter::IntegrateRays(Run& run)
     ? this->NumberOfRegions
     : kRegionsPerThread * flowimaging_vtk::NumberOfThreads();
   job.Buffers = this->CacheBetweenUpdates ? &this->Internal->Buffers : nullptr;
+  // The overlap proofs of an earlier update hold for the same cells in any view. What the
+  // cells are made of, leaving out the view: the leaves (their place, geometry and arrays,
+  // ghost layers included), the scene instances, each mesh's block key and cell count
+  // (the global numbering), a folded lattice's layers, the interpolant, and the scale of
+  // the quad diagonals' quantum for cells without world diagonals (a power of two of the
+  // image size).
+  if (this->CacheBetweenUpdates)
+  {
+    std::vector<std::uint64_t> key = flowimaging_vtk::LeavesKey(run.Leaves);
+    for (const flowimaging_vtk::SceneInstance& instance : run.Instances)
+      instance.AppendKey(key);
+    for (const flowimaging::Mesh& mesh : run.Meshes)
+    {
+      key.push_back(std::uint64_t(mesh.Block));
+      key.push_back(std::uint64_t(flowimaging::NumberOfMeshCells(mesh)));
+    }
+    flowimaging_vtk::AppendNumbersKey(&run.FoldedLayers, 1, key);
+    key.push_back(run.Settings.Quadratic ? 1 : 0);
+    const double size = std::max(run.Plane.GetWidth(), run.Plane.GetHeight());
+    key.push_back(
+      std::uint64_t(std::int64_t(size > 0 && std::isfinite(size) ? std::ilogb(size) : 0)));
+    if (key != this->Internal->OverlapProofsKey)
+    {
+      this->Internal->OverlapProofs = flowimaging::RayIntegrator::OverlapProofs();
+      this->Internal->OverlapProofsKey = std::move(key);
+    }
+  }
+  // (Without caching, every cell is searched all the same: an image does not depend on
+  // whether an earlier view's search served it.)
+  flowimaging::RayIntegrator::OverlapProofs thisUpdate;
+  job.OverlapProofs = this->CacheBetweenUpdates ? &this->Internal->OverlapProofs : &thisUpdate;
   job.Progress = [this](int done, int batches) {
     this->UpdateProgress(0.3 + 0.6 * done / batches);
     return this->GetAbortExecute() != 0;
   };
   run.ThreadRegions = job.ThreadRegions;
   flowimaging::RayIntegrator integrator(run.Plane, run.Meshes, job.NumberOfQuantities);
-  flowimaging_vtk::IntegrationStrategy::Prepare(job, integrator);
+  run.ReusedOverlapSearch = flowimaging_vtk::IntegrationStrategy::Prepare(job, integrator) ? 1.0 : 0.0;
+  run.Par.AllSum({ &run.ReusedOverlapSearch });
   const flowimaging::IntegrationCounts cells = integrator.GetCounts();
   run.Strategy = this->ChooseStrategy(run);
   // One process integrates alone, whatever the strategy: as one partial image.
@@ -2230,6 +2269,7 @@ void vtkFlowImagingFilter::AddCountFieldData(const Run& run, vtkFieldData* fd) c
   AddDouble(fd, "ReusedExtrusion", run.Cells.ReusedExtrusion);
   AddDouble(fd, "ReusedQuadDiagonals", run.Cells.ReusedDiagonals);
   AddDouble(fd, "ReusedWorldDerivatives", run.Cells.ReusedDerivatives);
+  AddDouble(fd, "ReusedOverlapSearch", run.ReusedOverlapSearch);
   AddString(fd, "OverlapRule", OverlapRuleName(this->OverlapRule));
   AddDouble(fd, "NumberOfOverlapStretches", rays.OverlapStretches);
   AddDouble(fd, "NumberOfOverlapCandidateCells", rays.OverlapCandidates);

@@ -186,8 +186,11 @@
  * coordinates, so that the imaged field is the same for every view) are kept the same
  * way, one byte per cell, and so are a structured block's derivatives of n in world
  * coordinates (the gradient, 3 values per point, or for the shadowgraph the symmetric part
- * of its derivatives, 6), which each update takes along its image axes. The field data say
- * what an update took from the one before ("ReusedGhostLayers", "ReusedExtrusion": ranks;
+ * of its derivatives, 6), which each update takes along its image axes. The overlap
+ * candidate search (which cells of different blocks may overlap: separation proofs of the
+ * cells' geometry, one byte per cell) is kept too and serves a new view whose image size
+ * lies under the same power of two. The field data say what an update took from the one
+ * before ("ReusedGhostLayers", "ReusedExtrusion", "ReusedOverlapSearch": ranks;
  * "ReusedQuadDiagonals", "ReusedWorldDerivatives": blocks). The arrays an update fills
  * afresh (the blocks' point values, the ray sums and images) are kept too, for the next
  * update to write into (about the size of the point values and of the images).

@@ -664,11 +664,12 @@ bool CommonBoxes(const std::vector<double>& boxes, double tolerance,
   return true;
 }
 
-// The dense block index (in keys) and box of global cell g when it is imaged, else -1.
+// The dense block index (in keys) and box of global cell g when it takes part in the
+// search (imaged, or with `all` any cell that some view could integrate), else -1.
 int ImagedBox(const RayIntegrator& in, const std::vector<std::int64_t>& keys, std::int64_t g,
-  double box[6])
+  bool all, double box[6])
 {
-  if (!in.IsImaged(g))
+  if (!(all ? in.IsSearchable(g) : in.IsImaged(g)))
     return -1;
   CellKind kind;
   const double* pts[8];
@@ -679,7 +680,8 @@ int ImagedBox(const RayIntegrator& in, const std::vector<std::int64_t>& keys, st
 
 // Bounding box of each block's imaged cells (6 per dense block index; empty boxes are
 // +inf, -inf).
-std::vector<double> BlockBoxes(const RayIntegrator& in, const std::vector<std::int64_t>& keys)
+std::vector<double> BlockBoxes(
+  const RayIntegrator& in, const std::vector<std::int64_t>& keys, bool all)
 {
   std::vector<double> boxes = EmptyBoxes(keys.size());
   std::mutex merge;
@@ -688,7 +690,7 @@ std::vector<double> BlockBoxes(const RayIntegrator& in, const std::vector<std::i
     double box[6];
     for (std::int64_t g = begin; g < end; ++g)
     {
-      const int b = ImagedBox(in, keys, g, box);
+      const int b = ImagedBox(in, keys, g, all, box);
       if (b < 0)
         continue;
       double* bb = local.data() + 6 * std::size_t(b);
@@ -710,14 +712,14 @@ std::vector<double> BlockBoxes(const RayIntegrator& in, const std::vector<std::i
 
 // The imaged cells that reach into a common box of their block (1 per global cell).
 std::vector<char> NearCells(const RayIntegrator& in, const std::vector<std::int64_t>& keys,
-  const std::vector<std::vector<double>>& common)
+  const std::vector<std::vector<double>>& common, bool all)
 {
   std::vector<char> near(std::size_t(in.GetNumberOfCells()), 0);
   in.ForCellRanges([&](std::int64_t begin, std::int64_t end) {
     double box[6];
     for (std::int64_t g = begin; g < end; ++g)
     {
-      const int b = ImagedBox(in, keys, g, box);
+      const int b = ImagedBox(in, keys, g, all, box);
       if (b < 0)
         continue;
       const std::vector<double>& list = common[std::size_t(b)];
@@ -788,18 +790,15 @@ void MarkedCellLists(const std::vector<double>& cellBoxes, const std::vector<std
 // other blocks are found through a grid of cell lists (about one bin per marked cell),
 // and every such pair is tested once (CellsDisjoint); a cell stays a candidate only if
 // one of its pairs is not proven apart.
-// Tolerance: the overlap tolerance (overlaps shorter than it are rounding, see
-// ResolveRay), at least 32 eps of the coordinates' magnitude (rounding of
+// Tolerance (OverlapCandidates): the overlap tolerance (overlaps shorter than it are
+// rounding, see ResolveRay), at least 32 eps of the coordinates' magnitude (rounding of
 // the separating-axis projections far from the origin).
 // Of the `marked` cells (indices into `cells`, with their boxes and dense block indices),
 // those not proven apart from every box-overlapping marked cell of another block (1).
 std::vector<char> ProveApart(const RayIntegrator& in, const std::vector<std::int64_t>& cells,
   const std::vector<double>& cellBoxes, const std::vector<int>& cellBlock,
-  const std::vector<std::size_t>& marked, const double region[6], double magnitude,
-  double overlapTolerance)
+  const std::vector<std::size_t>& marked, const double region[6], double tolerance)
 {
-  const double tolerance = std::fmax(overlapTolerance,
-    32.0 * std::numeric_limits<double>::epsilon() * magnitude);
   const std::size_t n = marked.size();
   if (n == 0)
     return std::vector<char>();
@@ -864,8 +863,21 @@ std::vector<char> ProveApart(const RayIntegrator& in, const std::vector<std::int
 }
 } // namespace
 
-std::vector<std::uint8_t> OverlapCandidates(const RayIntegrator& in, double overlapTolerance)
+double PowerOfTwoAbove(double x)
 {
+  if (!(x > 0.0) || !std::isfinite(x))
+    return x > 0.0 ? x : 0.0;
+  int e;
+  const double m = std::frexp(x, &e); // x = m 2^e, m in [0.5, 1)
+  return m == 0.5 ? x : std::ldexp(1.0, e);
+}
+
+std::vector<std::uint8_t> OverlapCandidates(const RayIntegrator& in, double overlapTolerance,
+  CandidateCells which, double* usedTolerance)
+{
+  const bool all = which == CandidateCells::All;
+  if (usedTolerance) // (what the proofs would use, where none are needed)
+    *usedTolerance = all ? PowerOfTwoAbove(overlapTolerance) : overlapTolerance;
   // The blocks present (dense indices of their keys), from the meshes.
   const std::vector<std::int64_t> keys = in.BlockKeys();
   if (keys.size() < 2)
@@ -873,32 +885,37 @@ std::vector<std::uint8_t> OverlapCandidates(const RayIntegrator& in, double over
 
   // Bounding box of each block's cells that rays meet. (A cell whose footprint holds no
   // pixel centre meets no ray, so no ray can see it overlap another: cropped and small
-  // images search only the cells they image.) The passes over cells either merge minima
-  // and maxima or write one flag per cell, so their results do not depend on how the
-  // ranges of cells are split or ordered.
-  const std::vector<double> boxes = BlockBoxes(in, keys);
+  // images search only the cells they image; CandidateCells::All searches every cell.)
+  // The passes over cells either merge minima and maxima or write one flag per cell, so
+  // their results do not depend on how the ranges of cells are split or ordered.
+  const std::vector<double> boxes = BlockBoxes(in, keys, all);
   double scene[6];
   SceneBox(boxes, scene);
   // Common boxes beyond rounding of the scene's size.
   const double size = std::fmax(scene[1] - scene[0], std::fmax(scene[3] - scene[2], scene[5] - scene[4]));
-  const double tolerance = 1e-12 * size;
+  const double boxTolerance = 1e-12 * size;
   double region[6];
   std::vector<std::vector<double>> common; // 6 per common box
-  if (!CommonBoxes(boxes, tolerance, common, region))
+  if (!CommonBoxes(boxes, boxTolerance, common, region))
     return {};
 
-  // The imaged cells that reach into a common box of their block, with their boxes; of
-  // them, those whose bins another block's cells share (indices into `cells`).
+  // The cells that reach into a common box of their block, with their boxes; of them,
+  // those whose bins another block's cells share (indices into `cells`).
   std::vector<std::int64_t> cells;
   std::vector<double> cellBoxes;
   std::vector<int> cellBlock;
   const std::vector<std::size_t> marked =
-    SharedCells(in, NearCells(in, keys, common), keys, region, cells, cellBoxes, cellBlock);
+    SharedCells(in, NearCells(in, keys, common, all), keys, region, cells, cellBoxes, cellBlock);
   double magnitude = 0.0;
   for (const double x : scene)
     magnitude = std::fmax(magnitude, std::fabs(x));
+  const double floor = 32.0 * std::numeric_limits<double>::epsilon() * magnitude;
+  const double tolerance = all ? std::fmax(PowerOfTwoAbove(overlapTolerance), PowerOfTwoAbove(floor))
+                               : std::fmax(overlapTolerance, floor);
+  if (usedTolerance)
+    *usedTolerance = tolerance;
   const std::vector<char> notApart =
-    ProveApart(in, cells, cellBoxes, cellBlock, marked, region, magnitude, overlapTolerance);
+    ProveApart(in, cells, cellBoxes, cellBlock, marked, region, tolerance);
   std::vector<std::uint8_t> candidate(std::size_t(in.GetNumberOfCells()), 0);
   for (std::size_t u = 0; u < marked.size(); ++u)
     if (notApart[u])

@@ -108,15 +108,35 @@ private:
 
 class RayIntegrator;
 
+/// Which cells the candidate search takes: those that rays of this image meet (footprints
+/// holding a pixel centre), or all that some view could integrate (neither skipped nor
+/// collapsed: RayIntegrator::IsSearchable), whose flags then hold for every view of the
+/// same cells.
+enum class CandidateCells
+{
+  Imaged,
+  All
+};
+
 /// The candidate search (RayIntegrator::FindOverlapCandidates): one flag per global cell
-/// of `integrator` (after its footprints), set for the imaged cells that may overlap an
-/// imaged cell of another block along some ray; empty when no two blocks' boxes of imaged
-/// cells overlap in volume. Blocks' boxes, then the cells reaching into a common box of
-/// two blocks, then those sharing bins with another block's, then separation proofs
-/// (CellsDisjoint) of their box-overlapping pairs, on the integrator's threads (RunRanges).
-/// Flags only ever go from 0 to 1, so the result does not depend on the threads.
-/// `overlapTolerance`: overlaps shorter than this (a length) are rounding.
-std::vector<std::uint8_t> OverlapCandidates(const RayIntegrator& integrator, double overlapTolerance);
+/// of `integrator` (after its footprints), set for the cells taken (`which`) that may
+/// overlap a cell taken of another block along some ray; empty when no two blocks' boxes
+/// of such cells overlap in volume. Blocks' boxes, then the cells reaching into a common
+/// box of two blocks, then those sharing bins with another block's, then separation
+/// proofs (CellsDisjoint) of their box-overlapping pairs, on the integrator's threads
+/// (RunRanges). Flags only ever go from 0 to 1, so the result does not depend on the
+/// threads. `overlapTolerance`: overlaps shorter than this (a length) are rounding; the
+/// proofs use it, or 32 eps of the scene's largest coordinate where that is larger, and
+/// `usedTolerance` (if given) receives what they used. Searching all cells, each of the
+/// two is first raised to a power of two (PowerOfTwoAbove), so that views of the same
+/// cells whose image sizes differ by less than that step use the same tolerance.
+std::vector<std::uint8_t> OverlapCandidates(const RayIntegrator& integrator,
+  double overlapTolerance, CandidateCells which = CandidateCells::Imaged,
+  double* usedTolerance = nullptr);
+
+/// The smallest power of two not below x > 0 (x itself when it is one; 0 for x <= 0 or
+/// NaN, x for +inf).
+double PowerOfTwoAbove(double x);
 
 /// Whether two boxes intersect with positive volume beyond `tolerance` in each axis;
 /// `intersection` receives the common box.

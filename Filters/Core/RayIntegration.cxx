@@ -305,17 +305,61 @@ void RayIntegrator::ForCellRanges(
   this->RunRanges(0, this->TotalCells, kGrain, body);
 }
 
-void RayIntegrator::FindOverlapCandidates(bool summarise)
+bool RayIntegrator::IsSearchable(std::int64_t g) const
+{
+  const std::uint8_t status = this->Status[std::size_t(g)];
+  return status == Used || status == Empty;
+}
+
+bool RayIntegrator::FindOverlapCandidates(bool summarise, OverlapProofs* kept)
 {
   this->Candidate.clear();
   this->Candidates = 0;
+  bool served = false;
   if (this->Rule == OverlapRule::CountAll && !summarise)
-    return;
-  this->Candidate = OverlapCandidates(*this, this->OverlapTolerance);
+    return served;
+  if (!kept)
+    this->Candidate = OverlapCandidates(*this, this->OverlapTolerance);
+  else
+  {
+    constexpr std::uint8_t kMayOverlap = 1, kSearched = 2;
+    const std::size_t n = std::size_t(this->TotalCells);
+    // The tolerance a search of these cells in this view would use (OverlapCandidates): the
+    // overlap tolerance's power of two, unless 32 eps of the largest coordinate exceeds it
+    // (bounded here by every point's).
+    double magnitude = 0.0;
+    for (const Mesh& m : this->Meshes)
+      for (std::int64_t i = 0; i < 3 * m.NumberOfPoints; ++i)
+        magnitude = std::fmax(magnitude, std::fabs(m.Points[i]));
+    const double tolerance = PowerOfTwoAbove(this->OverlapTolerance);
+    bool holds = kept->Flags.size() == n && kept->Tolerance == tolerance &&
+      PowerOfTwoAbove(32.0 * std::numeric_limits<double>::epsilon() * magnitude) <= tolerance;
+    for (std::size_t g = 0; g < n && holds; ++g)
+      holds = !this->IsImaged(std::int64_t(g)) || (kept->Flags[g] & kSearched);
+    served = holds && n > 0;
+    if (!holds)
+    {
+      const std::vector<std::uint8_t> found = OverlapCandidates(
+        *this, this->OverlapTolerance, CandidateCells::All, &kept->Tolerance);
+      kept->Flags.assign(n, 0);
+      this->ForCellRanges([&](std::int64_t begin, std::int64_t end) {
+        for (std::int64_t g = begin; g < end; ++g)
+          kept->Flags[std::size_t(g)] = std::uint8_t(
+            (this->IsSearchable(g) ? kSearched : 0) | (!found.empty() && found[std::size_t(g)] ? kMayOverlap : 0));
+      });
+    }
+    this->Candidate.assign(n, 0);
+    this->ForCellRanges([&](std::int64_t begin, std::int64_t end) {
+      for (std::int64_t g = begin; g < end; ++g)
+        this->Candidate[std::size_t(g)] =
+          std::uint8_t((kept->Flags[std::size_t(g)] & kMayOverlap) && this->IsImaged(g));
+    });
+  }
   for (const std::uint8_t c : this->Candidate)
     this->Candidates += c;
   if (this->Candidates == 0)
     this->Candidate.clear();
+  return served;
 }
 
 namespace

@@ -147,12 +147,32 @@ public:
   /// `body` over ranges of all global cells, through the range runner.
   void ForCellRanges(const std::function<void(std::int64_t, std::int64_t)>& body) const;
 
+  /// The candidate search over every cell (CandidateCells::All), kept by the caller for
+  /// later integrators of the same cells in other views: per global cell, bit 0 "may
+  /// overlap a cell of another block", bit 1 "searched"; and the tolerance its proofs
+  /// used. The proofs are of the cells' geometry, not of the view: points seen in another
+  /// view move by the rounding of the view transform, a few ulps, far inside the
+  /// tolerance. The caller must know that the cells are the same (same meshes, same
+  /// numbering, same world geometry).
+  struct OverlapProofs
+  {
+    std::vector<std::uint8_t> Flags; // empty: none yet
+    double Tolerance = 0.0;
+  };
   /// Between phases 1 and 2: mark the used cells that may overlap a used cell of another
   /// block along some ray (OverlapCandidates; cells whose footprints hold no ray are left
   /// out). Nothing is marked for one block, for blocks whose bounding
   /// boxes do not overlap in volume, or (when `summarise` is false) under 'Count All'.
   /// With `summarise`, 'Count All' also marks them, so that the overlaps are measured.
-  void FindOverlapCandidates(bool summarise = false);
+  /// With `kept`: its flags on the imaged cells where they hold for this integrator (as
+  /// many cells, every imaged cell searched, the tolerance that a search in this view would
+  /// use: OverlapCandidates with CandidateCells::All); otherwise every cell is searched
+  /// and `kept` receives the result. So a search kept from an earlier view gives the
+  /// candidates that searching again would give. The candidates can include cells that
+  /// overlap only cells this image does not meet (overlap resolution then finds no
+  /// stretch covered twice along their rays).
+  /// Returns whether `kept` served (no search made; false without cells).
+  bool FindOverlapCandidates(bool summarise = false, OverlapProofs* kept = nullptr);
   /// Whether global cell g goes through overlap resolution.
   bool IsCandidate(std::int64_t g) const
   {
@@ -176,6 +196,9 @@ public:
   {
     return this->IsUsed(g) && !this->Footprints[std::size_t(g)].Empty();
   }
+  /// Whether global cell g could be integrated in some view of these cells: neither
+  /// skipped (Mesh::CellSkip) nor collapsed (unknown kind or bad ids); used or empty.
+  bool IsSearchable(std::int64_t g) const;
   /// The sorted keys of the blocks present in the meshes.
   std::vector<std::int64_t> BlockKeys() const;
   const RegionPartition& GetPartition() const { return this->Regions; }

@@ -113,7 +113,12 @@ void RegionPartitionStrategy::Integrate(
   std::vector<flowimaging::Mesh> meshes = *this->Job.Meshes;
   meshes.push_back(received.AsMesh());
   flowimaging::RayIntegrator local(*this->Job.Plane, meshes, this->Job.NumberOfQuantities);
-  Prepare(this->Job, local);
+  // (The cells received differ from view to view: this search is made afresh, over every
+  // cell, as the rank's own is where nothing is kept.)
+  IntegrationJob job = this->Job;
+  flowimaging::RayIntegrator::OverlapProofs proofs;
+  job.OverlapProofs = &proofs;
+  Prepare(job, local);
   result.OverlapCandidates = double(local.GetCounts().OverlapCandidates);
   flowimaging::RegionPartition threads;
   if (plan.MyRegion >= 0)

@@ -114,7 +114,7 @@ IntegrationStrategy::IntegrationStrategy(const Parallel& par, const IntegrationJ
 {
 }
 
-void IntegrationStrategy::Prepare(const IntegrationJob& job, flowimaging::RayIntegrator& integrator)
+bool IntegrationStrategy::Prepare(const IntegrationJob& job, flowimaging::RayIntegrator& integrator)
 {
   integrator.SetOverlapRule(job.Rule);
   integrator.SetFixedStep(job.Step);
@@ -126,7 +126,7 @@ void IntegrationStrategy::Prepare(const IntegrationJob& job, flowimaging::RayInt
   });
   ThreadedFor(0, integrator.GetNumberOfCells(), kCellGrain,
     [&](vtkIdType begin, vtkIdType end) { integrator.ComputeFootprints(begin, end); });
-  integrator.FindOverlapCandidates(job.MeasureOverlaps);
+  return integrator.FindOverlapCandidates(job.MeasureOverlaps, job.OverlapProofs);
 }
 
 void IntegrationStrategy::Allocate(IntegrationResult& result) const

@@ -67,6 +67,9 @@ struct IntegrationJob
   bool Quadratic = false;       // the meshes' point values carry gradients (Mesh::Quadratic)
   int ThreadRegions = 1;        // regions a rank's threads share
   ValueBuffers* Buffers = nullptr; // arrays of earlier updates for the sums (may be null)
+  // The overlap candidate search of an earlier update of the same cells, reused and
+  // kept (RayIntegrator::FindOverlapCandidates; may be null: this image's cells searched).
+  flowimaging::RayIntegrator::OverlapProofs* OverlapProofs = nullptr;
   /// Called on the main thread after batch `done` of `batches`; returns true to abort.
   std::function<bool(int done, int batches)> Progress;
 };
@@ -101,8 +104,9 @@ public:
   virtual ~IntegrationStrategy() = default;
 
   /// Sets up `integrator` for the job: overlap rule, fixed step, threads, then its
-  /// footprints and overlap candidates.
-  static void Prepare(const IntegrationJob& job, flowimaging::RayIntegrator& integrator);
+  /// footprints and overlap candidates. Returns whether job.OverlapProofs served the
+  /// candidate search.
+  static bool Prepare(const IntegrationJob& job, flowimaging::RayIntegrator& integrator);
 
   /// This rank's share of the ray sums into `result`, from `prepared` (this rank's cells,
   /// after Prepare). Collective.

@@ -251,15 +251,22 @@ void ForEachPixel(const ImagePlane& plane, Visit&& visit)
 }
 
 Result IntegrateScene(const ImagePlane& plane, const std::vector<Mesh>& meshes, OverlapRule rule,
-  int regions = 1, bool summarise = true, double step = 0.0)
+  int regions = 1, bool summarise = true, double step = 0.0,
+  RayIntegrator::OverlapProofs* kept = nullptr, std::int64_t* imaged = nullptr)
 {
   RayIntegrator integrator(plane, meshes, 2);
   integrator.SetOverlapRule(rule);
   integrator.SetFixedStep(step);
   integrator.ComputeFootprints(0, integrator.GetNumberOfCells());
-  integrator.FindOverlapCandidates(summarise);
+  integrator.FindOverlapCandidates(summarise, kept);
   Result out;
   out.Candidates = integrator.GetCounts().OverlapCandidates;
+  if (imaged)
+  {
+    *imaged = 0;
+    for (std::int64_t g = 0; g < integrator.GetNumberOfCells(); ++g)
+      *imaged += integrator.IsImaged(g) ? 1 : 0;
+  }
   integrator.Partition(regions);
   const std::size_t pixels = std::size_t(plane.GetNx()) * plane.GetNy();
   out.Image.assign(2 * pixels, 0.0);
@@ -313,6 +320,101 @@ TEST(OverlapResolution, FineCubeInCoarseCubeLinearFieldIsExact)
 // With a curved field each grid's interpolant differs: 'Finest Cell' takes the fine one
 // inside the fine cube, 'Block Order' with the coarse cube first takes the coarse one:
 // so the two images differ where rays cross the fine cube, and only there.
+// The candidate search over every cell, kept from one view, serves another view of the
+// same cells: a cropped view along -z keeps it, an oblique view with an image size of the
+// same power of two takes it and gets the candidates and the image (bit for bit) that
+// its own search gives. That it took it shows with every cell flagged (the overlap path
+// for all of them: the same image to rounding); a view whose image size is four times
+// larger (another tolerance) searches again.
+TEST(OverlapResolution, KeptProofsServeOtherViewsOfTheSameCells)
+{
+  const double zero[3] = { 0, 0, 0 }, centre[3] = { 0.1, -0.15, 0.05 };
+  const std::vector<double> coarse = RotatedCube(9, zero, 1.0, 0.0);
+  const std::vector<double> fine = RotatedCube(13, centre, 0.45, 0.5);
+  struct View
+  {
+    ImagePlane Plane;
+    std::vector<double> Coarse, Fine, CoarseValues, FineValues;
+    std::vector<Mesh> Meshes() const
+    {
+      const int cd[3] = { 9, 9, 9 }, fd[3] = { 13, 13, 13 };
+      Mesh f = Structured(fd, this->Fine, this->FineValues, 2);
+      Mesh c = Structured(cd, this->Coarse, this->CoarseValues, 2);
+      f.Block = 0;
+      c.Block = 1;
+      return { f, c };
+    }
+  };
+  auto view = [&](View& v, const double d[3], const double up[3], const double c[3], double size,
+                int n) {
+    v.Plane.SetView(d, up, c, nullptr);
+    v.Plane.SetImage(size, size, n, n, nullptr);
+    v.Coarse = ToView(v.Plane, coarse);
+    v.Fine = ToView(v.Plane, fine);
+    v.CoarseValues = LinearField(v.Coarse);
+    v.FineValues = LinearField(v.Fine);
+  };
+  const double down[3] = { 0, 0, -1 }, oblique[3] = { 0.4, -0.3, -1 }, up[3] = { 0, 1, 0 };
+  const double cropCentre[3] = { 0.3, 0.2, 0.0 }, middle[3] = { 0.05, -0.02, 0.3 };
+  // Image sizes 0.8 and 0.9: overlap tolerances 0.8e-9 and 0.9e-9, both under 2^-30.
+  View a, b, c;
+  view(a, down, up, cropCentre, 0.8, 32);
+  view(b, oblique, up, middle, 0.9, 40);
+  view(c, oblique, up, middle, 3.6, 40);
+  RayIntegrator::OverlapProofs kept;
+  std::int64_t imagedA = 0, imagedB = 0;
+  const Result inA = IntegrateScene(a.Plane, a.Meshes(), OverlapRule::FinestCell, 1, true, 0.0,
+    &kept, &imagedA);
+  const std::int64_t cells = 8 * 8 * 8 + 12 * 12 * 12;
+  ASSERT_EQ(kept.Flags.size(), std::size_t(cells));
+  EXPECT_EQ(kept.Tolerance, std::ldexp(1.0, -30));
+  std::int64_t flagged = 0;
+  for (const std::uint8_t f : kept.Flags)
+  {
+    EXPECT_TRUE(f & 2u); // every cell searched
+    flagged += f & 1u;
+  }
+  // The crop images part of the cells; the search flagged more than it images.
+  EXPECT_LT(imagedA, cells);
+  EXPECT_GT(inA.Candidates, 100);
+  EXPECT_GT(flagged, inA.Candidates);
+
+  RayIntegrator::OverlapProofs ownB;
+  const Result freshB = IntegrateScene(b.Plane, b.Meshes(), OverlapRule::FinestCell, 1, true, 0.0,
+    &ownB, &imagedB);
+  const Result keptB =
+    IntegrateScene(b.Plane, b.Meshes(), OverlapRule::FinestCell, 1, true, 0.0, &kept);
+  EXPECT_EQ(ownB.Flags, kept.Flags);
+  EXPECT_EQ(keptB.Candidates, freshB.Candidates);
+  EXPECT_EQ(keptB.Image, freshB.Image);
+  EXPECT_EQ(keptB.Overlap, freshB.Overlap);
+
+  // Every cell flagged: taken (every imaged cell a candidate), the same image to rounding.
+  RayIntegrator::OverlapProofs all = kept;
+  for (std::uint8_t& f : all.Flags)
+    f |= 1u;
+  const Result allB = IntegrateScene(b.Plane, b.Meshes(), OverlapRule::FinestCell, 1, true, 0.0, &all);
+  EXPECT_EQ(allB.Candidates, imagedB);
+  double peak = 0.0, worst = 0.0;
+  for (std::size_t p = 0; p < allB.Image.size(); ++p)
+  {
+    peak = std::fmax(peak, std::fabs(freshB.Image[p]));
+    worst = std::fmax(worst, std::fabs(allB.Image[p] - freshB.Image[p]));
+  }
+  EXPECT_GT(peak, 1.0);
+  EXPECT_LT(worst, 1e-13 * peak);
+
+  // A four times larger image (tolerance 3.6e-9, under 2^-28): searched again.
+  RayIntegrator::OverlapProofs ownC;
+  const Result freshC =
+    IntegrateScene(c.Plane, c.Meshes(), OverlapRule::FinestCell, 1, true, 0.0, &ownC);
+  const Result againC = IntegrateScene(c.Plane, c.Meshes(), OverlapRule::FinestCell, 1, true, 0.0, &all);
+  EXPECT_EQ(all.Tolerance, std::ldexp(1.0, -28));
+  EXPECT_EQ(all.Flags, ownC.Flags);
+  EXPECT_EQ(againC.Candidates, freshC.Candidates);
+  EXPECT_EQ(againC.Image, freshC.Image);
+}
+
 TEST(OverlapResolution, RulesDifferOnlyWhereGridsOverlap)
 {
   OversetScene scene;

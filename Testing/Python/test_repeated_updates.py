@@ -11,8 +11,9 @@ after a new view (the layers reused), after a new Gladstone-Dale constant, after
 changed input (the layers built anew), after a changed geometry and after moved points
 with the same arrays, after a mode that needs no layers and back, after a new input
 object, with an unstructured block beside the structured ones, and for a planar solution
-after a new resolution, a reversed view, a new span and a changed input; and with
-CacheBetweenUpdates off. Every image is compared bit for bit with the one a filter made
+after a new resolution, a reversed view, a new span and a changed input; for overlapping
+blocks (the overlap candidate search over all cells kept) after a cropped view, a new view
+and a changed input; and with CacheBetweenUpdates off. Every image is compared bit for bit with the one a filter made
 afresh for the same settings gives; the changed input must change the image. On several
 ranks the reuse is agreed over the ranks (rank 0 holds the image). The field data say what
 each update took from the one before.
@@ -209,5 +210,71 @@ for mode in ("Shadowgraph", "Schlieren"):
     planar.Amplitude = 0.3
     same("planar %s, changed input" % mode, arrays(image),
          planar_fresh(mode, Resolution=[32, 30], ViewDirection=[0, 0, 1]))
+    ps.Delete(image)
+
+# Overlapping blocks: the overlap candidate search over all their cells is kept for a new
+# view of the same cells whose image size is of the same power of two (a cropped view
+# along one direction, then a crop of another size along another), searched again for
+# another size (the whole object) and kept for it again, and searched again after a
+# changed input; each image is the one a new filter gives, with the same count of
+# candidate cells, and the field data say when the search was kept (the ranks holding
+# cells that kept theirs).
+overset = ps.FlowImagingPhantom(GridType="Overset Boxes", Dimensions=[14, 14, 14],
+                                ObjectType="Gaussian", Amplitude=0.5, Width=0.4,
+                                Center=[0.1, -0.05, 0.02])
+# Image sizes 0.6 and 0.9: overlap tolerances (1e-9 of the size) under the same power of
+# two, 2^-30; the fitted image of the whole object is larger than 1.
+crop = dict(UseInputCenter=0, ImageCenter=[0.3, 0.2, 0.0], ImageSize=[0.6, 0.6])
+other_crop = dict(UseInputCenter=1, ImageSize=[0.9, 0.9])
+whole = dict(UseInputCenter=1, ImageSize=[0.0, 0.0])
+
+
+def overset_arrays(proxy):
+    """The image's arrays, its count of overlap candidate cells and ReusedOverlapSearch, on
+    rank 0."""
+    proxy.UpdatePipeline()
+    data = sm.Fetch(proxy)
+    if rank != 0:
+        return None, None, None
+    pd = data.GetPointData()
+    got = {name: np.array(pd.GetArray(name)) for name in ARRAYS if pd.GetArray(name)}
+    field = flowimaging.field_data(data)
+    return got, field.get("NumberOfOverlapCandidateCells"), field.get("ReusedOverlapSearch")
+
+
+def overset_fresh(mode, view, **extra):
+    f = ps.ComputationalFlowImaging(Input=overset, OpticalMode=mode,
+                                    **dict(settings(view), **extra))
+    out = overset_arrays(f)
+    ps.Delete(f)
+    return out
+
+
+for mode in ("Optical Path Difference", "Shadowgraph"):
+    image = ps.ComputationalFlowImaging(Input=overset, OpticalMode=mode,
+                                        **dict(settings(views[0]), **crop))
+    steps = (("cropped", views[0], crop, False), ("another crop, new view", views[1], other_crop, True),
+             ("the whole object", views[1], whole, False), ("the same view again", views[1], whole, True))
+    for label, view, extra, kept in steps:
+        ps.SetProperties(image, **dict(settings(view), **extra))
+        image.GetClientSideObject().Modified()
+        got, candidates, reuse = overset_arrays(image)
+        want, fresh_candidates, _ = overset_fresh(mode, view, **extra)
+        same("overset %s, %s" % (mode, label), got, want)
+        if rank == 0:
+            ft.check(candidates == fresh_candidates and candidates > 0,
+                     "overset %s, %s: %s candidate cells (a new filter: %s)"
+                     % (mode, label, candidates, fresh_candidates))
+            ft.check((reuse > 0) == kept, "overset %s, %s: ReusedOverlapSearch %s (%s)"
+                     % (mode, label, reuse, "kept" if kept else "searched again"))
+    overset.Amplitude = 0.3
+    got, candidates, reuse = overset_arrays(image)
+    want, fresh_candidates, _ = overset_fresh(mode, views[1], **whole)
+    same("overset %s, changed input" % mode, got, want)
+    if rank == 0:
+        ft.check(reuse == 0 and candidates == fresh_candidates,
+                 "overset %s, changed input: searched again (%s candidate cells, reused %s)"
+                 % (mode, candidates, reuse))
+    overset.Amplitude = 0.5
     ps.Delete(image)
 ft.finish()
