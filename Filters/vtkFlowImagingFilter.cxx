@@ -2088,28 +2088,30 @@ void vtkFlowImagingFilter::MeasureValidity(Run& run) const
   }
 }
 
-void vtkFlowImagingFilter::AssembleOutput(const Run& run, vtkImageData* output) const
+void vtkFlowImagingFilter::AssembleOutput(Run& run, vtkImageData* output) const
 {
   const flowimaging_vtk::OutputImage out(output, run.Nx, run.Ny, run.K, run.Par.Rank() == 0);
   out.SetGeometry(run.Width, run.Height);
-  const RayImages& images = run.Images;
-  out.AddPointArray("Intensity", { &images.Intensity }, true);
-  out.AddPointArray("OpticalPathDifference", { &images.Opd });
+  // One-component images of one ray per pixel become the output's arrays (no copies);
+  // the images are not used after this.
+  RayImages& images = run.Images;
+  out.AdoptPointArray("Intensity", images.Intensity, true);
+  out.AdoptPointArray("OpticalPathDifference", images.Opd);
   if (this->OpticalMode == SCHLIEREN || this->OpticalMode == BACKGROUND_ORIENTED_SCHLIEREN)
     out.AddPointArray("Deflection", { &images.EpsS, &images.EpsT });
   if (this->OpticalMode == SCHLIEREN && this->SchlierenCutoff == COLOUR_FILTER)
     out.AddPointArray("Colour", { &images.Red, &images.Green, &images.Blue });
   if (this->OpticalMode == BACKGROUND_ORIENTED_SCHLIEREN)
   {
-    out.AddPointArray("ReferenceBackground", { &images.Reference });
+    out.AdoptPointArray("ReferenceBackground", images.Reference);
     out.AddPointArray("BOSDisplacement", { &images.ShiftI, &images.ShiftJ });
   }
   if (this->OpticalMode == INTERFEROGRAM)
-    out.AddPointArray("FringeNumber", { &images.Fringe });
+    out.AdoptPointArray("FringeNumber", images.Fringe);
   if (this->OpticalMode == SHADOWGRAPH)
-    out.AddPointArray("LaplacianOPD", { &images.Laplacian });
+    out.AdoptPointArray("LaplacianOPD", images.Laplacian);
   if (this->ComputeOverlapLength)
-    out.AddPointArray("OverlapLength", { &run.Rays.OverlapLength });
+    out.AdoptPointArray("OverlapLength", run.Rays.OverlapLength);
   // Field data: what made the image.
   this->AddSceneFieldData(run, output->GetFieldData());
   this->AddMethodFieldData(run, output->GetFieldData());

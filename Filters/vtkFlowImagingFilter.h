@@ -953,7 +953,7 @@ private:
   void ApplyBackground(Run& run) const;
   void CheckValidity(Run& run) const;
   void MeasureValidity(Run& run) const;
-  void AssembleOutput(const Run& run, vtkImageData* output) const;
+  void AssembleOutput(Run& run, vtkImageData* output) const;
   void AddSceneFieldData(const Run& run, vtkFieldData* fd) const;
   void AddMethodFieldData(const Run& run, vtkFieldData* fd) const;
   void AddCountFieldData(const Run& run, vtkFieldData* fd) const;

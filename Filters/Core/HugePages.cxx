@@ -58,6 +58,21 @@ void* HugeAlloc(std::size_t bytes)
   return static_cast<char*>(base) + kHeader;
 }
 
+namespace
+{
+thread_local const void* gReleasing = nullptr;
+}
+
+bool HugeReleasing(const void* block) noexcept
+{
+  return block && block == gReleasing;
+}
+
+void HugeSetReleasing(const void* block) noexcept
+{
+  gReleasing = block;
+}
+
 void HugeFree(void* block)
 {
   if (!block)

@@ -16,6 +16,7 @@
 
 #include <cstddef>
 #include <new>
+#include <type_traits>
 #include <vector>
 
 namespace flowimaging
@@ -32,6 +33,12 @@ void* HugeAlloc(std::size_t bytes);
 /// function, so arrays that take ownership of a block (VTK's SetArrayFreeFunction) can.
 void HugeFree(void* block);
 
+/// Whether `block` is being handed out of its vector (HugeRelease) on this thread: then
+/// its allocator does not free it.
+bool HugeReleasing(const void* block) noexcept;
+/// Marks `block` (null: none) as being handed out on this thread (HugeRelease).
+void HugeSetReleasing(const void* block) noexcept;
+
 /// A std::allocator that takes its memory from HugeAlloc.
 template <typename T>
 struct HugeAllocator
@@ -43,7 +50,11 @@ struct HugeAllocator
   {
   }
   T* allocate(std::size_t n) { return static_cast<T*>(HugeAlloc(n * sizeof(T))); }
-  void deallocate(T* p, std::size_t) noexcept { HugeFree(p); }
+  void deallocate(T* p, std::size_t) noexcept
+  {
+    if (!HugeReleasing(p))
+      HugeFree(p);
+  }
   template <typename U>
   bool operator==(const HugeAllocator<U>&) const noexcept
   {
@@ -59,6 +70,22 @@ struct HugeAllocator
 /// A vector for the large arrays of an update.
 template <typename T>
 using HugeVector = std::vector<T, HugeAllocator<T>>;
+
+/// Takes the block out of `v`, which is left empty, for an owner that frees it with
+/// HugeFree (e.g. a VTK array, through SetArrayFreeFunction): its data, v.size() values
+/// (null when v holds no block).
+template <typename T>
+T* HugeRelease(HugeVector<T>& v)
+{
+  static_assert(std::is_trivially_destructible<T>::value, "the values outlive the vector");
+  if (v.capacity() == 0)
+    return nullptr;
+  T* data = v.data();
+  HugeSetReleasing(data);
+  HugeVector<T>().swap(v); // (the temporary's deallocate leaves the block alone)
+  HugeSetReleasing(nullptr);
+  return data;
+}
 
 } // namespace flowimaging
 #endif

@@ -37,6 +37,24 @@ void OutputImage::SetGeometry(double width, double height) const
     -0.5 * width + 0.5 * width / this->Nx, -0.5 * height + 0.5 * height / this->Ny, 0.0);
 }
 
+void OutputImage::AdoptPointArray(
+  const char* name, flowimaging::HugeVector<double>& image, bool scalars) const
+{
+  const std::size_t pixels = this->HoldsImage ? std::size_t(this->Nx) * this->Ny : 0;
+  if (this->K != 1 || pixels == 0 || image.size() != pixels)
+    return this->AddPointArray(name, { &image }, scalars);
+  vtkNew<vtkDoubleArray> array;
+  array->SetName(name);
+  array->SetNumberOfComponents(1);
+  array->SetArray(flowimaging::HugeRelease(image), vtkIdType(pixels), 0,
+    vtkAbstractArray::VTK_DATA_ARRAY_USER_DEFINED);
+  array->SetArrayFreeFunction(&flowimaging::HugeFree);
+  if (scalars)
+    this->Output->GetPointData()->SetScalars(array);
+  else
+    this->Output->GetPointData()->AddArray(array);
+}
+
 void OutputImage::AddPointArray(const char* name,
   std::initializer_list<const flowimaging::HugeVector<double>*> components, bool scalars) const
 {

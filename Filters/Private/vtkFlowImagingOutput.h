@@ -41,6 +41,10 @@ public:
   /// component); the active scalars when `scalars`.
   void AddPointArray(const char* name, std::initializer_list<const flowimaging::HugeVector<double>*> components,
     bool scalars = false) const;
+  /// The same for one component, where the pixels are the rays (k = 1) the array takes
+  /// the ray grid's own block, and `image` is left empty (no copy: the output holds the
+  /// memory the image was made in); otherwise as AddPointArray.
+  void AdoptPointArray(const char* name, flowimaging::HugeVector<double>& image, bool scalars = false) const;
 
 private:
   vtkImageData* Output;
