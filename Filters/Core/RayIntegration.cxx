@@ -330,7 +330,11 @@ bool RayIntegrator::FindOverlapCandidates(bool summarise, OverlapProofs* kept)
     double magnitude = 0.0;
     for (const Mesh& m : this->Meshes)
       for (std::int64_t i = 0; i < 3 * m.NumberOfPoints; ++i)
-        magnitude = std::fmax(magnitude, std::fabs(m.Points[i]));
+      {
+        // (A comparison, not std::fmax, a library call; the points are finite.)
+        const double a = std::fabs(m.Points[i]);
+        magnitude = a > magnitude ? a : magnitude;
+      }
     const double tolerance = PowerOfTwoAbove(this->OverlapTolerance);
     bool holds = kept->Flags.size() == n && kept->Tolerance == tolerance &&
       PowerOfTwoAbove(32.0 * std::numeric_limits<double>::epsilon() * magnitude) <= tolerance;

@@ -42,7 +42,23 @@ constexpr std::uint8_t kViewDiagonals = 0xff;
 inline void StructuredHexPoints(const int dims[3], std::int64_t c, std::int64_t ids[8])
 {
   const std::int64_t nx = dims[0], ny = dims[1], cx = nx - 1, cy = ny - 1;
-  const std::int64_t i = c % cx, j = (c / cx) % cy, k = c / (cx * cy);
+  std::int64_t i, j, k;
+  // (32-bit divisions where the indices fit: several times cheaper than 64-bit ones, and
+  // this runs every time a cell is gathered.)
+  if (c >= 0 && c <= 0x7fffffff && cx * cy <= 0x7fffffff)
+  {
+    const std::uint32_t c32 = std::uint32_t(c), cx32 = std::uint32_t(cx), cy32 = std::uint32_t(cy);
+    const std::uint32_t row = c32 / cx32;
+    i = c32 - row * cx32;
+    j = row % cy32;
+    k = row / cy32;
+  }
+  else
+  {
+    i = c % cx;
+    j = (c / cx) % cy;
+    k = c / (cx * cy);
+  }
   const std::int64_t p = i + nx * (j + ny * k), sj = nx, sk = nx * ny;
   const std::int64_t hex[8] = { p, p + 1, p + 1 + sj, p + sj, p + sk, p + 1 + sk,
     p + 1 + sj + sk, p + sj + sk };
