@@ -1298,8 +1298,23 @@ bool CellSweep::SetupFaceForm()
   return ok;
 }
 
+// Face f's B_f = b and K_f = -k / 2 from the sums over its tets (b = sum w_t s_tf,
+// k = sum w_t s_tf c_t), and whether its terms are all zero.
+inline void CellSweep::FinishFaceCoefficients(int f, double b, const double* k) const
+{
+  this->FaceB[f] = b;
+  bool zero = b == 0.0;
+  for (int q = 0; q < this->Nq; ++q)
+  {
+    this->FaceK[f][q] = -0.5 * k[q];
+    zero = zero && this->FaceK[f][q] == 0.0;
+  }
+  this->ZeroFaces = (this->ZeroFaces & ~(std::uint32_t(1) << f)) | (std::uint32_t(zero) << f);
+  this->CoefReady |= std::uint32_t(1) << f;
+}
+
 // Face f's B_f and K_f (SetFaceForm) from its roles in the cell's tets holding it (known),
-// and its planes (values only where B_f != 0).
+// summed in the order of its tets.
 void CellSweep::SetupFaceCoefficients(int f) const
 {
   const int nq = this->Nq;
@@ -1309,29 +1324,41 @@ void CellSweep::SetupFaceCoefficients(int f) const
   for (std::uint32_t bits = this->Topo->FaceTets[f]; bits; bits &= bits - 1)
   {
     const int t = LowestBit(bits);
-    const Tet& tet = this->Tets[t];
-    const double role = (tet.ExitBits >> f & 1u) ? 1.0 : (tet.EntryBits >> f & 1u) ? -1.0 : 0.0;
-    const double ws = tet.Weight * role;
+    const double ws = RoleWeight(this->Tets[t], f);
     b += ws;
     for (int q = 0; q < nq; ++q)
       k[q] += ws * this->ZSlope[t][q];
   }
-  this->FaceB[f] = b;
-  bool zero = b == 0.0;
-  for (int q = 0; q < nq; ++q)
-  {
-    this->FaceK[f][q] = -0.5 * k[q];
-    zero = zero && this->FaceK[f][q] == 0.0;
-  }
-  this->ZeroFaces = (this->ZeroFaces & ~(std::uint32_t(1) << f)) | (std::uint32_t(zero) << f);
-  this->CoefReady |= std::uint32_t(1) << f;
+  this->FinishFaceCoefficients(f, b, k);
 }
 
-// Every face's B_f and K_f (the rows need them all).
+// Every face's B_f and K_f (the rows need them all), tet by tet: each face's sums still
+// in the order of its tets, as SetupFaceCoefficients adds them (the same bits), without
+// walking each face's tets.
 void CellSweep::SetupAllFaceCoefficients() const
 {
-  for (int f = 0; f < this->NumberOfFaces; ++f)
-    this->SetupFaceCoefficients(f);
+  const int nq = this->Nq, nf = this->NumberOfFaces;
+  double b[kMaxCellFaces], k[kMaxCellFaces][kMaxQuantities];
+  for (int f = 0; f < nf; ++f)
+  {
+    b[f] = 0.0;
+    for (int q = 0; q < nq; ++q)
+      k[f][q] = 0.0;
+  }
+  for (int t = 0; t < this->Cell->NumberOfTets; ++t)
+  {
+    const Tet& tet = this->Tets[t];
+    for (int j = 0; j < 4; ++j)
+    {
+      const int f = tet.Faces[j];
+      const double ws = RoleWeight(tet, f);
+      b[f] += ws;
+      for (int q = 0; q < nq; ++q)
+        k[f][q] += ws * this->ZSlope[t][q];
+    }
+  }
+  for (int f = 0; f < nf; ++f)
+    this->FinishFaceCoefficients(f, b[f], k[f]);
 }
 
 namespace

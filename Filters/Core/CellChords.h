@@ -405,6 +405,13 @@ private:
     std::uint8_t Pairs[4][2]; // e x <= 4 as e + x <= 4)
   };
   mutable Tet Tets[kMaxTetsPerCell];
+  // A tet's weight with its role for face f (SetFaceForm's s_tf): +w where rays leave
+  // the tet through f, -w where they enter it, 0 where no ray crosses f (edge-on).
+  static double RoleWeight(const Tet& tet, int f)
+  {
+    const double role = (tet.ExitBits >> f & 1u) ? 1.0 : (tet.EntryBits >> f & 1u) ? -1.0 : 0.0;
+    return tet.Weight * role;
+  }
   // The edges and faces of a list of tets and each tet's faces: they depend only on the
   // tets' vertex lists, so they are derived once per pattern (CellTets::Pattern) and
   // reused for every cell of it. Vertices, edges and faces are cell-local indices; faces
@@ -500,6 +507,7 @@ private:
   bool SetupFaceForm();
   void SetupFaceCoefficients(int f) const;
   void SetupAllFaceCoefficients() const;
+  void FinishFaceCoefficients(int f, double b, const double* k) const;
   template <int NQ, bool AllFaces>
   void AddRayFaces(double s, const double* value, std::uint32_t hit, double* __restrict integral) const;
   template <int NQ>
