@@ -655,20 +655,26 @@ void AddCentroid(CellTets& out, int nv, int nq)
 {
   const bool quadratic = out.Quadratic;
   double* c = out.Points[nv];
-  c[0] = c[1] = c[2] = 0.0;
+  // (The sums in locals: written through c and CentroidValues, which the compiler cannot
+  // tell apart from the points and values read, every addition would go through memory.)
+  double x = 0.0, y = 0.0, z = 0.0, f[kMaxQuantities];
   for (int q = 0; q < nq; ++q)
-    out.CentroidValues[q] = 0.0;
+    f[q] = 0.0;
   for (int k = 0; k < nv; ++k)
   {
-    for (int i = 0; i < 3; ++i)
-      c[i] += out.Points[k][i];
+    const double* p = out.Points[k];
+    x += p[0];
+    y += p[1];
+    z += p[2];
+    const double* v = out.Values[k];
     for (int q = 0; q < nq; ++q)
-      out.CentroidValues[q] += out.Values[k][q];
+      f[q] += v[q];
   }
-  for (int i = 0; i < 3; ++i)
-    c[i] /= nv;
+  c[0] = x / nv;
+  c[1] = y / nv;
+  c[2] = z / nv;
   for (int q = 0; q < nq; ++q)
-    out.CentroidValues[q] /= nv;
+    out.CentroidValues[q] = f[q] / nv;
   out.Values[nv] = out.CentroidValues;
   out.NumberOfPoints = nv + 1;
   if (!quadratic)
