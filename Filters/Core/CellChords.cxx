@@ -242,6 +242,47 @@ const int kVoxelToHex[8] = { 0, 1, 3, 2, 4, 5, 7, 6 };
 // Canonical rank of each of n vertices (ties between coincident vertices by index).
 void Ranks(const double (*p)[3], int n, int* rank)
 {
+#if defined(__SSE2__)
+  // Where the first coordinates are all distinct (nearly always), the order is theirs:
+  // rank[a] = #{b : s_b < s_a}, counted two vertices a at a time; each s_a equals only
+  // itself then (a NaN equals nothing, and goes to the general rule below).
+  if (n >= 2 && n <= kMaxCellVertices + 1)
+  {
+    constexpr int kLanes = (kMaxCellVertices + 2) / 2;
+    alignas(16) double first[2 * kLanes];
+    for (int k = 0; k < 2 * kLanes; ++k)
+      first[k] = k < n ? p[k][0] : 0.0;
+    __m128i before[kLanes], same[kLanes];
+    for (int v = 0; v < kLanes; ++v)
+      before[v] = same[v] = _mm_setzero_si128();
+    for (int b = 0; b < n; ++b)
+    {
+      const __m128d sb = _mm_set1_pd(p[b][0]);
+      for (int v = 0; v < kLanes; ++v)
+      {
+        const __m128d sa = _mm_load_pd(first + 2 * v);
+        // (A true comparison is all ones, -1 as a 64-bit integer: subtracting counts it.)
+        before[v] = _mm_sub_epi64(before[v], _mm_castpd_si128(_mm_cmplt_pd(sb, sa)));
+        same[v] = _mm_sub_epi64(same[v], _mm_castpd_si128(_mm_cmpeq_pd(sb, sa)));
+      }
+    }
+    alignas(16) std::int64_t counts[2 * kLanes], equal[2 * kLanes];
+    for (int v = 0; v < kLanes; ++v)
+    {
+      _mm_store_si128(reinterpret_cast<__m128i*>(counts + 2 * v), before[v]);
+      _mm_store_si128(reinterpret_cast<__m128i*>(equal + 2 * v), same[v]);
+    }
+    bool distinct = true;
+    for (int a = 0; a < n; ++a)
+      distinct = distinct && equal[a] == 1;
+    if (distinct)
+    {
+      for (int a = 0; a < n; ++a)
+        rank[a] = int(counts[a]);
+      return;
+    }
+  }
+#endif
   // Vertex b comes before a when Less(p[b], p[a]), or when neither is less and b < a:
   // for each pair a < b, b is before a exactly when Less(p[b], p[a]). (Comparisons as
   // integers, not branches: their outcomes are unpredictable.)
@@ -655,26 +696,27 @@ void AddCentroid(CellTets& out, int nv, int nq)
 {
   const bool quadratic = out.Quadratic;
   double* c = out.Points[nv];
-  // (The sums in locals: written through c and CentroidValues, which the compiler cannot
-  // tell apart from the points and values read, every addition would go through memory.)
-  double x = 0.0, y = 0.0, z = 0.0, f[kMaxQuantities];
-  for (int q = 0; q < nq; ++q)
-    f[q] = 0.0;
+  // (The sums in locals, each in one register over the vertices in order: written through
+  // c and CentroidValues, which the compiler cannot tell apart from the points and values
+  // read, every addition would go through memory.)
+  double x = 0.0, y = 0.0, z = 0.0;
   for (int k = 0; k < nv; ++k)
   {
     const double* p = out.Points[k];
     x += p[0];
     y += p[1];
     z += p[2];
-    const double* v = out.Values[k];
-    for (int q = 0; q < nq; ++q)
-      f[q] += v[q];
   }
   c[0] = x / nv;
   c[1] = y / nv;
   c[2] = z / nv;
   for (int q = 0; q < nq; ++q)
-    out.CentroidValues[q] = f[q] / nv;
+  {
+    double f = 0.0;
+    for (int k = 0; k < nv; ++k)
+      f += out.Values[k][q];
+    out.CentroidValues[q] = f / nv;
+  }
   out.Values[nv] = out.CentroidValues;
   out.NumberOfPoints = nv + 1;
   if (!quadratic)
