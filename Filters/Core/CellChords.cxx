@@ -1393,7 +1393,7 @@ void CellSweep::SetupAllFaceCoefficients() const
     for (int q = 0; q < nq; ++q)
       k[f][q] = 0.0;
   }
-  for (int t = 0; t < this->Cell->NumberOfTets; ++t)
+  for (int t = 0; t < this->NumberOfTets; ++t)
   {
     const Tet& tet = this->Tets[t];
     for (int j = 0; j < 4; ++j)
