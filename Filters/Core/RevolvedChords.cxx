@@ -50,7 +50,9 @@ double HalfLineIntegral(const AxisRay& ray, double a, double b, double ra, doubl
   // z = (K (b - a) + rb - ra) / (K a + ra), rb - ra = K2 (b^2 - a^2) / (ra + rb): a sum
   // of positive terms (one log1p, no asinh of a large argument near the axis).
   const double z = (ray.K * (b - a) + ray.K2 * diff2 / (ra + rb)) / (ray.K * a + ra);
-  const double second = ray.Rho2 > 0 ? ray.Rho2 / ray.K * std::log1p(z) : 0.0;
+  // (Rho2 / K: exact, and skipped, for K = 1.)
+  const double second =
+    ray.Rho2 > 0 ? (ray.K == 1.0 ? ray.Rho2 : ray.Rho2 / ray.K) * std::log1p(z) : 0.0;
   return 0.5 * (first + second);
 }
 
@@ -270,8 +272,11 @@ bool SideViewPiece(const AxisRay& ray, const SideSegment& seg, double& ta, doubl
     return false;
   lo = std::max(seg.RLo, ray.Rho);
   const double rhi = seg.RHi;
-  ta = lo > ray.Rho ? std::sqrt((lo - ray.Rho) * (lo + ray.Rho) / ray.K2) : 0.0;
-  tb = std::sqrt((rhi - ray.Rho) * (rhi + ray.Rho) / ray.K2);
+  // (Dividing by K2 = 1, the common side view, is exact: skipped, the same bits.)
+  const bool unit = ray.K2 == 1.0;
+  const double ta2 = (lo - ray.Rho) * (lo + ray.Rho), tb2 = (rhi - ray.Rho) * (rhi + ray.Rho);
+  ta = lo > ray.Rho ? std::sqrt(unit ? ta2 : ta2 / ray.K2) : 0.0;
+  tb = std::sqrt(unit ? tb2 : tb2 / ray.K2);
   return tb - ta > 0;
 }
 } // namespace
