@@ -246,9 +246,9 @@ void Ranks(const double (*p)[3], int n, int* rank)
   // Where the first coordinates are all distinct (nearly always), the order is theirs:
   // rank[a] = #{b : s_b < s_a}, counted two vertices a at a time; each s_a equals only
   // itself then (a NaN equals nothing, and goes to the general rule below).
-  if (n >= 2 && n <= kMaxCellVertices + 1)
+  constexpr int kLanes = (kMaxCellVertices + 1) / 2; // pairs of vertices a
+  if (n >= 2 && n <= 2 * kLanes)
   {
-    constexpr int kLanes = (kMaxCellVertices + 2) / 2;
     alignas(16) double first[2 * kLanes];
     for (int k = 0; k < 2 * kLanes; ++k)
       first[k] = k < n ? p[k][0] : 0.0;

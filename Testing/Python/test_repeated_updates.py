@@ -42,16 +42,19 @@ def settings(view):
 REUSED = ("ReusedGhostLayers", "ReusedQuadDiagonals", "ReusedWorldDerivatives",
           "ReusedExtrusion")
 last_reuse = {}
+last_field = {}
 
 
 def arrays(proxy):
     """The image's arrays on rank 0 (None elsewhere); its Reused* field data go to
-    last_reuse."""
+    last_reuse, all of its field data to last_field."""
     proxy.UpdatePipeline()
     data = sm.Fetch(proxy)
     if rank != 0:
         return None
     field = flowimaging.field_data(data)
+    last_field.clear()
+    last_field.update(field)
     last_reuse.clear()
     last_reuse.update({name: field.get(name) for name in REUSED})
     pd = data.GetPointData()
@@ -232,14 +235,11 @@ whole = dict(UseInputCenter=1, ImageSize=[0.0, 0.0])
 def overset_arrays(proxy):
     """The image's arrays, its count of overlap candidate cells and ReusedOverlapSearch, on
     rank 0."""
-    proxy.UpdatePipeline()
-    data = sm.Fetch(proxy)
+    got = arrays(proxy)
     if rank != 0:
         return None, None, None
-    pd = data.GetPointData()
-    got = {name: np.array(pd.GetArray(name)) for name in ARRAYS if pd.GetArray(name)}
-    field = flowimaging.field_data(data)
-    return got, field.get("NumberOfOverlapCandidateCells"), field.get("ReusedOverlapSearch")
+    return (got, last_field.get("NumberOfOverlapCandidateCells"),
+            last_field.get("ReusedOverlapSearch"))
 
 
 def overset_fresh(mode, view, **extra):
