@@ -38,8 +38,9 @@ paraview_plugin_build(
   LIBRARY_SUBDIRECTORY  "paraview-plugins"
   PLUGINS_FILE_NAME     "flowimaging.plugins.xml")
 
-# `cmake --build build --target demo`: the README's demo images of the bundled blunt fin
-# and of an overset phantom (overlaps counted all / resolved).
+# `cmake --build build --target demo`: the README's demo images of the bundled blunt fin,
+# of an overset phantom (overlaps counted all / resolved) and of the bundled axisymmetric
+# jet.
 if (TARGET ParaView::pvbatch)
   set(flowimaging_demo_pvbatch "$<TARGET_FILE:ParaView::pvbatch>")
 else ()
@@ -54,8 +55,12 @@ add_custom_target(demo
     "PV_PLUGIN_CONFIG_FILE=${CMAKE_BINARY_DIR}/lib/paraview-plugins/flowimaging.plugins.xml"
     "${flowimaging_demo_pvbatch}" "${PROJECT_SOURCE_DIR}/Testing/Demo/overset_demo.py"
     "${CMAKE_BINARY_DIR}/demo"
+  COMMAND "${CMAKE_COMMAND}" -E env
+    "PV_PLUGIN_CONFIG_FILE=${CMAKE_BINARY_DIR}/lib/paraview-plugins/flowimaging.plugins.xml"
+    "${flowimaging_demo_pvbatch}" "${PROJECT_SOURCE_DIR}/Testing/Demo/jet_demo.py"
+    "${CMAKE_BINARY_DIR}/demo"
   DEPENDS FlowImaging
-  COMMENT "Rendering the blunt-fin and overlap demo images into ${CMAKE_BINARY_DIR}/demo"
+  COMMENT "Rendering the blunt-fin, overlap and jet demo images into ${CMAKE_BINARY_DIR}/demo"
   VERBATIM)
 
 if (FLOWIMAGING_BUILD_TESTING)

@@ -81,8 +81,10 @@
  * a + b x + c r over each piece has a closed form (asinh). Any ViewDirection not within
  * 1e-6 rad of the axis: side views (across the axis) and oblique ones. OPD and
  * interferograms come from the integral of n - n0; schlieren and shadowgraphs from
- * differences of the OPD image (DerivativeMethod IMAGE_SPACE; FIELD_SPACE is refused with
- * an error naming it). Both intensity scales and species apply. Refused with an error
+ * differences of the OPD image (DerivativeMethod IMAGE_SPACE) or, with FIELD_SPACE (the
+ * default), from the point derivatives of the 2-D mesh, revolved and integrated along
+ * the rays over the same pieces (physics.md section 11; cell data: image space, as for
+ * volumes). Both intensity scales and species apply. Refused with an error
  * and an empty output (every rank alike; the next update works again): 3-D cells, points
  * off the plane, points across the axis beyond 1e-6 of the size (cells straddling it),
  * an axis not in the data's plane, a view along the axis, and the settings it does not

@@ -73,6 +73,9 @@ flowimaging_add_rank_tests(PlanarParallel test_planar_parallel.py 4)
 # derivatives; the same image on 1 to 3 ranks.
 flowimaging_add_pvbatch_test(Axisymmetric test_axisymmetric.py)
 flowimaging_add_pvbatch_test(AxisymmetricFieldSpace test_axisymmetric_field_space.py)
+# A real axisymmetric solution (OpenFOAM's Ladenburg jet) in every mode, against chords
+# and closed forms computed in the test.
+flowimaging_add_pvbatch_test(LadenburgJet test_ladenburg_jet.py)
 flowimaging_add_rank_tests(AxisymmetricParallel test_axisymmetric_parallel.py 3)
 
 # Symmetry planes and periodic copies: the whole object's image, and the same image on
