@@ -463,6 +463,7 @@ struct vtkFlowImagingFilter::Run
   flowimaging_vtk::RevolvedCounts Revolved;
   double RevolvedTriangles = 0.0; // over all ranks
   double MeridianOverlap = 0.0;   // the share of the covered meridian plane covered twice
+  flowimaging_vtk::MeridianResolution MeridianResolved; // OverlapRule between 2-D blocks
   // VOLUME: the scene's instances (the first: the data as they are), the unit symmetry
   // planes (6 numbers each) and their tolerance, and the storage of the structured
   // leaves given ghost layers at planes and periodic seams for derivatives.
@@ -1044,10 +1045,11 @@ bool vtkFlowImagingFilter::IntegrateAxisymmetric(Run& run)
     made = flowimaging_vtk::MeridianGradients(run.Par, run.Leaves, run.Settings, run.Meridian,
       run.Settings.Derivatives == flowimaging_vtk::FieldDerivatives::Laplacian, pointGradients,
       singular, &gradientBytes, error);
+  std::vector<flowimaging::MeridianOwner> owners;
   if (made)
     made = flowimaging_vtk::RevolveLeaves(run.Leaves, run.Settings, run.Meridian, run.Triangles,
       run.Revolved, error, run.FieldSpace ? &pointGradients : nullptr,
-      run.FieldSpace ? &run.RevolvedGradients : nullptr);
+      run.FieldSpace ? &run.RevolvedGradients : nullptr, &owners);
   pointGradients = std::vector<std::vector<double>>();
   if (!made)
     vtkErrorMacro(<< error);
@@ -1057,14 +1059,24 @@ bool vtkFlowImagingFilter::IntegrateAxisymmetric(Run& run)
       vtkErrorMacro("another rank refused its data (see its message); no image");
     return false;
   }
-  // Overlapping 2-D blocks are not resolved: say so when the meridian plane is covered
-  // more than once (conforming meshes cover every sample once).
+  // Overlapping 2-D blocks: OverlapRule decides per point of the meridian plane, and the
+  // losing triangles are clipped to what the winners leave (a collective).
+  double overlapBytes = 0.0;
+  run.MeridianResolved = flowimaging_vtk::MeridianResolution();
+  if (this->OverlapRule != COUNT_ALL)
+    run.MeridianResolved = flowimaging_vtk::ResolveMeridianBlocks(run.Par,
+      this->OverlapRule == BLOCK_ORDER ? flowimaging::MeridianRule::BlockOrder
+                                       : flowimaging::MeridianRule::FinestCell,
+      run.Triangles, owners, run.FieldSpace ? &run.RevolvedGradients : nullptr, &overlapBytes);
+  owners = std::vector<flowimaging::MeridianOwner>();
+  // What is still covered more than once is counted as many times: say so (conforming
+  // meshes and resolved blocks cover every sample once).
   run.MeridianOverlap = flowimaging_vtk::MeridianOverlapFraction(run.Par, run.Triangles, run.Meridian);
   if (run.MeridianOverlap > kMeridianOverlapWarning && run.Par.Rank() == 0)
     vtkWarningMacro("the input's 2-D cells overlap: " << 100.0 * run.MeridianOverlap
       << "% of the meridian plane they cover is covered more than once, and is counted "
-         "as many times (the Axisymmetric scene model does not resolve overlaps; "
-         "OverlapRule does not apply): give each region of the plane once");
+         "as many times (OverlapRule '" << OverlapRuleName(this->OverlapRule)
+      << "'; 'Finest Cell' or 'Block Order' count it once)");
   run.Strategy = SUM_COMPOSITE;
   if (this->ParallelStrategy == REGION_PARTITION && run.Par.IsParallel() && run.Par.Rank() == 0)
     vtkWarningMacro("the Axisymmetric scene model composites partial images ('Sum "
@@ -1080,7 +1092,8 @@ bool vtkFlowImagingFilter::IntegrateAxisymmetric(Run& run)
   flowimaging_vtk::IntegrationResult& result = run.Rays;
   const std::size_t rays = std::size_t(run.Plane.GetNx()) * std::size_t(run.Plane.GetNy());
   result = flowimaging_vtk::IntegrationResult();
-  result.BytesSent = gradientBytes;
+  result.BytesSent = gradientBytes + overlapBytes;
+  result.OverlapCandidates = run.MeridianResolved.Candidates;
   // The quantities of the volume path (vtkFlowImagingExtract.h's QuantityIndex): dn, and
   // with Field Space d(dn)/ds and d(dn)/dt, or the Laplacian across the rays, per ray.
   const std::size_t nq = std::size_t(integrator.GetNumberOfQuantities());
@@ -1113,13 +1126,14 @@ bool vtkFlowImagingFilter::IntegrateAxisymmetric(Run& run)
   result.RankWork[std::size_t(run.Par.Rank())] = used;
   run.Par.AllSum(result.RankWork);
   const flowimaging_vtk::RevolvedCounts& c = run.Revolved;
-  result.Cells = { used, double(c.Triangles) - used, double(c.Degenerate) };
+  const double integrated = double(run.Triangles.size()); // clipped ones replaced by pieces
+  result.Cells = { used, integrated - used, double(c.Degenerate) };
   run.Cells = CellTotals();
   run.Cells.Skipped = double(c.Skipped);
   run.Cells.LowerDimension = double(c.LowerDimension);
   run.Cells.Generic = double(c.Generic);
   run.Cells.SingularGradients = double(singular);
-  run.RevolvedTriangles = double(c.Triangles);
+  run.RevolvedTriangles = integrated;
   run.Par.AllSum({ &result.Cells.CellsUsed, &result.Cells.CellsEmpty,
     &result.Cells.CellsCollapsed, &result.BytesSent, &run.Cells.Skipped,
     &run.Cells.LowerDimension, &run.Cells.Generic, &run.Cells.SingularGradients,
@@ -2146,6 +2160,7 @@ void vtkFlowImagingFilter::AddSceneFieldData(const Run& run, vtkFieldData* fd) c
     AddDoubles(fd, "AxisDirection", axis, 3);
     AddDouble(fd, "NumberOfRevolvedTriangles", run.RevolvedTriangles);
     AddDouble(fd, "MeridianOverlapFraction", run.MeridianOverlap);
+    AddDouble(fd, "NumberOfClippedTriangles", run.MeridianResolved.Clipped);
   }
   // The instances the scene is made of (the data themselves first): their number and
   // their maps x' = A x + b, 12 numbers each (A by rows, then b).

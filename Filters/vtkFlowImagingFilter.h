@@ -90,17 +90,26 @@
  * an axis not in the data's plane, a view along the axis, and the settings it does not
  * support (SymmetryPlanes, PeriodicCopies > 1, IntegrationMethod FIXED_STEP,
  * Interpolation QUADRATIC, ComputeOverlapLength). Cells marked DUPLICATECELL, HIDDENCELL
- * or REFINEDCELL are skipped. Overlapping 2-D pieces are not resolved: where two blocks
- * cover the same part of the meridian plane, both are counted (OverlapRule does not
- * apply); the filter measures the share of the covered plane covered more than once (on
- * a lattice of 256^2 samples, over all ranks), records it as "MeridianOverlapFraction"
- * and warns above 1e-3. Parallel: each rank images its own cells and the partial images are summed
- * on rank 0 (ParallelStrategy is always SUM_COMPOSITE; the field data say so); the image
- * is the same on any number of ranks to rounding. The image is fitted to the box of the
+ * or REFINEDCELL are skipped. Overlapping 2-D pieces (blocks that share layers of cells,
+ * overset patches) are counted once: OverlapRule decides per point of the meridian plane,
+ * FINEST_CELL for the cell of smaller revolved volume (its integral of r dA; ties to the
+ * earlier block), BLOCK_ORDER for the earlier block, and the losing triangles are clipped
+ * exactly to what the winners leave (convex pieces, carrying their own linear field and
+ * derivatives; slivers below 2^-40 of a triangle's area dropped), before any ray
+ * (Core/MeridianOverlaps.h). Only triangles whose boxes overlap another block's box are
+ * compared, with the winners of every rank (sent to all). COUNT_ALL counts every block.
+ * The filter then measures the share of the covered plane still covered more than once
+ * (on a lattice of 256^2 samples, over all ranks), records it as
+ * "MeridianOverlapFraction" and warns above 1e-3 (COUNT_ALL with overlapping blocks).
+ * Parallel: each rank images its own cells and the partial images are summed on rank 0
+ * (ParallelStrategy is always SUM_COMPOSITE; the field data say so); the image is the
+ * same on any number of ranks to rounding. The image is fitted to the box of the
  * solid of revolution; the mean cell edge of the automatic ImageDerivativeScale is
  * (A / N)^(1/2), A the area of the meridian box of the data, N the 2-D cells. The field
  * data record "SceneModel" ("Axisymmetric"), "AxisOrigin", "AxisDirection" (unit),
- * "NumberOfRevolvedTriangles" and "MeridianOverlapFraction".
+ * "NumberOfRevolvedTriangles" (the triangles integrated, clipped ones' pieces included),
+ * "MeridianOverlapFraction", "NumberOfClippedTriangles" and, as for volumes,
+ * "OverlapRule" and "NumberOfOverlapCandidateCells" (the triangles compared).
  *
  * @section FlowImagingSymmetry Symmetry planes and periodic sectors
  *
@@ -791,7 +800,9 @@ public:
    * class description): FINEST_CELL (default; the cell of smaller volume, ties to the
    * earlier block), BLOCK_ORDER (the block of smaller flat index) or COUNT_ALL (every
    * cell counts: overlaps are counted twice, for comparison). Blanked and duplicate cells
-   * are skipped whatever the rule. In parallel, see ParallelStrategy.
+   * are skipped whatever the rule. In parallel, see ParallelStrategy. With SceneModel
+   * AXISYMMETRIC the rule is applied to the 2-D cells in the meridian plane (see the
+   * class description).
    */
   vtkSetClampMacro(OverlapRule, int, FINEST_CELL, COUNT_ALL);
   vtkGetMacro(OverlapRule, int);

@@ -842,13 +842,16 @@
           comparison). Partly covered cells are clipped exactly. Blanked cells (PLOT3D
           IBLANK 0 holes, AMR cells covered by finer levels) and duplicate ghost cells are
           never counted, whatever the rule; negative IBLANK (fringe points) is valid data.
-          The field data counts the overlap stretches (NumberOfOverlapStretches).
+          The field data counts the overlap stretches (NumberOfOverlapStretches). In the
+          Axisymmetric scene model the rule decides per point of the meridian plane (the
+          cell of smaller revolved volume, or the earlier block) and the losing 2-D cells are
+          clipped to what the winners leave (NumberOfClippedTriangles).
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="CompositeDecorator">
-            <Expression type="and">
+            <Expression type="or">
               <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
-                                       property="SceneModel" value="2" inverse="1" />
+                                       property="SceneModel" value="2" />
               <PropertyWidgetDecorator type="GenericDecorator" mode="visibility"
                                        property="RayModel" value="0" />
             </Expression>

@@ -12,6 +12,7 @@ set(flowimaging_core_sources
   HugePages.cxx
   LatticeColumns.cxx
   RevolvedChords.cxx
+  MeridianOverlaps.cxx
   AxisymmetricIntegration.cxx
   RayMapping.cxx
   RefractedRays.cxx)

@@ -364,8 +364,10 @@ bool RevolveLeaves(const std::vector<Leaf>& leaves, const ExtractSettings& setti
   const MeridianFrame& frame, std::vector<flowimaging::RevolvedTriangle>& triangles,
   RevolvedCounts& counts, std::string& error,
   const std::vector<std::vector<double>>* pointGradients,
-  std::vector<flowimaging::RevolvedGradient>* gradients)
+  std::vector<flowimaging::RevolvedGradient>* gradients,
+  std::vector<flowimaging::MeridianOwner>* owners)
 {
+  std::vector<vtkIdType> cellOf; // the cell of each of a leaf's triangles
   vtkNew<vtkIdList> ids;
   vtkNew<vtkIdList> triangleIds;
   vtkNew<vtkPoints> trianglePoints;
@@ -396,6 +398,8 @@ bool RevolveLeaves(const std::vector<Leaf>& leaves, const ExtractSettings& setti
       ? (*pointGradients)[leafIndex].data()
       : nullptr;
     // One triangle (a, b, c) of cell `c`.
+    const std::size_t firstTriangle = owners ? owners->size() : 0;
+    cellOf.clear();
     auto add = [&](vtkIdType a, vtkIdType b, vtkIdType c, vtkIdType cellId) {
       const double X[3] = { xr[2 * std::size_t(a)], xr[2 * std::size_t(b)], xr[2 * std::size_t(c)] };
       const double R[3] = { xr[2 * std::size_t(a) + 1], xr[2 * std::size_t(b) + 1],
@@ -407,6 +411,13 @@ bool RevolveLeaves(const std::vector<Leaf>& leaves, const ExtractSettings& setti
       {
         triangles.push_back(tri);
         ++counts.Triangles;
+        if (owners)
+        {
+          // The triangle's integral of r dA, summed over its cell below.
+          const double area2 = (X[1] - X[0]) * (R[2] - R[0]) - (R[1] - R[0]) * (X[2] - X[0]);
+          owners->push_back({ leaf.Order, std::fabs(area2) * (R[0] + R[1] + R[2]) / 6.0 });
+          cellOf.push_back(cellId);
+        }
         if (gradients)
         {
           flowimaging::RevolvedGradient g;
@@ -479,8 +490,58 @@ bool RevolveLeaves(const std::vector<Leaf>& leaves, const ExtractSettings& setti
       for (vtkIdType t = 0; t + 2 < triangleIds->GetNumberOfIds(); t += 3)
         add(triangleIds->GetId(t), triangleIds->GetId(t + 1), triangleIds->GetId(t + 2), c);
     }
+    // Every triangle carries its cell's measure (the rule compares cells, not triangles).
+    if (owners)
+      for (std::size_t t = 0; t < cellOf.size();)
+      {
+        std::size_t u = t;
+        double sum = 0.0;
+        for (; u < cellOf.size() && cellOf[u] == cellOf[t]; ++u)
+          sum += (*owners)[firstTriangle + u].Measure;
+        for (; t < u; ++t)
+          (*owners)[firstTriangle + t].Measure = sum;
+      }
   }
   return true;
+}
+
+MeridianResolution ResolveMeridianBlocks(const Parallel& par, flowimaging::MeridianRule rule,
+  std::vector<flowimaging::RevolvedTriangle>& triangles,
+  std::vector<flowimaging::MeridianOwner>& owners,
+  std::vector<flowimaging::RevolvedGradient>* gradients, double* bytesSent)
+{
+  // Every rank sends the same records to every other rank (an all-gather by Exchange).
+  auto toAll = [&](const std::vector<double>& mine) {
+    std::vector<std::vector<double>> outgoing(std::size_t(par.Size()), mine);
+    outgoing[std::size_t(par.Rank())].clear();
+    std::vector<double> all = par.Exchange(outgoing, bytesSent);
+    all.insert(all.end(), mine.begin(), mine.end());
+    return all;
+  };
+  // 1. The blocks' boxes, 5 numbers each.
+  std::vector<double> mine;
+  for (const flowimaging::MeridianBox& b : flowimaging::BlockBoxes(triangles, owners))
+    mine.insert(mine.end(), { double(b.Key), b.XMin, b.XMax, b.RMin, b.RMax });
+  const std::vector<double> all = toAll(mine);
+  std::vector<flowimaging::MeridianBox> boxes(all.size() / 5);
+  for (std::size_t k = 0; k < boxes.size(); ++k)
+    boxes[k] = { std::int64_t(all[5 * k]), all[5 * k + 1], all[5 * k + 2], all[5 * k + 3],
+      all[5 * k + 4] };
+  // 2., 3. The triangles near another block's box, to every rank.
+  const std::vector<std::int64_t> candidates =
+    flowimaging::OverlapCandidates(triangles, owners, boxes);
+  mine.clear();
+  flowimaging::AppendCandidateRecords(triangles, owners, candidates, mine);
+  const std::vector<double> records = toAll(mine);
+  // 4. This rank's candidates clipped by the winners of every rank.
+  const flowimaging::MeridianOverlapStats stats = flowimaging::ResolveMeridianOverlaps(
+    rule, records, candidates, triangles, owners, gradients);
+  MeridianResolution out;
+  out.Candidates = double(candidates.size());
+  out.Clipped = double(stats.Clipped);
+  out.Pieces = double(stats.Pieces);
+  par.AllSum({ &out.Candidates, &out.Clipped, &out.Pieces });
+  return out;
 }
 
 double MeridianOverlapFraction(const Parallel& par,

@@ -22,11 +22,13 @@
  *
  * Parallel: FitMeridian is a collective and returns the same frame on every rank;
  * MeridianGradients is a collective (block-boundary neighbours exchanged); RevolveLeaves
- * works on this rank's leaves alone (the caller agrees on its verdict).
+ * works on this rank's leaves alone (the caller agrees on its verdict);
+ * ResolveMeridianBlocks is a collective (overlap candidates sent to every rank).
  */
 #ifndef vtkFlowImagingAxisymmetric_h
 #define vtkFlowImagingAxisymmetric_h
 
+#include "MeridianOverlaps.h"
 #include "RevolvedChords.h"
 #include "vtkFlowImagingExtract.h" // for Leaf, ExtractSettings
 
@@ -74,13 +76,33 @@ struct RevolvedCounts
 /// Appends the triangles of every leaf's 2-D cells, in (x, r) of `frame`, with dn of
 /// `settings` (density, species, point or cell data; RefractiveExcess) to `triangles`.
 /// With `pointGradients` (MeridianGradients' result, 2 or 5 values per point), also every
-/// triangle's interpolated derivatives to `gradients`, one per triangle. False, with a message naming the block, on
-/// bad data.
+/// triangle's interpolated derivatives to `gradients`, one per triangle. With `owners`,
+/// every triangle's block (Leaf::Order) and its cell's integral of r dA. False, with a
+/// message naming the block, on bad data.
 bool RevolveLeaves(const std::vector<Leaf>& leaves, const ExtractSettings& settings,
   const MeridianFrame& frame, std::vector<flowimaging::RevolvedTriangle>& triangles,
   RevolvedCounts& counts, std::string& error,
   const std::vector<std::vector<double>>* pointGradients = nullptr,
-  std::vector<flowimaging::RevolvedGradient>* gradients = nullptr);
+  std::vector<flowimaging::RevolvedGradient>* gradients = nullptr,
+  std::vector<flowimaging::MeridianOwner>* owners = nullptr);
+
+/// What ResolveMeridianBlocks did, over all ranks.
+struct MeridianResolution
+{
+  double Candidates = 0.0; // triangles near another block's box, compared
+  double Clipped = 0.0;    // triangles that lost part or all of themselves to other blocks
+  double Pieces = 0.0;     // triangles that replace them
+};
+
+/// OverlapRule between the blocks of the meridian plane (collective; Core/MeridianOverlaps.h):
+/// the blocks' boxes and then the triangles near other blocks' boxes are sent to every
+/// rank, and every rank clips its own triangles where winners of any rank cover them.
+/// `triangles`, `owners` and (optional) `gradients` are rebuilt; *bytesSent gets the bytes
+/// this rank sent.
+MeridianResolution ResolveMeridianBlocks(const Parallel& par, flowimaging::MeridianRule rule,
+  std::vector<flowimaging::RevolvedTriangle>& triangles,
+  std::vector<flowimaging::MeridianOwner>& owners,
+  std::vector<flowimaging::RevolvedGradient>* gradients, double* bytesSent);
 
 /// Field-space derivatives (collective; point data; physics.md section 11): per leaf and
 /// point (gradients[leaf]; empty for leaves without cells) the gradient (g_x, g_r) of dn and,
@@ -106,8 +128,9 @@ bool MeridianGradients(const Parallel& par, const std::vector<Leaf>& leaves,
 /// box (offset by the golden section of a spacing, so that lattice data do not put samples
 /// on their edges) counted in every triangle that holds them (InsideTriangle's tie rule: a
 /// sample on an edge shared by a conforming mesh counts once), over the samples covered
-/// at all. 0 for meshes that tile the plane; overlapping blocks (the same region given
-/// twice) are counted twice by the integration, and the filter warns.
+/// at all. 0 for meshes that tile the plane and for blocks resolved by
+/// ResolveMeridianBlocks; under OverlapRule COUNT_ALL overlapping blocks (the same region
+/// given twice) are counted twice by the integration, and the filter warns.
 constexpr int kOverlapSamples = 256;
 double MeridianOverlapFraction(const Parallel& par,
   const std::vector<flowimaging::RevolvedTriangle>& triangles, const MeridianFrame& frame);

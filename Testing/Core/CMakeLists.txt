@@ -17,6 +17,7 @@ set(flowimaging_core_tests
   TestLatticeColumns.cxx
   TestRevolvedChords.cxx
   TestRevolvedGradients.cxx
+  TestMeridianOverlaps.cxx
   TestRayMapping.cxx
   TestRefractedRays.cxx)
 add_executable(FlowImagingCoreTests ${flowimaging_core_tests})

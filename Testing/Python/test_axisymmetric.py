@@ -327,7 +327,8 @@ diff = float(np.abs(img2["OpticalPathDifference"] - ref["OpticalPathDifference"]
 ft.check(diff < EXACT and img2.field["MeridianOverlapFraction"] == 0.0,
          "two blocks give the one-block image (max rel. diff %.1e), no overlap (%.3g)"
          % (diff, img2.field["MeridianOverlapFraction"]))
-# Overlapping blocks (the second block given twice) are counted twice, with a warning.
+# Overlapping blocks (the second block given twice) under 'Count All' are counted twice,
+# with a warning (python.AxisymmetricOverlaps tests the rules that count them once).
 dup = vtkMultiBlockDataSet()
 dup.SetBlock(0, blocks.GetBlock(0))
 dup.SetBlock(1, blocks.GetBlock(1))
@@ -337,7 +338,7 @@ ps.SetActiveSource(dup_src)
 f = ps.ComputationalFlowImaging(Input=dup_src, DensityArray=["POINTS", "Density"],
                                 SceneModel="Axisymmetric", ReferenceDensity=1.0,
                                 GladstoneDaleConstant=K, OpticalMode="Optical Path Difference",
-                                Resolution=[33, 33])
+                                Resolution=[33, 33], OverlapRule="Count All")
 _, messages = ft.run_capturing(f)
 fraction = ft.Image(f).field["MeridianOverlapFraction"]
 ps.Delete(f)

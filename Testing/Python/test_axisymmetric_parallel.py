@@ -8,7 +8,8 @@ point data and cell data (PointDatatoCellData), every mode (schlieren and shadow
 the OPD image, and for point data also from field-space gradients, which see across the
 slabs' boundaries), side and oblique views, with species. Every rank images its own cells
 and the partial images are summed on rank 0, which must hold the image, equal to the
-one-process image to 1e-12 of its maximum. A refused input (points across the axis, on
+one-process image to 1e-12 of its maximum; so must blocks that overlap, held by different
+ranks, whose overlaps OverlapRule resolves across ranks. A refused input (points across the axis, on
 some ranks' slabs only) stops every rank with an empty image, and the next image works.
 """
 
@@ -53,6 +54,50 @@ for grid in ("Axisymmetric Quads", "Axisymmetric Triangles"):
                 ft.compare_with_reference(args, img, array, name, label, "Auto")
     ps.Delete(cells)
     ps.Delete(src)
+
+# Overlapping blocks on different ranks (block b on rank b mod N; one process: all): the
+# Gaussian lattice in two pieces sharing 8 columns of cells, and a finer patch turned by
+# 17 degrees over it. OverlapRule clips the losers with winners from any rank.
+import math  # noqa: E402
+
+import numpy as np  # noqa: E402
+from vtkmodules.vtkCommonDataModel import VTK_QUAD, vtkMultiBlockDataSet  # noqa: E402
+
+import axisymmetric_testing as ax  # noqa: E402
+
+
+def quads_block(points, quads):
+    return ax.unstructured(points, [(VTK_QUAD, q) for q in quads],
+                           {"Density": ax.gauss_density(points)})
+
+
+pieces = [quads_block(*ax.lattice(ax.LATTICE_XS[lo:hi], ax.LATTICE_RS)) for lo, hi in ((0, 39), (30, 65))]
+u = np.linspace(-0.25, 0.25, 21)
+patch_pts, patch_quads = ax.lattice(u, u)
+turn = math.radians(17.0)
+px, pr = patch_pts[:, 0].copy(), patch_pts[:, 1].copy()
+patch_pts[:, 0] = 0.1 + math.cos(turn) * px - math.sin(turn) * pr
+patch_pts[:, 1] = 0.5 + math.sin(turn) * px + math.cos(turn) * pr
+pieces.append(quads_block(patch_pts, patch_quads))
+mine = vtkMultiBlockDataSet()
+for b, piece in enumerate(pieces):
+    mine.SetBlock(b, piece if b % size == rank else None)
+overlapping = ft.producer(mine)
+for rule in ("Finest Cell", "Block Order"):
+    for view, direction in views.items():
+        for mode, array, method in cases[:1] + cases[-2:]:
+            img = ft.render(overlapping, ["POINTS", "Density"], SceneModel="Axisymmetric",
+                            OpticalMode=mode, DerivativeMethod=method, ReferenceDensity=1.0,
+                            GladstoneDaleConstant=2.26e-3, ViewDirection=direction,
+                            OverlapRule=rule, Resolution=[40, 36])
+            name = "overlapping__%s__%s__%s__%s" % (rule, view, mode, method)
+            if rank == 0:
+                ft.check(img.field["NumberOfClippedTriangles"] > 0,
+                         "[rank %d/%d] %s: %d triangles clipped" % (
+                             rank, size, name, img.field["NumberOfClippedTriangles"]))
+            label = "[rank %d/%d] %s" % (rank, size, name.replace("__", " / "))
+            ft.compare_with_reference(args, img, array, name, label, "Auto")
+ps.Delete(overlapping)
 
 # A refusal agreed by every rank: the planar phantom reaches across the axis (y < 0).
 across = ps.FlowImagingPhantom(GridType="Planar Quads", Dimensions=[21, 21, 2],

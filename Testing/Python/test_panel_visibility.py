@@ -88,7 +88,7 @@ def rules(s):
         "IntegrationMethod": volume_straight,
         "StepSize": volume_straight and s["IntegrationMethod"] == 1,
         "Interpolation": volume_straight,
-        "OverlapRule": volume_straight,
+        "OverlapRule": volume_straight or scene == AXISYMMETRIC,
         "ComputeOverlapLength": volume_straight,
         "ParallelStrategy": volume_straight,
         "DerivativeMethod": derivatives,
