@@ -45,3 +45,4 @@ vtk_module_add_module(FlowImaging::Filters
 vtk_module_include(FlowImaging::Filters PRIVATE
   "${CMAKE_CURRENT_SOURCE_DIR}/Core"
   "${CMAKE_CURRENT_SOURCE_DIR}/Private")
+vtk_module_compile_options(FlowImaging::Filters PRIVATE ${flowimaging_core_options})

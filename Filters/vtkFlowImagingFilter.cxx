@@ -1089,6 +1089,7 @@ bool vtkFlowImagingFilter::IntegrateAxisymmetric(Run& run)
       run.Settings.Derivatives == flowimaging_vtk::FieldDerivatives::Laplacian);
   flowimaging_vtk::ThreadedFor(0, vtkIdType(run.Triangles.size()), 4096,
     [&](vtkIdType begin, vtkIdType end) { integrator.ComputeFootprints(begin, end); });
+  integrator.PrepareColumns(); // side views across the axis: column profiles
   flowimaging_vtk::IntegrationResult& result = run.Rays;
   const std::size_t rays = std::size_t(run.Plane.GetNx()) * std::size_t(run.Plane.GetNy());
   result = flowimaging_vtk::IntegrationResult();

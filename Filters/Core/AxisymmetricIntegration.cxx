@@ -1,7 +1,10 @@
 #include "AxisymmetricIntegration.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <vector>
 
 namespace flowimaging
@@ -13,6 +16,81 @@ namespace
 constexpr double kFootprintMargin = 1e-6;
 // Footprints narrower than this many columns skip the row spans.
 constexpr int kNarrowFootprint = 6;
+
+// The plane coordinates of pixel column i and row j: ImagePlane's PixelS and PixelT in the
+// form (i - (n - 1) / 2) w, whose index factor is exact and odd about the image's centre,
+// so that pixels mirrored through the centre have coordinates of opposite sign bit for bit
+// (a side view centred on the axis then sees every ring at +-rho with the same bits, and
+// the column profiles integrate such a pair of rays once).
+double CentredS(const ImagePlane& plane, int i)
+{
+  return (i - 0.5 * (plane.GetNx() - 1)) * plane.PixelWidth();
+}
+double CentredT(const ImagePlane& plane, int j)
+{
+  return (j - 0.5 * (plane.GetNy() - 1)) * plane.PixelHeight();
+}
+
+// The natural log of x > 0 for the column profiles, in a form that vectorises (no table,
+// no branch): x = 2^k m with m in [sqrt(1/2), sqrt(2)) from the bits, and
+// log m = f - f^2/2 + s (f^2/2 + R(s^2)), f = m - 1, s = f / (2 + f), with the minimax
+// polynomial R of fdlibm's e_log.c (error below 1 ulp against glibc's log on 2e6 samples
+// over 1e-304 to 1e304); k ln 2 in two parts. Arguments below the smallest normal
+// double are taken as it (the profiles multiply such logs by rho^2 < 1e-600).
+inline double ProfileLog(double x)
+{
+  x = std::max(x, DBL_MIN);
+  std::uint64_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  const std::uint64_t t = bits - 0x3fe6a09e667f3bcdULL; // the bits of sqrt(1/2)
+  const std::uint64_t mbits = bits - (t & 0xfff0000000000000ULL);
+  double m;
+  std::memcpy(&m, &mbits, sizeof m);
+  // k as a double without an int64 conversion: k + 2048 in the mantissa of 2^52.
+  const std::uint64_t kbits = 0x4330000000000000ULL | (((t >> 52) + 2048) & 0xfffULL);
+  double k;
+  std::memcpy(&k, &kbits, sizeof k);
+  k -= 4503599627370496.0 + 2048.0;
+  const double f = m - 1.0, hfsq = 0.5 * f * f, s = f / (2.0 + f), z = s * s, w = z * z;
+  const double t1 = w * (3.999999999940941908e-01 + w * (2.222219843214978396e-01 +
+                          w * 1.531383769920937332e-01));
+  const double t2 = z * (6.666666666666735130e-01 + w * (2.857142874366239149e-01 +
+                          w * (1.818357216161805012e-01 + w * 1.479819860511658591e-01)));
+  return s * (hfsq + t2 + t1) + k * 1.90821492927058770002e-10 - hfsq + f +
+    k * 6.93147180369123816490e-01;
+}
+
+// Clones of the profiles' inner loops for wider vector units, chosen at load time (GCC on
+// x86-64 Linux): the same formulas, rounded alike up to fused multiply-adds.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#define FLOWIMAGING_VECTOR_CLONES                                                           \
+  __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"), noinline))
+#else
+#define FLOWIMAGING_VECTOR_CLONES
+#endif
+
+// One end of radius re adds to the n rays of distance value[k] < re from the axis
+// (IntegrateBands' column profiles): u P, and with Q != 0 also rho^2 Q ln((u + re) / rho).
+FLOWIMAGING_VECTOR_CLONES
+void AddProfileEnd(const double* value, const double* logValue, double* acc, std::size_t n,
+  double re, double pe, double qe)
+{
+  if (qe == 0.0)
+  {
+    for (std::size_t k = 0; k < n; ++k)
+    {
+      const double w = value[k];
+      acc[k] += std::sqrt((re - w) * (re + w)) * pe;
+    }
+    return;
+  }
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    const double w = value[k];
+    const double u = std::sqrt((re - w) * (re + w));
+    acc[k] += u * pe + w * w * qe * (ProfileLog(u + re) - logValue[k]);
+  }
+}
 } // namespace
 
 AxisymmetricIntegrator::AxisymmetricIntegrator(const ImagePlane& plane,
@@ -54,7 +132,7 @@ AxisymmetricIntegrator::RowFrame AxisymmetricIntegrator::MakeRowFrame(int j) con
   const double* u = this->Plane.Right();
   const double* v = this->Plane.Up();
   const double* d = this->Plane.Direction();
-  const double t = this->Plane.PixelT(j);
+  const double t = CentredT(this->Plane, j);
   double q0[3], dp[3], qp[3], up[3];
   for (int k = 0; k < 3; ++k)
     q0[k] = c[k] + t * v[k] - this->AxisOrigin[k];
@@ -212,7 +290,7 @@ int AxisymmetricIntegrator::RowSpans(const RowFrame& row, const RevolvedTriangle
 bool AxisymmetricIntegrator::PixelRay(int i, int j, AxisRay& ray) const
 {
   // Ray (s, t): c + s u + t v + z d (physics.md section 1).
-  const double s = this->Plane.PixelS(i), t = this->Plane.PixelT(j);
+  const double s = CentredS(this->Plane, i), t = CentredT(this->Plane, j);
   const double* c = this->Plane.Center();
   const double* u = this->Plane.Right();
   const double* v = this->Plane.Up();
@@ -281,8 +359,158 @@ std::int64_t AxisymmetricIntegrator::GetTrianglesUsed() const
   return used;
 }
 
+void AxisymmetricIntegrator::PrepareColumns()
+{
+  this->SideColumns = false;
+  this->ColumnStart.clear();
+  this->ColumnTriangles.clear();
+  // Every ray of a column has the same Xc, bit for bit, when d . a is exactly 0 (MakeAxisRay:
+  // Xc = x0 + t* Dx) and x0 = (p - o) . a never sees the row: p = c + s u + t v adds t v[k]
+  // = 0 to every component the axis has.
+  const double* a = this->AxisDirection;
+  const double* v = this->Plane.Up();
+  bool across = this->Dx == 0.0 && this->K2 > 1e-24;
+  for (int k = 0; k < 3; ++k)
+    across = across && (a[k] == 0.0 || v[k] == 0.0);
+  if (!across)
+    return;
+  // The triangles of every column (counting sort of the footprints' column ranges).
+  const int nx = this->Plane.GetNx();
+  this->ColumnStart.assign(std::size_t(nx) + 1, 0);
+  const std::size_t n = this->Triangles.size();
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    const std::int32_t* f = &this->Footprints[4 * k];
+    for (int i = f[0]; i <= f[1]; ++i)
+      ++this->ColumnStart[std::size_t(i) + 1];
+  }
+  for (int i = 0; i < nx; ++i)
+    this->ColumnStart[std::size_t(i) + 1] += this->ColumnStart[std::size_t(i)];
+  this->ColumnTriangles.resize(std::size_t(this->ColumnStart.back()));
+  std::vector<std::int64_t> fill(this->ColumnStart.begin(), this->ColumnStart.end() - 1);
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    const std::int32_t* f = &this->Footprints[4 * k];
+    for (int i = f[0]; i <= f[1]; ++i)
+      this->ColumnTriangles[std::size_t(fill[std::size_t(i)]++)] = std::int64_t(k);
+  }
+  this->SideColumns = true;
+}
+
+void AxisymmetricIntegrator::IntegrateColumns(int begin, int end, double* sums) const
+{
+  const int nx = this->Plane.GetNx(), ny = this->Plane.GetNy();
+  const std::size_t nq = std::size_t(this->Quantities);
+  struct End
+  {
+    double R, A, B; // the end's radius; +-alpha, +-beta of the segments ending there
+  };
+  std::vector<End> ends;
+  std::vector<double> rho(static_cast<std::size_t>(ny)), p, q, r;
+  std::vector<int> order(static_cast<std::size_t>(ny)), slot(static_cast<std::size_t>(ny));
+  std::vector<double> value, logValue, acc;
+  for (int unit = begin; unit < end; ++unit)
+    for (int i = unit * kRowsPerBand; i < std::min(nx, (unit + 1) * kRowsPerBand); ++i)
+    {
+      // The column's rays: one Xc (PrepareColumns), K the same for all.
+      AxisRay first;
+      if (!this->PixelRay(i, 0, first))
+        continue;
+      // 1. Every triangle's segment of the line x = Xc, as its two ends.
+      ends.clear();
+      for (std::int64_t c = this->ColumnStart[std::size_t(i)];
+           c < this->ColumnStart[std::size_t(i) + 1]; ++c)
+      {
+        SideSegment seg;
+        if (!SideViewSegment(first.Xc, this->Triangles[std::size_t(this->ColumnTriangles[std::size_t(c)])], seg))
+          continue;
+        ends.push_back({ seg.RHi, seg.Alpha, seg.Beta });
+        ends.push_back({ seg.RLo, -seg.Alpha, -seg.Beta });
+      }
+      if (ends.empty())
+        continue;
+      // 2. The ends from the outermost in, those of equal radius merged (in the order they
+      //    came: the triangles' order), as P = A + B r / 2 and Q = B / 2.
+      std::stable_sort(ends.begin(), ends.end(), [](const End& x, const End& y) { return x.R > y.R; });
+      p.clear();
+      q.clear();
+      r.clear();
+      for (std::size_t e = 0; e < ends.size();)
+      {
+        double sa = 0.0, sb = 0.0;
+        std::size_t f = e;
+        for (; f < ends.size() && ends[f].R == ends[e].R; ++f)
+        {
+          sa += ends[f].A;
+          sb += ends[f].B;
+        }
+        if (sa != 0.0 || sb != 0.0)
+        {
+          r.push_back(ends[e].R);
+          p.push_back(sa + 0.5 * sb * ends[e].R);
+          q.push_back(0.5 * sb);
+        }
+        e = f;
+      }
+      // 3. The column's distinct rho, increasing, each integrated once.
+      for (int j = 0; j < ny; ++j)
+      {
+        AxisRay ray;
+        rho[std::size_t(j)] = this->PixelRay(i, j, ray) ? ray.Rho : HUGE_VAL;
+        order[std::size_t(j)] = j;
+      }
+      std::sort(order.begin(), order.end(), [&](int x, int y) {
+        return rho[std::size_t(x)] < rho[std::size_t(y)] || (rho[std::size_t(x)] == rho[std::size_t(y)] && x < y);
+      });
+      value.clear();
+      for (const int j : order)
+      {
+        const double v = rho[std::size_t(j)];
+        if (value.empty() || value.back() != v)
+          value.push_back(v);
+        slot[std::size_t(j)] = int(value.size()) - 1;
+      }
+      const std::size_t m = value.size();
+      logValue.resize(m);
+      for (std::size_t k = 0; k < m; ++k)
+        logValue[k] = value[k] > 0 ? std::log(value[k]) : 0.0; // (rho^2 = 0 multiplies it)
+      acc.assign(m, 0.0);
+      // 4. Each end adds to the rays inside it (rho < r_e: a prefix, shrinking inwards).
+      std::size_t inside = m;
+      for (std::size_t e = 0; e < r.size(); ++e)
+      {
+        const double re = r[e], pe = p[e], qe = q[e];
+        while (inside > 0 && !(value[inside - 1] < re))
+          --inside;
+        AddProfileEnd(value.data(), logValue.data(), acc.data(), inside, re, pe, qe);
+      }
+      // 5. Twice (in and out), over K (exactly 1 in the common side view: skipped).
+      const double scale = first.K == 1.0 ? 2.0 : 2.0 / first.K;
+      for (int j = 0; j < ny; ++j)
+        if (rho[std::size_t(j)] != HUGE_VAL)
+          sums[(std::size_t(j) * nx + i) * nq] += scale * acc[std::size_t(slot[std::size_t(j)])];
+    }
+}
+
 void AxisymmetricIntegrator::IntegrateBands(int begin, int end, double* sums) const
 {
+  if (!this->SideColumns)
+  {
+    this->IntegrateRows(begin, end, sums, false);
+    return;
+  }
+  // Units of columns (the field), then bands of rows (the derivatives only): they write
+  // different quantities of the pixels.
+  const int columns = this->ColumnUnits();
+  if (begin < columns)
+    this->IntegrateColumns(begin, std::min(end, columns), sums);
+  if (end > columns)
+    this->IntegrateRows(std::max(begin, columns) - columns, end - columns, sums, true);
+}
+
+void AxisymmetricIntegrator::IntegrateRows(int begin, int end, double* sums, bool derivativesOnly) const
+{
+  const int q0 = derivativesOnly ? 1 : 0;
   const int nx = this->Plane.GetNx(), ny = this->Plane.GetNy();
   std::vector<AxisRay> rays(std::size_t(nx) * kRowsPerBand);
   std::vector<unsigned char> valid(rays.size());
@@ -349,7 +577,7 @@ void AxisymmetricIntegrator::IntegrateBands(int begin, int end, double* sums) co
             }
             SideViewQuantities(rays[r], seg, grad, this->View, values);
             double* out = sums + (std::size_t(j) * nx + i) * nq;
-            for (int q = 0; q < nq; ++q)
+            for (int q = q0; q < nq; ++q)
               out[q] += values[q];
           }
         }
@@ -376,7 +604,7 @@ void AxisymmetricIntegrator::IntegrateBands(int begin, int end, double* sums) co
             }
             IntegrateRevolvedQuantities(rays[r], tri, grad, this->View, values);
             double* out = sums + (std::size_t(j) * nx + i) * nq;
-            for (int q = 0; q < nq; ++q)
+            for (int q = q0; q < nq; ++q)
               out[q] += values[q];
           }
       }

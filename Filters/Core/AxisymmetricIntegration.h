@@ -16,8 +16,16 @@
 //      the line x = Xc (SideViewSegment) is found once per column, with the same bits. Bands do not
 //      overlap, so threads write disjoint pixels, and every pixel sums its triangles in the
 //      same order whatever the number of threads: the image is bitwise the same.
+//   Column profiles (PrepareColumns): a side view across the axis with the axis along the
+//      image's rows, exactly, has one line x = Xc per column. The field is integrated per
+//      column from its triangles' segments of that line, summed by parts at the segments'
+//      ends (one square root, and where the slope changes one log, per end and ray, in
+//      loops that vectorise), each distinct rho once: rays mirrored through an image
+//      centred on the axis share their bits (the pixel coordinates are odd about the
+//      centre). Columns are disjoint, in a fixed order: the same bits for any threads.
 // With gradients (SetGradients) every ray also integrates the revolved gradient field's
-// deflections or Laplacian over the same pieces, in the same order.
+// deflections or Laplacian over the same pieces, in the same order (in bands of rows,
+// also with column profiles, which then take the field alone).
 #ifndef flowimaging_AxisymmetricIntegration_h
 #define flowimaging_AxisymmetricIntegration_h
 
@@ -51,12 +59,39 @@ public:
   /// Phase 1 for triangles [begin, end).
   void ComputeFootprints(std::int64_t begin, std::int64_t end);
 
-  /// Rows per band and the number of bands of the image.
-  static constexpr int kRowsPerBand = 4;
-  int GetNumberOfBands() const { return (this->Plane.GetNy() + kRowsPerBand - 1) / kRowsPerBand; }
+  /// After phase 1, on one thread: whether the image is a side view whose columns each
+  /// share one line x = Xc (the view across the axis, the axis along the image's rows,
+  /// exactly: d . a = 0 and no world component of both the axis and the image's up vector);
+  /// then phase 2 integrates the field over whole columns by their profiles (see
+  /// IntegrateBands), over the triangles each column meets, listed here, and the
+  /// derivatives (if any) in bands of rows. Without this call phase 2 takes bands of rows
+  /// for everything.
+  void PrepareColumns();
+  bool IntegratesColumns() const { return this->SideColumns; }
 
-  /// Phase 2 for bands [begin, end): adds every ray's integrals to sums[(j nx + i) nq + q],
+  /// Rows per band (columns per unit of the column profiles) and the number of units of
+  /// phase 2: bands of rows, or with PrepareColumns' profiles the units of columns and then,
+  /// with gradients, the bands for the derivatives.
+  static constexpr int kRowsPerBand = 4;
+  int GetNumberOfBands() const
+  {
+    const int rows = (this->Plane.GetNy() + kRowsPerBand - 1) / kRowsPerBand;
+    if (!this->SideColumns)
+      return rows;
+    return this->ColumnUnits() + (this->Gradients ? rows : 0);
+  }
+
+  /// Phase 2 for units [begin, end): adds every ray's integrals to sums[(j nx + i) nq + q],
   /// nq = GetNumberOfQuantities() (q = 0 the field's, then the derivatives').
+  /// Column profiles (PrepareColumns): along the column's line x = Xc each triangle's
+  /// segment [r_lo, r_hi] carries f = alpha + beta r, and a ray at distance rho from the
+  /// axis integrates 2 / K times the sum over the segments' ends r_e > rho of
+  ///   u_e P_e + rho^2 Q_e ln((u_e + r_e) / rho),   u_e = sqrt(r_e^2 - rho^2),
+  /// P_e and Q_e the sums over the ends at r_e of +-(alpha + beta r_e / 2) and +-beta / 2
+  /// (+ at a segment's upper end, - at its lower one): the closed form of SideViewIntegral
+  /// summed by parts, so that each end costs a ray one square root and (where beta
+  /// changes) one log, shared by the segments that meet there, and rays of equal rho are
+  /// integrated once. The same integral as the bands' to rounding (not the same bits).
   void IntegrateBands(int begin, int end, double* sums) const;
 
   /// Triangles with a footprint (used) and without one (zero field, or outside the image).
@@ -88,6 +123,14 @@ private:
   int Quantities = 1;
   // Per triangle: first and last column and row (i0 > i1: none).
   std::vector<std::int32_t> Footprints;
+  // Column profiles (PrepareColumns): the triangles of column i are
+  // ColumnTriangles[ColumnStart[i] .. ColumnStart[i + 1]), in increasing order.
+  bool SideColumns = false;
+  std::vector<std::int64_t> ColumnStart, ColumnTriangles;
+  int ColumnUnits() const { return (this->Plane.GetNx() + kRowsPerBand - 1) / kRowsPerBand; }
+  void IntegrateColumns(int begin, int end, double* sums) const;
+  // The bands of rows; with `derivativesOnly` the field (q = 0) is left to the columns.
+  void IntegrateRows(int begin, int end, double* sums, bool derivativesOnly) const;
   // The view in the axis frame: Dx = d . a, K2 = |d_perp|^2, G = K / |Dx| (infinite in a
   // side view).
   double Dx = 0.0, K2 = 1.0, G = 0.0;

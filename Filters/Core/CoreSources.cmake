@@ -16,3 +16,8 @@ set(flowimaging_core_sources
   AxisymmetricIntegration.cxx
   RayMapping.cxx
   RefractedRays.cxx)
+
+# Compile options of the core wherever it is compiled: no errno from the math functions (the
+# core never reads errno), so that loops of square roots vectorise (the axisymmetric column
+# profiles).
+set(flowimaging_core_options $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)

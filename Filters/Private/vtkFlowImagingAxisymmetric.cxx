@@ -368,6 +368,16 @@ bool RevolveLeaves(const std::vector<Leaf>& leaves, const ExtractSettings& setti
   std::vector<flowimaging::MeridianOwner>* owners)
 {
   std::vector<vtkIdType> cellOf; // the cell of each of a leaf's triangles
+  // Room for two triangles per cell (quads; triangles take one): no regrowth of the
+  // vectors, whose elements are large, in the loop.
+  std::size_t room = triangles.size();
+  for (const Leaf& leaf : leaves)
+    room += 2 * std::size_t(leaf.Data->GetNumberOfCells());
+  triangles.reserve(room);
+  if (gradients)
+    gradients->reserve(room);
+  if (owners)
+    owners->reserve(room);
   vtkNew<vtkIdList> ids;
   vtkNew<vtkIdList> triangleIds;
   vtkNew<vtkPoints> trianglePoints;

@@ -397,3 +397,67 @@ TEST(AxisymmetricIntegration, BandsAndThreadSplitsAgree)
     EXPECT_GT(total, 0.0);
   }
 }
+
+// Column profiles (PrepareColumns): a side view across the axis integrates whole columns by
+// the ends of their segments; the image equals the per-ray sums of IntegrateRevolvedTriangle
+// to rounding, point and cell data, for any split of the columns between threads (bitwise),
+// and a view in which the axis does not run along the rows keeps the bands.
+TEST(AxisymmetricIntegration, ColumnProfilesAgreeWithRays)
+{
+  for (const bool constant : { false, true })
+  {
+    std::vector<RevolvedTriangle> tris;
+    int k = 0;
+    revolved_testing::ForEachLatticeTriangle([&](int, const double* X, const double* R) {
+      double f[3];
+      for (int v = 0; v < 3; ++v)
+        f[v] = constant ? 1.0 + 0.25 * (k % 5) : 1.0 + X[v] - 0.5 * R[v] * R[v];
+      ++k;
+      RevolvedTriangle tri;
+      ASSERT_TRUE(flowimaging::SetRevolvedTriangle(tri, X, R, f, constant));
+      tris.push_back(tri);
+    });
+    // Across the axis with the axis along the rows (columns), and with it tilted in the
+    // image (bands).
+    const double ups[2][3] = { { 0.0, 1.0, 0.0 }, { 0.3, 1.0, 0.0 } };
+    for (int u = 0; u < 2; ++u)
+    {
+      flowimaging::ImagePlane plane;
+      std::string error;
+      const double d[3] = { 0.0, 0.0, -1.0 }, c[3] = { 0.05, 0.0, 0.0 };
+      ASSERT_TRUE(plane.SetView(d, ups[u], c, &error));
+      const int nxs = 53, nys = 48; // even: rows in pairs at +-rho
+      ASSERT_TRUE(plane.SetImage(1.5, 1.3, nxs, nys, &error));
+      const double origin[3] = { 0.0, 0.0, 0.0 }, axis[3] = { 1.0, 0.0, 0.0 };
+      flowimaging::AxisymmetricIntegrator integrator(plane, origin, axis, tris);
+      integrator.ComputeFootprints(0, std::int64_t(tris.size()));
+      integrator.PrepareColumns();
+      EXPECT_EQ(integrator.IntegratesColumns(), u == 0);
+      const int units = integrator.GetNumberOfBands();
+      std::vector<double> whole(std::size_t(nxs) * nys, 0.0), split(whole.size(), 0.0);
+      integrator.IntegrateBands(0, units, whole.data());
+      for (int b = units - 1; b >= 0; --b)
+        integrator.IntegrateBands(b, b + 1, split.data());
+      double worst = 0.0, top = 0.0;
+      int mismatches = 0;
+      for (int j = 0; j < nys; ++j)
+        for (int i = 0; i < nxs; ++i)
+        {
+          flowimaging::AxisRay ray;
+          ASSERT_TRUE(integrator.PixelRay(i, j, ray));
+          double direct = 0.0;
+          for (const RevolvedTriangle& tri : tris)
+            direct += flowimaging::IntegrateRevolvedTriangle(ray, tri);
+          const std::size_t p = std::size_t(j) * nxs + i;
+          worst = std::max(worst, std::fabs(whole[p] - direct));
+          top = std::max(top, std::fabs(direct));
+          mismatches += whole[p] != split[p] ? 1 : 0;
+        }
+      EXPECT_EQ(mismatches, 0);
+      EXPECT_GT(top, 0.1);
+      EXPECT_LE(worst, 1e-14 * top) << (constant ? "cell data" : "point data") << ", up " << u;
+      std::printf("%s, %s: largest |profile - per-ray sum| %.2g of %.3g\n",
+        constant ? "cell data" : "point data", u == 0 ? "columns" : "bands", worst, top);
+    }
+  }
+}

@@ -821,7 +821,10 @@ TEST(RevolvedGradients, MeridianGradient)
 // The whole-image driver with gradients: the field's quantity is the image without them
 // (bit for bit), every quantity the per-ray sum of IntegrateRevolvedQuantities over the
 // triangles in order (bitwise: footprints hold every ray, zero-field triangles with
-// gradients included), whatever the split of the bands between threads.
+// gradients included), whatever the split of the bands between threads. With column
+// profiles (PrepareColumns, the side view) the field's quantity is the profiles' (the
+// image without gradients, bit for bit, and the per-ray sums to rounding) and the
+// derivatives are still the per-ray sums, bitwise.
 TEST(AxisymmetricIntegration, GradientsBandsAndSplitsAgree)
 {
   std::vector<RevolvedTriangle> tris;
@@ -851,6 +854,7 @@ TEST(AxisymmetricIntegration, GradientsBandsAndSplitsAgree)
   });
   const double views[4][3] = { { 0.0, 0.0, -1.0 }, { 0.2, 0.1, -1.0 }, { 1.5, -0.4, -1.0 },
     { 6.0, 0.3, -1.0 } };
+  for (const bool columns : { false, true })
   for (const bool laplacian : { false, true })
     for (const auto& d : views)
     {
@@ -871,17 +875,25 @@ TEST(AxisymmetricIntegration, GradientsBandsAndSplitsAgree)
       integrator.ComputeFootprints(10, std::int64_t(tris.size()));
       EXPECT_EQ(integrator.GetTrianglesUsed(), std::int64_t(tris.size()));
       EXPECT_LT(plain.GetTrianglesUsed(), std::int64_t(tris.size()));
+      if (columns)
+      {
+        plain.PrepareColumns();
+        integrator.PrepareColumns();
+        EXPECT_EQ(integrator.IntegratesColumns(), d[0] == 0.0 && d[1] == 0.0);
+      }
+      const bool profiles = integrator.IntegratesColumns();
       const int bands = integrator.GetNumberOfBands();
+      const int plainBands = plain.GetNumberOfBands();
       const std::size_t rays = std::size_t(nxs) * nys;
       std::vector<double> alone(rays, 0.0), whole(rays * nq, 0.0), split(whole.size(), 0.0);
-      plain.IntegrateBands(0, bands, alone.data());
+      plain.IntegrateBands(0, plainBands, alone.data());
       integrator.IntegrateBands(0, bands, whole.data());
       for (int b = bands - 1; b >= 0; --b)
         integrator.IntegrateBands(b, b + 1, split.data());
       const GradientView view = flowimaging::MakeGradientView(
         plane.Right(), plane.Up(), plane.Direction(), axis, laplacian);
       int mismatches = 0;
-      double total = 0.0;
+      double total = 0.0, worst = 0.0, top = 0.0;
       for (int j = 0; j < nys; ++j)
         for (int i = 0; i < nxs; ++i)
         {
@@ -896,13 +908,16 @@ TEST(AxisymmetricIntegration, GradientsBandsAndSplitsAgree)
               direct[q] += v[q];
           }
           const std::size_t p = std::size_t(j) * nxs + i;
-          mismatches += whole[p * nq] != alone[p] ? 1 : 0;
-          for (int q = 0; q < nq; ++q)
+          mismatches += whole[p * nq] != alone[p] || split[p * nq] != alone[p] ? 1 : 0;
+          for (int q = profiles ? 1 : 0; q < nq; ++q)
             mismatches += whole[p * nq + q] != direct[q] || split[p * nq + q] != direct[q] ? 1 : 0;
+          worst = std::max(worst, std::fabs(whole[p * nq] - direct[0]));
+          top = std::max(top, std::fabs(direct[0]));
           total += std::fabs(direct[1]);
         }
       EXPECT_EQ(mismatches, 0) << "view " << d[0] << " " << d[1] << " " << d[2] << " laplacian "
-                               << laplacian;
+                               << laplacian << " columns " << columns;
+      EXPECT_LE(worst, (profiles ? 1e-14 : 0.0) * top);
       EXPECT_GT(total, 0.0);
     }
 }
