@@ -1,6 +1,7 @@
 #include "AxisymmetricIntegration.h"
 
 #include <algorithm>
+#include <array>
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
@@ -39,7 +40,7 @@ double CentredT(const ImagePlane& plane, int j)
 // double are taken as it (the profiles multiply such logs by rho^2 < 1e-600).
 inline double ProfileLog(double x)
 {
-  x = std::max(x, DBL_MIN);
+  x = x > DBL_MIN ? x : DBL_MIN;
   std::uint64_t bits;
   std::memcpy(&bits, &x, sizeof bits);
   const std::uint64_t t = bits - 0x3fe6a09e667f3bcdULL; // the bits of sqrt(1/2)
@@ -61,7 +62,8 @@ inline double ProfileLog(double x)
 }
 
 // Clones of the profiles' inner loops for wider vector units, chosen at load time (GCC on
-// x86-64 Linux): the same formulas, rounded alike up to fused multiply-adds.
+// x86-64 Linux): the same operations, rounded alike (the core is compiled without
+// contraction into fused multiply-adds: CoreSources.cmake).
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
 #define FLOWIMAGING_VECTOR_CLONES                                                           \
   __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"), noinline))
@@ -72,8 +74,8 @@ inline double ProfileLog(double x)
 // One end of radius re adds to the n rays of distance value[k] < re from the axis
 // (IntegrateBands' column profiles): u P, and with Q != 0 also rho^2 Q ln((u + re) / rho).
 FLOWIMAGING_VECTOR_CLONES
-void AddProfileEnd(const double* value, const double* logValue, double* acc, std::size_t n,
-  double re, double pe, double qe)
+void AddProfileEnd(const double* __restrict value, const double* __restrict logValue,
+  double* __restrict acc, std::size_t n, double re, double pe, double qe)
 {
   if (qe == 0.0)
   {
@@ -88,7 +90,68 @@ void AddProfileEnd(const double* value, const double* logValue, double* acc, std
   {
     const double w = value[k];
     const double u = std::sqrt((re - w) * (re + w));
-    acc[k] += u * pe + w * w * qe * (ProfileLog(u + re) - logValue[k]);
+    const double w2l = w * w * (ProfileLog(u + re) - logValue[k]);
+    acc[k] += u * pe + w2l * qe; // (AddProfileEndDeflections' field, bit for bit)
+  }
+}
+// The same with the deflections' parts: c = { r_e, the field's u and rho^2 L' coefficients,
+// G1's u and rho^2 L' coefficients, G2's u and L' coefficients } (IntegrateColumns).
+FLOWIMAGING_VECTOR_CLONES
+void AddProfileEndDeflections(const double* __restrict value,
+  const double* __restrict logValue, double* __restrict field, double* __restrict g1,
+  double* __restrict g2, std::size_t n, const double* __restrict c)
+{
+  const double re = c[0];
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    const double w = value[k];
+    const double u = std::sqrt((re - w) * (re + w));
+    const double l = ProfileLog(u + re) - logValue[k];
+    const double w2l = w * w * l;
+    field[k] += u * c[1] + w2l * c[2]; // (AddProfileEnd's, bit for bit)
+    g1[k] += u * c[3] + w2l * c[4];
+    g2[k] += u * c[5] + l * c[6];
+  }
+}
+// atan(y / x) for y, x >= 0, not both 0, in a form that vectorises: the ratio of the
+// smaller to the larger, t in [0, 1], halved in angle three times by
+// atan(t) = 2 atan(t / (1 + sqrt(1 + t^2))) to t <= tan(pi / 32) < 0.099, where the odd
+// series to t^19 leaves less than 1e-21 of t; pi / 2 minus it where y > x.
+inline double ProfileAtan(double y, double x)
+{
+  const bool swap = y > x;
+  double t = (swap ? x : y) / (swap ? y : x);
+  for (int h = 0; h < 3; ++h)
+    t = t / (1.0 + std::sqrt(1.0 + t * t));
+  const double z = t * t;
+  double p = -1.0 / 19.0;
+  p = p * z + 1.0 / 17.0;
+  p = p * z - 1.0 / 15.0;
+  p = p * z + 1.0 / 13.0;
+  p = p * z - 1.0 / 11.0;
+  p = p * z + 1.0 / 9.0;
+  p = p * z - 1.0 / 7.0;
+  p = p * z + 1.0 / 5.0;
+  p = p * z - 1.0 / 3.0;
+  const double angle = 8.0 * (t + t * z * p);
+  return swap ? 1.5707963267948966 - angle : angle;
+}
+
+// The same with the Laplacian: c = { r_e, the field's u and rho^2 L' coefficients, the
+// Laplacian's u, rho^2 L', L' and rho atan(u / rho) coefficients } (IntegrateColumns).
+FLOWIMAGING_VECTOR_CLONES
+void AddProfileEndLaplacian(const double* __restrict value, const double* __restrict logValue,
+  double* __restrict field, double* __restrict lap, std::size_t n, const double* __restrict c)
+{
+  const double re = c[0];
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    const double w = value[k];
+    const double u = std::sqrt((re - w) * (re + w));
+    const double l = ProfileLog(u + re) - logValue[k];
+    const double w2l = w * w * l;
+    field[k] += u * c[1] + w2l * c[2]; // (AddProfileEnd's, bit for bit)
+    lap[k] += u * c[3] + w2l * c[4] + l * c[5] + w * ProfileAtan(u, w) * c[6];
   }
 }
 } // namespace
@@ -401,14 +464,33 @@ void AxisymmetricIntegrator::IntegrateColumns(int begin, int end, double* sums) 
 {
   const int nx = this->Plane.GetNx(), ny = this->Plane.GetNy();
   const std::size_t nq = std::size_t(this->Quantities);
+  // The profiles carry the field and, with gradients, the deflections or the Laplacian.
+  const bool deflections = this->Gradients && !this->View.Laplacian;
+  const bool laplacian = this->Gradients && this->View.Laplacian;
+  const double k2 = this->K2;
+  // An end's coefficients, +- (upper / lower end of a segment) the segment's (physics.md
+  // section 11, side views; HalfPieceGradient's with Dx = 0), over the moments of the piece
+  // M0 = int dtau, M1 = int r dtau, J0 = int dtau / r, E0 = rho^2 int dtau / r^2 and
+  // E2 = rho^2 int dtau / r^3, whose primitives in u = K tau = sqrt(r^2 - rho^2) are
+  // u, (u r + rho^2 L') / 2, L', rho atan(u / rho) and u / r (over K), L' = ln((u + r) / rho):
+  //   the field f = alpha + beta r: alpha M0 + beta M1 (c[0] = alpha, c[1] = beta);
+  //   the deflection along an image axis W, 2 (W.a G1 + Sigma W.c G2), with
+  //     G1 = int g_x = C0 M0 + C1 M1 (C0 = g_x at r = 0 on the line, C1 = dg_x/dr) and
+  //     G2 = int g_r / r = P J0 + Grr M0 (g_r = P + Grr r on the line)
+  //     (c[2..5] = C0, C1, Grr, P);
+  //   the Laplacian across the rays K2 (h0 M0 + h2 M1) + K2 (q0 E0 + q2 rho^2 J0) + P J0
+  //     - K2 P E2 + Grr (M0 - K2 E0), h and q the interpolated h_xx and h_rr = h0 + h2 r
+  //     on the line (c[2..7] = h0, h2, q0, q2, Grr, P).
   struct End
   {
-    double R, A, B; // the end's radius; +-alpha, +-beta of the segments ending there
+    double R;
+    double C[8];
   };
   std::vector<End> ends;
-  std::vector<double> rho(static_cast<std::size_t>(ny)), p, q, r;
+  std::vector<double> rho(static_cast<std::size_t>(ny)), sigma(static_cast<std::size_t>(ny));
+  std::vector<std::array<double, 8>> coefficients; // R, then the kernel's, per end
   std::vector<int> order(static_cast<std::size_t>(ny)), slot(static_cast<std::size_t>(ny));
-  std::vector<double> value, logValue, acc;
+  std::vector<double> value, logValue, acc[3];
   for (int unit = begin; unit < end; ++unit)
     for (int i = unit * kRowsPerBand; i < std::min(nx, (unit + 1) * kRowsPerBand); ++i)
     {
@@ -416,47 +498,91 @@ void AxisymmetricIntegrator::IntegrateColumns(int begin, int end, double* sums) 
       AxisRay first;
       if (!this->PixelRay(i, 0, first))
         continue;
+      const double xc = first.Xc;
       // 1. Every triangle's segment of the line x = Xc, as its two ends.
       ends.clear();
       for (std::int64_t c = this->ColumnStart[std::size_t(i)];
            c < this->ColumnStart[std::size_t(i) + 1]; ++c)
       {
+        const std::size_t k = std::size_t(this->ColumnTriangles[std::size_t(c)]);
         SideSegment seg;
-        if (!SideViewSegment(first.Xc, this->Triangles[std::size_t(this->ColumnTriangles[std::size_t(c)])], seg))
+        if (!SideViewSegment(xc, this->Triangles[k], seg))
           continue;
-        ends.push_back({ seg.RHi, seg.Alpha, seg.Beta });
-        ends.push_back({ seg.RLo, -seg.Alpha, -seg.Beta });
+        End top = { seg.RHi, { seg.Alpha, seg.Beta, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 } };
+        if (this->Gradients)
+        {
+          const RevolvedGradient& g = (*this->Gradients)[k];
+          const double grr = g.Grr, pr = g.Gr0 + g.Grx * (xc - g.XB) - g.Grr * g.RB;
+          if (deflections)
+          {
+            top.C[2] = g.Gx0 + g.Gxx * (xc - g.XA) - g.Gxr * g.RA;
+            top.C[3] = g.Gxr;
+            top.C[4] = grr;
+            top.C[5] = pr;
+          }
+          else
+          {
+            top.C[2] = g.H[0][0] + g.H[0][1] * (xc - g.XA) - g.H[0][2] * g.RA;
+            top.C[3] = g.H[0][2];
+            top.C[4] = g.H[2][0] + g.H[2][1] * (xc - g.XA) - g.H[2][2] * g.RA;
+            top.C[5] = g.H[2][2];
+            top.C[6] = grr;
+            top.C[7] = pr;
+          }
+        }
+        End bottom = { seg.RLo, {} };
+        for (int m = 0; m < 8; ++m)
+          bottom.C[m] = -top.C[m];
+        ends.push_back(top);
+        ends.push_back(bottom);
       }
       if (ends.empty())
         continue;
       // 2. The ends from the outermost in, those of equal radius merged (in the order they
-      //    came: the triangles' order), as P = A + B r / 2 and Q = B / 2.
+      //    came: the triangles' order), as the kernels' coefficients of u, rho^2 L', L',
+      //    rho atan(u / rho) (u / r folded into u's).
       std::stable_sort(ends.begin(), ends.end(), [](const End& x, const End& y) { return x.R > y.R; });
-      p.clear();
-      q.clear();
-      r.clear();
+      coefficients.clear();
       for (std::size_t e = 0; e < ends.size();)
       {
-        double sa = 0.0, sb = 0.0;
+        const double re = ends[e].R;
+        double c[8] = { 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0 };
         std::size_t f = e;
-        for (; f < ends.size() && ends[f].R == ends[e].R; ++f)
-        {
-          sa += ends[f].A;
-          sb += ends[f].B;
-        }
-        if (sa != 0.0 || sb != 0.0)
-        {
-          r.push_back(ends[e].R);
-          p.push_back(sa + 0.5 * sb * ends[e].R);
-          q.push_back(0.5 * sb);
-        }
+        for (; f < ends.size() && ends[f].R == re; ++f)
+          for (int m = 0; m < 8; ++m)
+            c[m] += ends[f].C[m];
         e = f;
+        bool zero = true;
+        for (int m = 0; m < 8; ++m)
+          zero = zero && c[m] == 0.0;
+        if (zero)
+          continue;
+        std::array<double, 8> out = { re, c[0] + 0.5 * c[1] * re, 0.5 * c[1], 0.0, 0.0, 0.0, 0.0, 0.0 };
+        if (deflections)
+        {
+          out[3] = c[2] + 0.5 * c[3] * re; // G1: u
+          out[4] = 0.5 * c[3];             // G1: rho^2 L'
+          out[5] = c[4];                   // G2: u
+          out[6] = c[5];                   // G2: L'
+        }
+        else if (laplacian)
+        {
+          // u: K2 h0 + K2 h2 r / 2 + Grr - K2 P / r; rho^2 L': K2 h2 / 2 + K2 q2; L': P;
+          // rho atan(u / rho): K2 (q0 - Grr).
+          out[3] = k2 * c[2] + 0.5 * k2 * c[3] * re + c[6] - (re > 0 ? k2 * c[7] / re : 0.0);
+          out[4] = 0.5 * k2 * c[3] + k2 * c[5];
+          out[5] = c[7];
+          out[6] = k2 * (c[4] - c[6]);
+        }
+        coefficients.push_back(out);
       }
-      // 3. The column's distinct rho, increasing, each integrated once.
+  // 3. The column's distinct rho, increasing, each integrated once.
       for (int j = 0; j < ny; ++j)
       {
         AxisRay ray;
-        rho[std::size_t(j)] = this->PixelRay(i, j, ray) ? ray.Rho : HUGE_VAL;
+        const bool valid = this->PixelRay(i, j, ray);
+        rho[std::size_t(j)] = valid ? ray.Rho : HUGE_VAL;
+        sigma[std::size_t(j)] = ray.Sigma;
         order[std::size_t(j)] = j;
       }
       std::sort(order.begin(), order.end(), [&](int x, int y) {
@@ -473,44 +599,57 @@ void AxisymmetricIntegrator::IntegrateColumns(int begin, int end, double* sums) 
       const std::size_t m = value.size();
       logValue.resize(m);
       for (std::size_t k = 0; k < m; ++k)
-        logValue[k] = value[k] > 0 ? std::log(value[k]) : 0.0; // (rho^2 = 0 multiplies it)
-      acc.assign(m, 0.0);
+        logValue[k] = value[k] > 0 ? std::log(value[k]) : 0.0; // (see AddProfileEnd)
+      for (int a = 0; a < (deflections ? 3 : laplacian ? 2 : 1); ++a)
+        acc[a].assign(m, 0.0);
       // 4. Each end adds to the rays inside it (rho < r_e: a prefix, shrinking inwards).
       std::size_t inside = m;
-      for (std::size_t e = 0; e < r.size(); ++e)
+      for (const std::array<double, 8>& c : coefficients)
       {
-        const double re = r[e], pe = p[e], qe = q[e];
+        const double re = c[0];
         while (inside > 0 && !(value[inside - 1] < re))
           --inside;
-        AddProfileEnd(value.data(), logValue.data(), acc.data(), inside, re, pe, qe);
+        if (deflections)
+          AddProfileEndDeflections(value.data(), logValue.data(), acc[0].data(), acc[1].data(),
+            acc[2].data(), inside, c.data());
+        else if (laplacian)
+          AddProfileEndLaplacian(value.data(), logValue.data(), acc[0].data(), acc[1].data(),
+            inside, c.data());
+        else
+          AddProfileEnd(value.data(), logValue.data(), acc[0].data(), inside, re, c[1], c[2]);
       }
       // 5. Twice (in and out), over K (exactly 1 in the common side view: skipped).
       const double scale = first.K == 1.0 ? 2.0 : 2.0 / first.K;
       for (int j = 0; j < ny; ++j)
-        if (rho[std::size_t(j)] != HUGE_VAL)
-          sums[(std::size_t(j) * nx + i) * nq] += scale * acc[std::size_t(slot[std::size_t(j)])];
+      {
+        if (rho[std::size_t(j)] == HUGE_VAL)
+          continue;
+        const std::size_t k = std::size_t(slot[std::size_t(j)]);
+        double* out = sums + (std::size_t(j) * nx + i) * nq;
+        out[0] += scale * acc[0][k];
+        if (laplacian)
+          out[1] += scale * acc[1][k];
+        if (!deflections)
+          continue;
+        // The ray's own Sigma (+-rho); on the axis (Sigma = 0) G2's term is 0, as
+        // HalfPieceGradient's Times makes it (G2 there holds no finite J0).
+        const double g1 = scale * acc[1][k], g2 = scale * acc[2][k], sg = sigma[std::size_t(j)];
+        out[1] += this->View.Ua * g1 + (sg != 0.0 ? sg * this->View.Uc * g2 : 0.0);
+        out[2] += this->View.Va * g1 + (sg != 0.0 ? sg * this->View.Vc * g2 : 0.0);
+      }
     }
 }
 
 void AxisymmetricIntegrator::IntegrateBands(int begin, int end, double* sums) const
 {
-  if (!this->SideColumns)
-  {
-    this->IntegrateRows(begin, end, sums, false);
-    return;
-  }
-  // Units of columns (the field), then bands of rows (the derivatives only): they write
-  // different quantities of the pixels.
-  const int columns = this->ColumnUnits();
-  if (begin < columns)
-    this->IntegrateColumns(begin, std::min(end, columns), sums);
-  if (end > columns)
-    this->IntegrateRows(std::max(begin, columns) - columns, end - columns, sums, true);
+  if (this->SideColumns)
+    this->IntegrateColumns(begin, end, sums);
+  else
+    this->IntegrateRows(begin, end, sums);
 }
 
-void AxisymmetricIntegrator::IntegrateRows(int begin, int end, double* sums, bool derivativesOnly) const
+void AxisymmetricIntegrator::IntegrateRows(int begin, int end, double* sums) const
 {
-  const int q0 = derivativesOnly ? 1 : 0;
   const int nx = this->Plane.GetNx(), ny = this->Plane.GetNy();
   std::vector<AxisRay> rays(std::size_t(nx) * kRowsPerBand);
   std::vector<unsigned char> valid(rays.size());
@@ -577,7 +716,7 @@ void AxisymmetricIntegrator::IntegrateRows(int begin, int end, double* sums, boo
             }
             SideViewQuantities(rays[r], seg, grad, this->View, values);
             double* out = sums + (std::size_t(j) * nx + i) * nq;
-            for (int q = q0; q < nq; ++q)
+            for (int q = 0; q < nq; ++q)
               out[q] += values[q];
           }
         }
@@ -604,7 +743,7 @@ void AxisymmetricIntegrator::IntegrateRows(int begin, int end, double* sums, boo
             }
             IntegrateRevolvedQuantities(rays[r], tri, grad, this->View, values);
             double* out = sums + (std::size_t(j) * nx + i) * nq;
-            for (int q = q0; q < nq; ++q)
+            for (int q = 0; q < nq; ++q)
               out[q] += values[q];
           }
       }

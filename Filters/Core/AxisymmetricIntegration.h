@@ -24,8 +24,8 @@
 //      centred on the axis share their bits (the pixel coordinates are odd about the
 //      centre). Columns are disjoint, in a fixed order: the same bits for any threads.
 // With gradients (SetGradients) every ray also integrates the revolved gradient field's
-// deflections or Laplacian over the same pieces, in the same order (in bands of rows,
-// also with column profiles, which then take the field alone).
+// deflections or Laplacian over the same pieces, in the same order (with column profiles,
+// in their summed form).
 #ifndef flowimaging_AxisymmetricIntegration_h
 #define flowimaging_AxisymmetricIntegration_h
 
@@ -62,23 +62,19 @@ public:
   /// After phase 1, on one thread: whether the image is a side view whose columns each
   /// share one line x = Xc (the view across the axis, the axis along the image's rows,
   /// exactly: d . a = 0 and no world component of both the axis and the image's up vector);
-  /// then phase 2 integrates the field over whole columns by their profiles (see
-  /// IntegrateBands), over the triangles each column meets, listed here, and the
-  /// derivatives (if any) in bands of rows. Without this call phase 2 takes bands of rows
-  /// for everything.
+  /// then phase 2 integrates whole columns by their profiles (see IntegrateBands), over
+  /// the triangles each column meets, listed here: the field and its derivatives. Without
+  /// this call phase 2 takes bands of rows.
   void PrepareColumns();
   bool IntegratesColumns() const { return this->SideColumns; }
 
   /// Rows per band (columns per unit of the column profiles) and the number of units of
-  /// phase 2: bands of rows, or with PrepareColumns' profiles the units of columns and then,
-  /// with gradients, the bands for the derivatives.
+  /// phase 2: bands of rows, or units of columns with PrepareColumns' profiles.
   static constexpr int kRowsPerBand = 4;
   int GetNumberOfBands() const
   {
-    const int rows = (this->Plane.GetNy() + kRowsPerBand - 1) / kRowsPerBand;
-    if (!this->SideColumns)
-      return rows;
-    return this->ColumnUnits() + (this->Gradients ? rows : 0);
+    return this->SideColumns ? this->ColumnUnits()
+                             : (this->Plane.GetNy() + kRowsPerBand - 1) / kRowsPerBand;
   }
 
   /// Phase 2 for units [begin, end): adds every ray's integrals to sums[(j nx + i) nq + q],
@@ -91,7 +87,9 @@ public:
   /// (+ at a segment's upper end, - at its lower one): the closed form of SideViewIntegral
   /// summed by parts, so that each end costs a ray one square root and (where beta
   /// changes) one log, shared by the segments that meet there, and rays of equal rho are
-  /// integrated once. The same integral as the bands' to rounding (not the same bits).
+  /// integrated once. The derivatives likewise, from the primitives of their moments
+  /// (the Laplacian's also an atan per end and ray). The same integrals as the bands' to
+  /// rounding (not the same bits); the field's bits do not depend on the gradients.
   void IntegrateBands(int begin, int end, double* sums) const;
 
   /// Triangles with a footprint (used) and without one (zero field, or outside the image).
@@ -129,8 +127,7 @@ private:
   std::vector<std::int64_t> ColumnStart, ColumnTriangles;
   int ColumnUnits() const { return (this->Plane.GetNx() + kRowsPerBand - 1) / kRowsPerBand; }
   void IntegrateColumns(int begin, int end, double* sums) const;
-  // The bands of rows; with `derivativesOnly` the field (q = 0) is left to the columns.
-  void IntegrateRows(int begin, int end, double* sums, bool derivativesOnly) const;
+  void IntegrateRows(int begin, int end, double* sums) const; // bands of rows
   // The view in the axis frame: Dx = d . a, K2 = |d_perp|^2, G = K / |Dx| (infinite in a
   // side view).
   double Dx = 0.0, K2 = 1.0, G = 0.0;

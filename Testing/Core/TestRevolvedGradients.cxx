@@ -823,8 +823,8 @@ TEST(RevolvedGradients, MeridianGradient)
 // triangles in order (bitwise: footprints hold every ray, zero-field triangles with
 // gradients included), whatever the split of the bands between threads. With column
 // profiles (PrepareColumns, the side view) the field's quantity is the profiles' (the
-// image without gradients, bit for bit, and the per-ray sums to rounding) and the
-// derivatives are still the per-ray sums, bitwise.
+// image without gradients, bit for bit, and the per-ray sums to rounding); so are the
+// derivatives (the per-ray sums to rounding).
 TEST(AxisymmetricIntegration, GradientsBandsAndSplitsAgree)
 {
   std::vector<RevolvedTriangle> tris;
@@ -893,7 +893,8 @@ TEST(AxisymmetricIntegration, GradientsBandsAndSplitsAgree)
       const GradientView view = flowimaging::MakeGradientView(
         plane.Right(), plane.Up(), plane.Direction(), axis, laplacian);
       int mismatches = 0;
-      double total = 0.0, worst = 0.0, top = 0.0;
+      double total = 0.0, worst = 0.0, top = 0.0, worstD = 0.0, topD = 0.0;
+      const bool profileDeflections = profiles;
       for (int j = 0; j < nys; ++j)
         for (int i = 0; i < nxs; ++i)
         {
@@ -910,7 +911,16 @@ TEST(AxisymmetricIntegration, GradientsBandsAndSplitsAgree)
           const std::size_t p = std::size_t(j) * nxs + i;
           mismatches += whole[p * nq] != alone[p] || split[p * nq] != alone[p] ? 1 : 0;
           for (int q = profiles ? 1 : 0; q < nq; ++q)
+          {
+            if (profileDeflections)
+            {
+              mismatches += whole[p * nq + q] != split[p * nq + q] ? 1 : 0;
+              worstD = std::max(worstD, std::fabs(whole[p * nq + q] - direct[q]));
+              topD = std::max(topD, std::fabs(direct[q]));
+              continue;
+            }
             mismatches += whole[p * nq + q] != direct[q] || split[p * nq + q] != direct[q] ? 1 : 0;
+          }
           worst = std::max(worst, std::fabs(whole[p * nq] - direct[0]));
           top = std::max(top, std::fabs(direct[0]));
           total += std::fabs(direct[1]);
@@ -918,6 +928,10 @@ TEST(AxisymmetricIntegration, GradientsBandsAndSplitsAgree)
       EXPECT_EQ(mismatches, 0) << "view " << d[0] << " " << d[1] << " " << d[2] << " laplacian "
                                << laplacian << " columns " << columns;
       EXPECT_LE(worst, (profiles ? 1e-14 : 0.0) * top);
+      EXPECT_LE(worstD, 1e-13 * topD) << "derivatives of the column profiles";
+      if (profiles)
+        std::printf("column profiles%s: field %.2g of %.3g, derivatives %.2g of %.3g\n",
+          laplacian ? " (Laplacian)" : " (deflections)", worst, top, worstD, topD);
       EXPECT_GT(total, 0.0);
     }
 }
