@@ -6,7 +6,8 @@
 
 The phantom's Gaussian (A 0.5, sigma 0.3, centre (0.1, 0, 0), background 1) on the
 'Axisymmetric Quads' grid over x in [-1, 1], r in [0, 1] (m x m/2 points), imaged as OPD
-(and one shadowgraph, image space) along -z (a side view) and along (0.5, 0.3, -1)
+(and at 1024^2 a shadowgraph, image space, and from the side also a schlieren image and a
+shadowgraph with field-space derivatives) along -z (a side view) and along (0.5, 0.3, -1)
 (oblique), 1.6 x 1.6 about the origin, ReferenceDensity 1, K = 2.26e-4. Per row: the 2-D
 cells, the resolution, the wall time of alg.Modified(); alg.Update() (best of --repeat,
 after a first update) and its CPU time (all threads: less sensitive than the wall time to
@@ -90,9 +91,15 @@ print("| view | mode | 2-D cells | resolution | threads | time (s) | CPU (s) | p
 print("|---|---|---|---|---|---|---|---|---|")
 for view, direction in (("side", [0, 0, -1]), ("oblique", [0.5, 0.3, -1])):
     for points, res in rows:
-        for mode in (("Optical Path Difference", "Shadowgraph") if points == rows[-1][0]
-                     else ("Optical Path Difference",)):
-            cells, t, cpu, peak, err = row(points, res, direction, mode)
+        modes = [("Optical Path Difference", "Image Space")]
+        if points == rows[-1][0]:
+            modes.append(("Shadowgraph", "Image Space"))
+            if view == "side":  # (oblique field-space rows would take minutes each)
+                modes += [("Schlieren", "Field Space"), ("Shadowgraph", "Field Space")]
+        for mode, method in modes:
+            cells, t, cpu, peak, err = row(points, res, direction, mode, method)
+            label = mode if method == "Image Space" or mode == "Optical Path Difference" \
+                else "%s (field space)" % mode
             print("| %s | %s | %d | %d^2 | %d | %.3f | %.3f | %.1f | %.2e |" % (
-                view, mode, cells, res, args.threads, t, cpu, peak / 1e6, err))
+                view, label, cells, res, args.threads, t, cpu, peak / 1e6, err))
             sys.stdout.flush()
