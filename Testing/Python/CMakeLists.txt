@@ -70,14 +70,14 @@ flowimaging_add_pvbatch_test(QuadraticInterpolant test_quadratic.py)
 flowimaging_add_rank_tests(PlanarParallel test_planar_parallel.py 4)
 
 # SceneModel Axisymmetric: closed forms, a revolved 3-D mesh, refusals, field-space
-# derivatives, overlapping pieces counted once; the same image on 1 to 3 ranks.
+# derivatives, overlapping pieces counted once; the same image on 1 to 4 ranks.
 flowimaging_add_pvbatch_test(Axisymmetric test_axisymmetric.py)
 flowimaging_add_pvbatch_test(AxisymmetricFieldSpace test_axisymmetric_field_space.py)
 flowimaging_add_pvbatch_test(AxisymmetricOverlaps test_axisymmetric_overlaps.py)
 # A real axisymmetric solution (OpenFOAM's Ladenburg jet) in every mode, against chords
 # and closed forms computed in the test.
 flowimaging_add_pvbatch_test(LadenburgJet test_ladenburg_jet.py)
-flowimaging_add_rank_tests(AxisymmetricParallel test_axisymmetric_parallel.py 3)
+flowimaging_add_rank_tests(AxisymmetricParallel test_axisymmetric_parallel.py 4)
 
 # Symmetry planes and periodic copies: the whole object's image, and the same image on
 # 1 to 3 ranks.

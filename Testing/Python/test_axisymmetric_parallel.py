@@ -55,7 +55,8 @@ for grid in ("Axisymmetric Quads", "Axisymmetric Triangles"):
     ps.Delete(cells)
     ps.Delete(src)
 
-# Overlapping blocks on different ranks (block b on rank b mod N; one process: all): the
+# Overlapping blocks on different ranks (block b on rank b mod N; one process: all; 4 ranks:
+# one without data): the
 # Gaussian lattice in two pieces sharing 8 columns of cells, and a finer patch turned by
 # 17 degrees over it. OverlapRule clips the losers with winners from any rank.
 import math  # noqa: E402

@@ -12,7 +12,9 @@ process as its client.
 3. Read the blunt fin with PLOT3DReader on the server (each rank reads a slab, with one
    layer of ghost cells), run ComputationalFlowImaging for each case of CASES (Schlieren
    and Optical Path Difference; Region Partition and Sum Composite; an oblique view,
-   300 x 240 pixels) and fetch the images with servermanager.Fetch.
+   300 x 240 pixels) and fetch the images with servermanager.Fetch; likewise the bundled
+   OpenFOAM jet through the demo's pipeline (OpenFOAM reader, Slice, Calculator) with
+   SceneModel 'Axisymmetric', OPD and field-space schlieren from the side.
 4. Disconnect; Connect() to a builtin session (which is what releases the remote session:
    the server exits, checked); compute the same images in this one process and compare:
    max |remote - builtin| / max |builtin| <= 1e-12 for every array; dimensions, arrays and
@@ -48,6 +50,9 @@ from vtkmodules.util.numpy_support import vtk_to_numpy
 
 import flowimaging_testing as ft
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "Demo"))
+import jet_demo  # noqa: E402  (the demo's pipeline for the bundled axisymmetric jet)
+
 T_START = time.perf_counter()
 TOL = 1e-12
 GEOMETRY_RTOL = 5e-6
@@ -71,11 +76,15 @@ for what, path in (("pvserver", PVSERVER), ("mpiexec", MPIEXEC), ("plugin", PLUG
 
 # (optical mode, parallel strategy, derivative method). Schlieren's default derivatives are
 # Field Space, which under MPI first generates ghost cells; Image Space does not.
-CASES = [("Schlieren", "Region Partition", "Field Space"),
-         ("Schlieren", "Sum Composite", "Field Space"),
-         ("Schlieren", "Sum Composite", "Image Space"),
-         ("Optical Path Difference", "Region Partition", "Field Space"),
-         ("Optical Path Difference", "Sum Composite", "Field Space")]
+# The blunt fin's cases, then the axisymmetric jet's (SceneModel 'Axisymmetric', which
+# always composites sums): (scene, optical mode, parallel strategy, derivative method).
+CASES = [("fin", "Schlieren", "Region Partition", "Field Space"),
+         ("fin", "Schlieren", "Sum Composite", "Field Space"),
+         ("fin", "Schlieren", "Sum Composite", "Image Space"),
+         ("fin", "Optical Path Difference", "Region Partition", "Field Space"),
+         ("fin", "Optical Path Difference", "Sum Composite", "Field Space"),
+         ("jet", "Optical Path Difference", "Sum Composite", "Field Space"),
+         ("jet", "Schlieren", "Sum Composite", "Field Space")]
 EXPECTED_ARRAYS = {"Schlieren": {"Intensity", "OpticalPathDifference", "Deflection"},
                    "Optical Path Difference": {"Intensity", "OpticalPathDifference"}}
 
@@ -107,28 +116,31 @@ def snapshot(data):
 
 
 def images(label):
-    """Read the blunt fin, image it for every case, fetch; delete the proxies."""
+    """Read the blunt fin and the jet, image them for every case, fetch; delete the proxies."""
     global flowimaging
     import flowimaging  # the plugin's module: the plugin is loaded on the client too
     reader = ps.PLOT3DReader(FileName=ft.DATA + "/bluntfinxyz.bin",
                              QFileName=[ft.DATA + "/bluntfinq.bin"])
     reader.UpdatePipeline()
     ft.check("Density" in reader.PointData.keys(), "%s: reader has Density" % label)
+    # The jet as the demo reads it (OpenFOAM reader, the wedge's mid-plane, density).
+    jet = jet_demo.ladenburg_jet()
     result = {}
-    for mode, strategy, derivatives in CASES:
+    for case in CASES:
+        scene, mode, strategy, derivatives = case
         t0 = time.perf_counter()
-        f = ps.ComputationalFlowImaging(Input=reader, OpticalMode=mode,
-                                        DensityArray=["POINTS", "Density"],
-                                        ReferenceDensity=1.0, ViewDirection=[1, -0.6, -1.3],
-                                        ViewUp=[0.2, 1, 0], Resolution=RESOLUTION,
-                                        ParallelStrategy=strategy,
-                                        DerivativeMethod=derivatives)
+        view = dict(Input=reader, ReferenceDensity=1.0, ViewDirection=[1, -0.6, -1.3],
+                    ViewUp=[0.2, 1, 0]) if scene == "fin" else \
+            dict(Input=jet, SceneModel="Axisymmetric", ReferenceDensity=1.17,
+                 ViewDirection=[0, 0, -1], ViewUp=[0, 1, 0])
+        f = ps.ComputationalFlowImaging(OpticalMode=mode, DensityArray=["POINTS", "Density"],
+                                        Resolution=RESOLUTION, ParallelStrategy=strategy,
+                                        DerivativeMethod=derivatives, **view)
         f.UpdatePipeline()
-        result[mode, strategy, derivatives] = snapshot(sm.Fetch(f))
+        result[case] = snapshot(sm.Fetch(f))
         # The range as the GUI reads it: from the data information the server gathers.
-        result[mode, strategy, derivatives]["shown"] = flowimaging.display_range(f)
-        ft.say("     %s: %s, %s, %s: %.2f s"
-               % (label, mode, strategy, derivatives, time.perf_counter() - t0))
+        result[case]["shown"] = flowimaging.display_range(f)
+        ft.say("     %s: %s: %.2f s" % (label, ", ".join(case), time.perf_counter() - t0))
         ps.Delete(f)
     ps.Delete(reader)
     return result
@@ -255,10 +267,10 @@ if sm.ProxyManager().GetPrototypeProxy("filters", "ComputationalFlowImaging") is
 ft.check(hasattr(ps, "ComputationalFlowImaging"), "builtin session has the filter")
 builtin = images("builtin")
 
-for (mode, strategy, derivatives), got in remote.items():
-    ref = builtin[mode, strategy, derivatives]
+for (scene, mode, strategy, derivatives), got in remote.items():
+    ref = builtin[scene, mode, strategy, derivatives]
     fr, fb = got["field"], ref["field"]
-    name = "%s, %s, %s" % (mode, strategy, derivatives)
+    name = "%s, %s, %s, %s" % (scene, mode, strategy, derivatives)
     ft.check(got["class"] == "vtkImageData" and got["dims"] == (RESOLUTION[0], RESOLUTION[1], 1)
              and got["dims"] == ref["dims"],
              "%s: fetched %s %s (builtin %s)" % (name, got["class"], got["dims"], ref["dims"]))
@@ -303,8 +315,11 @@ for (mode, strategy, derivatives), got in remote.items():
              "%s: remote field data ParallelStrategy %r, requested %r"
              % (name, fr.get("ParallelStrategy"), fr.get("ParallelStrategyRequested")))
     work = np.atleast_1d(fr.get("WorkPerRank", []))
-    ft.check(work.size == NPROCS and np.all(work > 0) and fr.get("BytesCommunicated", 0) > 0,
-             "%s: both ranks worked (WorkPerRank %s), BytesCommunicated %s"
+    # (The OpenFOAM reader reads an undecomposed case on one rank: the jet's work may all
+    # be on one of them.)
+    ft.check(work.size == NPROCS and (np.all(work > 0) if scene == "fin" else work.sum() > 0)
+             and fr.get("BytesCommunicated", 0) > 0,
+             "%s: the ranks worked (WorkPerRank %s), BytesCommunicated %s"
              % (name, work, fr.get("BytesCommunicated")))
     ft.check(fr.get("NumberOfCellsUsed") == fb.get("NumberOfCellsUsed"),
              "%s: NumberOfCellsUsed remote %s == builtin %s"
