@@ -71,6 +71,21 @@ inline double ProfileLog(double x)
 #define FLOWIMAGING_VECTOR_CLONES
 #endif
 
+// What every profile kernel takes of an end of radius re and a ray at w = rho < re:
+// u = sqrt(re^2 - rho^2), L' = ln((u + re) / rho) (logw = ln rho, 0 for rho = 0, where
+// L' only ever comes multiplied by rho or rho^2, or on a triangle anchored on the axis)
+// and rho^2 L'; one function, so that the field's terms have the same bits in every kernel.
+struct EndTerms
+{
+  double U, L, W2L;
+};
+inline EndTerms ProfileTerms(double w, double re, double logw)
+{
+  const double u = std::sqrt((re - w) * (re + w));
+  const double l = ProfileLog(u + re) - logw;
+  return { u, l, w * w * l };
+}
+
 // One end of radius re adds to the n rays of distance value[k] < re from the axis
 // (IntegrateBands' column profiles): u P, and with Q != 0 also rho^2 Q ln((u + re) / rho).
 FLOWIMAGING_VECTOR_CLONES
@@ -88,10 +103,8 @@ void AddProfileEnd(const double* __restrict value, const double* __restrict logV
   }
   for (std::size_t k = 0; k < n; ++k)
   {
-    const double w = value[k];
-    const double u = std::sqrt((re - w) * (re + w));
-    const double w2l = w * w * (ProfileLog(u + re) - logValue[k]);
-    acc[k] += u * pe + w2l * qe; // (AddProfileEndDeflections' field, bit for bit)
+    const EndTerms e = ProfileTerms(value[k], re, logValue[k]);
+    acc[k] += e.U * pe + e.W2L * qe;
   }
 }
 // The same with the deflections' parts: c = { r_e, the field's u and rho^2 L' coefficients,
@@ -104,13 +117,10 @@ void AddProfileEndDeflections(const double* __restrict value,
   const double re = c[0];
   for (std::size_t k = 0; k < n; ++k)
   {
-    const double w = value[k];
-    const double u = std::sqrt((re - w) * (re + w));
-    const double l = ProfileLog(u + re) - logValue[k];
-    const double w2l = w * w * l;
-    field[k] += u * c[1] + w2l * c[2]; // (AddProfileEnd's, bit for bit)
-    g1[k] += u * c[3] + w2l * c[4];
-    g2[k] += u * c[5] + l * c[6];
+    const EndTerms e = ProfileTerms(value[k], re, logValue[k]);
+    field[k] += e.U * c[1] + e.W2L * c[2]; // (AddProfileEnd's, bit for bit)
+    g1[k] += e.U * c[3] + e.W2L * c[4];
+    g2[k] += e.U * c[5] + e.L * c[6];
   }
 }
 // atan(y / x) for y, x >= 0, not both 0, in a form that vectorises: the ratio of the
@@ -147,11 +157,9 @@ void AddProfileEndLaplacian(const double* __restrict value, const double* __rest
   for (std::size_t k = 0; k < n; ++k)
   {
     const double w = value[k];
-    const double u = std::sqrt((re - w) * (re + w));
-    const double l = ProfileLog(u + re) - logValue[k];
-    const double w2l = w * w * l;
-    field[k] += u * c[1] + w2l * c[2]; // (AddProfileEnd's, bit for bit)
-    lap[k] += u * c[3] + w2l * c[4] + l * c[5] + w * ProfileAtan(u, w) * c[6];
+    const EndTerms e = ProfileTerms(w, re, logValue[k]);
+    field[k] += e.U * c[1] + e.W2L * c[2]; // (AddProfileEnd's, bit for bit)
+    lap[k] += e.U * c[3] + e.W2L * c[4] + e.L * c[5] + w * ProfileAtan(e.U, w) * c[6];
   }
 }
 } // namespace
@@ -599,7 +607,7 @@ void AxisymmetricIntegrator::IntegrateColumns(int begin, int end, double* sums) 
       const std::size_t m = value.size();
       logValue.resize(m);
       for (std::size_t k = 0; k < m; ++k)
-        logValue[k] = value[k] > 0 ? std::log(value[k]) : 0.0; // (see AddProfileEnd)
+        logValue[k] = value[k] > 0 ? std::log(value[k]) : 0.0; // (see ProfileTerms)
       for (int a = 0; a < (deflections ? 3 : laplacian ? 2 : 1); ++a)
         acc[a].assign(m, 0.0);
       // 4. Each end adds to the rays inside it (rho < r_e: a prefix, shrinking inwards).

@@ -1,6 +1,8 @@
 """What the axisymmetric scene's tests share (python.Axisymmetric, python.AxisymmetricFieldSpace):
 the phantom's Gaussian in the meridian half-plane, meshes built in numpy, the filter's
 axisymmetric image and the second-order tolerance C (h / sigma)^2."""
+import math
+
 import numpy as np
 import paraview.simple as ps
 from vtkmodules.util.numpy_support import numpy_to_vtk
@@ -68,6 +70,18 @@ def lattice(xs, rs):
     points = np.c_[X.ravel(), R.ravel(), np.zeros(X.size)]
     quads = [(i + nx * j, i + 1 + nx * j, i + 1 + nx * (j + 1), i + nx * (j + 1))
              for j in range(len(rs) - 1) for i in range(nx - 1)]
+    return points, quads
+
+
+def turned_patch(n=21, side=0.5, degrees=17.0, centre=(0.1, 0.5)):
+    """An overset patch: the n x n lattice over a square of `side`, turned by `degrees`
+    about `centre` (points (x, r, 0) and quads, as lattice gives them)."""
+    u = np.linspace(-0.5 * side, 0.5 * side, n)
+    points, quads = lattice(u, u)
+    turn = math.radians(degrees)
+    px, pr = points[:, 0].copy(), points[:, 1].copy()
+    points[:, 0] = centre[0] + math.cos(turn) * px - math.sin(turn) * pr
+    points[:, 1] = centre[1] + math.sin(turn) * px + math.cos(turn) * pr
     return points, quads
 
 

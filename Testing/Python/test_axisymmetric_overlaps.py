@@ -18,8 +18,6 @@ overlap, computed by the filter with nothing to resolve:
 3. Cell data: the patch of density 2 in the coarse block of density 1: 'Finest Cell' gives
    the coarse image plus (2 - 1) times the patch's image of density 1.
 """
-import math
-
 import numpy as np
 import paraview.simple as ps
 from vtkmodules.vtkCommonDataModel import VTK_QUAD, vtkMultiBlockDataSet
@@ -101,12 +99,7 @@ def linear(points, c=C):
 
 
 coarse_pts, coarse_quads = ax.lattice(np.linspace(-1, 1, 33), np.linspace(0, 1, 17))
-u = np.linspace(-0.25, 0.25, 21)
-patch_pts, patch_quads = ax.lattice(u, u)
-turn = math.radians(17.0)
-px, pr = patch_pts[:, 0].copy(), patch_pts[:, 1].copy()
-patch_pts[:, 0] = 0.1 + math.cos(turn) * px - math.sin(turn) * pr
-patch_pts[:, 1] = 0.5 + math.sin(turn) * px + math.cos(turn) * pr
+patch_pts, patch_quads = ax.turned_patch()
 
 
 def block(points, quads, values, cells=None):

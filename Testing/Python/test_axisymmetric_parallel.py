@@ -55,13 +55,10 @@ for grid in ("Axisymmetric Quads", "Axisymmetric Triangles"):
     ps.Delete(cells)
     ps.Delete(src)
 
-# Overlapping blocks on different ranks (block b on rank b mod N; one process: all; 4 ranks:
-# one without data): the
-# Gaussian lattice in two pieces sharing 8 columns of cells, and a finer patch turned by
-# 17 degrees over it. OverlapRule clips the losers with winners from any rank.
-import math  # noqa: E402
-
-import numpy as np  # noqa: E402
+# Overlapping blocks on different ranks (block b on rank b mod N; one process: all; on 4
+# ranks one has none): the Gaussian lattice in two pieces sharing 8 columns of cells, and
+# a finer patch turned by 17 degrees over it. OverlapRule clips the losers with winners
+# from any rank.
 from vtkmodules.vtkCommonDataModel import VTK_QUAD, vtkMultiBlockDataSet  # noqa: E402
 
 import axisymmetric_testing as ax  # noqa: E402
@@ -73,13 +70,7 @@ def quads_block(points, quads):
 
 
 pieces = [quads_block(*ax.lattice(ax.LATTICE_XS[lo:hi], ax.LATTICE_RS)) for lo, hi in ((0, 39), (30, 65))]
-u = np.linspace(-0.25, 0.25, 21)
-patch_pts, patch_quads = ax.lattice(u, u)
-turn = math.radians(17.0)
-px, pr = patch_pts[:, 0].copy(), patch_pts[:, 1].copy()
-patch_pts[:, 0] = 0.1 + math.cos(turn) * px - math.sin(turn) * pr
-patch_pts[:, 1] = 0.5 + math.sin(turn) * px + math.cos(turn) * pr
-pieces.append(quads_block(patch_pts, patch_quads))
+pieces.append(quads_block(*ax.turned_patch()))
 mine = vtkMultiBlockDataSet()
 for b, piece in enumerate(pieces):
     mine.SetBlock(b, piece if b % size == rank else None)
