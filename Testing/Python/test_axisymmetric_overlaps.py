@@ -17,9 +17,13 @@ overlap, computed by the filter with nothing to resolve:
    (its point gradients exact on both meshes) likewise.
 3. Cell data: the patch of density 2 in the coarse block of density 1: 'Finest Cell' gives
    the coarse image plus (2 - 1) times the patch's image of density 1.
+4. Blanking: the coarse cells under an aligned finer patch marked HIDDENCELL or REFINEDCELL
+   are skipped before overlaps are looked for: under 'Finest Cell' and 'Count All' the
+   image is that of the cells left and the patch as blocks that do not overlap.
 """
 import numpy as np
 import paraview.simple as ps
+from vtkmodules.vtkCommonCore import vtkUnsignedCharArray
 from vtkmodules.vtkCommonDataModel import VTK_QUAD, vtkMultiBlockDataSet
 
 import axisymmetric_testing as ax
@@ -152,4 +156,39 @@ for view, direction in VIEWS.items():
     d = rel(img["OpticalPathDifference"], expected)
     ft.check(d < EXACT, "cell data, %s view: coarse image + the patch's excess (max rel. diff "
              "%.1e)" % (view, d))
+# 4. Blanking: the Gaussian lattice with the cells under a 2x finer patch (x in [-0.25, 0.25],
+#    r in [0.25, 0.75], aligned with the coarse cells) marked HIDDENCELL, or REFINEDCELL as
+#    AMR readers mark covered cells: those cells are skipped before any overlap is looked
+#    for, so under every rule the image is that of the coarse cells left and the patch,
+#    given as blocks that do not overlap (the coarse block without those cells).
+xs, rs = ax.LATTICE_XS, ax.LATTICE_RS
+points, quads = ax.lattice(xs, rs)
+nxc = len(xs) - 1
+i0, i1 = int(np.searchsorted(xs, -0.25)), int(np.searchsorted(xs, 0.25))
+j0, j1 = int(np.searchsorted(rs, 0.25)), int(np.searchsorted(rs, 0.75))
+under = np.zeros(len(quads), bool)
+for j in range(j0, j1):
+    under[j * nxc + i0:j * nxc + i1] = True
+fine_x = np.linspace(xs[i0], xs[i1], 2 * (i1 - i0) + 1)
+fine_r = np.linspace(rs[j0], rs[j1], 2 * (j1 - j0) + 1)
+fpts, fquads = ax.lattice(fine_x, fine_r)
+fine = block(fpts, fquads, ax.gauss_density(fpts))
+rest = block(points, [q for q, u in zip(quads, under) if not u], ax.gauss_density(points))
+expected, _ = render(multiblock(rest, fine), ViewDirection=VIEWS["oblique"], OverlapRule="Count All")
+for flag, name in ((32, "HIDDENCELL"), (8, "REFINEDCELL")):
+    blanked = block(points, quads, ax.gauss_density(points))
+    ghosts = vtkUnsignedCharArray()
+    ghosts.SetName("vtkGhostType")
+    for u in under:
+        ghosts.InsertNextValue(flag if u else 0)
+    blanked.GetCellData().AddArray(ghosts)
+    for rule in ("Finest Cell", "Count All"):
+        img, messages = render(multiblock(blanked, fine), ViewDirection=VIEWS["oblique"],
+                               OverlapRule=rule)
+        d = rel(img["OpticalPathDifference"], expected["OpticalPathDifference"])
+        ft.check(d < EXACT and img.field["NumberOfCellsSkipped"] == under.sum()
+                 and img.field["MeridianOverlapFraction"] == 0.0 and "overlap" not in messages,
+                 "cells under a patch marked %s, %s: the image of the rest and the patch (max "
+                 "rel. diff %.1e), %d cells skipped" % (name, rule, d,
+                                                        img.field["NumberOfCellsSkipped"]))
 ft.finish()
