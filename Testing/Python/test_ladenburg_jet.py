@@ -16,7 +16,8 @@ does, imaged with SceneModel 'Axisymmetric' against computations done here:
 4. Every optical mode: the interferogram's fringe number is OPD / lambda and its intensity
    cos^2(pi F); schlieren and shadowgraph images are finite, and their deflections and
    Laplacians by 'Field Space' and 'Image Space' agree, away from the end discs, to twice
-   what was measured on this coarse grid.
+   what was measured on this coarse grid; BOS takes the schlieren's deflections and
+   displaces the dots by -M Z_D tan(eps) (physics.md section 13).
 """
 import gzip
 import math
@@ -214,4 +215,17 @@ for name, images, bound in (("deflections", deflections, 0.06), ("Laplacians", l
     diff = ft.rel_l2(images["Field Space"][inner], images["Image Space"][inner])
     ft.check(diff < bound, "%s of the two derivative methods agree at x in [2, 28] mm: "
              "rel. L2 %.3f (bound %.2f)" % (name, diff, bound))
+# BOS (straight rays): the schlieren's field-space deflections, bit for bit, and the dots'
+# displacement -M Z_D tan(eps) / pixel (physics.md section 13), M = Z_A / (Z_A + Z_D);
+# square pixels of 0.5 mm here.
+ZA, ZD, PIXEL = 2.0, 0.5, 0.0005
+square = dict(ImageSize=[64 * PIXEL, 48 * PIXEL], ViewDirection=[0.0, 0.0, -1.0])
+bos = image(["POINTS", "Density"], OpticalMode="Background-Oriented Schlieren",
+            CameraDistance=ZA, BackgroundDistance=ZD, **square)
+sch = image(["POINTS", "Density"], OpticalMode="Schlieren", **square)
+shift = -ZA / (ZA + ZD) * ZD * np.tan(bos["Deflection"]) / PIXEL
+err = float(np.abs(bos["BOSDisplacement"] - shift).max() / np.abs(shift).max())
+ft.check(np.array_equal(bos["Deflection"], sch["Deflection"]) and err < 1e-12,
+         "BOS: the schlieren's deflections bit for bit; displacement -M Z_D tan(eps) / pixel "
+         "(up to %.2f px, max rel. diff %.1e)" % (np.abs(shift).max(), err))
 ft.finish()
