@@ -45,4 +45,7 @@ vtk_module_add_module(FlowImaging::Filters
 vtk_module_include(FlowImaging::Filters PRIVATE
   "${CMAKE_CURRENT_SOURCE_DIR}/Core"
   "${CMAKE_CURRENT_SOURCE_DIR}/Private")
-vtk_module_compile_options(FlowImaging::Filters PRIVATE ${flowimaging_core_options})
+foreach (source IN LISTS flowimaging_core_vector_sources)
+  set_source_files_properties("Core/${source}"
+    PROPERTIES COMPILE_OPTIONS "${flowimaging_core_vector_options}")
+endforeach ()
