@@ -62,7 +62,7 @@ inline double ProfileLog(double x)
 }
 
 // Clones of the profiles' inner loops for wider vector units, chosen at load time (GCC on
-// x86-64 Linux): the same operations, rounded alike (the core is compiled without
+// x86-64 Linux): the same operations, rounded alike (this file is compiled without
 // contraction into fused multiply-adds: CoreSources.cmake).
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
 #define FLOWIMAGING_VECTOR_CLONES                                                           \
