@@ -417,14 +417,17 @@ TEST(AxisymmetricIntegration, ColumnProfilesAgreeWithRays)
       ASSERT_TRUE(flowimaging::SetRevolvedTriangle(tri, X, R, f, constant));
       tris.push_back(tri);
     });
-    // Across the axis with the axis along the rows (columns), and with it tilted in the
-    // image (bands).
-    const double ups[2][3] = { { 0.0, 1.0, 0.0 }, { 0.3, 1.0, 0.0 } };
-    for (int u = 0; u < 2; ++u)
+    // Across the axis with the axis along the rows (columns), also along a direction whose
+    // |d_perp| is 1 only to rounding (K != 1 may be), and with the axis tilted in the image
+    // (bands).
+    const double ups[3][3] = { { 0.0, 1.0, 0.0 }, { 0.0, 1.0, 0.0 }, { 0.3, 1.0, 0.0 } };
+    const double dirs[3][3] = { { 0.0, 0.0, -1.0 }, { 0.0, 0.6, -0.8 }, { 0.0, 0.0, -1.0 } };
+    for (int u = 0; u < 3; ++u)
     {
       flowimaging::ImagePlane plane;
       std::string error;
-      const double d[3] = { 0.0, 0.0, -1.0 }, c[3] = { 0.05, 0.0, 0.0 };
+      const double* d = dirs[u];
+      const double c[3] = { 0.05, 0.0, 0.0 };
       ASSERT_TRUE(plane.SetView(d, ups[u], c, &error));
       const int nxs = 53, nys = 48; // even: rows in pairs at +-rho
       ASSERT_TRUE(plane.SetImage(1.5, 1.3, nxs, nys, &error));
@@ -432,7 +435,7 @@ TEST(AxisymmetricIntegration, ColumnProfilesAgreeWithRays)
       flowimaging::AxisymmetricIntegrator integrator(plane, origin, axis, tris);
       integrator.ComputeFootprints(0, std::int64_t(tris.size()));
       integrator.PrepareColumns();
-      EXPECT_EQ(integrator.IntegratesColumns(), u == 0);
+      EXPECT_EQ(integrator.IntegratesColumns(), u < 2);
       const int units = integrator.GetNumberOfBands();
       std::vector<double> whole(std::size_t(nxs) * nys, 0.0), split(whole.size(), 0.0);
       integrator.IntegrateBands(0, units, whole.data());
@@ -457,7 +460,7 @@ TEST(AxisymmetricIntegration, ColumnProfilesAgreeWithRays)
       EXPECT_GT(top, 0.1);
       EXPECT_LE(worst, 1e-14 * top) << (constant ? "cell data" : "point data") << ", up " << u;
       std::printf("%s, %s: largest |profile - per-ray sum| %.2g of %.3g\n",
-        constant ? "cell data" : "point data", u == 0 ? "columns" : "bands", worst, top);
+        constant ? "cell data" : "point data", u < 2 ? "columns" : "bands", worst, top);
     }
   }
 }

@@ -852,8 +852,8 @@ TEST(AxisymmetricIntegration, GradientsBandsAndSplitsAgree)
     tris.push_back(tri);
     grads.push_back(g);
   });
-  const double views[4][3] = { { 0.0, 0.0, -1.0 }, { 0.2, 0.1, -1.0 }, { 1.5, -0.4, -1.0 },
-    { 6.0, 0.3, -1.0 } };
+  const double views[5][3] = { { 0.0, 0.0, -1.0 }, { 0.0, 0.6, -0.8 }, { 0.2, 0.1, -1.0 },
+    { 1.5, -0.4, -1.0 }, { 6.0, 0.3, -1.0 } };
   for (const bool columns : { false, true })
   for (const bool laplacian : { false, true })
     for (const auto& d : views)
@@ -879,7 +879,7 @@ TEST(AxisymmetricIntegration, GradientsBandsAndSplitsAgree)
       {
         plain.PrepareColumns();
         integrator.PrepareColumns();
-        EXPECT_EQ(integrator.IntegratesColumns(), d[0] == 0.0 && d[1] == 0.0);
+        EXPECT_EQ(integrator.IntegratesColumns(), d[0] == 0.0); // across the x axis
       }
       const bool profiles = integrator.IntegratesColumns();
       const int bands = integrator.GetNumberOfBands();
