@@ -212,9 +212,34 @@ struct vtkFlowImagingFilter::Internals
   // what the cells were made of (OverlapProofsKey).
   flowimaging::RayIntegrator::OverlapProofs OverlapProofs;
   std::vector<std::uint64_t> OverlapProofsKey;
+  // AXISYMMETRIC: the revolved triangles of the last update, their gradients, counts and
+  // overlaps resolved between blocks: what the data and the settings of RevolvedKey make,
+  // whatever the view (IntegrateAxisymmetric).
+  struct RevolvedMesh
+  {
+    std::vector<flowimaging::RevolvedTriangle> Triangles;
+    std::vector<flowimaging::RevolvedGradient> Gradients;
+    flowimaging_vtk::RevolvedCounts Counts;
+    flowimaging_vtk::MeridianResolution Resolved;
+    double Overlap = 0.0;
+    std::int64_t Singular = 0;
+  };
+  RevolvedMesh Revolved;
+  std::vector<std::uint64_t> RevolvedKey;
+  void ClearRevolved()
+  {
+    this->Revolved = RevolvedMesh();
+    this->RevolvedKey.clear();
+  }
 
   // Forget all that is kept between updates (CacheBetweenUpdates off).
   void Clear()
+  {
+    this->ClearVolume();
+    this->ClearRevolved();
+  }
+  // ... all but the axisymmetric scene's (which the volume path does not use).
+  void ClearVolume()
   {
     this->Ghosts.Clear();
     this->SymmetryLayers.Clear();
@@ -464,6 +489,7 @@ struct vtkFlowImagingFilter::Run
   double RevolvedTriangles = 0.0; // over all ranks
   double MeridianOverlap = 0.0;   // the share of the covered meridian plane covered twice
   flowimaging_vtk::MeridianResolution MeridianResolved; // OverlapRule between 2-D blocks
+  double ReusedRevolvedTriangles = 0.0; // ... all of them kept from the last update (ranks)
   // VOLUME: the scene's instances (the first: the data as they are), the unit symmetry
   // planes (6 numbers each) and their tolerance, and the storage of the structured
   // leaves given ghost layers at planes and periodic seams for derivatives.
@@ -540,6 +566,8 @@ int vtkFlowImagingFilter::RequestData(
   //      An axisymmetric scene: its revolved triangles, integrated exactly, summed.
   //      Refracted rays: the cells gathered on rank 0, traced, the images formed there.
   const bool refracted = this->RayModel == REFRACTED;
+  if (this->SceneModel != AXISYMMETRIC)
+    this->Internal->ClearRevolved(); // (an axisymmetric scene's, of no use here)
   if (this->SceneModel == AXISYMMETRIC ? !this->IntegrateAxisymmetric(run)
         : refracted                    ? !this->IntegrateRefracted(run)
                                        : !this->IntegrateVolume(run))
@@ -1033,45 +1061,114 @@ bool vtkFlowImagingFilter::IntegrateAxisymmetric(Run& run)
   // integrates them into a partial image on threads; the partial images are summed on
   // rank 0 (sum compositing: every ring adds to its rays independently). Nothing of the
   // volume path's caches serves it: they are released.
-  this->Internal->Clear();
+  this->Internal->ClearVolume();
+  // The revolved triangles (with their gradients and overlaps resolved) depend on the data
+  // and on the settings below, not on the view: kept between updates, they serve a new
+  // view, resolution or mode of the same kind of derivatives, when every rank has them.
+  std::vector<std::uint64_t> key;
+  if (this->CacheBetweenUpdates)
+  {
+    key = flowimaging_vtk::LeavesKey(run.Leaves);
+    const flowimaging_vtk::MeridianFrame& f = run.Meridian;
+    const double numbers[13] = { f.AxisOrigin[0], f.AxisOrigin[1], f.AxisOrigin[2], f.Axis[0],
+      f.Axis[1], f.Axis[2], f.Radial[0], f.Radial[1], f.Radial[2], run.Settings.GladstoneDale,
+      run.Settings.ReferenceDensity, double(static_cast<int>(run.Settings.Derivatives)),
+      double(this->OverlapRule) };
+    flowimaging_vtk::AppendNumbersKey(numbers, 13, key);
+    key.push_back(run.Settings.DensityOnPoints ? 1 : 0);
+    key.push_back(run.FieldSpace ? 1 : 0);
+    auto text = [&key](const std::string& t) {
+      key.push_back(t.size());
+      for (const char c : t)
+        key.push_back(std::uint64_t(static_cast<unsigned char>(c)));
+    };
+    text(run.Settings.DensityName);
+    for (const auto& species : run.Settings.Species)
+    {
+      text(species.first);
+      flowimaging_vtk::AppendNumbersKey(&species.second, 1, key);
+    }
+  }
+  else
+    this->Internal->ClearRevolved();
+  const bool reused = run.Par.AllOk(this->CacheBetweenUpdates && key == this->Internal->RevolvedKey);
+  run.ReusedRevolvedTriangles = reused ? 1.0 : 0.0;
+  // The cache's triangles are lent to this update and given back at the end (kept as
+  // built, or as reused), whatever path it leaves by.
+  Internals::RevolvedMesh& kept = this->Internal->Revolved;
+  struct GiveBack
+  {
+    Run& R;
+    Internals::RevolvedMesh& Kept;
+    bool Keep;
+    ~GiveBack()
+    {
+      if (!this->Keep)
+        return;
+      this->R.Triangles.swap(this->Kept.Triangles);
+      this->R.RevolvedGradients.swap(this->Kept.Gradients);
+    }
+  } giveBack{ run, kept, false };
+  if (reused)
+  {
+    run.Triangles.swap(kept.Triangles);
+    run.RevolvedGradients.swap(kept.Gradients);
+    giveBack.Keep = true;
+    run.Revolved = kept.Counts;
+    run.MeridianResolved = kept.Resolved;
+    run.MeridianOverlap = kept.Overlap;
+  }
   std::string error;
   // Field Space: the point gradients of the 2-D mesh across its blocks and ranks (a
   // collective), interpolated on the triangles as the field is (physics.md section 11).
   std::vector<std::vector<double>> pointGradients;
-  std::int64_t singular = 0;
+  std::int64_t singular = reused ? kept.Singular : 0;
   double gradientBytes = 0.0;
-  bool made = true;
-  if (run.FieldSpace)
-    made = flowimaging_vtk::MeridianGradients(run.Par, run.Leaves, run.Settings, run.Meridian,
-      run.Settings.Derivatives == flowimaging_vtk::FieldDerivatives::Laplacian, pointGradients,
-      singular, &gradientBytes, error);
-  std::vector<flowimaging::MeridianOwner> owners;
-  if (made)
-    made = flowimaging_vtk::RevolveLeaves(run.Leaves, run.Settings, run.Meridian, run.Triangles,
-      run.Revolved, error, run.FieldSpace ? &pointGradients : nullptr,
-      run.FieldSpace ? &run.RevolvedGradients : nullptr, &owners);
-  pointGradients = std::vector<std::vector<double>>();
-  if (!made)
-    vtkErrorMacro(<< error);
-  if (!run.Par.AllOk(made))
-  {
-    if (made && run.Par.Rank() == 0)
-      vtkErrorMacro("another rank refused its data (see its message); no image");
-    return false;
-  }
-  // Overlapping 2-D blocks: OverlapRule decides per point of the meridian plane, and the
-  // losing triangles are clipped to what the winners leave (a collective).
   double overlapBytes = 0.0;
-  run.MeridianResolved = flowimaging_vtk::MeridianResolution();
-  if (this->OverlapRule != COUNT_ALL)
-    run.MeridianResolved = flowimaging_vtk::ResolveMeridianBlocks(run.Par,
-      this->OverlapRule == BLOCK_ORDER ? flowimaging::MeridianRule::BlockOrder
-                                       : flowimaging::MeridianRule::FinestCell,
-      run.Triangles, owners, run.FieldSpace ? &run.RevolvedGradients : nullptr, &overlapBytes);
-  owners = std::vector<flowimaging::MeridianOwner>();
-  // What is still covered more than once is counted as many times: say so (conforming
-  // meshes and resolved blocks cover every sample once).
-  run.MeridianOverlap = flowimaging_vtk::MeridianOverlapFraction(run.Par, run.Triangles, run.Meridian);
+  if (!reused)
+  {
+    this->Internal->ClearRevolved();
+    bool made = true;
+    if (run.FieldSpace)
+      made = flowimaging_vtk::MeridianGradients(run.Par, run.Leaves, run.Settings, run.Meridian,
+        run.Settings.Derivatives == flowimaging_vtk::FieldDerivatives::Laplacian, pointGradients,
+        singular, &gradientBytes, error);
+    std::vector<flowimaging::MeridianOwner> owners;
+    if (made)
+      made = flowimaging_vtk::RevolveLeaves(run.Leaves, run.Settings, run.Meridian, run.Triangles,
+        run.Revolved, error, run.FieldSpace ? &pointGradients : nullptr,
+        run.FieldSpace ? &run.RevolvedGradients : nullptr, &owners);
+    pointGradients = std::vector<std::vector<double>>();
+    if (!made)
+      vtkErrorMacro(<< error);
+    if (!run.Par.AllOk(made))
+    {
+      if (made && run.Par.Rank() == 0)
+        vtkErrorMacro("another rank refused its data (see its message); no image");
+      return false;
+    }
+    // Overlapping 2-D blocks: OverlapRule decides per point of the meridian plane, and the
+    // losing triangles are clipped to what the winners leave (a collective).
+    run.MeridianResolved = flowimaging_vtk::MeridianResolution();
+    if (this->OverlapRule != COUNT_ALL)
+      run.MeridianResolved = flowimaging_vtk::ResolveMeridianBlocks(run.Par,
+        this->OverlapRule == BLOCK_ORDER ? flowimaging::MeridianRule::BlockOrder
+                                         : flowimaging::MeridianRule::FinestCell,
+        run.Triangles, owners, run.FieldSpace ? &run.RevolvedGradients : nullptr, &overlapBytes);
+    owners = std::vector<flowimaging::MeridianOwner>();
+    // What is still covered more than once is counted as many times: say so (conforming
+    // meshes and resolved blocks cover every sample once).
+    run.MeridianOverlap = flowimaging_vtk::MeridianOverlapFraction(run.Par, run.Triangles, run.Meridian);
+    if (this->CacheBetweenUpdates)
+    {
+      kept.Counts = run.Revolved;
+      kept.Resolved = run.MeridianResolved;
+      kept.Overlap = run.MeridianOverlap;
+      kept.Singular = singular;
+      this->Internal->RevolvedKey = key;
+      giveBack.Keep = true;
+    }
+  }
   if (run.MeridianOverlap > kMeridianOverlapWarning && run.Par.Rank() == 0)
     vtkWarningMacro("the input's 2-D cells overlap: " << 100.0 * run.MeridianOverlap
       << "% of the meridian plane they cover is covered more than once, and is counted "
@@ -2162,6 +2259,7 @@ void vtkFlowImagingFilter::AddSceneFieldData(const Run& run, vtkFieldData* fd) c
     AddDouble(fd, "NumberOfRevolvedTriangles", run.RevolvedTriangles);
     AddDouble(fd, "MeridianOverlapFraction", run.MeridianOverlap);
     AddDouble(fd, "NumberOfClippedTriangles", run.MeridianResolved.Clipped);
+    AddDouble(fd, "ReusedRevolvedTriangles", run.ReusedRevolvedTriangles * run.Par.Size());
   }
   // The instances the scene is made of (the data themselves first): their number and
   // their maps x' = A x + b, 12 numbers each (A by rows, then b).

@@ -200,9 +200,14 @@
  * of its derivatives, 6), which each update takes along its image axes. The overlap
  * candidate search (which cells of different blocks may overlap: separation proofs of the
  * cells' geometry, one byte per cell) is kept too and serves a new view whose image size
- * lies under the same power of two. The field data say what an update took from the one
- * before ("ReusedGhostLayers", "ReusedExtrusion", "ReusedOverlapSearch": ranks;
- * "ReusedQuadDiagonals", "ReusedWorldDerivatives": blocks). The arrays an update fills
+ * lies under the same power of two. An axisymmetric scene's revolved triangles (with their
+ * interpolated derivatives and the overlaps between its blocks resolved: 136 bytes per
+ * triangle, 288 with field-space derivatives) are kept too and serve any view,
+ * resolution and optical mode that takes the same kind of derivatives (none, first or
+ * second), when every rank has them. The field data say what an update took from the one
+ * before ("ReusedGhostLayers", "ReusedExtrusion", "ReusedOverlapSearch",
+ * "ReusedRevolvedTriangles": ranks; "ReusedQuadDiagonals", "ReusedWorldDerivatives":
+ * blocks). The arrays an update fills
  * afresh (the blocks' point values, the ray sums and images) are kept too, for the next
  * update to write into (about the size of the point values and of the images).
  * CacheBetweenUpdates off keeps nothing.
@@ -844,8 +849,8 @@ public:
    * Keep what does not depend on the view between updates and reuse it while the input's
    * points, cells and arrays (and the density settings) are unchanged: the ghost layers
    * of field-space derivatives, the structured blocks' derivatives of n in world
-   * coordinates, the cells' quad diagonals and a planar solution's extrusion (see
-   * @ref FlowImagingGhosts). Default on. The images are the same either way; on, a new
+   * coordinates, the cells' quad diagonals, a planar solution's extrusion and an
+   * axisymmetric solution's revolved triangles (see @ref FlowImagingGhosts). Default on. The images are the same either way; on, a new
    * view, resolution or optical setting of the same data costs less, and the memory
    * stays held between updates (about the size of the structured input, plus 3 doubles
    * per point for schlieren or 6 for shadowgraphs, and a byte per cell). Off releases it

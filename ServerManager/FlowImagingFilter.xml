@@ -890,7 +890,8 @@
           Keep what does not depend on the view between updates (the ghost layers of
           field-space derivatives, the structured blocks' derivatives in world coordinates,
           every cell's quad diagonals, the overlap candidate search between blocks, a planar
-          solution's extrusion) and reuse it while the
+          solution's extrusion, an axisymmetric solution's revolved triangles) and reuse it
+          while the
           data are unchanged, so that a new view, resolution or optical setting costs less
           than the first image. It holds memory between updates: about the size of the
           structured input, plus 3 (schlieren) or 6 (shadowgraph) doubles per point and a

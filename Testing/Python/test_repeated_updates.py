@@ -13,7 +13,9 @@ with the same arrays, after a mode that needs no layers and back, after a new in
 object, with an unstructured block beside the structured ones, and for a planar solution
 after a new resolution, a reversed view, a new span and a changed input; for overlapping
 blocks (the overlap candidate search over all cells kept) after a cropped view, a new view
-and a changed input; and with CacheBetweenUpdates off. Every image is compared bit for bit with the one a filter made
+and a changed input; for an axisymmetric solution (its revolved triangles kept) after new
+views, resolutions and modes, other derivatives, reference density and overlap rule, and a
+changed input; and with CacheBetweenUpdates off. Every image is compared bit for bit with the one a filter made
 afresh for the same settings gives; the changed input must change the image. On several
 ranks the reuse is agreed over the ranks (rank 0 holds the image). The field data say what
 each update took from the one before.
@@ -277,4 +279,57 @@ for mode in ("Optical Path Difference", "Shadowgraph"):
                  % (mode, candidates, reuse))
     overset.Amplitude = 0.5
     ps.Delete(image)
+
+# An axisymmetric solution: the revolved triangles (their gradients, overlaps resolved) are
+# kept and serve a new view, resolution or mode with the same derivatives (or none); a new
+# kind of derivatives, another reference density, an overlap rule or a changed input make
+# them anew. The phantom's slabs over the ranks: the reuse is agreed by all.
+meridian = ps.FlowImagingPhantom(GridType="Axisymmetric Quads", Dimensions=[31, 16, 2],
+                                 Bounds=[-1, 1, 0, 1, -1, 1], Width=0.35, Center=[0.1, 0, 0])
+axi = dict(SceneModel="Axisymmetric")
+side, oblique = [0.0, 0.0, -1.0], [0.5, 0.3, -1.0]
+image = ps.ComputationalFlowImaging(Input=meridian, OpticalMode="Schlieren",
+                                    **dict(settings(side), **axi))
+steps = (("first update", dict(), False),
+         ("oblique view", dict(ViewDirection=oblique), True),
+         ("new resolution", dict(Resolution=[40, 36]), True),
+         ("BOS (the same deflections)", dict(OpticalMode="Background-Oriented Schlieren"), True),
+         ("shadowgraph (second derivatives)", dict(OpticalMode="Shadowgraph"), False),
+         ("the same again", dict(), True),
+         ("another reference density", dict(ReferenceDensity=0.9), False),
+         ("Block Order", dict(OverlapRule="Block Order"), False),
+         ("image-space derivatives", dict(DerivativeMethod="Image Space"), False),
+         # (image-space derivatives need the field alone, as the OPD does)
+         ("OPD", dict(OpticalMode="Optical Path Difference"), True))
+current = dict(settings(side), OpticalMode="Schlieren", **axi)
+
+
+def extra_settings(all_settings):
+    """What a new filter takes besides fresh()'s mode, view and settings(view)'s defaults."""
+    return {k: v for k, v in all_settings.items()
+            if k not in ("OpticalMode", "ViewDirection", "ViewUp", "DensityArray")}
+
+
+for label, change, kept in steps:
+    current.update(change)
+    ps.SetProperties(image, **change)
+    image.GetClientSideObject().Modified()
+    got = arrays(image)
+    reuse = last_field.get("ReusedRevolvedTriangles") if rank == 0 else None
+    mode = current["OpticalMode"]
+    want = fresh(meridian, mode, current["ViewDirection"], **extra_settings(current))
+    same("axisymmetric, %s" % label, got, want)
+    if rank == 0:
+        ft.check(reuse == (float(size) if kept else 0.0),
+                 "axisymmetric, %s: ReusedRevolvedTriangles %s (%s)"
+                 % (label, reuse, "kept" if kept else "made anew"))
+meridian.Amplitude = 0.3
+got = arrays(image)
+reuse = last_field.get("ReusedRevolvedTriangles") if rank == 0 else None
+want = fresh(meridian, current["OpticalMode"], current["ViewDirection"],
+             **extra_settings(current))
+same("axisymmetric, changed input", got, want)
+if rank == 0:
+    ft.check(reuse == 0.0, "axisymmetric, changed input: made anew (%s)" % reuse)
+ps.Delete(image)
 ft.finish()
