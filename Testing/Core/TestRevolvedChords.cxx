@@ -344,6 +344,38 @@ TEST(RevolvedChords, WatertightMesh)
   std::printf("watertight mesh: %d rays, largest |sum - exact chord| %.3g\n", count, worst);
 }
 
+namespace
+{
+// Phase 2 over all units at once (whole) and unit by unit in reverse order (split).
+void WholeAndSplit(const flowimaging::AxisymmetricIntegrator& integrator, std::size_t pixels,
+  std::vector<double>& whole, std::vector<double>& split)
+{
+  const int units = integrator.GetNumberOfBands();
+  whole.assign(pixels, 0.0);
+  split.assign(pixels, 0.0);
+  integrator.IntegrateBands(0, units, whole.data());
+  for (int b = units - 1; b >= 0; --b)
+    integrator.IntegrateBands(b, b + 1, split.data());
+}
+
+// The per-ray sum of IntegrateRevolvedTriangle over `tris` for pixel (i, j) (NaN, and a
+// failure, when the pixel has no ray).
+double DirectSum(const flowimaging::AxisymmetricIntegrator& integrator,
+  const std::vector<RevolvedTriangle>& tris, int i, int j)
+{
+  flowimaging::AxisRay ray;
+  if (!integrator.PixelRay(i, j, ray))
+  {
+    ADD_FAILURE() << "no ray for pixel " << i << ", " << j;
+    return std::nan("");
+  }
+  double direct = 0.0;
+  for (const RevolvedTriangle& tri : tris)
+    direct += flowimaging::IntegrateRevolvedTriangle(ray, tri);
+  return direct;
+}
+} // namespace
+
 // The whole-image driver: the image is the per-ray sum over the triangles (bitwise: the
 // footprints and row spans hold every ray with a non-zero chord), the same whatever the
 // split of its bands between threads. A lattice of rings near and far from the axis, seen
@@ -374,21 +406,14 @@ TEST(AxisymmetricIntegration, BandsAndThreadSplitsAgree)
     integrator.ComputeFootprints(0, 10);
     integrator.ComputeFootprints(10, std::int64_t(tris.size()));
     EXPECT_EQ(integrator.GetTrianglesUsed(), std::int64_t(tris.size()));
-    const int bands = integrator.GetNumberOfBands();
-    std::vector<double> whole(std::size_t(nxs) * nys, 0.0), split(whole.size(), 0.0);
-    integrator.IntegrateBands(0, bands, whole.data());
-    for (int b = bands - 1; b >= 0; --b)
-      integrator.IntegrateBands(b, b + 1, split.data());
+    std::vector<double> whole, split;
+    WholeAndSplit(integrator, std::size_t(nxs) * nys, whole, split);
     double total = 0.0;
     int mismatches = 0;
     for (int j = 0; j < nys; ++j)
       for (int i = 0; i < nxs; ++i)
       {
-        flowimaging::AxisRay ray;
-        ASSERT_TRUE(integrator.PixelRay(i, j, ray));
-        double direct = 0.0;
-        for (const RevolvedTriangle& tri : tris)
-          direct += flowimaging::IntegrateRevolvedTriangle(ray, tri);
+        const double direct = DirectSum(integrator, tris, i, j);
         const std::size_t p = std::size_t(j) * nxs + i;
         mismatches += whole[p] != direct || split[p] != direct ? 1 : 0;
         total += direct;
@@ -436,21 +461,14 @@ TEST(AxisymmetricIntegration, ColumnProfilesAgreeWithRays)
       integrator.ComputeFootprints(0, std::int64_t(tris.size()));
       integrator.PrepareColumns();
       EXPECT_EQ(integrator.IntegratesColumns(), u < 2);
-      const int units = integrator.GetNumberOfBands();
-      std::vector<double> whole(std::size_t(nxs) * nys, 0.0), split(whole.size(), 0.0);
-      integrator.IntegrateBands(0, units, whole.data());
-      for (int b = units - 1; b >= 0; --b)
-        integrator.IntegrateBands(b, b + 1, split.data());
+      std::vector<double> whole, split;
+      WholeAndSplit(integrator, std::size_t(nxs) * nys, whole, split);
       double worst = 0.0, top = 0.0;
       int mismatches = 0;
       for (int j = 0; j < nys; ++j)
         for (int i = 0; i < nxs; ++i)
         {
-          flowimaging::AxisRay ray;
-          ASSERT_TRUE(integrator.PixelRay(i, j, ray));
-          double direct = 0.0;
-          for (const RevolvedTriangle& tri : tris)
-            direct += flowimaging::IntegrateRevolvedTriangle(ray, tri);
+          const double direct = DirectSum(integrator, tris, i, j);
           const std::size_t p = std::size_t(j) * nxs + i;
           worst = std::max(worst, std::fabs(whole[p] - direct));
           top = std::max(top, std::fabs(direct));
